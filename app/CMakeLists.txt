@@ -1,0 +1,16 @@
+# Thin main()s: decant-cli (headless tools) and decant (the Qt6 GUI).
+add_executable(decant-cli
+  cli/main.cpp
+  cli/cli_support.cpp
+  cli/containers_command.cpp
+  cli/geometry_command.cpp)
+target_include_directories(decant-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(decant-cli PRIVATE decant::options decant::geometry CLI11::CLI11
+                                         nlohmann_json::nlohmann_json)
+target_compile_definitions(decant-cli PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
+
+if(DECANT_BUILD_GUI)
+  add_executable(decant gui/main.cpp)
+  target_link_libraries(decant PRIVATE decant::options decant::ui Qt6::Widgets)
+  target_compile_definitions(decant PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
+endif()

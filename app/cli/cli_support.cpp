@@ -1,0 +1,69 @@
+#include "cli/cli_support.h"
+
+#include <iostream>
+#include <memory>
+
+#include "decant/base/error.h"
+
+namespace decant::cli {
+namespace {
+
+// Set by the chosen subcommand's callback; run after parsing so errors map to statuses here.
+struct Pending {
+  Action action;
+  bool json = false;
+};
+Pending& pending() {
+  static Pending p;
+  return p;
+}
+
+}  // namespace
+
+void Bind(CLI::App* command, Action action) {
+  auto json = std::make_shared<bool>(false);
+  command->add_flag("--json", *json, "Print exactly one JSON object on stdout");
+  command->callback([json, action = std::move(action)]() {
+    pending().action = action;
+    pending().json = *json;
+  });
+}
+
+int Run(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kUsageError;
+  }
+  if (!pending().action) {
+    std::cerr << app.help();
+    return kUsageError;
+  }
+  try {
+    const Output out = pending().action();
+    if (pending().json || out.text.empty()) {
+      std::cout << out.json.dump(pending().json ? -1 : 2) << std::endl;
+    } else {
+      std::cout << out.text;
+    }
+    return kOk;
+  } catch (const InputError& e) {
+    std::cerr << "decant-cli: " << e.what() << std::endl;
+    return kBadInput;
+  } catch (const CLI::Error& e) {
+    std::cerr << "decant-cli: " << e.what() << std::endl;
+    return kUsageError;
+  } catch (const std::exception& e) {
+    std::cerr << "decant-cli: internal error: " << e.what() << std::endl;
+    return kInternalError;
+  }
+}
+
+}  // namespace decant::cli

@@ -1,0 +1,31 @@
+// What every decant-cli subcommand shares: the --json contract and exit statuses (DESIGN.md):
+// with --json, exactly one JSON object on stdout; 0 ok, 2 usage error, 3 bad input (message on
+// stderr), 1 internal error.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace decant::cli {
+
+enum ExitStatus : int { kOk = 0, kInternalError = 1, kUsageError = 2, kBadInput = 3 };
+
+// Output of one subcommand: the JSON object, and how to print it for a person.
+struct Output {
+  nlohmann::json json = nlohmann::json::object();
+  std::string text;  // printed without --json; when empty, the JSON is pretty-printed instead
+};
+
+// A subcommand's body. It throws decant::InputError for bad input.
+using Action = std::function<Output()>;
+
+// Registers the flag `--json` on `command` and sets its callback to run `action` and print.
+void Bind(CLI::App* command, Action action);
+
+// Runs the parsed command line; maps exceptions to exit statuses.
+int Run(CLI::App& app, int argc, char** argv);
+
+}  // namespace decant::cli

@@ -1,0 +1,11 @@
+// The subcommands of decant-cli, each registered on the top-level app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace decant::cli {
+
+void AddContainersCommand(CLI::App& app);
+void AddGeometryCommand(CLI::App& app);
+
+}  // namespace decant::cli

@@ -1,0 +1,147 @@
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "cli/cli_support.h"
+#include "cli/commands.h"
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/geometry/container.h"
+#include "decant/geometry/mesh_io.h"
+
+namespace decant::cli {
+namespace {
+
+// --container ID | --mesh FILE [--scale S] [--up z|y], shared by the geometry subcommands.
+struct ContainerChoice {
+  std::string id;
+  std::string mesh;
+  double scale = 1.0;
+  std::string up = "z";
+
+  void AddTo(CLI::App* cmd) {
+    auto* c = cmd->add_option("--container", id, "Built-in container id (see `decant-cli containers`)");
+    auto* m = cmd->add_option("--mesh", mesh, "A closed solid container mesh (OBJ, STL, PLY)");
+    c->excludes(m);
+    cmd->add_option("--scale", scale, "Multiply the mesh's coordinates (0.001 for millimetres)")
+        ->needs(m);
+    cmd->add_option("--up", up, "The mesh's up axis")->check(CLI::IsMember({"z", "y", "Z", "Y"}))->needs(m);
+  }
+
+  geometry::Container Load() const {
+    if (id.empty() == mesh.empty()) throw CLI::ValidationError("give one of --container and --mesh");
+    if (!mesh.empty()) {
+      geometry::MeshLoadOptions load;
+      load.scale = scale;
+      load.up = geometry::ParseUpAxis(up);
+      return geometry::Container::FromMeshFile(mesh, load);
+    }
+    const auto root = FindResourceDir() / "containers";
+    for (auto& definition : geometry::ReadContainerCatalog(root)) {
+      if (definition.id == id) return geometry::Container(std::move(definition));
+    }
+    throw InputError("container '" + id + "': no such built-in container (see `decant-cli containers`)");
+  }
+};
+
+std::string Fixed(double v, int precision) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(precision);
+  out << v;
+  return out.str();
+}
+
+void AddFill(CLI::App* geometry) {
+  CLI::App* cmd = geometry->add_subcommand(
+      "fill", "Volume for a fill height, or fill height for a volume, of an upright container");
+  auto choice = std::make_shared<ContainerChoice>();
+  auto volume_ml = std::make_shared<std::optional<double>>();
+  auto height_m = std::make_shared<std::optional<double>>();
+  choice->AddTo(cmd);
+  auto* v = cmd->add_option("--volume-ml", *volume_ml, "Liquid volume, ml");
+  auto* h = cmd->add_option("--height-m", *height_m, "Fill height above the mesh's lowest point, m");
+  v->excludes(h);
+  Bind(cmd, [choice, volume_ml, height_m]() {
+    if (volume_ml->has_value() == height_m->has_value()) {
+      throw CLI::ValidationError("give one of --volume-ml and --height-m");
+    }
+    const geometry::Container container = choice->Load();
+    const geometry::Cavity& cavity = container.cavity();
+    double volume = 0.0;
+    double height = 0.0;
+    if (volume_ml->has_value()) {
+      volume = **volume_ml;
+      if (!std::isfinite(volume) || volume < 0.0) {
+        throw InputError("--volume-ml " + Fixed(volume, 1) + ": expected a volume >= 0");
+      }
+      if (volume > cavity.capacity_ml()) {
+        throw InputError("--volume-ml " + Fixed(volume, 1) + ": more than the capacity of '" +
+                         container.definition().id + "', " + Fixed(cavity.capacity_ml(), 1) +
+                         " ml (to the lowest rim point, " + Fixed(cavity.rim_height_m(), 4) + " m)");
+      }
+      height = cavity.HeightForVolumeM(volume);
+    } else {
+      height = **height_m;
+      if (!std::isfinite(height) || height < 0.0) {
+        throw InputError("--height-m " + Fixed(height, 4) + ": expected a height >= 0");
+      }
+      if (height > cavity.rim_height_m()) {
+        throw InputError("--height-m " + Fixed(height, 4) + ": above the lowest rim point of '" +
+                         container.definition().id + "' at " + Fixed(cavity.rim_height_m(), 4) +
+                         " m; the liquid would spill");
+      }
+      volume = cavity.VolumeAtHeightMl(height);
+    }
+    Output out;
+    out.json = {{"container", container.definition().id},
+                {"volume_ml", volume},
+                {"height_m", height},
+                {"capacity_ml", cavity.capacity_ml()},
+                {"rim_height_m", cavity.rim_height_m()},
+                {"floor_height_m", cavity.floor_height_m()},
+                {"repairs", container.repairs()}};
+    out.text = container.definition().id + ": " + Fixed(volume, 2) + " ml at " +
+               Fixed(height * 1000.0, 2) + " mm (capacity " + Fixed(cavity.capacity_ml(), 1) +
+               " ml, rim at " + Fixed(cavity.rim_height_m() * 1000.0, 1) + " mm)\n";
+    for (const auto& r : container.repairs()) out.text += "  repaired: " + r + "\n";
+    return out;
+  });
+}
+
+void AddExport(CLI::App* geometry) {
+  CLI::App* cmd = geometry->add_subcommand(
+      "export", "Write a container's solid mesh (and optionally its cavity) to OBJ, STL or PLY");
+  auto choice = std::make_shared<ContainerChoice>();
+  auto out_path = std::make_shared<std::string>();
+  auto cavity_path = std::make_shared<std::string>();
+  choice->AddTo(cmd);
+  cmd->add_option("--out", *out_path, "Output file for the solid (.obj, .stl, .ply)")->required();
+  cmd->add_option("--cavity-out", *cavity_path, "Output file for the closed cavity surface");
+  Bind(cmd, [choice, out_path, cavity_path]() {
+    const geometry::Container container = choice->Load();
+    geometry::SaveMesh(*out_path, container.solid());
+    if (!cavity_path->empty()) geometry::SaveMesh(*cavity_path, container.cavity().surface());
+    Output out;
+    out.json = {{"container", container.definition().id},
+                {"solid", *out_path},
+                {"triangles", container.solid().triangles.size()},
+                {"capacity_ml", container.cavity().capacity_ml()}};
+    if (!cavity_path->empty()) out.json["cavity"] = *cavity_path;
+    out.text = "wrote " + *out_path + " (" + std::to_string(container.solid().triangles.size()) +
+               " triangles)\n";
+    return out;
+  });
+}
+
+}  // namespace
+
+void AddGeometryCommand(CLI::App& app) {
+  CLI::App* geometry = app.add_subcommand("geometry", "Container geometry: fill heights, meshes");
+  geometry->require_subcommand(1);
+  AddFill(geometry);
+  AddExport(geometry);
+}
+
+}  // namespace decant::cli

@@ -1,0 +1,14 @@
+// decant-cli: Decant's headless face. Each subcommand takes --json (see cli_support.h).
+#include <CLI/CLI.hpp>
+
+#include "cli/cli_support.h"
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"decant-cli: pour a chosen amount of liquid from what a robot's cameras see"};
+  app.set_version_flag("--version", std::string("decant-cli ") + DECANT_VERSION);
+  app.require_subcommand(1);
+  decant::cli::AddContainersCommand(app);
+  decant::cli::AddGeometryCommand(app);
+  return decant::cli::Run(app, argc, argv);
+}

@@ -1,0 +1,19 @@
+# Warning and sanitizer flags shared by every Decant target.
+add_library(decant_options INTERFACE)
+add_library(decant::options ALIAS decant_options)
+target_compile_options(decant_options INTERFACE -Wall -Wextra -Wpedantic)
+if(DECANT_SANITIZE)
+  target_compile_options(decant_options INTERFACE -fsanitize=address,undefined
+                                                  -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(decant_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# decant_module(NAME SOURCES... ) is a core module target `decant_NAME`, aliased `decant::NAME`,
+# with its public headers under core/NAME/include.
+function(decant_module name)
+  add_library(decant_${name} STATIC ${ARGN})
+  add_library(decant::${name} ALIAS decant_${name})
+  target_include_directories(decant_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(decant_${name} PRIVATE decant::options)
+  set_target_properties(decant_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

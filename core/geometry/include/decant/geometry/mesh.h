@@ -1,0 +1,56 @@
+// A triangle mesh with Eigen vertices, and the checks and repairs a container mesh needs.
+//
+// Vertices are in metres. Triangles are wound counter-clockwise seen from outside, so a closed
+// mesh has positive signed volume. "Closed" here means every edge is used as often in one
+// direction as in the other: a 2-manifold surface, but also a scanned surface with pinch edges
+// (four triangles on one edge) still bounds a well-defined volume and passes.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace decant::geometry {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+
+  bool empty() const { return triangles.empty(); }
+  Eigen::AlignedBox3d Bounds() const;
+  // Sum of signed tetrahedra from the origin: the enclosed volume of a closed mesh, m^3.
+  double SignedVolume() const;
+  double SurfaceArea() const;
+  // Appends `other`'s vertices and triangles (indices shifted).
+  void Append(const TriangleMesh& other);
+  void FlipOrientation();
+  void Transform(const Eigen::Isometry3d& X);
+};
+
+// How far a mesh is from bounding a volume.
+struct ClosednessReport {
+  std::size_t boundary_edges = 0;     // edges used more often one way than the other
+  std::size_t nonmanifold_edges = 0;  // edges on more than two triangles (pinches, in scans)
+  bool closed() const { return boundary_edges == 0; }
+};
+ClosednessReport CheckClosed(const TriangleMesh& mesh);
+
+// What RepairMesh changed.
+struct RepairReport {
+  std::size_t welded_vertices = 0;        // vertices merged into a neighbour within tolerance
+  std::size_t removed_degenerate = 0;     // zero-area triangles (after welding)
+  std::size_t removed_duplicates = 0;     // triangles listed twice
+  std::size_t removed_unused_vertices = 0;
+  bool flipped = false;                   // whole mesh was inside-out
+  // One line per change, for people.
+  std::vector<std::string> Describe() const;
+};
+
+// Welds vertices closer than `weld_tolerance_m`, drops degenerate and duplicate triangles and
+// unused vertices, and flips an inside-out closed mesh. Never adds geometry.
+RepairReport RepairMesh(TriangleMesh* mesh, double weld_tolerance_m);
+
+}  // namespace decant::geometry

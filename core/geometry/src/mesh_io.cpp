@@ -1,0 +1,198 @@
+#include "decant/geometry/mesh_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <system_error>
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include "decant/base/error.h"
+
+namespace decant::geometry {
+namespace {
+
+std::string Quoted(const std::filesystem::path& path) { return "mesh '" + path.string() + "'"; }
+
+std::string Format(double value, int precision = 3) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(precision);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+UpAxis ParseUpAxis(std::string_view text) {
+  std::string lower(text);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (lower == "z") return UpAxis::kZ;
+  if (lower == "y") return UpAxis::kY;
+  throw InputError("up axis '" + std::string(text) + "': expected 'z' or 'y'");
+}
+
+std::string ToString(UpAxis up) { return up == UpAxis::kZ ? "z" : "y"; }
+
+void MeshLoadOptions::Validate() const {
+  if (!(scale > 0.0 && scale <= 1000.0)) {
+    throw InputError("scale = " + std::to_string(scale) + ": expected 0 < scale <= 1000");
+  }
+  if (!(max_extent_m > 0.0 && max_extent_m <= 100.0)) {
+    throw InputError("max_extent_m = " + std::to_string(max_extent_m) +
+                     ": expected 0 < max_extent_m <= 100");
+  }
+  if (!(weld_tolerance_m >= 0.0 && weld_tolerance_m <= 1e-3)) {
+    throw InputError("weld_tolerance_m = " + std::to_string(weld_tolerance_m) +
+                     ": expected 0 <= weld_tolerance_m <= 0.001");
+  }
+}
+
+LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& options) {
+  options.Validate();
+  if (!std::filesystem::exists(path)) throw InputError(Quoted(path) + ": no such file");
+  if (std::filesystem::is_directory(path)) throw InputError(Quoted(path) + ": is a directory");
+
+  Assimp::Importer importer;
+  // Points and lines are not surfaces: have assimp drop them.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  if (scene == nullptr) {
+    throw InputError(Quoted(path) + ": cannot read: " + importer.GetErrorString());
+  }
+
+  LoadedMesh loaded;
+  TriangleMesh& mesh = loaded.mesh;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    const int offset = static_cast<int>(mesh.vertices.size());
+    for (unsigned i = 0; i < am->mNumVertices; ++i) {
+      const aiVector3D& v = am->mVertices[i];
+      mesh.vertices.emplace_back(v.x, v.y, v.z);
+    }
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                                  offset + static_cast<int>(face.mIndices[1]),
+                                  offset + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  loaded.file_vertices = mesh.vertices.size();
+  loaded.file_triangles = mesh.triangles.size();
+  if (mesh.triangles.empty()) {
+    throw InputError(Quoted(path) + ": empty: the file holds no triangles");
+  }
+  for (const auto& v : mesh.vertices) {
+    if (!v.allFinite()) throw InputError(Quoted(path) + ": a vertex coordinate is not finite");
+  }
+
+  // Units and axes.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  if (options.up == UpAxis::kY) {
+    X.linear() = Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  }
+  for (auto& v : mesh.vertices) v = X * (v * options.scale);
+
+  const Eigen::Vector3d extent = mesh.Bounds().sizes();
+  Eigen::Index axis = 0;
+  const double largest = extent.maxCoeff(&axis);
+  if (largest > options.max_extent_m) {
+    const char* names = "xyz";
+    std::string hint = largest > 1000.0 * options.max_extent_m ? " (try --scale 0.000001)"
+                       : largest > 10.0 * options.max_extent_m ? " (try --scale 0.001)"
+                                                                : " (try --scale 0.01)";
+    throw InputError(Quoted(path) + ": extent " + Format(largest, 1) + " m along " +
+                     names[axis] + "; expected metres" + hint);
+  }
+
+  loaded.repairs = RepairMesh(&mesh, options.weld_tolerance_m);
+  if (mesh.triangles.empty()) {
+    throw InputError(Quoted(path) + ": degenerate: all " + std::to_string(loaded.file_triangles) +
+                     " triangles have zero area");
+  }
+  const Eigen::Vector3d repaired_extent = mesh.Bounds().sizes();
+  if (repaired_extent.minCoeff() < 1e-3) {
+    throw InputError(Quoted(path) + ": degenerate: it is flat (extent " +
+                     Format(repaired_extent.minCoeff() * 1000.0, 3) +
+                     " mm along one axis); a container must enclose a volume");
+  }
+
+  loaded.closedness = CheckClosed(mesh);
+  if (options.require_closed && !loaded.closedness.closed()) {
+    throw InputError(Quoted(path) + ": not watertight: " +
+                     std::to_string(loaded.closedness.boundary_edges) +
+                     " open (boundary) edges after welding; a solid container mesh must be a "
+                     "closed surface");
+  }
+
+  // Lowest point at z = 0.
+  const double z_min = mesh.Bounds().min().z();
+  for (auto& v : mesh.vertices) v.z() -= z_min;
+  return loaded;
+}
+
+void SaveMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const char* format = ext == ".obj"   ? "objnomtl"
+                       : ext == ".stl" ? "stlb"
+                       : ext == ".ply" ? "plyb"
+                                       : nullptr;
+  if (format == nullptr) {
+    throw InputError(Quoted(path) + ": unknown extension '" + ext + "'; expected .obj, .stl or .ply");
+  }
+
+  aiScene scene;
+  scene.mRootNode = new aiNode();
+  scene.mRootNode->mNumMeshes = 1;
+  scene.mRootNode->mMeshes = new unsigned[1]{0};
+  scene.mNumMaterials = 1;
+  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mNumMeshes = 1;
+  auto* am = new aiMesh();
+  scene.mMeshes = new aiMesh*[1]{am};
+  am->mMaterialIndex = 0;
+  am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  am->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
+  am->mVertices = new aiVector3D[am->mNumVertices];
+  for (unsigned i = 0; i < am->mNumVertices; ++i) {
+    const auto& v = mesh.vertices[i];
+    am->mVertices[i] = aiVector3D(static_cast<ai_real>(v.x()), static_cast<ai_real>(v.y()),
+                                  static_cast<ai_real>(v.z()));
+  }
+  am->mNumFaces = static_cast<unsigned>(mesh.triangles.size());
+  am->mFaces = new aiFace[am->mNumFaces];
+  for (unsigned f = 0; f < am->mNumFaces; ++f) {
+    aiFace& face = am->mFaces[f];
+    face.mNumIndices = 3;
+    face.mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(mesh.triangles[f][k]);
+  }
+
+  const std::filesystem::path tmp = path.string() + ".partial";
+  Assimp::Exporter exporter;
+  if (exporter.Export(&scene, format, tmp.string()) != AI_SUCCESS) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError(Quoted(path) + ": cannot write: " + exporter.GetErrorString());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError(Quoted(path) + ": cannot write: " + ec.message());
+  }
+}
+
+}  // namespace decant::geometry

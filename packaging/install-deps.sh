@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that Decant's build, applications and tests need.
+# Idempotent: packages already present are left alone. Runs `apt-get update` itself.
+# Works as root, or as a user with sudo.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build ccache pkg-config git clang-format
+  # core libraries
+  libeigen3-dev libassimp-dev libembree-dev libopencv-dev libpcl-dev nlohmann-json3-dev
+  libcli11-dev
+  # networks (libtorch 1.13, CPU)
+  libtorch-dev
+  # Qt6 GUI, charts and the VTK 3D view
+  qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
+  libvtk9-dev
+  # ROS1 for Baxter (roscpp, rosbag, message generation) and a roscore for integration tests
+  libroscpp-dev librosbag-dev libsensor-msgs-dev libstd-msgs-dev ros-message-generation
+  python3-gencpp ros-core
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth
+)
+
+if [ "$(id -u)" -eq 0 ]; then
+  sudo_cmd=()
+elif command -v sudo >/dev/null 2>&1; then
+  sudo_cmd=(sudo)
+else
+  echo "install-deps: run as root or install sudo" >&2
+  exit 1
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp)
+target_include_directories(decant_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(decant_test_support PUBLIC decant::geometry GTest::gtest GTest::gmock
+                                            PRIVATE decant::options)
+target_compile_definitions(decant_test_support PRIVATE
+  DECANT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  DECANT_TEST_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+
+# decant_test(NAME LABEL SOURCES... [LIBS ...]) is a GoogleTest executable whose tests ctest
+# discovers with the label.
+function(decant_test name label)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE decant_test_support decant::options GTest::gtest_main ${ARG_LIBS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+decant_test(geometry_test unit
+  core/geometry/mesh_test.cpp
+  core/geometry/mesh_io_test.cpp
+  core/geometry/cavity_test.cpp
+  core/geometry/container_test.cpp)
+
+decant_test(cli_test integration app/cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
+add_dependencies(cli_test decant-cli)
+
+if(DECANT_BUILD_GUI)
+  add_subdirectory(ui)
+endif()

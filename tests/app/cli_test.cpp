@@ -1,0 +1,121 @@
+// decant-cli as a user runs it: the JSON contract and exit statuses of DESIGN.md.
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "decant/geometry/container.h"
+#include "support/synthetic_meshes.h"
+#include "support/test_support.h"
+
+namespace decant {
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string out;
+};
+
+Result RunCli(const std::string& args) {
+  const std::string command = std::string(DECANT_CLI_PATH) + " " + args + " 2>/dev/null";
+  Result result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  const int raw = pclose(pipe);
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return result;
+}
+
+nlohmann::json Json(const Result& r) {
+  // Exactly one JSON object: parse must consume all of stdout.
+  return nlohmann::json::parse(r.out);
+}
+
+TEST(Cli, ContainersListsTheFourBuiltIns) {
+  const Result r = RunCli("containers --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = Json(r);
+  ASSERT_EQ(j["containers"].size(), 4u);
+  for (const auto& c : j["containers"]) {
+    for (const char* key : {"id", "name", "capacity_ml", "rim_height_m", "mesh"}) {
+      EXPECT_TRUE(c.contains(key)) << key;
+    }
+    EXPECT_GT(c["capacity_ml"].get<double>(), 300.0);
+  }
+}
+
+TEST(Cli, FillRoundTripsVolumeAndHeight) {
+  const Result by_volume = RunCli("geometry fill --container tan_mug --volume-ml 200 --json");
+  ASSERT_EQ(by_volume.status, 0);
+  const auto v = Json(by_volume);
+  EXPECT_DOUBLE_EQ(v["volume_ml"].get<double>(), 200.0);
+  const double h = v["height_m"].get<double>();
+  EXPECT_GT(h, 0.008);
+  EXPECT_LT(h, v["rim_height_m"].get<double>());
+  const Result by_height = RunCli("geometry fill --container tan_mug --height-m " + std::to_string(h) + " --json");
+  ASSERT_EQ(by_height.status, 0);
+  EXPECT_NEAR(Json(by_height)["volume_ml"].get<double>(), 200.0, 0.01);
+}
+
+TEST(Cli, FillAboveCapacityIsBadInput) {
+  const Result r = RunCli("geometry fill --container small_bowl --volume-ml 5000 --json");
+  EXPECT_EQ(r.status, 3);
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Cli, UsageErrorsAreStatusTwo) {
+  EXPECT_EQ(RunCli("geometry fill --container tan_mug --json").status, 2);  // neither volume nor height
+  EXPECT_EQ(RunCli("geometry fill --container tan_mug --mesh x.obj --volume-ml 1").status, 2);
+  EXPECT_EQ(RunCli("no-such-command").status, 2);
+  EXPECT_EQ(RunCli("").status, 2);
+  EXPECT_EQ(RunCli("containers --help").status, 0);
+  EXPECT_EQ(RunCli("geometry fill --help").status, 0);
+}
+
+TEST(Cli, UnknownContainerAndMissingMeshAreBadInput) {
+  EXPECT_EQ(RunCli("geometry fill --container teapot --volume-ml 10").status, 3);
+  EXPECT_EQ(RunCli("geometry fill --mesh /nonexistent.obj --volume-ml 10").status, 3);
+}
+
+TEST(Cli, FillWorksOnAnUnseenMeshInMillimetresYUp) {
+  testing::TempDir dir;
+  geometry::TriangleMesh cup = testing::SolidCup(64, 0.04, 0.045, 0.006, 0.09);
+  const double capacity_ml = testing::PolygonArea(64, 0.04) * 0.084 * 1e6;
+  for (auto& v : cup.vertices) v = Eigen::Vector3d(v.x(), v.z(), -v.y()) * 1000.0;
+  geometry::SaveMesh(dir / "cup.stl", cup);
+  EXPECT_EQ(RunCli("geometry fill --mesh " + (dir / "cup.stl").string() + " --volume-ml 10").status, 3);
+  const Result r =
+      RunCli("geometry fill --mesh " + (dir / "cup.stl").string() + " --scale 0.001 --up y --volume-ml 100 --json");
+  ASSERT_EQ(r.status, 0);
+  const auto j = Json(r);
+  EXPECT_NEAR(j["capacity_ml"].get<double>(), capacity_ml, 1e-3 * capacity_ml);
+  EXPECT_NEAR(j["height_m"].get<double>(), 0.006 + 100e-6 / testing::PolygonArea(64, 0.04), 1e-4);
+}
+
+TEST(Cli, FillOnRealScansGivesPlausibleCapacity) {
+  const Result r = RunCli("geometry fill --mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
+                          " --volume-ml 100 --json");
+  ASSERT_EQ(r.status, 0);
+  const auto j = Json(r);
+  EXPECT_GT(j["capacity_ml"].get<double>(), 200.0);
+  EXPECT_FALSE(j["repairs"].empty());
+}
+
+TEST(Cli, ExportWritesAMeshThatFillReadsBack) {
+  testing::TempDir dir;
+  const auto out = (dir / "bowl.ply").string();
+  ASSERT_EQ(RunCli("geometry export --container small_bowl --out " + out + " --json").status, 0);
+  const auto container = Json(RunCli("geometry fill --container small_bowl --volume-ml 100 --json"));
+  const auto exported = Json(RunCli("geometry fill --mesh " + out + " --volume-ml 100 --json"));
+  EXPECT_NEAR(exported["capacity_ml"].get<double>(), container["capacity_ml"].get<double>(),
+              1e-3 * container["capacity_ml"].get<double>());
+  EXPECT_NEAR(exported["height_m"].get<double>(), container["height_m"].get<double>(), 1e-4);
+}
+
+}  // namespace
+}  // namespace decant

@@ -1,0 +1,15 @@
+# Qt6 widgets over the core. Built with QT_NO_KEYWORDS: libtorch headers use `slots` as an
+# identifier (DESIGN.md, traps), so Qt code says Q_SIGNALS, Q_SLOTS and Q_EMIT.
+set(CMAKE_AUTOMOC ON)
+add_library(decant_ui STATIC
+  conversions.cpp
+  models/fill_curve.cpp
+  widgets/fill_curve_chart.cpp
+  panels/containers_panel.cpp
+  main_window.cpp)
+add_library(decant::ui ALIAS decant_ui)
+target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
+target_link_libraries(decant_ui
+  PUBLIC Qt6::Widgets Qt6::Charts decant::geometry
+  PRIVATE decant::options)

@@ -1,0 +1,68 @@
+#include "ui/main_window.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QKeySequence>
+#include <QMenuBar>
+#include <QStatusBar>
+#include <QTabWidget>
+
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "ui/panels/containers_panel.h"
+
+namespace decant::ui {
+
+MainWindow::MainWindow(QWidget* parent)
+    : QMainWindow(parent), tabs_(new QTabWidget(this)), containers_(new ContainersPanel(this)) {
+  setWindowTitle(tr("Decant"));
+  setObjectName(QStringLiteral("DecantMainWindow"));
+  tabs_->addTab(containers_, tr("Containers"));
+  tabs_->widget(0)->setObjectName(QStringLiteral("containers"));
+  setCentralWidget(tabs_);
+
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* quit = file->addAction(tr("&Quit"));
+  quit->setShortcut(QKeySequence::Quit);
+  connect(quit, &QAction::triggered, this, &QWidget::close);
+
+  LoadContainers();
+  resize(1100, 640);
+}
+
+void MainWindow::LoadContainers() {
+  std::vector<geometry::Container> containers;
+  QString error;
+  try {
+    for (auto& definition : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+      try {
+        containers.emplace_back(std::move(definition));
+      } catch (const InputError& e) {
+        error += QString::fromStdString(e.what()) + QLatin1Char('\n');
+      }
+    }
+  } catch (const InputError& e) {
+    error = QString::fromStdString(e.what());
+  }
+  const int count = static_cast<int>(containers.size());
+  containers_->SetContainers(std::move(containers), error.trimmed());
+  statusBar()->showMessage(tr("%n container(s) loaded", nullptr, count));
+}
+
+bool MainWindow::ShowPanel(const QString& name) {
+  for (int i = 0; i < tabs_->count(); ++i) {
+    if (tabs_->widget(i)->objectName() == name) {
+      tabs_->setCurrentIndex(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+QStringList MainWindow::panelNames() const {
+  QStringList names;
+  for (int i = 0; i < tabs_->count(); ++i) names << tabs_->widget(i)->objectName();
+  return names;
+}
+
+}  // namespace decant::ui

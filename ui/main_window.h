@@ -1,0 +1,30 @@
+// The main window only assembles panels; panels do the work.
+#pragma once
+
+#include <QMainWindow>
+
+class QTabWidget;
+
+namespace decant::ui {
+
+class ContainersPanel;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+
+  // Shows the panel with this name ("containers"); false if there is none.
+  bool ShowPanel(const QString& name);
+  QStringList panelNames() const;
+  ContainersPanel* containersPanel() const { return containers_; }
+
+ private:
+  void LoadContainers();
+
+  QTabWidget* tabs_;
+  ContainersPanel* containers_;
+};
+
+}  // namespace decant::ui
