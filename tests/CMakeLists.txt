@@ -31,3 +31,8 @@ add_dependencies(cli_test decant-cli)
 if(DECANT_BUILD_GUI)
   add_subdirectory(ui)
 endif()
+
+# Benchmarks are commands, not tests: `build/bin/decant-bench-geometry`.
+find_package(benchmark REQUIRED)
+add_executable(decant-bench-geometry bench/geometry_bench.cpp)
+target_link_libraries(decant-bench-geometry PRIVATE decant::geometry decant::options benchmark::benchmark)
