@@ -6,11 +6,15 @@
 namespace decant::ui {
 
 QColor ToQColor(const geometry::Rgb& rgb) {
-  auto channel = [](double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+  auto channel = [](double v) {
+    return static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
+  };
   return QColor(channel(rgb[0]), channel(rgb[1]), channel(rgb[2]));
 }
 
-QString ToQString(const std::string& text) { return QString::fromStdString(text); }
+QString ToQString(const std::string& text) {
+  return QString::fromStdString(text);
+}
 
 QString FormatMl(double volume_ml, int decimals) {
   return QStringLiteral("%1 ml").arg(volume_ml, 0, 'f', decimals);

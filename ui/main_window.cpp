@@ -61,7 +61,8 @@ bool MainWindow::ShowPanel(const QString& name) {
 
 QStringList MainWindow::panelNames() const {
   QStringList names;
-  for (int i = 0; i < tabs_->count(); ++i) names << tabs_->widget(i)->objectName();
+  for (int i = 0; i < tabs_->count(); ++i)
+    names << tabs_->widget(i)->objectName();
   return names;
 }
 

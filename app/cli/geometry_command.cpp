@@ -21,16 +21,20 @@ struct ContainerChoice {
   std::string up = "z";
 
   void AddTo(CLI::App* cmd) {
-    auto* c = cmd->add_option("--container", id, "Built-in container id (see `decant-cli containers`)");
+    auto* c =
+        cmd->add_option("--container", id, "Built-in container id (see `decant-cli containers`)");
     auto* m = cmd->add_option("--mesh", mesh, "A closed solid container mesh (OBJ, STL, PLY)");
     c->excludes(m);
     cmd->add_option("--scale", scale, "Multiply the mesh's coordinates (0.001 for millimetres)")
         ->needs(m);
-    cmd->add_option("--up", up, "The mesh's up axis")->check(CLI::IsMember({"z", "y", "Z", "Y"}))->needs(m);
+    cmd->add_option("--up", up, "The mesh's up axis")
+        ->check(CLI::IsMember({"z", "y", "Z", "Y"}))
+        ->needs(m);
   }
 
   geometry::Container Load() const {
-    if (id.empty() == mesh.empty()) throw CLI::ValidationError("give one of --container and --mesh");
+    if (id.empty() == mesh.empty())
+      throw CLI::ValidationError("give one of --container and --mesh");
     if (!mesh.empty()) {
       geometry::MeshLoadOptions load;
       load.scale = scale;
@@ -41,7 +45,8 @@ struct ContainerChoice {
     for (auto& definition : geometry::ReadContainerCatalog(root)) {
       if (definition.id == id) return geometry::Container(std::move(definition));
     }
-    throw InputError("container '" + id + "': no such built-in container (see `decant-cli containers`)");
+    throw InputError("container '" + id +
+                     "': no such built-in container (see `decant-cli containers`)");
   }
 };
 
@@ -61,7 +66,8 @@ void AddFill(CLI::App* geometry) {
   auto height_m = std::make_shared<std::optional<double>>();
   choice->AddTo(cmd);
   auto* v = cmd->add_option("--volume-ml", *volume_ml, "Liquid volume, ml");
-  auto* h = cmd->add_option("--height-m", *height_m, "Fill height above the mesh's lowest point, m");
+  auto* h =
+      cmd->add_option("--height-m", *height_m, "Fill height above the mesh's lowest point, m");
   v->excludes(h);
   Bind(cmd, [choice, volume_ml, height_m]() {
     if (volume_ml->has_value() == height_m->has_value()) {
@@ -79,7 +85,8 @@ void AddFill(CLI::App* geometry) {
       if (volume > cavity.capacity_ml()) {
         throw InputError("--volume-ml " + Fixed(volume, 1) + ": more than the capacity of '" +
                          container.definition().id + "', " + Fixed(cavity.capacity_ml(), 1) +
-                         " ml (to the lowest rim point, " + Fixed(cavity.rim_height_m(), 4) + " m)");
+                         " ml (to the lowest rim point, " + Fixed(cavity.rim_height_m(), 4) +
+                         " m)");
       }
       height = cavity.HeightForVolumeM(volume);
     } else {
@@ -105,7 +112,8 @@ void AddFill(CLI::App* geometry) {
     out.text = container.definition().id + ": " + Fixed(volume, 2) + " ml at " +
                Fixed(height * 1000.0, 2) + " mm (capacity " + Fixed(cavity.capacity_ml(), 1) +
                " ml, rim at " + Fixed(cavity.rim_height_m() * 1000.0, 1) + " mm)\n";
-    for (const auto& r : container.repairs()) out.text += "  repaired: " + r + "\n";
+    for (const auto& r : container.repairs())
+      out.text += "  repaired: " + r + "\n";
     return out;
   });
 }

@@ -25,7 +25,8 @@ Result RunCli(const std::string& args) {
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer;
   size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.out.append(buffer.data(), n);
   const int raw = pclose(pipe);
   result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return result;
@@ -57,7 +58,8 @@ TEST(Cli, FillRoundTripsVolumeAndHeight) {
   const double h = v["height_m"].get<double>();
   EXPECT_GT(h, 0.008);
   EXPECT_LT(h, v["rim_height_m"].get<double>());
-  const Result by_height = RunCli("geometry fill --container tan_mug --height-m " + std::to_string(h) + " --json");
+  const Result by_height =
+      RunCli("geometry fill --container tan_mug --height-m " + std::to_string(h) + " --json");
   ASSERT_EQ(by_height.status, 0);
   EXPECT_NEAR(Json(by_height)["volume_ml"].get<double>(), 200.0, 0.01);
 }
@@ -69,7 +71,8 @@ TEST(Cli, FillAboveCapacityIsBadInput) {
 }
 
 TEST(Cli, UsageErrorsAreStatusTwo) {
-  EXPECT_EQ(RunCli("geometry fill --container tan_mug --json").status, 2);  // neither volume nor height
+  EXPECT_EQ(RunCli("geometry fill --container tan_mug --json").status,
+            2);  // neither volume nor height
   EXPECT_EQ(RunCli("geometry fill --container tan_mug --mesh x.obj --volume-ml 1").status, 2);
   EXPECT_EQ(RunCli("no-such-command").status, 2);
   EXPECT_EQ(RunCli("").status, 2);
@@ -86,11 +89,13 @@ TEST(Cli, FillWorksOnAnUnseenMeshInMillimetresYUp) {
   testing::TempDir dir;
   geometry::TriangleMesh cup = testing::SolidCup(64, 0.04, 0.045, 0.006, 0.09);
   const double capacity_ml = testing::PolygonArea(64, 0.04) * 0.084 * 1e6;
-  for (auto& v : cup.vertices) v = Eigen::Vector3d(v.x(), v.z(), -v.y()) * 1000.0;
+  for (auto& v : cup.vertices)
+    v = Eigen::Vector3d(v.x(), v.z(), -v.y()) * 1000.0;
   geometry::SaveMesh(dir / "cup.stl", cup);
-  EXPECT_EQ(RunCli("geometry fill --mesh " + (dir / "cup.stl").string() + " --volume-ml 10").status, 3);
-  const Result r =
-      RunCli("geometry fill --mesh " + (dir / "cup.stl").string() + " --scale 0.001 --up y --volume-ml 100 --json");
+  EXPECT_EQ(RunCli("geometry fill --mesh " + (dir / "cup.stl").string() + " --volume-ml 10").status,
+            3);
+  const Result r = RunCli("geometry fill --mesh " + (dir / "cup.stl").string() +
+                          " --scale 0.001 --up y --volume-ml 100 --json");
   ASSERT_EQ(r.status, 0);
   const auto j = Json(r);
   EXPECT_NEAR(j["capacity_ml"].get<double>(), capacity_ml, 1e-3 * capacity_ml);
@@ -98,8 +103,9 @@ TEST(Cli, FillWorksOnAnUnseenMeshInMillimetresYUp) {
 }
 
 TEST(Cli, FillOnRealScansGivesPlausibleCapacity) {
-  const Result r = RunCli("geometry fill --mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
-                          " --volume-ml 100 --json");
+  const Result r =
+      RunCli("geometry fill --mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
+             " --volume-ml 100 --json");
   ASSERT_EQ(r.status, 0);
   const auto j = Json(r);
   EXPECT_GT(j["capacity_ml"].get<double>(), 200.0);
@@ -110,7 +116,8 @@ TEST(Cli, ExportWritesAMeshThatFillReadsBack) {
   testing::TempDir dir;
   const auto out = (dir / "bowl.ply").string();
   ASSERT_EQ(RunCli("geometry export --container small_bowl --out " + out + " --json").status, 0);
-  const auto container = Json(RunCli("geometry fill --container small_bowl --volume-ml 100 --json"));
+  const auto container =
+      Json(RunCli("geometry fill --container small_bowl --volume-ml 100 --json"));
   const auto exported = Json(RunCli("geometry fill --mesh " + out + " --volume-ml 100 --json"));
   EXPECT_NEAR(exported["capacity_ml"].get<double>(), container["capacity_ml"].get<double>(),
               1e-3 * container["capacity_ml"].get<double>());

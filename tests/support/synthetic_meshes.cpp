@@ -5,7 +5,9 @@
 
 namespace decant::testing {
 
-double PolygonArea(int n, double r) { return 0.5 * n * r * r * std::sin(2.0 * M_PI / n); }
+double PolygonArea(int n, double r) {
+  return 0.5 * n * r * r * std::sin(2.0 * M_PI / n);
+}
 
 geometry::TriangleMesh RevolvedNgon(const std::vector<std::array<double, 2>>& rz, int n) {
   geometry::TriangleMesh mesh;
@@ -51,7 +53,9 @@ double FrustumVolume(int n, double r0, double r1, double height) {
 }
 
 namespace {
-double BowlRadius(double R, double z) { return std::sqrt(std::max(0.0, R * R - (R - z) * (R - z))); }
+double BowlRadius(double R, double z) {
+  return std::sqrt(std::max(0.0, R * R - (R - z) * (R - z)));
+}
 }  // namespace
 
 geometry::TriangleMesh SphericalBowl(int n, int rings, double R, double depth) {
@@ -79,7 +83,8 @@ double SphericalBowlVolume(int n, int rings, double R, double depth, double h) {
 
 geometry::TriangleMesh SolidCup(int n, double r_in, double r_out, double bottom, double rim) {
   // Up the outside, over the rim, down the inside.
-  return RevolvedNgon({{0, 0}, {r_out, 0}, {r_out, rim}, {r_in, rim}, {r_in, bottom}, {0, bottom}}, n);
+  return RevolvedNgon({{0, 0}, {r_out, 0}, {r_out, rim}, {r_in, rim}, {r_in, bottom}, {0, bottom}},
+                      n);
 }
 
 }  // namespace decant::testing

@@ -5,17 +5,23 @@
 
 namespace decant::testing {
 
-std::filesystem::path TestDataDir() { return DECANT_TEST_DATA_DIR; }
-std::filesystem::path ResourceDir() { return DECANT_TEST_RESOURCE_DIR; }
+std::filesystem::path TestDataDir() {
+  return DECANT_TEST_DATA_DIR;
+}
+std::filesystem::path ResourceDir() {
+  return DECANT_TEST_RESOURCE_DIR;
+}
 
 TempDir::TempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = info != nullptr ? std::string(info->test_suite_name()) + "." + info->name() : "decant";
+  std::string name =
+      info != nullptr ? std::string(info->test_suite_name()) + "." + info->name() : "decant";
   for (char& c : name) {
     if (c == '/') c = '_';
   }
   std::random_device rd;
-  path_ = std::filesystem::temp_directory_path() / ("decant-test-" + name + "-" + std::to_string(rd()));
+  path_ =
+      std::filesystem::temp_directory_path() / ("decant-test-" + name + "-" + std::to_string(rd()));
   std::filesystem::create_directories(path_);
 }
 

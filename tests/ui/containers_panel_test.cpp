@@ -33,7 +33,8 @@ class ContainersPanelTest : public QObject {
       QCOMPARE(static_cast<int>(curve.size()), 50);
       QCOMPARE(curve.front().volume_ml, 0.0);
       QVERIFY(qAbs(curve.back().volume_ml - c.cavity().capacity_ml()) < 1e-9);
-      for (size_t i = 1; i < curve.size(); ++i) QVERIFY(curve[i].volume_ml >= curve[i - 1].volume_ml);
+      for (size_t i = 1; i < curve.size(); ++i)
+        QVERIFY(curve[i].volume_ml >= curve[i - 1].volume_ml);
     }
   }
 
@@ -69,7 +70,8 @@ class ContainersPanelTest : public QObject {
     panel.show();
     QCOMPARE(panel.table()->rowCount(), 0);
     bool found = false;
-    for (auto* label : panel.findChildren<QLabel*>()) found |= label->text().contains(QStringLiteral("x.obj"));
+    for (auto* label : panel.findChildren<QLabel*>())
+      found |= label->text().contains(QStringLiteral("x.obj"));
     QVERIFY(found);
   }
 };

@@ -32,9 +32,11 @@ class MainWindowTest : public QObject {
     QVERIFY(!image.isNull());
     QSet<QRgb> colours;
     for (int y = 0; y < image.height(); y += 7) {
-      for (int x = 0; x < image.width(); x += 7) colours.insert(image.pixel(x, y));
+      for (int x = 0; x < image.width(); x += 7)
+        colours.insert(image.pixel(x, y));
     }
-    QVERIFY2(colours.size() > 20, qPrintable(QStringLiteral("only %1 colours").arg(colours.size())));
+    QVERIFY2(colours.size() > 20,
+             qPrintable(QStringLiteral("only %1 colours").arg(colours.size())));
 
     QVERIFY(window.close());
     QVERIFY(!window.isVisible());

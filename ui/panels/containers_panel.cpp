@@ -31,7 +31,8 @@ ContainersPanel::ContainersPanel(QWidget* parent)
       volume_(new QDoubleSpinBox(this)),
       height_(new QLabel(this)),
       message_(new QLabel(this)) {
-  table_->setHorizontalHeaderLabels({tr("id"), tr("name"), tr("role"), tr("capacity"), tr("rim height")});
+  table_->setHorizontalHeaderLabels(
+      {tr("id"), tr("name"), tr("role"), tr("capacity"), tr("rim height")});
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
@@ -63,7 +64,8 @@ ContainersPanel::ContainersPanel(QWidget* parent)
   connect(volume_, &QDoubleSpinBox::valueChanged, this, &ContainersPanel::UpdateHeight);
 }
 
-void ContainersPanel::SetContainers(std::vector<geometry::Container> containers, const QString& error) {
+void ContainersPanel::SetContainers(std::vector<geometry::Container> containers,
+                                    const QString& error) {
   containers_ = std::move(containers);
   table_->setRowCount(static_cast<int>(containers_.size()));
   for (int row = 0; row < static_cast<int>(containers_.size()); ++row) {
@@ -72,7 +74,9 @@ void ContainersPanel::SetContainers(std::vector<geometry::Container> containers,
     table_->setItem(row, 1, Cell(ToQString(c.definition().name)));
     table_->setItem(row, 2, Cell(ToQString(c.definition().role)));
     table_->setItem(row, 3, Cell(FormatMl(c.cavity().capacity_ml()), true));
-    table_->setItem(row, 4, Cell(QStringLiteral("%1 mm").arg(c.cavity().rim_height_m() * 1000.0, 0, 'f', 1), true));
+    table_->setItem(
+        row, 4,
+        Cell(QStringLiteral("%1 mm").arg(c.cavity().rim_height_m() * 1000.0, 0, 'f', 1), true));
     table_->item(row, 0)->setData(Qt::DecorationRole, ToQColor(c.definition().colours.outer));
   }
   message_->setVisible(!error.isEmpty());

@@ -8,7 +8,10 @@
 namespace decant::ui {
 
 FillCurveChart::FillCurveChart(QWidget* parent)
-    : QChartView(parent), series_(new QLineSeries), x_axis_(new QValueAxis), y_axis_(new QValueAxis) {
+    : QChartView(parent),
+      series_(new QLineSeries),
+      x_axis_(new QValueAxis),
+      y_axis_(new QValueAxis) {
   auto* chart = new QChart;
   chart->legend()->hide();
   chart->addSeries(series_);
@@ -44,6 +47,8 @@ void FillCurveChart::SetCurve(const QString& title, const std::vector<FillCurveP
   chart()->setTitle(title);
 }
 
-int FillCurveChart::pointCount() const { return static_cast<int>(series_->count()); }
+int FillCurveChart::pointCount() const {
+  return static_cast<int>(series_->count());
+}
 
 }  // namespace decant::ui

@@ -17,7 +17,8 @@ class FillCurveChart : public QChartView {
  public:
   explicit FillCurveChart(QWidget* parent = nullptr);
 
-  void SetCurve(const QString& title, const std::vector<FillCurvePoint>& points, const QColor& colour);
+  void SetCurve(const QString& title, const std::vector<FillCurvePoint>& points,
+                const QColor& colour);
   int pointCount() const;
 
  private:

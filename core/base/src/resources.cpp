@@ -23,7 +23,8 @@ std::filesystem::path FindResourceDir() {
   }
   const fs::path source = DECANT_SOURCE_RESOURCE_DIR;
   if (fs::is_directory(source)) return source;
-  throw InputError("cannot find Decant's resources: set DECANT_RESOURCES to the 'resources' folder");
+  throw InputError(
+      "cannot find Decant's resources: set DECANT_RESOURCES to the 'resources' folder");
 }
 
 }  // namespace decant

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <tuple>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 #include "decant/base/error.h"
@@ -27,7 +27,8 @@ struct ClipVertex {
 int ClipTriangle(const std::array<Eigen::Vector3d, 3>& t, const Plane& plane,
                  std::array<ClipVertex, 4>* out) {
   std::array<double, 3> d;
-  for (int k = 0; k < 3; ++k) d[k] = plane.SignedDistance(t[k]);
+  for (int k = 0; k < 3; ++k)
+    d[k] = plane.SignedDistance(t[k]);
   int n = 0;
   for (int k = 0; k < 3; ++k) {
     const int next = (k + 1) % 3;
@@ -37,8 +38,8 @@ int ClipTriangle(const std::array<Eigen::Vector3d, 3>& t, const Plane& plane,
     if (in_k != in_next) {
       // Interpolate from the endpoint with the smaller address-independent key so that both
       // triangles sharing the edge compute the same point.
-      const bool forward = std::tie(t[k].x(), t[k].y(), t[k].z()) <
-                           std::tie(t[next].x(), t[next].y(), t[next].z());
+      const bool forward =
+          std::tie(t[k].x(), t[k].y(), t[k].z()) < std::tie(t[next].x(), t[next].y(), t[next].z());
       const Eigen::Vector3d& a = forward ? t[k] : t[next];
       const Eigen::Vector3d& b = forward ? t[next] : t[k];
       const double da = forward ? d[k] : d[next];
@@ -71,7 +72,8 @@ double ClippedVolume6(const std::array<Eigen::Vector3d, 3>& t, const Plane& plan
   std::array<ClipVertex, 4> poly;
   const int n = ClipTriangle(t, plane, &poly);
   double six_v = 0.0;
-  for (int k = 1; k + 1 < n; ++k) six_v += SignedTetra6(o, poly[0].p, poly[k].p, poly[k + 1].p);
+  for (int k = 1; k + 1 < n; ++k)
+    six_v += SignedTetra6(o, poly[0].p, poly[k].p, poly[k + 1].p);
   return six_v;
 }
 
@@ -79,7 +81,8 @@ class UnionFind {
  public:
   explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
   int Find(int x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    while (parent_[x] != x)
+      x = parent_[x] = parent_[parent_[x]];
     return x;
   }
   void Union(int a, int b) {
@@ -126,7 +129,8 @@ class SolidSlicer {
     UnionFind pieces(n);
     for (const auto& e : edges_) {
       if (e.z_low >= h) continue;
-      for (int other : e.others) pieces.Union(e.first, other);
+      for (int other : e.others)
+        pieces.Union(e.first, other);
     }
     std::unordered_map<int, double> volume6;
     for (int f = 0; f < n; ++f) {
@@ -140,7 +144,8 @@ class SolidSlicer {
     }
     if (roots != nullptr) {
       roots->resize(n);
-      for (int f = 0; f < n; ++f) (*roots)[f] = pieces.Find(f);
+      for (int f = 0; f < n; ++f)
+        (*roots)[f] = pieces.Find(f);
     }
     return best;
   }
@@ -170,7 +175,8 @@ double VolumeBelow(const TriangleMesh& surface, const Plane& plane) {
   if (surface.empty()) return 0.0;
   const Eigen::Vector3d o = ApexOnPlane(surface, plane);
   double six_v = 0.0;
-  for (const auto& t : surface.triangles) six_v += ClippedVolume6(Corners(surface, t), plane, o);
+  for (const auto& t : surface.triangles)
+    six_v += ClippedVolume6(Corners(surface, t), plane, o);
   return six_v / 6.0;
 }
 
@@ -197,7 +203,8 @@ Cavity::Cavity(TriangleMesh surface, std::vector<Eigen::Vector3d> rim_points)
   }
   if (rim_points_.empty()) throw InputError("cavity has no rim points");
   rim_height_m_ = std::numeric_limits<double>::infinity();
-  for (const auto& p : rim_points_) rim_height_m_ = std::min(rim_height_m_, p.z());
+  for (const auto& p : rim_points_)
+    rim_height_m_ = std::min(rim_height_m_, p.z());
   floor_height_m_ = surface_.Bounds().min().z();
   capacity_ml_ = VolumeBelow(surface_, Plane::Horizontal(rim_height_m_)) * kCubicMetresToMl;
   if (!(capacity_ml_ > 0.0)) {
@@ -219,7 +226,9 @@ Cavity Cavity::FromSolid(const TriangleMesh& solid, const CavityExtractionOption
   const double z0 = box.min().z();
   const double z1 = box.max().z();
   const double min_volume_m3 = options.min_volume_ml * kMlToCubicMetres;
-  auto has_cavity = [&](double h) { return -slicer.MostNegativePiece(h).volume_m3 >= min_volume_m3; };
+  auto has_cavity = [&](double h) {
+    return -slicer.MostNegativePiece(h).volume_m3 >= min_volume_m3;
+  };
 
   int highest = -1;
   for (int k = options.coarse_levels - 1; k >= 1; --k) {
@@ -265,7 +274,8 @@ Cavity Cavity::FromSolid(const TriangleMesh& solid, const CavityExtractionOption
     for (int k = 0; k < n; ++k) {
       const ClipVertex& a = poly[k];
       const ClipVertex& b = poly[(k + 1) % n];
-      if (a.on_plane && b.on_plane && (a.p - b.p).squaredNorm() > 0.0) cap_edges.emplace_back(a.p, b.p);
+      if (a.on_plane && b.on_plane && (a.p - b.p).squaredNorm() > 0.0)
+        cap_edges.emplace_back(a.p, b.p);
     }
   }
   if (cap_edges.empty()) throw InputError("no cavity: the inside surface has no opening");
@@ -315,14 +325,16 @@ double Cavity::HeightForVolumeM(double volume_ml) const {
 std::vector<double> Cavity::FillHeightTable(std::span<const double> volumes_ml) const {
   std::vector<double> heights;
   heights.reserve(volumes_ml.size());
-  for (double v : volumes_ml) heights.push_back(HeightForVolumeM(v));
+  for (double v : volumes_ml)
+    heights.push_back(HeightForVolumeM(v));
   return heights;
 }
 
 Plane Cavity::SpillPlane(const Eigen::Vector3d& up_R) const {
   const Eigen::Vector3d n = up_R.normalized();
   double lowest = std::numeric_limits<double>::infinity();
-  for (const auto& p : rim_points_) lowest = std::min(lowest, n.dot(p));
+  for (const auto& p : rim_points_)
+    lowest = std::min(lowest, n.dot(p));
   return Plane{n, lowest};
 }
 

@@ -145,7 +145,8 @@ TriangleMesh GenerateHandle(const RevolutionProfile& p, const HandleSpec& h) {
   for (int i = 0; i <= kAlong; ++i) {
     const double phi = -M_PI / 2.0 + M_PI * i / kAlong;
     const double x0 = x_low + (x_high - x_low) * 0.5 * (std::sin(phi) + 1.0);
-    const Eigen::Vector3d c(x0 + h.reach_m * std::cos(phi), 0.0, h.centre_height_m + b * std::sin(phi));
+    const Eigen::Vector3d c(x0 + h.reach_m * std::cos(phi), 0.0,
+                            h.centre_height_m + b * std::sin(phi));
     const Eigen::Vector3d tangent =
         Eigen::Vector3d(-h.reach_m * std::sin(phi) + 0.5 * (x_high - x_low) * std::cos(phi), 0.0,
                         b * std::cos(phi))
@@ -154,7 +155,8 @@ TriangleMesh GenerateHandle(const RevolutionProfile& p, const HandleSpec& h) {
     centres.push_back(c);
     for (int j = 0; j < kAround; ++j) {
       const double psi = 2.0 * M_PI * j / kAround;
-      tube.vertices.push_back(c + r * (std::cos(psi) * normal + std::sin(psi) * Eigen::Vector3d::UnitY()));
+      tube.vertices.push_back(
+          c + r * (std::cos(psi) * normal + std::sin(psi) * Eigen::Vector3d::UnitY()));
     }
   }
   for (int i = 0; i < kAlong; ++i) {
@@ -181,7 +183,8 @@ TriangleMesh GenerateHandle(const RevolutionProfile& p, const HandleSpec& h) {
   }
   if (tube.SignedVolume() < 0.0) tube.FlipOrientation();
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(h.azimuth_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.linear() =
+      Eigen::AngleAxisd(h.azimuth_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   tube.Transform(X);
   return tube;
 }
@@ -231,7 +234,8 @@ Built Build(const ContainerDefinition& d) {
     return built;
   }
   DECANT_DEMAND(d.mesh.has_value());
-  const std::filesystem::path file = d.directory.empty() ? d.mesh->file : d.directory / d.mesh->file;
+  const std::filesystem::path file =
+      d.directory.empty() ? d.mesh->file : d.directory / d.mesh->file;
   LoadedMesh loaded = LoadMesh(file, d.mesh->load);
   built.repairs = loaded.repairs.Describe();
   if (loaded.closedness.nonmanifold_edges > 0) {
@@ -263,7 +267,8 @@ void RevolutionProfile::Validate(const std::string& where) const {
   if (inner.size() < 2) {
     throw InputError(where + ": inner: expected at least two [height_m, radius_m] pairs");
   }
-  Require(inner.front()[0] == 0.0, where, "inner[0] height", inner.front()[0], "0 (the inside of the bottom)");
+  Require(inner.front()[0] == 0.0, where, "inner[0] height", inner.front()[0],
+          "0 (the inside of the bottom)");
   for (std::size_t i = 0; i < inner.size(); ++i) {
     const std::string name = "inner[" + std::to_string(i) + "]";
     Require(std::isfinite(inner[i][1]) && inner[i][1] >= 0.0 && inner[i][1] <= 0.5, where,
@@ -318,7 +323,8 @@ ContainerDefinition ReadContainerDefinition(const std::filesystem::path& dir) {
     d.colours.outer = c.Colour("outer", d.colours.outer);
     d.colours.inner = c.Colour("inner", d.colours.inner);
   }
-  if (f.Has("profile") == f.Has("mesh")) f.Fail("profile|mesh", "exactly one of 'profile' and 'mesh'");
+  if (f.Has("profile") == f.Has("mesh"))
+    f.Fail("profile|mesh", "exactly one of 'profile' and 'mesh'");
   if (f.Has("profile")) {
     d.profile = ParseProfile(f.Object("profile"));
   } else {
@@ -358,8 +364,10 @@ TriangleMesh GenerateSolid(const RevolutionProfile& p) {
   std::vector<std::array<double, 2>> polyline;  // (radius, height)
   polyline.push_back({0.0, 0.0});
   polyline.push_back({p.foot_radius_m > 0.0 ? p.foot_radius_m : p.inner.front()[1] + w, 0.0});
-  for (const auto& [h, r] : p.inner) polyline.push_back({r + w, b + h});
-  for (auto it = p.inner.rbegin(); it != p.inner.rend(); ++it) polyline.push_back({(*it)[1], b + (*it)[0]});
+  for (const auto& [h, r] : p.inner)
+    polyline.push_back({r + w, b + h});
+  for (auto it = p.inner.rbegin(); it != p.inner.rend(); ++it)
+    polyline.push_back({(*it)[1], b + (*it)[0]});
   if (p.inner.front()[1] > 0.0) polyline.push_back({0.0, b});
   TriangleMesh solid = Revolve(polyline, p.segments);
   if (p.handle) solid.Append(GenerateHandle(p, *p.handle));
@@ -371,7 +379,8 @@ Cavity GenerateCavity(const RevolutionProfile& p) {
   const double b = p.bottom_thickness_m;
   std::vector<std::array<double, 2>> polyline;
   if (p.inner.front()[1] > 0.0) polyline.push_back({0.0, b});
-  for (const auto& [h, r] : p.inner) polyline.push_back({r, b + h});
+  for (const auto& [h, r] : p.inner)
+    polyline.push_back({r, b + h});
   polyline.push_back({0.0, p.rim_height_m()});
   TriangleMesh surface = Revolve(polyline, p.segments);
   std::vector<Eigen::Vector3d> rim;

@@ -20,23 +20,23 @@ struct EdgeKey {
 
 struct EdgeKeyHash {
   std::size_t operator()(const EdgeKey& e) const noexcept {
-    return std::hash<std::uint64_t>()((static_cast<std::uint64_t>(static_cast<std::uint32_t>(e.a))
-                                       << 32) |
-                                      static_cast<std::uint32_t>(e.b));
+    return std::hash<std::uint64_t>()(
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(e.a)) << 32) |
+        static_cast<std::uint32_t>(e.b));
   }
 };
 
 double TriangleArea(const TriangleMesh& m, const Eigen::Vector3i& t) {
-  return 0.5 * (m.vertices[t[1]] - m.vertices[t[0]])
-                   .cross(m.vertices[t[2]] - m.vertices[t[0]])
-                   .norm();
+  return 0.5 *
+         (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
 }
 
 }  // namespace
 
 Eigen::AlignedBox3d TriangleMesh::Bounds() const {
   Eigen::AlignedBox3d box;
-  for (const auto& v : vertices) box.extend(v);
+  for (const auto& v : vertices)
+    box.extend(v);
   return box;
 }
 
@@ -54,7 +54,8 @@ double TriangleMesh::SignedVolume() const {
 
 double TriangleMesh::SurfaceArea() const {
   double area = 0.0;
-  for (const auto& t : triangles) area += TriangleArea(*this, t);
+  for (const auto& t : triangles)
+    area += TriangleArea(*this, t);
   return area;
 }
 
@@ -62,15 +63,18 @@ void TriangleMesh::Append(const TriangleMesh& other) {
   const int offset = static_cast<int>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles) triangles.emplace_back(t.array() + offset);
+  for (const auto& t : other.triangles)
+    triangles.emplace_back(t.array() + offset);
 }
 
 void TriangleMesh::FlipOrientation() {
-  for (auto& t : triangles) std::swap(t[1], t[2]);
+  for (auto& t : triangles)
+    std::swap(t[1], t[2]);
 }
 
 void TriangleMesh::Transform(const Eigen::Isometry3d& X) {
-  for (auto& v : vertices) v = X * v;
+  for (auto& v : vertices)
+    v = X * v;
 }
 
 ClosednessReport CheckClosed(const TriangleMesh& mesh) {
@@ -96,7 +100,8 @@ ClosednessReport CheckClosed(const TriangleMesh& mesh) {
 
 std::vector<std::string> RepairReport::Describe() const {
   std::vector<std::string> lines;
-  if (welded_vertices > 0) lines.push_back("welded " + std::to_string(welded_vertices) + " vertices");
+  if (welded_vertices > 0)
+    lines.push_back("welded " + std::to_string(welded_vertices) + " vertices");
   if (removed_degenerate > 0) {
     lines.push_back("removed " + std::to_string(removed_degenerate) + " zero-area triangles");
   }

@@ -8,17 +8,19 @@
 #include <sstream>
 #include <system_error>
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include "decant/base/error.h"
 
 namespace decant::geometry {
 namespace {
 
-std::string Quoted(const std::filesystem::path& path) { return "mesh '" + path.string() + "'"; }
+std::string Quoted(const std::filesystem::path& path) {
+  return "mesh '" + path.string() + "'";
+}
 
 std::string Format(double value, int precision = 3) {
   std::ostringstream out;
@@ -39,7 +41,9 @@ UpAxis ParseUpAxis(std::string_view text) {
   throw InputError("up axis '" + std::string(text) + "': expected 'z' or 'y'");
 }
 
-std::string ToString(UpAxis up) { return up == UpAxis::kZ ? "z" : "y"; }
+std::string ToString(UpAxis up) {
+  return up == UpAxis::kZ ? "z" : "y";
+}
 
 void MeshLoadOptions::Validate() const {
   if (!(scale > 0.0 && scale <= 1000.0)) {
@@ -62,10 +66,11 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
 
   Assimp::Importer importer;
   // Points and lines are not surfaces: have assimp drop them.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                         aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (scene == nullptr) {
     throw InputError(Quoted(path) + ": cannot read: " + importer.GetErrorString());
   }
@@ -101,7 +106,8 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
   if (options.up == UpAxis::kY) {
     X.linear() = Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
   }
-  for (auto& v : mesh.vertices) v = X * (v * options.scale);
+  for (auto& v : mesh.vertices)
+    v = X * (v * options.scale);
 
   const Eigen::Vector3d extent = mesh.Bounds().sizes();
   Eigen::Index axis = 0;
@@ -110,9 +116,9 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
     const char* names = "xyz";
     std::string hint = largest > 1000.0 * options.max_extent_m ? " (try --scale 0.000001)"
                        : largest > 10.0 * options.max_extent_m ? " (try --scale 0.001)"
-                                                                : " (try --scale 0.01)";
-    throw InputError(Quoted(path) + ": extent " + Format(largest, 1) + " m along " +
-                     names[axis] + "; expected metres" + hint);
+                                                               : " (try --scale 0.01)";
+    throw InputError(Quoted(path) + ": extent " + Format(largest, 1) + " m along " + names[axis] +
+                     "; expected metres" + hint);
   }
 
   loaded.repairs = RepairMesh(&mesh, options.weld_tolerance_m);
@@ -129,15 +135,16 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
 
   loaded.closedness = CheckClosed(mesh);
   if (options.require_closed && !loaded.closedness.closed()) {
-    throw InputError(Quoted(path) + ": not watertight: " +
-                     std::to_string(loaded.closedness.boundary_edges) +
+    throw InputError(Quoted(path) +
+                     ": not watertight: " + std::to_string(loaded.closedness.boundary_edges) +
                      " open (boundary) edges after welding; a solid container mesh must be a "
                      "closed surface");
   }
 
   // Lowest point at z = 0.
   const double z_min = mesh.Bounds().min().z();
-  for (auto& v : mesh.vertices) v.z() -= z_min;
+  for (auto& v : mesh.vertices)
+    v.z() -= z_min;
   return loaded;
 }
 
@@ -150,7 +157,8 @@ void SaveMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
                        : ext == ".ply" ? "plyb"
                                        : nullptr;
   if (format == nullptr) {
-    throw InputError(Quoted(path) + ": unknown extension '" + ext + "'; expected .obj, .stl or .ply");
+    throw InputError(Quoted(path) + ": unknown extension '" + ext +
+                     "'; expected .obj, .stl or .ply");
   }
 
   aiScene scene;
@@ -158,10 +166,10 @@ void SaveMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
   scene.mRootNode->mNumMeshes = 1;
   scene.mRootNode->mMeshes = new unsigned[1]{0};
   scene.mNumMaterials = 1;
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene.mNumMeshes = 1;
   auto* am = new aiMesh();
-  scene.mMeshes = new aiMesh*[1]{am};
+  scene.mMeshes = new aiMesh* [1] { am };
   am->mMaterialIndex = 0;
   am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
   am->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
@@ -177,7 +185,8 @@ void SaveMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
     aiFace& face = am->mFaces[f];
     face.mNumIndices = 3;
     face.mIndices = new unsigned[3];
-    for (int k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(mesh.triangles[f][k]);
+    for (int k = 0; k < 3; ++k)
+      face.mIndices[k] = static_cast<unsigned>(mesh.triangles[f][k]);
   }
 
   const std::filesystem::path tmp = path.string() + ".partial";

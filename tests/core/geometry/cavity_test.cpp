@@ -24,7 +24,9 @@ std::vector<Eigen::Vector3d> TopRing(const TriangleMesh& mesh) {
   return ring;
 }
 
-Cavity CavityOf(const TriangleMesh& closed) { return Cavity(closed, TopRing(closed)); }
+Cavity CavityOf(const TriangleMesh& closed) {
+  return Cavity(closed, TopRing(closed));
+}
 
 // The accuracy the issue asks for: within 0.1 % of capacity, against the exact volume of the
 // tessellated shape.
@@ -79,7 +81,8 @@ TEST(VolumeBelow, TiltedPlaneThroughCylinderAxisIsAreaTimesAxisHeight) {
   const double capacity = PolygonArea(n, r) * (z1 - z0);
   for (double tilt_deg : {5.0, 20.0, 35.0, 45.0}) {
     const double tilt = tilt_deg * M_PI / 180.0;
-    const Eigen::Vector3d normal(std::sin(tilt) * std::cos(0.3), std::sin(tilt) * std::sin(0.3), std::cos(tilt));
+    const Eigen::Vector3d normal(std::sin(tilt) * std::cos(0.3), std::sin(tilt) * std::sin(0.3),
+                                 std::cos(tilt));
     const double hc = 0.06;
     EXPECT_NEAR(VolumeBelow(prism, Plane::Through(Eigen::Vector3d(0, 0, hc), normal)),
                 PolygonArea(n, r) * (hc - z0), kRelativeTolerance * capacity * 1e-3)
@@ -114,14 +117,17 @@ TEST(VolumeBelow, PropertiesMonotoneInHeightAndInvariantUnderRotation) {
     last = v;
   }
   // Rotating the mesh and the plane together keeps the volume.
-  const Plane plane = Plane::Through(Eigen::Vector3d(0.01, 0, 0.03), Eigen::Vector3d(0.2, -0.1, 1.0));
+  const Plane plane =
+      Plane::Through(Eigen::Vector3d(0.01, 0, 0.03), Eigen::Vector3d(0.2, -0.1, 1.0));
   const double v = VolumeBelow(bowl, plane);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1.0, -0.2).normalized()).toRotationMatrix();
+  X.linear() =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1.0, -0.2).normalized()).toRotationMatrix();
   X.translation() = Eigen::Vector3d(0.5, 0.2, 0.7);
   TriangleMesh moved = bowl;
   moved.Transform(X);
-  const Plane moved_plane{X.linear() * plane.normal, plane.offset + (X.linear() * plane.normal).dot(X.translation())};
+  const Plane moved_plane{X.linear() * plane.normal,
+                          plane.offset + (X.linear() * plane.normal).dot(X.translation())};
   EXPECT_NEAR(VolumeBelow(moved, moved_plane), v, 1e-12);
 }
 
@@ -130,7 +136,8 @@ TEST(Cavity, HeightForVolumeInvertsVolumeAtHeight) {
   const Cavity cup = CavityOf(testing::Frustum(96, 0.035, 0.042, 0.008, 0.1));
   for (const Cavity* cavity : {&bowl, &cup}) {
     for (double f : {0.0, 0.01, 0.2, 0.5, 0.77, 0.99, 1.0}) {
-      const double h = cavity->floor_height_m() + f * (cavity->rim_height_m() - cavity->floor_height_m());
+      const double h =
+          cavity->floor_height_m() + f * (cavity->rim_height_m() - cavity->floor_height_m());
       const double v = cavity->VolumeAtHeightMl(h);
       EXPECT_NEAR(cavity->HeightForVolumeM(v), h, 1e-4) << "within 0.1 mm at f = " << f;
       EXPECT_NEAR(cavity->HeightForVolumeM(v), h, 1e-7) << "and in fact far better";
@@ -159,8 +166,8 @@ TEST(Cavity, TiltedCapacityOfCylinderMatchesClosedForm) {
     const double a = a_deg * M_PI / 180.0;
     ASSERT_LE(2 * r * std::tan(a), depth);
     const Eigen::Vector3d up_R(-std::sin(a), 0.0, std::cos(a));
-    EXPECT_NEAR(cavity.CapacityWhenTiltedMl(up_R), PolygonArea(n, r) * (depth - r * std::tan(a)) * kCubicMetresToMl,
-                1e-6)
+    EXPECT_NEAR(cavity.CapacityWhenTiltedMl(up_R),
+                PolygonArea(n, r) * (depth - r * std::tan(a)) * kCubicMetresToMl, 1e-6)
         << a_deg << " deg";
   }
 }
@@ -179,11 +186,13 @@ TEST(CavityFromSolid, SolidCupGivesItsInnerCylinder) {
   EXPECT_NEAR(cavity.floor_height_m(), bottom, 1e-12);
   const double capacity = PolygonArea(n, r_in) * (rim - bottom) * kCubicMetresToMl;
   EXPECT_NEAR(cavity.capacity_ml(), capacity, kRelativeTolerance * capacity);
-  EXPECT_NEAR(cavity.VolumeAtHeightMl(0.05), PolygonArea(n, r_in) * (0.05 - bottom) * kCubicMetresToMl,
+  EXPECT_NEAR(cavity.VolumeAtHeightMl(0.05),
+              PolygonArea(n, r_in) * (0.05 - bottom) * kCubicMetresToMl,
               kRelativeTolerance * capacity);
   EXPECT_TRUE(CheckClosed(cavity.surface()).closed());
   // Rim points are on the inner rim.
-  for (const auto& p : cavity.rim_points()) EXPECT_NEAR(p.head<2>().norm(), r_in, 1e-3);
+  for (const auto& p : cavity.rim_points())
+    EXPECT_NEAR(p.head<2>().norm(), r_in, 1e-3);
 }
 
 TEST(CavityFromSolid, UnevenRimSpillsAtItsLowestPoint) {
@@ -214,8 +223,8 @@ TEST(CavityFromSolid, RefusesAnOpenMesh) {
 TEST(CavityFromSolid, BadOptionsNameTheField) {
   CavityExtractionOptions options;
   options.coarse_levels = 2;
-  EXPECT_THROW_WITH(Cavity::FromSolid(testing::SolidCup(16, 0.03, 0.04, 0.01, 0.1), options), InputError,
-                    "coarse_levels = 2");
+  EXPECT_THROW_WITH(Cavity::FromSolid(testing::SolidCup(16, 0.03, 0.04, 0.01, 0.1), options),
+                    InputError, "coarse_levels = 2");
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ std::vector<ContainerDefinition> BuiltIns() {
 
 TEST(ContainerCatalog, ShipsThePapersFourContainers) {
   std::vector<std::string> ids;
-  for (const auto& d : BuiltIns()) ids.push_back(d.id);
+  for (const auto& d : BuiltIns())
+    ids.push_back(d.id);
   EXPECT_EQ(ids, (std::vector<std::string>{"redgray_mug", "small_bowl", "source_cup", "tan_mug"}));
 }
 
@@ -53,8 +54,10 @@ TEST(ContainerCatalog, GeneratedSolidAndItsCavityAgree) {
     EXPECT_NEAR(found.rim_height_m(), direct.rim_height_m(), 2e-6);
     EXPECT_NEAR(found.capacity_ml(), direct.capacity_ml(), 1e-3 * direct.capacity_ml());
     for (double f : {0.1, 0.5, 0.9}) {
-      const double h = direct.floor_height_m() + f * (direct.rim_height_m() - direct.floor_height_m());
-      EXPECT_NEAR(found.VolumeAtHeightMl(h), direct.VolumeAtHeightMl(h), 1e-3 * direct.capacity_ml());
+      const double h =
+          direct.floor_height_m() + f * (direct.rim_height_m() - direct.floor_height_m());
+      EXPECT_NEAR(found.VolumeAtHeightMl(h), direct.VolumeAtHeightMl(h),
+                  1e-3 * direct.capacity_ml());
     }
     const Eigen::Vector3d tilted_up = Eigen::Vector3d(-0.5, 0.1, 0.86).normalized();
     EXPECT_NEAR(found.CapacityWhenTiltedMl(tilted_up), direct.CapacityWhenTiltedMl(tilted_up),
@@ -69,7 +72,8 @@ TEST(ContainerCatalog, TiltingTheSourceCupLowersWhatItHolds) {
     double last = cup.cavity().capacity_ml();
     for (int deg = 10; deg <= 90; deg += 10) {
       const double a = deg * M_PI / 180.0;
-      const double held = cup.cavity().CapacityWhenTiltedMl(Eigen::Vector3d(-std::sin(a), 0, std::cos(a)));
+      const double held =
+          cup.cavity().CapacityWhenTiltedMl(Eigen::Vector3d(-std::sin(a), 0, std::cos(a)));
       EXPECT_LT(held, last) << deg;
       last = held;
     }
@@ -83,9 +87,10 @@ TEST(ContainerCatalog, RealScannedMeshesGiveAPlausibleCapacity) {
     SCOPED_TRACE(name);
     const auto sub = dir / name;
     std::filesystem::create_directories(sub);
-    WriteText(sub / "container.json", std::string(R"({"id": "ycb_)") + name + R"(", "mesh": {"file": ")" +
-                                          (testing::TestDataDir() / "ycb" / (std::string(name) + ".obj")).string() +
-                                          R"("}})");
+    WriteText(sub / "container.json",
+              std::string(R"({"id": "ycb_)") + name + R"(", "mesh": {"file": ")" +
+                  (testing::TestDataDir() / "ycb" / (std::string(name) + ".obj")).string() +
+                  R"("}})");
     const Container c(ReadContainerDefinition(sub));
     // YCB: the bowl holds about half a litre, the mug about a third of one.
     const double capacity = c.cavity().capacity_ml();
@@ -106,34 +111,43 @@ class BadDefinition : public ::testing::Test {
  protected:
   void Expect(const std::string& json, const std::string& part) {
     WriteText(dir_ / "container.json", json);
-    EXPECT_THROW_WITH(ReadContainerDefinition(dir_.path()), InputError, part.c_str(), "container.json");
+    EXPECT_THROW_WITH(ReadContainerDefinition(dir_.path()), InputError, part.c_str(),
+                      "container.json");
   }
   TempDir dir_;
 };
 
-TEST_F(BadDefinition, MalformedJson) { Expect("{\"id\": ", "not valid JSON"); }
-TEST_F(BadDefinition, MissingId) { Expect(R"({"profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})", "field 'id'"); }
+TEST_F(BadDefinition, MalformedJson) {
+  Expect("{\"id\": ", "not valid JSON");
+}
+TEST_F(BadDefinition, MissingId) {
+  Expect(R"({"profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})", "field 'id'");
+}
 TEST_F(BadDefinition, BothForms) {
-  Expect(R"({"id": "x", "mesh": {"file": "a.obj"}, "profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})",
-         "exactly one of");
+  Expect(
+      R"({"id": "x", "mesh": {"file": "a.obj"}, "profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})",
+      "exactly one of");
 }
 TEST_F(BadDefinition, ProfileHeightsNotIncreasing) {
-  Expect(R"({"id": "x", "profile": {"inner": [[0, 0.03], [0.1, 0.03], [0.05, 0.03]]}})", "strictly increasing");
+  Expect(R"({"id": "x", "profile": {"inner": [[0, 0.03], [0.1, 0.03], [0.05, 0.03]]}})",
+         "strictly increasing");
 }
 TEST_F(BadDefinition, NegativeWall) {
   Expect(R"({"id": "x", "profile": {"inner": [[0, 0.03], [0.1, 0.03]], "wall_thickness_m": -1}})",
          "wall_thickness_m = -1");
 }
 TEST_F(BadDefinition, BadColour) {
-  Expect(R"({"id": "x", "colours": {"outer": [2, 0, 0]}, "profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})",
-         "colours.outer");
+  Expect(
+      R"({"id": "x", "colours": {"outer": [2, 0, 0]}, "profile": {"inner": [[0, 0.03], [0.1, 0.03]]}})",
+      "colours.outer");
 }
 TEST_F(BadDefinition, BadUpAxis) {
   Expect(R"({"id": "x", "mesh": {"file": "a.obj", "up": "w"}})", "mesh.up");
 }
 TEST_F(BadDefinition, MissingMeshFileNamesIt) {
   WriteText(dir_ / "container.json", R"({"id": "x", "mesh": {"file": "missing.obj"}})");
-  EXPECT_THROW_WITH(Container(ReadContainerDefinition(dir_.path())), InputError, "missing.obj", "no such file");
+  EXPECT_THROW_WITH(Container(ReadContainerDefinition(dir_.path())), InputError, "missing.obj",
+                    "no such file");
 }
 
 }  // namespace

@@ -35,11 +35,12 @@ TEST(LoadMesh, ScaleAndUpAxisBringMillimetreYUpFilesIntoMetresZUp) {
   TriangleMesh cup = SolidCup(32, 0.037, 0.042, 0.007, 0.1);
   // Write it as a Y-up file in millimetres: (x, y, z) -> (x, z, -y) * 1000.
   TriangleMesh file = cup;
-  for (auto& v : file.vertices) v = Eigen::Vector3d(v.x(), v.z(), -v.y()) * 1000.0;
+  for (auto& v : file.vertices)
+    v = Eigen::Vector3d(v.x(), v.z(), -v.y()) * 1000.0;
   SaveMesh(dir / "cup_mm_yup.obj", file);
 
-  EXPECT_THROW_WITH(LoadMesh(dir / "cup_mm_yup.obj"), InputError, "cup_mm_yup.obj", "expected metres",
-                    "--scale 0.001");
+  EXPECT_THROW_WITH(LoadMesh(dir / "cup_mm_yup.obj"), InputError, "cup_mm_yup.obj",
+                    "expected metres", "--scale 0.001");
   MeshLoadOptions options;
   options.scale = 0.001;
   options.up = UpAxis::kY;
@@ -51,12 +52,13 @@ TEST(LoadMesh, ScaleAndUpAxisBringMillimetreYUpFilesIntoMetresZUp) {
 }
 
 TEST(LoadMesh, RefusesMissingFile) {
-  EXPECT_THROW_WITH(LoadMesh("/nonexistent/cup.obj"), InputError, "/nonexistent/cup.obj", "no such file");
+  EXPECT_THROW_WITH(LoadMesh("/nonexistent/cup.obj"), InputError, "/nonexistent/cup.obj",
+                    "no such file");
 }
 
 TEST(LoadMesh, RefusesUnreadableFile) {
   TempDir dir;
-  WriteText(dir / "garbage.stl", std::string("\x01\x02 this is not a mesh \xff\xfe", 26));
+  WriteText(dir / "garbage.stl", std::string("\x01\x02 this is not a mesh \xff\xfe"));
   EXPECT_THROW_WITH(LoadMesh(dir / "garbage.stl"), InputError, "garbage.stl", "cannot read");
 }
 
@@ -68,13 +70,16 @@ TEST(LoadMesh, RefusesEmptyMesh) {
     LoadMesh(dir / "empty.obj");
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_TRUE(what.find("empty") != std::string::npos || what.find("cannot read") != std::string::npos) << what;
+    EXPECT_TRUE(what.find("empty") != std::string::npos ||
+                what.find("cannot read") != std::string::npos)
+        << what;
   }
 }
 
 TEST(LoadMesh, RefusesDegenerateMesh) {
   TempDir dir;
-  WriteText(dir / "flat.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 1 3 2\nf 2 3 4\n");
+  WriteText(dir / "flat.obj",
+            "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 1 3 2\nf 2 3 4\n");
   EXPECT_THROW_WITH(LoadMesh(dir / "flat.obj"), InputError, "flat.obj", "degenerate");
   WriteText(dir / "zero.obj", "v 0 0 0\nv 0.1 0 0\nv 0.2 0 0\nf 1 2 3\n");
   EXPECT_THROW_WITH(LoadMesh(dir / "zero.obj"), InputError, "zero.obj", "degenerate");
@@ -85,7 +90,8 @@ TEST(LoadMesh, RefusesOpenMeshWhenASolidIsRequired) {
   TriangleMesh cup = SolidCup(32, 0.037, 0.042, 0.007, 0.1);
   cup.triangles.resize(cup.triangles.size() - 3);
   SaveMesh(dir / "open.ply", cup);
-  EXPECT_THROW_WITH(LoadMesh(dir / "open.ply"), InputError, "open.ply", "not watertight", "boundary");
+  EXPECT_THROW_WITH(LoadMesh(dir / "open.ply"), InputError, "open.ply", "not watertight",
+                    "boundary");
   MeshLoadOptions lenient;
   lenient.require_closed = false;
   EXPECT_FALSE(LoadMesh(dir / "open.ply", lenient).closedness.closed());
@@ -111,7 +117,8 @@ TEST(LoadMesh, BadOptionsNameTheField) {
 
 TEST(SaveMesh, RefusesUnknownExtensionAndLeavesNothing) {
   TempDir dir;
-  EXPECT_THROW_WITH(SaveMesh(dir / "cup.xyz", SolidCup(8, 0.03, 0.04, 0.01, 0.1)), InputError, "'.xyz'");
+  EXPECT_THROW_WITH(SaveMesh(dir / "cup.xyz", SolidCup(8, 0.03, 0.04, 0.01, 0.1)), InputError,
+                    "'.xyz'");
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 

@@ -50,7 +50,8 @@ TEST(CheckClosed, TwoPrismsTouchingAlongAnEdgeArePinchedButClosed) {
   TriangleMesh b = a;
   // Mirror about x = 1: the vertical edge at (1, 0) is shared by both.
   b.vertices.clear();
-  for (const auto& v : a.vertices) b.vertices.push_back(Eigen::Vector3d(2.0 - v.x(), v.y(), v.z()));
+  for (const auto& v : a.vertices)
+    b.vertices.push_back(Eigen::Vector3d(2.0 - v.x(), v.y(), v.z()));
   b.FlipOrientation();
   TriangleMesh both = a;
   both.Append(b);
@@ -66,11 +67,12 @@ TEST(RepairMesh, WeldsSplitVerticesAndDropsDegenerates) {
   TriangleMesh soup;
   for (const auto& t : shared.triangles) {
     const int base = static_cast<int>(soup.vertices.size());
-    for (int k = 0; k < 3; ++k) soup.vertices.push_back(shared.vertices[t[k]] + Eigen::Vector3d::Constant(1e-9 * k));
+    for (int k = 0; k < 3; ++k)
+      soup.vertices.push_back(shared.vertices[t[k]] + Eigen::Vector3d::Constant(1e-9 * k));
     soup.triangles.emplace_back(base, base + 1, base + 2);
   }
-  soup.triangles.emplace_back(0, 0, 1);           // degenerate
-  soup.triangles.push_back(soup.triangles[3]);    // duplicate
+  soup.triangles.emplace_back(0, 0, 1);         // degenerate
+  soup.triangles.push_back(soup.triangles[3]);  // duplicate
   EXPECT_FALSE(CheckClosed(soup).closed());
   const RepairReport report = RepairMesh(&soup, 1e-7);
   EXPECT_EQ(soup.vertices.size(), shared.vertices.size());

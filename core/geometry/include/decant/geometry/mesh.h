@@ -40,11 +40,11 @@ ClosednessReport CheckClosed(const TriangleMesh& mesh);
 
 // What RepairMesh changed.
 struct RepairReport {
-  std::size_t welded_vertices = 0;        // vertices merged into a neighbour within tolerance
-  std::size_t removed_degenerate = 0;     // zero-area triangles (after welding)
-  std::size_t removed_duplicates = 0;     // triangles listed twice
+  std::size_t welded_vertices = 0;     // vertices merged into a neighbour within tolerance
+  std::size_t removed_degenerate = 0;  // zero-area triangles (after welding)
+  std::size_t removed_duplicates = 0;  // triangles listed twice
   std::size_t removed_unused_vertices = 0;
-  bool flipped = false;                   // whole mesh was inside-out
+  bool flipped = false;  // whole mesh was inside-out
   // One line per change, for people.
   std::vector<std::string> Describe() const;
 };
