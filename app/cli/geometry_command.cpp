@@ -118,6 +118,50 @@ void AddFill(CLI::App* geometry) {
   });
 }
 
+void AddTilt(CLI::App* geometry) {
+  CLI::App* cmd = geometry->add_subcommand(
+      "tilt", "What a container holds when tilted, or the tilt at which a volume starts to pour");
+  auto choice = std::make_shared<ContainerChoice>();
+  auto tilt_deg = std::make_shared<std::optional<double>>();
+  auto volume_ml = std::make_shared<std::optional<double>>();
+  choice->AddTo(cmd);
+  auto* t = cmd->add_option("--tilt-deg", *tilt_deg, "Tilt from vertical, degrees");
+  auto* v = cmd->add_option("--volume-ml", *volume_ml, "Liquid volume, ml");
+  t->excludes(v);
+  Bind(cmd, [choice, tilt_deg, volume_ml]() {
+    if (tilt_deg->has_value() == volume_ml->has_value()) {
+      throw CLI::ValidationError("give one of --tilt-deg and --volume-ml");
+    }
+    const geometry::Container container = choice->Load();
+    const geometry::Cavity& cavity = container.cavity();
+    Output out;
+    out.json = {{"container", container.definition().id},
+                {"upright_capacity_ml", cavity.capacity_ml()}};
+    if (tilt_deg->has_value()) {
+      const double deg = **tilt_deg;
+      if (!(deg >= 0.0 && deg <= 180.0))
+        throw InputError("--tilt-deg " + Fixed(deg, 1) + ": expected 0..180");
+      const double held = cavity.CapacityWhenTiltedMl(geometry::UpWhenTilted(deg * M_PI / 180.0));
+      out.json["tilt_deg"] = deg;
+      out.json["capacity_ml"] = held;
+      out.text = container.definition().id + " tilted " + Fixed(deg, 1) + " deg holds " +
+                 Fixed(held, 1) + " ml\n";
+    } else {
+      const double volume = **volume_ml;
+      if (!(volume >= 0.0 && volume <= cavity.capacity_ml())) {
+        throw InputError("--volume-ml " + Fixed(volume, 1) + ": expected 0.." +
+                         Fixed(cavity.capacity_ml(), 1));
+      }
+      const double deg = cavity.LipTiltRad(volume) * 180.0 / M_PI;
+      out.json["volume_ml"] = volume;
+      out.json["lip_tilt_deg"] = deg;
+      out.text = Fixed(volume, 1) + " ml in " + container.definition().id + " reaches the lip at " +
+                 Fixed(deg, 1) + " deg\n";
+    }
+    return out;
+  });
+}
+
 void AddExport(CLI::App* geometry) {
   CLI::App* cmd = geometry->add_subcommand(
       "export", "Write a container's solid mesh (and optionally its cavity) to OBJ, STL or PLY");
@@ -149,6 +193,7 @@ void AddGeometryCommand(CLI::App& app) {
   CLI::App* geometry = app.add_subcommand("geometry", "Container geometry: fill heights, meshes");
   geometry->require_subcommand(1);
   AddFill(geometry);
+  AddTilt(geometry);
   AddExport(geometry);
 }
 

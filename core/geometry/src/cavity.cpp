@@ -171,6 +171,10 @@ Plane Plane::Through(const Eigen::Vector3d& point, const Eigen::Vector3d& normal
   return Plane{n, n.dot(point)};
 }
 
+Eigen::Vector3d UpWhenTilted(double tilt_rad) {
+  return Eigen::Vector3d(0.0, std::sin(tilt_rad), std::cos(tilt_rad));
+}
+
 double VolumeBelow(const TriangleMesh& surface, const Plane& plane) {
   if (surface.empty()) return 0.0;
   const Eigen::Vector3d o = ApexOnPlane(surface, plane);
@@ -340,6 +344,24 @@ Plane Cavity::SpillPlane(const Eigen::Vector3d& up_R) const {
 
 double Cavity::CapacityWhenTiltedMl(const Eigen::Vector3d& up_R) const {
   return VolumeBelowMl(SpillPlane(up_R));
+}
+
+}  // namespace decant::geometry
+
+namespace decant::geometry {
+
+double Cavity::LipTiltRad(double volume_ml) const {
+  if (!(volume_ml >= 0.0 && volume_ml <= capacity_ml_)) {
+    throw InputError("volume " + std::to_string(volume_ml) + " ml is outside [0, " +
+                     std::to_string(capacity_ml_) + "] ml, the container's capacity");
+  }
+  double lo = 0.0;
+  double hi = M_PI;
+  while (hi - lo > 1e-6) {
+    const double mid = 0.5 * (lo + hi);
+    (CapacityWhenTiltedMl(UpWhenTilted(mid)) > volume_ml ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 }  // namespace decant::geometry

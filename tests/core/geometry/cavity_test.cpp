@@ -229,3 +229,29 @@ TEST(CavityFromSolid, BadOptionsNameTheField) {
 
 }  // namespace
 }  // namespace decant::geometry
+
+namespace decant::geometry {
+namespace {
+
+TEST(Cavity, LipTiltIsWhereTheTiltedCapacityMeetsTheVolume) {
+  const Cavity cup = Cavity(testing::Frustum(96, 0.036, 0.04, 0.005, 0.245), [] {
+    std::vector<Eigen::Vector3d> rim;
+    for (int j = 0; j < 96; ++j) {
+      const double a = 2 * M_PI * j / 96;
+      rim.emplace_back(0.04 * std::cos(a), 0.04 * std::sin(a), 0.245);
+    }
+    return rim;
+  }());
+  double last = 0.0;
+  for (double v : {400.0, 300.0, 200.0, 100.0, 10.0}) {
+    const double tilt = cup.LipTiltRad(v);
+    EXPECT_NEAR(cup.CapacityWhenTiltedMl(UpWhenTilted(tilt)), v, 0.01);
+    EXPECT_GT(cup.CapacityWhenTiltedMl(UpWhenTilted(tilt - 0.01)), v);
+    EXPECT_GT(tilt, last);  // less liquid pours later
+    last = tilt;
+  }
+  EXPECT_THROW_WITH(cup.LipTiltRad(5000.0), InputError, "capacity");
+}
+
+}  // namespace
+}  // namespace decant::geometry

@@ -30,6 +30,10 @@ struct Plane {
   double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) - offset; }
 };
 
+// World up seen from a container rotated by `tilt_rad` about its own +X axis: its -Y side goes
+// down (that is where it pours).
+Eigen::Vector3d UpWhenTilted(double tilt_rad);
+
 // Volume (m^3) enclosed by the closed surface `surface` below `plane`.
 double VolumeBelow(const TriangleMesh& surface, const Plane& plane);
 
@@ -91,6 +95,9 @@ class Cavity {
   Plane SpillPlane(const Eigen::Vector3d& up_R) const;
   // The most it holds when tilted so that world up is `up_R`, ml.
   double CapacityWhenTiltedMl(const Eigen::Vector3d& up_R) const;
+  // The smallest tilt (rad, about the frame's +X axis, see UpWhenTilted) at which `volume_ml`
+  // reaches the lowest rim point: where pouring starts. Bisection to 1e-6 rad over [0, pi].
+  double LipTiltRad(double volume_ml) const;
 
  private:
   TriangleMesh surface_;
