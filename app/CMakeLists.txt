@@ -3,10 +3,13 @@ add_executable(decant-cli
   cli/main.cpp
   cli/cli_support.cpp
   cli/containers_command.cpp
-  cli/geometry_command.cpp)
+  cli/geometry_command.cpp
+  cli/sim_command.cpp
+  cli/dataset_command.cpp
+  cli/progress.cpp)
 target_include_directories(decant-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(decant-cli PRIVATE decant::options decant::geometry CLI11::CLI11
-                                         nlohmann_json::nlohmann_json)
+target_link_libraries(decant-cli PRIVATE decant::options decant::geometry decant::dataset decant::sim CLI11::CLI11
+                                         nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(decant-cli PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
 
 if(DECANT_BUILD_GUI)

@@ -7,5 +7,7 @@ namespace decant::cli {
 
 void AddContainersCommand(CLI::App& app);
 void AddGeometryCommand(CLI::App& app);
+void AddSimCommand(CLI::App& app);
+void AddDatasetCommand(CLI::App& app);
 
 }  // namespace decant::cli

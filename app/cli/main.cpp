@@ -10,5 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   decant::cli::AddContainersCommand(app);
   decant::cli::AddGeometryCommand(app);
+  decant::cli::AddSimCommand(app);
+  decant::cli::AddDatasetCommand(app);
   return decant::cli::Run(app, argc, argv);
 }

@@ -8,76 +8,29 @@
 #include <nlohmann/json.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
 
 namespace decant::geometry {
 namespace {
 
 using nlohmann::json;
 
-// Reads typed fields from one JSON object, naming the file and the field in every error.
-class FieldReader {
- public:
-  FieldReader(const json& object, std::string file, std::string path)
-      : object_(object), file_(std::move(file)), path_(std::move(path)) {
-    if (!object_.is_object()) Fail(path_.empty() ? "(top level)" : path_, "an object");
-  }
+using FieldReader = JsonFields;
 
-  [[noreturn]] void Fail(const std::string& field, const std::string& expected) const {
-    throw InputError("container definition '" + file_ + "': field '" + field + "': expected " +
-                     expected);
-  }
-  std::string Name(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  bool Has(const std::string& key) const { return object_.contains(key); }
-
-  std::string String(const std::string& key) const {
-    if (!Has(key) || !object_[key].is_string()) Fail(Name(key), "a string");
-    return object_[key].get<std::string>();
-  }
-  std::string String(const std::string& key, const std::string& fallback) const {
-    return Has(key) ? String(key) : fallback;
-  }
-  double Number(const std::string& key) const {
-    if (!Has(key) || !object_[key].is_number()) Fail(Name(key), "a number");
-    return object_[key].get<double>();
-  }
-  double Number(const std::string& key, double fallback) const {
-    return Has(key) ? Number(key) : fallback;
-  }
-  int Integer(const std::string& key, int fallback) const {
-    if (!Has(key)) return fallback;
-    if (!object_[key].is_number_integer()) Fail(Name(key), "an integer");
-    return object_[key].get<int>();
-  }
-  bool Boolean(const std::string& key, bool fallback) const {
-    if (!Has(key)) return fallback;
-    if (!object_[key].is_boolean()) Fail(Name(key), "true or false");
-    return object_[key].get<bool>();
-  }
-  Rgb Colour(const std::string& key, const Rgb& fallback) const {
-    if (!Has(key)) return fallback;
-    const json& value = object_[key];
-    if (!value.is_array() || value.size() != 3) Fail(Name(key), "[r, g, b] with values in [0, 1]");
-    Rgb rgb;
-    for (int k = 0; k < 3; ++k) {
-      if (!value[k].is_number() || value[k].get<double>() < 0.0 || value[k].get<double>() > 1.0) {
-        Fail(Name(key), "[r, g, b] with values in [0, 1]");
-      }
-      rgb[k] = value[k].get<double>();
+Rgb Colour(const JsonFields& f, const std::string& key, const Rgb& fallback) {
+  if (!f.Has(key)) return fallback;
+  const json& value = f.Raw(key);
+  const std::string expected = "[r, g, b] with values in [0, 1]";
+  if (!value.is_array() || value.size() != 3) f.Fail(f.Name(key), expected);
+  Rgb rgb;
+  for (int k = 0; k < 3; ++k) {
+    if (!value[k].is_number() || value[k].get<double>() < 0.0 || value[k].get<double>() > 1.0) {
+      f.Fail(f.Name(key), expected);
     }
-    return rgb;
+    rgb[k] = value[k].get<double>();
   }
-  FieldReader Object(const std::string& key) const {
-    if (!Has(key)) Fail(Name(key), "an object");
-    return FieldReader(object_[key], file_, Name(key));
-  }
-  const json& Raw(const std::string& key) const { return object_[key]; }
-  const std::string& file() const { return file_; }
-
- private:
-  const json& object_;
-  std::string file_;
-  std::string path_;
-};
+  return rgb;
+}
 
 void Require(bool ok, const std::string& where, const std::string& field, double value,
              const std::string& condition) {
@@ -216,7 +169,7 @@ RevolutionProfile ParseProfile(const FieldReader& f) {
     h.azimuth_deg = hf.Number("azimuth_deg", 0.0);
     p.handle = h;
   }
-  p.Validate("container definition '" + f.file() + "': profile");
+  p.Validate(f.what() + ": profile");
   return p;
 }
 
@@ -310,7 +263,7 @@ ContainerDefinition ReadContainerDefinition(const std::filesystem::path& dir) {
   } catch (const json::parse_error& e) {
     throw InputError("container definition '" + file.string() + "': not valid JSON: " + e.what());
   }
-  const FieldReader f(root, file.string(), "");
+  const FieldReader f(root, "container definition '" + file.string() + "'");
   ContainerDefinition d;
   d.directory = dir;
   if (f.Integer("format", 1) != 1) f.Fail("format", "1 (the only format this Decant reads)");
@@ -320,8 +273,8 @@ ContainerDefinition ReadContainerDefinition(const std::filesystem::path& dir) {
   if (d.role != "target" && d.role != "source") f.Fail("role", "\"target\" or \"source\"");
   if (f.Has("colours")) {
     const FieldReader c = f.Object("colours");
-    d.colours.outer = c.Colour("outer", d.colours.outer);
-    d.colours.inner = c.Colour("inner", d.colours.inner);
+    d.colours.outer = Colour(c, "outer", d.colours.outer);
+    d.colours.inner = Colour(c, "inner", d.colours.inner);
   }
   if (f.Has("profile") == f.Has("mesh"))
     f.Fail("profile|mesh", "exactly one of 'profile' and 'mesh'");

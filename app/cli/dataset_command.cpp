@@ -1,0 +1,104 @@
+#include <memory>
+#include <sstream>
+
+#include "cli/cli_support.h"
+#include "cli/commands.h"
+#include "decant/base/error.h"
+#include "decant/dataset/sequence.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace decant::cli {
+
+void AddDatasetCommand(CLI::App& app) {
+  CLI::App* dataset = app.add_subcommand("dataset", "Inspect and validate recorded sequences");
+  dataset->require_subcommand(1);
+
+  CLI::App* info = dataset->add_subcommand("info", "Summarise a sequence");
+  auto info_dir = std::make_shared<std::string>();
+  info->add_option("DIR", *info_dir, "Sequence directory")->required();
+  Bind(info, [info_dir]() {
+    const dataset::SequenceReader reader(*info_dir);
+    const auto& m = reader.meta();
+    Output out;
+    out.json = {{"frames", reader.frame_count()}, {"source", m.source},
+                {"container", m.container_id},    {"has_truth", reader.has_truth()},
+                {"seconds", reader.duration_s()}, {"initial_volume_ml", m.initial_volume_ml},
+                {"target_ml", m.target_ml},       {"frame_rate_hz", m.frame_rate_hz}};
+    std::ostringstream text;
+    text << *info_dir << ": " << reader.frame_count() << " frames (" << reader.duration_s()
+         << " s) of " << m.source << " data, container " << m.container_id << ", "
+         << m.initial_volume_ml << " ml in the source, target " << m.target_ml << " ml"
+         << (reader.has_truth() ? ", with truth" : "") << "\n";
+    out.text = text.str();
+    return out;
+  });
+
+  CLI::App* preview = dataset->add_subcommand(
+      "preview",
+      "Write one frame as a contact sheet: RGB, thermal, depth, and the liquid mask over RGB");
+  struct PreviewArgs {
+    std::string dir, out;
+    int frame = 0;
+  };
+  auto p = std::make_shared<PreviewArgs>();
+  preview->add_option("DIR", p->dir, "Sequence directory")->required();
+  preview->add_option("--frame", p->frame, "Frame index")->capture_default_str();
+  preview->add_option("--out", p->out, "PNG to write")->required();
+  Bind(preview, [p]() {
+    const dataset::SequenceReader reader(p->dir);
+    const sensors::Frame f = reader.ReadFrame(p->frame);
+    const auto& scale = reader.meta().thermal_scale;
+    // Thermal: auto-ranged over valid pixels, inferno colour map, cropped to the RGB height.
+    cv::Mat celsius;
+    f.thermal.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(celsius, &lo, &hi, nullptr, nullptr, f.thermal > 0);
+    cv::Mat t8, thermal;
+    celsius.convertTo(t8, CV_8U, 255.0 / std::max(hi - lo, 1e-3),
+                      -lo * 255.0 / std::max(hi - lo, 1e-3));
+    cv::applyColorMap(t8, thermal, cv::COLORMAP_INFERNO);
+    cv::resize(thermal, thermal, f.rgb.size());
+    cv::Mat d8, depth;
+    double dlo = 0, dhi = 0;
+    cv::minMaxLoc(f.depth_mm, &dlo, &dhi, nullptr, nullptr, f.depth_mm > 0);
+    f.depth_mm.convertTo(d8, CV_8U, 255.0 / std::max(dhi - dlo, 1.0),
+                         -dlo * 255.0 / std::max(dhi - dlo, 1.0));
+    cv::applyColorMap(d8, depth, cv::COLORMAP_VIRIDIS);
+    depth.setTo(cv::Scalar::all(0), f.depth_mm == 0);
+    cv::Mat overlay = f.rgb.clone();
+    if (!f.truth_mask.empty()) overlay.setTo(cv::Scalar(255, 80, 0), f.truth_mask);
+    cv::Mat top, bottom, sheet;
+    cv::hconcat(f.rgb, thermal, top);
+    cv::hconcat(depth, overlay, bottom);
+    cv::vconcat(top, bottom, sheet);
+    if (!cv::imwrite(p->out, sheet)) throw InputError("cannot write '" + p->out + "'");
+    Output out;
+    out.json = {{"frame", p->frame},   {"out", p->out},       {"thermal_min_c", lo},
+                {"thermal_max_c", hi}, {"depth_min_mm", dlo}, {"depth_max_mm", dhi}};
+    out.text = "wrote " + p->out + "\n";
+    return out;
+  });
+
+  CLI::App* check =
+      dataset->add_subcommand("check", "Validate a sequence: every frame read and checked");
+  auto check_dir = std::make_shared<std::string>();
+  check->add_option("DIR", *check_dir, "Sequence directory")->required();
+  Bind(check, [check_dir]() {
+    const dataset::CheckReport report = dataset::CheckSequence(*check_dir);
+    if (!report.ok()) {
+      std::string message =
+          *check_dir + ": " + std::to_string(report.problems.size()) + " problem(s):";
+      for (std::size_t i = 0; i < report.problems.size() && i < 20; ++i)
+        message += "\n  " + report.problems[i];
+      throw InputError(message);
+    }
+    Output out;
+    out.json = {{"frames", report.frames}, {"ok", true}};
+    out.text = *check_dir + ": ok, " + std::to_string(report.frames) + " frames\n";
+    return out;
+  });
+}
+
+}  // namespace decant::cli

@@ -1,0 +1,42 @@
+#include "cli/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace decant::cli {
+
+ProgressBar::ProgressBar(std::string label, bool quiet)
+    : label_(std::move(label)),
+      quiet_(quiet),
+      tty_(isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+void ProgressBar::Update(int done, int total) {
+  if (quiet_ || total <= 0) return;
+  const double fraction = static_cast<double>(done) / total;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
+  if (tty_) {
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(fraction * kWidth);
+    if (filled == last_width_ && done != total) return;
+    last_width_ = filled;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.0f s left ", label_.c_str(), filled,
+                 "##############################", kWidth - filled, "", done, total, eta);
+  } else {
+    const int decile = static_cast<int>(fraction * 10.0);
+    if (decile == last_decile_) return;
+    last_decile_ = decile;
+    std::fprintf(stderr, "%s: %d/%d (%d%%), %.0f s elapsed\n", label_.c_str(), done, total,
+                 decile * 10, elapsed);
+  }
+  std::fflush(stderr);
+}
+
+void ProgressBar::Finish() {
+  if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace decant::cli

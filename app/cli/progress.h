@@ -1,0 +1,25 @@
+// A progress bar on stderr: redrawn in place on a terminal, a line every 10 % otherwise, so that
+// stdout stays the single JSON object.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace decant::cli {
+
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label, bool quiet = false);
+  void Update(int done, int total);
+  void Finish();
+
+ private:
+  std::string label_;
+  bool quiet_;
+  bool tty_;
+  int last_decile_ = -1;
+  int last_width_ = -1;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace decant::cli

@@ -1,0 +1,193 @@
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "cli/cli_support.h"
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/geometry/container.h"
+#include "decant/sim/record.h"
+
+namespace decant::cli {
+namespace {
+
+sim::SimConfig LoadConfig(const std::string& path) {
+  return path.empty() ? sim::SimConfig{} : sim::SimConfig::Load(path);
+}
+
+geometry::Container BuiltinContainer(const std::string& id) {
+  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+    if (d.id == id) return geometry::Container(std::move(d));
+  }
+  throw InputError("container '" + id +
+                   "': no such built-in container (see `decant-cli containers`)");
+}
+
+void AddRecord(CLI::App* sim) {
+  CLI::App* cmd = sim->add_subcommand("record", "Simulate and record one pour as a sequence");
+  struct Args {
+    std::string container, mesh, up = "z", policy = "scripted", out, config;
+    double scale = 1.0, initial_ml = 350.0, target_ml = 150.0, seconds = 25.0;
+    std::uint64_t seed = 0;
+    bool overwrite = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* c = cmd->add_option("--container", a->container, "Built-in target container id");
+  auto* m =
+      cmd->add_option("--container-mesh", a->mesh, "A target container as a closed solid mesh");
+  c->excludes(m);
+  cmd->add_option("--scale", a->scale, "Scale of --container-mesh (0.001 for millimetres)")
+      ->needs(m);
+  cmd->add_option("--up", a->up, "Up axis of --container-mesh")
+      ->check(CLI::IsMember({"z", "y"}))
+      ->needs(m);
+  cmd->add_option("--initial-ml", a->initial_ml, "Liquid in the source cup at the start, ml")
+      ->required();
+  cmd->add_option("--target-ml", a->target_ml, "Amount to pour, ml")->required();
+  cmd->add_option("--seconds", a->seconds, "Length of the recording, s")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of every random choice")->required();
+  cmd->add_option("--out", a->out, "Sequence directory to write")->required();
+  cmd->add_option("--policy", a->policy, "scripted (open loop, randomised) or oracle (true volume)")
+      ->check(CLI::IsMember({"scripted", "oracle"}))
+      ->capture_default_str();
+  cmd->add_option("--config", a->config,
+                  "Simulator configuration JSON (see `decant-cli sim config`)");
+  cmd->add_flag("--overwrite", a->overwrite, "Replace an existing sequence in --out");
+  Bind(cmd, [a]() {
+    if (a->container.empty() == a->mesh.empty())
+      throw CLI::ValidationError("give one of --container and --container-mesh");
+    sim::RecordOptions r;
+    r.config = LoadConfig(a->config);
+    if (!a->mesh.empty()) {
+      geometry::MeshLoadOptions load;
+      load.scale = a->scale;
+      load.up = geometry::ParseUpAxis(a->up);
+      r.target = geometry::Container::FromMeshFile(a->mesh, load);
+    } else {
+      r.target = BuiltinContainer(a->container);
+    }
+    r.source = BuiltinContainer("source_cup");
+    r.initial_ml = a->initial_ml;
+    r.target_ml = a->target_ml;
+    r.seconds = a->seconds;
+    r.seed = a->seed;
+    r.policy = a->policy;
+    r.out = a->out;
+    r.overwrite = a->overwrite;
+    ProgressBar bar("recording");
+    r.progress = [&bar](int done, int total) { bar.Update(done, total); };
+    const sim::RecordResult result = sim::RecordSequence(r);
+    bar.Finish();
+    Output out;
+    out.json = {{"frames", result.frames},
+                {"final_target_ml", result.final_target_ml},
+                {"spilled_ml", result.spilled_ml},
+                {"final_source_ml", result.final_source_ml},
+                {"seconds_wall", result.seconds_wall},
+                {"seconds_render", result.render_seconds},
+                {"sequence", a->out}};
+    std::ostringstream text;
+    text << "wrote " << result.frames << " frames to " << a->out << " in " << result.seconds_wall
+         << " s\n"
+         << "poured " << result.final_target_ml << " ml into " << r.target->definition().id
+         << " (target " << a->target_ml << " ml), spilled " << result.spilled_ml << " ml\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
+void AddDataset(CLI::App* sim) {
+  CLI::App* cmd =
+      sim->add_subcommand("dataset", "Simulate a dataset of pours with the paper's distribution");
+  struct Args {
+    int sequences = 6;
+    std::uint64_t seed = 0;
+    double seconds = 25.0;
+    std::string out, config;
+    bool overwrite = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--sequences", a->sequences, "How many pours")->required();
+  cmd->add_option("--seed", a->seed, "Seed")->required();
+  cmd->add_option("--out", a->out, "Dataset directory")->required();
+  cmd->add_option("--seconds", a->seconds, "Length of each pour, s")->capture_default_str();
+  cmd->add_option("--config", a->config, "Simulator configuration JSON");
+  cmd->add_flag("--overwrite", a->overwrite, "Replace existing sequences");
+  Bind(cmd, [a]() {
+    sim::DatasetOptions d;
+    d.config = LoadConfig(a->config);
+    d.sequences = a->sequences;
+    d.seed = a->seed;
+    d.seconds = a->seconds;
+    d.out = a->out;
+    d.resources = FindResourceDir();
+    d.overwrite = a->overwrite;
+    ProgressBar bar("dataset");
+    d.progress = [&bar](int done, int total) { bar.Update(done, total); };
+    const int frames = sim::MakeDataset(d);
+    bar.Finish();
+    Output out;
+    out.json = {{"sequences", a->sequences}, {"frames", frames}, {"dataset", a->out}};
+    out.text = "wrote " + std::to_string(a->sequences) + " sequences (" + std::to_string(frames) +
+               " frames) to " + a->out + "\n";
+    return out;
+  });
+}
+
+void AddCalibration(CLI::App* sim) {
+  CLI::App* cmd =
+      sim->add_subcommand("calibration", "Render heated-checkerboard RGB/thermal pairs");
+  struct Args {
+    int views = 12;
+    std::uint64_t seed = 0;
+    std::string out, config;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--views", a->views, "How many board poses")->required();
+  cmd->add_option("--seed", a->seed, "Seed")->required();
+  cmd->add_option("--out", a->out, "Output directory")->required();
+  cmd->add_option("--config", a->config, "Simulator configuration JSON");
+  Bind(cmd, [a]() {
+    sim::CalibrationOptions c;
+    c.config = LoadConfig(a->config);
+    c.views = a->views;
+    c.seed = a->seed;
+    c.out = a->out;
+    sim::RenderCalibrationViews(c);
+    Output out;
+    out.json = {
+        {"views", a->views}, {"out", a->out}, {"true_mapping", a->out + "/true_mapping.yaml"}};
+    out.text = "wrote " + std::to_string(a->views) +
+               " RGB/thermal pairs and true_mapping.yaml to " + a->out + "\n";
+    return out;
+  });
+}
+
+void AddConfig(CLI::App* sim) {
+  CLI::App* cmd = sim->add_subcommand(
+      "config", "Print the simulator's configuration (defaults, or --config merged)");
+  auto path = std::make_shared<std::string>();
+  cmd->add_option("--config", *path,
+                  "A configuration to check and print with its defaults filled in");
+  Bind(cmd, [path]() {
+    Output out;
+    out.json = LoadConfig(*path).ToJson();
+    return out;
+  });
+}
+
+}  // namespace
+
+void AddSimCommand(CLI::App& app) {
+  CLI::App* sim =
+      app.add_subcommand("sim", "The simulated rig: record pours, datasets, calibration views");
+  sim->require_subcommand(1);
+  AddRecord(sim);
+  AddDataset(sim);
+  AddCalibration(sim);
+  AddConfig(sim);
+}
+
+}  // namespace decant::cli

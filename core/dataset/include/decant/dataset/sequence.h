@@ -1,0 +1,154 @@
+// Recorded pours on disk, readable without Decant.
+//
+// A sequence is a directory:
+//   meta.json    format_version, source ("sim" | "robot"), containers, cameras (intrinsics and
+//                poses X_WC), thermal scale, initial volume and target (ml), calibration
+//                reference, software version; in simulation a "truth" object (poses, the
+//                simulator's configuration) that only evaluation may read.
+//   frames.csv   one row per frame: index, time_s, wrist_angle_rad, wrist_velocity_rad_s,
+//                scale_ml (empty when no reading), and true_source_ml, true_in_flight_ml,
+//                true_target_ml, true_spilled_ml (empty unless simulated).
+//   rgb/NNNNNN.png      8-bit colour          depth/NNNNNN.png  16-bit millimetres, 0 = none
+//   thermal/NNNNNN.png  16-bit raw counts (scale in meta.json)
+//   truth/NNNNNN.png    8-bit liquid mask in RGB pixels, 255 = liquid (simulated only)
+// Later stages add their own files and folders beside these (labels/, estimates), never over
+// them.
+//
+// The writer puts each frame's images in place (temporary name, then rename) before appending
+// its CSV row, and flushes the row, so a writer killed at any moment leaves a sequence that
+// reads up to the last complete frame.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "decant/sensors/camera.h"
+#include "decant/sensors/frame.h"
+
+namespace decant::dataset {
+
+inline constexpr int kFormatVersion = 1;
+
+struct SequenceMeta {
+  int format_version = kFormatVersion;
+  std::string source = "sim";  // "sim" or "robot"
+  std::string software_version;
+  std::string container_id;  // the target container
+  std::string container_name;
+  std::string container_mesh_hash;  // of its solid mesh, see MeshHash
+  std::string source_container_id;
+  double frame_rate_hz = 30.0;
+  sensors::Camera rgb;
+  sensors::Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
+  sensors::Camera thermal;
+  double depth_unit_m = 0.001;
+  sensors::ThermalScale thermal_scale;
+  double initial_volume_ml = 0.0;
+  double target_ml = 0.0;
+  std::string calibration;  // what thermal-to-RGB calibration applies; empty if unknown
+  std::optional<std::uint64_t> seed;
+  nlohmann::json truth = nlohmann::json::object();     // simulation only; evaluation only
+  nlohmann::json producer = nlohmann::json::object();  // free-form: what made the sequence
+
+  // Throws InputError naming the field and the problem.
+  void Validate() const;
+  nlohmann::json ToJson() const;
+  // `where` names the file in errors.
+  static SequenceMeta FromJson(const nlohmann::json& j, const std::string& where);
+};
+
+// A stable hash of a mesh's vertices and triangles ("fnv1a64:<16 hex digits>").
+std::string MeshHash(const std::vector<Eigen::Vector3d>& vertices,
+                     const std::vector<Eigen::Vector3i>& triangles);
+
+// One row of frames.csv.
+struct FrameRecord {
+  int index = 0;
+  double time_s = 0.0;
+  double wrist_angle_rad = 0.0;
+  double wrist_velocity_rad_s = 0.0;
+  std::optional<double> scale_ml;
+  std::optional<sensors::FrameTruth> truth;
+};
+
+struct WriterOptions {
+  // zlib level for PNGs, 0..9: lossless at every level; 1 is fast. Default 1.
+  int png_compression = 1;
+  // Replace an existing sequence directory. Default false: refuse.
+  bool overwrite = false;
+};
+
+class SequenceWriter {
+ public:
+  // Creates `dir` (and its parents), writes meta.json and the CSV header. Throws InputError if
+  // the directory holds a sequence and overwrite is off, or cannot be written.
+  SequenceWriter(std::filesystem::path dir, const SequenceMeta& meta, WriterOptions options = {});
+  ~SequenceWriter();
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
+
+  // Writes the frame's images, then its row. frame.index must be the next index (0, 1, ...);
+  // image sizes must match the cameras in meta.
+  void Append(const sensors::Frame& frame);
+  // Rewrites meta.json atomically (e.g. to record the outcome at the end).
+  void UpdateMeta(const SequenceMeta& meta);
+  int frames_written() const { return frames_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  SequenceMeta meta_;
+  WriterOptions options_;
+  std::FILE* csv_ = nullptr;
+  int frames_ = 0;
+};
+
+enum Channel : unsigned { kRgb = 1, kDepth = 2, kThermal = 4, kTruthMask = 8, kAllChannels = 15 };
+
+class SequenceReader {
+ public:
+  // Reads meta.json and frames.csv. A trailing incomplete row (a writer killed mid-line) is
+  // ignored; anything else malformed throws InputError with the path and the reason.
+  explicit SequenceReader(std::filesystem::path dir);
+
+  const SequenceMeta& meta() const { return meta_; }
+  const std::filesystem::path& dir() const { return dir_; }
+  int frame_count() const { return static_cast<int>(records_.size()); }
+  const FrameRecord& record(int index) const;
+  const std::vector<FrameRecord>& records() const { return records_; }
+  bool has_truth() const;
+  double duration_s() const;
+  // Loads frame `index`'s images (the channels asked for); throws InputError for a missing or
+  // corrupt PNG or one of the wrong size or type.
+  sensors::Frame ReadFrame(int index, unsigned channels = kAllChannels) const;
+  std::filesystem::path ImagePath(const std::string& channel, int index) const;
+
+ private:
+  std::filesystem::path dir_;
+  SequenceMeta meta_;
+  std::vector<FrameRecord> records_;
+};
+
+struct CheckReport {
+  int frames = 0;
+  std::vector<std::string> problems;
+  bool ok() const { return problems.empty(); }
+};
+
+// Reads every frame of the sequence in `dir` and reports every problem found (never throws for
+// bad content).
+CheckReport CheckSequence(const std::filesystem::path& dir);
+
+// "000123.png"
+std::string FrameFileName(int index);
+
+// Writes `bytes` to `path` through a temporary name and a rename.
+void WriteFileAtomically(const std::filesystem::path& path, const std::string& bytes);
+
+}  // namespace decant::dataset

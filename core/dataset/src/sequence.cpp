@@ -1,0 +1,481 @@
+#include "decant/dataset/sequence.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/base/error.h"
+#include "decant/base/json_fields.h"
+
+namespace decant::dataset {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kCsvHeader =
+    "index,time_s,wrist_angle_rad,wrist_velocity_rad_s,scale_ml,true_source_ml,true_in_flight_ml,"
+    "true_target_ml,true_spilled_ml";
+constexpr int kCsvColumns = 9;
+
+json CameraToJson(const sensors::Camera& c) {
+  const auto& k = c.intrinsics;
+  return {{"width", k.width},
+          {"height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"X_WC", sensors::ToRowMajor(c.X_WC)}};
+}
+
+sensors::Camera CameraFromJson(const JsonFields& f, const std::string& name) {
+  sensors::Camera c;
+  c.name = name;
+  c.intrinsics.width = f.Integer("width");
+  c.intrinsics.height = f.Integer("height");
+  c.intrinsics.fx = f.Number("fx");
+  c.intrinsics.fy = f.Number("fy");
+  c.intrinsics.cx = f.Number("cx");
+  c.intrinsics.cy = f.Number("cy");
+  c.X_WC = sensors::FromRowMajor(f.Numbers<16>("X_WC"));
+  c.intrinsics.Validate(f.what() + ": cameras." + name);
+  return c;
+}
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string Optional(const std::optional<double>& v) {
+  return v ? FormatNumber(*v) : std::string();
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ','))
+    cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+std::optional<double> ParseCell(const std::string& cell, const std::string& where,
+                                const char* column) {
+  if (cell.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto res = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+  if (res.ec != std::errc() || res.ptr != cell.data() + cell.size() || !std::isfinite(v)) {
+    throw InputError(where + ": column '" + column + "': '" + cell + "' is not a number");
+  }
+  return v;
+}
+
+const sensors::Camera& CameraFor(const SequenceMeta& meta, const std::string& channel) {
+  if (channel == "depth") return meta.depth;
+  if (channel == "thermal") return meta.thermal;
+  return meta.rgb;  // rgb and truth masks are in RGB pixels
+}
+
+int ExpectedType(const std::string& channel) {
+  if (channel == "rgb") return CV_8UC3;
+  if (channel == "truth") return CV_8UC1;
+  return CV_16UC1;
+}
+
+}  // namespace
+
+std::string FrameFileName(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06d.png", index);
+  return buf;
+}
+
+void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".partial";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError("cannot write '" + path.string() + "': " + ec.message());
+  }
+}
+
+std::string MeshHash(const std::vector<Eigen::Vector3d>& vertices,
+                     const std::vector<Eigen::Vector3i>& triangles) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const auto& v : vertices) {
+    // Round to 0.1 micrometre so the hash survives float round trips through mesh files.
+    for (int k = 0; k < 3; ++k) {
+      const long long q = std::llround(v[k] * 1e7);
+      mix(&q, sizeof q);
+    }
+  }
+  for (const auto& t : triangles)
+    mix(t.data(), 3 * sizeof(int));
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+void SequenceMeta::Validate() const {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw InputError("sequence meta: field '" + field + "': " + why);
+  };
+  if (format_version != kFormatVersion)
+    fail("format_version", "expected " + std::to_string(kFormatVersion));
+  if (source != "sim" && source != "robot")
+    fail("source", "expected \"sim\" or \"robot\", got \"" + source + "\"");
+  if (!(frame_rate_hz > 0.0 && frame_rate_hz <= 1000.0))
+    fail("frame_rate_hz", "expected 0 < rate <= 1000");
+  if (!(initial_volume_ml >= 0.0)) fail("initial_volume_ml", "expected >= 0");
+  if (!(target_ml >= 0.0)) fail("target_ml", "expected >= 0");
+  if (!(depth_unit_m > 0.0)) fail("depth_unit_m", "expected > 0");
+  if (!(thermal_scale.kelvin_per_count > 0.0)) fail("thermal.kelvin_per_count", "expected > 0");
+  rgb.intrinsics.Validate("sequence meta: cameras.rgb");
+  depth.intrinsics.Validate("sequence meta: cameras.depth");
+  thermal.intrinsics.Validate("sequence meta: cameras.thermal");
+}
+
+json SequenceMeta::ToJson() const {
+  json j;
+  j["format_version"] = format_version;
+  j["source"] = source;
+  j["software_version"] = software_version;
+  j["container"] = {
+      {"id", container_id}, {"name", container_name}, {"mesh_hash", container_mesh_hash}};
+  j["source_container"] = {{"id", source_container_id}};
+  j["frame_rate_hz"] = frame_rate_hz;
+  j["cameras"] = {{"rgb", CameraToJson(rgb)},
+                  {"depth", CameraToJson(depth)},
+                  {"thermal", CameraToJson(thermal)}};
+  j["cameras"]["depth"]["depth_unit_m"] = depth_unit_m;
+  j["cameras"]["thermal"]["kelvin_per_count"] = thermal_scale.kelvin_per_count;
+  j["cameras"]["thermal"]["offset_kelvin"] = thermal_scale.offset_kelvin;
+  j["cameras"]["thermal"]["celsius"] = "raw * kelvin_per_count + offset_kelvin - 273.15";
+  j["initial_volume_ml"] = initial_volume_ml;
+  j["target_ml"] = target_ml;
+  j["calibration"] = calibration;
+  j["seed"] = seed ? json(*seed) : json(nullptr);
+  j["truth"] = truth;
+  j["producer"] = producer;
+  return j;
+}
+
+SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
+  const JsonFields f(j, where);
+  SequenceMeta m;
+  m.format_version = f.Integer("format_version");
+  if (m.format_version != kFormatVersion) {
+    f.Fail("format_version", std::to_string(kFormatVersion) + " (this Decant reads no other)");
+  }
+  m.source = f.String("source");
+  if (m.source != "sim" && m.source != "robot") f.Fail("source", "\"sim\" or \"robot\"");
+  m.software_version = f.String("software_version", "");
+  const JsonFields container = f.Object("container");
+  m.container_id = container.String("id");
+  m.container_name = container.String("name", m.container_id);
+  m.container_mesh_hash = container.String("mesh_hash", "");
+  if (f.Has("source_container"))
+    m.source_container_id = f.Object("source_container").String("id", "");
+  m.frame_rate_hz = f.Number("frame_rate_hz");
+  const JsonFields cameras = f.Object("cameras");
+  m.rgb = CameraFromJson(cameras.Object("rgb"), "rgb");
+  const JsonFields depth = cameras.Object("depth");
+  m.depth = CameraFromJson(depth, "depth");
+  m.depth_unit_m = depth.Number("depth_unit_m", 0.001);
+  const JsonFields thermal = cameras.Object("thermal");
+  m.thermal = CameraFromJson(thermal, "thermal");
+  m.thermal_scale.kelvin_per_count = thermal.Number("kelvin_per_count");
+  m.thermal_scale.offset_kelvin = thermal.Number("offset_kelvin", 0.0);
+  m.initial_volume_ml = f.Number("initial_volume_ml");
+  m.target_ml = f.Number("target_ml");
+  m.calibration = f.String("calibration", "");
+  if (f.Has("seed")) {
+    if (!f.Raw("seed").is_number_unsigned()) f.Fail("seed", "a non-negative integer or null");
+    m.seed = f.Raw("seed").get<std::uint64_t>();
+  }
+  if (f.Has("truth")) m.truth = f.Raw("truth");
+  if (f.Has("producer")) m.producer = f.Raw("producer");
+  try {
+    m.Validate();
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  return m;
+}
+
+SequenceWriter::SequenceWriter(fs::path dir, const SequenceMeta& meta, WriterOptions options)
+    : dir_(std::move(dir)), meta_(meta), options_(options) {
+  meta_.Validate();
+  if (options_.png_compression < 0 || options_.png_compression > 9) {
+    throw InputError("png_compression = " + std::to_string(options_.png_compression) +
+                     ": expected 0..9");
+  }
+  if (fs::exists(dir_ / "meta.json") || fs::exists(dir_ / "frames.csv")) {
+    if (!options_.overwrite) {
+      throw InputError("sequence '" + dir_.string() +
+                       "' already exists (use an empty directory, or overwrite)");
+    }
+    for (const char* sub : {"rgb", "depth", "thermal", "truth", "labels"})
+      fs::remove_all(dir_ / sub);
+    fs::remove(dir_ / "frames.csv");
+    fs::remove(dir_ / "meta.json");
+  }
+  std::error_code ec;
+  for (const char* sub : {"rgb", "depth", "thermal"})
+    fs::create_directories(dir_ / sub, ec);
+  if (ec) throw InputError("cannot create sequence '" + dir_.string() + "': " + ec.message());
+  UpdateMeta(meta_);
+  csv_ = std::fopen((dir_ / "frames.csv").c_str(), "wb");
+  if (csv_ == nullptr) throw InputError("cannot write '" + (dir_ / "frames.csv").string() + "'");
+  std::fprintf(csv_, "%s\n", kCsvHeader);
+  std::fflush(csv_);
+}
+
+SequenceWriter::~SequenceWriter() {
+  if (csv_ != nullptr) std::fclose(csv_);
+}
+
+void SequenceWriter::UpdateMeta(const SequenceMeta& meta) {
+  meta.Validate();
+  meta_ = meta;
+  WriteFileAtomically(dir_ / "meta.json", meta_.ToJson().dump(2) + "\n");
+}
+
+void SequenceWriter::Append(const sensors::Frame& frame) {
+  if (frame.index != frames_) {
+    throw InputError("sequence '" + dir_.string() + "': frame index " +
+                     std::to_string(frame.index) + " appended; expected " +
+                     std::to_string(frames_));
+  }
+  // Check everything first, then encode the images in parallel (most of a frame's cost), then
+  // put each in place.
+  struct Job {
+    std::string channel;
+    const cv::Mat* image;
+    std::vector<uchar> png;
+  };
+  std::vector<Job> jobs{
+      {"rgb", &frame.rgb, {}}, {"depth", &frame.depth_mm, {}}, {"thermal", &frame.thermal, {}}};
+  if (!frame.truth_mask.empty()) jobs.push_back({"truth", &frame.truth_mask, {}});
+  for (const Job& job : jobs) {
+    const cv::Mat& image = *job.image;
+    const auto& k = CameraFor(meta_, job.channel).intrinsics;
+    if (image.empty())
+      throw InputError("frame " + std::to_string(frame.index) + ": no " + job.channel + " image");
+    if (image.cols != k.width || image.rows != k.height ||
+        image.type() != ExpectedType(job.channel)) {
+      throw InputError("frame " + std::to_string(frame.index) + ": " + job.channel + " image is " +
+                       std::to_string(image.cols) + "x" + std::to_string(image.rows) + " type " +
+                       std::to_string(image.type()) + "; expected " + std::to_string(k.width) +
+                       "x" + std::to_string(k.height) + " type " +
+                       std::to_string(ExpectedType(job.channel)));
+    }
+  }
+  std::vector<char> encoded(jobs.size(), 0);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(jobs.size())), [&](const cv::Range& range) {
+    for (int j = range.start; j < range.end; ++j) {
+      // Noisy camera images gain little from LZ77: Huffman coding alone is several times faster
+      // for nearly the same size. Masks are runs.
+      const int strategy = jobs[j].channel == "truth" ? cv::IMWRITE_PNG_STRATEGY_RLE
+                                                      : cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY;
+      const std::vector<int> params{
+          cv::IMWRITE_PNG_COMPRESSION, options_.png_compression, cv::IMWRITE_PNG_STRATEGY,
+          options_.png_compression == 0 ? cv::IMWRITE_PNG_STRATEGY_DEFAULT : strategy};
+      encoded[j] = cv::imencode(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
+    }
+  });
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    if (!encoded[j]) throw InputError("cannot encode " + jobs[j].channel + " PNG");
+    fs::create_directories(dir_ / jobs[j].channel);
+    WriteFileAtomically(dir_ / jobs[j].channel / FrameFileName(frame.index),
+                        std::string(jobs[j].png.begin(), jobs[j].png.end()));
+  }
+
+  std::string row = std::to_string(frame.index) + "," + FormatNumber(frame.time_s) + "," +
+                    FormatNumber(frame.wrist_angle_rad) + "," +
+                    FormatNumber(frame.wrist_velocity_rad_s) + "," + Optional(frame.scale_ml);
+  if (frame.truth) {
+    const auto& t = *frame.truth;
+    row += "," + FormatNumber(t.source_ml) + "," + FormatNumber(t.in_flight_ml) + "," +
+           FormatNumber(t.target_ml) + "," + FormatNumber(t.spilled_ml);
+  } else {
+    row += ",,,,";
+  }
+  row += "\n";
+  if (std::fwrite(row.data(), 1, row.size(), csv_) != row.size() || std::fflush(csv_) != 0) {
+    throw InputError("cannot append to '" + (dir_ / "frames.csv").string() + "'");
+  }
+  ++frames_;
+}
+
+SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
+  if (!fs::is_directory(dir_))
+    throw InputError("sequence '" + dir_.string() + "': not a directory");
+  const fs::path meta_path = dir_ / "meta.json";
+  std::ifstream meta_in(meta_path);
+  if (!meta_in) throw InputError("sequence '" + dir_.string() + "': missing meta.json");
+  json j;
+  try {
+    j = json::parse(meta_in);
+  } catch (const json::parse_error& e) {
+    throw InputError("sequence meta '" + meta_path.string() + "': not valid JSON: " + e.what());
+  }
+  meta_ = SequenceMeta::FromJson(j, "sequence meta '" + meta_path.string() + "'");
+
+  const fs::path csv_path = dir_ / "frames.csv";
+  std::ifstream csv(csv_path, std::ios::binary);
+  if (!csv) throw InputError("sequence '" + dir_.string() + "': missing frames.csv");
+  std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  std::size_t pos = text.find('\n');
+  if (pos == std::string::npos || text.substr(0, pos) != kCsvHeader) {
+    throw InputError("'" + csv_path.string() + "': first line is not the frames.csv header '" +
+                     std::string(kCsvHeader) + "'");
+  }
+  int line_no = 1;
+  for (std::size_t start = pos + 1; start < text.size();) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;  // a row cut short by a killed writer
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    ++line_no;
+    std::string where = "'";
+    where.append(csv_path.string()).append("' line ").append(std::to_string(line_no));
+    const auto cells = SplitCsv(line);
+    if (static_cast<int>(cells.size()) != kCsvColumns) {
+      throw InputError(where + ": " + std::to_string(cells.size()) + " columns; expected " +
+                       std::to_string(kCsvColumns));
+    }
+    FrameRecord r;
+    const auto index = ParseCell(cells[0], where, "index");
+    const auto time = ParseCell(cells[1], where, "time_s");
+    if (!index || !time) throw InputError(where + ": index and time_s are required");
+    r.index = static_cast<int>(*index);
+    r.time_s = *time;
+    r.wrist_angle_rad = ParseCell(cells[2], where, "wrist_angle_rad").value_or(0.0);
+    r.wrist_velocity_rad_s = ParseCell(cells[3], where, "wrist_velocity_rad_s").value_or(0.0);
+    r.scale_ml = ParseCell(cells[4], where, "scale_ml");
+    const auto s = ParseCell(cells[5], where, "true_source_ml");
+    if (s) {
+      sensors::FrameTruth t;
+      t.source_ml = *s;
+      t.in_flight_ml = ParseCell(cells[6], where, "true_in_flight_ml").value_or(0.0);
+      t.target_ml = ParseCell(cells[7], where, "true_target_ml").value_or(0.0);
+      t.spilled_ml = ParseCell(cells[8], where, "true_spilled_ml").value_or(0.0);
+      r.truth = t;
+    }
+    const int expected = static_cast<int>(records_.size());
+    if (r.index != expected) {
+      throw InputError(where + ": frame index " + std::to_string(r.index) +
+                       " out of order; expected " + std::to_string(expected));
+    }
+    if (!records_.empty() && !(r.time_s > records_.back().time_s)) {
+      throw InputError(where + ": time_s " + FormatNumber(r.time_s) + " does not increase");
+    }
+    records_.push_back(r);
+  }
+}
+
+const FrameRecord& SequenceReader::record(int index) const {
+  if (index < 0 || index >= frame_count()) {
+    throw InputError("sequence '" + dir_.string() + "': no frame " + std::to_string(index) +
+                     " (it has " + std::to_string(frame_count()) + ")");
+  }
+  return records_[index];
+}
+
+bool SequenceReader::has_truth() const {
+  return !records_.empty() && records_.front().truth.has_value();
+}
+
+double SequenceReader::duration_s() const {
+  if (records_.size() < 2) return 0.0;
+  return records_.back().time_s - records_.front().time_s + 1.0 / meta_.frame_rate_hz;
+}
+
+fs::path SequenceReader::ImagePath(const std::string& channel, int index) const {
+  return dir_ / channel / FrameFileName(index);
+}
+
+sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
+  const FrameRecord& r = record(index);
+  sensors::Frame frame;
+  frame.index = r.index;
+  frame.time_s = r.time_s;
+  frame.wrist_angle_rad = r.wrist_angle_rad;
+  frame.wrist_velocity_rad_s = r.wrist_velocity_rad_s;
+  frame.scale_ml = r.scale_ml;
+  frame.truth = r.truth;
+  auto load = [&](const std::string& channel) {
+    const fs::path path = ImagePath(channel, index);
+    if (!fs::exists(path)) throw InputError("'" + path.string() + "': missing");
+    const int flags = channel == "rgb"
+                          ? cv::IMREAD_COLOR
+                          : (channel == "truth" ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
+    cv::Mat image = cv::imread(path.string(), flags);
+    if (image.empty())
+      throw InputError("'" + path.string() + "': not a readable PNG (corrupt or truncated)");
+    const auto& k = CameraFor(meta_, channel).intrinsics;
+    if (image.cols != k.width || image.rows != k.height) {
+      throw InputError("'" + path.string() + "': " + std::to_string(image.cols) + "x" +
+                       std::to_string(image.rows) + "; expected " + std::to_string(k.width) + "x" +
+                       std::to_string(k.height));
+    }
+    if (image.type() != ExpectedType(channel)) {
+      throw InputError("'" + path.string() + "': wrong pixel type (" +
+                       (image.depth() == CV_8U ? "8" : "16") + "-bit, " +
+                       std::to_string(image.channels()) + " channels) for " + channel);
+    }
+    return image;
+  };
+  if (channels & kRgb) frame.rgb = load("rgb");
+  if (channels & kDepth) frame.depth_mm = load("depth");
+  if (channels & kThermal) frame.thermal = load("thermal");
+  if ((channels & kTruthMask) && fs::exists(ImagePath("truth", index)))
+    frame.truth_mask = load("truth");
+  return frame;
+}
+
+CheckReport CheckSequence(const fs::path& dir) {
+  CheckReport report;
+  try {
+    const SequenceReader reader(dir);
+    report.frames = reader.frame_count();
+    if (report.frames == 0) report.problems.push_back("'" + dir.string() + "': no frames");
+    for (int i = 0; i < reader.frame_count(); ++i) {
+      try {
+        reader.ReadFrame(i);
+      } catch (const InputError& e) {
+        report.problems.emplace_back(e.what());
+      }
+    }
+  } catch (const InputError& e) {
+    report.problems.emplace_back(e.what());
+  }
+  return report;
+}
+
+}  // namespace decant::dataset
