@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 include(GoogleTest)
 
 add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp)
@@ -24,7 +25,15 @@ decant_test(geometry_test unit
   core/geometry/cavity_test.cpp
   core/geometry/container_test.cpp)
 
-decant_test(cli_test integration app/cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+decant_test(dataset_test unit core/dataset/sequence_test.cpp LIBS decant::dataset opencv_imgcodecs)
+
+decant_test(sim_test unit
+  core/sim/config_test.cpp
+  core/sim/pour_physics_test.cpp
+  core/sim/world_test.cpp
+  LIBS decant::sim opencv_imgproc)
+
+decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)
 
@@ -36,3 +45,5 @@ endif()
 find_package(benchmark REQUIRED)
 add_executable(decant-bench-geometry bench/geometry_bench.cpp)
 target_link_libraries(decant-bench-geometry PRIVATE decant::geometry decant::options benchmark::benchmark)
+add_executable(decant-bench-sim bench/sim_bench.cpp)
+target_link_libraries(decant-bench-sim PRIVATE decant::sim decant::options benchmark::benchmark)

@@ -7,30 +7,15 @@
 #include <nlohmann/json.hpp>
 
 #include "decant/geometry/container.h"
+#include "support/cli_runner.h"
 #include "support/synthetic_meshes.h"
 #include "support/test_support.h"
 
 namespace decant {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
-
-Result RunCli(const std::string& args) {
-  const std::string command = std::string(DECANT_CLI_PATH) + " " + args + " 2>/dev/null";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    result.out.append(buffer.data(), n);
-  const int raw = pclose(pipe);
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return result;
-}
+using Result = testing::CliResult;
+using testing::RunCli;
 
 nlohmann::json Json(const Result& r) {
   // Exactly one JSON object: parse must consume all of stdout.

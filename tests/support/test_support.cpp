@@ -36,3 +36,24 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 }
 
 }  // namespace decant::testing
+
+#include <map>
+#include <mutex>
+
+namespace decant::testing {
+
+const geometry::Container& BuiltinContainer(const std::string& id) {
+  static std::mutex mutex;
+  static std::map<std::string, geometry::Container> cache;
+  std::lock_guard lock(mutex);
+  auto it = cache.find(id);
+  if (it == cache.end()) {
+    for (auto& d : geometry::ReadContainerCatalog(ResourceDir() / "containers")) {
+      if (d.id == id) it = cache.emplace(id, geometry::Container(std::move(d))).first;
+    }
+  }
+  if (it == cache.end()) throw std::runtime_error("no built-in container " + id);
+  return it->second;
+}
+
+}  // namespace decant::testing

@@ -47,3 +47,12 @@ void WriteText(const std::filesystem::path& path, const std::string& text);
       }                                                                               \
     }                                                                                 \
   } while (false)
+
+#include "decant/geometry/container.h"
+
+namespace decant::testing {
+
+// A built-in container by id (from resources/containers), built once per process.
+const geometry::Container& BuiltinContainer(const std::string& id);
+
+}  // namespace decant::testing

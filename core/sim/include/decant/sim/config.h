@@ -42,7 +42,7 @@ struct RigConfig {
   // (metres, -Y is up) and a small rotation (degrees about its X, Y, Z).
   std::array<double, 3> thermal_offset_C{0.0, -0.03, 0.0};
   std::array<double, 3> thermal_rotation_deg{0.8, -1.2, 0.5};
-  sensors::CameraIntrinsics thermal{640, 512, 700.0, 700.0, 319.5, 255.5};
+  sensors::CameraIntrinsics thermal{640, 512, 600.0, 600.0, 319.5, 255.5};
   double camera_jitter_px = 0.25;  // per-frame image shake, standard deviation
   double frame_rate_hz = 30.0;
 };
@@ -90,7 +90,7 @@ struct ThermalConfig {
 struct CalibrationSceneConfig {
   int board_cols = 9;  // squares; inner corners are cols-1 x rows-1
   int board_rows = 7;
-  double square_m = 0.04;
+  double square_m = 0.03;
   double sheet_m = 0.61;         // the aluminium sheet, square
   double plane_height_m = 0.05;  // boards lie near this height above the table
   double position_jitter_m = 0.06;

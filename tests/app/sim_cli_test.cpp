@@ -1,0 +1,161 @@
+// decant-cli sim and dataset, as a user runs them.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/persistence.hpp>
+
+#include "decant/dataset/sequence.h"
+#include "support/cli_runner.h"
+#include "support/test_support.h"
+
+namespace decant {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(SimCli, RecordWritesAValidSequenceWithTruth) {
+  testing::TempDir dir;
+  const auto out = dir / "pour";
+  const auto r = RunCli("sim record --container redgray_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 4 --out " +
+                        out.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 30);
+  for (const char* key : {"frames", "final_target_ml", "spilled_ml", "seconds_wall"}) EXPECT_TRUE(j.contains(key)) << key;
+  const auto info = nlohmann::json::parse(RunCli("dataset info " + out.string() + " --json").out);
+  EXPECT_EQ(info["frames"].get<int>(), 30);
+  EXPECT_EQ(info["source"], "sim");
+  EXPECT_EQ(info["container"], "redgray_mug");
+  EXPECT_TRUE(info["has_truth"].get<bool>());
+  EXPECT_NEAR(info["seconds"].get<double>(), 1.0, 1e-9);
+  EXPECT_EQ(RunCli("dataset check " + out.string()).status, 0);
+  // Volume is conserved in every recorded row.
+  const dataset::SequenceReader reader(out);
+  for (const auto& rec : reader.records()) {
+    ASSERT_TRUE(rec.truth.has_value());
+    const auto& t = *rec.truth;
+    EXPECT_NEAR(t.source_ml + t.in_flight_ml + t.target_ml + t.spilled_ml, 350.0, 0.1);
+  }
+}
+
+TEST(SimCli, SameSeedSameBytes) {
+  testing::TempDir dir;
+  const std::string common = "sim record --container small_bowl --initial-ml 400 --target-ml 200 --seconds 0.5 --out ";
+  ASSERT_EQ(RunCli(common + (dir / "a").string() + " --seed 9").status, 0);
+  ASSERT_EQ(RunCli(common + (dir / "b").string() + " --seed 9").status, 0);
+  ASSERT_EQ(RunCli(common + (dir / "c").string() + " --seed 10").status, 0);
+  int compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "a")) {
+    if (!entry.is_regular_file()) continue;
+    const auto rel = fs::relative(entry.path(), dir / "a");
+    ASSERT_EQ(Bytes(entry.path()), Bytes(dir / "b" / rel)) << rel;
+    ++compared;
+  }
+  EXPECT_GT(compared, 60);
+  EXPECT_NE(Bytes(dir / "a" / "rgb" / "000010.png"), Bytes(dir / "c" / "rgb" / "000010.png"));
+}
+
+TEST(SimCli, KilledRecordingStaysReadable) {
+  testing::TempDir dir;
+  const auto out = dir / "killed";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string cli = DECANT_CLI_PATH;
+    freopen("/dev/null", "w", stderr);
+    execl(cli.c_str(), cli.c_str(), "sim", "record", "--container", "tan_mug", "--initial-ml", "350", "--target-ml",
+          "150", "--seconds", "20", "--seed", "2", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it mid-recording, once some frames are down.
+  for (int i = 0; i < 200; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(out / "frames.csv") && fs::file_size(out / "frames.csv") > 600) break;
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const auto check = RunCli("dataset check " + out.string() + " --json");
+  ASSERT_EQ(check.status, 0) << check.out;
+  const int frames = nlohmann::json::parse(check.out)["frames"].get<int>();
+  EXPECT_GT(frames, 3);
+  EXPECT_LT(frames, 600);
+}
+
+TEST(SimCli, BadInputIsStatusThree) {
+  testing::TempDir dir;
+  EXPECT_EQ(RunCli("sim record --container teapot --initial-ml 350 --target-ml 150 --seed 1 --out " + (dir / "x").string())
+                .status,
+            3);
+  EXPECT_EQ(RunCli("sim record --container tan_mug --initial-ml 5000 --target-ml 150 --seed 1 --out " +
+                   (dir / "x").string())
+                .status,
+            3);
+  EXPECT_EQ(RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seed 1").status, 2);
+  EXPECT_EQ(RunCli("dataset info /nonexistent").status, 3);
+  EXPECT_EQ(RunCli("dataset check /nonexistent").status, 3);
+  testing::WriteText(dir / "bad.json", R"({"liquid": {"nope": 1}})");
+  EXPECT_EQ(RunCli("sim config --config " + (dir / "bad.json").string()).status, 3);
+}
+
+TEST(SimCli, RecordWorksOnAnUnseenContainerMesh) {
+  testing::TempDir dir;
+  const auto out = dir / "ycb";
+  const auto r = RunCli("sim record --container-mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
+                        " --initial-ml 350 --target-ml 150 --seconds 0.3 --seed 1 --out " + out.string() + " --json");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_EQ(RunCli("dataset check " + out.string()).status, 0);
+}
+
+TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {
+  testing::TempDir dir;
+  const auto out = dir / "cal";
+  ASSERT_EQ(RunCli("sim calibration --views 3 --seed 1 --out " + out.string() + " --json").status, 0);
+  for (const char* f : {"rgb/0000.png", "rgb/0002.png", "thermal/0000.png", "thermal/0002.png", "true_mapping.yaml"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  cv::FileStorage fs((out / "true_mapping.yaml").string(), cv::FileStorage::READ);
+  cv::Mat H;
+  fs["H_thermal_to_rgb"] >> H;
+  ASSERT_EQ(H.rows, 3);
+  ASSERT_EQ(H.cols, 3);
+  // Mostly a shift (the thermal camera sits above the RGB one), near identity in scale.
+  EXPECT_NEAR(H.at<double>(2, 2), 1.0, 1e-6);
+  EXPECT_GT(std::abs(H.at<double>(1, 2)), 5.0);
+}
+
+TEST(SimCli, DatasetHasThePapersDistribution) {
+  testing::TempDir dir;
+  const auto r = RunCli("sim dataset --sequences 3 --seconds 0.2 --seed 5 --out " + (dir / "ds").string() + " --json");
+  ASSERT_EQ(r.status, 0);
+  std::ifstream in(dir / "ds" / "dataset.json");
+  const auto index = nlohmann::json::parse(in);
+  ASSERT_EQ(index["sequences"].size(), 3u);
+  std::set<std::string> containers;
+  for (const auto& s : index["sequences"]) {
+    containers.insert(s["container"].get<std::string>());
+    const double initial = s["initial_ml"].get<double>();
+    EXPECT_TRUE(initial == 300 || initial == 350 || initial == 400);
+    EXPECT_LE(s["target_ml"].get<double>(), initial - 100.0);
+    EXPECT_EQ(RunCli("dataset check " + (dir / "ds" / s["sequence"].get<std::string>()).string()).status, 0);
+  }
+  EXPECT_EQ(containers.size(), 3u);
+}
+
+}  // namespace
+}  // namespace decant

@@ -1,0 +1,184 @@
+#include "decant/dataset/sequence.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/base/error.h"
+#include "support/test_support.h"
+
+namespace decant::dataset {
+namespace {
+
+using testing::TempDir;
+
+SequenceMeta SmallMeta() {
+  SequenceMeta m;
+  m.source = "sim";
+  m.software_version = "test";
+  m.container_id = "tan_mug";
+  m.rgb.intrinsics = {32, 24, 30.0, 30.0, 15.5, 11.5};
+  m.depth.intrinsics = m.rgb.intrinsics;
+  m.thermal.intrinsics = {32, 26, 35.0, 35.0, 15.5, 12.5};
+  m.initial_volume_ml = 350;
+  m.target_ml = 150;
+  m.seed = 7;
+  return m;
+}
+
+sensors::Frame SmallFrame(int index, bool truth = true) {
+  sensors::Frame f;
+  f.index = index;
+  f.time_s = index / 30.0;
+  f.wrist_angle_rad = 0.01 * index;
+  f.rgb = cv::Mat(24, 32, CV_8UC3);
+  f.depth_mm = cv::Mat(24, 32, CV_16UC1);
+  f.thermal = cv::Mat(26, 32, CV_16UC1);
+  cv::RNG rng(index + 1);
+  rng.fill(f.rgb, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(f.depth_mm, cv::RNG::UNIFORM, 0, 65536);
+  rng.fill(f.thermal, cv::RNG::UNIFORM, 29000, 37000);
+  if (truth) {
+    f.truth_mask = cv::Mat(24, 32, CV_8UC1, cv::Scalar(0));
+    f.truth_mask(cv::Rect(3, 4, 10, 5)).setTo(255);
+    f.truth = sensors::FrameTruth{350.0 - index, 0.5, index - 0.5, 0.0};
+  }
+  if (index % 2 == 0) f.scale_ml = index * 1.0;
+  return f;
+}
+
+TEST(Sequence, RoundTripIsLossless) {
+  TempDir dir;
+  {
+    SequenceWriter w(dir / "seq", SmallMeta());
+    for (int i = 0; i < 5; ++i) w.Append(SmallFrame(i));
+  }
+  const SequenceReader r(dir / "seq");
+  EXPECT_EQ(r.frame_count(), 5);
+  EXPECT_TRUE(r.has_truth());
+  EXPECT_EQ(r.meta().container_id, "tan_mug");
+  EXPECT_EQ(r.meta().seed.value(), 7u);
+  EXPECT_NEAR(r.duration_s(), 5 / 30.0, 1e-12);
+  for (int i : {3, 0, 4}) {  // random access
+    const sensors::Frame expected = SmallFrame(i);
+    const sensors::Frame got = r.ReadFrame(i);
+    EXPECT_EQ(cv::norm(got.rgb, expected.rgb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(got.depth_mm, expected.depth_mm, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(got.thermal, expected.thermal, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(got.truth_mask, expected.truth_mask, cv::NORM_INF), 0.0);
+    EXPECT_DOUBLE_EQ(got.time_s, expected.time_s);
+    EXPECT_DOUBLE_EQ(got.wrist_angle_rad, expected.wrist_angle_rad);
+    EXPECT_EQ(got.scale_ml.has_value(), expected.scale_ml.has_value());
+    ASSERT_TRUE(got.truth.has_value());
+    EXPECT_DOUBLE_EQ(got.truth->target_ml, expected.truth->target_ml);
+  }
+  EXPECT_TRUE(CheckSequence(dir / "seq").ok());
+}
+
+TEST(Sequence, KilledWriterLeavesAReadablePrefix) {
+  TempDir dir;
+  {
+    SequenceWriter w(dir / "seq", SmallMeta());
+    for (int i = 0; i < 3; ++i) w.Append(SmallFrame(i));
+  }
+  // What a kill mid-frame leaves: a half-written image under its temporary name and a row cut
+  // short.
+  testing::WriteText(dir / "seq" / "rgb" / "000003.png.partial", "\x89PNG half");
+  std::ofstream(dir / "seq" / "frames.csv", std::ios::app) << "3,0.1,0.0";
+  const SequenceReader r(dir / "seq");
+  EXPECT_EQ(r.frame_count(), 3);
+  EXPECT_TRUE(CheckSequence(dir / "seq").ok());
+}
+
+TEST(Sequence, RefusesToOverwriteUnlessAsked) {
+  TempDir dir;
+  { SequenceWriter w(dir / "seq", SmallMeta()); }
+  EXPECT_THROW_WITH(SequenceWriter(dir / "seq", SmallMeta()), InputError, "already exists");
+  WriterOptions o;
+  o.overwrite = true;
+  EXPECT_NO_THROW(SequenceWriter(dir / "seq", SmallMeta(), o));
+}
+
+TEST(Sequence, WriterRefusesWrongSizesAndOrder) {
+  TempDir dir;
+  SequenceWriter w(dir / "seq", SmallMeta());
+  EXPECT_THROW_WITH(w.Append(SmallFrame(1)), InputError, "index 1", "expected 0");
+  sensors::Frame f = SmallFrame(0);
+  f.thermal = cv::Mat(24, 32, CV_16UC1, cv::Scalar(0));
+  EXPECT_THROW_WITH(w.Append(f), InputError, "thermal image is 32x24");
+  EXPECT_EQ(w.frames_written(), 0);
+}
+
+class Malformed : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SequenceWriter w(dir_ / "seq", SmallMeta());
+    for (int i = 0; i < 3; ++i) w.Append(SmallFrame(i));
+  }
+  std::filesystem::path seq() const { return dir_ / "seq"; }
+  TempDir dir_;
+};
+
+TEST_F(Malformed, MissingMeta) {
+  std::filesystem::remove(seq() / "meta.json");
+  EXPECT_THROW_WITH(SequenceReader{seq()}, InputError, "missing meta.json");
+  EXPECT_FALSE(CheckSequence(seq()).ok());
+}
+
+TEST_F(Malformed, MetaWithWrongField) {
+  testing::WriteText(seq() / "meta.json", R"({"format_version": 1, "source": "moon"})");
+  EXPECT_THROW_WITH(SequenceReader{seq()}, InputError, "meta.json", "source");
+}
+
+TEST_F(Malformed, CorruptPng) {
+  testing::WriteText(seq() / "thermal" / "000001.png", "\x89PNG\r\n\x1a\n garbage");
+  const SequenceReader r(seq());
+  EXPECT_THROW_WITH(r.ReadFrame(1), InputError, "thermal/000001.png", "corrupt");
+  const CheckReport report = CheckSequence(seq());
+  ASSERT_EQ(report.problems.size(), 1u);
+  EXPECT_NE(report.problems[0].find("000001.png"), std::string::npos);
+}
+
+TEST_F(Malformed, RowsOutOfOrder) {
+  std::ifstream in(seq() / "frames.csv");
+  std::string header, a, b, c;
+  std::getline(in, header);
+  std::getline(in, a);
+  std::getline(in, b);
+  std::getline(in, c);
+  testing::WriteText(seq() / "frames.csv", header + "\n" + a + "\n" + c + "\n" + b + "\n");
+  EXPECT_THROW_WITH(SequenceReader{seq()}, InputError, "frames.csv", "out of order");
+}
+
+TEST_F(Malformed, WrongImageSize) {
+  cv::Mat small(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+  std::vector<uchar> png;
+  cv::imencode(".png", small, png);
+  WriteFileAtomically(seq() / "rgb" / "000002.png", std::string(png.begin(), png.end()));
+  EXPECT_THROW_WITH(SequenceReader(seq()).ReadFrame(2), InputError, "rgb/000002.png", "10x10", "expected 32x24");
+}
+
+TEST_F(Malformed, MissingImage) {
+  std::filesystem::remove(seq() / "depth" / "000000.png");
+  EXPECT_THROW_WITH(SequenceReader(seq()).ReadFrame(0), InputError, "depth/000000.png", "missing");
+}
+
+TEST_F(Malformed, BadNumberInCsv) {
+  std::ofstream(seq() / "frames.csv", std::ios::app) << "3,zero,0,0,,,,,\n";
+  EXPECT_THROW_WITH(SequenceReader{seq()}, InputError, "time_s", "'zero'");
+}
+
+TEST(MeshHash, StableAndSensitive) {
+  std::vector<Eigen::Vector3d> v{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  std::vector<Eigen::Vector3i> t{{0, 1, 2}};
+  const std::string h = MeshHash(v, t);
+  EXPECT_EQ(h, MeshHash(v, t));
+  EXPECT_EQ(h.rfind("fnv1a64:", 0), 0u);
+  v[1].x() = 1.001;
+  EXPECT_NE(h, MeshHash(v, t));
+}
+
+}  // namespace
+}  // namespace decant::dataset
