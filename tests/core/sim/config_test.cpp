@@ -39,3 +39,14 @@ TEST(SimConfig, BadFieldsAreNamed) {
 
 }  // namespace
 }  // namespace decant::sim
+
+namespace decant::sim {
+namespace {
+
+TEST(SimConfig, ShippedDefaultsFileMatchesTheBuiltInDefaults) {
+  const SimConfig shipped = SimConfig::Load((testing::ResourceDir() / "sim" / "default.json").string());
+  EXPECT_EQ(shipped.ToJson(), SimConfig{}.ToJson()) << "regenerate with: decant-cli sim config > resources/sim/default.json";
+}
+
+}  // namespace
+}  // namespace decant::sim
