@@ -23,7 +23,10 @@ Pending& pending() {
 void Bind(CLI::App* command, Action action) {
   auto json = std::make_shared<bool>(false);
   command->add_flag("--json", *json, "Print exactly one JSON object on stdout");
-  command->callback([json, action = std::move(action)]() {
+  command->callback([command, json, action = std::move(action)]() {
+    // A command that is also a parent (`calibrate` and `calibrate intrinsics`) runs only when
+    // none of its subcommands was given.
+    if (!command->get_subcommands().empty()) return;
     pending().action = action;
     pending().json = *json;
   });

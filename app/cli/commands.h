@@ -9,5 +9,7 @@ void AddContainersCommand(CLI::App& app);
 void AddGeometryCommand(CLI::App& app);
 void AddSimCommand(CLI::App& app);
 void AddDatasetCommand(CLI::App& app);
+// calibrate (and calibrate intrinsics), locate, label.
+void AddPerceptionCommands(CLI::App& app);
 
 }  // namespace decant::cli

@@ -12,5 +12,6 @@ int main(int argc, char** argv) {
   decant::cli::AddGeometryCommand(app);
   decant::cli::AddSimCommand(app);
   decant::cli::AddDatasetCommand(app);
+  decant::cli::AddPerceptionCommands(app);
   return decant::cli::Run(app, argc, argv);
 }

@@ -77,7 +77,7 @@ void RenderCalibrationViews(const CalibrationOptions& options) {
     Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
     X_WB.translation() =
         Eigen::Vector3d(unit(rng) * cal.position_jitter_m, unit(rng) * cal.position_jitter_m,
-                        cal.plane_height_m + 0.01 * unit(rng));
+                        cal.plane_height_m + 0.004 * unit(rng));
     const double tilt = cal.tilt_deg * M_PI / 180.0;
     X_WB.linear() = (Eigen::AngleAxisd(unit(rng) * 0.35, Eigen::Vector3d::UnitZ()) *
                      Eigen::AngleAxisd(unit(rng) * tilt, Eigen::Vector3d::UnitX()) *

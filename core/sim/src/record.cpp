@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sim/policy.h"
@@ -113,6 +115,13 @@ RecordResult RecordSequence(const RecordOptions& options) {
   dataset::SequenceMeta meta = world.Meta(options.target_ml);
   meta.producer["policy"] = options.policy;
   dataset::SequenceWriter writer(options.out, meta, writer_options);
+  // Truth for localisation: which RGB pixels see into the target, see its outside, or neither.
+  {
+    std::vector<uchar> png;
+    cv::imencode(".png", world.TargetRegions(), png);
+    dataset::WriteFileAtomically(options.out / "truth_regions.png",
+                                 std::string(png.begin(), png.end()));
+  }
   const int frames =
       static_cast<int>(std::lround(options.seconds * options.config.rig.frame_rate_hz));
   RecordResult result;

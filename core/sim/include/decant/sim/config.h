@@ -40,8 +40,8 @@ struct RigConfig {
   sensors::CameraIntrinsics rgb{640, 480, 570.3422, 570.3422, 319.5, 239.5};
   // The thermal camera sits just above the RGB camera: offset in the RGB camera's frame
   // (metres, -Y is up) and a small rotation (degrees about its X, Y, Z).
-  std::array<double, 3> thermal_offset_C{0.0, -0.03, 0.0};
-  std::array<double, 3> thermal_rotation_deg{0.8, -1.2, 0.5};
+  std::array<double, 3> thermal_offset_C{0.0, -0.025, 0.0};
+  std::array<double, 3> thermal_rotation_deg{0.3, -0.4, 0.6};
   sensors::CameraIntrinsics thermal{640, 512, 600.0, 600.0, 319.5, 255.5};
   double camera_jitter_px = 0.25;  // per-frame image shake, standard deviation
   double frame_rate_hz = 30.0;

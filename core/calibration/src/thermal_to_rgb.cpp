@@ -1,0 +1,372 @@
+#include "decant/calibration/thermal_to_rgb.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+
+namespace decant::calibration {
+namespace fs = std::filesystem;
+
+namespace {
+
+cv::Point2d Apply(const cv::Matx33d& H, const cv::Point2d& p) {
+  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+
+double Rms(const cv::Matx33d& H, const std::vector<cv::Point2f>& from,
+           const std::vector<cv::Point2f>& to) {
+  if (from.empty()) return -1.0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    const cv::Point2d d = Apply(H, from[i]) - cv::Point2d(to[i]);
+    sum += d.dot(d);
+  }
+  return std::sqrt(sum / from.size());
+}
+
+// Fits thermal -> RGB robustly: RANSAC for the inliers, then least squares on them.
+cv::Matx33d Fit(MappingModel model, const std::vector<cv::Point2f>& thermal,
+                const std::vector<cv::Point2f>& rgb, double threshold,
+                std::vector<uchar>* inliers) {
+  cv::Matx33d H = cv::Matx33d::eye();
+  if (model == MappingModel::kAffine) {
+    cv::Mat A = cv::estimateAffine2D(thermal, rgb, *inliers, cv::RANSAC, threshold, 4000, 0.999, 0);
+    if (A.empty()) return H;
+    std::vector<cv::Point2f> t_in, r_in;
+    for (std::size_t i = 0; i < inliers->size(); ++i) {
+      if ((*inliers)[i]) {
+        t_in.push_back(thermal[i]);
+        r_in.push_back(rgb[i]);
+      }
+    }
+    // Least squares on the inliers: the normal equations of x' = A [x y 1].
+    cv::Mat M(static_cast<int>(t_in.size()), 3, CV_64F),
+        bx(static_cast<int>(t_in.size()), 1, CV_64F), by(static_cast<int>(t_in.size()), 1, CV_64F);
+    for (int i = 0; i < M.rows; ++i) {
+      M.at<double>(i, 0) = t_in[i].x;
+      M.at<double>(i, 1) = t_in[i].y;
+      M.at<double>(i, 2) = 1.0;
+      bx.at<double>(i) = r_in[i].x;
+      by.at<double>(i) = r_in[i].y;
+    }
+    cv::Mat ax, ay;
+    cv::solve(M, bx, ax, cv::DECOMP_SVD);
+    cv::solve(M, by, ay, cv::DECOMP_SVD);
+    H = cv::Matx33d(ax.at<double>(0), ax.at<double>(1), ax.at<double>(2), ay.at<double>(0),
+                    ay.at<double>(1), ay.at<double>(2), 0, 0, 1);
+  } else {
+    cv::Mat mask;
+    cv::Mat h = cv::findHomography(thermal, rgb, cv::RANSAC, threshold, mask, 4000, 0.999);
+    if (h.empty()) return H;
+    inliers->assign(mask.begin<uchar>(), mask.end<uchar>());
+    std::vector<cv::Point2f> t_in, r_in;
+    for (std::size_t i = 0; i < inliers->size(); ++i) {
+      if ((*inliers)[i]) {
+        t_in.push_back(thermal[i]);
+        r_in.push_back(rgb[i]);
+      }
+    }
+    cv::Mat refined = cv::findHomography(t_in, r_in, 0);
+    if (!refined.empty()) h = refined;
+    H = cv::Matx33d(h);
+    H *= 1.0 / H(2, 2);
+  }
+  return H;
+}
+
+// Fits the model to the views still in use, rejecting views that fit badly, until stable.
+void Solve(ThermalCalibration* cal, const ThermalCalibrationOptions& o) {
+  for (int round = 0; round < 5; ++round) {
+    std::vector<cv::Point2f> thermal, rgb;
+    for (const auto& v : cal->views) {
+      if (!v.used) continue;
+      thermal.insert(thermal.end(), v.thermal_corners.begin(), v.thermal_corners.end());
+      rgb.insert(rgb.end(), v.rgb_corners.begin(), v.rgb_corners.end());
+    }
+    if (cal->views_used() < o.min_views || thermal.size() < 4) {
+      std::string reasons;
+      for (const auto& v : cal->views) {
+        if (!v.used) reasons += "\n  " + v.name + ": " + v.reason;
+      }
+      throw InputError("thermal calibration: " + std::to_string(cal->views_used()) +
+                       " usable view(s); need " + std::to_string(o.min_views) + reasons);
+    }
+    std::vector<uchar> inliers;
+    cal->thermal_to_rgb = Fit(o.model, thermal, rgb, o.ransac_threshold_px, &inliers);
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < thermal.size(); ++i) {
+      if (!inliers.empty() && !inliers[i]) continue;
+      const cv::Point2d d = Apply(cal->thermal_to_rgb, thermal[i]) - cv::Point2d(rgb[i]);
+      sum += d.dot(d);
+      ++n;
+    }
+    cal->rms_px = n > 0 ? std::sqrt(sum / n) : 0.0;
+    std::vector<double> rms;
+    for (auto& v : cal->views) {
+      if (!v.thermal_corners.empty())
+        v.rms_px = Rms(cal->thermal_to_rgb, v.thermal_corners, v.rgb_corners);
+      if (v.used) rms.push_back(v.rms_px);
+    }
+    std::sort(rms.begin(), rms.end());
+    const double median = rms[rms.size() / 2];
+    const double limit = std::min(o.max_view_rms_px, std::max(o.outlier_factor * median, 0.5));
+    bool changed = false;
+    for (auto& v : cal->views) {
+      if (v.used && v.rms_px > limit) {
+        v.used = false;
+        char buf[160];
+        std::snprintf(
+            buf, sizeof buf,
+            "outlying residual %.2f px (limit %.2f px: %.1f x the median %.2f px, at most %.2f)",
+            v.rms_px, limit, o.outlier_factor, median, o.max_view_rms_px);
+        v.reason = buf;
+        changed = true;
+      }
+    }
+    if (!changed) return;
+  }
+}
+
+}  // namespace
+
+MappingModel ParseMappingModel(const std::string& text) {
+  if (text == "affine") return MappingModel::kAffine;
+  if (text == "homography") return MappingModel::kHomography;
+  throw InputError("model '" + text + "': expected 'affine' or 'homography'");
+}
+
+std::string ToString(MappingModel model) {
+  return model == MappingModel::kAffine ? "affine" : "homography";
+}
+
+void ThermalCalibrationOptions::Validate() const {
+  board.Validate();
+  if (!(ransac_threshold_px > 0.0 && ransac_threshold_px <= 20.0)) {
+    throw InputError("ransac_threshold_px = " + std::to_string(ransac_threshold_px) +
+                     ": expected (0, 20]");
+  }
+  if (!(max_view_rms_px > 0.0 && max_view_rms_px <= 50.0)) {
+    throw InputError("max_view_rms_px = " + std::to_string(max_view_rms_px) + ": expected (0, 50]");
+  }
+  if (!(outlier_factor >= 1.0))
+    throw InputError("outlier_factor = " + std::to_string(outlier_factor) + ": expected >= 1");
+  if (min_views < 1 || min_views > 1000)
+    throw InputError("min_views = " + std::to_string(min_views) + ": expected 1..1000");
+}
+
+std::vector<ImagePair> LoadImagePairs(const fs::path& dir) {
+  for (const char* sub : {"rgb", "thermal"}) {
+    if (!fs::is_directory(dir / sub)) {
+      throw InputError("calibration pairs '" + dir.string() + "': no " + sub +
+                       "/ folder (expected rgb/ and thermal/)");
+    }
+  }
+  std::map<std::string, fs::path> thermal;
+  for (const auto& e : fs::directory_iterator(dir / "thermal")) {
+    const auto ext = e.path().extension().string();
+    if (ext == ".png" || ext == ".jpg" || ext == ".tif" || ext == ".tiff")
+      thermal[e.path().stem().string()] = e.path();
+  }
+  std::vector<ImagePair> pairs;
+  std::vector<fs::path> rgb;
+  for (const auto& e : fs::directory_iterator(dir / "rgb"))
+    rgb.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  for (const auto& path : rgb) {
+    auto it = thermal.find(path.stem().string());
+    if (it == thermal.end()) continue;
+    ImagePair p;
+    p.name = path.stem().string();
+    p.rgb = cv::imread(path.string(), cv::IMREAD_COLOR);
+    p.thermal = cv::imread(it->second.string(), cv::IMREAD_UNCHANGED);
+    if (p.rgb.empty()) throw InputError("'" + path.string() + "': not a readable image");
+    if (p.thermal.empty()) throw InputError("'" + it->second.string() + "': not a readable image");
+    pairs.push_back(std::move(p));
+  }
+  if (pairs.empty())
+    throw InputError("calibration pairs '" + dir.string() + "': no rgb/NAME with a thermal/NAME");
+  return pairs;
+}
+
+int ThermalCalibration::views_used() const {
+  return static_cast<int>(
+      std::count_if(views.begin(), views.end(), [](const ViewReport& v) { return v.used; }));
+}
+
+int ThermalCalibration::views_rejected() const {
+  return static_cast<int>(views.size()) - views_used();
+}
+
+cv::Point2d ThermalCalibration::ThermalToRgb(const cv::Point2d& p) const {
+  return Apply(thermal_to_rgb, p);
+}
+cv::Point2d ThermalCalibration::RgbToThermal(const cv::Point2d& p) const {
+  return Apply(thermal_to_rgb.inv(), p);
+}
+
+ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
+                                         const ThermalCalibrationOptions& o) {
+  o.Validate();
+  if (pairs.empty()) throw InputError("thermal calibration: no image pairs");
+  ThermalCalibration cal;
+  cal.model = o.model;
+  cal.rgb_size = pairs.front().rgb.size();
+  cal.thermal_size = pairs.front().thermal.size();
+  for (const auto& pair : pairs) {
+    ViewReport v;
+    v.name = pair.name;
+    if (pair.rgb.size() != cal.rgb_size || pair.thermal.size() != cal.thermal_size) {
+      v.reason = "image sizes differ from the first pair's";
+      cal.views.push_back(std::move(v));
+      continue;
+    }
+    const BoardDetection rgb = FindBoard(pair.rgb, o.board);
+    const BoardDetection thermal = FindBoard(pair.thermal, o.board);
+    v.rgb_found = rgb.found;
+    v.thermal_found = thermal.found;
+    v.thermal_method = thermal.method;
+    if (!rgb.found || !thermal.found) {
+      v.reason = !rgb.found ? "RGB: " + rgb.reason : "thermal: " + thermal.reason;
+      if (rgb.found) v.rgb_corners = rgb.corners;
+      cal.views.push_back(std::move(v));
+      continue;
+    }
+    // Finders may start at either end of the board. The cameras are mounted the same way up,
+    // so the board runs the same way in both images: reverse the thermal order if it does not.
+    const cv::Point2f d_rgb = rgb.corners.back() - rgb.corners.front();
+    const cv::Point2f d_thermal = thermal.corners.back() - thermal.corners.front();
+    v.rgb_corners = rgb.corners;
+    v.thermal_corners = thermal.corners;
+    if (d_rgb.dot(d_thermal) < 0.0f)
+      std::reverse(v.thermal_corners.begin(), v.thermal_corners.end());
+    v.used = true;
+    cal.views.push_back(std::move(v));
+  }
+  Solve(&cal, o);
+  return cal;
+}
+
+ThermalCalibration Resolve(const ThermalCalibration& previous,
+                           const std::vector<std::string>& excluded,
+                           const ThermalCalibrationOptions& o) {
+  o.Validate();
+  ThermalCalibration cal = previous;
+  cal.model = o.model;
+  for (auto& v : cal.views) {
+    const bool out = std::find(excluded.begin(), excluded.end(), v.name) != excluded.end();
+    if (!v.thermal_corners.empty() && !v.rgb_corners.empty()) {
+      v.used = !out;
+      v.reason = out ? "excluded by the user" : "";
+    }
+  }
+  Solve(&cal, o);
+  return cal;
+}
+
+void ThermalCalibration::Save(const fs::path& path) const {
+  const fs::path tmp =
+      path.parent_path() / (path.stem().string() + ".partial" + path.extension().string());
+  {
+    cv::FileStorage out(tmp.string(), cv::FileStorage::WRITE);
+    if (!out.isOpened()) throw InputError("cannot write '" + path.string() + "'");
+    out << "description"
+        << "Decant thermal-to-RGB calibration: thermal pixel -> RGB pixel";
+    out << "model" << ToString(model);
+    out << "thermal_to_rgb" << cv::Mat(thermal_to_rgb);
+    out << "rgb_size" << rgb_size;
+    out << "thermal_size" << thermal_size;
+    out << "rms_px" << rms_px;
+    out << "views_used" << views_used();
+    out << "views_rejected" << views_rejected();
+    out << "views"
+        << "[";
+    for (const auto& v : views) {
+      out << "{"
+          << "name" << v.name << "used" << static_cast<int>(v.used) << "rms_px" << v.rms_px
+          << "reason" << v.reason << "}";
+    }
+    out << "]";
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError("cannot write '" + path.string() + "': " + ec.message());
+}
+
+ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
+  const std::string where = "calibration '" + path.string() + "'";
+  if (!fs::exists(path)) throw InputError(where + ": no such file");
+  cv::FileStorage in;
+  try {
+    in.open(path.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw InputError(where + ": not a readable YAML file: " + e.what());
+  }
+  if (!in.isOpened()) throw InputError(where + ": not a readable YAML file");
+  ThermalCalibration cal;
+  try {
+    std::string model;
+    in["model"] >> model;
+    if (model.empty()) throw InputError(where + ": field 'model': missing");
+    cal.model = ParseMappingModel(model);
+    cv::Mat m;
+    in["thermal_to_rgb"] >> m;
+    if (m.rows != 3 || m.cols != 3 || m.type() != CV_64F) {
+      throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
+    }
+    cal.thermal_to_rgb = cv::Matx33d(m);
+    for (int i = 0; i < 9; ++i) {
+      if (!std::isfinite(cal.thermal_to_rgb.val[i]))
+        throw InputError(where + ": field 'thermal_to_rgb': not finite");
+    }
+    if (std::abs(cv::determinant(cal.thermal_to_rgb)) < 1e-12) {
+      throw InputError(where + ": field 'thermal_to_rgb': singular");
+    }
+    in["rgb_size"] >> cal.rgb_size;
+    in["thermal_size"] >> cal.thermal_size;
+    if (cal.rgb_size.area() <= 0) throw InputError(where + ": field 'rgb_size': missing or empty");
+    if (cal.thermal_size.area() <= 0)
+      throw InputError(where + ": field 'thermal_size': missing or empty");
+    in["rms_px"] >> cal.rms_px;
+    for (const auto& node : in["views"]) {
+      ViewReport v;
+      node["name"] >> v.name;
+      int used = 0;
+      node["used"] >> used;
+      v.used = used != 0;
+      node["rms_px"] >> v.rms_px;
+      node["reason"] >> v.reason;
+      cal.views.push_back(v);
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(where + ": malformed: " + e.what());
+  }
+  return cal;
+}
+
+Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {}
+
+cv::Mat Registration::WarpToRgb(const cv::Mat& thermal_image, int interpolation) const {
+  cv::Mat out;
+  const cv::Matx33d& H = calibration_.thermal_to_rgb;
+  if (calibration_.model == MappingModel::kAffine) {
+    const cv::Matx23d A(H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2));
+    cv::warpAffine(thermal_image, out, A, calibration_.rgb_size, interpolation, cv::BORDER_CONSTANT,
+                   cv::Scalar(0));
+  } else {
+    cv::warpPerspective(thermal_image, out, H, calibration_.rgb_size, interpolation,
+                        cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  return out;
+}
+
+}  // namespace decant::calibration

@@ -1,0 +1,58 @@
+// Liquid labels from the thermal camera, in RGB pixels: the paper's ground-truth labeller.
+//
+// The thermal frame is registered into RGB pixels and turned into Celsius. Its threshold adapts to
+// the scene through the mean temperature of the pixels associated with the target container
+// (the region the locator found, liquid included): liquid is what is hotter than
+//   mean + fraction * (hot - mean) + offset_c,
+// hot being a high percentile of the same region. A container with no hot spot (hot - mean below
+// min_contrast_c) has no liquid, so a room-temperature scene is never labelled.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include "decant/calibration/thermal_to_rgb.h"
+#include "decant/sensors/camera.h"
+#include "decant/sensors/frame.h"
+
+namespace decant::perception {
+
+struct ThermalLabelOptions {
+  double fraction = 0.65;        // [0, 1]: where between the mean and the hot end the edge goes
+  double offset_c = 0.0;         // a person's adjustment, in degrees
+  double min_contrast_c = 8.0;   // >= 0
+  double hot_percentile = 99.0;  // (50, 100]
+
+  void Validate() const;
+};
+
+struct ThermalLabels {
+  cv::Mat mask;  // CV_8UC1 in RGB pixels, 255 = liquid
+  double mean_c = 0.0;
+  double hot_c = 0.0;
+  double threshold_c = 0.0;
+  bool liquid_present = false;
+};
+
+// `regions` is the locator's CV_8UC1 map in RGB pixels: 255 where the camera sees into the target
+// container, 128 where it sees the container's outside, 0 elsewhere. The mean is taken over both;
+// nothing is labelled on the outside, which hides whatever is behind it (the thermal camera,
+// mounted higher, sees a sliver of liquid past the near rim that the RGB camera cannot). An empty
+// map means the whole image. `above` (optional) registers the pixels outside the container: the
+// falling stream is well above the pour's plane, and one mapping for both would put it several
+// pixels off (parallax between the two cameras).
+ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScale& scale,
+                          const calibration::Registration& registration, const cv::Mat& regions,
+                          const ThermalLabelOptions& options = {},
+                          const calibration::Registration* above = nullptr);
+
+// A registration from known camera geometry: the homography that maps thermal pixels to RGB
+// pixels for points on the plane z_W = plane_height_m. For sequences whose cameras are known
+// (the simulator's, a calibrated robot's) when no checkerboard calibration is at hand.
+calibration::ThermalCalibration RegistrationFromCameras(const sensors::Camera& rgb,
+                                                        const sensors::Camera& thermal,
+                                                        double plane_height_m);
+
+// Intersection over union of two masks (non-zero = set); 1 when both are empty.
+double MaskIoU(const cv::Mat& a, const cv::Mat& b);
+
+}  // namespace decant::perception

@@ -1,0 +1,108 @@
+#include "decant/perception/thermal_labels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+
+namespace decant::perception {
+
+void ThermalLabelOptions::Validate() const {
+  if (!(fraction >= 0.0 && fraction <= 1.0))
+    throw InputError("fraction = " + std::to_string(fraction) + ": expected [0, 1]");
+  if (!std::isfinite(offset_c)) throw InputError("offset_c: expected a finite number");
+  if (!(min_contrast_c >= 0.0))
+    throw InputError("min_contrast_c = " + std::to_string(min_contrast_c) + ": expected >= 0");
+  if (!(hot_percentile > 50.0 && hot_percentile <= 100.0)) {
+    throw InputError("hot_percentile = " + std::to_string(hot_percentile) + ": expected (50, 100]");
+  }
+}
+
+ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScale& scale,
+                          const calibration::Registration& registration, const cv::Mat& regions,
+                          const ThermalLabelOptions& o, const calibration::Registration* above) {
+  o.Validate();
+  if (thermal_raw.empty() || thermal_raw.type() != CV_16UC1) {
+    throw InputError("thermal image: expected 16-bit single-channel counts");
+  }
+  cv::Mat warped = registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+  if (above != nullptr && !regions.empty()) {
+    const cv::Mat outside = above->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+    outside.copyTo(warped, regions == 0);
+  }
+  cv::Mat celsius;
+  warped.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+  const cv::Mat valid = warped > 0;
+  cv::Mat use = valid.clone();
+  if (!regions.empty()) {
+    if (regions.size() != warped.size() || regions.type() != CV_8UC1) {
+      throw InputError("container regions: expected an 8-bit map the size of the RGB image");
+    }
+    use &= regions > 0;
+  }
+  std::vector<float> values;
+  values.reserve(static_cast<std::size_t>(cv::countNonZero(use)));
+  for (int v = 0; v < celsius.rows; ++v) {
+    const float* row = celsius.ptr<float>(v);
+    const uchar* u = use.ptr<uchar>(v);
+    for (int x = 0; x < celsius.cols; ++x) {
+      if (u[x]) values.push_back(row[x]);
+    }
+  }
+  ThermalLabels out;
+  out.mask = cv::Mat::zeros(warped.size(), CV_8UC1);
+  if (values.size() < 10) return out;
+  double sum = 0.0;
+  for (float v : values)
+    sum += v;
+  out.mean_c = sum / values.size();
+  const std::size_t k = std::min(
+      values.size() - 1, static_cast<std::size_t>(o.hot_percentile / 100.0 * (values.size() - 1)));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  out.hot_c = values[k];
+  out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
+  out.liquid_present = out.hot_c - out.mean_c >= o.min_contrast_c;
+  if (!out.liquid_present) return out;
+  out.mask = (celsius > out.threshold_c) & valid;
+  if (!regions.empty()) out.mask.setTo(0, regions == 128);
+  return out;
+}
+
+calibration::ThermalCalibration RegistrationFromCameras(const sensors::Camera& rgb,
+                                                        const sensors::Camera& thermal,
+                                                        double plane_height_m) {
+  std::vector<cv::Point2f> from, to;
+  for (int i = 0; i <= 8; ++i) {
+    for (int j = 0; j <= 8; ++j) {
+      const double u = thermal.intrinsics.width * i / 8.0, v = thermal.intrinsics.height * j / 8.0;
+      const Eigen::Vector3d d = thermal.RayDirection_W(u, v);
+      if (d.z() >= -1e-6) continue;  // looks up: never meets the plane
+      const double t = (plane_height_m - thermal.Origin_W().z()) / d.z();
+      const Eigen::Vector2d px = rgb.Project(thermal.Origin_W() + t * d);
+      if (!px.allFinite()) continue;
+      from.emplace_back(float(u), float(v));
+      to.emplace_back(float(px.x()), float(px.y()));
+    }
+  }
+  if (from.size() < 4)
+    throw InputError("registration from cameras: the thermal camera does not see the plane");
+  calibration::ThermalCalibration cal;
+  cal.model = calibration::MappingModel::kHomography;
+  cal.thermal_to_rgb = cv::Matx33d(cv::findHomography(from, to, 0));
+  cal.rgb_size = cv::Size(rgb.intrinsics.width, rgb.intrinsics.height);
+  cal.thermal_size = cv::Size(thermal.intrinsics.width, thermal.intrinsics.height);
+  return cal;
+}
+
+double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
+  const int inter = cv::countNonZero((a > 0) & (b > 0));
+  const int uni = cv::countNonZero((a > 0) | (b > 0));
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
+}
+
+}  // namespace decant::perception

@@ -1,0 +1,150 @@
+#include "decant/calibration/thermal_to_rgb.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+#include "decant/sim/record.h"
+#include "support/test_support.h"
+
+namespace decant::calibration {
+namespace {
+
+// The simulator's heated-checkerboard views, rendered once for the suite.
+class SimulatedPairs : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir;
+    sim::CalibrationOptions o;
+    o.views = 10;
+    o.seed = 1;
+    o.out = dir_->path();
+    sim::RenderCalibrationViews(o);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static ThermalCalibrationOptions Options(MappingModel model) {
+    ThermalCalibrationOptions o;
+    o.model = model;
+    o.board = ParseBoard("8x6", 0.03);
+    return o;
+  }
+  // Largest distance, over the table area, between where the recovered and the true mapping put
+  // each RGB pixel's thermal point.
+  static double WorstTableError(const ThermalCalibration& cal) {
+    cv::FileStorage fs((dir_->path() / "true_mapping.yaml").string(), cv::FileStorage::READ);
+    cv::Mat H;
+    cv::Rect area;
+    fs["H_thermal_to_rgb"] >> H;
+    fs["table_area_rgb_px"] >> area;
+    const cv::Matx33d truth_inv = cv::Matx33d(H).inv();
+    double worst = 0.0;
+    for (int v = area.y; v < area.y + area.height; v += 5) {
+      for (int u = area.x; u < area.x + area.width; u += 5) {
+        const cv::Vec3d t = truth_inv * cv::Vec3d(u, v, 1.0);
+        const cv::Point2d back = cal.ThermalToRgb({t[0] / t[2], t[1] / t[2]});
+        worst = std::max(worst, std::hypot(back.x - u, back.y - v));
+      }
+    }
+    return worst;
+  }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* SimulatedPairs::dir_ = nullptr;
+
+TEST_F(SimulatedPairs, AffineMeetsThePapersAccuracy) {
+  const ThermalCalibration cal =
+      CalibrateThermalToRgb(LoadImagePairs(dir_->path()), Options(MappingModel::kAffine));
+  EXPECT_GE(cal.views_used(), 6);
+  EXPECT_LE(cal.rms_px, 1.0);
+  EXPECT_LE(WorstTableError(cal), 2.0);
+  EXPECT_DOUBLE_EQ(cal.thermal_to_rgb(2, 0), 0.0);  // affine
+  for (const auto& v : cal.views) {
+    if (!v.used) {
+      EXPECT_FALSE(v.reason.empty()) << v.name;
+    }
+  }
+}
+
+TEST_F(SimulatedPairs, HomographyOptionAndResolveWithExclusion) {
+  const auto pairs = LoadImagePairs(dir_->path());
+  const ThermalCalibration cal = CalibrateThermalToRgb(pairs, Options(MappingModel::kHomography));
+  EXPECT_LE(cal.rms_px, 1.0);
+  // Its extra freedom fits the boards' plane and extrapolates less well over the whole table
+  // than the paper's affine model does.
+  EXPECT_LE(WorstTableError(cal), 4.0);
+  std::string first_used;
+  for (const auto& v : cal.views) {
+    if (v.used) {
+      first_used = v.name;
+      break;
+    }
+  }
+  const ThermalCalibration again = Resolve(cal, {first_used}, Options(MappingModel::kHomography));
+  EXPECT_EQ(again.views_used(), cal.views_used() - 1);
+  for (const auto& v : again.views) {
+    if (v.name == first_used) {
+      EXPECT_FALSE(v.used);
+      EXPECT_EQ(v.reason, "excluded by the user");
+    }
+  }
+}
+
+TEST_F(SimulatedPairs, SavesAndLoadsThroughYaml) {
+  const ThermalCalibration cal =
+      CalibrateThermalToRgb(LoadImagePairs(dir_->path()), Options(MappingModel::kAffine));
+  testing::TempDir out;
+  cal.Save(out / "cal.yaml");
+  const ThermalCalibration back = ThermalCalibration::Load(out / "cal.yaml");
+  EXPECT_EQ(back.model, cal.model);
+  EXPECT_LT(cv::norm(cv::Mat(back.thermal_to_rgb), cv::Mat(cal.thermal_to_rgb)), 1e-9);
+  EXPECT_EQ(back.rgb_size, cal.rgb_size);
+  EXPECT_EQ(back.views.size(), cal.views.size());
+  EXPECT_DOUBLE_EQ(back.rms_px, cal.rms_px);
+}
+
+TEST(ThermalCalibration, MalformedFilesFailClearly) {
+  testing::TempDir dir;
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "missing.yaml"), InputError, "no such file");
+  testing::WriteText(dir / "garbage.yaml", "{{{{ not yaml");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "garbage.yaml"), InputError, "garbage.yaml");
+  testing::WriteText(dir / "nomodel.yaml", "%YAML:1.0\n---\nrms_px: 1.0\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "nomodel.yaml"), InputError, "model");
+  testing::WriteText(dir / "badmatrix.yaml",
+                     "%YAML:1.0\n---\nmodel: affine\nthermal_to_rgb: !!opencv-matrix\n   rows: 2\n "
+                     "  cols: 2\n   dt: d\n   "
+                     "data: [1, 0, 0, 1]\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "badmatrix.yaml"), InputError, "thermal_to_rgb",
+                    "3x3");
+}
+
+TEST(ThermalCalibration, BlankPairsAreRejectedWithReasons) {
+  std::vector<ImagePair> pairs{{"blank", cv::Mat(480, 640, CV_8UC3, cv::Scalar(100, 100, 100)),
+                                cv::Mat(512, 640, CV_16UC1, cv::Scalar(29500))}};
+  ThermalCalibrationOptions o;
+  o.board = ParseBoard("8x6", 0.03);
+  EXPECT_THROW_WITH(CalibrateThermalToRgb(pairs, o), InputError, "0 usable view(s)", "blank",
+                    "RGB");
+  EXPECT_THROW_WITH(LoadImagePairs("/nonexistent"), InputError, "rgb/");
+}
+
+TEST(Registration, WarpsThermalPixelsToWhereTheMappingSays) {
+  ThermalCalibration cal;
+  cal.model = MappingModel::kAffine;
+  cal.thermal_to_rgb = cv::Matx33d(0.9, 0.0, 12.0, 0.0, 0.9, -20.0, 0, 0, 1);
+  cal.rgb_size = {640, 480};
+  cal.thermal_size = {640, 512};
+  cv::Mat thermal(512, 640, CV_16UC1, cv::Scalar(0));
+  cv::circle(thermal, {300, 300}, 6, cv::Scalar(36000), -1);
+  const cv::Mat warped = Registration(cal).WarpToRgb(thermal);
+  const cv::Moments m = cv::moments(warped > 30000, true);
+  ASSERT_GT(m.m00, 10);
+  EXPECT_NEAR(m.m10 / m.m00, 0.9 * 300 + 12, 0.5);
+  EXPECT_NEAR(m.m01 / m.m00, 0.9 * 300 - 20, 0.5);
+  EXPECT_EQ(warped.size(), cv::Size(640, 480));
+  const cv::Point2d round_trip = cal.RgbToThermal(cal.ThermalToRgb({123.0, 45.0}));
+  EXPECT_NEAR(round_trip.x, 123.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace decant::calibration

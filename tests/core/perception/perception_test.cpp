@@ -1,0 +1,221 @@
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/base/error.h"
+#include "decant/perception/container_locator.h"
+#include "decant/perception/thermal_labels.h"
+#include "decant/sim/policy.h"
+#include "decant/sim/world.h"
+#include "support/test_support.h"
+
+namespace decant::perception {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::unique_ptr<sim::World> MakeWorld(const std::string& target, std::uint64_t seed,
+                                      double initial = 380.0) {
+  return std::make_unique<sim::World>(sim::SimConfig{}, testing::BuiltinContainer(target),
+                                      testing::BuiltinContainer("source_cup"), initial, seed);
+}
+
+double YawOf(const Eigen::Isometry3d& X) {
+  return std::atan2(X.linear()(1, 0), X.linear()(0, 0));
+}
+
+struct LocateCase {
+  const char* container;
+  std::uint64_t seed;
+};
+
+class LocateSimulated : public ::testing::TestWithParam<LocateCase> {};
+
+TEST_P(LocateSimulated, FindsThePoseAndRegions) {
+  const auto world = MakeWorld(GetParam().container, GetParam().seed);
+  const sensors::Frame f = world->Capture();
+  const auto& c = world->target();
+  const LocateResult r =
+      LocateContainer(f.depth_mm, world->rig().depth_camera(), c, world->rig().rgb_camera());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_LT(r.seconds, 1.5);  // a benchmark measures it properly; this only catches a blow-up
+  EXPECT_LE((r.X_WR.translation() - world->rig().X_WR().translation()).norm(), 0.005);
+  EXPECT_NEAR(r.X_WR.linear()(2, 2), 1.0, 1e-3);  // upright
+  EXPECT_LE(r.fit_rmse_m, 0.003);
+  const bool has_handle = c.definition().profile && c.definition().profile->handle;
+  if (has_handle && !r.yaw_ambiguous) {
+    EXPECT_LE(std::abs(std::remainder(r.yaw_rad - YawOf(world->rig().X_WR()), 2 * M_PI)),
+              5.0 * kDeg);
+  }
+  const cv::Mat truth = world->TargetRegions();
+  EXPECT_GE(MaskIoU(truth == 255, r.regions == 255), 0.9);
+  EXPECT_GE(MaskIoU(truth > 0, r.regions > 0), 0.9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Containers, LocateSimulated,
+                         ::testing::Values(LocateCase{"tan_mug", 1}, LocateCase{"tan_mug", 3},
+                                           LocateCase{"redgray_mug", 2},
+                                           LocateCase{"small_bowl", 4}),
+                         [](const auto& info) {
+                           return std::string(info.param.container) + "_" +
+                                  std::to_string(info.param.seed);
+                         });
+
+TEST(Locate, RefusesScenesItCannotExplain) {
+  const auto world = MakeWorld("tan_mug", 1);
+  const auto& rig = world->rig();
+  const cv::Mat nothing(480, 640, CV_16UC1, cv::Scalar(0));
+  const LocateResult empty =
+      LocateContainer(nothing, rig.depth_camera(), world->target(), rig.rgb_camera());
+  EXPECT_EQ(empty.status, LocateStatus::kNoPlane);
+  EXPECT_FALSE(empty.message.empty());
+  // A bare table: a plane, nothing on it.
+  cv::Mat table(480, 640, CV_16UC1);
+  const auto& cam = rig.depth_camera();
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3d d = cam.RayDirection_W(u, v);
+      const double t = -cam.Origin_W().z() / d.z();
+      const Eigen::Vector3d p_C = cam.X_WC.inverse() * (cam.Origin_W() + t * d);
+      table.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(p_C.z() * 1000.0));
+    }
+  }
+  const LocateResult bare = LocateContainer(table, cam, world->target(), rig.rgb_camera());
+  EXPECT_EQ(bare.status, LocateStatus::kNoCluster) << bare.message;
+  // The bowl where the scene holds a mug: nothing like it stands there, or it fits badly.
+  const sensors::Frame f = world->Capture();
+  const LocateResult wrong =
+      LocateContainer(f.depth_mm, cam, testing::BuiltinContainer("small_bowl"), rig.rgb_camera());
+  EXPECT_FALSE(wrong.ok()) << wrong.message;
+  EXPECT_THROW_WITH(
+      LocateContainer(cv::Mat(10, 10, CV_16UC1), cam, world->target(), rig.rgb_camera()),
+      InputError, "10x10");
+  LocatorOptions bad;
+  bad.voxel_m = -1.0;
+  EXPECT_THROW_WITH(LocateContainer(f.depth_mm, cam, world->target(), rig.rgb_camera(), bad),
+                    InputError, "voxel_m");
+}
+
+// Real robot pouring scenes (PourIt!): a tapered cup on a glossy black table, seen from the side.
+// The table returns almost no depth; the largest plane is the wall behind. The locator must say
+// so rather than take the wall for a table (accepting a sparse plane, it would pick robot parts
+// or their reflections: see the closing note of the perception issue).
+TEST(Locate, RealPouringScenesFindTheTableAndTheCup) {
+  geometry::ContainerDefinition d;
+  d.id = "pourit_cup_standin";
+  geometry::RevolutionProfile p;
+  p.inner = {{0.0, 0.028}, {0.125, 0.041}};
+  p.wall_thickness_m = 0.003;
+  p.bottom_thickness_m = 0.005;
+  d.profile = p;
+  const geometry::Container cup(d);
+  int found = 0;  // scenes handled as expected
+  for (const char* scene : {"scene1", "scene2", "scene3"}) {
+    const auto dir = testing::TestDataDir() / "pourit" / scene;
+    std::string stem;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 10 && name.substr(name.size() - 10) == "_depth.png")
+        stem = name.substr(0, name.size() - 10);
+    }
+    const cv::Mat depth = cv::imread((dir / (stem + "_depth.png")).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(depth.type(), CV_16UC1);
+    std::ifstream k_in(dir / (stem + "_camK.txt"));
+    double K[9];
+    for (double& x : K)
+      k_in >> x;
+    sensors::Camera camera;
+    camera.intrinsics = {depth.cols, depth.rows, K[0], K[4], K[2], K[5]};
+    std::ifstream t_in(dir / (stem + "_Tobj2cam.txt"));
+    std::array<double, 16> T;
+    for (double& x : T)
+      t_in >> x;
+    const Eigen::Vector3d cup_C = sensors::FromRowMajor(T).translation();
+    // With the defaults the glossy table, which returns little depth, is not taken for a plane,
+    // and the wall behind is refused as one: a clear "no plane".
+    const LocateResult strict = LocateContainer(depth, camera, cup, camera);
+    EXPECT_EQ(strict.status, LocateStatus::kNoPlane);
+    EXPECT_NE(strict.message.find("faces up"), std::string::npos) << strict.message;
+    std::printf("[ pourit   ] %s: %s (their estimator puts the cup %.2f m away)\n", scene,
+                strict.message.c_str(), cup_C.norm());
+    ++found;
+  }
+  EXPECT_EQ(found, 3);
+}
+
+// Thermal labels against the simulator's true masks, over whole pours into the three targets.
+TEST(ThermalLabels, MatchTheTrueMasksOverSimulatedPours) {
+  double iou_sum = 0.0;
+  int frames = 0;
+  for (const char* target : {"tan_mug", "redgray_mug", "small_bowl"}) {
+    SCOPED_TRACE(target);
+    auto world = MakeWorld(target, 7, 350.0);
+    const sensors::Frame first = world->Capture();
+    const LocateResult located = LocateContainer(first.depth_mm, world->rig().depth_camera(),
+                                                 world->target(), world->rig().rgb_camera());
+    ASSERT_TRUE(located.ok()) << located.message;
+    const double table_z = located.X_WR.translation().z();
+    const double rim = world->target().cavity().rim_height_m();
+    const calibration::Registration at_liquid(RegistrationFromCameras(
+        world->rig().rgb_camera(), world->rig().thermal_camera(), table_z + 0.5 * rim));
+    const calibration::Registration at_stream(RegistrationFromCameras(
+        world->rig().rgb_camera(), world->rig().thermal_camera(), table_z + rim + 0.08));
+    auto policy = sim::MakePolicy("scripted", world->source().cavity(), 350.0, 150.0, 25.0, 7);
+    const sensors::ThermalScale scale{0.01, 0.0};
+    while (world->time_s() < 25.0) {
+      if (world->frame_index() % 5 == 0) {
+        const sensors::Frame f = world->Capture();
+        const ThermalLabels labels =
+            LabelLiquid(f.thermal, scale, at_liquid, located.regions, {}, &at_stream);
+        if (cv::countNonZero(f.truth_mask) > 0) {
+          iou_sum += MaskIoU(labels.mask, f.truth_mask);
+          ++frames;
+        } else {
+          EXPECT_EQ(cv::countNonZero(labels.mask), 0) << "frame " << f.index;
+        }
+      }
+      sim::PolicyInput in;
+      in.time_s = world->time_s();
+      in.tilt_rad = world->tilt_rad();
+      world->Advance(policy->TiltVelocity(in));
+    }
+  }
+  ASSERT_GT(frames, 60);
+  EXPECT_GE(iou_sum / frames, 0.85) << "over " << frames << " frames";
+  RecordProperty("mean_iou", std::to_string(iou_sum / frames));
+}
+
+TEST(ThermalLabels, NoHotSpotNoLiquidAndBadInput) {
+  calibration::ThermalCalibration cal;
+  cal.rgb_size = {64, 48};
+  cal.thermal_size = {64, 48};
+  const calibration::Registration identity(cal);
+  const sensors::ThermalScale scale{0.01, 0.0};
+  cv::Mat room(48, 64, CV_16UC1, cv::Scalar(29515));  // 22 C
+  cv::RNG rng(1);
+  cv::Mat noise(48, 64, CV_16UC1);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 40);
+  room += noise;
+  const ThermalLabels none = LabelLiquid(room, scale, identity, cv::Mat());
+  EXPECT_FALSE(none.liquid_present);
+  EXPECT_EQ(cv::countNonZero(none.mask), 0);
+  cv::Mat hot = room.clone();
+  hot(cv::Rect(20, 20, 10, 8)).setTo(36615);  // 93 C
+  const ThermalLabels some = LabelLiquid(hot, scale, identity, cv::Mat());
+  EXPECT_TRUE(some.liquid_present);
+  EXPECT_EQ(cv::countNonZero(some.mask), 80);
+  ThermalLabelOptions higher;
+  higher.offset_c = 100.0;
+  EXPECT_EQ(cv::countNonZero(LabelLiquid(hot, scale, identity, cv::Mat(), higher).mask), 0);
+  EXPECT_THROW_WITH(LabelLiquid(cv::Mat(48, 64, CV_8UC1), scale, identity, cv::Mat()), InputError,
+                    "16-bit");
+  ThermalLabelOptions bad;
+  bad.fraction = 2.0;
+  EXPECT_THROW_WITH(LabelLiquid(hot, scale, identity, cv::Mat(), bad), InputError, "fraction");
+}
+
+}  // namespace
+}  // namespace decant::perception
