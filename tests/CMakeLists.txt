@@ -41,7 +41,7 @@ decant_test(calibration_test unit
 decant_test(perception_test unit core/perception/perception_test.cpp
   LIBS decant::perception decant::sim opencv_imgcodecs)
 
-decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
+decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)
 

@@ -1,0 +1,75 @@
+// decant-cli calibrate, locate and label, as a user runs them.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/cli_runner.h"
+#include "support/test_support.h"
+
+namespace decant {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+TEST(PerceptionCli, CalibrateOnSimulatedPairs) {
+  testing::TempDir dir;
+  ASSERT_EQ(RunCli("sim calibration --views 6 --seed 2 --out " + (dir / "cal").string()).status, 0);
+  const auto r = RunCli("calibrate --pairs " + (dir / "cal").string() + " --out " + (dir / "cal.yaml").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"], "affine");
+  EXPECT_GE(j["views_used"].get<int>(), 3);
+  EXPECT_EQ(j["views_used"].get<int>() + j["views_rejected"].get<int>(), 6);
+  EXPECT_LE(j["rms_px"].get<double>(), 1.0);
+  EXPECT_TRUE(fs::exists(dir / "cal.yaml"));
+  EXPECT_EQ(RunCli("calibrate --pairs /nonexistent --out " + (dir / "x.yaml").string()).status, 3);
+  EXPECT_EQ(RunCli("calibrate --out " + (dir / "x.yaml").string()).status, 2);
+}
+
+TEST(PerceptionCli, IntrinsicsOnOpenCVsSample) {
+  testing::TempDir dir;
+  const auto r = RunCli("calibrate intrinsics --images " + (testing::TestDataDir() / "opencv_stereo_left").string() +
+                        " --board 9x6 --square-m 0.025 --fix-aspect --out " + (dir / "left.yaml").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"views_used", "rms_px", "fx", "fy", "cx", "cy"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["fx"].get<double>(), 535.916, 5.36);
+  EXPECT_NEAR(j["rms_px"].get<double>(), 0.3926, 0.1);
+}
+
+TEST(PerceptionCli, DetectReportsRealThermalFrames) {
+  const auto r = RunCli("calibrate detect --images " + (testing::TestDataDir() / "thermal_checkerboard").string() +
+                        " --board 6x5 --json");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_GE(nlohmann::json::parse(r.out)["found"].get<int>(), 10);
+}
+
+TEST(PerceptionCli, LocateAndLabelASimulatedPour) {
+  testing::TempDir dir;
+  const auto seq = (dir / "pour").string();
+  ASSERT_EQ(RunCli("sim record --container small_bowl --initial-ml 400 --target-ml 250 --seconds 8 --seed 3 --out " + seq)
+                .status,
+            0);
+  const auto loc = RunCli("locate " + seq + " --json");
+  ASSERT_EQ(loc.status, 0) << loc.out;
+  const auto l = nlohmann::json::parse(loc.out);
+  for (const char* key : {"position_m", "yaw_rad", "fit_rmse_m", "position_error_m", "yaw_error_rad"}) {
+    EXPECT_TRUE(l.contains(key)) << key;
+  }
+  EXPECT_LE(l["position_error_m"].get<double>(), 0.005);
+  EXPECT_GE(l["inner_region_iou"].get<double>(), 0.9);
+  EXPECT_TRUE(l["yaw_error_rad"].is_null());  // a bowl's yaw does not matter
+  const auto lab = RunCli("label " + seq + " --json");
+  ASSERT_EQ(lab.status, 0) << lab.out;
+  const auto j = nlohmann::json::parse(lab.out);
+  EXPECT_EQ(j["frames"].get<int>(), 240);
+  EXPECT_GT(j["frames_with_liquid"].get<int>(), 50);
+  EXPECT_GE(j["mean_iou"].get<double>(), 0.8);
+  EXPECT_TRUE(fs::exists(dir / "pour" / "labels" / "000100.png"));
+  EXPECT_TRUE(fs::exists(dir / "pour" / "labels" / "labels.json"));
+  // The originals are untouched: the sequence still checks.
+  EXPECT_EQ(RunCli("dataset check " + seq).status, 0);
+}
+
+}  // namespace
+}  // namespace decant
