@@ -11,5 +11,7 @@ void AddSimCommand(CLI::App& app);
 void AddDatasetCommand(CLI::App& app);
 // calibrate (and calibrate intrinsics), locate, label.
 void AddPerceptionCommands(CLI::App& app);
+// groundtruth, estimate, evaluate.
+void AddEstimationCommands(CLI::App& app);
 
 }  // namespace decant::cli

@@ -13,5 +13,6 @@ int main(int argc, char** argv) {
   decant::cli::AddSimCommand(app);
   decant::cli::AddDatasetCommand(app);
   decant::cli::AddPerceptionCommands(app);
+  decant::cli::AddEstimationCommands(app);
   return decant::cli::Run(app, argc, argv);
 }

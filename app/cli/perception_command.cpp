@@ -13,6 +13,7 @@
 #include "decant/calibration/intrinsics.h"
 #include "decant/calibration/thermal_to_rgb.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/pipeline.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/thermal_labels.h"
@@ -22,18 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The container a sequence was recorded with: --container-mesh, --container, or the meta's id.
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::string& id,
-                                      const std::string& mesh) {
-  if (!mesh.empty()) return geometry::Container::FromMeshFile(mesh, {});
-  const std::string want = id.empty() ? meta.container_id : id;
-  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-    if (d.id == want) return geometry::Container(std::move(d));
-  }
-  if (meta.truth.contains("target_mesh")) {
-    return geometry::Container::FromMeshFile(meta.truth["target_mesh"].get<std::string>(), {});
-  }
-  throw InputError("container '" + want + "' is not built in; give --container-mesh FILE");
+geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::string& id, const std::string& mesh) {
+  return eval::SequenceContainer(meta, FindResourceDir(), id, mesh);
 }
 
 double WrapAngle(double a) {
@@ -243,114 +234,34 @@ void AddLocate(CLI::App& app) {
 }
 
 void AddLabel(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand(
-      "label", "Label liquid in every frame from the thermal camera (writes labels/)");
+  CLI::App* cmd = app.add_subcommand("label", "Label liquid in every frame from the thermal camera (writes labels/)");
   struct Args {
     std::string seq, calibration, container, mesh;
     double offset_c = 0.0;
-    double stream_above_rim_m = 0.08;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
-  cmd->add_option("--calibration", a->calibration,
-                  "Thermal-to-RGB calibration YAML (default: the sequence's, or its cameras)");
-  cmd->add_option("--stream-above-rim-m", a->stream_above_rim_m,
-                  "Height above the rim to register the stream at (from cameras)")
-      ->capture_default_str();
-  cmd->add_option("--offset-c", a->offset_c,
-                  "Raise (or lower) the adaptive threshold by this, degrees")
-      ->capture_default_str();
+  cmd->add_option("--calibration", a->calibration, "Thermal-to-RGB calibration YAML (default: the sequence's, or its cameras)");
+  cmd->add_option("--offset-c", a->offset_c, "Raise (or lower) the adaptive threshold by this, degrees")->capture_default_str();
   cmd->add_option("--container", a->container, "Built-in container (default: the sequence's)");
   cmd->add_option("--container-mesh", a->mesh, "Solid mesh of the container");
   Bind(cmd, [a]() {
-    const double stream_above_rim_m = a->stream_above_rim_m;
-    const dataset::SequenceReader reader(a->seq);
-    const auto& meta = reader.meta();
-    const geometry::Container container = SequenceContainer(meta, a->container, a->mesh);
-    // The container's region, from the first frame.
-    const Located l = LocateIn(reader, 0, container);
-    cv::Mat region;
-    std::string region_source = "located container";
-    if (l.result.ok()) {
-      region = l.result.regions;
-    } else {
-      region_source = "whole image (" + l.result.message + ")";
-    }
-    // Registration: given, the sequence's own, or its cameras' geometry at the pour's height.
-    calibration::ThermalCalibration cal;
-    std::string cal_source = a->calibration;
-    fs::path meta_cal = meta.calibration.empty() ? fs::path() : fs::path(a->seq) / meta.calibration;
-    if (!a->calibration.empty()) {
-      cal = calibration::ThermalCalibration::Load(a->calibration);
-    } else if (!meta_cal.empty() && fs::exists(meta_cal)) {
-      cal = calibration::ThermalCalibration::Load(meta_cal);
-      cal_source = meta_cal.string();
-    } else {
-      const double table_z = l.result.ok() ? l.result.X_WR.translation().z() : 0.0;
-      const double z = table_z + 0.5 * container.cavity().rim_height_m();
-      cal = perception::RegistrationFromCameras(meta.rgb, meta.thermal, z);
-      cal_source = "camera geometry at z = " + std::to_string(z) + " m";
-    }
-    const calibration::Registration registration(cal);
-    // Outside the container, the hot thing is the stream, which falls from well above the rim.
-    std::optional<calibration::Registration> above;
-    if (cal_source.rfind("camera geometry", 0) == 0) {
-      const double table_z = l.result.ok() ? l.result.X_WR.translation().z() : 0.0;
-      above.emplace(perception::RegistrationFromCameras(
-          meta.rgb, meta.thermal,
-          table_z + container.cavity().rim_height_m() + stream_above_rim_m));
-    }
+    const dataset::SequenceReader probe(a->seq);
+    eval::SequenceContext context(a->seq, eval::SequenceContainer(probe.meta(), FindResourceDir(), a->container, a->mesh));
     perception::ThermalLabelOptions o;
     o.offset_c = a->offset_c;
-    const fs::path labels = fs::path(a->seq) / "labels";
-    fs::create_directories(labels);
-    double iou_sum = 0.0, inner_iou_sum = 0.0;
-    int iou_frames = 0, inner_frames = 0;
-    // What the model-based estimator looks at: the pixels that see into the container.
-    const cv::Mat inner = l.result.ok() ? cv::Mat(l.result.regions == 255) : cv::Mat();
-    ProgressBar bar("labelling");
-    for (int i = 0; i < reader.frame_count(); ++i) {
-      const sensors::Frame f = reader.ReadFrame(i, dataset::kThermal | dataset::kTruthMask);
-      const auto lab = perception::LabelLiquid(f.thermal, meta.thermal_scale, registration, region,
-                                               o, above ? &*above : nullptr);
-      std::vector<uchar> png;
-      cv::imencode(".png", lab.mask, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-      dataset::WriteFileAtomically(labels / dataset::FrameFileName(i),
-                                   std::string(png.begin(), png.end()));
-      if (!f.truth_mask.empty() && cv::countNonZero(f.truth_mask) > 0) {
-        iou_sum += perception::MaskIoU(lab.mask, f.truth_mask);
-        ++iou_frames;
-        if (!inner.empty() && cv::countNonZero(f.truth_mask & inner) > 0) {
-          inner_iou_sum += perception::MaskIoU(lab.mask & inner, f.truth_mask & inner);
-          ++inner_frames;
-        }
-      }
-      bar.Update(i + 1, reader.frame_count());
-    }
-    bar.Finish();
-    const nlohmann::json provenance = {{"method", "thermal adaptive threshold"},
-                                       {"fraction", o.fraction},
-                                       {"offset_c", o.offset_c},
-                                       {"min_contrast_c", o.min_contrast_c},
-                                       {"calibration", cal_source},
-                                       {"region", region_source},
-                                       {"frames", reader.frame_count()}};
-    dataset::WriteFileAtomically(labels / "labels.json", provenance.dump(2) + "\n");
+    const eval::LabelStats stats = context.WriteThermalLabels(a->calibration, o);
+    auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
     Output out;
-    out.json = {
-        {"frames", reader.frame_count()},
-        {"frames_with_liquid", iou_frames},
-        {"mean_iou",
-         iou_frames > 0 ? nlohmann::json(iou_sum / iou_frames) : nlohmann::json(nullptr)},
-        {"mean_iou_in_container",
-         inner_frames > 0 ? nlohmann::json(inner_iou_sum / inner_frames) : nlohmann::json(nullptr)},
-        {"calibration", cal_source},
-        {"region", region_source}};
+    out.json = {{"frames", stats.frames},
+                {"frames_with_liquid", stats.frames_with_liquid},
+                {"mean_iou", optional(stats.mean_iou)},
+                {"mean_iou_in_container", optional(stats.mean_iou_in_container)},
+                {"calibration", stats.calibration},
+                {"region", stats.region}};
     std::ostringstream text;
-    text << "labelled " << reader.frame_count() << " frames into " << labels.string();
-    if (iou_frames > 0)
-      text << "; mean IoU against truth " << iou_sum / iou_frames << " over " << iou_frames
-           << " frames";
+    text << "labelled " << stats.frames << " frames into " << (fs::path(a->seq) / "labels").string();
+    if (stats.mean_iou) text << "; mean IoU against truth " << *stats.mean_iou << " over " << stats.frames_with_liquid << " frames";
     text << "\n";
     out.text = text.str();
     return out;

@@ -1,0 +1,108 @@
+// The offline pipeline over recorded sequences: thermal labels, the paper's ground truth
+// (thermal labels, model-based observation, Viterbi, then a linear correction fitted to the
+// sequence's static scale readings), the online estimators run over recordings, and their
+// errors. Everything it writes goes beside the sequence's originals: labels/, groundtruth.csv,
+// estimates/<method>.csv.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "decant/dataset/sequence.h"
+#include "decant/estimation/hmm.h"
+#include "decant/estimation/model_based.h"
+#include "decant/geometry/container.h"
+#include "decant/perception/container_locator.h"
+#include "decant/perception/thermal_labels.h"
+
+namespace decant::eval {
+
+// The container a sequence was recorded with: an explicit mesh, a built-in id, the meta's id,
+// or the simulator's mesh path in the meta.
+geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::filesystem::path& resources,
+                                      const std::string& id = "", const std::string& mesh = "");
+
+struct LabelStats {
+  int frames = 0;
+  int frames_with_liquid = 0;           // frames whose true mask has liquid
+  std::optional<double> mean_iou;       // against the true masks, when simulated
+  std::optional<double> mean_iou_in_container;
+  std::string calibration;              // where the registration came from
+  std::string region;                   // where the container region came from
+};
+
+// One sequence, with its container located once (from the first depth frame).
+class SequenceContext {
+ public:
+  SequenceContext(const std::filesystem::path& dir, geometry::Container container);
+
+  const dataset::SequenceReader& reader() const { return reader_; }
+  const geometry::Container& container() const { return container_; }
+  const perception::LocateResult& located() const { return located_; }
+
+  // Writes labels/ from the thermal camera (see decant-cli label). `calibration`: a YAML, or
+  // empty for the sequence's own or its cameras' geometry.
+  LabelStats WriteThermalLabels(const std::filesystem::path& calibration = {},
+                                const perception::ThermalLabelOptions& options = {});
+  bool has_labels() const;
+  // labels/NNNNNN.png (CV_8UC1); throws InputError when missing or corrupt.
+  cv::Mat Labels(int frame) const;
+
+ private:
+  dataset::SequenceReader reader_;
+  geometry::Container container_;
+  perception::LocateResult located_;
+};
+
+struct GroundTruthOptions {
+  estimation::VolumeBins bins{0.0, 400.0, 100};  // finer than the filter's: this is the reference
+  estimation::ObservationTable table;
+};
+
+struct GroundTruth {
+  std::vector<double> viterbi_ml;    // before the scale correction
+  std::vector<double> volume_ml;     // after it: the ground-truth volume column
+  double slope = 1.0, intercept = 0.0;
+  int scale_readings = 0;
+  int skipped_frames = 0;
+  std::optional<double> rmse_vs_truth_ml;
+};
+
+// Needs labels (writes thermal ones first if there are none). Writes groundtruth.csv
+// (index, time_s, viterbi_ml, volume_ml) and groundtruth.json (provenance).
+GroundTruth ComputeGroundTruth(SequenceContext& context, const GroundTruthOptions& options = {});
+
+struct EstimatorOptions {
+  std::string method = "model-based-thermal";
+  estimation::VolumeBins bins;  // the paper's 0-400 ml in 20
+  estimation::ObservationTable table;
+  std::optional<std::filesystem::path> transition;  // learned; default when absent
+};
+
+struct EstimateSeries {
+  std::vector<double> time_s, median_ml, spread_ml;
+  int skipped_frames = 0;
+  // Against the ground-truth column (when the sequence has one) and the simulator's truth.
+  std::optional<double> rmse_ml, mae_ml, final_error_ml, rmse_vs_truth_ml, final_error_vs_truth_ml;
+};
+
+// Runs the online filter over the recording as it would have run live; writes
+// estimates/<method>.csv (index, time_s, estimate_ml, spread_ml, skipped).
+EstimateSeries RunEstimator(SequenceContext& context, const EstimatorOptions& options = {});
+
+double Rmse(const std::vector<double>& a, const std::vector<double>& b);
+double Mae(const std::vector<double>& a, const std::vector<double>& b);
+
+// The paper's plot: estimates against ground truth over a pour, as a PNG.
+struct PlotSeries {
+  std::string name;
+  std::vector<double> values;
+  std::array<int, 3> bgr;
+};
+void WriteVolumePlot(const std::filesystem::path& png, const std::string& title, const std::vector<double>& time_s,
+                     const std::vector<PlotSeries>& series);
+
+}  // namespace decant::eval
