@@ -41,7 +41,12 @@ decant_test(calibration_test unit
 decant_test(perception_test unit core/perception/perception_test.cpp
   LIBS decant::perception decant::sim opencv_imgcodecs)
 
-decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
+decant_test(estimation_test unit
+  core/estimation/hmm_test.cpp
+  core/estimation/model_based_test.cpp
+  LIBS decant::estimation decant::perception decant::sim)
+
+decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)
 
@@ -55,3 +60,5 @@ add_executable(decant-bench-geometry bench/geometry_bench.cpp)
 target_link_libraries(decant-bench-geometry PRIVATE decant::geometry decant::options benchmark::benchmark)
 add_executable(decant-bench-sim bench/sim_bench.cpp)
 target_link_libraries(decant-bench-sim PRIVATE decant::sim decant::options benchmark::benchmark)
+add_executable(decant-bench-estimation bench/estimation_bench.cpp)
+target_link_libraries(decant-bench-estimation PRIVATE decant::estimation decant::sim decant::options benchmark::benchmark)

@@ -1,8 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "cli/cli_support.h"
@@ -12,12 +12,16 @@
 #include "decant/base/resources.h"
 #include "decant/eval/pipeline.h"
 
+#include <opencv2/core.hpp>
+
 namespace decant::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+nlohmann::json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
 
 eval::SequenceContext Open(const std::string& seq) {
   const dataset::SequenceReader probe(seq);
@@ -25,19 +29,26 @@ eval::SequenceContext Open(const std::string& seq) {
 }
 
 void AddGroundTruth(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("groundtruth", "The paper's offline ground truth: thermal labels, model-based, Viterbi, scale");
+  CLI::App* cmd = app.add_subcommand(
+      "groundtruth",
+      "The paper's offline ground truth: thermal labels, model-based, Viterbi, scale");
   auto seq = std::make_shared<std::string>();
   cmd->add_option("SEQ", *seq, "Sequence directory")->required();
   Bind(cmd, [seq]() {
     eval::SequenceContext context = Open(*seq);
     const eval::GroundTruth gt = eval::ComputeGroundTruth(context);
     Output out;
-    out.json = {{"frames", gt.volume_ml.size()}, {"rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)},
-                {"scale_readings", gt.scale_readings}, {"slope", gt.slope}, {"intercept_ml", gt.intercept},
+    out.json = {{"frames", gt.volume_ml.size()},
+                {"rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)},
+                {"scale_readings", gt.scale_readings},
+                {"slope", gt.slope},
+                {"intercept_ml", gt.intercept},
                 {"final_ml", gt.volume_ml.empty() ? 0.0 : gt.volume_ml.back()}};
     std::ostringstream text;
-    text << "ground truth for " << gt.volume_ml.size() << " frames written to " << *seq << "/groundtruth.csv";
-    if (gt.rmse_vs_truth_ml) text << "; RMSE against the simulator's truth " << *gt.rmse_vs_truth_ml << " ml";
+    text << "ground truth for " << gt.volume_ml.size() << " frames written to " << *seq
+         << "/groundtruth.csv";
+    if (gt.rmse_vs_truth_ml)
+      text << "; RMSE against the simulator's truth " << *gt.rmse_vs_truth_ml << " ml";
     text << "\n";
     out.text = text.str();
     return out;
@@ -45,18 +56,49 @@ void AddGroundTruth(CLI::App& app) {
 }
 
 void AddEstimate(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
+  CLI::App* cmd =
+      app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
   struct Args {
     std::string seq, method = "model-based-thermal", transition;
+    int explain = -1;
+    int bins = 20;
+    double max_ml = 400.0;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
-  cmd->add_option("--method", a->method, "Estimator")->check(CLI::IsMember({"model-based-thermal"}))->capture_default_str();
+  cmd->add_option("--method", a->method, "Estimator")
+      ->check(CLI::IsMember({"model-based-thermal"}))
+      ->capture_default_str();
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
+  cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
+  cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
+  cmd->add_option("--explain-frame", a->explain, "Also report that frame's log-likelihood per bin");
   Bind(cmd, [a]() {
     eval::SequenceContext context = Open(a->seq);
+    nlohmann::json explained;
+    if (a->explain >= 0) {
+      if (!context.located().ok()) throw InputError("estimate: " + context.located().message);
+      const estimation::VolumeBins bins;
+      const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
+                                                    context.reader().meta().rgb, bins);
+      if (!context.has_labels()) context.WriteThermalLabels();
+      const auto ll = observer.LogLikelihood(context.Labels(a->explain));
+      const double top = *std::max_element(ll.begin(), ll.end());
+      for (int b = 0; b < bins.count; ++b) {
+        explained.push_back(
+            {{"bin_centre_ml", bins.centre_ml(b)},
+             {"log_likelihood", ll[b] - top},
+             {"expected_liquid_pixels", cv::countNonZero(observer.ExpectedMask(b))}});
+      }
+      explained = {{"frame", a->explain},
+                   {"labelled_liquid_pixels", cv::countNonZero(context.Labels(a->explain) &
+                                                               (context.located().regions == 255))},
+                   {"bins", explained}};
+    }
     eval::EstimatorOptions o;
     o.method = a->method;
+    o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
+    o.bins.Validate();
     if (!a->transition.empty()) o.transition = a->transition;
     const eval::EstimateSeries s = eval::RunEstimator(context, o);
     Output out;
@@ -68,10 +110,12 @@ void AddEstimate(CLI::App& app) {
                 {"final_error_vs_truth_ml", Optional(s.final_error_vs_truth_ml)},
                 {"skipped_frames", s.skipped_frames},
                 {"estimates", (fs::path(a->seq) / "estimates" / (a->method + ".csv")).string()}};
+    if (!explained.is_null()) out.json["explain"] = explained;
     std::ostringstream text;
     text << a->method << " over " << s.median_ml.size() << " frames";
     if (s.rmse_ml) text << ": RMSE " << *s.rmse_ml << " ml against the ground truth";
-    if (s.rmse_vs_truth_ml) text << ", " << *s.rmse_vs_truth_ml << " ml against the simulator's truth";
+    if (s.rmse_vs_truth_ml)
+      text << ", " << *s.rmse_vs_truth_ml << " ml against the simulator's truth";
     text << "\n";
     out.text = text.str();
     return out;
@@ -79,12 +123,14 @@ void AddEstimate(CLI::App& app) {
 }
 
 void AddEvaluate(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("evaluate", "Ground truth and estimators over a dataset: tables and plots");
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "Ground truth and estimators over a dataset: tables and plots");
   struct Args {
     std::string dataset, out, methods = "model-based-thermal";
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("DATASET", a->dataset, "A folder of sequences (as `sim dataset` writes)")->required();
+  cmd->add_option("DATASET", a->dataset, "A folder of sequences (as `sim dataset` writes)")
+      ->required();
   cmd->add_option("--methods", a->methods, "Comma-separated estimators")->capture_default_str();
   cmd->add_option("--out", a->out, "Folder for the table and the plots")->required();
   Bind(cmd, [a]() {
@@ -93,12 +139,15 @@ void AddEvaluate(CLI::App& app) {
     for (std::string m; std::getline(ms, m, ',');) {
       if (!m.empty()) methods.push_back(m);
     }
+    if (!fs::is_directory(a->dataset))
+      throw InputError("dataset '" + a->dataset + "': not a directory");
     std::vector<fs::path> sequences;
     for (const auto& e : fs::directory_iterator(a->dataset)) {
       if (e.is_directory() && fs::exists(e.path() / "meta.json")) sequences.push_back(e.path());
     }
     std::sort(sequences.begin(), sequences.end());
-    if (sequences.empty()) throw InputError("dataset '" + a->dataset + "': no sequences (folders with meta.json)");
+    if (sequences.empty())
+      throw InputError("dataset '" + a->dataset + "': no sequences (folders with meta.json)");
     fs::create_directories(a->out);
     struct Acc {
       double sq = 0, abs = 0, sq_truth = 0;
@@ -114,16 +163,19 @@ void AddEvaluate(CLI::App& app) {
       eval::SequenceContext context = Open(seq.string());
       const std::string container = context.reader().meta().container_id;
       const eval::GroundTruth gt = eval::ComputeGroundTruth(context);
-      nlohmann::json row = {{"sequence", seq.filename().string()}, {"container", container},
+      nlohmann::json row = {{"sequence", seq.filename().string()},
+                            {"container", container},
                             {"groundtruth_rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)}};
       if (gt.rmse_vs_truth_ml) {
         gt_table[container].sq_truth += *gt.rmse_vs_truth_ml * *gt.rmse_vs_truth_ml;
         ++gt_table[container].n_truth;
       }
-      std::vector<eval::PlotSeries> series{{"ground truth (Viterbi, scale)", gt.volume_ml, {0, 0, 0}}};
+      std::vector<eval::PlotSeries> series{
+          {"ground truth (Viterbi, scale)", gt.volume_ml, {0, 0, 0}}};
       if (context.reader().has_truth()) {
         std::vector<double> truth;
-        for (const auto& r : context.reader().records()) truth.push_back(r.truth->target_ml);
+        for (const auto& r : context.reader().records())
+          truth.push_back(r.truth->target_ml);
         series.push_back({"simulator's truth", truth, {0, 160, 0}});
       }
       std::vector<double> times;
@@ -144,13 +196,14 @@ void AddEvaluate(CLI::App& app) {
           acc.n_truth += static_cast<int>(n);
         }
         ++acc.sequences;
-        row[m] = {{"rmse_ml", Optional(s.rmse_ml)}, {"mae_ml", Optional(s.mae_ml)},
+        row[m] = {{"rmse_ml", Optional(s.rmse_ml)},
+                  {"mae_ml", Optional(s.mae_ml)},
                   {"rmse_vs_truth_ml", Optional(s.rmse_vs_truth_ml)}};
         series.push_back({m, s.median_ml, {200, 80, 0}});
       }
       if (!plotted.count(container) && !times.empty()) {
-        eval::WriteVolumePlot(fs::path(a->out) / (container + ".png"), container + " (" + seq.filename().string() + ")",
-                              times, series);
+        eval::WriteVolumePlot(fs::path(a->out) / (container + ".png"),
+                              container + " (" + seq.filename().string() + ")", times, series);
         plotted.insert(container);
       }
       per_sequence.push_back(row);
@@ -164,13 +217,17 @@ void AddEvaluate(CLI::App& app) {
       Acc all;
       nlohmann::json per = nlohmann::json::object();
       for (const auto& [c, acc] : by_container) {
-        per[c] = {{"sequences", acc.sequences},
-                  {"rmse_ml", acc.n ? nlohmann::json(std::sqrt(acc.sq / acc.n)) : nlohmann::json(nullptr)},
-                  {"mae_ml", acc.n ? nlohmann::json(acc.abs / acc.n) : nlohmann::json(nullptr)},
-                  {"rmse_vs_truth_ml", acc.n_truth ? nlohmann::json(std::sqrt(acc.sq_truth / acc.n_truth)) : nlohmann::json(nullptr)}};
+        per[c] = {
+            {"sequences", acc.sequences},
+            {"rmse_ml",
+             acc.n ? nlohmann::json(std::sqrt(acc.sq / acc.n)) : nlohmann::json(nullptr)},
+            {"mae_ml", acc.n ? nlohmann::json(acc.abs / acc.n) : nlohmann::json(nullptr)},
+            {"rmse_vs_truth_ml", acc.n_truth ? nlohmann::json(std::sqrt(acc.sq_truth / acc.n_truth))
+                                             : nlohmann::json(nullptr)}};
         char line[200];
-        std::snprintf(line, sizeof line, "%-22s %-14s %9d %8.2f %7.2f %17.2f\n", m.c_str(), c.c_str(), acc.sequences,
-                      acc.n ? std::sqrt(acc.sq / acc.n) : NAN, acc.n ? acc.abs / acc.n : NAN,
+        std::snprintf(line, sizeof line, "%-22s %-14s %9d %8.2f %7.2f %17.2f\n", m.c_str(),
+                      c.c_str(), acc.sequences, acc.n ? std::sqrt(acc.sq / acc.n) : NAN,
+                      acc.n ? acc.abs / acc.n : NAN,
                       acc.n_truth ? std::sqrt(acc.sq_truth / acc.n_truth) : NAN);
         text << line;
         all.sq += acc.sq;
@@ -180,20 +237,26 @@ void AddEvaluate(CLI::App& app) {
         all.n_truth += acc.n_truth;
         all.sequences += acc.sequences;
       }
-      methods_json[m] = {{"per_container", per},
-                         {"overall",
-                          {{"sequences", all.sequences},
-                           {"rmse_ml", all.n ? nlohmann::json(std::sqrt(all.sq / all.n)) : nlohmann::json(nullptr)},
-                           {"mae_ml", all.n ? nlohmann::json(all.abs / all.n) : nlohmann::json(nullptr)},
-                           {"rmse_vs_truth_ml",
-                            all.n_truth ? nlohmann::json(std::sqrt(all.sq_truth / all.n_truth)) : nlohmann::json(nullptr)}}}};
+      methods_json[m] = {
+          {"per_container", per},
+          {"overall",
+           {{"sequences", all.sequences},
+            {"rmse_ml",
+             all.n ? nlohmann::json(std::sqrt(all.sq / all.n)) : nlohmann::json(nullptr)},
+            {"mae_ml", all.n ? nlohmann::json(all.abs / all.n) : nlohmann::json(nullptr)},
+            {"rmse_vs_truth_ml", all.n_truth ? nlohmann::json(std::sqrt(all.sq_truth / all.n_truth))
+                                             : nlohmann::json(nullptr)}}}};
     }
     nlohmann::json gt_json = nlohmann::json::object();
     for (const auto& [c, acc] : gt_table) {
-      gt_json[c] = {{"rmse_vs_truth_ml", std::sqrt(acc.sq_truth / acc.n_truth)}, {"sequences", acc.n_truth}};
+      gt_json[c] = {{"rmse_vs_truth_ml", std::sqrt(acc.sq_truth / acc.n_truth)},
+                    {"sequences", acc.n_truth}};
     }
     Output out;
-    out.json = {{"methods", methods_json}, {"groundtruth", gt_json}, {"sequences", per_sequence}, {"out", a->out}};
+    out.json = {{"methods", methods_json},
+                {"groundtruth", gt_json},
+                {"sequences", per_sequence},
+                {"out", a->out}};
     dataset::WriteFileAtomically(fs::path(a->out) / "evaluation.json", out.json.dump(2) + "\n");
     out.text = text.str() + "plots and evaluation.json in " + a->out + "\n";
     return out;

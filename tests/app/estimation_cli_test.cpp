@@ -1,0 +1,66 @@
+// decant-cli groundtruth, estimate and evaluate over simulated pours.
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/cli_runner.h"
+#include "support/test_support.h"
+
+namespace decant {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
+  testing::TempDir dir;
+  const auto ds = dir / "ds";
+  ASSERT_EQ(RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 14 "
+                   "--seed 5 --out " +
+                   (ds / "a").string())
+                .status,
+            0);
+  // A container Decant has never seen, given only as a solid mesh.
+  ASSERT_EQ(RunCli("geometry export --container redgray_mug --out " + (dir / "unseen.stl").string())
+                .status,
+            0);
+  ASSERT_EQ(
+      RunCli("sim record --container-mesh " + (dir / "unseen.stl").string() +
+             " --initial-ml 350 --target-ml 150 --seconds 14 --seed 6 --out " + (ds / "b").string())
+          .status,
+      0);
+  for (const char* s : {"a", "b"}) {
+    SCOPED_TRACE(s);
+    const auto gt = RunCli("groundtruth " + (ds / s).string() + " --json");
+    ASSERT_EQ(gt.status, 0) << gt.out;
+    const auto g = nlohmann::json::parse(gt.out);
+    EXPECT_EQ(g["frames"].get<int>(), 420);
+    EXPECT_LE(g["rmse_vs_truth_ml"].get<double>(), 8.0);
+    EXPECT_TRUE(fs::exists(ds / s / "groundtruth.csv"));
+    const auto est =
+        RunCli("estimate " + (ds / s).string() + " --method model-based-thermal --json");
+    ASSERT_EQ(est.status, 0) << est.out;
+    const auto e = nlohmann::json::parse(est.out);
+    for (const char* key : {"frames", "rmse_ml", "mae_ml", "final_error_ml", "rmse_vs_truth_ml"}) {
+      EXPECT_FALSE(e[key].is_null()) << key;
+    }
+    EXPECT_LE(e["rmse_vs_truth_ml"].get<double>(), 15.0);
+    EXPECT_TRUE(fs::exists(ds / s / "estimates" / "model-based-thermal.csv"));
+  }
+  const auto ev = RunCli("evaluate " + ds.string() + " --methods model-based-thermal --out " +
+                         (dir / "eval").string() + " --json");
+  ASSERT_EQ(ev.status, 0) << ev.out;
+  const auto j = nlohmann::json::parse(ev.out);
+  EXPECT_TRUE(j["methods"]["model-based-thermal"]["per_container"].contains("tan_mug"));
+  EXPECT_LE(j["methods"]["model-based-thermal"]["overall"]["rmse_vs_truth_ml"].get<double>(), 15.0);
+  EXPECT_TRUE(fs::exists(dir / "eval" / "tan_mug.png"));
+  EXPECT_TRUE(fs::exists(dir / "eval" / "evaluation.json"));
+  EXPECT_EQ(RunCli("estimate " + (ds / "a").string() + " --method magic").status, 2);
+  EXPECT_EQ(
+      RunCli("evaluate " + dir.path().string() + "/nothing --out " + (dir / "x").string()).status,
+      3);
+}
+
+}  // namespace
+}  // namespace decant
