@@ -16,18 +16,18 @@ using testing::RunCli;
 TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
   testing::TempDir dir;
   const auto ds = dir / "ds";
-  ASSERT_EQ(RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 14 "
+  ASSERT_EQ(RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 25 "
                    "--seed 5 --out " +
                    (ds / "a").string())
                 .status,
             0);
-  // A container Decant has never seen, given only as a solid mesh.
+  // Whole pours, the paper's 25 s. A container Decant has never seen, given only as a solid mesh.
   ASSERT_EQ(RunCli("geometry export --container redgray_mug --out " + (dir / "unseen.stl").string())
                 .status,
             0);
   ASSERT_EQ(
       RunCli("sim record --container-mesh " + (dir / "unseen.stl").string() +
-             " --initial-ml 350 --target-ml 150 --seconds 14 --seed 6 --out " + (ds / "b").string())
+             " --initial-ml 350 --target-ml 150 --seconds 25 --seed 6 --out " + (ds / "b").string())
           .status,
       0);
   for (const char* s : {"a", "b"}) {
@@ -35,7 +35,7 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
     const auto gt = RunCli("groundtruth " + (ds / s).string() + " --json");
     ASSERT_EQ(gt.status, 0) << gt.out;
     const auto g = nlohmann::json::parse(gt.out);
-    EXPECT_EQ(g["frames"].get<int>(), 420);
+    EXPECT_EQ(g["frames"].get<int>(), 750);
     EXPECT_LE(g["rmse_vs_truth_ml"].get<double>(), 8.0);
     EXPECT_TRUE(fs::exists(ds / s / "groundtruth.csv"));
     const auto est =

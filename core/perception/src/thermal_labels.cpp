@@ -18,6 +18,9 @@ void ThermalLabelOptions::Validate() const {
   if (!std::isfinite(offset_c)) throw InputError("offset_c: expected a finite number");
   if (!(min_contrast_c >= 0.0))
     throw InputError("min_contrast_c = " + std::to_string(min_contrast_c) + ": expected >= 0");
+  if (edge_window_px < 1 || edge_window_px > 50) {
+    throw InputError("edge_window_px = " + std::to_string(edge_window_px) + ": expected 1..50");
+  }
   if (!(hot_percentile > 50.0 && hot_percentile <= 100.0)) {
     throw InputError("hot_percentile = " + std::to_string(hot_percentile) + ": expected (50, 100]");
   }
@@ -68,7 +71,19 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
   out.liquid_present = out.hot_c - out.mean_c >= o.min_contrast_c;
   if (!out.liquid_present) return out;
-  out.mask = (celsius > out.threshold_c) & valid;
+  // Where the liquid meets something only somewhat cooler (a wetted wall), the global threshold
+  // cuts into the blurred edge; there the edge goes half way between the local extremes.
+  cv::Mat local_max, local_min;
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_RECT, cv::Size(2 * o.edge_window_px + 1, 2 * o.edge_window_px + 1));
+  cv::dilate(celsius, local_max, kernel);
+  cv::erode(celsius, local_min, kernel);
+  const cv::Mat midpoint = 0.5 * (local_max + local_min);
+  const double low = out.mean_c + 0.5 * o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
+  const cv::Mat edge = (local_max - local_min) > 0.25 * (out.hot_c - out.mean_c);
+  const cv::Mat at_edge = edge & (celsius > low) & (celsius > midpoint + o.offset_c);
+  const cv::Mat inside = ~edge & (celsius > out.threshold_c);
+  out.mask = (at_edge | inside) & valid;
   if (!regions.empty()) out.mask.setTo(0, regions == 128);
   return out;
 }

@@ -4,8 +4,11 @@
 // the scene through the mean temperature of the pixels associated with the target container
 // (the region the locator found, liquid included): liquid is what is hotter than
 //   mean + fraction * (hot - mean) + offset_c,
-// hot being a high percentile of the same region. A container with no hot spot (hot - mean below
-// min_contrast_c) has no liquid, so a room-temperature scene is never labelled.
+// hot being a high percentile of the same region. Near an edge (a strong local contrast), where
+// liquid meets something only somewhat cooler such as a wetted wall and that global level would
+// cut into the blurred edge, the edge goes half way between the local extremes instead (still
+// above half the global level). A container with no hot spot (hot - mean below min_contrast_c)
+// has no liquid, so a room-temperature scene is never labelled.
 #pragma once
 
 #include <opencv2/core/mat.hpp>
@@ -21,6 +24,7 @@ struct ThermalLabelOptions {
   double offset_c = 0.0;         // a person's adjustment, in degrees
   double min_contrast_c = 8.0;   // >= 0
   double hot_percentile = 99.0;  // (50, 100]
+  int edge_window_px = 4;        // half size of the window for the local half-way edge; [1, 50]
 
   void Validate() const;
 };
