@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -263,9 +264,64 @@ void AddEvaluate(CLI::App& app) {
   });
 }
 
+void AddTrainTransition(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("train-transition", "Learn the HMM's transition P(v_t | v_t-1) from recorded sequences");
+  struct Args {
+    std::string dataset, out, source = "groundtruth";
+    int bins = 20;
+    double max_ml = 400.0, smoothing = 1.0;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DATASET", a->dataset, "A folder of sequences")->required();
+  cmd->add_option("--out", a->out, "Transition JSON to write")->required();
+  cmd->add_option("--from", a->source, "groundtruth (groundtruth.csv) or truth (the simulator's)")
+      ->check(CLI::IsMember({"groundtruth", "truth"}))
+      ->capture_default_str();
+  cmd->add_option("--bins", a->bins, "Histogram bins")->capture_default_str();
+  cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
+  cmd->add_option("--smoothing", a->smoothing, "Added to every plausible move's count")->capture_default_str();
+  Bind(cmd, [a]() {
+    if (!fs::is_directory(a->dataset)) throw InputError("dataset '" + a->dataset + "': not a directory");
+    std::vector<std::vector<double>> series;
+    std::vector<std::string> names;
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(a->dataset)) {
+      if (e.is_directory() && fs::exists(e.path() / "meta.json")) dirs.push_back(e.path());
+    }
+    std::sort(dirs.begin(), dirs.end());
+    for (const auto& dir : dirs) {
+      std::vector<double> s;
+      if (a->source == "truth") {
+        const dataset::SequenceReader reader(dir);
+        if (!reader.has_truth()) throw InputError("'" + dir.string() + "': no simulator truth (use --from groundtruth)");
+        for (const auto& r : reader.records()) s.push_back(r.truth->target_ml);
+      } else {
+        std::ifstream in(dir / "groundtruth.csv");
+        if (!in) throw InputError("'" + (dir / "groundtruth.csv").string() + "': missing (run `decant-cli groundtruth` first)");
+        std::string line;
+        std::getline(in, line);
+        while (std::getline(in, line)) s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+      }
+      series.push_back(std::move(s));
+      names.push_back(dir.filename().string());
+    }
+    if (series.empty()) throw InputError("dataset '" + a->dataset + "': no sequences");
+    const estimation::VolumeBins bins{0.0, a->max_ml, a->bins};
+    std::string provenance = "learned from " + std::to_string(series.size()) + " sequence(s) of " + a->dataset + " (" +
+                             a->source + ")";
+    const auto T = estimation::TransitionModel::Learn(bins, series, a->smoothing, provenance);
+    T.Save(a->out);
+    Output out;
+    out.json = {{"sequences", names}, {"out", a->out}, {"provenance", T.provenance()}, {"stay_probability_bin_5", T(5, 5)}};
+    out.text = "wrote " + a->out + ": " + T.provenance() + "\n";
+    return out;
+  });
+}
+
 }  // namespace
 
 void AddEstimationCommands(CLI::App& app) {
+  AddTrainTransition(app);
   AddGroundTruth(app);
   AddEstimate(app);
   AddEvaluate(app);

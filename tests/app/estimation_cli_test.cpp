@@ -48,6 +48,14 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
     EXPECT_LE(e["rmse_vs_truth_ml"].get<double>(), 15.0);
     EXPECT_TRUE(fs::exists(ds / s / "estimates" / "model-based-thermal.csv"));
   }
+  // A transition learned from the ground truth, saved with where it came from, used by the filter.
+  const auto tr = RunCli("train-transition " + ds.string() + " --out " + (dir / "T.json").string() + " --json");
+  ASSERT_EQ(tr.status, 0) << tr.out;
+  EXPECT_NE(nlohmann::json::parse(tr.out)["provenance"].get<std::string>().find("2 sequence(s)"), std::string::npos);
+  const auto learned = RunCli("estimate " + (ds / "a").string() + " --transition " + (dir / "T.json").string() + " --json");
+  ASSERT_EQ(learned.status, 0);
+  EXPECT_LE(nlohmann::json::parse(learned.out)["rmse_vs_truth_ml"].get<double>(), 15.0);
+  EXPECT_EQ(RunCli("estimate " + (ds / "a").string() + " --transition " + (dir / "T.json").string() + " --bins 40").status, 3);
   const auto ev = RunCli("evaluate " + ds.string() + " --methods model-based-thermal --out " +
                          (dir / "eval").string() + " --json");
   ASSERT_EQ(ev.status, 0) << ev.out;

@@ -45,6 +45,8 @@ TEST(SimCli, RecordWritesAValidSequenceWithTruth) {
   EXPECT_EQ(RunCli("dataset check " + out.string()).status, 0);
   // Volume is conserved in every recorded row.
   const dataset::SequenceReader reader(out);
+  EXPECT_EQ(reader.meta().software_version.rfind("decant ", 0), 0u);
+  EXPECT_FALSE(reader.meta().container_mesh_hash.empty());
   for (const auto& rec : reader.records()) {
     ASSERT_TRUE(rec.truth.has_value());
     const auto& t = *rec.truth;

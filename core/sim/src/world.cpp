@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "decant/base/error.h"
+#include "decant/base/version.h"
 
 namespace decant::sim {
 namespace {
@@ -126,6 +127,7 @@ void World::Advance(double command) {
 dataset::SequenceMeta World::Meta(double target_ml) const {
   dataset::SequenceMeta m;
   m.source = "sim";
+  m.software_version = SoftwareVersion();
   m.container_id = target_.definition().id;
   m.container_name = target_.definition().name;
   m.container_mesh_hash = dataset::MeshHash(target_.solid().vertices, target_.solid().triangles);
