@@ -160,10 +160,23 @@ void AddEvaluate(CLI::App& app) {
     nlohmann::json per_sequence = nlohmann::json::array();
     ProgressBar bar("evaluating");
     int done = 0;
+    // Ground truth for every sequence first, corrected per container across them, then the
+    // estimators against it.
+    std::vector<std::unique_ptr<eval::SequenceContext>> contexts;
+    std::vector<eval::GroundTruth> gts;
     for (const auto& seq : sequences) {
-      eval::SequenceContext context = Open(seq.string());
+      contexts.push_back(std::make_unique<eval::SequenceContext>(Open(seq.string())));
+      gts.push_back(eval::ComputeGroundTruth(*contexts.back()));
+    }
+    std::vector<std::pair<const eval::SequenceContext*, eval::GroundTruth*>> items;
+    for (std::size_t i = 0; i < contexts.size(); ++i)
+      items.emplace_back(contexts[i].get(), &gts[i]);
+    eval::CorrectPerContainer(items);
+    for (std::size_t k = 0; k < sequences.size(); ++k) {
+      const auto& seq = sequences[k];
+      eval::SequenceContext& context = *contexts[k];
       const std::string container = context.reader().meta().container_id;
-      const eval::GroundTruth gt = eval::ComputeGroundTruth(context);
+      const eval::GroundTruth& gt = gts[k];
       nlohmann::json row = {{"sequence", seq.filename().string()},
                             {"container", container},
                             {"groundtruth_rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)}};
@@ -265,7 +278,8 @@ void AddEvaluate(CLI::App& app) {
 }
 
 void AddTrainTransition(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("train-transition", "Learn the HMM's transition P(v_t | v_t-1) from recorded sequences");
+  CLI::App* cmd = app.add_subcommand(
+      "train-transition", "Learn the HMM's transition P(v_t | v_t-1) from recorded sequences");
   struct Args {
     std::string dataset, out, source = "groundtruth";
     int bins = 20;
@@ -279,9 +293,11 @@ void AddTrainTransition(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--bins", a->bins, "Histogram bins")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
-  cmd->add_option("--smoothing", a->smoothing, "Added to every plausible move's count")->capture_default_str();
+  cmd->add_option("--smoothing", a->smoothing, "Added to every plausible move's count")
+      ->capture_default_str();
   Bind(cmd, [a]() {
-    if (!fs::is_directory(a->dataset)) throw InputError("dataset '" + a->dataset + "': not a directory");
+    if (!fs::is_directory(a->dataset))
+      throw InputError("dataset '" + a->dataset + "': not a directory");
     std::vector<std::vector<double>> series;
     std::vector<std::string> names;
     std::vector<fs::path> dirs;
@@ -293,26 +309,34 @@ void AddTrainTransition(CLI::App& app) {
       std::vector<double> s;
       if (a->source == "truth") {
         const dataset::SequenceReader reader(dir);
-        if (!reader.has_truth()) throw InputError("'" + dir.string() + "': no simulator truth (use --from groundtruth)");
-        for (const auto& r : reader.records()) s.push_back(r.truth->target_ml);
+        if (!reader.has_truth())
+          throw InputError("'" + dir.string() + "': no simulator truth (use --from groundtruth)");
+        for (const auto& r : reader.records())
+          s.push_back(r.truth->target_ml);
       } else {
         std::ifstream in(dir / "groundtruth.csv");
-        if (!in) throw InputError("'" + (dir / "groundtruth.csv").string() + "': missing (run `decant-cli groundtruth` first)");
+        if (!in)
+          throw InputError("'" + (dir / "groundtruth.csv").string() +
+                           "': missing (run `decant-cli groundtruth` first)");
         std::string line;
         std::getline(in, line);
-        while (std::getline(in, line)) s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+        while (std::getline(in, line))
+          s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
       }
       series.push_back(std::move(s));
       names.push_back(dir.filename().string());
     }
     if (series.empty()) throw InputError("dataset '" + a->dataset + "': no sequences");
     const estimation::VolumeBins bins{0.0, a->max_ml, a->bins};
-    std::string provenance = "learned from " + std::to_string(series.size()) + " sequence(s) of " + a->dataset + " (" +
-                             a->source + ")";
+    std::string provenance = "learned from " + std::to_string(series.size()) + " sequence(s) of " +
+                             a->dataset + " (" + a->source + ")";
     const auto T = estimation::TransitionModel::Learn(bins, series, a->smoothing, provenance);
     T.Save(a->out);
     Output out;
-    out.json = {{"sequences", names}, {"out", a->out}, {"provenance", T.provenance()}, {"stay_probability_bin_5", T(5, 5)}};
+    out.json = {{"sequences", names},
+                {"out", a->out},
+                {"provenance", T.provenance()},
+                {"stay_probability_bin_5", T(5, 5)}};
     out.text = "wrote " + a->out + ": " + T.provenance() + "\n";
     return out;
   });

@@ -30,7 +30,14 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
              " --initial-ml 350 --target-ml 150 --seconds 25 --seed 6 --out " + (ds / "b").string())
           .status,
       0);
-  for (const char* s : {"a", "b"}) {
+  // And a real scan (the YCB mug), whose origin is off its opening and whose interior bulges.
+  ASSERT_EQ(
+      RunCli("sim record --container-mesh " +
+             (testing::TestDataDir() / "ycb" / "mug.obj").string() +
+             " --initial-ml 350 --target-ml 150 --seconds 25 --seed 8 --out " + (ds / "c").string())
+          .status,
+      0);
+  for (const char* s : {"a", "b", "c"}) {
     SCOPED_TRACE(s);
     const auto gt = RunCli("groundtruth " + (ds / s).string() + " --json");
     ASSERT_EQ(gt.status, 0) << gt.out;
@@ -49,13 +56,19 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
     EXPECT_TRUE(fs::exists(ds / s / "estimates" / "model-based-thermal.csv"));
   }
   // A transition learned from the ground truth, saved with where it came from, used by the filter.
-  const auto tr = RunCli("train-transition " + ds.string() + " --out " + (dir / "T.json").string() + " --json");
+  const auto tr =
+      RunCli("train-transition " + ds.string() + " --out " + (dir / "T.json").string() + " --json");
   ASSERT_EQ(tr.status, 0) << tr.out;
-  EXPECT_NE(nlohmann::json::parse(tr.out)["provenance"].get<std::string>().find("2 sequence(s)"), std::string::npos);
-  const auto learned = RunCli("estimate " + (ds / "a").string() + " --transition " + (dir / "T.json").string() + " --json");
+  EXPECT_NE(nlohmann::json::parse(tr.out)["provenance"].get<std::string>().find("3 sequence(s)"),
+            std::string::npos);
+  const auto learned = RunCli("estimate " + (ds / "a").string() + " --transition " +
+                              (dir / "T.json").string() + " --json");
   ASSERT_EQ(learned.status, 0);
   EXPECT_LE(nlohmann::json::parse(learned.out)["rmse_vs_truth_ml"].get<double>(), 15.0);
-  EXPECT_EQ(RunCli("estimate " + (ds / "a").string() + " --transition " + (dir / "T.json").string() + " --bins 40").status, 3);
+  EXPECT_EQ(RunCli("estimate " + (ds / "a").string() + " --transition " +
+                   (dir / "T.json").string() + " --bins 40")
+                .status,
+            3);
   const auto ev = RunCli("evaluate " + ds.string() + " --methods model-based-thermal --out " +
                          (dir / "eval").string() + " --json");
   ASSERT_EQ(ev.status, 0) << ev.out;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -14,7 +15,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void WriteText(const fs::path& path, const std::string& text) { dataset::WriteFileAtomically(path, text); }
+void WriteText(const fs::path& path, const std::string& text) {
+  dataset::WriteFileAtomically(path, text);
+}
 
 std::string Number(double v) {
   std::ostringstream o;
@@ -25,14 +28,15 @@ std::string Number(double v) {
 
 std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
   std::vector<double> v;
-  for (const auto& rec : r.records()) v.push_back(rec.truth ? rec.truth->target_ml : std::nan(""));
+  for (const auto& rec : r.records())
+    v.push_back(rec.truth ? rec.truth->target_ml : std::nan(""));
   return v;
 }
 
 }  // namespace
 
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const fs::path& resources, const std::string& id,
-                                      const std::string& mesh) {
+geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const fs::path& resources,
+                                      const std::string& id, const std::string& mesh) {
   if (!mesh.empty()) return geometry::Container::FromMeshFile(mesh, {});
   const std::string want = id.empty() ? meta.container_id : id;
   for (auto& d : geometry::ReadContainerCatalog(resources / "containers")) {
@@ -41,28 +45,33 @@ geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const f
   if (meta.truth.contains("target_mesh") && meta.truth["target_mesh"].is_string()) {
     return geometry::Container::FromMeshFile(meta.truth["target_mesh"].get<std::string>(), {});
   }
-  throw InputError("container '" + want + "' is not built in; give its mesh (--container-mesh FILE)");
+  throw InputError("container '" + want +
+                   "' is not built in; give its mesh (--container-mesh FILE)");
 }
 
 SequenceContext::SequenceContext(const fs::path& dir, geometry::Container container)
     : reader_(dir), container_(std::move(container)) {
   const sensors::Frame f = reader_.ReadFrame(0, dataset::kDepth);
-  located_ = perception::LocateContainer(f.depth_mm, reader_.meta().depth, container_, reader_.meta().rgb);
+  located_ =
+      perception::LocateContainer(f.depth_mm, reader_.meta().depth, container_, reader_.meta().rgb);
 }
 
 bool SequenceContext::has_labels() const {
-  return reader_.frame_count() > 0 && fs::exists(reader_.dir() / "labels" / dataset::FrameFileName(reader_.frame_count() - 1));
+  return reader_.frame_count() > 0 &&
+         fs::exists(reader_.dir() / "labels" / dataset::FrameFileName(reader_.frame_count() - 1));
 }
 
 cv::Mat SequenceContext::Labels(int frame) const {
   const fs::path p = reader_.dir() / "labels" / dataset::FrameFileName(frame);
-  if (!fs::exists(p)) throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
+  if (!fs::exists(p))
+    throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
   cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw InputError("'" + p.string() + "': not a readable PNG");
   return m;
 }
 
-LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file, const perception::ThermalLabelOptions& o) {
+LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
+                                               const perception::ThermalLabelOptions& o) {
   const auto& meta = reader_.meta();
   LabelStats stats;
   cv::Mat regions;
@@ -74,7 +83,8 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   }
   calibration::ThermalCalibration cal;
   std::optional<calibration::ThermalCalibration> above;
-  const fs::path meta_cal = meta.calibration.empty() ? fs::path() : reader_.dir() / meta.calibration;
+  const fs::path meta_cal =
+      meta.calibration.empty() ? fs::path() : reader_.dir() / meta.calibration;
   const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
   const double rim = container_.cavity().rim_height_m();
   if (!calibration_file.empty()) {
@@ -100,11 +110,13 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   int inner_frames = 0;
   for (int i = 0; i < reader_.frame_count(); ++i) {
     const sensors::Frame f = reader_.ReadFrame(i, dataset::kThermal | dataset::kTruthMask);
-    const auto lab = perception::LabelLiquid(f.thermal, meta.thermal_scale, registration, regions, o,
-                                             registration_above ? &*registration_above : nullptr);
+    const auto lab =
+        perception::LabelLiquid(f.thermal, meta.thermal_scale, registration, regions, o,
+                                registration_above ? &*registration_above : nullptr);
     std::vector<uchar> png;
     cv::imencode(".png", lab.mask, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-    dataset::WriteFileAtomically(labels / dataset::FrameFileName(i), std::string(png.begin(), png.end()));
+    dataset::WriteFileAtomically(labels / dataset::FrameFileName(i),
+                                 std::string(png.begin(), png.end()));
     if (!f.truth_mask.empty() && cv::countNonZero(f.truth_mask) > 0) {
       iou += perception::MaskIoU(lab.mask, f.truth_mask);
       ++stats.frames_with_liquid;
@@ -117,9 +129,12 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   }
   if (stats.frames_with_liquid > 0) stats.mean_iou = iou / stats.frames_with_liquid;
   if (inner_frames > 0) stats.mean_iou_in_container = iou_inner / inner_frames;
-  const nlohmann::json provenance = {{"method", "thermal adaptive threshold"}, {"fraction", o.fraction},
-                                     {"offset_c", o.offset_c}, {"min_contrast_c", o.min_contrast_c},
-                                     {"calibration", stats.calibration}, {"region", stats.region},
+  const nlohmann::json provenance = {{"method", "thermal adaptive threshold"},
+                                     {"fraction", o.fraction},
+                                     {"offset_c", o.offset_c},
+                                     {"min_contrast_c", o.min_contrast_c},
+                                     {"calibration", stats.calibration},
+                                     {"region", stats.region},
                                      {"frames", stats.frames}};
   WriteText(labels / "labels.json", provenance.dump(2) + "\n");
   return stats;
@@ -147,74 +162,125 @@ double Mae(const std::vector<double>& a, const std::vector<double>& b) {
   return n > 0 ? sum / n : std::nan("");
 }
 
+namespace {
+
+std::vector<std::pair<double, double>> ScalePairs(const dataset::SequenceReader& reader,
+                                                  const std::vector<double>& raw) {
+  std::vector<std::pair<double, double>> pairs;
+  for (int i = 0; i < reader.frame_count(); ++i) {
+    if (reader.record(i).scale_ml) pairs.emplace_back(raw[i], *reader.record(i).scale_ml);
+  }
+  return pairs;
+}
+
+// Least squares y = slope x + intercept; an offset alone when the readings do not spread.
+void FitLine(const std::vector<std::pair<double, double>>& pairs, double* slope,
+             double* intercept) {
+  *slope = 1.0;
+  *intercept = 0.0;
+  if (pairs.empty()) return;
+  double mx = 0, my = 0;
+  for (const auto& [x, y] : pairs) {
+    mx += x;
+    my += y;
+  }
+  mx /= pairs.size();
+  my /= pairs.size();
+  double sxx = 0, sxy = 0;
+  for (const auto& [x, y] : pairs) {
+    sxx += (x - mx) * (x - mx);
+    sxy += (x - mx) * (y - my);
+  }
+  *slope = std::clamp(sxx > 1.0 ? sxy / sxx : 1.0, 0.5, 2.0);
+  *intercept = my - *slope * mx;
+}
+
+// Applies the correction and writes groundtruth.csv and groundtruth.json.
+void Apply(const dataset::SequenceReader& reader, GroundTruth* gt) {
+  gt->volume_ml.clear();
+  for (double v : gt->viterbi_ml)
+    gt->volume_ml.push_back(std::max(0.0, gt->slope * v + gt->intercept));
+  if (reader.has_truth()) gt->rmse_vs_truth_ml = Rmse(gt->volume_ml, TrueTarget(reader));
+  std::string csv = "index,time_s,viterbi_ml,volume_ml\n";
+  for (int i = 0; i < reader.frame_count(); ++i) {
+    csv += std::to_string(i) + "," + Number(reader.record(i).time_s) + "," +
+           Number(gt->viterbi_ml[i]) + "," + Number(gt->volume_ml[i]) + "\n";
+  }
+  WriteText(reader.dir() / "groundtruth.csv", csv);
+  nlohmann::json provenance = gt->provenance;
+  provenance["scale_readings"] = gt->scale_readings;
+  provenance["slope"] = gt->slope;
+  provenance["intercept_ml"] = gt->intercept;
+  WriteText(reader.dir() / "groundtruth.json", provenance.dump(2) + "\n");
+}
+
+}  // namespace
+
+void CorrectPerContainer(
+    const std::vector<std::pair<const SequenceContext*, GroundTruth*>>& items) {
+  std::map<std::string, std::vector<std::pair<double, double>>> by_container;
+  for (const auto& [c, gt] : items) {
+    auto pairs = ScalePairs(c->reader(), gt->viterbi_ml);
+    auto& all = by_container[c->container().definition().id];
+    all.insert(all.end(), pairs.begin(), pairs.end());
+  }
+  for (const auto& [c, gt] : items) {
+    const std::string id = c->container().definition().id;
+    const auto& pairs = by_container[id];
+    FitLine(pairs, &gt->slope, &gt->intercept);
+    gt->scale_readings = static_cast<int>(pairs.size());
+    gt->provenance["correction"] =
+        "fitted per container (" + id + ") to the scale readings of all its sequences";
+    Apply(c->reader(), gt);
+  }
+}
+
 GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) {
   if (!c.located().ok()) throw InputError("ground truth: " + c.located().message);
   if (!c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
-  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
+  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb,
+                                                o.bins, o.table);
   std::vector<std::vector<double>> lls;
   lls.reserve(reader.frame_count());
-  for (int i = 0; i < reader.frame_count(); ++i) lls.push_back(observer.LogLikelihood(c.Labels(i)));
+  for (int i = 0; i < reader.frame_count(); ++i)
+    lls.push_back(observer.LogLikelihood(c.Labels(i)));
   const auto transition = estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
   const estimation::ViterbiResult path = estimation::Viterbi(transition, lls);
   GroundTruth gt;
   gt.viterbi_ml = path.volume_ml;
   gt.skipped_frames = path.skipped_frames;
-  // Linear correction to the static scale readings (least squares; an offset alone with one).
-  std::vector<std::pair<double, double>> pairs;
-  for (int i = 0; i < reader.frame_count(); ++i) {
-    if (reader.record(i).scale_ml) pairs.emplace_back(gt.viterbi_ml[i], *reader.record(i).scale_ml);
-  }
-  gt.scale_readings = static_cast<int>(pairs.size());
-  if (!pairs.empty()) {
-    double mx = 0, my = 0;
-    for (const auto& [x, y] : pairs) {
-      mx += x;
-      my += y;
-    }
-    mx /= pairs.size();
-    my /= pairs.size();
-    double sxx = 0, sxy = 0;
-    for (const auto& [x, y] : pairs) {
-      sxx += (x - mx) * (x - mx);
-      sxy += (x - mx) * (y - my);
-    }
-    gt.slope = sxx > 1.0 ? sxy / sxx : 1.0;
-    gt.slope = std::clamp(gt.slope, 0.5, 2.0);
-    gt.intercept = my - gt.slope * mx;
-  }
-  for (double v : gt.viterbi_ml) gt.volume_ml.push_back(std::max(0.0, gt.slope * v + gt.intercept));
-  if (reader.has_truth()) gt.rmse_vs_truth_ml = Rmse(gt.volume_ml, TrueTarget(reader));
-  std::string csv = "index,time_s,viterbi_ml,volume_ml\n";
-  for (int i = 0; i < reader.frame_count(); ++i) {
-    csv += std::to_string(i) + "," + Number(reader.record(i).time_s) + "," + Number(gt.viterbi_ml[i]) + "," +
-           Number(gt.volume_ml[i]) + "\n";
-  }
-  WriteText(reader.dir() / "groundtruth.csv", csv);
-  const nlohmann::json provenance = {
+  gt.provenance = {
       {"method", "thermal labels, model-based observation, Viterbi, linear scale correction"},
       {"bins", {{"min_ml", o.bins.min_ml}, {"max_ml", o.bins.max_ml}, {"count", o.bins.count}}},
-      {"table", {{"liquid_given_liquid", o.table.liquid_given_liquid}, {"liquid_given_not", o.table.liquid_given_not}}},
+      {"table",
+       {{"liquid_given_liquid", o.table.liquid_given_liquid},
+        {"liquid_given_not", o.table.liquid_given_not}}},
       {"transition", transition.provenance()},
-      {"scale_readings", gt.scale_readings},
-      {"slope", gt.slope},
-      {"intercept_ml", gt.intercept},
       {"skipped_frames", gt.skipped_frames}};
-  WriteText(reader.dir() / "groundtruth.json", provenance.dump(2) + "\n");
+  const auto pairs = ScalePairs(reader, gt.viterbi_ml);
+  FitLine(pairs, &gt.slope, &gt.intercept);
+  gt.scale_readings = static_cast<int>(pairs.size());
+  gt.provenance["correction"] = "fitted to this sequence's own scale readings";
+  Apply(reader, &gt);
   return gt;
 }
 
 EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   if (o.method != "model-based-thermal") {
-    throw InputError("estimator '" + o.method + "': expected 'model-based-thermal' (the only one so far)");
+    throw InputError("estimator '" + o.method +
+                     "': expected 'model-based-thermal' (the only one so far)");
   }
   if (!c.located().ok()) throw InputError("estimate: " + c.located().message);
   if (!c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
-  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
-  estimation::TransitionModel transition = o.transition ? estimation::TransitionModel::Load(*o.transition)
-                                                        : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
-  if (!(transition.bins() == o.bins)) throw InputError("transition: its bins differ from the estimator's");
+  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb,
+                                                o.bins, o.table);
+  estimation::TransitionModel transition =
+      o.transition ? estimation::TransitionModel::Load(*o.transition)
+                   : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
+  if (!(transition.bins() == o.bins))
+    throw InputError("transition: its bins differ from the estimator's");
   estimation::HistogramFilter filter(transition);
   EstimateSeries s;
   std::string csv = "index,time_s,estimate_ml,spread_ml,skipped\n";
@@ -224,8 +290,8 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     s.median_ml.push_back(e.median_ml);
     s.spread_ml.push_back(e.spread_ml);
     s.skipped_frames += e.skipped ? 1 : 0;
-    csv += std::to_string(i) + "," + Number(s.time_s.back()) + "," + Number(e.median_ml) + "," + Number(e.spread_ml) + "," +
-           (e.skipped ? "1" : "0") + "\n";
+    csv += std::to_string(i) + "," + Number(s.time_s.back()) + "," + Number(e.median_ml) + "," +
+           Number(e.spread_ml) + "," + (e.skipped ? "1" : "0") + "\n";
   }
   fs::create_directories(reader.dir() / "estimates");
   WriteText(reader.dir() / "estimates" / (o.method + ".csv"), csv);
@@ -235,7 +301,8 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     std::vector<double> gt;
     std::string line;
     std::getline(gt_in, line);
-    while (std::getline(gt_in, line)) gt.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+    while (std::getline(gt_in, line))
+      gt.push_back(std::stod(line.substr(line.rfind(',') + 1)));
     if (gt.size() == s.median_ml.size()) {
       s.rmse_ml = Rmse(s.median_ml, gt);
       s.mae_ml = Mae(s.median_ml, gt);
@@ -262,21 +329,25 @@ void WriteVolumePlot(const fs::path& png, const std::string& title, const std::v
   }
   vmax = std::ceil(vmax / 50.0) * 50.0;
   auto px = [&](double x, double y) {
-    return cv::Point(L + static_cast<int>((W - L - R) * x / tmax), H - B - static_cast<int>((H - T - B) * y / vmax));
+    return cv::Point(L + static_cast<int>((W - L - R) * x / tmax),
+                     H - B - static_cast<int>((H - T - B) * y / vmax));
   };
   for (double y = 0; y <= vmax + 1e-9; y += 50.0) {
     cv::line(img, px(0, y), px(tmax, y), cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, std::to_string(static_cast<int>(y)), px(0, y) + cv::Point(-45, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, std::to_string(static_cast<int>(y)), px(0, y) + cv::Point(-45, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   for (double x = 0; x <= tmax + 1e-9; x += 5.0) {
-    cv::putText(img, std::to_string(static_cast<int>(x)), px(x, 0) + cv::Point(-5, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, std::to_string(static_cast<int>(x)), px(x, 0) + cv::Point(-5, 20),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
   cv::rectangle(img, px(0, vmax), px(tmax, 0), cv::Scalar(120, 120, 120), 1);
-  cv::putText(img, "time (s)", cv::Point(W / 2 - 30, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "volume (ml)", cv::Point(5, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(L + 150, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "time (s)", cv::Point(W / 2 - 30, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "volume (ml)", cv::Point(5, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(L + 150, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   int legend_y = T + 20;
   for (const auto& s : series) {
     const cv::Scalar colour(s.bgr[0], s.bgr[1], s.bgr[2]);
@@ -284,8 +355,10 @@ void WriteVolumePlot(const fs::path& png, const std::string& title, const std::v
       if (!std::isfinite(s.values[i - 1]) || !std::isfinite(s.values[i])) continue;
       cv::line(img, px(t[i - 1], s.values[i - 1]), px(t[i], s.values[i]), colour, 2, cv::LINE_AA);
     }
-    cv::line(img, cv::Point(L + 15, legend_y - 5), cv::Point(L + 45, legend_y - 5), colour, 2, cv::LINE_AA);
-    cv::putText(img, s.name, cv::Point(L + 52, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::line(img, cv::Point(L + 15, legend_y - 5), cv::Point(L + 45, legend_y - 5), colour, 2,
+             cv::LINE_AA);
+    cv::putText(img, s.name, cv::Point(L + 52, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     legend_y += 20;
   }
   std::vector<uchar> buf;

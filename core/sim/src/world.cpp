@@ -24,7 +24,16 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
       sample_([&] {
         config.Validate();
         auto rng = SampleRng(seed);
-        return SceneSample::Draw(config, target_.definition(), source_.definition(), rng);
+        SceneSample s = SceneSample::Draw(config, target_.definition(), source_.definition(), rng);
+        // Stand the target with its opening, not its mesh origin, where the pour aims: a scanned
+        // mesh's origin can be anywhere.
+        Eigen::Vector3d rim_centre = Eigen::Vector3d::Zero();
+        for (const auto& p : target_.cavity().rim_points())
+          rim_centre += p;
+        rim_centre /= static_cast<double>(target_.cavity().rim_points().size());
+        s.X_WR.translation() -=
+            s.X_WR.linear() * Eigen::Vector3d(rim_centre.x(), rim_centre.y(), 0.0);
+        return s;
       }()),
       rig_(config_, sample_),
       scale_rng_(seed ^ 0xC0FFEEULL) {

@@ -22,16 +22,17 @@ namespace decant::eval {
 
 // The container a sequence was recorded with: an explicit mesh, a built-in id, the meta's id,
 // or the simulator's mesh path in the meta.
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::filesystem::path& resources,
+geometry::Container SequenceContainer(const dataset::SequenceMeta& meta,
+                                      const std::filesystem::path& resources,
                                       const std::string& id = "", const std::string& mesh = "");
 
 struct LabelStats {
   int frames = 0;
-  int frames_with_liquid = 0;           // frames whose true mask has liquid
-  std::optional<double> mean_iou;       // against the true masks, when simulated
+  int frames_with_liquid = 0;      // frames whose true mask has liquid
+  std::optional<double> mean_iou;  // against the true masks, when simulated
   std::optional<double> mean_iou_in_container;
-  std::string calibration;              // where the registration came from
-  std::string region;                   // where the container region came from
+  std::string calibration;  // where the registration came from
+  std::string region;       // where the container region came from
 };
 
 // One sequence, with its container located once (from the first depth frame).
@@ -63,17 +64,24 @@ struct GroundTruthOptions {
 };
 
 struct GroundTruth {
-  std::vector<double> viterbi_ml;    // before the scale correction
-  std::vector<double> volume_ml;     // after it: the ground-truth volume column
+  std::vector<double> viterbi_ml;  // before the scale correction
+  std::vector<double> volume_ml;   // after it: the ground-truth volume column
   double slope = 1.0, intercept = 0.0;
   int scale_readings = 0;
   int skipped_frames = 0;
   std::optional<double> rmse_vs_truth_ml;
+  nlohmann::json provenance;
 };
 
 // Needs labels (writes thermal ones first if there are none). Writes groundtruth.csv
 // (index, time_s, viterbi_ml, volume_ml) and groundtruth.json (provenance).
+// The correction is fitted to the sequence's own scale readings; CorrectPerContainer refits it
+// per container across many sequences, as the paper does.
 GroundTruth ComputeGroundTruth(SequenceContext& context, const GroundTruthOptions& options = {});
+
+// One linear correction per container, through the static scale readings of all its sequences,
+// applied to each and rewritten into its groundtruth.csv and groundtruth.json.
+void CorrectPerContainer(const std::vector<std::pair<const SequenceContext*, GroundTruth*>>& items);
 
 struct EstimatorOptions {
   std::string method = "model-based-thermal";
@@ -102,7 +110,7 @@ struct PlotSeries {
   std::vector<double> values;
   std::array<int, 3> bgr;
 };
-void WriteVolumePlot(const std::filesystem::path& png, const std::string& title, const std::vector<double>& time_s,
-                     const std::vector<PlotSeries>& series);
+void WriteVolumePlot(const std::filesystem::path& png, const std::string& title,
+                     const std::vector<double>& time_s, const std::vector<PlotSeries>& series);
 
 }  // namespace decant::eval
