@@ -1,15 +1,19 @@
 # Qt6 widgets over the core. Built with QT_NO_KEYWORDS: libtorch headers use `slots` as an
 # identifier (DESIGN.md, traps), so Qt code says Q_SIGNALS, Q_SLOTS and Q_EMIT.
 set(CMAKE_AUTOMOC ON)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(decant_ui STATIC
   conversions.cpp
   models/fill_curve.cpp
+  models/volume_series.cpp
   widgets/fill_curve_chart.cpp
   panels/containers_panel.cpp
+  panels/sequence_panel.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)
 target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
-  PUBLIC Qt6::Widgets Qt6::Charts decant::geometry
-  PRIVATE decant::options)
+  PUBLIC Qt6::Widgets Qt6::Charts decant::geometry decant::dataset opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs
+  decant::options)

@@ -16,6 +16,21 @@ QString ToQString(const std::string& text) {
   return QString::fromStdString(text);
 }
 
+QImage ToQImage(const cv::Mat& image) {
+  if (image.empty()) return {};
+  if (image.type() == CV_8UC3) {
+    QImage out(image.data, image.cols, image.rows, static_cast<int>(image.step),
+               QImage::Format_BGR888);
+    return out.copy();
+  }
+  if (image.type() == CV_8UC1) {
+    QImage out(image.data, image.cols, image.rows, static_cast<int>(image.step),
+               QImage::Format_Grayscale8);
+    return out.copy();
+  }
+  return {};
+}
+
 QString FormatMl(double volume_ml, int decimals) {
   return QStringLiteral("%1 ml").arg(volume_ml, 0, 'f', decimals);
 }

@@ -10,18 +10,32 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "ui/panels/containers_panel.h"
+#include "ui/panels/sequence_panel.h"
+
+#include <QFileDialog>
 
 namespace decant::ui {
 
 MainWindow::MainWindow(QWidget* parent)
-    : QMainWindow(parent), tabs_(new QTabWidget(this)), containers_(new ContainersPanel(this)) {
+    : QMainWindow(parent),
+      tabs_(new QTabWidget(this)),
+      containers_(new ContainersPanel(this)),
+      sequence_(new SequencePanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
   tabs_->addTab(containers_, tr("Containers"));
   tabs_->widget(0)->setObjectName(QStringLiteral("containers"));
+  tabs_->addTab(sequence_, tr("Sequence"));
+  sequence_->setObjectName(QStringLiteral("sequence"));
   setCentralWidget(tabs_);
 
   QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = file->addAction(tr("&Open sequence..."));
+  open->setShortcut(QKeySequence::Open);
+  connect(open, &QAction::triggered, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Open a recorded sequence"));
+    if (!dir.isEmpty()) OpenSequence(dir);
+  });
   QAction* quit = file->addAction(tr("&Quit"));
   quit->setShortcut(QKeySequence::Quit);
   connect(quit, &QAction::triggered, this, &QWidget::close);
@@ -47,6 +61,14 @@ void MainWindow::LoadContainers() {
   const int count = static_cast<int>(containers.size());
   containers_->SetContainers(std::move(containers), error.trimmed());
   statusBar()->showMessage(tr("%n container(s) loaded", nullptr, count));
+}
+
+bool MainWindow::OpenSequence(const QString& directory) {
+  ShowPanel(QStringLiteral("sequence"));
+  const bool ok = sequence_->Open(directory);
+  statusBar()->showMessage(ok ? tr("Opened %1").arg(directory)
+                              : tr("Could not open %1").arg(directory));
+  return ok;
 }
 
 bool MainWindow::ShowPanel(const QString& name) {

@@ -8,6 +8,7 @@ class QTabWidget;
 namespace decant::ui {
 
 class ContainersPanel;
+class SequencePanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -19,12 +20,16 @@ class MainWindow : public QMainWindow {
   bool ShowPanel(const QString& name);
   QStringList panelNames() const;
   ContainersPanel* containersPanel() const { return containers_; }
+  SequencePanel* sequencePanel() const { return sequence_; }
+  // Opens a recorded sequence in the sequence panel and shows it.
+  bool OpenSequence(const QString& directory);
 
  private:
   void LoadContainers();
 
   QTabWidget* tabs_;
   ContainersPanel* containers_;
+  SequencePanel* sequence_;
 };
 
 }  // namespace decant::ui

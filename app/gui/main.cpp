@@ -1,7 +1,8 @@
 // decant: the operator and annotation application.
 //
 //   decant                              opens the main window
-//   decant --screenshot FILE.png [--panel NAME]
+//   decant --sequence DIR [--frame N]  opens a recorded sequence
+//   decant --screenshot FILE.png [--panel NAME] [--sequence DIR --frame N]
 //                                       renders the window offscreen to FILE.png and exits
 #include <QApplication>
 #include <QCommandLineParser>
@@ -10,6 +11,7 @@
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/panels/sequence_panel.h"
 
 int main(int argc, char** argv) {
   // A screenshot needs no display: render offscreen unless the caller chose a platform.
@@ -35,8 +37,16 @@ int main(int argc, char** argv) {
                                 QStringLiteral("file"));
   const QCommandLineOption panel(QStringLiteral("panel"), QStringLiteral("Panel to show first."),
                                  QStringLiteral("name"), QStringLiteral("containers"));
+  const QCommandLineOption sequence(QStringLiteral("sequence"),
+                                    QStringLiteral("A recorded sequence to open."),
+                                    QStringLiteral("dir"));
+  const QCommandLineOption frame(QStringLiteral("frame"),
+                                 QStringLiteral("Frame of --sequence to show."),
+                                 QStringLiteral("index"), QStringLiteral("0"));
   parser.addOption(shot);
   parser.addOption(panel);
+  parser.addOption(sequence);
+  parser.addOption(frame);
   parser.process(app);
 
   decant::ui::MainWindow window;
@@ -46,6 +56,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   window.show();
+  if (parser.isSet(sequence)) {
+    if (!window.OpenSequence(parser.value(sequence))) {
+      std::fprintf(stderr, "decant: cannot open sequence '%s'\n",
+                   qPrintable(parser.value(sequence)));
+      if (parser.isSet(shot)) return 3;
+    }
+    window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
+  }
   if (parser.isSet(shot)) {
     const QString file = parser.value(shot);
     QApplication::processEvents();

@@ -10,6 +10,8 @@ endfunction()
 
 decant_gui_test(main_window_test main_window_test.cpp)
 decant_gui_test(containers_panel_test containers_panel_test.cpp)
+decant_gui_test(sequence_panel_test sequence_panel_test.cpp)
+target_link_libraries(sequence_panel_test PRIVATE decant::sim)
 
 # The application itself, offscreen: the screenshot path a user runs.
 add_test(NAME decant_screenshot

@@ -1,0 +1,244 @@
+#include "ui/panels/sequence_panel.h"
+
+#include <QChart>
+#include <QChartView>
+#include <QFileDialog>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineSeries>
+#include <QPushButton>
+#include <QScatterSeries>
+#include <QShortcut>
+#include <QSlider>
+#include <QTimer>
+#include <QVBoxLayout>
+#include <QValueAxis>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+#include "decant/dataset/sequence.h"
+#include "ui/conversions.h"
+
+namespace decant::ui {
+namespace {
+
+QLineSeries* Line(const QString& name, const std::vector<double>& t, const std::vector<double>& v,
+                  const QColor& colour) {
+  auto* s = new QLineSeries;
+  s->setName(name);
+  QList<QPointF> points;
+  for (std::size_t i = 0; i < std::min(t.size(), v.size()); ++i) {
+    if (std::isfinite(v[i])) points.append(QPointF(t[i], v[i]));
+  }
+  s->replace(points);
+  QPen pen(colour);
+  pen.setWidthF(2.0);
+  s->setPen(pen);
+  return s;
+}
+
+}  // namespace
+
+SequencePanel::SequencePanel(QWidget* parent)
+    : QWidget(parent),
+      rgb_(new QLabel(this)),
+      thermal_(new QLabel(this)),
+      status_(new QLabel(
+          tr("Open a recorded sequence (File > Open sequence, or decant --sequence DIR)."), this)),
+      slider_(new QSlider(Qt::Horizontal, this)),
+      opacity_(new QSlider(Qt::Horizontal, this)),
+      play_(new QPushButton(tr("Play"), this)),
+      timer_(new QTimer(this)),
+      chart_(new QChartView(this)),
+      cursor_(new QLineSeries),
+      x_axis_(new QValueAxis),
+      y_axis_(new QValueAxis) {
+  for (QLabel* view : {rgb_, thermal_}) {
+    view->setMinimumSize(320, 240);
+    view->setAlignment(Qt::AlignCenter);
+    view->setStyleSheet(QStringLiteral("background: #222; color: #ccc;"));
+  }
+  opacity_->setRange(0, 100);
+  opacity_->setValue(50);
+  opacity_->setToolTip(tr("Opacity of the liquid labels over RGB"));
+  slider_->setEnabled(false);
+  auto* back = new QPushButton(tr("< Frame"), this);
+  auto* forward = new QPushButton(tr("Frame >"), this);
+  auto* controls = new QHBoxLayout;
+  controls->addWidget(back);
+  controls->addWidget(play_);
+  controls->addWidget(forward);
+  controls->addWidget(slider_, 1);
+  controls->addWidget(new QLabel(tr("Label opacity"), this));
+  controls->addWidget(opacity_);
+  auto* views = new QHBoxLayout;
+  views->addWidget(rgb_, 1);
+  views->addWidget(thermal_, 1);
+  auto* layout = new QVBoxLayout(this);
+  layout->addLayout(views, 3);
+  layout->addWidget(chart_, 2);
+  layout->addLayout(controls);
+  layout->addWidget(status_);
+  chart_->setMinimumHeight(200);
+  chart_->setRenderHint(QPainter::Antialiasing);
+
+  connect(slider_, &QSlider::valueChanged, this, &SequencePanel::ShowFrame);
+  connect(opacity_, &QSlider::valueChanged, this, [this] { ShowFrame(currentFrame()); });
+  connect(back, &QPushButton::clicked, this, &SequencePanel::StepBack);
+  connect(forward, &QPushButton::clicked, this, &SequencePanel::StepForward);
+  connect(play_, &QPushButton::clicked, this, &SequencePanel::TogglePlay);
+  connect(timer_, &QTimer::timeout, this, &SequencePanel::StepForward);
+  // Video-player keys: space plays, the arrows step.
+  auto* space = new QShortcut(QKeySequence(Qt::Key_Space), this);
+  connect(space, &QShortcut::activated, this, &SequencePanel::TogglePlay);
+  auto* right = new QShortcut(QKeySequence(Qt::Key_Right), this);
+  connect(right, &QShortcut::activated, this, &SequencePanel::StepForward);
+  auto* left = new QShortcut(QKeySequence(Qt::Key_Left), this);
+  connect(left, &QShortcut::activated, this, &SequencePanel::StepBack);
+}
+
+SequencePanel::~SequencePanel() = default;
+
+int SequencePanel::frameCount() const {
+  return reader_ ? reader_->frame_count() : 0;
+}
+int SequencePanel::currentFrame() const {
+  return slider_->value();
+}
+int SequencePanel::cursorPoints() const {
+  return static_cast<int>(cursor_->count());
+}
+
+bool SequencePanel::Open(const QString& directory) {
+  try {
+    auto reader = std::make_unique<dataset::SequenceReader>(directory.toStdString());
+    if (reader->frame_count() == 0)
+      throw InputError("'" + directory.toStdString() + "': no frames");
+    series_ = LoadVolumeSeries(directory.toStdString());
+    reader_ = std::move(reader);
+  } catch (const InputError& e) {
+    status_->setText(tr("Cannot open the sequence: %1").arg(QString::fromStdString(e.what())));
+    return false;
+  }
+  BuildChart();
+  slider_->setEnabled(true);
+  slider_->setRange(0, reader_->frame_count() - 1);
+  slider_->setValue(0);
+  ShowFrame(0);
+  return true;
+}
+
+void SequencePanel::BuildChart() {
+  auto* chart = new QChart;
+  chart->addAxis(x_axis_ = new QValueAxis, Qt::AlignBottom);
+  chart->addAxis(y_axis_ = new QValueAxis, Qt::AlignLeft);
+  x_axis_->setTitleText(tr("time (s)"));
+  y_axis_->setTitleText(tr("volume in the target (ml)"));
+  const double t_max = series_.time_s.empty() ? 1.0 : series_.time_s.back();
+  x_axis_->setRange(0.0, t_max);
+  y_axis_->setRange(0.0, series_.max_ml() * 1.1);
+  auto add = [&](QAbstractSeries* s) {
+    chart->addSeries(s);
+    s->attachAxis(x_axis_);
+    s->attachAxis(y_axis_);
+  };
+  if (!series_.truth_ml.empty())
+    add(Line(tr("truth (simulated)"), series_.time_s, series_.truth_ml, QColor(0, 150, 0)));
+  if (!series_.groundtruth_ml.empty())
+    add(Line(tr("ground truth"), series_.time_s, series_.groundtruth_ml, Qt::black));
+  const QColor palette[] = {QColor(0, 90, 200), QColor(200, 90, 0), QColor(150, 0, 150)};
+  int k = 0;
+  for (const auto& [name, v] : series_.estimates_ml)
+    add(Line(QString::fromStdString(name), series_.time_s, v, palette[k++ % 3]));
+  if (!series_.scale_ml.empty()) {
+    auto* scale = new QScatterSeries;
+    scale->setName(tr("scale readings"));
+    scale->setMarkerSize(5.0);
+    for (const auto& [t, v] : series_.scale_ml)
+      scale->append(t, v);
+    add(scale);
+  }
+  cursor_ = new QLineSeries;
+  cursor_->setName(tr("now"));
+  cursor_->setPen(QPen(QColor(220, 0, 0), 1.5, Qt::DashLine));
+  add(cursor_);
+  chart_->setChart(chart);
+}
+
+void SequencePanel::ShowFrame(int index) {
+  if (!reader_ || index < 0 || index >= reader_->frame_count()) return;
+  try {
+    const sensors::Frame f = reader_->ReadFrame(index);
+    // RGB with the liquid labels (or, without labels, the true mask) over it.
+    cv::Mat overlay = f.rgb.clone();
+    const auto labels_path = reader_->dir() / "labels" / dataset::FrameFileName(index);
+    cv::Mat mask = f.truth_mask;
+    QString mask_source = tr("true mask");
+    if (std::filesystem::exists(labels_path)) {
+      mask = cv::imread(labels_path.string(), cv::IMREAD_GRAYSCALE);
+      mask_source = tr("labels");
+    }
+    if (!mask.empty() && mask.size() == overlay.size()) {
+      cv::Mat tinted = overlay.clone();
+      tinted.setTo(cv::Scalar(255, 120, 0), mask);
+      const double a = opacity_->value() / 100.0;
+      cv::addWeighted(tinted, a, overlay, 1.0 - a, 0.0, overlay);
+    }
+    rgb_->setPixmap(QPixmap::fromImage(ToQImage(overlay))
+                        .scaled(rgb_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    // Thermal: auto-ranged over the valid pixels, in Celsius.
+    const auto& scale = reader_->meta().thermal_scale;
+    cv::Mat celsius;
+    f.thermal.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(celsius, &lo, &hi, nullptr, nullptr, f.thermal > 0);
+    cv::Mat t8, coloured;
+    celsius.convertTo(t8, CV_8U, 255.0 / std::max(hi - lo, 1e-3),
+                      -lo * 255.0 / std::max(hi - lo, 1e-3));
+    cv::applyColorMap(t8, coloured, cv::COLORMAP_INFERNO);
+    thermal_->setPixmap(
+        QPixmap::fromImage(ToQImage(coloured))
+            .scaled(thermal_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    thermal_->setToolTip(tr("thermal, %1 to %2 °C").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1));
+    const double t = f.time_s;
+    cursor_->replace({QPointF(t, 0.0), QPointF(t, y_axis_->max())});
+    QString text = tr("frame %1 of %2, %3 s; overlay: %4; thermal %5 to %6 °C")
+                       .arg(index + 1)
+                       .arg(reader_->frame_count())
+                       .arg(t, 0, 'f', 2)
+                       .arg(mask_source)
+                       .arg(lo, 0, 'f', 1)
+                       .arg(hi, 0, 'f', 1);
+    if (f.truth) text += tr("; truth %1").arg(FormatMl(f.truth->target_ml));
+    status_->setText(text);
+  } catch (const InputError& e) {
+    status_->setText(tr("Frame %1: %2").arg(index).arg(QString::fromStdString(e.what())));
+  }
+  if (slider_->value() != index) slider_->setValue(index);
+}
+
+void SequencePanel::StepForward() {
+  if (currentFrame() + 1 >= frameCount()) {
+    timer_->stop();
+    play_->setText(tr("Play"));
+    return;
+  }
+  slider_->setValue(currentFrame() + 1);
+}
+
+void SequencePanel::StepBack() {
+  slider_->setValue(std::max(0, currentFrame() - 1));
+}
+
+void SequencePanel::TogglePlay() {
+  if (timer_->isActive()) {
+    timer_->stop();
+    play_->setText(tr("Play"));
+  } else if (reader_) {
+    timer_->start(static_cast<int>(1000.0 / reader_->meta().frame_rate_hz));
+    play_->setText(tr("Pause"));
+  }
+}
+
+}  // namespace decant::ui
