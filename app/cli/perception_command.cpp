@@ -23,7 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::string& id, const std::string& mesh) {
+geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::string& id,
+                                      const std::string& mesh) {
   return eval::SequenceContainer(meta, FindResourceDir(), id, mesh);
 }
 
@@ -234,24 +235,31 @@ void AddLocate(CLI::App& app) {
 }
 
 void AddLabel(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("label", "Label liquid in every frame from the thermal camera (writes labels/)");
+  CLI::App* cmd = app.add_subcommand(
+      "label", "Label liquid in every frame from the thermal camera (writes labels/)");
   struct Args {
     std::string seq, calibration, container, mesh;
     double offset_c = 0.0;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
-  cmd->add_option("--calibration", a->calibration, "Thermal-to-RGB calibration YAML (default: the sequence's, or its cameras)");
-  cmd->add_option("--offset-c", a->offset_c, "Raise (or lower) the adaptive threshold by this, degrees")->capture_default_str();
+  cmd->add_option("--calibration", a->calibration,
+                  "Thermal-to-RGB calibration YAML (default: the sequence's, or its cameras)");
+  cmd->add_option("--offset-c", a->offset_c,
+                  "Raise (or lower) the adaptive threshold by this, degrees")
+      ->capture_default_str();
   cmd->add_option("--container", a->container, "Built-in container (default: the sequence's)");
   cmd->add_option("--container-mesh", a->mesh, "Solid mesh of the container");
   Bind(cmd, [a]() {
     const dataset::SequenceReader probe(a->seq);
-    eval::SequenceContext context(a->seq, eval::SequenceContainer(probe.meta(), FindResourceDir(), a->container, a->mesh));
+    eval::SequenceContext context(
+        a->seq, eval::SequenceContainer(probe.meta(), FindResourceDir(), a->container, a->mesh));
     perception::ThermalLabelOptions o;
     o.offset_c = a->offset_c;
     const eval::LabelStats stats = context.WriteThermalLabels(a->calibration, o);
-    auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+    auto optional = [](const std::optional<double>& v) {
+      return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+    };
     Output out;
     out.json = {{"frames", stats.frames},
                 {"frames_with_liquid", stats.frames_with_liquid},
@@ -260,8 +268,11 @@ void AddLabel(CLI::App& app) {
                 {"calibration", stats.calibration},
                 {"region", stats.region}};
     std::ostringstream text;
-    text << "labelled " << stats.frames << " frames into " << (fs::path(a->seq) / "labels").string();
-    if (stats.mean_iou) text << "; mean IoU against truth " << *stats.mean_iou << " over " << stats.frames_with_liquid << " frames";
+    text << "labelled " << stats.frames << " frames into "
+         << (fs::path(a->seq) / "labels").string();
+    if (stats.mean_iou)
+      text << "; mean IoU against truth " << *stats.mean_iou << " over " << stats.frames_with_liquid
+           << " frames";
     text << "\n";
     out.text = text.str();
     return out;

@@ -1,3 +1,3 @@
 find_package(embree 3 REQUIRED)
-decant_module(raycast src/scene.cpp)
-target_link_libraries(decant_raycast PUBLIC decant::geometry PRIVATE embree)
+decant_module(raycast src/scene.cpp src/container_view.cpp)
+target_link_libraries(decant_raycast PUBLIC decant::geometry decant::sensors PRIVATE embree)

@@ -14,7 +14,8 @@ using testing::RunCli;
 TEST(PerceptionCli, CalibrateOnSimulatedPairs) {
   testing::TempDir dir;
   ASSERT_EQ(RunCli("sim calibration --views 6 --seed 2 --out " + (dir / "cal").string()).status, 0);
-  const auto r = RunCli("calibrate --pairs " + (dir / "cal").string() + " --out " + (dir / "cal.yaml").string() + " --json");
+  const auto r = RunCli("calibrate --pairs " + (dir / "cal").string() + " --out " +
+                        (dir / "cal.yaml").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["model"], "affine");
@@ -28,18 +29,22 @@ TEST(PerceptionCli, CalibrateOnSimulatedPairs) {
 
 TEST(PerceptionCli, IntrinsicsOnOpenCVsSample) {
   testing::TempDir dir;
-  const auto r = RunCli("calibrate intrinsics --images " + (testing::TestDataDir() / "opencv_stereo_left").string() +
-                        " --board 9x6 --square-m 0.025 --fix-aspect --out " + (dir / "left.yaml").string() + " --json");
+  const auto r = RunCli("calibrate intrinsics --images " +
+                        (testing::TestDataDir() / "opencv_stereo_left").string() +
+                        " --board 9x6 --square-m 0.025 --fix-aspect --out " +
+                        (dir / "left.yaml").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"views_used", "rms_px", "fx", "fy", "cx", "cy"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"views_used", "rms_px", "fx", "fy", "cx", "cy"})
+    EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_NEAR(j["fx"].get<double>(), 535.916, 5.36);
   EXPECT_NEAR(j["rms_px"].get<double>(), 0.3926, 0.1);
 }
 
 TEST(PerceptionCli, DetectReportsRealThermalFrames) {
-  const auto r = RunCli("calibrate detect --images " + (testing::TestDataDir() / "thermal_checkerboard").string() +
-                        " --board 6x5 --json");
+  const auto r =
+      RunCli("calibrate detect --images " +
+             (testing::TestDataDir() / "thermal_checkerboard").string() + " --board 6x5 --json");
   ASSERT_EQ(r.status, 0);
   EXPECT_GE(nlohmann::json::parse(r.out)["found"].get<int>(), 10);
 }
@@ -47,13 +52,16 @@ TEST(PerceptionCli, DetectReportsRealThermalFrames) {
 TEST(PerceptionCli, LocateAndLabelASimulatedPour) {
   testing::TempDir dir;
   const auto seq = (dir / "pour").string();
-  ASSERT_EQ(RunCli("sim record --container small_bowl --initial-ml 400 --target-ml 250 --seconds 8 --seed 3 --out " + seq)
+  ASSERT_EQ(RunCli("sim record --container small_bowl --initial-ml 400 --target-ml 250 --seconds 8 "
+                   "--seed 3 --out " +
+                   seq)
                 .status,
             0);
   const auto loc = RunCli("locate " + seq + " --json");
   ASSERT_EQ(loc.status, 0) << loc.out;
   const auto l = nlohmann::json::parse(loc.out);
-  for (const char* key : {"position_m", "yaw_rad", "fit_rmse_m", "position_error_m", "yaw_error_rad"}) {
+  for (const char* key :
+       {"position_m", "yaw_rad", "fit_rmse_m", "position_error_m", "yaw_error_rad"}) {
     EXPECT_TRUE(l.contains(key)) << key;
   }
   EXPECT_LE(l["position_error_m"].get<double>(), 0.005);

@@ -30,12 +30,15 @@ std::string Bytes(const fs::path& p) {
 TEST(SimCli, RecordWritesAValidSequenceWithTruth) {
   testing::TempDir dir;
   const auto out = dir / "pour";
-  const auto r = RunCli("sim record --container redgray_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 4 --out " +
-                        out.string() + " --json");
+  const auto r = RunCli(
+      "sim record --container redgray_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 4 "
+      "--out " +
+      out.string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"].get<int>(), 30);
-  for (const char* key : {"frames", "final_target_ml", "spilled_ml", "seconds_wall"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"frames", "final_target_ml", "spilled_ml", "seconds_wall"})
+    EXPECT_TRUE(j.contains(key)) << key;
   const auto info = nlohmann::json::parse(RunCli("dataset info " + out.string() + " --json").out);
   EXPECT_EQ(info["frames"].get<int>(), 30);
   EXPECT_EQ(info["source"], "sim");
@@ -56,7 +59,8 @@ TEST(SimCli, RecordWritesAValidSequenceWithTruth) {
 
 TEST(SimCli, SameSeedSameBytes) {
   testing::TempDir dir;
-  const std::string common = "sim record --container small_bowl --initial-ml 400 --target-ml 200 --seconds 0.5 --out ";
+  const std::string common =
+      "sim record --container small_bowl --initial-ml 400 --target-ml 200 --seconds 0.5 --out ";
   ASSERT_EQ(RunCli(common + (dir / "a").string() + " --seed 9").status, 0);
   ASSERT_EQ(RunCli(common + (dir / "b").string() + " --seed 9").status, 0);
   ASSERT_EQ(RunCli(common + (dir / "c").string() + " --seed 10").status, 0);
@@ -79,8 +83,9 @@ TEST(SimCli, KilledRecordingStaysReadable) {
   if (child == 0) {
     const std::string cli = DECANT_CLI_PATH;
     freopen("/dev/null", "w", stderr);
-    execl(cli.c_str(), cli.c_str(), "sim", "record", "--container", "tan_mug", "--initial-ml", "350", "--target-ml",
-          "150", "--seconds", "20", "--seed", "2", "--out", out.c_str(), static_cast<char*>(nullptr));
+    execl(cli.c_str(), cli.c_str(), "sim", "record", "--container", "tan_mug", "--initial-ml",
+          "350", "--target-ml", "150", "--seconds", "20", "--seed", "2", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   // Kill it mid-recording, once some frames are down.
@@ -101,14 +106,18 @@ TEST(SimCli, KilledRecordingStaysReadable) {
 
 TEST(SimCli, BadInputIsStatusThree) {
   testing::TempDir dir;
-  EXPECT_EQ(RunCli("sim record --container teapot --initial-ml 350 --target-ml 150 --seed 1 --out " + (dir / "x").string())
-                .status,
-            3);
-  EXPECT_EQ(RunCli("sim record --container tan_mug --initial-ml 5000 --target-ml 150 --seed 1 --out " +
-                   (dir / "x").string())
-                .status,
-            3);
-  EXPECT_EQ(RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seed 1").status, 2);
+  EXPECT_EQ(
+      RunCli("sim record --container teapot --initial-ml 350 --target-ml 150 --seed 1 --out " +
+             (dir / "x").string())
+          .status,
+      3);
+  EXPECT_EQ(
+      RunCli("sim record --container tan_mug --initial-ml 5000 --target-ml 150 --seed 1 --out " +
+             (dir / "x").string())
+          .status,
+      3);
+  EXPECT_EQ(
+      RunCli("sim record --container tan_mug --initial-ml 350 --target-ml 150 --seed 1").status, 2);
   EXPECT_EQ(RunCli("dataset info /nonexistent").status, 3);
   EXPECT_EQ(RunCli("dataset check /nonexistent").status, 3);
   testing::WriteText(dir / "bad.json", R"({"liquid": {"nope": 1}})");
@@ -118,8 +127,9 @@ TEST(SimCli, BadInputIsStatusThree) {
 TEST(SimCli, RecordWorksOnAnUnseenContainerMesh) {
   testing::TempDir dir;
   const auto out = dir / "ycb";
-  const auto r = RunCli("sim record --container-mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
-                        " --initial-ml 350 --target-ml 150 --seconds 0.3 --seed 1 --out " + out.string() + " --json");
+  const auto r = RunCli(
+      "sim record --container-mesh " + (testing::TestDataDir() / "ycb" / "mug.obj").string() +
+      " --initial-ml 350 --target-ml 150 --seconds 0.3 --seed 1 --out " + out.string() + " --json");
   ASSERT_EQ(r.status, 0);
   EXPECT_EQ(RunCli("dataset check " + out.string()).status, 0);
 }
@@ -127,8 +137,10 @@ TEST(SimCli, RecordWorksOnAnUnseenContainerMesh) {
 TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {
   testing::TempDir dir;
   const auto out = dir / "cal";
-  ASSERT_EQ(RunCli("sim calibration --views 3 --seed 1 --out " + out.string() + " --json").status, 0);
-  for (const char* f : {"rgb/0000.png", "rgb/0002.png", "thermal/0000.png", "thermal/0002.png", "true_mapping.yaml"}) {
+  ASSERT_EQ(RunCli("sim calibration --views 3 --seed 1 --out " + out.string() + " --json").status,
+            0);
+  for (const char* f : {"rgb/0000.png", "rgb/0002.png", "thermal/0000.png", "thermal/0002.png",
+                        "true_mapping.yaml"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   cv::FileStorage fs((out / "true_mapping.yaml").string(), cv::FileStorage::READ);
@@ -143,7 +155,8 @@ TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {
 
 TEST(SimCli, DatasetHasThePapersDistribution) {
   testing::TempDir dir;
-  const auto r = RunCli("sim dataset --sequences 3 --seconds 0.2 --seed 5 --out " + (dir / "ds").string() + " --json");
+  const auto r = RunCli("sim dataset --sequences 3 --seconds 0.2 --seed 5 --out " +
+                        (dir / "ds").string() + " --json");
   ASSERT_EQ(r.status, 0);
   std::ifstream in(dir / "ds" / "dataset.json");
   const auto index = nlohmann::json::parse(in);
@@ -154,7 +167,9 @@ TEST(SimCli, DatasetHasThePapersDistribution) {
     const double initial = s["initial_ml"].get<double>();
     EXPECT_TRUE(initial == 300 || initial == 350 || initial == 400);
     EXPECT_LE(s["target_ml"].get<double>(), initial - 100.0);
-    EXPECT_EQ(RunCli("dataset check " + (dir / "ds" / s["sequence"].get<std::string>()).string()).status, 0);
+    EXPECT_EQ(
+        RunCli("dataset check " + (dir / "ds" / s["sequence"].get<std::string>()).string()).status,
+        0);
   }
   EXPECT_EQ(containers.size(), 3u);
 }

@@ -22,21 +22,26 @@ geometry::Container Builtin(const std::string& id) {
 
 // A world mid-pour: tilted, the stream running, liquid in the mug.
 std::unique_ptr<sim::World> MidPour() {
-  auto w = std::make_unique<sim::World>(sim::SimConfig{}, Builtin("tan_mug"), Builtin("source_cup"), 380.0, 1);
-  while (w->truth().target_ml < 60.0 && w->frame_index() < 900) w->Advance(w->tilt_rad() < 1.45 ? 1.0 : 0.0);
+  auto w = std::make_unique<sim::World>(sim::SimConfig{}, Builtin("tan_mug"), Builtin("source_cup"),
+                                        380.0, 1);
+  while (w->truth().target_ml < 60.0 && w->frame_index() < 900)
+    w->Advance(w->tilt_rad() < 1.45 ? 1.0 : 0.0);
   return w;
 }
 
 void BM_RenderFrameAllCameras(benchmark::State& state) {
   const auto w = MidPour();
-  for (auto _ : state) benchmark::DoNotOptimize(w->Capture());
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(w->Capture());
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderFrameAllCameras)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_PhysicsOneFramePeriod(benchmark::State& state) {
   auto w = MidPour();
-  for (auto _ : state) w->Advance(0.0);
+  for (auto _ : state)
+    w->Advance(0.0);
 }
 BENCHMARK(BM_PhysicsOneFramePeriod)->Unit(benchmark::kMillisecond);
 

@@ -2,6 +2,8 @@
 
 namespace decant {
 
-const char* SoftwareVersion() { return "decant " DECANT_VERSION; }
+const char* SoftwareVersion() {
+  return "decant " DECANT_VERSION;
+}
 
 }  // namespace decant

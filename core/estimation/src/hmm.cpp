@@ -33,10 +33,11 @@ std::vector<double> EmptyTarget(const VolumeBins& bins) {
 
 void VolumeBins::Validate() const {
   if (!(std::isfinite(min_ml) && std::isfinite(max_ml) && max_ml > min_ml)) {
-    throw InputError("volume bins: range [" + std::to_string(min_ml) + ", " + std::to_string(max_ml) +
-                     "] ml: expected min < max");
+    throw InputError("volume bins: range [" + std::to_string(min_ml) + ", " +
+                     std::to_string(max_ml) + "] ml: expected min < max");
   }
-  if (count < 2 || count > 2000) throw InputError("volume bins: count = " + std::to_string(count) + ": expected 2..2000");
+  if (count < 2 || count > 2000)
+    throw InputError("volume bins: count = " + std::to_string(count) + ": expected 2..2000");
 }
 
 int VolumeBins::BinOf(double v) const {
@@ -57,19 +58,25 @@ TransitionModel TransitionModel::Default(const VolumeBins& bins, double frame_ra
   for (int i = 0; i < bins.count; ++i) {
     double* row = &p[static_cast<std::size_t>(i) * bins.count];
     row[i] = 1.0;
-    for (int k = 1; k <= reach && i + k < bins.count; ++k) row[i + k] = up / k;
+    for (int k = 1; k <= reach && i + k < bins.count; ++k)
+      row[i + k] = up / k;
     if (i > 0) row[i - 1] = 0.01;
     double sum = 0.0;
-    for (int j = 0; j < bins.count; ++j) sum += row[j];
-    for (int j = 0; j < bins.count; ++j) row[j] /= sum;
+    for (int j = 0; j < bins.count; ++j)
+      sum += row[j];
+    for (int j = 0; j < bins.count; ++j)
+      row[j] /= sum;
   }
-  return TransitionModel(bins, std::move(p), "default: stay, or up to " + std::to_string(reach) + " bins up per frame");
+  return TransitionModel(bins, std::move(p),
+                         "default: stay, or up to " + std::to_string(reach) + " bins up per frame");
 }
 
-TransitionModel TransitionModel::Learn(const VolumeBins& bins, const std::vector<std::vector<double>>& series,
+TransitionModel TransitionModel::Learn(const VolumeBins& bins,
+                                       const std::vector<std::vector<double>>& series,
                                        double smoothing, const std::string& provenance) {
   bins.Validate();
-  if (!(smoothing > 0.0)) throw InputError("transition smoothing = " + std::to_string(smoothing) + ": expected > 0");
+  if (!(smoothing > 0.0))
+    throw InputError("transition smoothing = " + std::to_string(smoothing) + ": expected > 0");
   std::vector<double> counts(static_cast<std::size_t>(bins.count) * bins.count, 0.0);
   std::size_t moves = 0;
   for (const auto& s : series) {
@@ -83,13 +90,17 @@ TransitionModel TransitionModel::Learn(const VolumeBins& bins, const std::vector
   // impossible ones (a jump across the container) none.
   for (int i = 0; i < bins.count; ++i) {
     double* row = &counts[static_cast<std::size_t>(i) * bins.count];
-    for (int j = std::max(0, i - 2); j <= std::min(bins.count - 1, i + 4); ++j) row[j] += smoothing;
+    for (int j = std::max(0, i - 2); j <= std::min(bins.count - 1, i + 4); ++j)
+      row[j] += smoothing;
     double sum = 0.0;
-    for (int j = 0; j < bins.count; ++j) sum += row[j];
-    for (int j = 0; j < bins.count; ++j) row[j] /= sum;
+    for (int j = 0; j < bins.count; ++j)
+      sum += row[j];
+    for (int j = 0; j < bins.count; ++j)
+      row[j] /= sum;
   }
   return TransitionModel(bins, std::move(counts),
-                         provenance + " (" + std::to_string(moves) + " frame moves, smoothing " + std::to_string(smoothing) + ")");
+                         provenance + " (" + std::to_string(moves) + " frame moves, smoothing " +
+                             std::to_string(smoothing) + ")");
 }
 
 nlohmann::json TransitionModel::ToJson() const {
@@ -119,8 +130,11 @@ TransitionModel TransitionModel::FromJson(const nlohmann::json& j, const std::st
   }
   for (int i = 0; i < bins.count; ++i) {
     double sum = 0.0;
-    for (int k = 0; k < bins.count; ++k) sum += values[static_cast<std::size_t>(i) * bins.count + k];
-    if (std::abs(sum - 1.0) > 1e-6) f.Fail("p", "rows that sum to 1 (row " + std::to_string(i) + " sums to " + std::to_string(sum) + ")");
+    for (int k = 0; k < bins.count; ++k)
+      sum += values[static_cast<std::size_t>(i) * bins.count + k];
+    if (std::abs(sum - 1.0) > 1e-6)
+      f.Fail("p", "rows that sum to 1 (row " + std::to_string(i) + " sums to " +
+                      std::to_string(sum) + ")");
   }
   return TransitionModel(bins, std::move(values), f.String("provenance", ""));
 }
@@ -150,7 +164,8 @@ TransitionModel TransitionModel::Load(const std::filesystem::path& path) {
 Estimate Summarise(const VolumeBins& bins, const std::vector<double>& h) {
   Estimate e;
   double total = 0.0;
-  for (double v : h) total += v;
+  for (double v : h)
+    total += v;
   if (!(total > 0.0) || !std::isfinite(total)) return e;
   auto quantile = [&](double q) {
     double acc = 0.0;
@@ -163,22 +178,28 @@ Estimate Summarise(const VolumeBins& bins, const std::vector<double>& h) {
   };
   e.median_ml = quantile(0.5);
   e.spread_ml = 0.5 * (quantile(0.75) - quantile(0.25));
-  for (int b = 0; b < bins.count; ++b) e.mean_ml += h[b] / total * bins.centre_ml(b);
+  for (int b = 0; b < bins.count; ++b)
+    e.mean_ml += h[b] / total * bins.centre_ml(b);
   e.valid = true;
   return e;
 }
 
-HistogramFilter::HistogramFilter(TransitionModel transition) : transition_(std::move(transition)) { Reset(); }
+HistogramFilter::HistogramFilter(TransitionModel transition) : transition_(std::move(transition)) {
+  Reset();
+}
 
 void HistogramFilter::Reset(std::optional<std::vector<double>> prior) {
   const int n = transition_.bins().count;
   if (prior) {
-    if (static_cast<int>(prior->size()) != n) throw InputError("filter prior: expected one value per bin");
+    if (static_cast<int>(prior->size()) != n)
+      throw InputError("filter prior: expected one value per bin");
     posterior_ = *prior;
     double sum = 0.0;
-    for (double v : posterior_) sum += v;
+    for (double v : posterior_)
+      sum += v;
     if (!(sum > 0.0)) throw InputError("filter prior: expected positive mass");
-    for (double& v : posterior_) v /= sum;
+    for (double& v : posterior_)
+      v /= sum;
   } else {
     posterior_ = EmptyTarget(transition_.bins());
   }
@@ -190,7 +211,8 @@ Estimate HistogramFilter::Update(const std::vector<double>& ll) {
   std::vector<double> prior(n, 0.0);
   for (int i = 0; i < n; ++i) {
     if (posterior_[i] == 0.0) continue;
-    for (int j = 0; j < n; ++j) prior[j] += transition_(i, j) * posterior_[i];
+    for (int j = 0; j < n; ++j)
+      prior[j] += transition_(i, j) * posterior_[i];
   }
   if (!Usable(ll, n)) {
     posterior_ = prior;
@@ -212,7 +234,8 @@ Estimate HistogramFilter::Update(const std::vector<double>& ll) {
     posterior_[j] = std::exp(log_post[j] - best);
     sum += posterior_[j];
   }
-  for (double& v : posterior_) v /= sum;
+  for (double& v : posterior_)
+    v /= sum;
   return Summarise(false);
 }
 
@@ -222,7 +245,8 @@ Estimate HistogramFilter::Summarise(bool skipped) const {
   return e;
 }
 
-ViterbiResult Viterbi(const TransitionModel& transition, const std::vector<std::vector<double>>& lls,
+ViterbiResult Viterbi(const TransitionModel& transition,
+                      const std::vector<std::vector<double>>& lls,
                       std::optional<std::vector<double>> prior) {
   const int n = transition.bins().count;
   const std::size_t T = lls.size();
@@ -230,7 +254,9 @@ ViterbiResult Viterbi(const TransitionModel& transition, const std::vector<std::
   if (T == 0) return r;
   std::vector<double> log_t(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) log_t[static_cast<std::size_t>(i) * n + j] = transition(i, j) > 0.0 ? std::log(transition(i, j)) : kNegInf;
+    for (int j = 0; j < n; ++j)
+      log_t[static_cast<std::size_t>(i) * n + j] =
+          transition(i, j) > 0.0 ? std::log(transition(i, j)) : kNegInf;
   }
   const std::vector<double> p0 = prior ? *prior : EmptyTarget(transition.bins());
   std::vector<double> delta(n), next(n);
@@ -247,7 +273,8 @@ ViterbiResult Viterbi(const TransitionModel& transition, const std::vector<std::
     double best = kNegInf;
     int arg = 0;
     for (int i = 0; i < n; ++i) {
-      const double v = (p0[i] > 0.0 ? std::log(p0[i]) : kNegInf) + log_t[static_cast<std::size_t>(i) * n + j];
+      const double v =
+          (p0[i] > 0.0 ? std::log(p0[i]) : kNegInf) + log_t[static_cast<std::size_t>(i) * n + j];
       if (v > best) {
         best = v;
         arg = i;
@@ -272,12 +299,15 @@ ViterbiResult Viterbi(const TransitionModel& transition, const std::vector<std::
     }
     // Keep the numbers in range.
     const double top = *std::max_element(next.begin(), next.end());
-    for (int j = 0; j < n; ++j) delta[j] = std::isfinite(top) ? next[j] - top : next[j];
+    for (int j = 0; j < n; ++j)
+      delta[j] = std::isfinite(top) ? next[j] - top : next[j];
   }
   r.bins.assign(T, 0);
   r.bins[T - 1] = static_cast<int>(std::max_element(delta.begin(), delta.end()) - delta.begin());
-  for (std::size_t t = T - 1; t > 0; --t) r.bins[t - 1] = back[t * n + r.bins[t]];
-  for (int b : r.bins) r.volume_ml.push_back(transition.bins().centre_ml(b));
+  for (std::size_t t = T - 1; t > 0; --t)
+    r.bins[t - 1] = back[t * n + r.bins[t]];
+  for (int b : r.bins)
+    r.volume_ml.push_back(transition.bins().centre_ml(b));
   return r;
 }
 

@@ -3,18 +3,20 @@
 #include <cmath>
 
 #include "decant/base/error.h"
-#include "decant/raycast/scene.h"
+#include "decant/raycast/container_view.h"
 
 namespace decant::estimation {
 
 void ObservationTable::Validate() const {
   for (double p : {liquid_given_liquid, liquid_given_not}) {
-    if (!(p > 0.0 && p < 1.0)) throw InputError("observation table: probability " + std::to_string(p) + ": expected (0, 1)");
+    if (!(p > 0.0 && p < 1.0))
+      throw InputError("observation table: probability " + std::to_string(p) + ": expected (0, 1)");
   }
 }
 
-ModelBasedObserver::ModelBasedObserver(const geometry::Container& container, const Eigen::Isometry3d& X_WR,
-                                       const sensors::Camera& rgb, const VolumeBins& bins, const ObservationTable& table)
+ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
+                                       const Eigen::Isometry3d& X_WR, const sensors::Camera& rgb,
+                                       const VolumeBins& bins, const ObservationTable& table)
     : bins_(bins), table_(table), size_(rgb.intrinsics.width, rgb.intrinsics.height) {
   bins.Validate();
   table.Validate();
@@ -23,29 +25,15 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container, con
   std::vector<double> surface_z(bins.count);
   for (int b = 0; b < bins.count; ++b) {
     const double v = std::clamp(bins.centre_ml(b), 0.0, cavity.capacity_ml());
-    surface_z[b] = X_WR.translation().z() + (v <= 0.0 ? cavity.floor_height_m() : cavity.HeightForVolumeM(v));
+    surface_z[b] =
+        X_WR.translation().z() + (v <= 0.0 ? cavity.floor_height_m() : cavity.HeightForVolumeM(v));
   }
-  raycast::Scene solid, inside;
-  solid.AddMesh(container.solid(), X_WR);
-  solid.Commit();
-  inside.AddMesh(cavity.surface(), X_WR);
-  inside.Commit();
-  const auto& k = rgb.intrinsics;
-  std::vector<raycast::Ray> rays(static_cast<std::size_t>(k.width) * k.height);
-  for (int v = 0; v < k.height; ++v) {
-    for (int u = 0; u < k.width; ++u) {
-      auto& r = rays[static_cast<std::size_t>(v) * k.width + u];
-      r.origin = rgb.Origin_W().cast<float>();
-      r.direction = rgb.RayDirection_W(u, v).cast<float>();
-    }
-  }
-  std::vector<raycast::Hit> hs(rays.size()), hc(rays.size());
-  solid.CastBatch(rays, hs);
-  inside.CastBatch(rays, hc);
+  const std::vector<raycast::Ray> rays = raycast::CameraRays(rgb);
+  const raycast::ContainerHits hits = raycast::CastAtContainer(container, X_WR, rays);
+  const auto& hs = hits.solid;
+  const auto& hc = hits.cavity;
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    const bool inner = hs[i].hit() && hc[i].hit() && hc[i].normal.dot(rays[i].direction) < 0.0f &&
-                       hc[i].t <= hs[i].t + 1e-4f;
-    if (!inner || rays[i].direction.z() >= 0.0f) continue;
+    if (!raycast::LooksInside(rays[i], hs[i], hc[i]) || rays[i].direction.z() >= 0.0f) continue;
     // Liquid is seen where the plane is crossed between entering the cavity and meeting the
     // mesh: surface above the mesh hit, below the entry.
     const double z_hit = rays[i].origin.z() + hs[i].t * rays[i].direction.z();
@@ -64,11 +52,13 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container, con
 
 std::vector<double> ModelBasedObserver::LogLikelihood(const cv::Mat& labels) const {
   if (labels.size() != size_) {
-    throw InputError("labels are " + std::to_string(labels.cols) + "x" + std::to_string(labels.rows) + "; expected " +
-                     std::to_string(size_.width) + "x" + std::to_string(size_.height));
+    throw InputError("labels are " + std::to_string(labels.cols) + "x" +
+                     std::to_string(labels.rows) + "; expected " + std::to_string(size_.width) +
+                     "x" + std::to_string(size_.height));
   }
   const bool soft = labels.type() == CV_32FC1;
-  if (!soft && labels.type() != CV_8UC1) throw InputError("labels: expected 8-bit or float single-channel");
+  if (!soft && labels.type() != CV_8UC1)
+    throw InputError("labels: expected 8-bit or float single-channel");
   const double ll_liquid_obs_liquid = std::log(table_.liquid_given_liquid);
   const double ll_not_obs_liquid = std::log(1.0 - table_.liquid_given_liquid);
   const double ll_liquid_obs_not = std::log(table_.liquid_given_not);

@@ -19,6 +19,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include "decant/base/error.h"
+#include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
 
 namespace decant::perception {
@@ -119,29 +120,13 @@ const char* ToString(LocateStatus s) {
 
 cv::Mat LabelRegions(const geometry::Container& container, const Eigen::Isometry3d& X_WR,
                      const sensors::Camera& rgb) {
-  raycast::Scene solid, cavity;
-  solid.AddMesh(container.solid(), X_WR);
-  solid.Commit();
-  cavity.AddMesh(container.cavity().surface(), X_WR);
-  cavity.Commit();
-  const auto& k = rgb.intrinsics;
-  std::vector<raycast::Ray> rays(static_cast<std::size_t>(k.width) * k.height);
-  for (int v = 0; v < k.height; ++v) {
-    for (int u = 0; u < k.width; ++u) {
-      auto& r = rays[static_cast<std::size_t>(v) * k.width + u];
-      r.origin = rgb.Origin_W().cast<float>();
-      r.direction = rgb.RayDirection_W(u, v).cast<float>();
-    }
-  }
-  std::vector<raycast::Hit> hs(rays.size()), hc(rays.size());
-  solid.CastBatch(rays, hs);
-  cavity.CastBatch(rays, hc);
-  cv::Mat regions(k.height, k.width, CV_8UC1, cv::Scalar(0));
+  const std::vector<raycast::Ray> rays = raycast::CameraRays(rgb);
+  const raycast::ContainerHits hits = raycast::CastAtContainer(container, X_WR, rays);
+  cv::Mat regions(rgb.intrinsics.height, rgb.intrinsics.width, CV_8UC1, cv::Scalar(0));
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    if (!hs[i].hit()) continue;
-    const bool inner =
-        hc[i].hit() && hc[i].normal.dot(rays[i].direction) < 0.0f && hc[i].t <= hs[i].t + 1e-4f;
-    regions.at<uchar>(static_cast<int>(i)) = inner ? 255 : 128;
+    if (!hits.solid[i].hit()) continue;
+    regions.at<uchar>(static_cast<int>(i)) =
+        raycast::LooksInside(rays[i], hits.solid[i], hits.cavity[i]) ? 255 : 128;
   }
   return regions;
 }

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
 
 namespace decant::sim {
@@ -211,8 +212,7 @@ struct Renderer::Impl {
       c->object[i] = !hits[i].hit() ? kNothing : (hits[i].mesh == 0 ? kTable : kTarget);
       // Looking in: the ray enters the cavity (through its opening) no later than it meets the
       // container.
-      if (cavity[i].hit() && cavity[i].normal.dot(c->dir[i]) < 0.0f &&
-          cavity[i].t <= hits[i].t + 1e-4f && c->object[i] == kTarget) {
+      if (c->object[i] == kTarget && raycast::LooksInside(rays[i], hits[i], cavity[i])) {
         c->t_cavity[i] = cavity[i].t;
         c->inner.push_back(i);
       } else if (c->object[i] == kTarget) {

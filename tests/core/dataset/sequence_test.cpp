@@ -53,7 +53,8 @@ TEST(Sequence, RoundTripIsLossless) {
   TempDir dir;
   {
     SequenceWriter w(dir / "seq", SmallMeta());
-    for (int i = 0; i < 5; ++i) w.Append(SmallFrame(i));
+    for (int i = 0; i < 5; ++i)
+      w.Append(SmallFrame(i));
   }
   const SequenceReader r(dir / "seq");
   EXPECT_EQ(r.frame_count(), 5);
@@ -81,7 +82,8 @@ TEST(Sequence, KilledWriterLeavesAReadablePrefix) {
   TempDir dir;
   {
     SequenceWriter w(dir / "seq", SmallMeta());
-    for (int i = 0; i < 3; ++i) w.Append(SmallFrame(i));
+    for (int i = 0; i < 3; ++i)
+      w.Append(SmallFrame(i));
   }
   // What a kill mid-frame leaves: a half-written image under its temporary name and a row cut
   // short.
@@ -115,7 +117,8 @@ class Malformed : public ::testing::Test {
  protected:
   void SetUp() override {
     SequenceWriter w(dir_ / "seq", SmallMeta());
-    for (int i = 0; i < 3; ++i) w.Append(SmallFrame(i));
+    for (int i = 0; i < 3; ++i)
+      w.Append(SmallFrame(i));
   }
   std::filesystem::path seq() const { return dir_ / "seq"; }
   TempDir dir_;
@@ -157,7 +160,8 @@ TEST_F(Malformed, WrongImageSize) {
   std::vector<uchar> png;
   cv::imencode(".png", small, png);
   WriteFileAtomically(seq() / "rgb" / "000002.png", std::string(png.begin(), png.end()));
-  EXPECT_THROW_WITH(SequenceReader(seq()).ReadFrame(2), InputError, "rgb/000002.png", "10x10", "expected 32x24");
+  EXPECT_THROW_WITH(SequenceReader(seq()).ReadFrame(2), InputError, "rgb/000002.png", "10x10",
+                    "expected 32x24");
 }
 
 TEST_F(Malformed, MissingImage) {

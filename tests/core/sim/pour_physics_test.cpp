@@ -22,12 +22,14 @@ struct PourRig {
 
   PourRig(const std::string& target, double initial_ml, double slosh_hz = 3.0) {
     sample.X_WR = Eigen::Isometry3d::Identity();
-    sample.pivot_W = Eigen::Vector3d(config.rig.wrist_pivot_W[0], config.rig.wrist_pivot_W[1], config.rig.wrist_pivot_W[2]);
+    sample.pivot_W = Eigen::Vector3d(config.rig.wrist_pivot_W[0], config.rig.wrist_pivot_W[1],
+                                     config.rig.wrist_pivot_W[2]);
     rig = std::make_unique<Rig>(config, sample);
     PourParameters p;
     p.slosh_frequency_hz = slosh_hz;
     physics = std::make_unique<PourPhysics>(testing::BuiltinContainer("source_cup").cavity(),
-                                            testing::BuiltinContainer(target).cavity(), sample.X_WR, initial_ml, p);
+                                            testing::BuiltinContainer(target).cavity(), sample.X_WR,
+                                            initial_ml, p);
   }
   void Step(double dt, double tilt) { physics->Step(dt, rig->X_WS(tilt), tilt); }
   double Sum() const {
@@ -44,7 +46,8 @@ TEST(WeirFlow, GrowsWithTheHeadToTheThreeHalvesPower) {
   EXPECT_EQ(WeirFlow(0.6, 0.03, 0.0), 0.0);
   EXPECT_EQ(WeirFlow(0.6, 0.03, -0.01), 0.0);
   // Cd (2/3) sqrt(2 g) b h^1.5 with numbers: 0.6 * 0.6667 * 4.4294 * 0.03 * 0.004^1.5.
-  EXPECT_NEAR(WeirFlow(0.6, 0.03, 0.004), 0.6 * (2.0 / 3.0) * std::sqrt(2 * 9.81) * 0.03 * std::pow(0.004, 1.5), 1e-15);
+  EXPECT_NEAR(WeirFlow(0.6, 0.03, 0.004),
+              0.6 * (2.0 / 3.0) * std::sqrt(2 * 9.81) * 0.03 * std::pow(0.004, 1.5), 1e-15);
 }
 
 TEST(PourPhysics, ConservesVolumeEveryStepAndTargetNeverDecreases) {
@@ -111,8 +114,8 @@ TEST(PourPhysics, AStreamThatMissesTheOpeningSpills) {
   // Move the target 20 cm away from under the lip.
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(0.2, 0.0, 0.0);
-  PourPhysics physics(testing::BuiltinContainer("source_cup").cavity(), testing::BuiltinContainer("tan_mug").cavity(),
-                      far, 380.0, PourParameters{});
+  PourPhysics physics(testing::BuiltinContainer("source_cup").cavity(),
+                      testing::BuiltinContainer("tan_mug").cavity(), far, 380.0, PourParameters{});
   const double dt = 1.0 / 120.0;
   for (int i = 0; i < 10 * 120; ++i) {
     const double tilt = std::min(85.0 * kDeg, i * dt * 30.0 * kDeg);
@@ -126,7 +129,8 @@ TEST(PourPhysics, OverflowSpills) {
   PourRig s("tan_mug", 1000.0);
   const double dt = 1.0 / 120.0;
   // A slow tilt keeps the head small, so the stream lands in the mug until it brims over.
-  for (int i = 0; i < 45 * 120; ++i) s.Step(dt, std::min(88.0 * kDeg, i * dt * 2.0 * kDeg));
+  for (int i = 0; i < 45 * 120; ++i)
+    s.Step(dt, std::min(88.0 * kDeg, i * dt * 2.0 * kDeg));
   const auto& st = s.physics->state();
   EXPECT_NEAR(st.target_ml, testing::BuiltinContainer("tan_mug").cavity().capacity_ml(), 1e-6);
   EXPECT_GT(st.spilled_ml, 100.0);

@@ -15,8 +15,8 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 std::unique_ptr<World> MakeWorld(std::uint64_t seed, const SimConfig& config = {}) {
-  return std::make_unique<World>(config, testing::BuiltinContainer("tan_mug"), testing::BuiltinContainer("source_cup"),
-                                 380.0, seed);
+  return std::make_unique<World>(config, testing::BuiltinContainer("tan_mug"),
+                                 testing::BuiltinContainer("source_cup"), 380.0, seed);
 }
 
 bool SameBytes(const cv::Mat& a, const cv::Mat& b) {
@@ -48,7 +48,8 @@ TEST(World, FramesHaveThePapersCameraSizes) {
 TEST(World, SameSeedSameBytesOtherSeedOtherBytes) {
   auto a = MakeWorld(11), b = MakeWorld(11), c = MakeWorld(12);
   for (int k = 0; k < 40; ++k) {
-    for (World* w : {a.get(), b.get(), c.get()}) w->Advance(k < 30 ? 2.5 : 0.3);
+    for (World* w : {a.get(), b.get(), c.get()})
+      w->Advance(k < 30 ? 2.5 : 0.3);
   }
   const sensors::Frame fa = a->Capture(), fb = b->Capture(), fc = c->Capture();
   EXPECT_TRUE(SameBytes(fa.rgb, fb.rgb));
@@ -65,7 +66,8 @@ std::unique_ptr<World> PouredWorld(std::uint64_t seed, const SimConfig& config =
     w->Advance(w->tilt_rad() < 84.0 * kDeg ? 1.0 : 0.0);
   }
   // Upright again and settled.
-  for (int k = 0; k < 150; ++k) w->Advance(-std::clamp(5.0 * w->tilt_rad(), 0.0, 2.0));
+  for (int k = 0; k < 150; ++k)
+    w->Advance(-std::clamp(5.0 * w->tilt_rad(), 0.0, 2.0));
   return w;
 }
 
@@ -140,14 +142,18 @@ TEST(World, ThermalIsOffsetFromRgbByTheConfiguredMount) {
   aligned.rig.thermal = aligned.rig.rgb;
   aligned.rig.thermal.height = 480;
   const auto same = MakeWorld(1, aligned);
-  EXPECT_LT((same->rig().thermal_camera().X_WC.matrix() - same->rig().rgb_camera().X_WC.matrix()).norm(), 1e-12);
+  EXPECT_LT(
+      (same->rig().thermal_camera().X_WC.matrix() - same->rig().rgb_camera().X_WC.matrix()).norm(),
+      1e-12);
 }
 
 TEST(World, WristRespectsBaxterLimits) {
   auto w = MakeWorld(2);
-  for (int k = 0; k < 60; ++k) w->Advance(100.0);  // far above the 4 rad/s limit
+  for (int k = 0; k < 60; ++k)
+    w->Advance(100.0);  // far above the 4 rad/s limit
   EXPECT_LE(std::abs(w->wrist_velocity_rad_s()), 4.0 + 1e-9);
-  for (int k = 0; k < 120; ++k) w->Advance(4.0);
+  for (int k = 0; k < 120; ++k)
+    w->Advance(4.0);
   EXPECT_LE(std::abs(w->wrist_angle_rad()), 3.059 + 1e-9);
   w->Advance(std::nan(""));  // a NaN command is no motion, not a crash
   EXPECT_TRUE(std::isfinite(w->wrist_angle_rad()));

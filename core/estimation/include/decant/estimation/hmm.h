@@ -34,11 +34,14 @@ class TransitionModel {
   static TransitionModel Default(const VolumeBins& bins, double frame_rate_hz = 30.0);
   // Counts of bin-to-bin moves between consecutive frames of the given volume series, plus
   // `smoothing` in every cell of a band around the diagonal, row-normalised.
-  static TransitionModel Learn(const VolumeBins& bins, const std::vector<std::vector<double>>& series_ml,
-                               double smoothing, const std::string& provenance);
+  static TransitionModel Learn(const VolumeBins& bins,
+                               const std::vector<std::vector<double>>& series_ml, double smoothing,
+                               const std::string& provenance);
 
   const VolumeBins& bins() const { return bins_; }
-  double operator()(int from, int to) const { return p_[static_cast<std::size_t>(from) * bins_.count + to]; }
+  double operator()(int from, int to) const {
+    return p_[static_cast<std::size_t>(from) * bins_.count + to];
+  }
   const std::string& provenance() const { return provenance_; }
 
   nlohmann::json ToJson() const;
@@ -57,8 +60,8 @@ struct Estimate {
   double median_ml = 0.0;
   double spread_ml = 0.0;  // half the 25-75 % interval
   double mean_ml = 0.0;
-  bool valid = false;      // false before any observation, or if the posterior is lost
-  bool skipped = false;    // this frame's likelihood was unusable (NaN, all zero, missing)
+  bool valid = false;    // false before any observation, or if the posterior is lost
+  bool skipped = false;  // this frame's likelihood was unusable (NaN, all zero, missing)
 };
 
 class HistogramFilter {
@@ -83,13 +86,14 @@ class HistogramFilter {
 Estimate Summarise(const VolumeBins& bins, const std::vector<double>& histogram);
 
 struct ViterbiResult {
-  std::vector<int> bins;              // the most probable state per frame
-  std::vector<double> volume_ml;      // their centres
+  std::vector<int> bins;          // the most probable state per frame
+  std::vector<double> volume_ml;  // their centres
   int skipped_frames = 0;
 };
 
 // Frames with unusable likelihoods contribute nothing (uniform), and are counted.
-ViterbiResult Viterbi(const TransitionModel& transition, const std::vector<std::vector<double>>& log_likelihoods,
+ViterbiResult Viterbi(const TransitionModel& transition,
+                      const std::vector<std::vector<double>>& log_likelihoods,
                       std::optional<std::vector<double>> prior = std::nullopt);
 
 }  // namespace decant::estimation

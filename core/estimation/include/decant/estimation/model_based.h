@@ -31,8 +31,9 @@ struct ObservationTable {
 class ModelBasedObserver {
  public:
   // `X_WR`: the located container; `rgb`: the camera whose pixels the labels are in.
-  ModelBasedObserver(const geometry::Container& container, const Eigen::Isometry3d& X_WR, const sensors::Camera& rgb,
-                     const VolumeBins& bins, const ObservationTable& table = {});
+  ModelBasedObserver(const geometry::Container& container, const Eigen::Isometry3d& X_WR,
+                     const sensors::Camera& rgb, const VolumeBins& bins,
+                     const ObservationTable& table = {});
 
   // `labels` in RGB pixels: CV_8UC1 (non-zero = liquid) or CV_32FC1 soft labels in [0, 1] (a
   // detection heatmap). Returns log P(labels | v = b) for every bin b, up to a constant. Throws
@@ -49,8 +50,8 @@ class ModelBasedObserver {
   VolumeBins bins_;
   ObservationTable table_;
   cv::Size size_;
-  std::vector<int> pixel_;       // inner pixels, row-major index
-  std::vector<int> first_bin_;   // expected liquid for bins >= this; bins.count = never
+  std::vector<int> pixel_;      // inner pixels, row-major index
+  std::vector<int> first_bin_;  // expected liquid for bins >= this; bins.count = never
 };
 
 }  // namespace decant::estimation
