@@ -223,6 +223,8 @@ void AddLocate(CLI::App& app) {
                 {"inner_region_iou", Optional(l.inner_iou)},
                 {"outer_region_iou", Optional(l.outer_iou)},
                 {"container_region_iou", Optional(l.container_iou)}};
+    for (const auto& [stage, seconds] : r.stage_seconds)
+      out.json["stages"][stage] = seconds;
     if (!r.ok()) throw InputError("locate: " + r.message);
     std::ostringstream text;
     text << r.message << "; at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m, yaw "

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include <pcl/filters/voxel_grid.h>
@@ -429,11 +428,13 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
   const double t_fit =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.regions = LabelRegions(container, result.X_WR, rgb_camera);
-  if (std::getenv("DECANT_DEBUG_LOCATE")) {
-    std::fprintf(stderr, "locate: cloud %.3f cluster %.3f icp %.3f fit %.3f regions %.3f s\n",
-                 t_cloud, t_cluster, t_icp, t_fit,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
+  result.stage_seconds = {
+      {"cloud", t_cloud},
+      {"plane_and_clusters", t_cluster - t_cloud},
+      {"icp", t_icp - t_cluster},
+      {"fit", t_fit - t_icp},
+      {"regions",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - t_fit}};
   char msg[200];
   std::snprintf(msg, sizeof msg, "found: %d cluster points, ICP residual %.1f mm",
                 result.cluster_points, result.fit_rmse_m * 1000.0);

@@ -11,6 +11,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
@@ -55,6 +57,7 @@ struct LocateResult {
   int cluster_points = 0;
   Eigen::Vector4d plane_C = Eigen::Vector4d::Zero();  // n.x + d = 0 in C, n toward the camera
   double seconds = 0.0;
+  std::vector<std::pair<std::string, double>> stage_seconds;  // where the time went (when kOk)
   cv::Mat regions;  // CV_8UC1 in RGB pixels: 255 inner, 128 outer, 0 neither (when kOk)
 
   bool ok() const { return status == LocateStatus::kOk; }
