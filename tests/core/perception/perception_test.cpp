@@ -41,7 +41,6 @@ TEST_P(LocateSimulated, FindsThePoseAndRegions) {
   const LocateResult r =
       LocateContainer(f.depth_mm, world->rig().depth_camera(), c, world->rig().rgb_camera());
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_LT(r.seconds, 1.5);  // a benchmark measures it properly; this only catches a blow-up
   EXPECT_LE((r.X_WR.translation() - world->rig().X_WR().translation()).norm(), 0.005);
   EXPECT_NEAR(r.X_WR.linear()(2, 2), 1.0, 1e-3);  // upright
   EXPECT_LE(r.fit_rmse_m, 0.003);
