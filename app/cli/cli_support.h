@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +22,11 @@ struct Output {
 
 // A subcommand's body. It throws decant::InputError for bad input.
 using Action = std::function<Output()>;
+
+// A number, or null when there is none (a figure that needs truth the sequence lacks).
+inline nlohmann::json OptionalJson(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
 
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);

@@ -5,6 +5,7 @@
 #include "cli/commands.h"
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/thermal_image.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -50,15 +51,9 @@ void AddDatasetCommand(CLI::App& app) {
     const dataset::SequenceReader reader(p->dir);
     const sensors::Frame f = reader.ReadFrame(p->frame);
     const auto& scale = reader.meta().thermal_scale;
-    // Thermal: auto-ranged over valid pixels, inferno colour map, cropped to the RGB height.
-    cv::Mat celsius;
-    f.thermal.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+    // Thermal: auto-ranged over valid pixels, inferno colour map, scaled to the RGB size.
     double lo = 0, hi = 0;
-    cv::minMaxLoc(celsius, &lo, &hi, nullptr, nullptr, f.thermal > 0);
-    cv::Mat t8, thermal;
-    celsius.convertTo(t8, CV_8U, 255.0 / std::max(hi - lo, 1e-3),
-                      -lo * 255.0 / std::max(hi - lo, 1e-3));
-    cv::applyColorMap(t8, thermal, cv::COLORMAP_INFERNO);
+    cv::Mat thermal = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
     cv::resize(thermal, thermal, f.rgb.size());
     cv::Mat d8, depth;
     double dlo = 0, dhi = 0;

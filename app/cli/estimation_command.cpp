@@ -20,10 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json Optional(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
 eval::SequenceContext Open(const std::string& seq) {
   const dataset::SequenceReader probe(seq);
   return eval::SequenceContext(seq, eval::SequenceContainer(probe.meta(), FindResourceDir()));
@@ -40,7 +36,7 @@ void AddGroundTruth(CLI::App& app) {
     const eval::GroundTruth gt = eval::ComputeGroundTruth(context);
     Output out;
     out.json = {{"frames", gt.volume_ml.size()},
-                {"rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)},
+                {"rmse_vs_truth_ml", OptionalJson(gt.rmse_vs_truth_ml)},
                 {"scale_readings", gt.scale_readings},
                 {"slope", gt.slope},
                 {"intercept_ml", gt.intercept},
@@ -104,11 +100,11 @@ void AddEstimate(CLI::App& app) {
     const eval::EstimateSeries s = eval::RunEstimator(context, o);
     Output out;
     out.json = {{"frames", s.median_ml.size()},
-                {"rmse_ml", Optional(s.rmse_ml)},
-                {"mae_ml", Optional(s.mae_ml)},
-                {"final_error_ml", Optional(s.final_error_ml)},
-                {"rmse_vs_truth_ml", Optional(s.rmse_vs_truth_ml)},
-                {"final_error_vs_truth_ml", Optional(s.final_error_vs_truth_ml)},
+                {"rmse_ml", OptionalJson(s.rmse_ml)},
+                {"mae_ml", OptionalJson(s.mae_ml)},
+                {"final_error_ml", OptionalJson(s.final_error_ml)},
+                {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)},
+                {"final_error_vs_truth_ml", OptionalJson(s.final_error_vs_truth_ml)},
                 {"skipped_frames", s.skipped_frames},
                 {"estimates", (fs::path(a->seq) / "estimates" / (a->method + ".csv")).string()}};
     if (!explained.is_null()) out.json["explain"] = explained;
@@ -179,7 +175,7 @@ void AddEvaluate(CLI::App& app) {
       const eval::GroundTruth& gt = gts[k];
       nlohmann::json row = {{"sequence", seq.filename().string()},
                             {"container", container},
-                            {"groundtruth_rmse_vs_truth_ml", Optional(gt.rmse_vs_truth_ml)}};
+                            {"groundtruth_rmse_vs_truth_ml", OptionalJson(gt.rmse_vs_truth_ml)}};
       if (gt.rmse_vs_truth_ml) {
         gt_table[container].sq_truth += *gt.rmse_vs_truth_ml * *gt.rmse_vs_truth_ml;
         ++gt_table[container].n_truth;
@@ -210,9 +206,9 @@ void AddEvaluate(CLI::App& app) {
           acc.n_truth += static_cast<int>(n);
         }
         ++acc.sequences;
-        row[m] = {{"rmse_ml", Optional(s.rmse_ml)},
-                  {"mae_ml", Optional(s.mae_ml)},
-                  {"rmse_vs_truth_ml", Optional(s.rmse_vs_truth_ml)}};
+        row[m] = {{"rmse_ml", OptionalJson(s.rmse_ml)},
+                  {"mae_ml", OptionalJson(s.mae_ml)},
+                  {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)}};
         series.push_back({m, s.median_ml, {200, 80, 0}});
       }
       if (!plotted.count(container) && !times.empty()) {

@@ -184,10 +184,6 @@ Located LocateIn(const dataset::SequenceReader& reader, int frame,
   return l;
 }
 
-nlohmann::json Optional(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
 void AddLocate(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("locate", "Find the target container in a sequence's depth image");
@@ -218,11 +214,11 @@ void AddLocate(CLI::App& app) {
                 {"fit_rmse_m", r.fit_rmse_m},
                 {"cluster_points", r.cluster_points},
                 {"seconds", r.seconds},
-                {"position_error_m", Optional(l.position_error_m)},
-                {"yaw_error_rad", Optional(l.yaw_error_rad)},
-                {"inner_region_iou", Optional(l.inner_iou)},
-                {"outer_region_iou", Optional(l.outer_iou)},
-                {"container_region_iou", Optional(l.container_iou)}};
+                {"position_error_m", OptionalJson(l.position_error_m)},
+                {"yaw_error_rad", OptionalJson(l.yaw_error_rad)},
+                {"inner_region_iou", OptionalJson(l.inner_iou)},
+                {"outer_region_iou", OptionalJson(l.outer_iou)},
+                {"container_region_iou", OptionalJson(l.container_iou)}};
     for (const auto& [stage, seconds] : r.stage_seconds)
       out.json["stages"][stage] = seconds;
     if (!r.ok()) throw InputError("locate: " + r.message);
@@ -259,14 +255,11 @@ void AddLabel(CLI::App& app) {
     perception::ThermalLabelOptions o;
     o.offset_c = a->offset_c;
     const eval::LabelStats stats = context.WriteThermalLabels(a->calibration, o);
-    auto optional = [](const std::optional<double>& v) {
-      return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-    };
     Output out;
     out.json = {{"frames", stats.frames},
                 {"frames_with_liquid", stats.frames_with_liquid},
-                {"mean_iou", optional(stats.mean_iou)},
-                {"mean_iou_in_container", optional(stats.mean_iou_in_container)},
+                {"mean_iou", OptionalJson(stats.mean_iou)},
+                {"mean_iou_in_container", OptionalJson(stats.mean_iou_in_container)},
                 {"calibration", stats.calibration},
                 {"region", stats.region}};
     std::ostringstream text;

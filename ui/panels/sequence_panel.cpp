@@ -18,6 +18,7 @@
 
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
 
 namespace decant::ui {
@@ -189,14 +190,8 @@ void SequencePanel::ShowFrame(int index) {
                         .scaled(rgb_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
     // Thermal: auto-ranged over the valid pixels, in Celsius.
     const auto& scale = reader_->meta().thermal_scale;
-    cv::Mat celsius;
-    f.thermal.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
     double lo = 0, hi = 0;
-    cv::minMaxLoc(celsius, &lo, &hi, nullptr, nullptr, f.thermal > 0);
-    cv::Mat t8, coloured;
-    celsius.convertTo(t8, CV_8U, 255.0 / std::max(hi - lo, 1e-3),
-                      -lo * 255.0 / std::max(hi - lo, 1e-3));
-    cv::applyColorMap(t8, coloured, cv::COLORMAP_INFERNO);
+    const cv::Mat coloured = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
     thermal_->setPixmap(
         QPixmap::fromImage(ToQImage(coloured))
             .scaled(thermal_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
