@@ -16,7 +16,8 @@ packages=(
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
   libvtk9-dev
   # ROS1 for Baxter (roscpp, rosbag, message generation) and a roscore for integration tests
-  libroscpp-dev librosbag-dev libsensor-msgs-dev libstd-msgs-dev ros-message-generation
+  libroscpp-dev librosbag-dev libsensor-msgs-dev libstd-msgs-dev libmessage-filters-dev
+  ros-message-generation
   python3-gencpp ros-core
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth

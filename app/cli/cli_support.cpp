@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "decant/base/error.h"
+#include "decant/base/resources.h"
 
 namespace decant::cli {
 namespace {
@@ -19,6 +20,14 @@ Pending& pending() {
 }
 
 }  // namespace
+
+geometry::Container BuiltinContainer(const std::string& id) {
+  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+    if (d.id == id) return geometry::Container(std::move(d));
+  }
+  throw InputError("container '" + id +
+                   "': no such built-in container (see `decant-cli containers`)");
+}
 
 void Bind(CLI::App* command, Action action) {
   auto json = std::make_shared<bool>(false);

@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "decant/geometry/container.h"
+
 namespace decant::cli {
 
 enum ExitStatus : int { kOk = 0, kInternalError = 1, kUsageError = 2, kBadInput = 3 };
@@ -27,6 +29,9 @@ using Action = std::function<Output()>;
 inline nlohmann::json OptionalJson(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
+
+// A built-in container by id; throws InputError naming the id when there is none.
+geometry::Container BuiltinContainer(const std::string& id);
 
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);

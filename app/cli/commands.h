@@ -13,5 +13,7 @@ void AddDatasetCommand(CLI::App& app);
 void AddPerceptionCommands(CLI::App& app);
 // groundtruth, estimate, evaluate.
 void AddEstimationCommands(CLI::App& app);
+// pour, bench pours, bench latency
+void AddPourCommand(CLI::App& app);
 
 }  // namespace decant::cli

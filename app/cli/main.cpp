@@ -14,5 +14,6 @@ int main(int argc, char** argv) {
   decant::cli::AddDatasetCommand(app);
   decant::cli::AddPerceptionCommands(app);
   decant::cli::AddEstimationCommands(app);
+  decant::cli::AddPourCommand(app);
   return decant::cli::Run(app, argc, argv);
 }

@@ -17,14 +17,6 @@ sim::SimConfig LoadConfig(const std::string& path) {
   return path.empty() ? sim::SimConfig{} : sim::SimConfig::Load(path);
 }
 
-geometry::Container BuiltinContainer(const std::string& id) {
-  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-    if (d.id == id) return geometry::Container(std::move(d));
-  }
-  throw InputError("container '" + id +
-                   "': no such built-in container (see `decant-cli containers`)");
-}
-
 void AddRecord(CLI::App* sim) {
   CLI::App* cmd = sim->add_subcommand("record", "Simulate and record one pour as a sequence");
   struct Args {

@@ -8,7 +8,9 @@ decant_module(sim
   src/world.cpp
   src/policy.cpp
   src/record.cpp
-  src/calibration_scene.cpp)
+  src/calibration_scene.cpp
+  src/sim_backend.cpp
+  src/closed_loop.cpp)
 target_link_libraries(decant_sim
-  PUBLIC decant::geometry decant::sensors decant::dataset nlohmann_json::nlohmann_json
+  PUBLIC decant::geometry decant::sensors decant::dataset decant::robot decant::engine nlohmann_json::nlohmann_json
   PRIVATE decant::raycast opencv_imgproc opencv_imgcodecs opencv_calib3d Threads::Threads)

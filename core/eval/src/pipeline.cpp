@@ -81,28 +81,19 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   } else {
     stats.region = "whole image (" + located_.message + ")";
   }
-  calibration::ThermalCalibration cal;
-  std::optional<calibration::ThermalCalibration> above;
   const fs::path meta_cal =
       meta.calibration.empty() ? fs::path() : reader_.dir() / meta.calibration;
-  const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
-  const double rim = container_.cavity().rim_height_m();
+  std::string cal_file;
   if (!calibration_file.empty()) {
-    cal = calibration::ThermalCalibration::Load(calibration_file);
-    stats.calibration = calibration_file.string();
+    cal_file = calibration_file.string();
   } else if (!meta_cal.empty() && fs::exists(meta_cal)) {
-    cal = calibration::ThermalCalibration::Load(meta_cal);
-    stats.calibration = meta_cal.string();
-  } else {
-    // Known geometry: the liquid's plane (half way up the container) and, for what falls
-    // outside the container, the stream's (a few centimetres above the rim).
-    cal = perception::RegistrationFromCameras(meta.rgb, meta.thermal, table_z + 0.5 * rim);
-    above = perception::RegistrationFromCameras(meta.rgb, meta.thermal, table_z + rim + 0.08);
-    stats.calibration = "camera geometry at z = " + Number(table_z + 0.5 * rim) + " m";
+    cal_file = meta_cal.string();
   }
-  const calibration::Registration registration(cal);
-  std::optional<calibration::Registration> registration_above;
-  if (above) registration_above.emplace(*above);
+  const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
+  const perception::ThermalLabeller labeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file,
+                                             table_z, container_.cavity().rim_height_m(),
+                                             regions, o);
+  stats.calibration = labeller.calibration_description();
   const fs::path labels = reader_.dir() / "labels";
   fs::create_directories(labels);
   const cv::Mat inner = located_.ok() ? cv::Mat(located_.regions == 255) : cv::Mat();
@@ -110,9 +101,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   int inner_frames = 0;
   for (int i = 0; i < reader_.frame_count(); ++i) {
     const sensors::Frame f = reader_.ReadFrame(i, dataset::kThermal | dataset::kTruthMask);
-    const auto lab =
-        perception::LabelLiquid(f.thermal, meta.thermal_scale, registration, regions, o,
-                                registration_above ? &*registration_above : nullptr);
+    const auto lab = labeller.Label(f.thermal);
     std::vector<uchar> png;
     cv::imencode(".png", lab.mask, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
     dataset::WriteFileAtomically(labels / dataset::FrameFileName(i),

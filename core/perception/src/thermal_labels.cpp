@@ -120,4 +120,42 @@ double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
 }
 
+namespace {
+
+calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
+                                                const sensors::Camera& thermal,
+                                                const std::string& file, double table_z,
+                                                double rim, std::string* description) {
+  if (!file.empty()) {
+    *description = file;
+    return calibration::ThermalCalibration::Load(file);
+  }
+  char text[96];
+  std::snprintf(text, sizeof text, "camera geometry at z = %.4f m", table_z + 0.5 * rim);
+  *description = text;
+  return RegistrationFromCameras(rgb, thermal, table_z + 0.5 * rim);
+}
+
+}  // namespace
+
+ThermalLabeller::ThermalLabeller(const sensors::Camera& rgb, const sensors::Camera& thermal,
+                                 const sensors::ThermalScale& scale,
+                                 const std::string& calibration_file, double table_z_m,
+                                 double rim_height_m, cv::Mat regions,
+                                 const ThermalLabelOptions& options)
+    : scale_(scale),
+      registration_(PickCalibration(rgb, thermal, calibration_file, table_z_m, rim_height_m,
+                                    &description_)),
+      regions_(std::move(regions)),
+      options_(options) {
+  options_.Validate();
+  if (calibration_file.empty())
+    above_.emplace(RegistrationFromCameras(rgb, thermal, table_z_m + rim_height_m + 0.08));
+}
+
+ThermalLabels ThermalLabeller::Label(const cv::Mat& thermal_raw) const {
+  return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_,
+                     above_ ? &*above_ : nullptr);
+}
+
 }  // namespace decant::perception

@@ -1,89 +1,16 @@
 #include "decant/sim/record.h"
 
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <exception>
-#include <mutex>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/async_writer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sim/policy.h"
 #include "decant/sim/world.h"
 
 namespace decant::sim {
-namespace {
-
-// Encodes and writes frames on a second thread while the next frame renders. Errors on that
-// thread come back to the caller's thread on the next Push or on Finish.
-class AsyncWriter {
- public:
-  explicit AsyncWriter(dataset::SequenceWriter* writer)
-      : writer_(writer), thread_([this] { Run(); }) {}
-  ~AsyncWriter() {
-    {
-      std::lock_guard lock(mutex_);
-      closing_ = true;
-    }
-    ready_.notify_all();
-    if (thread_.joinable()) thread_.join();
-  }
-
-  void Push(sensors::Frame frame) {
-    std::unique_lock lock(mutex_);
-    room_.wait(lock, [this] { return queue_.size() < 3 || error_; });
-    if (error_) std::rethrow_exception(error_);
-    queue_.push_back(std::move(frame));
-    ready_.notify_one();
-  }
-
-  void Finish() {
-    std::unique_lock lock(mutex_);
-    room_.wait(lock, [this] { return (queue_.empty() && !busy_) || error_; });
-    if (error_) std::rethrow_exception(error_);
-  }
-
- private:
-  void Run() {
-    for (;;) {
-      sensors::Frame frame;
-      {
-        std::unique_lock lock(mutex_);
-        ready_.wait(lock, [this] { return !queue_.empty() || closing_; });
-        if (queue_.empty()) return;
-        frame = std::move(queue_.front());
-        queue_.pop_front();
-        busy_ = true;
-      }
-      try {
-        writer_->Append(frame);
-      } catch (...) {
-        std::lock_guard lock(mutex_);
-        error_ = std::current_exception();
-      }
-      {
-        std::lock_guard lock(mutex_);
-        busy_ = false;
-      }
-      room_.notify_all();
-    }
-  }
-
-  dataset::SequenceWriter* writer_;
-  std::mutex mutex_;
-  std::condition_variable ready_;
-  std::condition_variable room_;
-  std::deque<sensors::Frame> queue_;
-  bool busy_ = false;
-  bool closing_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
-}  // namespace
 
 void RecordOptions::Validate() const {
   config.Validate();
@@ -127,7 +54,7 @@ RecordResult RecordSequence(const RecordOptions& options) {
   RecordResult result;
   double render_s = 0.0;
   {
-    AsyncWriter async(&writer);
+    dataset::AsyncSequenceWriter async(&writer);
     for (int k = 0; k < frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       sensors::Frame frame = world.Capture();

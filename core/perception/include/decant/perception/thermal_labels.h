@@ -11,6 +11,9 @@
 // has no liquid, so a room-temperature scene is never labelled.
 #pragma once
 
+#include <optional>
+#include <string>
+
 #include <opencv2/core/mat.hpp>
 
 #include "decant/calibration/thermal_to_rgb.h"
@@ -58,5 +61,34 @@ calibration::ThermalCalibration RegistrationFromCameras(const sensors::Camera& r
 
 // Intersection over union of two masks (non-zero = set); 1 when both are empty.
 double MaskIoU(const cv::Mat& a, const cv::Mat& b);
+
+}  // namespace decant::perception
+
+namespace decant::perception {
+
+// LabelLiquid with its registration chosen once for a located container: a thermal-to-RGB
+// calibration file when one is given, otherwise the cameras' known geometry for the liquid's
+// plane (half way up the container) and, outside the container, the stream's (8 cm above its
+// rim). Used by the offline labeller and by the engine, so both label alike.
+class ThermalLabeller {
+ public:
+  // `calibration`: a YAML (see calibration::ThermalCalibration::Save) or empty. `regions`: the
+  // locator's map (empty: the whole image). `table_z_m` and `rim_height_m` place the planes.
+  ThermalLabeller(const sensors::Camera& rgb, const sensors::Camera& thermal,
+                  const sensors::ThermalScale& scale, const std::string& calibration,
+                  double table_z_m, double rim_height_m, cv::Mat regions,
+                  const ThermalLabelOptions& options = {});
+  ThermalLabels Label(const cv::Mat& thermal_raw) const;
+  // Where the registration came from, for provenance.
+  const std::string& calibration_description() const { return description_; }
+
+ private:
+  std::string description_;  // first: the registration's initialiser sets it
+  sensors::ThermalScale scale_;
+  calibration::Registration registration_;
+  std::optional<calibration::Registration> above_;
+  cv::Mat regions_;
+  ThermalLabelOptions options_;
+};
 
 }  // namespace decant::perception

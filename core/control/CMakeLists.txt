@@ -1,0 +1,3 @@
+# The pour controllers and the safety supervisor. Pure arithmetic on estimates and joint states.
+decant_module(control src/pour_controller.cpp src/safety.cpp)
+target_link_libraries(decant_control PUBLIC decant::base)

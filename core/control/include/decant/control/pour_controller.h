@@ -1,0 +1,101 @@
+// The pour controllers: what the wrist does, given the volume estimate in the target.
+//
+// Both run the paper's sequence of phases. Pre-tilt: turn the source cup to 75 degrees from
+// upright. Pouring: set the wrist's angular velocity from a PD law on the error
+// (target - estimate, ml), with the paper's gains: proportional 0.01 pi/180 and derivative
+// 0.2 pi/180 (rad/s per ml and per ml/s), integral 0. Returning: once the target is reached, or
+// the pour's time limit (25 s) is up, turn upright. Done: upright again.
+//
+//   paper:      stops when the estimate reaches the target.
+//   predictive: the same PD law on the error the pour is heading for: what is already in the
+//               air, what the estimator has not seen yet (its lag) and what still runs off the
+//               lip while the cup turns upright are all about the current flow times a lead time,
+//               so it stops when estimate + flow * lead_s reaches the target. The flow comes from
+//               the estimate's own rate of change (low-pass filtered), never from the simulator.
+//
+// Angles are the source cup's tilt from upright (rad); the engine maps them to the wrist joint.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+namespace decant::control {
+
+enum class Phase { kPreTilt, kPouring, kReturning, kDone };
+const char* ToString(Phase phase);
+
+struct ControllerOptions {
+  double pre_tilt_rad = 75.0 * M_PI / 180.0;       // (0, pi/2]
+  double pre_tilt_speed_rad_s = 30.0 * M_PI / 180.0;  // (0, 4]
+  double kp = 0.01 * M_PI / 180.0;  // rad/s per ml of error; >= 0
+  double kd = 0.2 * M_PI / 180.0;   // rad/s per ml/s of error rate; >= 0
+  double ki = 0.0;                  // rad/s per ml*s; >= 0 (the paper: 0)
+  // The time unit of the derivative term: the paper gives no unit, and its controller ran once per
+  // 30 Hz frame. Per frame (1/30 s, the default) the error's change from one frame to the next is
+  // what kd multiplies. Per second (1.0) the PD law settles at a pour rate of (kp / kd) * error =
+  // 0.05/s * error, a 20 s time constant, which cannot pour 100-300 ml within the 25 s limit.
+  double derivative_unit_s = 1.0 / 30.0;  // (0, 10]
+  double max_pour_speed_rad_s = 15.0 * M_PI / 180.0;  // |PD output| limit; (0, 4]
+  double max_tilt_rad = 130.0 * M_PI / 180.0;         // never tilt further; (pre_tilt, pi]
+  double return_speed_rad_s = 60.0 * M_PI / 180.0;    // (0, 4]
+  double max_duration_s = 25.0;                       // the pour's time limit; (0, 600]
+  double rate_time_constant_s = 0.4;  // low-pass on the estimate's rate of change; [0, 10]
+  double lead_s = 1.1;                // predictive only: flow * lead_s is still to come; [0, 10]
+  double upright_tolerance_rad = 1.0 * M_PI / 180.0;  // done within this of upright; (0, 0.2]
+
+  void Validate() const;  // throws InputError naming the field
+};
+
+struct ControllerInput {
+  double time_s = 0.0;       // since the pour started
+  double tilt_rad = 0.0;     // the cup's, from the joint encoder
+  double estimate_ml = 0.0;  // the estimator's volume in the target
+  double target_ml = 0.0;    // may change during a pour
+};
+
+struct ControllerOutput {
+  double tilt_velocity_rad_s = 0.0;  // the command
+  Phase phase = Phase::kPreTilt;
+  double error_ml = 0.0;           // what the PD law saw
+  double estimate_rate_ml_s = 0.0;  // filtered d(estimate)/dt
+  double predicted_ml = 0.0;        // what the target will hold if the pour stopped now
+  std::string stop_reason;          // set from the moment it starts returning
+};
+
+class PourController {
+ public:
+  explicit PourController(const ControllerOptions& options);
+  virtual ~PourController() = default;
+  PourController(const PourController&) = delete;
+  PourController& operator=(const PourController&) = delete;
+
+  // One control period. Inputs must be finite (a lost estimate goes to the safety supervisor,
+  // which calls Abort instead).
+  ControllerOutput Step(const ControllerInput& input);
+  // Stops pouring and turns upright from the next Step on; `reason` becomes stop_reason.
+  void Abort(const std::string& reason);
+  Phase phase() const { return phase_; }
+  const ControllerOptions& options() const { return options_; }
+  virtual std::string name() const = 0;
+
+ protected:
+  // The volume the pour is heading for if it stopped now, from the estimate and its rate.
+  virtual double Predicted(double estimate_ml, double rate_ml_s) const = 0;
+
+ private:
+  ControllerOptions options_;
+  Phase phase_ = Phase::kPreTilt;
+  std::string stop_reason_;
+  double last_time_s_ = 0.0;
+  double last_estimate_ml_ = 0.0;
+  double rate_ml_s_ = 0.0;
+  double integral_ = 0.0;
+  bool has_last_ = false;
+};
+
+// "paper" or "predictive"; throws InputError otherwise or for invalid options.
+std::unique_ptr<PourController> MakeController(const std::string& name,
+                                               const ControllerOptions& options = {});
+
+}  // namespace decant::control

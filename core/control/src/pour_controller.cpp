@@ -1,0 +1,150 @@
+#include "decant/control/pour_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "decant/base/error.h"
+
+namespace decant::control {
+namespace {
+
+void Require(bool ok, const std::string& field, double value, const std::string& expected) {
+  if (!ok) {
+    throw InputError("controller option " + field + " = " + std::to_string(value) +
+                     ": expected " + expected);
+  }
+}
+
+// Velocity that moves `tilt` to `goal` at no more than `speed`, slowing over the last degrees so
+// that the joint's lag does not overshoot.
+double Toward(double tilt, double goal, double speed) {
+  constexpr double kGain = 5.0;  // 1/s
+  return std::clamp(kGain * (goal - tilt), -speed, speed);
+}
+
+class PaperController final : public PourController {
+ public:
+  using PourController::PourController;
+  std::string name() const override { return "paper"; }
+
+ protected:
+  double Predicted(double estimate_ml, double) const override { return estimate_ml; }
+};
+
+class PredictiveController final : public PourController {
+ public:
+  using PourController::PourController;
+  std::string name() const override { return "predictive"; }
+
+ protected:
+  double Predicted(double estimate_ml, double rate_ml_s) const override {
+    return estimate_ml + std::max(rate_ml_s, 0.0) * options().lead_s;
+  }
+};
+
+}  // namespace
+
+const char* ToString(Phase phase) {
+  switch (phase) {
+    case Phase::kPreTilt: return "pre-tilt";
+    case Phase::kPouring: return "pouring";
+    case Phase::kReturning: return "returning";
+    case Phase::kDone: return "done";
+  }
+  return "?";
+}
+
+void ControllerOptions::Validate() const {
+  constexpr double kMaxSpeed = 4.0;  // Baxter's wrist roll, rad/s
+  Require(pre_tilt_rad > 0.0 && pre_tilt_rad <= M_PI / 2, "pre_tilt_rad", pre_tilt_rad,
+          "(0, pi/2]");
+  Require(pre_tilt_speed_rad_s > 0.0 && pre_tilt_speed_rad_s <= kMaxSpeed,
+          "pre_tilt_speed_rad_s", pre_tilt_speed_rad_s, "(0, 4]");
+  Require(kp >= 0.0 && std::isfinite(kp), "kp", kp, ">= 0");
+  Require(kd >= 0.0 && std::isfinite(kd), "kd", kd, ">= 0");
+  Require(ki >= 0.0 && std::isfinite(ki), "ki", ki, ">= 0");
+  Require(derivative_unit_s > 0.0 && derivative_unit_s <= 10.0, "derivative_unit_s",
+          derivative_unit_s, "(0, 10]");
+  Require(max_pour_speed_rad_s > 0.0 && max_pour_speed_rad_s <= kMaxSpeed,
+          "max_pour_speed_rad_s", max_pour_speed_rad_s, "(0, 4]");
+  Require(max_tilt_rad > pre_tilt_rad && max_tilt_rad <= M_PI, "max_tilt_rad", max_tilt_rad,
+          "(pre_tilt_rad, pi]");
+  Require(return_speed_rad_s > 0.0 && return_speed_rad_s <= kMaxSpeed, "return_speed_rad_s",
+          return_speed_rad_s, "(0, 4]");
+  Require(max_duration_s > 0.0 && max_duration_s <= 600.0, "max_duration_s", max_duration_s,
+          "(0, 600]");
+  Require(rate_time_constant_s >= 0.0 && rate_time_constant_s <= 10.0, "rate_time_constant_s",
+          rate_time_constant_s, "[0, 10]");
+  Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
+  Require(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= 0.2, "upright_tolerance_rad",
+          upright_tolerance_rad, "(0, 0.2]");
+}
+
+PourController::PourController(const ControllerOptions& options) : options_(options) {
+  options_.Validate();
+}
+
+void PourController::Abort(const std::string& reason) {
+  if (phase_ == Phase::kReturning || phase_ == Phase::kDone) return;
+  phase_ = Phase::kReturning;
+  stop_reason_ = reason;
+}
+
+ControllerOutput PourController::Step(const ControllerInput& in) {
+  DECANT_DEMAND(std::isfinite(in.time_s) && std::isfinite(in.tilt_rad) &&
+                std::isfinite(in.estimate_ml) && std::isfinite(in.target_ml));
+  const ControllerOptions& o = options_;
+  // The estimate's rate of change, low-pass filtered: the estimate moves in bin-sized steps.
+  if (has_last_ && in.time_s > last_time_s_) {
+    const double dt = in.time_s - last_time_s_;
+    const double raw = (in.estimate_ml - last_estimate_ml_) / dt;
+    const double blend =
+        o.rate_time_constant_s > 0.0 ? 1.0 - std::exp(-dt / o.rate_time_constant_s) : 1.0;
+    rate_ml_s_ += (raw - rate_ml_s_) * blend;
+  }
+  const double dt = has_last_ ? std::max(in.time_s - last_time_s_, 0.0) : 0.0;
+  has_last_ = true;
+  last_time_s_ = in.time_s;
+  last_estimate_ml_ = in.estimate_ml;
+
+  ControllerOutput out;
+  out.estimate_rate_ml_s = rate_ml_s_;
+  out.predicted_ml = Predicted(in.estimate_ml, rate_ml_s_);
+  out.error_ml = in.target_ml - out.predicted_ml;
+  if (phase_ == Phase::kPreTilt || phase_ == Phase::kPouring) {
+    if (out.error_ml <= 0.0) {
+      Abort("target reached");
+    } else if (in.time_s >= o.max_duration_s) {
+      Abort("time limit");
+    }
+  }
+  if (phase_ == Phase::kPreTilt) {
+    out.tilt_velocity_rad_s = Toward(in.tilt_rad, o.pre_tilt_rad, o.pre_tilt_speed_rad_s);
+    if (std::abs(in.tilt_rad - o.pre_tilt_rad) < 0.5 * M_PI / 180.0) phase_ = Phase::kPouring;
+  } else if (phase_ == Phase::kPouring) {
+    // d(error)/dt on the measurement (-rate), so that a change of target does not kick.
+    integral_ += out.error_ml * dt;
+    const double w =
+        o.kp * out.error_ml - o.kd * rate_ml_s_ * o.derivative_unit_s + o.ki * integral_;
+    out.tilt_velocity_rad_s = std::clamp(w, -o.max_pour_speed_rad_s, o.max_pour_speed_rad_s);
+    if (in.tilt_rad >= o.max_tilt_rad) out.tilt_velocity_rad_s = std::min(out.tilt_velocity_rad_s, 0.0);
+    if (in.tilt_rad <= 0.0) out.tilt_velocity_rad_s = std::max(out.tilt_velocity_rad_s, 0.0);
+  }
+  if (phase_ == Phase::kReturning) {
+    out.tilt_velocity_rad_s = Toward(in.tilt_rad, 0.0, o.return_speed_rad_s);
+    if (std::abs(in.tilt_rad) < o.upright_tolerance_rad) phase_ = Phase::kDone;
+  }
+  if (phase_ == Phase::kDone) out.tilt_velocity_rad_s = 0.0;
+  out.phase = phase_;
+  out.stop_reason = stop_reason_;
+  return out;
+}
+
+std::unique_ptr<PourController> MakeController(const std::string& name,
+                                               const ControllerOptions& options) {
+  if (name == "paper") return std::make_unique<PaperController>(options);
+  if (name == "predictive") return std::make_unique<PredictiveController>(options);
+  throw InputError("controller '" + name + "': expected 'paper' or 'predictive'");
+}
+
+}  // namespace decant::control

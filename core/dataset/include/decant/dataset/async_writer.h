@@ -1,0 +1,82 @@
+// A SequenceWriter on its own thread: frames are encoded and written while the next one is
+// made. Push blocks while max_queue frames wait (the producer slows to the disk's pace rather than
+// drop a frame); an error on the writing thread comes back on the next Push or on Finish.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "decant/dataset/sequence.h"
+
+namespace decant::dataset {
+
+class AsyncSequenceWriter {
+ public:
+  explicit AsyncSequenceWriter(SequenceWriter* writer, std::size_t max_queue = 3)
+      : writer_(writer), max_queue_(max_queue), thread_([this] { Run(); }) {}
+  ~AsyncSequenceWriter() {
+    {
+      std::lock_guard lock(mutex_);
+      closing_ = true;
+    }
+    ready_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  void Push(sensors::Frame frame) {
+    std::unique_lock lock(mutex_);
+    room_.wait(lock, [this] { return queue_.size() < max_queue_ || error_; });
+    if (error_) std::rethrow_exception(error_);
+    queue_.push_back(std::move(frame));
+    ready_.notify_one();
+  }
+
+  void Finish() {
+    std::unique_lock lock(mutex_);
+    room_.wait(lock, [this] { return (queue_.empty() && !busy_) || error_; });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void Run() {
+    for (;;) {
+      sensors::Frame frame;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [this] { return !queue_.empty() || closing_; });
+        if (queue_.empty()) return;
+        frame = std::move(queue_.front());
+        queue_.pop_front();
+        busy_ = true;
+      }
+      try {
+        writer_->Append(frame);
+      } catch (...) {
+        std::lock_guard lock(mutex_);
+        error_ = std::current_exception();
+      }
+      {
+        std::lock_guard lock(mutex_);
+        busy_ = false;
+      }
+      room_.notify_all();
+    }
+  }
+
+  SequenceWriter* writer_;
+  std::size_t max_queue_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::condition_variable room_;
+  std::deque<sensors::Frame> queue_;
+  bool busy_ = false;
+  bool closing_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+
+}  // namespace decant::dataset

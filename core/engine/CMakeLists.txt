@@ -1,0 +1,7 @@
+# The engine: the closed loop on its own thread, over the backend interfaces.
+find_package(Threads REQUIRED)
+decant_module(engine src/engine.cpp)
+target_link_libraries(decant_engine
+  PUBLIC decant::control decant::estimation decant::perception decant::robot decant::sensors
+         decant::geometry opencv_core
+  PRIVATE decant::dataset Threads::Threads)

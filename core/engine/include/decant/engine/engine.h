@@ -1,0 +1,183 @@
+// The engine: the paper's closed loop on its own thread, one iteration per camera frame.
+//
+//   frame -> (once per pour) container localisation -> liquid detection -> volume observation
+//         -> HMM filter -> safety supervisor -> pour controller -> robot command -> recording
+//
+// Stages are chosen by name in EngineOptions (detector "thermal"; observer "model-based"), and
+// tests may inject their own (EngineParts). Commands come in through a thread-safe queue (Post);
+// the latest state goes out through a mailbox (Latest) that the loop fills and never waits on, so
+// a slow consumer misses snapshots but never slows the loop. Every pour is recorded as a sequence
+// (the dataset format) with control.csv beside it: per frame, the estimate, the controller's
+// state and the command.
+//
+// When no frame comes within frame_wait_s, the loop still runs its checks and keeps commanding the
+// robot from its joint state, so a pour whose cameras fall silent stops and turns upright. The
+// estimator never sees the simulator: it gets frames and joint states only.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "decant/control/pour_controller.h"
+#include "decant/control/safety.h"
+#include "decant/estimation/hmm.h"
+#include "decant/estimation/model_based.h"
+#include "decant/geometry/container.h"
+#include "decant/perception/container_locator.h"
+#include "decant/perception/thermal_labels.h"
+#include "decant/robot/robot_interface.h"
+#include "decant/sensors/frame_source.h"
+
+namespace decant::engine {
+
+struct EngineOptions {
+  std::string detector = "thermal";      // "thermal" (a network comes later)
+  std::string observer = "model-based";  // "model-based" (model-free comes later)
+  std::string controller = "paper";      // "paper" or "predictive"
+  control::ControllerOptions control;
+  control::SafetyOptions safety;
+  estimation::VolumeBins bins;  // the paper's 0-400 ml in 20 bins
+  estimation::ObservationTable table;
+  std::filesystem::path transition;  // a learned transition model; empty: the default
+  perception::ThermalLabelOptions labels;
+  perception::LocatorOptions locator;
+  double wrist_upright_rad = 0.0;  // the wrist joint angle at which the source cup is upright
+  double frame_wait_s = 0.1;       // one iteration waits this long for a frame; (0, 1]
+  int max_skipped_frames = 15;     // unusable observations in a row that lose the estimate; >= 1
+  double settle_s = 1.5;           // recording goes on this long after upright; [0, 10]
+  int png_compression = 1;         // for recordings, 0..9
+  std::size_t max_record_queue = 90;  // frames waiting for the disk before the loop waits
+
+  void Validate() const;  // throws InputError naming the field
+};
+
+struct PourRequest {
+  std::shared_ptr<const geometry::Container> container;  // the target; required
+  double target_ml = 0.0;
+  double initial_ml = 0.0;  // what the operator says is in the source (metadata only)
+  std::string source_container_id;
+  std::filesystem::path sequence;  // where to record; empty: no recording
+  bool overwrite = false;
+  std::optional<std::uint64_t> seed;  // of the simulated scene, for the record
+};
+
+struct Command {
+  enum class Type { kStartPour, kSetTarget, kStop, kEmergencyStop };
+  Type type = Type::kStop;
+  std::shared_ptr<const PourRequest> pour;  // kStartPour
+  double target_ml = 0.0;                   // kSetTarget
+};
+
+enum class EngineState { kIdle, kLocating, kPouring, kSettling };
+const char* ToString(EngineState state);
+
+// Milliseconds spent per stage in one iteration (0 for stages that did not run).
+struct StageTimes {
+  double locate_ms = 0.0;  // once per pour
+  double detect_ms = 0.0;
+  double observe_ms = 0.0;
+  double filter_ms = 0.0;
+  double control_ms = 0.0;
+  double command_ms = 0.0;
+  double record_ms = 0.0;
+  double total_ms = 0.0;  // frame arrival to robot command
+};
+
+struct PourOutcome {
+  std::string stop_reason;  // "target reached", "time limit", or what the supervisor said
+  bool safety_stop = false;  // the supervisor, not the controller, ended it
+  double duration_s = 0.0;   // from the start of the pour to upright
+  double max_tilt_rad = 0.0;
+  double final_estimate_ml = 0.0;
+  double target_ml = 0.0;
+  int frames = 0;
+  std::filesystem::path sequence;  // empty when not recorded
+  std::string error;               // set when the pour could not run (no container found, ...)
+  // What the recording's last frame holds, for evaluation only: the simulator's truth and the
+  // scale's last reading. The loop never reads these.
+  std::optional<double> recorded_target_ml, recorded_spilled_ml, last_scale_ml;
+};
+
+struct Snapshot {
+  int frame_index = -1;  // of the frame source; -1 before the first
+  double time_s = 0.0;
+  EngineState state = EngineState::kIdle;
+  control::ControllerOutput control;
+  double target_ml = 0.0;
+  double tilt_rad = 0.0;
+  double command_rad_s = 0.0;
+  estimation::Estimate estimate;
+  std::vector<double> posterior;  // over the bins; empty when not pouring
+  estimation::VolumeBins bins;
+  cv::Mat rgb;                // the frame's, BGR
+  cv::Mat thermal;            // raw counts
+  cv::Mat labels;             // liquid detections in RGB pixels, CV_8UC1
+  cv::Mat regions;            // the located container, as LocateResult::regions
+  StageTimes stages;
+  std::string message;        // the latest notable event, for a status line
+  int pours_finished = 0;
+  std::optional<PourOutcome> last_outcome;
+};
+
+// The stages, for injecting other implementations (tests; later, networks).
+class Detector {
+ public:
+  virtual ~Detector() = default;
+  // Liquid labels in RGB pixels: CV_8UC1 (non-zero = liquid) or CV_32FC1 in [0, 1].
+  virtual cv::Mat Detect(const sensors::Frame& frame) = 0;
+};
+class VolumeEstimator {
+ public:
+  virtual ~VolumeEstimator() = default;
+  virtual estimation::Estimate Update(const cv::Mat& labels) = 0;
+  virtual const std::vector<double>& posterior() const = 0;
+};
+// What a pour's stages are built from, once the container has been located.
+struct PourSetup {
+  const sensors::RigDescription* rig = nullptr;
+  const geometry::Container* container = nullptr;
+  const perception::LocateResult* located = nullptr;
+  const EngineOptions* options = nullptr;
+};
+struct EngineParts {
+  std::function<std::unique_ptr<Detector>(const PourSetup&)> detector;
+  std::function<std::unique_ptr<VolumeEstimator>(const PourSetup&)> estimator;
+};
+std::unique_ptr<Detector> MakeDetector(const PourSetup& setup);
+std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup);
+
+class Engine {
+ public:
+  // The source and robot must outlive the engine. Throws InputError for invalid options.
+  Engine(sensors::FrameSource& frames, robot::RobotInterface& robot, const EngineOptions& options,
+         EngineParts parts = {});
+  ~Engine();  // stops the loop (a pour in progress is stopped safely first)
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  void Start();  // starts the loop's thread
+  // Thread-safe; never blocks on the loop. A kStartPour with an invalid request is refused with an
+  // InputError here, before it reaches the loop.
+  void Post(Command command);
+  std::shared_ptr<const Snapshot> Latest() const;
+  // Blocks until `pours` pours have finished or the timeout passes (wall clock); returns the last
+  // outcome, if any. Also returns when the source is finished.
+  std::optional<PourOutcome> WaitForPours(int pours, double timeout_s) const;
+  // Blocks until the loop has handled `frames` more frames or the timeout passes.
+  void WaitForFrames(int frames, double timeout_s) const;
+  void Stop();  // ends the loop; idempotent
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace decant::engine

@@ -1,0 +1,629 @@
+#include "decant/engine/engine.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "decant/base/error.h"
+#include "decant/base/version.h"
+#include "decant/dataset/async_writer.h"
+#include "decant/dataset/sequence.h"
+
+namespace decant::engine {
+namespace fs = std::filesystem;
+namespace {
+
+using Ms = std::chrono::duration<double, std::milli>;
+using SteadyTime = std::chrono::steady_clock::time_point;
+
+double MsSince(SteadyTime t0) { return Ms(std::chrono::steady_clock::now() - t0).count(); }
+
+std::string Num(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+class ThermalDetector final : public Detector {
+ public:
+  explicit ThermalDetector(const PourSetup& s)
+      : labeller_(s.rig->rgb, s.rig->thermal, s.rig->thermal_scale, s.rig->calibration,
+                  s.located->X_WR.translation().z(), s.container->cavity().rim_height_m(),
+                  s.located->regions, s.options->labels) {}
+  cv::Mat Detect(const sensors::Frame& frame) override {
+    if (frame.thermal.empty()) return {};
+    return labeller_.Label(frame.thermal).mask;
+  }
+
+ private:
+  perception::ThermalLabeller labeller_;
+};
+
+class ModelBasedEstimator final : public VolumeEstimator {
+ public:
+  explicit ModelBasedEstimator(const PourSetup& s)
+      : observer_(*s.container, s.located->X_WR, s.rig->rgb, s.options->bins, s.options->table),
+        filter_(s.options->transition.empty()
+                    ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
+                    : estimation::TransitionModel::Load(s.options->transition)) {
+    if (!(filter_.transition().bins() == s.options->bins))
+      throw InputError("transition '" + s.options->transition.string() +
+                       "': its bins differ from the estimator's");
+  }
+  estimation::Estimate Update(const cv::Mat& labels) override {
+    if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
+    return filter_.Update(observer_.LogLikelihood(labels));
+  }
+  const std::vector<double>& posterior() const override { return filter_.posterior(); }
+
+ private:
+  estimation::ModelBasedObserver observer_;
+  estimation::HistogramFilter filter_;
+};
+
+}  // namespace
+
+const char* ToString(EngineState state) {
+  switch (state) {
+    case EngineState::kIdle: return "idle";
+    case EngineState::kLocating: return "locating";
+    case EngineState::kPouring: return "pouring";
+    case EngineState::kSettling: return "settling";
+  }
+  return "?";
+}
+
+void EngineOptions::Validate() const {
+  if (detector != "thermal")
+    throw InputError("detector '" + detector + "': expected 'thermal' (networks come later)");
+  if (observer != "model-based")
+    throw InputError("observer '" + observer + "': expected 'model-based'");
+  if (controller != "paper" && controller != "predictive")
+    throw InputError("controller '" + controller + "': expected 'paper' or 'predictive'");
+  control.Validate();
+  safety.Validate();
+  bins.Validate();
+  table.Validate();
+  labels.Validate();
+  locator.Validate();
+  if (!transition.empty() && !fs::exists(transition))
+    throw InputError("transition '" + transition.string() + "': no such file");
+  if (!(frame_wait_s > 0.0 && frame_wait_s <= 1.0))
+    throw InputError("frame_wait_s = " + Num(frame_wait_s) + ": expected (0, 1]");
+  if (max_skipped_frames < 1)
+    throw InputError("max_skipped_frames = " + std::to_string(max_skipped_frames) +
+                     ": expected >= 1");
+  if (!(settle_s >= 0.0 && settle_s <= 10.0))
+    throw InputError("settle_s = " + Num(settle_s) + ": expected [0, 10]");
+  if (png_compression < 0 || png_compression > 9)
+    throw InputError("png_compression = " + std::to_string(png_compression) + ": expected 0..9");
+  if (max_record_queue < 1) throw InputError("max_record_queue: expected >= 1");
+}
+
+std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
+  return std::make_unique<ThermalDetector>(setup);
+}
+std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
+  return std::make_unique<ModelBasedEstimator>(setup);
+}
+
+// One pour in progress: its stages, controller and recording.
+struct Pour {
+  std::shared_ptr<const PourRequest> request;
+  double target_ml = 0.0;
+  perception::LocateResult located;
+  std::unique_ptr<Detector> detector;
+  std::unique_ptr<VolumeEstimator> estimator;
+  std::unique_ptr<control::PourController> controller;
+  estimation::Estimate estimate;
+  double last_valid_ml = 0.0;
+  int skipped_in_row = 0;
+  double start_s = 0.0;        // loop clock
+  double upright_s = -1.0;     // when it came back upright
+  double max_tilt_rad = 0.0;
+  bool safety_stop = false;
+  bool estopped = false;
+  std::string stop_reason;
+  // Recording.
+  std::unique_ptr<dataset::SequenceWriter> writer;
+  std::unique_ptr<dataset::AsyncSequenceWriter> async;
+  std::FILE* control_csv = nullptr;
+  std::FILE* estimate_csv = nullptr;
+  dataset::SequenceMeta meta;
+  int frames = 0;
+  std::optional<sensors::FrameTruth> last_truth;
+  std::optional<double> last_scale_ml;
+  cv::Mat last_labels;
+  control::ControllerOutput last_output;
+  double last_tilt = 0.0;
+
+  ~Pour() {
+    if (control_csv) std::fclose(control_csv);
+    if (estimate_csv) std::fclose(estimate_csv);
+  }
+};
+
+struct Engine::Impl {
+  sensors::FrameSource& frames;
+  robot::RobotInterface& robot;
+  EngineOptions options;
+  EngineParts parts;
+  control::SafetySupervisor safety;
+
+  std::thread thread;
+  std::atomic<bool> quit{false};
+  mutable std::mutex mutex;  // guards everything below
+  mutable std::condition_variable changed;
+  std::deque<Command> commands;
+  std::shared_ptr<const Snapshot> latest = std::make_shared<Snapshot>();
+  int frames_seen = 0;
+  int pours_finished = 0;
+  bool source_finished = false;
+  std::optional<PourOutcome> last_outcome;
+
+  // Loop-thread state.
+  EngineState state = EngineState::kIdle;
+  std::unique_ptr<Pour> pour;
+  std::optional<double> last_frame_s;
+  std::string message;
+  double last_command = 0.0;
+
+  Impl(sensors::FrameSource& f, robot::RobotInterface& r, const EngineOptions& o, EngineParts p)
+      : frames(f), robot(r), options(o), parts(std::move(p)), safety(o.safety) {
+    if (!parts.detector) parts.detector = MakeDetector;
+    if (!parts.estimator) parts.estimator = MakeEstimator;
+  }
+
+  void Run();
+  void HandleCommands();
+  void BeginPour(std::shared_ptr<const PourRequest> request);
+  void Locate(const sensors::Frame& frame, StageTimes* times);
+  void PourStep(const std::optional<sensors::Frame>& frame, double now, SteadyTime arrival,
+                StageTimes* times);
+  void OpenRecording(const sensors::Frame& first);
+  void Record(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
+              double tilt, double command, double now);
+  void FinishPour(const std::string& error = "");
+  void Publish(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
+               double tilt, const StageTimes& times);
+};
+
+void Engine::Impl::Run() {
+  while (!quit) {
+    HandleCommands();
+    std::optional<sensors::Frame> frame;
+    try {
+      frame = frames.Next(options.frame_wait_s);
+    } catch (const std::exception& e) {
+      message = std::string("frame source: ") + e.what();
+    }
+    const SteadyTime arrival = std::chrono::steady_clock::now();
+    const double now = frames.clock().Now();
+    if (frame) last_frame_s = now;
+    StageTimes times;
+    control::ControllerOutput out;
+    double tilt = 0.0;
+    if (auto w = robot.Wrist()) tilt = w->position_rad - options.wrist_upright_rad;
+    try {
+      if (state == EngineState::kLocating && frame) Locate(*frame, &times);
+      if (pour && (state == EngineState::kPouring || state == EngineState::kSettling)) {
+        PourStep(frame, now, arrival, &times);
+      }
+    } catch (const std::exception& e) {
+      // Nothing may escape the loop: whatever went wrong stops the pour safely.
+      message = std::string("pour stopped: ") + e.what();
+      if (pour && pour->controller) {
+        pour->controller->Abort(message);
+        pour->safety_stop = true;
+      } else if (pour) {
+        FinishPour(message);
+      }
+    }
+    Publish(frame, out, tilt, times);
+    {
+      std::lock_guard lock(mutex);
+      if (frame) ++frames_seen;
+      source_finished = frames.finished();
+    }
+    changed.notify_all();
+    if (frames.finished() && !pour) break;
+  }
+  if (pour) {
+    robot.SafeStop();
+    FinishPour("engine stopped");
+  }
+  {
+    std::lock_guard lock(mutex);
+    source_finished = true;
+  }
+  changed.notify_all();
+}
+
+void Engine::Impl::HandleCommands() {
+  std::deque<Command> pending;
+  {
+    std::lock_guard lock(mutex);
+    pending.swap(commands);
+  }
+  for (Command& c : pending) {
+    switch (c.type) {
+      case Command::Type::kStartPour:
+        if (pour) {
+          message = "a pour is already running; start refused";
+        } else {
+          BeginPour(c.pour);
+        }
+        break;
+      case Command::Type::kSetTarget:
+        if (pour) {
+          pour->target_ml = c.target_ml;
+          message = "target set to " + Num(c.target_ml, 0) + " ml";
+        }
+        break;
+      case Command::Type::kStop:
+        if (pour && pour->controller) pour->controller->Abort("operator stop");
+        if (pour && !pour->controller) FinishPour("operator stop before the pour began");
+        break;
+      case Command::Type::kEmergencyStop:
+        robot.SafeStop();
+        message = "emergency stop";
+        if (pour) {
+          pour->estopped = true;
+          pour->safety_stop = true;
+          pour->stop_reason = "emergency stop";
+          if (pour->controller) pour->controller->Abort("emergency stop");
+          FinishPour();
+        }
+        break;
+    }
+  }
+}
+
+void Engine::Impl::BeginPour(std::shared_ptr<const PourRequest> request) {
+  pour = std::make_unique<Pour>();
+  pour->request = std::move(request);
+  pour->target_ml = pour->request->target_ml;
+  state = EngineState::kLocating;
+  message = "locating " + pour->request->container->definition().id;
+}
+
+void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const sensors::RigDescription& rig = frames.rig();
+  pour->located = perception::LocateContainer(frame.depth_mm, rig.depth, *pour->request->container,
+                                              rig.rgb, options.locator);
+  times->locate_ms = MsSince(t0);
+  if (!pour->located.ok()) {
+    FinishPour("container not found: " + pour->located.message);
+    return;
+  }
+  PourSetup setup{&rig, pour->request->container.get(), &pour->located, &options};
+  pour->detector = parts.detector(setup);
+  pour->estimator = parts.estimator(setup);
+  pour->controller = control::MakeController(options.controller, options.control);
+  pour->start_s = frames.clock().Now();
+  if (!robot.Enable(1.0)) {
+    FinishPour("robot would not enable");
+    return;
+  }
+  if (!pour->request->sequence.empty()) OpenRecording(frame);
+  state = EngineState::kPouring;
+  message = "pouring " + Num(pour->target_ml, 0) + " ml into " +
+            pour->request->container->definition().id;
+}
+
+void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double now,
+                            SteadyTime arrival, StageTimes* times) {
+  Pour& p = *pour;
+  // Perception and estimation, when there is a frame.
+  if (frame) {
+    auto t = std::chrono::steady_clock::now();
+    const cv::Mat labels = p.detector->Detect(*frame);
+    times->detect_ms = MsSince(t);
+    t = std::chrono::steady_clock::now();
+    p.estimate = p.estimator->Update(labels);
+    times->observe_ms = MsSince(t);  // the observation and the filter together
+    p.skipped_in_row = p.estimate.skipped ? p.skipped_in_row + 1 : 0;
+    if (p.estimate.valid && std::isfinite(p.estimate.mean_ml)) p.last_valid_ml = p.estimate.mean_ml;
+    p.last_labels = labels;
+  }
+  // Safety, then control.
+  auto t = std::chrono::steady_clock::now();
+  const robot::RobotState rs = robot.State();
+  const std::optional<robot::JointState> wrist = robot.Wrist();
+  control::SafetyInput in;
+  in.now_s = now;
+  in.last_frame_s = last_frame_s;
+  in.estimate_valid = p.estimate.valid && p.skipped_in_row < options.max_skipped_frames;
+  in.estimate_ml = p.estimate.mean_ml;
+  in.spread_ml = p.estimate.spread_ml;
+  if (wrist) in.joint_state_s = wrist->stamp_s;
+  in.robot_enabled = rs.enabled;
+  if (rs.error || rs.stopped)
+    in.robot_fault = rs.message.empty() ? (rs.stopped ? "e-stop asserted" : "error") : rs.message;
+  const control::SafetyVerdict verdict = safety.Check(in);
+  const control::Phase phase = p.controller->phase();
+  if (verdict.stop && (phase == control::Phase::kPreTilt || phase == control::Phase::kPouring)) {
+    p.controller->Abort(verdict.reason);
+    p.safety_stop = true;
+    message = "safety stop: " + verdict.reason;
+  }
+  const double tilt = wrist ? wrist->position_rad - options.wrist_upright_rad : 0.0;
+  const control::ControllerOutput out =
+      p.controller->Step({now - p.start_s, tilt, p.last_valid_ml, p.target_ml});
+  times->control_ms = MsSince(t);
+  p.max_tilt_rad = std::max(p.max_tilt_rad, tilt);
+  // The command, made safe; none when the robot cannot be reached (it holds by itself).
+  t = std::chrono::steady_clock::now();
+  double command = 0.0;
+  if (verdict.robot_unreachable || !wrist) {
+    robot.SafeStop();
+  } else {
+    command = safety.Limit(wrist->position_rad, out.tilt_velocity_rad_s,
+                           1.0 / frames.rig().frame_rate_hz);
+    robot.CommandWristVelocity(command);
+  }
+  last_command = command;
+  times->command_ms = MsSince(t);
+  times->total_ms = MsSince(arrival);
+  t = std::chrono::steady_clock::now();
+  if (p.writer) Record(frame, out, tilt, command, now);
+  times->record_ms = MsSince(t);
+  if (frame) {
+    if (frame->truth) p.last_truth = frame->truth;
+    if (frame->scale_ml) p.last_scale_ml = frame->scale_ml;
+  }
+  if (out.phase == control::Phase::kDone) {
+    if (p.upright_s < 0.0) {
+      p.upright_s = now;
+      p.stop_reason = out.stop_reason;
+      state = EngineState::kSettling;
+    }
+    if (now - p.upright_s >= options.settle_s) FinishPour();
+  }
+  // Keep the controller's state for Publish (Run steps it only when no pour step ran).
+  p.last_output = out;
+  p.last_tilt = tilt;
+}
+
+void Engine::Impl::OpenRecording(const sensors::Frame& first) {
+  Pour& p = *pour;
+  const sensors::RigDescription& rig = frames.rig();
+  const geometry::Container& c = *p.request->container;
+  dataset::SequenceMeta& m = p.meta;
+  m.source = rig.source;
+  m.software_version = SoftwareVersion();
+  m.container_id = c.definition().id;
+  m.container_name = c.definition().name;
+  m.container_mesh_hash = dataset::MeshHash(c.solid().vertices, c.solid().triangles);
+  m.source_container_id = p.request->source_container_id;
+  m.frame_rate_hz = rig.frame_rate_hz;
+  m.rgb = rig.rgb;
+  m.depth = rig.depth;
+  m.thermal = rig.thermal;
+  m.depth_unit_m = rig.depth_unit_m;
+  m.thermal_scale = rig.thermal_scale;
+  m.initial_volume_ml = p.request->initial_ml;
+  m.target_ml = p.target_ml;
+  m.seed = p.request->seed;
+  m.truth = rig.truth;
+  m.producer = {{"name", "decant engine"},
+                {"controller", options.controller},
+                {"detector", options.detector},
+                {"observer", options.observer},
+                {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)}};
+  dataset::WriterOptions wo;
+  wo.overwrite = p.request->overwrite;
+  wo.png_compression = options.png_compression;
+  p.writer = std::make_unique<dataset::SequenceWriter>(p.request->sequence, m, wo);
+  if (!rig.calibration.empty()) {
+    fs::copy_file(rig.calibration, p.request->sequence / "calibration.yaml",
+                  fs::copy_options::overwrite_existing);
+    m.calibration = "calibration.yaml";
+    p.writer->UpdateMeta(m);
+  }
+  p.async = std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
+  p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
+  fs::create_directories(p.request->sequence / "estimates");
+  const std::string method = "model-based-thermal";
+  p.estimate_csv =
+      std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
+  if (!p.control_csv || !p.estimate_csv)
+    throw InputError("recording '" + p.request->sequence.string() + "': cannot write control.csv");
+  std::fputs(
+      "frame,time_s,has_frame,phase,target_ml,estimate_ml,spread_ml,valid,skipped,tilt_rad,"
+      "command_rad_s,error_ml,estimate_rate_ml_s,predicted_ml,stop_reason\n",
+      p.control_csv);
+  std::fputs("index,time_s,estimate_ml,spread_ml,skipped\n", p.estimate_csv);
+  (void)first;
+}
+
+void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
+                          const control::ControllerOutput& out, double tilt, double command,
+                          double now) {
+  Pour& p = *pour;
+  const int index = frame ? p.frames : p.frames - 1;
+  if (frame) {
+    sensors::Frame f = *frame;
+    f.index = p.frames;
+    f.time_s = now - p.start_s;
+    p.async->Push(std::move(f));
+    std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(now - p.start_s).c_str(),
+                 Num(p.estimate.median_ml).c_str(), Num(p.estimate.spread_ml).c_str(),
+                 p.estimate.skipped ? 1 : 0);
+    ++p.frames;
+  }
+  std::string reason = out.stop_reason;
+  for (char& ch : reason) {
+    if (ch == ',' || ch == '\n') ch = ';';
+  }
+  std::fprintf(p.control_csv, "%d,%s,%d,%s,%s,%s,%s,%d,%d,%s,%s,%s,%s,%s,%s\n", index,
+               Num(now - p.start_s).c_str(), frame ? 1 : 0, control::ToString(out.phase),
+               Num(p.target_ml, 2).c_str(), Num(p.estimate.mean_ml, 2).c_str(),
+               Num(p.estimate.spread_ml, 2).c_str(), p.estimate.valid ? 1 : 0,
+               p.estimate.skipped ? 1 : 0, Num(tilt, 5).c_str(), Num(command, 5).c_str(),
+               Num(out.error_ml, 2).c_str(), Num(out.estimate_rate_ml_s, 3).c_str(),
+               Num(out.predicted_ml, 2).c_str(), reason.c_str());
+  std::fflush(p.control_csv);
+  std::fflush(p.estimate_csv);
+}
+
+void Engine::Impl::FinishPour(const std::string& error) {
+  if (!pour) return;
+  Pour& p = *pour;
+  PourOutcome o;
+  o.error = error;
+  o.stop_reason = !p.stop_reason.empty() ? p.stop_reason
+                  : p.controller          ? p.last_output.stop_reason
+                                          : error;
+  if (o.stop_reason.empty()) o.stop_reason = error.empty() ? "engine stopped" : error;
+  o.safety_stop = p.safety_stop || !error.empty();
+  o.duration_s = (p.upright_s >= 0.0 ? p.upright_s : frames.clock().Now()) - p.start_s;
+  if (!p.controller) o.duration_s = 0.0;
+  o.max_tilt_rad = p.max_tilt_rad;
+  o.final_estimate_ml = p.last_valid_ml;
+  o.target_ml = p.target_ml;
+  o.frames = p.frames;
+  if (p.last_truth) {
+    o.recorded_target_ml = p.last_truth->target_ml;
+    o.recorded_spilled_ml = p.last_truth->spilled_ml;
+  }
+  o.last_scale_ml = p.last_scale_ml;
+  if (p.writer) {
+    o.sequence = p.request->sequence;
+    try {
+      p.async->Finish();
+      p.async.reset();
+      p.meta.producer["outcome"] = {{"stop_reason", o.stop_reason},
+                                    {"safety_stop", o.safety_stop},
+                                    {"duration_s", o.duration_s},
+                                    {"max_tilt_deg", o.max_tilt_rad * 180.0 / M_PI},
+                                    {"final_estimate_ml", o.final_estimate_ml},
+                                    {"target_ml", o.target_ml}};
+      p.meta.target_ml = o.target_ml;
+      p.writer->UpdateMeta(p.meta);
+    } catch (const std::exception& e) {
+      o.error += std::string(o.error.empty() ? "" : "; ") + "recording: " + e.what();
+    }
+  }
+  message = "pour finished: " + o.stop_reason;
+  pour.reset();
+  state = EngineState::kIdle;
+  std::lock_guard lock(mutex);
+  ++pours_finished;
+  last_outcome = o;
+}
+
+void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
+                           const control::ControllerOutput& out, double tilt,
+                           const StageTimes& times) {
+  auto s = std::make_shared<Snapshot>();
+  {
+    std::lock_guard lock(mutex);
+    *s = *latest;  // images carry over from the last frame when none came
+    s->pours_finished = pours_finished;
+    s->last_outcome = last_outcome;
+  }
+  if (frame) {
+    s->frame_index = frame->index;
+    s->time_s = frame->time_s;
+    s->rgb = frame->rgb;
+    s->thermal = frame->thermal;
+  }
+  s->state = state;
+  s->message = message;
+  s->stages = times;
+  s->command_rad_s = last_command;
+  s->bins = options.bins;
+  if (pour) {
+    s->control = pour->controller ? pour->last_output : out;
+    s->tilt_rad = pour->controller ? pour->last_tilt : tilt;
+    s->target_ml = pour->target_ml;
+    s->estimate = pour->estimate;
+    if (pour->estimator) s->posterior = pour->estimator->posterior();
+    s->regions = pour->located.regions;
+    if (frame) s->labels = pour->last_labels;
+  } else {
+    s->control = out;
+    s->tilt_rad = tilt;
+    s->posterior.clear();
+    s->labels = cv::Mat();
+  }
+  std::lock_guard lock(mutex);
+  latest = std::move(s);
+}
+
+Engine::Engine(sensors::FrameSource& frames, robot::RobotInterface& robot,
+               const EngineOptions& options, EngineParts parts) {
+  options.Validate();
+  impl_ = std::make_unique<Impl>(frames, robot, options, std::move(parts));
+}
+
+Engine::~Engine() { Stop(); }
+
+void Engine::Start() {
+  DECANT_DEMAND(!impl_->thread.joinable());
+  impl_->thread = std::thread([this] { impl_->Run(); });
+}
+
+void Engine::Post(Command command) {
+  if (command.type == Command::Type::kStartPour) {
+    if (!command.pour || !command.pour->container)
+      throw InputError("start pour: a target container is required");
+    const double capacity = command.pour->container->cavity().capacity_ml();
+    if (!(std::isfinite(command.pour->target_ml) && command.pour->target_ml > 0.0 &&
+          command.pour->target_ml <= capacity)) {
+      throw InputError("start pour: target " + Num(command.pour->target_ml, 1) +
+                       " ml; expected 0 < target <= " + Num(capacity, 1) +
+                       " ml (the container's capacity)");
+    }
+    if (command.pour->target_ml > impl_->options.bins.max_ml) {
+      throw InputError("start pour: target " + Num(command.pour->target_ml, 1) +
+                       " ml is above the estimator's range (" +
+                       Num(impl_->options.bins.max_ml, 0) + " ml)");
+    }
+  }
+  if (command.type == Command::Type::kSetTarget &&
+      !(std::isfinite(command.target_ml) && command.target_ml > 0.0)) {
+    throw InputError("set target: " + Num(command.target_ml, 1) + " ml; expected > 0");
+  }
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->commands.push_back(std::move(command));
+  }
+}
+
+std::shared_ptr<const Snapshot> Engine::Latest() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->latest;
+}
+
+std::optional<PourOutcome> Engine::WaitForPours(int pours, double timeout_s) const {
+  std::unique_lock lock(impl_->mutex);
+  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
+    return impl_->pours_finished >= pours || impl_->source_finished;
+  });
+  return impl_->last_outcome;
+}
+
+void Engine::WaitForFrames(int frames, double timeout_s) const {
+  std::unique_lock lock(impl_->mutex);
+  const int goal = impl_->frames_seen + frames;
+  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
+    return impl_->frames_seen >= goal || impl_->source_finished;
+  });
+}
+
+void Engine::Stop() {
+  if (!impl_) return;
+  impl_->quit = true;
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+}  // namespace decant::engine

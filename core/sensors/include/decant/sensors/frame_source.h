@@ -1,0 +1,51 @@
+// Where frames come from: the simulator, a recorded sequence played back, or the rig's ROS image
+// topics. The engine sees only this interface.
+//
+// Next waits for the next frame for at most `timeout_s` and returns nothing when none came (a
+// camera that stopped sending, or the end of a playback); the engine decides what a silence
+// means. Frame stamps (Frame::time_s) are on the source's clock(), which robot backends share.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "decant/base/clock.h"
+#include "decant/sensors/camera.h"
+#include "decant/sensors/frame.h"
+
+namespace decant::sensors {
+
+// What the engine needs to know about the cameras: their models and poses in the world (from the
+// rig's calibration), the thermal scale and the frame rate.
+struct RigDescription {
+  Camera rgb;
+  Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
+  Camera thermal;
+  ThermalScale thermal_scale;
+  double frame_rate_hz = 30.0;
+  double depth_unit_m = 0.001;
+  std::string calibration;  // a thermal-to-RGB YAML, or empty for the cameras' geometry
+  std::string source = "robot";  // "sim" or "robot", as recorded in sequences
+  // For recordings of the simulator only: what evaluation may read, never the estimator.
+  nlohmann::json truth = nlohmann::json::object();
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+
+  // Throws InputError for a negative or non-finite timeout.
+  std::optional<Frame> Next(double timeout_s);
+  virtual const RigDescription& rig() const = 0;
+  virtual const Clock& clock() const = 0;
+  // True once no frame will ever come again (a playback at its end).
+  virtual bool finished() const { return false; }
+  virtual std::string name() const = 0;
+
+ protected:
+  virtual std::optional<Frame> DoNext(double timeout_s) = 0;
+};
+
+}  // namespace decant::sensors
