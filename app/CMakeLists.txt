@@ -14,6 +14,12 @@ target_include_directories(decant-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant-cli PRIVATE decant::options decant::geometry decant::dataset decant::sim decant::calibration decant::perception decant::eval decant::engine CLI11::CLI11
                                          nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(decant-cli PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
+if(DECANT_WITH_ROS)
+  target_link_libraries(decant-cli PRIVATE decant::ros)
+  target_compile_definitions(decant-cli PRIVATE DECANT_HAVE_ROS=1)
+  add_executable(decant-sim-node sim_node/main.cpp)
+  target_link_libraries(decant-sim-node PRIVATE decant::options decant::sim decant::ros CLI11::CLI11)
+endif()
 
 if(DECANT_BUILD_GUI)
   add_executable(decant gui/main.cpp)

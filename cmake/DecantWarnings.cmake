@@ -6,6 +6,9 @@ if(DECANT_SANITIZE)
   target_compile_options(decant_options INTERFACE -fsanitize=address,undefined
                                                   -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(decant_options INTERFACE -fsanitize=address,undefined)
+  # Under ASan, Eigen stops trusting malloc's alignment and pads its own blocks; PCL's libraries,
+  # built without ASan, free them as plain malloc blocks. Keep both sides on plain malloc.
+  target_compile_definitions(decant_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # decant_module(NAME SOURCES... ) is a core module target `decant_NAME`, aliased `decant::NAME`,

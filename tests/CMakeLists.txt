@@ -46,6 +46,14 @@ decant_test(estimation_test unit
   core/estimation/model_based_test.cpp
   LIBS decant::estimation decant::perception decant::sim)
 
+decant_test(control_test unit
+  core/control/pour_controller_test.cpp
+  core/control/safety_test.cpp
+  LIBS decant::control)
+
+decant_test(engine_test integration core/engine/engine_test.cpp
+  LIBS decant::engine decant::sim decant::dataset)
+
 decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)

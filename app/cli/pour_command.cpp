@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <memory>
 #include <random>
+#include <map>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +23,10 @@
 #include "decant/engine/engine.h"
 #include "decant/eval/pipeline.h"
 #include "decant/sim/closed_loop.h"
+#include "decant/sim/record.h"
+#ifdef DECANT_HAVE_ROS
+#include "decant/ros/ros_backend.h"
+#endif
 
 namespace decant::cli {
 namespace fs = std::filesystem;
@@ -88,9 +95,11 @@ struct PourArgs {
   bool overwrite = false;
   EstimatorChoice e;
   double frames_stop_s = -1.0, robot_silent_s = -1.0;
+  std::string rig;  // ros: the rig's cameras (a meta.json); default: the /decant/rig parameter
+  double ros_timeout_s = 120.0;
 };
 
-// The ROS backend: Baxter and the rig's cameras over ROS1 (see ros_pour.cpp).
+// The ROS backend: Baxter and the rig's cameras over ROS1.
 Output RunRosPour(const PourArgs& a);
 
 void AddPour(CLI::App& app) {
@@ -117,6 +126,11 @@ void AddPour(CLI::App& app) {
                   "Simulated fault: the cameras stop sending at this time (s)");
   cmd->add_option("--fault-robot-silent-s", a->robot_silent_s,
                   "Simulated fault: the robot stops answering for 1 s from this time (s)");
+  cmd->add_option("--rig", a->rig,
+                  "ros: the rig's cameras as a meta.json (default: the /decant/rig parameter)");
+  cmd->add_option("--ros-timeout-s", a->ros_timeout_s,
+                  "ros: give up (and stop safely) after this many wall seconds")
+      ->capture_default_str();
   AddEstimatorOptions(cmd, &a->e);
   Bind(cmd, [a]() {
     if (a->backend == "ros") return RunRosPour(*a);
@@ -153,12 +167,359 @@ void AddPour(CLI::App& app) {
   });
 }
 
-Output RunRosPour(const PourArgs&) {
-  throw InputError("--backend ros: not built in this version");
+
+// The paper's protocol: per container, pours with a target from 100..300 ml in 50s and an initial
+// volume from 300/350/400 ml, at least 100 ml more in the source than the target.
+struct ProtocolPour {
+  std::string container;
+  double initial_ml, target_ml;
+  std::uint64_t seed;
+};
+
+std::vector<ProtocolPour> PaperProtocol(const std::vector<std::string>& containers, int per,
+                                        std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const double targets[] = {100, 150, 200, 250, 300};
+  const double initials[] = {300, 350, 400};
+  std::vector<ProtocolPour> pours;
+  for (const auto& c : containers) {
+    for (int k = 0; k < per; ++k) {
+      double initial = 0, target = 0;
+      do {
+        initial = initials[std::uniform_int_distribution<int>(0, 2)(rng)];
+        target = targets[std::uniform_int_distribution<int>(0, 4)(rng)];
+      } while (initial - target < 100.0);
+      pours.push_back({c, initial, target, rng() % 1000000});
+    }
+  }
+  return pours;
 }
+
+// The paper's figure: actual against target, one colour per container, the diagonal for a
+// perfect pour.
+void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::string& title) {
+  const int W = 640, H = 640, L = 70, R = 160, T = 50, B = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double lo = 50, hi = 350;
+  auto px = [&](double x, double y) {
+    return cv::Point(L + static_cast<int>((W - L - R) * (x - lo) / (hi - lo)),
+                     H - B - static_cast<int>((H - T - B) * (y - lo) / (hi - lo)));
+  };
+  for (double v = lo; v <= hi + 1e-9; v += 50) {
+    cv::line(img, px(lo, v), px(hi, v), cv::Scalar(230, 230, 230), 1);
+    cv::line(img, px(v, lo), px(v, hi), cv::Scalar(230, 230, 230), 1);
+    cv::putText(img, std::to_string(static_cast<int>(v)), px(lo, v) + cv::Point(-40, 5),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, std::to_string(static_cast<int>(v)), px(v, lo) + cv::Point(-12, 20),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  cv::line(img, px(lo, lo), px(hi, hi), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+  cv::rectangle(img, px(lo, hi), px(hi, lo), cv::Scalar(120, 120, 120), 1);
+  const cv::Scalar colours[] = {{200, 90, 30}, {40, 40, 210}, {40, 160, 40}, {160, 40, 160},
+                                {20, 140, 200}};
+  std::vector<std::string> names;
+  for (const auto& p : pours) {
+    const std::string c = p["container"];
+    auto it = std::find(names.begin(), names.end(), c);
+    if (it == names.end()) names.push_back(c);
+    const int k = static_cast<int>(std::find(names.begin(), names.end(), c) - names.begin()) % 5;
+    // A small horizontal jitter so that pours with one target do not hide each other.
+    const double jitter = (static_cast<int>(p["seed"].get<std::uint64_t>() % 9) - 4) * 1.5;
+    const double actual = std::clamp(p["actual_ml"].get<double>(), lo, hi);
+    cv::circle(img, px(p["target_ml"].get<double>() + jitter, actual), 5, colours[k], cv::FILLED,
+               cv::LINE_AA);
+  }
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const cv::Point at(W - R + 15, T + 20 + 22 * static_cast<int>(k));
+    cv::circle(img, at, 5, colours[k % 5], cv::FILLED, cv::LINE_AA);
+    cv::putText(img, names[k], at + cv::Point(10, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "target (ml)", cv::Point(L + 150, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "actual (ml)", cv::Point(5, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(L + 90, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
+}
+
+// Keeps a bench pour's record (meta, CSVs) and drops its images, which are most of its size.
+void DropImages(const fs::path& seq) {
+  for (const char* d : {"rgb", "depth", "thermal", "truth", "labels"}) fs::remove_all(seq / d);
+}
+
+void AddBenchPours(CLI::App* bench) {
+  CLI::App* cmd = bench->add_subcommand(
+      "pours", "The paper's experiment: closed-loop pours per container, errors and a scatter plot");
+  struct Args {
+    std::string protocol = "paper", out = "bench-pours", config;
+    std::vector<std::string> containers{"tan_mug", "redgray_mug", "small_bowl"}, meshes;
+    int per = 10;
+    std::uint64_t seed = 0;
+    bool keep = false;
+    EstimatorChoice e;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--protocol", a->protocol, "paper: 10 pours per container, 25 s each")
+      ->check(CLI::IsMember({"paper"}))
+      ->capture_default_str();
+  auto* c = cmd->add_option("--containers", a->containers, "Built-in target containers")
+                ->delimiter(',')
+                ->capture_default_str();
+  auto* m = cmd->add_option("--container-mesh", a->meshes, "Target containers as meshes (metres)");
+  c->excludes(m);
+  cmd->add_option("--pours-per-container", a->per, "Pours per container")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the protocol's draws and scenes")->required();
+  cmd->add_option("--out", a->out, "Directory for the pours' records and scatter.png")
+      ->capture_default_str();
+  cmd->add_option("--config", a->config, "Simulator configuration JSON");
+  cmd->add_flag("--keep-sequences", a->keep, "Keep every pour's images (about 0.5 GB per pour)");
+  AddEstimatorOptions(cmd, &a->e);
+  Bind(cmd, [a]() {
+    if (a->per < 1 || a->per > 100) throw InputError("--pours-per-container: expected 1..100");
+    std::vector<std::string> names = a->meshes.empty() ? a->containers : a->meshes;
+    std::map<std::string, geometry::Container> containers;
+    for (const auto& n : names) {
+      containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n)
+                                              : LoadTarget("", n, 1.0, "z"));
+    }
+    const auto protocol = PaperProtocol(names, a->per, a->seed);
+    fs::create_directories(a->out);
+    const geometry::Container source = BuiltinContainer("source_cup");
+    const sim::SimConfig config =
+        a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config);
+    nlohmann::json pours = nlohmann::json::array();
+    std::map<std::string, std::pair<double, int>> per_container;
+    double total = 0.0;
+    ProgressBar bar("pours");
+    for (std::size_t i = 0; i < protocol.size(); ++i) {
+      const ProtocolPour& p = protocol[i];
+      sim::ClosedLoopOptions o;
+      o.config = config;
+      o.target = containers.at(p.container);
+      o.source = source;
+      o.initial_ml = p.initial_ml;
+      o.target_ml = p.target_ml;
+      o.seed = p.seed;
+      o.engine = EngineOptionsFor(a->e);
+      char dir[32];
+      std::snprintf(dir, sizeof dir, "pour_%03zu", i);
+      o.sequence = fs::path(a->out) / dir;
+      o.overwrite = true;
+      const sim::ClosedLoopResult r = sim::RunClosedLoopPour(o);
+      if (!a->keep) DropImages(o.sequence);
+      nlohmann::json j = PourJson(r, p.target_ml);
+      const std::string label =
+          a->meshes.empty() ? p.container : fs::path(p.container).stem().string();
+      j["container"] = label;
+      j["initial_ml"] = p.initial_ml;
+      j["seed"] = p.seed;
+      pours.push_back(j);
+      per_container[label].first += std::abs(r.error_ml);
+      per_container[label].second += 1;
+      total += std::abs(r.error_ml);
+      bar.Update(static_cast<int>(i + 1), static_cast<int>(protocol.size()));
+    }
+    bar.Finish();
+    Output out;
+    out.json["pours"] = pours;
+    out.json["mean_abs_error_ml"] = total / static_cast<double>(protocol.size());
+    out.json["controller"] = a->e.controller;
+    out.json["estimator"] = a->e.estimator;
+    std::ostringstream text;
+    text.precision(3);
+    for (const auto& [name, sum] : per_container) {
+      out.json["per_container"][name] = {{"mean_abs_error_ml", sum.first / sum.second},
+                                         {"pours", sum.second}};
+      text << name << ": mean |error| " << sum.first / sum.second << " ml over " << sum.second
+           << " pours\n";
+    }
+    const fs::path plot = fs::path(a->out) / "scatter.png";
+    std::ostringstream title;
+    title.precision(3);
+    title << a->e.controller << " controller, " << a->e.estimator << ": mean |error| "
+          << out.json["mean_abs_error_ml"].get<double>() << " ml";
+    WriteScatter(plot, pours, title.str());
+    out.json["plot"] = plot.string();
+    text << "all: mean |error| " << out.json["mean_abs_error_ml"].get<double>() << " ml; plot "
+         << plot.string() << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+void AddBenchLatency(CLI::App* bench) {
+  CLI::App* cmd = bench->add_subcommand(
+      "latency", "The engine's own time per frame, on a recorded pour played back from memory");
+  struct Args {
+    std::string sequence;
+    int frames = 600;
+    EstimatorChoice e;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--sequence", a->sequence,
+                  "A recorded pour (default: records a 10 s simulated pour in a temporary "
+                  "directory first)");
+  cmd->add_option("--frames", a->frames, "Frames to time (the recording loops)")
+      ->capture_default_str();
+  AddEstimatorOptions(cmd, &a->e);
+  Bind(cmd, [a]() {
+    if (a->frames < 10 || a->frames > 100000) throw InputError("--frames: expected 10..100000");
+    fs::path seq = a->sequence;
+    std::optional<fs::path> temporary;
+    if (seq.empty()) {
+      temporary = fs::temp_directory_path() / ("decant-latency-" + std::to_string(::getpid()));
+      sim::RecordOptions r;
+      r.target = BuiltinContainer("tan_mug");
+      r.source = BuiltinContainer("source_cup");
+      r.initial_ml = 350;
+      r.target_ml = 200;
+      r.seconds = 10;
+      r.seed = 1;
+      r.out = *temporary;
+      r.overwrite = true;
+      sim::RecordSequence(r);
+      seq = *temporary;
+    }
+    dataset::PlaybackOptions po;
+    po.preload = true;
+    po.loop = true;
+    dataset::Playback playback(seq, po);
+    engine::EngineOptions eo = EngineOptionsFor(a->e);
+    eo.control.max_duration_s = 600.0;  // the pour must last the whole measurement
+    eo.safety.max_spread_ml = 1e9;
+    engine::Engine engine(playback.frames(), playback.robot(), eo);
+    auto request = std::make_shared<engine::PourRequest>();
+    request->container = std::make_shared<const geometry::Container>(
+        eval::SequenceContainer(playback.reader().meta(), FindResourceDir()));
+    request->target_ml = std::min(request->container->cavity().capacity_ml(), eo.bins.max_ml);
+    engine.Post({engine::Command::Type::kStartPour, request, 0.0});
+    const auto t0 = std::chrono::steady_clock::now();
+    engine.Start();
+    engine.WaitForFrames(a->frames + 1, 600.0);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    engine.Stop();
+    if (temporary) fs::remove_all(*temporary);
+    const auto timings = engine.Timings();
+    std::vector<double> total, detect, observe, control, command, record;
+    double locate_ms = 0.0;
+    for (const auto& t : timings) {
+      if (t.locate_ms > 0.0) {
+        locate_ms = t.locate_ms;
+        continue;
+      }
+      total.push_back(t.total_ms);
+      detect.push_back(t.detect_ms);
+      observe.push_back(t.observe_ms);
+      control.push_back(t.control_ms);
+      command.push_back(t.command_ms);
+      record.push_back(t.record_ms);
+    }
+    if (total.empty()) throw InputError("latency: the engine timed no frames");
+    auto stage = [](const std::vector<double>& v) {
+      return nlohmann::json{{"p50_ms", Percentile(v, 0.5)}, {"p99_ms", Percentile(v, 0.99)}};
+    };
+    Output out;
+    const double p50 = Percentile(total, 0.5);
+    out.json = {{"frames", total.size()},
+                {"fps", 1000.0 / std::max(1e-9, Percentile(total, 0.5))},
+                {"p50_ms", p50},
+                {"p99_ms", Percentile(total, 0.99)},
+                {"wall_fps", static_cast<double>(timings.size()) / wall},
+                {"stages",
+                 {{"locate_once_ms", locate_ms},
+                  {"detect", stage(detect)},
+                  {"observe_and_filter", stage(observe)},
+                  {"safety_and_control", stage(control)},
+                  {"command", stage(command)}}},
+                {"sequence", a->sequence.empty() ? "a 10 s simulated pour" : a->sequence}};
+    std::ostringstream text;
+    text.precision(3);
+    text << total.size() << " frames: p50 " << p50 << " ms, p99 " << Percentile(total, 0.99)
+         << " ms (" << 1000.0 / p50 << " fps); detect p50 " << Percentile(detect, 0.5)
+         << " ms, observe+filter " << Percentile(observe, 0.5) << " ms, control "
+         << Percentile(control, 0.5) << " ms; locate once " << locate_ms << " ms\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
+#ifdef DECANT_HAVE_ROS
+Output RunRosPour(const PourArgs& a) {
+  const geometry::Container target = LoadTarget(a.container, a.mesh, a.scale, a.up);
+  if (!(a.target_ml > 0.0 && a.target_ml < a.initial_ml))
+    throw InputError("--target-ml: expected 0 < target < --initial-ml");
+  ros_backend::InitRos("decant_pour");
+  const ros_backend::RosClock clock;
+  auto robot = ros_backend::MakeBaxterRobot(clock);
+  auto frames = ros_backend::MakeRosFrameSource(clock, a.rig);
+  engine::EngineOptions eo = EngineOptionsFor(a.e);
+  eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
+  engine::Engine engine(*frames, *robot, eo);
+  auto request = std::make_shared<engine::PourRequest>();
+  request->container = std::make_shared<const geometry::Container>(target);
+  request->target_ml = a.target_ml;
+  request->initial_ml = a.initial_ml;
+  request->source_container_id = "source_cup";
+  request->sequence = a.out.empty() ? DefaultPourDir(a.seed) : a.out;
+  request->overwrite = a.overwrite;
+  const auto start = std::chrono::steady_clock::now();
+  engine.Post({engine::Command::Type::kStartPour, request, 0.0});
+  engine.Start();
+  auto outcome = engine.WaitForPours(1, a.ros_timeout_s);
+  if (!outcome) {
+    engine.Post({engine::Command::Type::kStop, nullptr, 0.0});
+    outcome = engine.WaitForPours(1, 10.0);
+  }
+  engine.Stop();
+  robot.reset();
+  frames.reset();
+  ros_backend::ShutdownRos();
+  if (!outcome) throw InputError("ros: the pour did not finish within --ros-timeout-s");
+  sim::ClosedLoopResult r;
+  r.outcome = *outcome;
+  // What is in the target is what the scale under it says, never the estimate.
+  r.actual_ml = outcome->last_scale_ml.value_or(std::nan(""));
+  r.error_ml = r.actual_ml - a.target_ml;
+  r.seconds_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  Output out;
+  out.json = PourJson(r, a.target_ml);
+  out.json["spilled_ml"] = nullptr;  // a real rig cannot weigh what missed
+  out.json["actual_ml"] = OptionalJson(outcome->last_scale_ml);
+  out.json["error_ml"] = OptionalJson(outcome->last_scale_ml
+                                          ? std::optional<double>(r.error_ml)
+                                          : std::nullopt);
+  std::ostringstream text;
+  text << "poured " << r.actual_ml << " ml (scale) into " << target.definition().id << ", target "
+       << a.target_ml << " ml; stopped: " << outcome->stop_reason << "\n";
+  out.text = text.str();
+  return out;
+}
+#else
+Output RunRosPour(const PourArgs&) {
+  throw InputError("--backend ros: this decant-cli was built without ROS (install ROS with "
+                   "packaging/install-deps.sh and rebuild)");
+}
+#endif
 
 }  // namespace
 
-void AddPourCommand(CLI::App& app) { AddPour(app); }
+void AddPourCommand(CLI::App& app) {
+  AddPour(app);
+  CLI::App* bench = app.add_subcommand("bench", "Closed-loop accuracy and engine latency");
+  bench->require_subcommand(1);
+  AddBenchPours(bench);
+  AddBenchLatency(bench);
+}
 
 }  // namespace decant::cli

@@ -7,8 +7,7 @@
 
 namespace decant::dataset {
 
-sensors::RigDescription RigOf(const SequenceReader& reader) {
-  const SequenceMeta& m = reader.meta();
+sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path& dir) {
   sensors::RigDescription rig;
   rig.rgb = m.rgb;
   rig.depth = m.depth;
@@ -17,8 +16,8 @@ sensors::RigDescription RigOf(const SequenceReader& reader) {
   rig.frame_rate_hz = m.frame_rate_hz;
   rig.depth_unit_m = m.depth_unit_m;
   rig.source = m.source;
-  if (!m.calibration.empty() && std::filesystem::exists(reader.dir() / m.calibration))
-    rig.calibration = (reader.dir() / m.calibration).string();
+  if (!m.calibration.empty() && std::filesystem::exists(dir / m.calibration))
+    rig.calibration = (dir / m.calibration).string();
   rig.truth = m.truth;
   return rig;
 }

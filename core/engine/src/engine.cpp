@@ -166,6 +166,7 @@ struct Engine::Impl {
   int pours_finished = 0;
   bool source_finished = false;
   std::optional<PourOutcome> last_outcome;
+  std::deque<StageTimes> timings;
 
   // Loop-thread state.
   EngineState state = EngineState::kIdle;
@@ -228,6 +229,10 @@ void Engine::Impl::Run() {
     Publish(frame, out, tilt, times);
     {
       std::lock_guard lock(mutex);
+      if (frame && times.total_ms > 0.0) {
+        timings.push_back(times);
+        if (timings.size() > 100000) timings.pop_front();
+      }
       if (frame) ++frames_seen;
       source_finished = frames.finished();
     }
@@ -618,6 +623,11 @@ void Engine::WaitForFrames(int frames, double timeout_s) const {
   impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
     return impl_->frames_seen >= goal || impl_->source_finished;
   });
+}
+
+std::vector<StageTimes> Engine::Timings() const {
+  std::lock_guard lock(impl_->mutex);
+  return {impl_->timings.begin(), impl_->timings.end()};
 }
 
 void Engine::Stop() {

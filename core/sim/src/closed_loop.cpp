@@ -31,7 +31,7 @@ ClosedLoopResult RunClosedLoopPour(const ClosedLoopOptions& o) {
   auto world = std::make_unique<World>(o.config, *o.target, *o.source, o.initial_ml, o.seed);
   const double limit_s = o.engine.control.max_duration_s;
   SimBackend backend(std::move(world), o.backend);
-  engine::Engine engine(backend.frames(), backend.robot(), o.engine);
+  engine::Engine engine(backend.frames(), backend.robot(), o.engine, o.parts);
   auto request = std::make_shared<engine::PourRequest>();
   request->container = std::make_shared<const geometry::Container>(*o.target);
   request->target_ml = o.target_ml;
@@ -63,6 +63,7 @@ ClosedLoopResult RunClosedLoopPour(const ClosedLoopOptions& o) {
   r.actual_ml = outcome->recorded_target_ml.value_or(0.0);
   r.spilled_ml = outcome->recorded_spilled_ml.value_or(0.0);
   r.error_ml = r.actual_ml - o.target_ml;
+  r.final_tilt_rad = backend.world().tilt_rad();
   r.seconds_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -41,7 +41,11 @@ class Playback {
   std::unique_ptr<Robot> robot_;
 };
 
-// The rig of a recorded sequence (cameras, thermal scale, calibration path resolved beside it).
-sensors::RigDescription RigOf(const SequenceReader& reader);
+// The rig a sequence's meta describes (cameras, thermal scale; a calibration path is resolved
+// against `dir`). A rig file for live backends is a meta.json in the same format.
+sensors::RigDescription RigOf(const SequenceMeta& meta, const std::filesystem::path& dir);
+inline sensors::RigDescription RigOf(const SequenceReader& reader) {
+  return RigOf(reader.meta(), reader.dir());
+}
 
 }  // namespace decant::dataset

@@ -174,6 +174,8 @@ class Engine {
   // Blocks until the loop has handled `frames` more frames or the timeout passes.
   void WaitForFrames(int frames, double timeout_s) const;
   void Stop();  // ends the loop; idempotent
+  // The stage times of every iteration that handled a frame during a pour (the latest 100000).
+  std::vector<StageTimes> Timings() const;
 
  private:
   struct Impl;

@@ -24,6 +24,7 @@ struct ClosedLoopOptions {
   double target_ml = 150.0;
   std::uint64_t seed = 0;
   engine::EngineOptions engine;
+  engine::EngineParts parts;  // other stages (tests); default: those the options name
   SimBackendOptions backend;
   std::filesystem::path sequence;  // where the pour is recorded; required
   bool overwrite = false;
@@ -39,6 +40,7 @@ struct ClosedLoopResult {
   double spilled_ml = 0.0;
   double error_ml = 0.0;    // actual - target
   double seconds_wall = 0.0;
+  double final_tilt_rad = 0.0;  // the simulated cup's, at the end (for tests)
 };
 
 // Throws InputError for invalid options; a pour that could not run (no container found) comes

@@ -1,0 +1,95 @@
+// decant-sim-node: the simulator served over exactly the ROS topics a real Baxter and its cameras
+// use (see decant/ros/ros_backend.h), so that `decant-cli pour --backend ros` runs the whole ROS
+// path against it. Publishes /clock (simulated time, use_sim_time) and paces itself to
+// --real-time-factor of the wall clock. Runs until interrupted.
+#include <csignal>
+#include <chrono>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/geometry/container.h"
+#include "decant/ros/rig_publisher.h"
+#include "decant/sim/world.h"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+decant::geometry::Container Builtin(const std::string& id) {
+  for (auto& d : decant::geometry::ReadContainerCatalog(decant::FindResourceDir() / "containers")) {
+    if (d.id == id) return decant::geometry::Container(std::move(d));
+  }
+  throw decant::InputError("container '" + id + "': no such built-in container");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"decant-sim-node: the simulated rig over Baxter's and the cameras' ROS topics"};
+  std::string container = "tan_mug", mesh, config;
+  double initial_ml = 350.0, rtf = 1.0, max_seconds = 600.0, frames_stop_s = -1.0;
+  std::uint64_t seed = 0;
+  app.add_option("--container", container, "Built-in target container")->capture_default_str();
+  app.add_option("--container-mesh", mesh, "Target container as a closed solid mesh (metres)");
+  app.add_option("--initial-ml", initial_ml, "Liquid in the source cup")->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the scene")->capture_default_str();
+  app.add_option("--config", config, "Simulator configuration JSON");
+  app.add_option("--real-time-factor", rtf, "Simulated seconds per wall second (0.05..4)")
+      ->capture_default_str();
+  app.add_option("--max-seconds", max_seconds, "Stop after this much simulated time")
+      ->capture_default_str();
+  app.add_option("--fault-frames-stop-s", frames_stop_s,
+                 "Simulated fault: stop publishing images at this simulated time");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!(rtf >= 0.05 && rtf <= 4.0)) throw decant::InputError("--real-time-factor: expected 0.05..4");
+    const decant::sim::SimConfig cfg =
+        config.empty() ? decant::sim::SimConfig{} : decant::sim::SimConfig::Load(config);
+    decant::geometry::Container target =
+        mesh.empty() ? Builtin(container) : decant::geometry::Container::FromMeshFile(mesh, {});
+    decant::sim::World world(cfg, target, Builtin("source_cup"), initial_ml, seed);
+    decant::ros_backend::InitRos("decant_sim_node", 10.0);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    decant::ros_backend::RosTopics topics;
+    decant::ros_backend::RigPublisher rig(topics, world.Meta(0.0).ToJson().dump(), true);
+    const double period = world.frame_period_s();
+    const double timeout = 0.2;  // Baxter's command timeout
+    auto next = std::chrono::steady_clock::now();
+    std::cerr << "decant-sim-node: serving " << target.definition().id << " with " << initial_ml
+              << " ml in the source, seed " << seed << ", real-time factor " << rtf << "\n";
+    bool first = true;
+    while (!g_stop && world.time_s() < max_seconds) {
+      const double t = world.time_s();
+      rig.PublishClock(t);
+      double v = 0.0;
+      if (auto c = rig.LatestCommand(); c && rig.enable_requested() && t - c->received_s <= timeout) {
+        v = c->mode == 2 ? c->value
+                         : std::clamp(5.0 * (c->value - world.wrist_angle_rad()), -4.0, 4.0);
+      }
+      if (!first) world.Advance(v);
+      first = false;
+      rig.PublishClock(world.time_s());
+      rig.PublishJointState(world.wrist_angle_rad(), world.wrist_velocity_rad_s(), world.time_s());
+      if (world.frame_index() % 3 == 0) rig.PublishRobotState(rig.enable_requested());
+      if (frames_stop_s < 0.0 || world.time_s() < frames_stop_s)
+        rig.PublishFrame(world.Capture(), world.time_s());
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(period / rtf));
+      std::this_thread::sleep_until(next);
+    }
+    decant::ros_backend::ShutdownRos();
+    return 0;
+  } catch (const decant::InputError& e) {
+    std::cerr << "decant-sim-node: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "decant-sim-node: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

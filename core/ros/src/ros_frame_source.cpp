@@ -1,0 +1,148 @@
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <mutex>
+
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
+
+#include "decant/base/error.h"
+#include "decant/dataset/playback.h"
+#include "decant/dataset/sequence.h"
+#include "image_conversions.h"
+#include "decant/ros/ros_backend.h"
+
+namespace decant::ros_backend {
+namespace {
+
+using sensor_msgs::Image;
+using Policy = message_filters::sync_policies::ApproximateTime<Image, Image, Image>;
+
+sensors::RigDescription LoadRig(const std::string& file, const std::string& param) {
+  std::string text;
+  std::string where;
+  if (!file.empty()) {
+    std::ifstream in(file);
+    if (!in) throw InputError("rig '" + file + "': cannot read");
+    text.assign(std::istreambuf_iterator<char>(in), {});
+    where = file;
+  } else if (!ros::param::get(param, text)) {
+    throw InputError("rig: no --rig file and no ROS parameter " + param +
+                     " (a meta.json text with the rig's cameras)");
+  } else {
+    where = "ROS parameter " + param;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw InputError("rig (" + where + "): not JSON: " + e.what());
+  }
+  const auto meta = dataset::SequenceMeta::FromJson(j, where);
+  return dataset::RigOf(meta, file.empty() ? std::filesystem::path(".")
+                                           : std::filesystem::path(file).parent_path());
+}
+
+class RosFrameSource final : public sensors::FrameSource {
+ public:
+  RosFrameSource(const Clock& clock, const std::string& rig_file, const RosTopics& t,
+                 const std::string& joint)
+      : clock_(clock), rig_(LoadRig(rig_file, t.rig_param)), joint_(joint) {
+    ros::NodeHandle nh;
+    rgb_.subscribe(nh, t.rgb, 3, ros::TransportHints().tcpNoDelay());
+    depth_.subscribe(nh, t.depth, 3, ros::TransportHints().tcpNoDelay());
+    thermal_.subscribe(nh, t.thermal, 3, ros::TransportHints().tcpNoDelay());
+    sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_,
+                                                                    thermal_);
+    sync_->registerCallback(&RosFrameSource::OnImages, this);
+    joints_ = nh.subscribe(t.joint_states, 10, &RosFrameSource::OnJoints, this);
+    scale_ = nh.subscribe(t.scale, 10, &RosFrameSource::OnScale, this);
+  }
+
+  const sensors::RigDescription& rig() const override { return rig_; }
+  const Clock& clock() const override { return clock_; }
+  std::string name() const override { return "ros"; }
+  int dropped() const { return dropped_; }
+
+ protected:
+  std::optional<sensors::Frame> DoNext(double timeout_s) override {
+    std::unique_lock lock(mutex_);
+    ready_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return !queue_.empty(); });
+    if (queue_.empty()) return std::nullopt;
+    sensors::Frame f = std::move(queue_.front());
+    queue_.pop_front();
+    return f;
+  }
+
+ private:
+  void OnImages(const Image::ConstPtr& rgb, const Image::ConstPtr& depth,
+                const Image::ConstPtr& thermal) {
+    sensors::Frame f;
+    try {
+      f.rgb = ToMat(*rgb);
+      f.depth_mm = ToMat(*depth);
+      f.thermal = ToMat(*thermal);
+    } catch (const std::exception& e) {
+      ROS_WARN_THROTTLE(5.0, "decant: dropped a frame: %s", e.what());
+      return;
+    }
+    std::lock_guard lock(mutex_);
+    f.index = next_index_++;
+    f.time_s = clock_.Now();
+    f.wrist_angle_rad = wrist_rad_;
+    f.wrist_velocity_rad_s = wrist_velocity_;
+    if (scale_ml_ && f.time_s - scale_stamp_ < 0.5) f.scale_ml = scale_ml_;
+    queue_.push_back(std::move(f));
+    // Only the newest frames matter to a control loop: a consumer that falls behind loses the
+    // oldest, never waits for them.
+    while (queue_.size() > 2) {
+      queue_.pop_front();
+      ++dropped_;
+    }
+    ready_.notify_one();
+  }
+  void OnJoints(const sensor_msgs::JointState::ConstPtr& m) {
+    for (std::size_t i = 0; i < m->name.size() && i < m->position.size(); ++i) {
+      if (m->name[i] != joint_) continue;
+      std::lock_guard lock(mutex_);
+      wrist_rad_ = m->position[i];
+      wrist_velocity_ = i < m->velocity.size() ? m->velocity[i] : 0.0;
+    }
+  }
+  void OnScale(const std_msgs::Float64::ConstPtr& m) {
+    std::lock_guard lock(mutex_);
+    scale_ml_ = m->data;
+    scale_stamp_ = clock_.Now();
+  }
+
+  const Clock& clock_;
+  sensors::RigDescription rig_;
+  std::string joint_;
+  message_filters::Subscriber<Image> rgb_, depth_, thermal_;
+  std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
+  ros::Subscriber joints_, scale_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<sensors::Frame> queue_;
+  int next_index_ = 0;
+  int dropped_ = 0;
+  double wrist_rad_ = 0.0, wrist_velocity_ = 0.0;
+  std::optional<double> scale_ml_;
+  double scale_stamp_ = -1e9;
+};
+
+}  // namespace
+
+std::unique_ptr<sensors::FrameSource> MakeRosFrameSource(const Clock& clock,
+                                                         const std::string& rig_file,
+                                                         const RosTopics& topics,
+                                                         const std::string& joint) {
+  return std::make_unique<RosFrameSource>(clock, rig_file, topics, joint);
+}
+
+}  // namespace decant::ros_backend

@@ -1,0 +1,148 @@
+#include "decant/control/pour_controller.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "decant/base/error.h"
+#include "support/test_support.h"
+
+namespace decant::control {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kDt = 1.0 / 30.0;
+
+// A toy plant: the cup pours faster the further it is past 75 degrees, and what leaves the lip
+// is seen by the estimate `lag_s` later.
+struct ToyPour {
+  double tilt = 0.0, poured = 0.0, seen = 0.0, time = 0.0;
+  ControllerOutput Step(PourController& c, double target) {
+    const ControllerOutput out = c.Step({time, tilt, seen, target});
+    tilt += out.tilt_velocity_rad_s * kDt;
+    const double flow = std::max(0.0, tilt - 74.0 * kDeg) / kDeg * 4.0;  // ml/s per degree
+    poured += flow * kDt;
+    seen += (poured - seen) * (kDt / 0.5);
+    time += kDt;
+    return out;
+  }
+};
+
+TEST(PourController, GoesThroughThePapersPhasesAndStopsAtTheTarget) {
+  auto c = MakeController("paper");
+  ToyPour plant;
+  std::vector<Phase> phases;
+  ControllerOutput out;
+  for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
+    out = plant.Step(*c, 150.0);
+    if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+  }
+  EXPECT_EQ(phases, (std::vector<Phase>{Phase::kPreTilt, Phase::kPouring, Phase::kReturning,
+                                        Phase::kDone}));
+  EXPECT_EQ(out.stop_reason, "target reached");
+  EXPECT_GE(plant.seen, 150.0 - 1.0);
+  EXPECT_LT(std::abs(plant.tilt), 1.5 * kDeg);
+  EXPECT_EQ(out.tilt_velocity_rad_s, 0.0);
+}
+
+TEST(PourController, PreTiltsTo75DegreesAtMostItsSpeed) {
+  ControllerOptions o;
+  auto c = MakeController("paper", o);
+  double tilt = 0.0;
+  for (int i = 0; i < 30 * 5; ++i) {
+    const auto out = c->Step({i * kDt, tilt, 0.0, 100.0});
+    EXPECT_LE(std::abs(out.tilt_velocity_rad_s), o.pre_tilt_speed_rad_s + 1e-12);
+    if (out.phase != Phase::kPreTilt) break;
+    tilt += out.tilt_velocity_rad_s * kDt;
+  }
+  EXPECT_NEAR(tilt, 75.0 * kDeg, 0.6 * kDeg);
+  EXPECT_EQ(c->phase(), Phase::kPouring);
+}
+
+TEST(PourController, PdLawUsesThePapersGains) {
+  ControllerOptions o;
+  EXPECT_DOUBLE_EQ(o.kp, 0.01 * M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(o.kd, 0.2 * M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(o.ki, 0.0);
+  o.rate_time_constant_s = 0.0;  // the raw difference, for an exact check
+  auto c = MakeController("paper", o);
+  // Reach the pouring phase.
+  double t = 0.0;
+  c->Step({t, 75.0 * kDeg, 0.0, 200.0});
+  ASSERT_EQ(c->phase(), Phase::kPouring);
+  // A constant estimate: pure proportional action.
+  t += kDt;
+  auto out = c->Step({t, 75.0 * kDeg, 0.0, 200.0});
+  EXPECT_NEAR(out.tilt_velocity_rad_s, o.kp * 200.0, 1e-12);
+  // The estimate rises 1 ml in one frame: the derivative (per frame) takes kd * 1 off.
+  t += kDt;
+  out = c->Step({t, 75.0 * kDeg, 1.0, 200.0});
+  EXPECT_NEAR(out.tilt_velocity_rad_s, o.kp * 199.0 - o.kd * 1.0, 1e-9);
+}
+
+TEST(PourController, TimeLimitTurnsUpright) {
+  ControllerOptions o;
+  o.max_duration_s = 2.0;
+  auto c = MakeController("paper", o);
+  ControllerOutput out;
+  double tilt = 0.0;
+  for (int i = 0; i < 30 * 3; ++i) {
+    out = c->Step({i * kDt, tilt, 0.0, 100.0});
+    tilt += out.tilt_velocity_rad_s * kDt;
+  }
+  EXPECT_EQ(out.stop_reason, "time limit");
+  EXPECT_EQ(out.phase, Phase::kReturning);
+  EXPECT_LT(out.tilt_velocity_rad_s, 0.0);
+}
+
+TEST(PourController, AbortReturnsUprightWithTheReason) {
+  auto c = MakeController("predictive");
+  c->Step({0.0, 75.0 * kDeg, 0.0, 100.0});
+  c->Abort("frames stopped");
+  const auto out = c->Step({kDt, 80.0 * kDeg, 0.0, 100.0});
+  EXPECT_EQ(out.phase, Phase::kReturning);
+  EXPECT_EQ(out.stop_reason, "frames stopped");
+  EXPECT_LT(out.tilt_velocity_rad_s, 0.0);
+  // A later abort does not replace the first reason.
+  c->Abort("something else");
+  EXPECT_EQ(c->Step({2 * kDt, 70.0 * kDeg, 0.0, 100.0}).stop_reason, "frames stopped");
+}
+
+TEST(PourController, PredictiveStopsEarlierByWhatIsStillToCome) {
+  // The same plant, both controllers: the predictive one stops while the estimate is below the
+  // target, and the poured amount ends nearer the target.
+  double final_error[2];
+  double estimate_at_stop[2];
+  int k = 0;
+  for (const char* name : {"paper", "predictive"}) {
+    auto c = MakeController(name);
+    ToyPour plant;
+    estimate_at_stop[k] = -1;
+    for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
+      const auto out = plant.Step(*c, 150.0);
+      if (out.phase == Phase::kReturning && estimate_at_stop[k] < 0) estimate_at_stop[k] = plant.seen;
+    }
+    for (int i = 0; i < 60; ++i) plant.Step(*c, 150.0);  // what was on its way arrives
+    final_error[k] = plant.poured - 150.0;
+    ++k;
+  }
+  EXPECT_LT(estimate_at_stop[1], 150.0);
+  EXPECT_GT(final_error[0], final_error[1]);
+  EXPECT_LT(std::abs(final_error[1]), std::abs(final_error[0]));
+}
+
+TEST(PourController, RefusesBadOptionsAndNames) {
+  EXPECT_THROW_WITH(MakeController("pid"), InputError, "controller 'pid'", "paper");
+  ControllerOptions o;
+  o.pre_tilt_rad = 2.0;
+  EXPECT_THROW_WITH(MakeController("paper", o), InputError, "pre_tilt_rad");
+  o = {};
+  o.kd = -1.0;
+  EXPECT_THROW_WITH(MakeController("paper", o), InputError, "kd");
+  o = {};
+  o.max_duration_s = 0.0;
+  EXPECT_THROW_WITH(MakeController("paper", o), InputError, "max_duration_s");
+}
+
+}  // namespace
+}  // namespace decant::control

@@ -1,0 +1,216 @@
+// The engine in closed loop on the simulated rig, its commands and mailbox, and the faults it must
+// survive: frames that stop, an estimate that turns NaN, a robot that stops answering. In every
+// case the cup ends upright and the recording stays readable.
+#include "decant/engine/engine.h"
+
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "decant/base/error.h"
+#include "decant/dataset/playback.h"
+#include "decant/dataset/sequence.h"
+#include "decant/sim/closed_loop.h"
+#include "decant/sim/record.h"
+#include "decant/sim/world.h"
+#include "support/test_support.h"
+
+namespace decant::engine {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::BuiltinContainer;
+constexpr double kDeg = M_PI / 180.0;
+
+sim::ClosedLoopOptions Options(const fs::path& dir, double target_ml = 150.0) {
+  sim::ClosedLoopOptions o;
+  o.target = BuiltinContainer("tan_mug");
+  o.source = BuiltinContainer("source_cup");
+  o.initial_ml = 350.0;
+  o.target_ml = target_ml;
+  o.seed = 3;
+  o.sequence = dir;
+  return o;
+}
+
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
+  testing::TempDir tmp;
+  const auto r = sim::RunClosedLoopPour(Options(tmp / "pour"));
+  EXPECT_EQ(r.outcome.error, "");
+  EXPECT_EQ(r.outcome.stop_reason, "target reached");
+  EXPECT_FALSE(r.outcome.safety_stop);
+  EXPECT_LT(std::abs(r.error_ml), 20.0) << "poured " << r.actual_ml << " ml";
+  EXPECT_LT(r.spilled_ml, 5.0);
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  EXPECT_GT(r.outcome.max_tilt_rad, 74.0 * kDeg);
+  EXPECT_LE(r.outcome.duration_s, 25.0 + 3.0);
+  // The recording: a valid sequence, with the controller's state for every frame.
+  const auto report = dataset::CheckSequence(tmp / "pour");
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems.front());
+  const dataset::SequenceReader reader(tmp / "pour");
+  EXPECT_EQ(reader.meta().producer["controller"], "paper");
+  EXPECT_EQ(reader.meta().producer["outcome"]["stop_reason"], "target reached");
+  EXPECT_EQ(reader.frame_count(), r.outcome.frames);
+  const auto control = ReadCsv(tmp / "pour" / "control.csv");
+  ASSERT_GE(control.size(), static_cast<std::size_t>(reader.frame_count()));
+  EXPECT_EQ(control[0][3], "phase");
+  EXPECT_EQ(control[1][3], "pre-tilt");
+  EXPECT_EQ(control.back()[3], "done");
+  // The estimate written live reaches the target by the end.
+  const auto estimates = ReadCsv(tmp / "pour" / "estimates" / "model-based-thermal-live.csv");
+  ASSERT_EQ(estimates.size(), static_cast<std::size_t>(reader.frame_count()) + 1);
+  EXPECT_GT(std::stod(estimates.back()[2]), 150.0 - 25.0);
+}
+
+TEST(Engine, FramesThatStopMidPourStopItAndTurnTheCupUpright) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.backend.faults.frames_stop_s = 6.0;
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("frames stopped"));
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  EXPECT_LT(r.actual_ml, 250.0 - 50.0);  // it did stop early
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+  // The rows after the silence have no frame, and the last says the cup is upright.
+  const auto control = ReadCsv(tmp / "pour" / "control.csv");
+  EXPECT_EQ(control.back()[2], "0");
+  EXPECT_LT(std::abs(std::stod(control.back()[9])), 2.0 * kDeg);
+}
+
+// The model-based estimator, until frame `from`; then an estimate that is NaN.
+class NanAfter final : public VolumeEstimator {
+ public:
+  NanAfter(const PourSetup& s, int from) : inner_(MakeEstimator(s)), from_(from) {}
+  estimation::Estimate Update(const cv::Mat& labels) override {
+    estimation::Estimate e = inner_->Update(labels);
+    if (++frames_ > from_) {
+      e.median_ml = e.mean_ml = e.spread_ml = std::nan("");
+      e.valid = false;
+    }
+    return e;
+  }
+  const std::vector<double>& posterior() const override { return inner_->posterior(); }
+
+ private:
+  std::unique_ptr<VolumeEstimator> inner_;
+  int from_;
+  int frames_ = 0;
+};
+
+TEST(Engine, ANanEstimateStopsThePourAndTurnsTheCupUpright) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.parts.estimator = [](const PourSetup& s) { return std::make_unique<NanAfter>(s, 180); };
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_EQ(r.outcome.stop_reason, "estimate lost");
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
+TEST(Engine, ARobotThatStopsAnsweringStopsThePourAndIsTurnedUprightWhenBack) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.backend.faults.robot_silent_s = 6.0;
+  o.backend.faults.robot_silent_for_s = 1.0;
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("stopped answering"));
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
+TEST(Engine, RefusesAPourItCannotMake) {
+  auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
+                                            BuiltinContainer("source_cup"), 350.0, 1);
+  sim::SimBackend backend(std::move(world));
+  Engine engine(backend.frames(), backend.robot(), {});
+  auto request = std::make_shared<PourRequest>();
+  EXPECT_THROW_WITH(engine.Post({Command::Type::kStartPour, request, 0.0}), InputError,
+                    "target container");
+  request->container = std::make_shared<geometry::Container>(BuiltinContainer("tan_mug"));
+  request->target_ml = 5000.0;
+  EXPECT_THROW_WITH(engine.Post({Command::Type::kStartPour, request, 0.0}), InputError,
+                    "capacity");
+  EngineOptions bad;
+  bad.controller = "bang-bang";
+  EXPECT_THROW_WITH(Engine(backend.frames(), backend.robot(), bad), InputError, "bang-bang");
+}
+
+TEST(Engine, TakesCommandsWhilePouringAndPublishesSnapshots) {
+  auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
+                                            BuiltinContainer("source_cup"), 350.0, 2);
+  sim::SimBackend backend(std::move(world));
+  Engine engine(backend.frames(), backend.robot(), {});
+  auto request = std::make_shared<PourRequest>();
+  request->container = std::make_shared<geometry::Container>(BuiltinContainer("tan_mug"));
+  request->target_ml = 250.0;
+  engine.Post({Command::Type::kStartPour, request, 0.0});
+  engine.Start();
+  engine.WaitForFrames(120, 60.0);
+  // A consumer holding a snapshot does not hold the loop.
+  const auto held = engine.Latest();
+  EXPECT_EQ(held->state, EngineState::kPouring);
+  EXPECT_EQ(held->posterior.size(), 20u);
+  EXPECT_FALSE(held->rgb.empty());
+  EXPECT_FALSE(held->regions.empty());
+  EXPECT_GT(held->stages.total_ms, 0.0);
+  engine.Post({Command::Type::kSetTarget, nullptr, 200.0});
+  engine.WaitForFrames(30, 60.0);
+  const auto later = engine.Latest();
+  EXPECT_GE(later->frame_index, held->frame_index + 30);
+  EXPECT_DOUBLE_EQ(later->target_ml, 200.0);
+  engine.Post({Command::Type::kStop, nullptr, 0.0});
+  const auto outcome = engine.WaitForPours(1, 60.0);
+  ASSERT_TRUE(outcome.has_value());
+  EXPECT_EQ(outcome->stop_reason, "operator stop");
+  EXPECT_DOUBLE_EQ(outcome->target_ml, 200.0);
+  EXPECT_LT(std::abs(backend.world().tilt_rad()), 2.0 * kDeg);
+  EXPECT_EQ(engine.Latest()->state, EngineState::kIdle);
+}
+
+TEST(Playback, PlaysARecordingInOrderOnItsOwnClock) {
+  testing::TempDir tmp;
+  sim::RecordOptions r;
+  r.target = BuiltinContainer("small_bowl");
+  r.source = BuiltinContainer("source_cup");
+  r.seconds = 0.5;
+  r.seed = 4;
+  r.out = tmp / "seq";
+  sim::RecordSequence(r);
+  dataset::Playback playback(tmp / "seq");
+  int n = 0;
+  double last = -1.0;
+  while (auto f = playback.frames().Next(0.1)) {
+    EXPECT_EQ(f->index, n++);
+    EXPECT_GT(f->time_s, last);
+    EXPECT_DOUBLE_EQ(playback.frames().clock().Now(), f->time_s);
+    last = f->time_s;
+  }
+  EXPECT_EQ(n, 15);
+  EXPECT_TRUE(playback.frames().finished());
+  playback.robot().CommandWristVelocity(0.1);
+  EXPECT_EQ(playback.commands_received(), 1);
+  EXPECT_THROW_WITH(playback.robot().CommandWristVelocity(std::nan("")), InputError, "finite");
+  EXPECT_THROW_WITH(playback.frames().Next(-1.0), InputError, "timeout");
+}
+
+}  // namespace
+}  // namespace decant::engine
