@@ -58,6 +58,13 @@ decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perce
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)
 
+if(DECANT_WITH_ROS)
+  decant_test(ros_test integration ros/ros_test.cpp LIBS decant::ros decant::dataset nlohmann_json::nlohmann_json)
+  target_compile_definitions(ros_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
+                                              DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
+  add_dependencies(ros_test decant-cli decant-sim-node)
+endif()
+
 if(DECANT_BUILD_GUI)
   add_subdirectory(ui)
 endif()

@@ -2,6 +2,7 @@
 #include <deque>
 #include <fstream>
 #include <mutex>
+#include <thread>
 
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
@@ -23,6 +24,16 @@ namespace {
 using sensor_msgs::Image;
 using Policy = message_filters::sync_policies::ApproximateTime<Image, Image, Image>;
 
+// The rig's node may come up after us: wait a while for its parameter.
+bool WaitForParam(const std::string& name, double timeout_s, std::string* value) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!ros::param::get(name, *value)) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return true;
+}
+
 sensors::RigDescription LoadRig(const std::string& file, const std::string& param) {
   std::string text;
   std::string where;
@@ -31,9 +42,9 @@ sensors::RigDescription LoadRig(const std::string& file, const std::string& para
     if (!in) throw InputError("rig '" + file + "': cannot read");
     text.assign(std::istreambuf_iterator<char>(in), {});
     where = file;
-  } else if (!ros::param::get(param, text)) {
-    throw InputError("rig: no --rig file and no ROS parameter " + param +
-                     " (a meta.json text with the rig's cameras)");
+  } else if (!WaitForParam(param, 15.0, &text)) {
+    throw InputError("rig: no --rig file, and no ROS parameter " + param +
+                     " within 15 s (a meta.json text with the rig's cameras)");
   } else {
     where = "ROS parameter " + param;
   }

@@ -1,0 +1,108 @@
+// The ROS path for real: a roscore on a free local port, decant-sim-node serving the simulator on
+// Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "decant/dataset/sequence.h"
+#include "decant/ros/ros_backend.h"
+#include "support/cli_runner.h"
+#include "support/test_support.h"
+
+namespace decant::ros_backend {
+namespace {
+
+TEST(BaxterMessages, CarryTheMd5TheRobotExpects) {
+  EXPECT_EQ(JointCommandMd5(), "19bfec8434dd568ab3c633d187c36f2e");
+  EXPECT_EQ(AssemblyStateMd5(), "356d9dd237ce73b2667da9235f541933");
+}
+
+int FreePort() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+  const int port = ntohs(a.sin_port);
+  close(s);
+  return port;
+}
+
+// A child process in its own process group, killed (with its children) when this goes.
+class Child {
+ public:
+  explicit Child(const std::string& command) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  ~Child() {
+    if (pid_ <= 0) return;
+    kill(-pid_, SIGINT);
+    for (int i = 0; i < 50; ++i) {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    kill(-pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
+  testing::TempDir tmp;
+  const int port = FreePort();
+  const std::string uri = "http://127.0.0.1:" + std::to_string(port);
+  setenv("ROS_MASTER_URI", uri.c_str(), 1);
+  setenv("ROS_HOSTNAME", "127.0.0.1", 1);
+  setenv("ROS_LOG_DIR", (tmp / "roslog").c_str(), 1);
+  setenv("ROS_HOME", (tmp / "roshome").c_str(), 1);
+  Child roscore("exec roscore -p " + std::to_string(port) + " > " + (tmp / "roscore.log").string() +
+                " 2>&1");
+  // The master answers within a few seconds.
+  bool up = false;
+  for (int i = 0; i < 100 && !up; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    up = std::system(("rosparam list > /dev/null 2>&1")) == 0;
+  }
+  ASSERT_TRUE(up) << "roscore did not come up on " << uri;
+  Child node(std::string(DECANT_SIM_NODE_PATH) +
+             " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
+             (tmp / "node.log").string() + " 2>&1");
+  const auto r = testing::RunCli("pour --backend ros --container small_bowl --target-ml 150 "
+                                 "--initial-ml 350 --out " + (tmp / "pour").string() +
+                                 " --ros-timeout-s 150 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["stop_reason"], "target reached");
+  ASSERT_TRUE(j["actual_ml"].is_number()) << "no scale reading came over /decant/scale_ml";
+  EXPECT_LT(std::abs(j["actual_ml"].get<double>() - 150.0), 25.0) << r.out;
+  EXPECT_GT(j["max_tilt_deg"].get<double>(), 74.0);
+  // The pour was recorded from the ROS topics.
+  const auto report = dataset::CheckSequence(tmp / "pour");
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems.front());
+  const dataset::SequenceReader reader(tmp / "pour");
+  EXPECT_GT(reader.frame_count(), 100);
+  EXPECT_EQ(reader.meta().source, "sim");  // the rig parameter says it is the simulator
+}
+
+}  // namespace
+}  // namespace decant::ros_backend
