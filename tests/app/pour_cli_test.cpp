@@ -1,0 +1,92 @@
+// decant-cli pour and bench: the JSON contract, a fault through the command line, a recording
+// that survives its process being killed, and the latency figures.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "decant/dataset/sequence.h"
+#include "support/cli_runner.h"
+#include "support/test_support.h"
+
+namespace decant {
+namespace {
+
+using testing::RunCli;
+
+TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
+  testing::TempDir tmp;
+  const auto r = RunCli("pour --backend sim --container small_bowl --target-ml 250 --initial-ml 400 "
+                        "--seed 5 --fault-frames-stop-s 5 --out " + (tmp / "pour").string() +
+                        " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"target_ml", "actual_ml", "error_ml", "spilled_ml", "duration_s",
+                          "max_tilt_deg", "stop_reason", "sequence"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_THAT(j["stop_reason"].get<std::string>(), ::testing::HasSubstr("frames stopped"));
+  EXPECT_TRUE(j["safety_stop"].get<bool>());
+  EXPECT_NEAR(j["error_ml"].get<double>(), j["actual_ml"].get<double>() - 250.0, 1e-9);
+  EXPECT_LT(j["actual_ml"].get<double>(), 200.0);
+  EXPECT_GT(j["max_tilt_deg"].get<double>(), 70.0);
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
+TEST(PourCli, RefusesImpossiblePours) {
+  testing::TempDir tmp;
+  EXPECT_EQ(RunCli("pour --container tan_mug --target-ml 400 --initial-ml 300 --out " +
+                   (tmp / "p").string())
+                .status,
+            3);
+  EXPECT_EQ(RunCli("pour --container no_such --target-ml 100 --initial-ml 300").status, 3);
+  EXPECT_EQ(RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --controller pid")
+                .status,
+            2);
+}
+
+TEST(PourCli, AKilledPourLeavesAReadableRecording) {
+  testing::TempDir tmp;
+  const std::string out = (tmp / "pour").string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(DECANT_CLI_PATH, DECANT_CLI_PATH, "pour", "--container", "tan_mug", "--target-ml", "200",
+          "--initial-ml", "350", "--seed", "2", "--out", out.c_str(), "--json",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it mid-pour, once frames are being written.
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::filesystem::exists(tmp / "pour" / "frames.csv") &&
+        std::filesystem::file_size(tmp / "pour" / "frames.csv") > 4000)
+      break;
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  const auto report = dataset::CheckSequence(tmp / "pour");
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems.front());
+  const dataset::SequenceReader reader(tmp / "pour");
+  EXPECT_GT(reader.frame_count(), 10);
+  EXPECT_TRUE(std::filesystem::exists(tmp / "pour" / "control.csv"));
+}
+
+TEST(BenchCli, LatencyReportsPercentilesAndStages) {
+  const auto r = RunCli("bench latency --frames 60 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["frames"].get<int>(), 60);
+  EXPECT_GT(j["fps"].get<double>(), 0.0);
+  EXPECT_GE(j["p99_ms"].get<double>(), j["p50_ms"].get<double>());
+  for (const char* stage : {"detect", "observe_and_filter", "safety_and_control", "command"})
+    EXPECT_TRUE(j["stages"].contains(stage)) << stage;
+  EXPECT_GT(j["stages"]["locate_once_ms"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace decant
