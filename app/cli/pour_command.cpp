@@ -4,9 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <random>
-#include <map>
 #include <sstream>
 
 #include <unistd.h>
@@ -111,15 +111,17 @@ void AddPour(CLI::App& app) {
   auto* c = cmd->add_option("--container", a->container, "Built-in target container id");
   auto* m = cmd->add_option("--container-mesh", a->mesh, "Target container as a closed solid mesh");
   c->excludes(m);
-  cmd->add_option("--scale", a->scale, "Scale of --container-mesh (0.001 for millimetres)")->needs(m);
+  cmd->add_option("--scale", a->scale, "Scale of --container-mesh (0.001 for millimetres)")
+      ->needs(m);
   cmd->add_option("--up", a->up, "Up axis of --container-mesh")
       ->check(CLI::IsMember({"z", "y"}))
       ->needs(m);
   cmd->add_option("--target-ml", a->target_ml, "Amount to pour, ml")->required();
   cmd->add_option("--initial-ml", a->initial_ml, "Liquid in the source cup, ml")->required();
   cmd->add_option("--seed", a->seed, "Seed of the simulated scene")->capture_default_str();
-  cmd->add_option("--out", a->out, "Sequence directory the pour is recorded in "
-                                   "(default pours/pour_seedN)");
+  cmd->add_option("--out", a->out,
+                  "Sequence directory the pour is recorded in "
+                  "(default pours/pour_seedN)");
   cmd->add_option("--config", a->config, "Simulator configuration JSON");
   cmd->add_flag("--overwrite", a->overwrite, "Replace an existing recording in --out");
   cmd->add_option("--fault-frames-stop-s", a->frames_stop_s,
@@ -166,7 +168,6 @@ void AddPour(CLI::App& app) {
     return out;
   });
 }
-
 
 // The paper's protocol: per container, pours with a target from 100..300 ml in 50s and an initial
 // volume from 300/350/400 ml, at least 100 ml more in the source than the target.
@@ -215,8 +216,8 @@ void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::s
   }
   cv::line(img, px(lo, lo), px(hi, hi), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
   cv::rectangle(img, px(lo, hi), px(hi, lo), cv::Scalar(120, 120, 120), 1);
-  const cv::Scalar colours[] = {{200, 90, 30}, {40, 40, 210}, {40, 160, 40}, {160, 40, 160},
-                                {20, 140, 200}};
+  const cv::Scalar colours[] = {
+      {200, 90, 30}, {40, 40, 210}, {40, 160, 40}, {160, 40, 160}, {20, 140, 200}};
   std::vector<std::string> names;
   for (const auto& p : pours) {
     const std::string c = p["container"];
@@ -246,12 +247,14 @@ void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::s
 
 // Keeps a bench pour's record (meta, CSVs) and drops its images, which are most of its size.
 void DropImages(const fs::path& seq) {
-  for (const char* d : {"rgb", "depth", "thermal", "truth", "labels"}) fs::remove_all(seq / d);
+  for (const char* d : {"rgb", "depth", "thermal", "truth", "labels"})
+    fs::remove_all(seq / d);
 }
 
 void AddBenchPours(CLI::App* bench) {
   CLI::App* cmd = bench->add_subcommand(
-      "pours", "The paper's experiment: closed-loop pours per container, errors and a scatter plot");
+      "pours",
+      "The paper's experiment: closed-loop pours per container, errors and a scatter plot");
   struct Args {
     std::string protocol = "paper", out = "bench-pours", config;
     std::vector<std::string> containers{"tan_mug", "redgray_mug", "small_bowl"}, meshes;
@@ -281,8 +284,7 @@ void AddBenchPours(CLI::App* bench) {
     std::vector<std::string> names = a->meshes.empty() ? a->containers : a->meshes;
     std::map<std::string, geometry::Container> containers;
     for (const auto& n : names) {
-      containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n)
-                                              : LoadTarget("", n, 1.0, "z"));
+      containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n) : LoadTarget("", n, 1.0, "z"));
     }
     const auto protocol = PaperProtocol(names, a->per, a->seed);
     fs::create_directories(a->out);
@@ -407,7 +409,8 @@ void AddBenchLatency(CLI::App* bench) {
     const auto t0 = std::chrono::steady_clock::now();
     engine.Start();
     engine.WaitForFrames(a->frames + 1, 600.0);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     engine.Stop();
     if (temporary) fs::remove_all(*temporary);
     const auto timings = engine.Timings();
@@ -496,9 +499,8 @@ Output RunRosPour(const PourArgs& a) {
   out.json = PourJson(r, a.target_ml);
   out.json["spilled_ml"] = nullptr;  // a real rig cannot weigh what missed
   out.json["actual_ml"] = OptionalJson(outcome->last_scale_ml);
-  out.json["error_ml"] = OptionalJson(outcome->last_scale_ml
-                                          ? std::optional<double>(r.error_ml)
-                                          : std::nullopt);
+  out.json["error_ml"] =
+      OptionalJson(outcome->last_scale_ml ? std::optional<double>(r.error_ml) : std::nullopt);
   std::ostringstream text;
   text << "poured " << r.actual_ml << " ml (scale) into " << target.definition().id << ", target "
        << a.target_ml << " ml; stopped: " << outcome->stop_reason << "\n";
@@ -507,8 +509,9 @@ Output RunRosPour(const PourArgs& a) {
 }
 #else
 Output RunRosPour(const PourArgs&) {
-  throw InputError("--backend ros: this decant-cli was built without ROS (install ROS with "
-                   "packaging/install-deps.sh and rebuild)");
+  throw InputError(
+      "--backend ros: this decant-cli was built without ROS (install ROS with "
+      "packaging/install-deps.sh and rebuild)");
 }
 #endif
 

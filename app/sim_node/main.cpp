@@ -2,8 +2,8 @@
 // use (see decant/ros/ros_backend.h), so that `decant-cli pour --backend ros` runs the whole ROS
 // path against it. Publishes /clock (simulated time, use_sim_time) and paces itself to
 // --real-time-factor of the wall clock. Runs until interrupted.
-#include <csignal>
 #include <chrono>
+#include <csignal>
 #include <iostream>
 #include <thread>
 
@@ -18,7 +18,9 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void OnSignal(int) { g_stop = 1; }
+void OnSignal(int) {
+  g_stop = 1;
+}
 
 decant::geometry::Container Builtin(const std::string& id) {
   for (auto& d : decant::geometry::ReadContainerCatalog(decant::FindResourceDir() / "containers")) {
@@ -47,7 +49,8 @@ int main(int argc, char** argv) {
                  "Simulated fault: stop publishing images at this simulated time");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (!(rtf >= 0.05 && rtf <= 4.0)) throw decant::InputError("--real-time-factor: expected 0.05..4");
+    if (!(rtf >= 0.05 && rtf <= 4.0))
+      throw decant::InputError("--real-time-factor: expected 0.05..4");
     const decant::sim::SimConfig cfg =
         config.empty() ? decant::sim::SimConfig{} : decant::sim::SimConfig::Load(config);
     decant::geometry::Container target =
@@ -68,7 +71,8 @@ int main(int argc, char** argv) {
       const double t = world.time_s();
       rig.PublishClock(t);
       double v = 0.0;
-      if (auto c = rig.LatestCommand(); c && rig.enable_requested() && t - c->received_s <= timeout) {
+      if (auto c = rig.LatestCommand();
+          c && rig.enable_requested() && t - c->received_s <= timeout) {
         v = c->mode == 2 ? c->value
                          : std::clamp(5.0 * (c->value - world.wrist_angle_rad()), -4.0, 4.0);
       }

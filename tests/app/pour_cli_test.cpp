@@ -21,9 +21,10 @@ using testing::RunCli;
 
 TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   testing::TempDir tmp;
-  const auto r = RunCli("pour --backend sim --container small_bowl --target-ml 250 --initial-ml 400 "
-                        "--seed 5 --fault-frames-stop-s 5 --out " + (tmp / "pour").string() +
-                        " --json");
+  const auto r = RunCli(
+      "pour --backend sim --container small_bowl --target-ml 250 --initial-ml 400 "
+      "--seed 5 --fault-frames-stop-s 5 --out " +
+      (tmp / "pour").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"target_ml", "actual_ml", "error_ml", "spilled_ml", "duration_s",
@@ -45,9 +46,9 @@ TEST(PourCli, RefusesImpossiblePours) {
                 .status,
             3);
   EXPECT_EQ(RunCli("pour --container no_such --target-ml 100 --initial-ml 300").status, 3);
-  EXPECT_EQ(RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --controller pid")
-                .status,
-            2);
+  EXPECT_EQ(
+      RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --controller pid").status,
+      2);
 }
 
 TEST(PourCli, AKilledPourLeavesAReadableRecording) {

@@ -87,9 +87,10 @@ TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
   Child node(std::string(DECANT_SIM_NODE_PATH) +
              " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
              (tmp / "node.log").string() + " 2>&1");
-  const auto r = testing::RunCli("pour --backend ros --container small_bowl --target-ml 150 "
-                                 "--initial-ml 350 --out " + (tmp / "pour").string() +
-                                 " --ros-timeout-s 150 --json");
+  const auto r = testing::RunCli(
+      "pour --backend ros --container small_bowl --target-ml 150 "
+      "--initial-ml 350 --out " +
+      (tmp / "pour").string() + " --ros-timeout-s 150 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["stop_reason"], "target reached");

@@ -10,8 +10,8 @@ namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& expected) {
   if (!ok) {
-    throw InputError("controller option " + field + " = " + std::to_string(value) +
-                     ": expected " + expected);
+    throw InputError("controller option " + field + " = " + std::to_string(value) + ": expected " +
+                     expected);
   }
 }
 
@@ -46,10 +46,14 @@ class PredictiveController final : public PourController {
 
 const char* ToString(Phase phase) {
   switch (phase) {
-    case Phase::kPreTilt: return "pre-tilt";
-    case Phase::kPouring: return "pouring";
-    case Phase::kReturning: return "returning";
-    case Phase::kDone: return "done";
+    case Phase::kPreTilt:
+      return "pre-tilt";
+    case Phase::kPouring:
+      return "pouring";
+    case Phase::kReturning:
+      return "returning";
+    case Phase::kDone:
+      return "done";
   }
   return "?";
 }
@@ -58,15 +62,15 @@ void ControllerOptions::Validate() const {
   constexpr double kMaxSpeed = 4.0;  // Baxter's wrist roll, rad/s
   Require(pre_tilt_rad > 0.0 && pre_tilt_rad <= M_PI / 2, "pre_tilt_rad", pre_tilt_rad,
           "(0, pi/2]");
-  Require(pre_tilt_speed_rad_s > 0.0 && pre_tilt_speed_rad_s <= kMaxSpeed,
-          "pre_tilt_speed_rad_s", pre_tilt_speed_rad_s, "(0, 4]");
+  Require(pre_tilt_speed_rad_s > 0.0 && pre_tilt_speed_rad_s <= kMaxSpeed, "pre_tilt_speed_rad_s",
+          pre_tilt_speed_rad_s, "(0, 4]");
   Require(kp >= 0.0 && std::isfinite(kp), "kp", kp, ">= 0");
   Require(kd >= 0.0 && std::isfinite(kd), "kd", kd, ">= 0");
   Require(ki >= 0.0 && std::isfinite(ki), "ki", ki, ">= 0");
   Require(derivative_unit_s > 0.0 && derivative_unit_s <= 10.0, "derivative_unit_s",
           derivative_unit_s, "(0, 10]");
-  Require(max_pour_speed_rad_s > 0.0 && max_pour_speed_rad_s <= kMaxSpeed,
-          "max_pour_speed_rad_s", max_pour_speed_rad_s, "(0, 4]");
+  Require(max_pour_speed_rad_s > 0.0 && max_pour_speed_rad_s <= kMaxSpeed, "max_pour_speed_rad_s",
+          max_pour_speed_rad_s, "(0, 4]");
   Require(max_tilt_rad > pre_tilt_rad && max_tilt_rad <= M_PI, "max_tilt_rad", max_tilt_rad,
           "(pre_tilt_rad, pi]");
   Require(return_speed_rad_s > 0.0 && return_speed_rad_s <= kMaxSpeed, "return_speed_rad_s",
@@ -127,7 +131,8 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
     const double w =
         o.kp * out.error_ml - o.kd * rate_ml_s_ * o.derivative_unit_s + o.ki * integral_;
     out.tilt_velocity_rad_s = std::clamp(w, -o.max_pour_speed_rad_s, o.max_pour_speed_rad_s);
-    if (in.tilt_rad >= o.max_tilt_rad) out.tilt_velocity_rad_s = std::min(out.tilt_velocity_rad_s, 0.0);
+    if (in.tilt_rad >= o.max_tilt_rad)
+      out.tilt_velocity_rad_s = std::min(out.tilt_velocity_rad_s, 0.0);
     if (in.tilt_rad <= 0.0) out.tilt_velocity_rad_s = std::max(out.tilt_velocity_rad_s, 0.0);
   }
   if (phase_ == Phase::kReturning) {

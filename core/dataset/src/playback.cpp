@@ -40,7 +40,8 @@ class Playback::Source final : public sensors::FrameSource {
   Source(const std::filesystem::path& dir, const PlaybackOptions& options)
       : reader_(dir), options_(options), clock_(options.real_time), rig_(RigOf(reader_)) {
     if (options_.preload) {
-      for (int i = 0; i < reader_.frame_count(); ++i) frames_.push_back(reader_.ReadFrame(i));
+      for (int i = 0; i < reader_.frame_count(); ++i)
+        frames_.push_back(reader_.ReadFrame(i));
     }
   }
 
@@ -121,13 +122,22 @@ class Playback::Robot final : public robot::RobotInterface {
 };
 
 Playback::Playback(const std::filesystem::path& dir, const PlaybackOptions& options)
-    : source_(std::make_unique<Source>(dir, options)),
-      robot_(std::make_unique<Robot>(*source_)) {}
+    : source_(std::make_unique<Source>(dir, options)), robot_(std::make_unique<Robot>(*source_)) {}
 Playback::~Playback() = default;
-sensors::FrameSource& Playback::frames() { return *source_; }
-robot::RobotInterface& Playback::robot() { return *robot_; }
-const SequenceReader& Playback::reader() const { return source_->reader(); }
-int Playback::commands_received() const { return robot_->commands(); }
-double Playback::last_command_rad_s() const { return robot_->last_command(); }
+sensors::FrameSource& Playback::frames() {
+  return *source_;
+}
+robot::RobotInterface& Playback::robot() {
+  return *robot_;
+}
+const SequenceReader& Playback::reader() const {
+  return source_->reader();
+}
+int Playback::commands_received() const {
+  return robot_->commands();
+}
+double Playback::last_command_rad_s() const {
+  return robot_->last_command();
+}
 
 }  // namespace decant::dataset

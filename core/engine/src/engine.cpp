@@ -21,7 +21,9 @@ namespace {
 using Ms = std::chrono::duration<double, std::milli>;
 using SteadyTime = std::chrono::steady_clock::time_point;
 
-double MsSince(SteadyTime t0) { return Ms(std::chrono::steady_clock::now() - t0).count(); }
+double MsSince(SteadyTime t0) {
+  return Ms(std::chrono::steady_clock::now() - t0).count();
+}
 
 std::string Num(double v, int digits = 4) {
   if (!std::isfinite(v)) return "nan";
@@ -71,10 +73,14 @@ class ModelBasedEstimator final : public VolumeEstimator {
 
 const char* ToString(EngineState state) {
   switch (state) {
-    case EngineState::kIdle: return "idle";
-    case EngineState::kLocating: return "locating";
-    case EngineState::kPouring: return "pouring";
-    case EngineState::kSettling: return "settling";
+    case EngineState::kIdle:
+      return "idle";
+    case EngineState::kLocating:
+      return "locating";
+    case EngineState::kPouring:
+      return "pouring";
+    case EngineState::kSettling:
+      return "settling";
   }
   return "?";
 }
@@ -124,8 +130,8 @@ struct Pour {
   estimation::Estimate estimate;
   double last_valid_ml = 0.0;
   int skipped_in_row = 0;
-  double start_s = 0.0;        // loop clock
-  double upright_s = -1.0;     // when it came back upright
+  double start_s = 0.0;     // loop clock
+  double upright_s = -1.0;  // when it came back upright
   double max_tilt_rad = 0.0;
   bool safety_stop = false;
   bool estopped = false;
@@ -384,17 +390,17 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (frame->truth) p.last_truth = frame->truth;
     if (frame->scale_ml) p.last_scale_ml = frame->scale_ml;
   }
+  // Kept for Publish.
+  p.last_output = out;
+  p.last_tilt = tilt;
   if (out.phase == control::Phase::kDone) {
     if (p.upright_s < 0.0) {
       p.upright_s = now;
       p.stop_reason = out.stop_reason;
       state = EngineState::kSettling;
     }
-    if (now - p.upright_s >= options.settle_s) FinishPour();
+    if (now - p.upright_s >= options.settle_s) FinishPour();  // destroys p: nothing after this
   }
-  // Keep the controller's state for Publish (Run steps it only when no pour step ran).
-  p.last_output = out;
-  p.last_tilt = tilt;
 }
 
 void Engine::Impl::OpenRecording(const sensors::Frame& first) {
@@ -433,7 +439,8 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
     m.calibration = "calibration.yaml";
     p.writer->UpdateMeta(m);
   }
-  p.async = std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
+  p.async =
+      std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
   p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
   fs::create_directories(p.request->sequence / "estimates");
   const std::string method = "model-based-thermal";
@@ -485,8 +492,8 @@ void Engine::Impl::FinishPour(const std::string& error) {
   PourOutcome o;
   o.error = error;
   o.stop_reason = !p.stop_reason.empty() ? p.stop_reason
-                  : p.controller          ? p.last_output.stop_reason
-                                          : error;
+                  : p.controller         ? p.last_output.stop_reason
+                                         : error;
   if (o.stop_reason.empty()) o.stop_reason = error.empty() ? "engine stopped" : error;
   o.safety_stop = p.safety_stop || !error.empty();
   o.duration_s = (p.upright_s >= 0.0 ? p.upright_s : frames.clock().Now()) - p.start_s;
@@ -570,7 +577,9 @@ Engine::Engine(sensors::FrameSource& frames, robot::RobotInterface& robot,
   impl_ = std::make_unique<Impl>(frames, robot, options, std::move(parts));
 }
 
-Engine::~Engine() { Stop(); }
+Engine::~Engine() {
+  Stop();
+}
 
 void Engine::Start() {
   DECANT_DEMAND(!impl_->thread.joinable());
@@ -590,8 +599,8 @@ void Engine::Post(Command command) {
     }
     if (command.pour->target_ml > impl_->options.bins.max_ml) {
       throw InputError("start pour: target " + Num(command.pour->target_ml, 1) +
-                       " ml is above the estimator's range (" +
-                       Num(impl_->options.bins.max_ml, 0) + " ml)");
+                       " ml is above the estimator's range (" + Num(impl_->options.bins.max_ml, 0) +
+                       " ml)");
     }
   }
   if (command.type == Command::Type::kSetTarget &&
@@ -611,18 +620,16 @@ std::shared_ptr<const Snapshot> Engine::Latest() const {
 
 std::optional<PourOutcome> Engine::WaitForPours(int pours, double timeout_s) const {
   std::unique_lock lock(impl_->mutex);
-  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
-    return impl_->pours_finished >= pours || impl_->source_finished;
-  });
+  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                          [&] { return impl_->pours_finished >= pours || impl_->source_finished; });
   return impl_->last_outcome;
 }
 
 void Engine::WaitForFrames(int frames, double timeout_s) const {
   std::unique_lock lock(impl_->mutex);
   const int goal = impl_->frames_seen + frames;
-  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
-    return impl_->frames_seen >= goal || impl_->source_finished;
-  });
+  impl_->changed.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                          [&] { return impl_->frames_seen >= goal || impl_->source_finished; });
 }
 
 std::vector<StageTimes> Engine::Timings() const {

@@ -91,8 +91,8 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   }
   const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
   const perception::ThermalLabeller labeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file,
-                                             table_z, container_.cavity().rim_height_m(),
-                                             regions, o);
+                                             table_z, container_.cavity().rim_height_m(), regions,
+                                             o);
   stats.calibration = labeller.calibration_description();
   const fs::path labels = reader_.dir() / "labels";
   fs::create_directories(labels);

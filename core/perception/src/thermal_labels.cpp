@@ -124,8 +124,8 @@ namespace {
 
 calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
                                                 const sensors::Camera& thermal,
-                                                const std::string& file, double table_z,
-                                                double rim, std::string* description) {
+                                                const std::string& file, double table_z, double rim,
+                                                std::string* description) {
   if (!file.empty()) {
     *description = file;
     return calibration::ThermalCalibration::Load(file);
@@ -144,8 +144,8 @@ ThermalLabeller::ThermalLabeller(const sensors::Camera& rgb, const sensors::Came
                                  double rim_height_m, cv::Mat regions,
                                  const ThermalLabelOptions& options)
     : scale_(scale),
-      registration_(PickCalibration(rgb, thermal, calibration_file, table_z_m, rim_height_m,
-                                    &description_)),
+      registration_(
+          PickCalibration(rgb, thermal, calibration_file, table_z_m, rim_height_m, &description_)),
       regions_(std::move(regions)),
       options_(options) {
   options_.Validate();

@@ -1,8 +1,8 @@
 // sensor_msgs/Image <-> cv::Mat for the rig's three images (bgr8/rgb8, 16UC1, mono16).
 #pragma once
 
-#include <opencv2/core/mat.hpp>
 #include <sensor_msgs/Image.h>
+#include <opencv2/core/mat.hpp>
 
 namespace decant::ros_backend {
 

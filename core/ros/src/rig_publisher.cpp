@@ -110,7 +110,9 @@ std::optional<WristCommand> RigPublisher::LatestCommand() const {
   return impl_->command;
 }
 
-bool RigPublisher::enable_requested() const { return impl_->enable; }
+bool RigPublisher::enable_requested() const {
+  return impl_->enable;
+}
 
 int RigPublisher::subscribers_to_images() const {
   return static_cast<int>(impl_->rgb.getNumSubscribers());

@@ -15,8 +15,8 @@
 #include "decant/base/error.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
-#include "image_conversions.h"
 #include "decant/ros/ros_backend.h"
+#include "image_conversions.h"
 
 namespace decant::ros_backend {
 namespace {
@@ -55,8 +55,8 @@ sensors::RigDescription LoadRig(const std::string& file, const std::string& para
     throw InputError("rig (" + where + "): not JSON: " + e.what());
   }
   const auto meta = dataset::SequenceMeta::FromJson(j, where);
-  return dataset::RigOf(meta, file.empty() ? std::filesystem::path(".")
-                                           : std::filesystem::path(file).parent_path());
+  return dataset::RigOf(
+      meta, file.empty() ? std::filesystem::path(".") : std::filesystem::path(file).parent_path());
 }
 
 class RosFrameSource final : public sensors::FrameSource {
@@ -68,8 +68,8 @@ class RosFrameSource final : public sensors::FrameSource {
     rgb_.subscribe(nh, t.rgb, 3, ros::TransportHints().tcpNoDelay());
     depth_.subscribe(nh, t.depth, 3, ros::TransportHints().tcpNoDelay());
     thermal_.subscribe(nh, t.thermal, 3, ros::TransportHints().tcpNoDelay());
-    sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_,
-                                                                    thermal_);
+    sync_ =
+        std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_, thermal_);
     sync_->registerCallback(&RosFrameSource::OnImages, this);
     joints_ = nh.subscribe(t.joint_states, 10, &RosFrameSource::OnJoints, this);
     scale_ = nh.subscribe(t.scale, 10, &RosFrameSource::OnScale, this);
@@ -83,7 +83,8 @@ class RosFrameSource final : public sensors::FrameSource {
  protected:
   std::optional<sensors::Frame> DoNext(double timeout_s) override {
     std::unique_lock lock(mutex_);
-    ready_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return !queue_.empty(); });
+    ready_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                    [&] { return !queue_.empty(); });
     if (queue_.empty()) return std::nullopt;
     sensors::Frame f = std::move(queue_.front());
     queue_.pop_front();

@@ -8,8 +8,8 @@
 #include "baxter_core_msgs/AssemblyState.h"
 #include "baxter_core_msgs/JointCommand.h"
 #include "decant/base/error.h"
-#include "image_conversions.h"
 #include "decant/ros/ros_backend.h"
+#include "image_conversions.h"
 
 namespace decant::ros_backend {
 namespace {
@@ -17,7 +17,9 @@ std::mutex g_mutex;
 std::unique_ptr<ros::AsyncSpinner> g_spinner;
 }  // namespace
 
-double RosClock::Now() const { return ros::Time::now().toSec(); }
+double RosClock::Now() const {
+  return ros::Time::now().toSec();
+}
 
 void InitRos(const std::string& node_name, double timeout_s) {
   std::lock_guard lock(g_mutex);
@@ -28,7 +30,8 @@ void InitRos(const std::string& node_name, double timeout_s) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (!ros::master::check()) {
     if (std::chrono::steady_clock::now() > deadline) {
-      throw InputError("ROS: no master at " + ros::master::getURI() + " (is roscore running? "
+      throw InputError("ROS: no master at " + ros::master::getURI() +
+                       " (is roscore running? "
                        "set ROS_MASTER_URI)");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -63,8 +66,7 @@ cv::Mat ToMat(const sensor_msgs::Image& m) {
     type = CV_16UC1;
     bytes = 2;
   } else {
-    throw InputError("image: encoding '" + m.encoding +
-                     "'; expected bgr8, rgb8, 16UC1 or mono16");
+    throw InputError("image: encoding '" + m.encoding + "'; expected bgr8, rgb8, 16UC1 or mono16");
   }
   if (m.step < m.width * bytes || m.data.size() < static_cast<std::size_t>(m.step) * m.height)
     throw InputError("image: " + std::to_string(m.data.size()) + " bytes for " +
@@ -76,7 +78,8 @@ cv::Mat ToMat(const sensor_msgs::Image& m) {
   if (m.encoding == "rgb8") {
     for (int y = 0; y < out.rows; ++y) {
       auto* p = out.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < out.cols; ++x) std::swap(p[x][0], p[x][2]);
+      for (int x = 0; x < out.cols; ++x)
+        std::swap(p[x][0], p[x][2]);
     }
   }
   return out;

@@ -13,8 +13,8 @@ void ClosedLoopOptions::Validate() const {
   engine.Validate();
   if (!target || !source) throw InputError("pour: a target and a source container are required");
   if (!(initial_ml > 0.0 && initial_ml <= source->cavity().capacity_ml())) {
-    throw InputError("--initial-ml " + std::to_string(initial_ml) + ": expected 0 < initial <= " +
-                     std::to_string(source->cavity().capacity_ml()) +
+    throw InputError("--initial-ml " + std::to_string(initial_ml) +
+                     ": expected 0 < initial <= " + std::to_string(source->cavity().capacity_ml()) +
                      " ml (the source cup's capacity)");
   }
   if (!(target_ml > 0.0 && target_ml < initial_ml)) {

@@ -47,8 +47,8 @@ class SimBackend::Robot final : public robot::RobotInterface {
   std::optional<robot::JointState> Wrist() const override {
     std::lock_guard lock(mutex_);
     if (Silent()) return last_state_;
-    last_state_ = robot::JointState{world_.wrist_angle_rad(), world_.wrist_velocity_rad_s(),
-                                    clock_.Now()};
+    last_state_ =
+        robot::JointState{world_.wrist_angle_rad(), world_.wrist_velocity_rad_s(), clock_.Now()};
     return last_state_;
   }
   robot::RobotState State() const override {
@@ -92,7 +92,8 @@ class SimBackend::Robot final : public robot::RobotInterface {
   bool Silent() const {
     const auto& f = options_.faults;
     const double t = world_.time_s();
-    return f.robot_silent_s && t >= *f.robot_silent_s && t < *f.robot_silent_s + f.robot_silent_for_s;
+    return f.robot_silent_s && t >= *f.robot_silent_s &&
+           t < *f.robot_silent_s + f.robot_silent_for_s;
   }
 
   World& world_;
@@ -107,7 +108,10 @@ class SimBackend::Robot final : public robot::RobotInterface {
 class SimBackend::Source final : public sensors::FrameSource {
  public:
   Source(World& world, const SimBackendOptions& options, Robot*& robot)
-      : world_(world), options_(options), robot_(robot), clock_(world, options.real_time),
+      : world_(world),
+        options_(options),
+        robot_(robot),
+        clock_(world, options.real_time),
         rig_(DescribeRig(world)) {}
 
   const sensors::RigDescription& rig() const override { return rig_; }
@@ -120,8 +124,10 @@ class SimBackend::Source final : public sensors::FrameSource {
     if (started_) {
       if (stop && world_.time_s() >= *stop) {
         // The cameras are silent; the world (and the wrist) go on for the time waited.
-        const int steps = std::max(1, static_cast<int>(std::ceil(timeout_s / world_.frame_period_s())));
-        for (int i = 0; i < steps; ++i) Step();
+        const int steps =
+            std::max(1, static_cast<int>(std::ceil(timeout_s / world_.frame_period_s())));
+        for (int i = 0; i < steps; ++i)
+          Step();
         return std::nullopt;
       }
       Step();
@@ -162,7 +168,11 @@ SimBackend::SimBackend(std::unique_ptr<World> world, const SimBackendOptions& op
 
 SimBackend::~SimBackend() = default;
 
-sensors::FrameSource& SimBackend::frames() { return *source_; }
-robot::RobotInterface& SimBackend::robot() { return *robot_; }
+sensors::FrameSource& SimBackend::frames() {
+  return *source_;
+}
+robot::RobotInterface& SimBackend::robot() {
+  return *robot_;
+}
 
 }  // namespace decant::sim

@@ -120,9 +120,11 @@ TEST(PourController, PredictiveStopsEarlierByWhatIsStillToCome) {
     estimate_at_stop[k] = -1;
     for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
       const auto out = plant.Step(*c, 150.0);
-      if (out.phase == Phase::kReturning && estimate_at_stop[k] < 0) estimate_at_stop[k] = plant.seen;
+      if (out.phase == Phase::kReturning && estimate_at_stop[k] < 0)
+        estimate_at_stop[k] = plant.seen;
     }
-    for (int i = 0; i < 60; ++i) plant.Step(*c, 150.0);  // what was on its way arrives
+    for (int i = 0; i < 60; ++i)
+      plant.Step(*c, 150.0);  // what was on its way arrives
     final_error[k] = plant.poured - 150.0;
     ++k;
   }

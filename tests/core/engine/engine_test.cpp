@@ -43,7 +43,8 @@ std::vector<std::vector<std::string>> ReadCsv(const fs::path& file) {
     std::vector<std::string> row;
     std::stringstream ss(line);
     std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(cell);
+    while (std::getline(ss, cell, ','))
+      row.push_back(cell);
     rows.push_back(row);
   }
   return rows;
@@ -147,8 +148,7 @@ TEST(Engine, RefusesAPourItCannotMake) {
                     "target container");
   request->container = std::make_shared<geometry::Container>(BuiltinContainer("tan_mug"));
   request->target_ml = 5000.0;
-  EXPECT_THROW_WITH(engine.Post({Command::Type::kStartPour, request, 0.0}), InputError,
-                    "capacity");
+  EXPECT_THROW_WITH(engine.Post({Command::Type::kStartPour, request, 0.0}), InputError, "capacity");
   EngineOptions bad;
   bad.controller = "bang-bang";
   EXPECT_THROW_WITH(Engine(backend.frames(), backend.robot(), bad), InputError, "bang-bang");

@@ -26,16 +26,16 @@ enum class Phase { kPreTilt, kPouring, kReturning, kDone };
 const char* ToString(Phase phase);
 
 struct ControllerOptions {
-  double pre_tilt_rad = 75.0 * M_PI / 180.0;       // (0, pi/2]
+  double pre_tilt_rad = 75.0 * M_PI / 180.0;          // (0, pi/2]
   double pre_tilt_speed_rad_s = 30.0 * M_PI / 180.0;  // (0, 4]
-  double kp = 0.01 * M_PI / 180.0;  // rad/s per ml of error; >= 0
-  double kd = 0.2 * M_PI / 180.0;   // rad/s per ml/s of error rate; >= 0
-  double ki = 0.0;                  // rad/s per ml*s; >= 0 (the paper: 0)
+  double kp = 0.01 * M_PI / 180.0;                    // rad/s per ml of error; >= 0
+  double kd = 0.2 * M_PI / 180.0;                     // rad/s per ml/s of error rate; >= 0
+  double ki = 0.0;                                    // rad/s per ml*s; >= 0 (the paper: 0)
   // The time unit of the derivative term: the paper gives no unit, and its controller ran once per
   // 30 Hz frame. Per frame (1/30 s, the default) the error's change from one frame to the next is
   // what kd multiplies. Per second (1.0) the PD law settles at a pour rate of (kp / kd) * error =
   // 0.05/s * error, a 20 s time constant, which cannot pour 100-300 ml within the 25 s limit.
-  double derivative_unit_s = 1.0 / 30.0;  // (0, 10]
+  double derivative_unit_s = 1.0 / 30.0;              // (0, 10]
   double max_pour_speed_rad_s = 15.0 * M_PI / 180.0;  // |PD output| limit; (0, 4]
   double max_tilt_rad = 130.0 * M_PI / 180.0;         // never tilt further; (pre_tilt, pi]
   double return_speed_rad_s = 60.0 * M_PI / 180.0;    // (0, 4]
@@ -57,7 +57,7 @@ struct ControllerInput {
 struct ControllerOutput {
   double tilt_velocity_rad_s = 0.0;  // the command
   Phase phase = Phase::kPreTilt;
-  double error_ml = 0.0;           // what the PD law saw
+  double error_ml = 0.0;            // what the PD law saw
   double estimate_rate_ml_s = 0.0;  // filtered d(estimate)/dt
   double predicted_ml = 0.0;        // what the target will hold if the pour stopped now
   std::string stop_reason;          // set from the moment it starts returning

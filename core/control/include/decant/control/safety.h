@@ -13,8 +13,8 @@
 namespace decant::control {
 
 struct SafetyOptions {
-  double frame_timeout_s = 0.5;   // no camera frame for this long stops the pour; (0, 10]
-  double max_spread_ml = 60.0;    // an estimate spread (half the 25-75 % range) above; > 0
+  double frame_timeout_s = 0.5;     // no camera frame for this long stops the pour; (0, 10]
+  double max_spread_ml = 60.0;      // an estimate spread (half the 25-75 % range) above; > 0
   double joint_lower_rad = -3.059;  // Baxter's right_w2
   double joint_upper_rad = 3.059;
   double joint_margin_rad = 0.05;           // stay this far inside the limits; >= 0

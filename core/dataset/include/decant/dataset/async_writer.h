@@ -78,5 +78,4 @@ class AsyncSequenceWriter {
   std::thread thread_;
 };
 
-
 }  // namespace decant::dataset

@@ -49,11 +49,11 @@ struct EngineOptions {
   std::filesystem::path transition;  // a learned transition model; empty: the default
   perception::ThermalLabelOptions labels;
   perception::LocatorOptions locator;
-  double wrist_upright_rad = 0.0;  // the wrist joint angle at which the source cup is upright
-  double frame_wait_s = 0.1;       // one iteration waits this long for a frame; (0, 1]
-  int max_skipped_frames = 15;     // unusable observations in a row that lose the estimate; >= 1
-  double settle_s = 1.5;           // recording goes on this long after upright; [0, 10]
-  int png_compression = 1;         // for recordings, 0..9
+  double wrist_upright_rad = 0.0;     // the wrist joint angle at which the source cup is upright
+  double frame_wait_s = 0.1;          // one iteration waits this long for a frame; (0, 1]
+  int max_skipped_frames = 15;        // unusable observations in a row that lose the estimate; >= 1
+  double settle_s = 1.5;              // recording goes on this long after upright; [0, 10]
+  int png_compression = 1;            // for recordings, 0..9
   std::size_t max_record_queue = 90;  // frames waiting for the disk before the loop waits
 
   void Validate() const;  // throws InputError naming the field
@@ -92,7 +92,7 @@ struct StageTimes {
 };
 
 struct PourOutcome {
-  std::string stop_reason;  // "target reached", "time limit", or what the supervisor said
+  std::string stop_reason;   // "target reached", "time limit", or what the supervisor said
   bool safety_stop = false;  // the supervisor, not the controller, ended it
   double duration_s = 0.0;   // from the start of the pour to upright
   double max_tilt_rad = 0.0;
@@ -117,12 +117,12 @@ struct Snapshot {
   estimation::Estimate estimate;
   std::vector<double> posterior;  // over the bins; empty when not pouring
   estimation::VolumeBins bins;
-  cv::Mat rgb;                // the frame's, BGR
-  cv::Mat thermal;            // raw counts
-  cv::Mat labels;             // liquid detections in RGB pixels, CV_8UC1
-  cv::Mat regions;            // the located container, as LocateResult::regions
+  cv::Mat rgb;      // the frame's, BGR
+  cv::Mat thermal;  // raw counts
+  cv::Mat labels;   // liquid detections in RGB pixels, CV_8UC1
+  cv::Mat regions;  // the located container, as LocateResult::regions
   StageTimes stages;
-  std::string message;        // the latest notable event, for a status line
+  std::string message;  // the latest notable event, for a status line
   int pours_finished = 0;
   std::optional<PourOutcome> last_outcome;
 };

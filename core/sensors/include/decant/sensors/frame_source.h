@@ -26,7 +26,7 @@ struct RigDescription {
   ThermalScale thermal_scale;
   double frame_rate_hz = 30.0;
   double depth_unit_m = 0.001;
-  std::string calibration;  // a thermal-to-RGB YAML, or empty for the cameras' geometry
+  std::string calibration;       // a thermal-to-RGB YAML, or empty for the cameras' geometry
   std::string source = "robot";  // "sim" or "robot", as recorded in sequences
   // For recordings of the simulator only: what evaluation may read, never the estimator.
   nlohmann::json truth = nlohmann::json::object();

@@ -36,9 +36,9 @@ struct ClosedLoopOptions {
 
 struct ClosedLoopResult {
   engine::PourOutcome outcome;
-  double actual_ml = 0.0;   // in the target at the end, from the recording's truth
+  double actual_ml = 0.0;  // in the target at the end, from the recording's truth
   double spilled_ml = 0.0;
-  double error_ml = 0.0;    // actual - target
+  double error_ml = 0.0;  // actual - target
   double seconds_wall = 0.0;
   double final_tilt_rad = 0.0;  // the simulated cup's, at the end (for tests)
 };

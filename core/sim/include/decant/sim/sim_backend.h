@@ -22,9 +22,9 @@
 namespace decant::sim {
 
 struct SimFaults {
-  std::optional<double> frames_stop_s;      // no frames from this time on
-  std::optional<double> robot_silent_s;     // the robot stops answering at this time ...
-  double robot_silent_for_s = 1.0;          // ... for this long
+  std::optional<double> frames_stop_s;   // no frames from this time on
+  std::optional<double> robot_silent_s;  // the robot stops answering at this time ...
+  double robot_silent_for_s = 1.0;       // ... for this long
 };
 
 struct SimBackendOptions {
