@@ -25,6 +25,7 @@
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #ifdef DECANT_HAVE_ROS
+#include "decant/ros/bag_io.h"
 #include "decant/ros/ros_backend.h"
 #endif
 
@@ -515,9 +516,68 @@ Output RunRosPour(const PourArgs&) {
 }
 #endif
 
+void AddBagCommands(CLI::App& app) {
+  struct Args {
+    std::string in, out, rig;
+    double tolerance_s = 0.02;
+    bool overwrite = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* imp =
+      app.add_subcommand("import-bag", "Turn a rosbag of the rig's topics into a sequence");
+  imp->add_option("BAG", a->in, "The bag")->required();
+  imp->add_option("--out", a->out, "Sequence directory to write")->required();
+  imp->add_option("--rig", a->rig,
+                  "The rig's cameras as a meta.json (default: the bag's /decant/rig)");
+  imp->add_option("--sync-tolerance-s", a->tolerance_s, "Largest stamp gap within one frame")
+      ->capture_default_str();
+  imp->add_flag("--overwrite", a->overwrite, "Replace an existing sequence in --out");
+  Bind(imp, [a]() {
+#ifdef DECANT_HAVE_ROS
+    ros_backend::BagImportOptions o;
+    o.rig_file = a->rig;
+    o.sync_tolerance_s = a->tolerance_s;
+    o.overwrite = a->overwrite;
+    ProgressBar bar("importing");
+    o.progress = [&bar](int done, int total) { bar.Update(done, total); };
+    const auto r = ros_backend::ImportBag(a->in, a->out, o);
+    bar.Finish();
+    Output out;
+    out.json = {{"frames", r.frames},
+                {"unmatched", r.unmatched},
+                {"duration_s", r.duration_s},
+                {"sequence", a->out}};
+    out.text = "imported " + std::to_string(r.frames) + " frames (" + std::to_string(r.unmatched) +
+               " RGB images without a match) into " + a->out + "\n";
+    return out;
+#else
+    throw InputError("import-bag: this decant-cli was built without ROS");
+    return Output{};
+#endif
+  });
+  auto b = std::make_shared<Args>();
+  CLI::App* exp =
+      app.add_subcommand("export-bag", "Write a sequence to a rosbag on the rig's topics");
+  exp->add_option("SEQ", b->in, "The sequence")->required();
+  exp->add_option("--out", b->out, "The bag to write")->required();
+  Bind(exp, [b]() {
+#ifdef DECANT_HAVE_ROS
+    ros_backend::ExportBag(b->in, b->out);
+    Output out;
+    out.json = {{"bag", b->out}};
+    out.text = "wrote " + b->out + "\n";
+    return out;
+#else
+    throw InputError("export-bag: this decant-cli was built without ROS");
+    return Output{};
+#endif
+  });
+}
+
 }  // namespace
 
 void AddPourCommand(CLI::App& app) {
+  AddBagCommands(app);
   AddPour(app);
   CLI::App* bench = app.add_subcommand("bench", "Closed-loop accuracy and engine latency");
   bench->require_subcommand(1);

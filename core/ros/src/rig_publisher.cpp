@@ -8,6 +8,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/String.h>
 
 #include "baxter_core_msgs/AssemblyState.h"
 #include "baxter_core_msgs/JointCommand.h"
@@ -17,7 +18,7 @@ namespace decant::ros_backend {
 
 struct RigPublisher::Impl {
   std::string joint;
-  ros::Publisher clock, rgb, depth, thermal, joints, state, scale;
+  ros::Publisher clock, rgb, depth, thermal, joints, state, scale, rig;
   ros::Subscriber command_sub, enable_sub;
   mutable std::mutex mutex;
   std::optional<WristCommand> command;
@@ -50,6 +51,11 @@ RigPublisher::RigPublisher(const RosTopics& t, const std::string& rig_json, bool
   impl_->joints = nh.advertise<sensor_msgs::JointState>(t.joint_states, 10);
   impl_->state = nh.advertise<baxter_core_msgs::AssemblyState>("/robot/state", 10, true);
   impl_->scale = nh.advertise<std_msgs::Float64>(t.scale, 10);
+  // Latched, so that a `rosbag record` of the rig's topics describes its own cameras.
+  impl_->rig = nh.advertise<std_msgs::String>(t.rig_param, 1, true);
+  std_msgs::String text;
+  text.data = rig_json;
+  impl_->rig.publish(text);
   impl_->command_sub = nh.subscribe("/robot/limb/right/joint_command", 10, &Impl::OnCommand,
                                     impl_.get(), ros::TransportHints().tcpNoDelay());
   impl_->enable_sub = nh.subscribe("/robot/set_super_enable", 10, &Impl::OnEnable, impl_.get());
