@@ -9,11 +9,14 @@ add_library(decant_ui STATIC
   widgets/fill_curve_chart.cpp
   panels/containers_panel.cpp
   panels/sequence_panel.cpp
+  panels/pour_panel.cpp
+  workers/sim_pour_worker.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)
 target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
-  PUBLIC Qt6::Widgets Qt6::Charts decant::geometry decant::dataset opencv_core
+  PUBLIC Qt6::Widgets Qt6::Charts decant::geometry decant::dataset decant::engine opencv_core
+  PRIVATE decant::sim
   PRIVATE opencv_imgproc opencv_imgcodecs
   decant::options)

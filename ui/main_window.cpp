@@ -10,6 +10,7 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "ui/panels/containers_panel.h"
+#include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
 
 #include <QFileDialog>
@@ -19,12 +20,15 @@ namespace decant::ui {
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
       tabs_(new QTabWidget(this)),
+      pour_(new PourPanel(this)),
       containers_(new ContainersPanel(this)),
       sequence_(new SequencePanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
+  tabs_->addTab(pour_, tr("Pour"));
+  pour_->setObjectName(QStringLiteral("pour"));
   tabs_->addTab(containers_, tr("Containers"));
-  tabs_->widget(0)->setObjectName(QStringLiteral("containers"));
+  containers_->setObjectName(QStringLiteral("containers"));
   tabs_->addTab(sequence_, tr("Sequence"));
   sequence_->setObjectName(QStringLiteral("sequence"));
   setCentralWidget(tabs_);
@@ -41,7 +45,10 @@ MainWindow::MainWindow(QWidget* parent)
   connect(quit, &QAction::triggered, this, &QWidget::close);
 
   LoadContainers();
-  resize(1100, 640);
+  connect(pour_, &PourPanel::pourFinished, this, [this](const QString& reason) {
+    statusBar()->showMessage(tr("Pour finished: %1").arg(reason));
+  });
+  resize(1280, 760);
 }
 
 void MainWindow::LoadContainers() {
@@ -59,6 +66,7 @@ void MainWindow::LoadContainers() {
     error = QString::fromStdString(e.what());
   }
   const int count = static_cast<int>(containers.size());
+  pour_->SetContainers(containers);
   containers_->SetContainers(std::move(containers), error.trimmed());
   statusBar()->showMessage(tr("%n container(s) loaded", nullptr, count));
 }

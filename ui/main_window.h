@@ -8,6 +8,7 @@ class QTabWidget;
 namespace decant::ui {
 
 class ContainersPanel;
+class PourPanel;
 class SequencePanel;
 
 class MainWindow : public QMainWindow {
@@ -21,6 +22,7 @@ class MainWindow : public QMainWindow {
   QStringList panelNames() const;
   ContainersPanel* containersPanel() const { return containers_; }
   SequencePanel* sequencePanel() const { return sequence_; }
+  PourPanel* pourPanel() const { return pour_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
 
@@ -28,6 +30,7 @@ class MainWindow : public QMainWindow {
   void LoadContainers();
 
   QTabWidget* tabs_;
+  PourPanel* pour_;
   ContainersPanel* containers_;
   SequencePanel* sequence_;
 };

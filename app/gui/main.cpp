@@ -2,15 +2,22 @@
 //
 //   decant                              opens the main window
 //   decant --sequence DIR [--frame N]  opens a recorded sequence
+//   decant --pour --container ID --target-ml T --initial-ml I [--seed N]
+//                                       pours in closed loop in the simulator, live
 //   decant --screenshot FILE.png [--panel NAME] [--sequence DIR --frame N]
 //                                       renders the window offscreen to FILE.png and exits
+//   decant --screenshot FILE.png --pour ... --after-frames N
+//                                       the live pour view once N frames have been shown
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QLabel>
 #include <QPixmap>
 #include <QTimer>
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
 
 int main(int argc, char** argv) {
@@ -43,6 +50,26 @@ int main(int argc, char** argv) {
   const QCommandLineOption frame(QStringLiteral("frame"),
                                  QStringLiteral("Frame of --sequence to show."),
                                  QStringLiteral("index"), QStringLiteral("0"));
+  const QCommandLineOption pour(QStringLiteral("pour"),
+                                QStringLiteral("Start a simulated closed-loop pour at once."));
+  const QCommandLineOption container(QStringLiteral("container"),
+                                     QStringLiteral("Target container of --pour."),
+                                     QStringLiteral("id"), QStringLiteral("tan_mug"));
+  const QCommandLineOption target(QStringLiteral("target-ml"),
+                                  QStringLiteral("Amount --pour pours."), QStringLiteral("ml"),
+                                  QStringLiteral("150"));
+  const QCommandLineOption initial(QStringLiteral("initial-ml"),
+                                   QStringLiteral("In the source for --pour."),
+                                   QStringLiteral("ml"), QStringLiteral("350"));
+  const QCommandLineOption after(QStringLiteral("after-frames"),
+                                 QStringLiteral("With --screenshot and --pour: shoot after this "
+                                                "many frames of the pour."),
+                                 QStringLiteral("n"), QStringLiteral("150"));
+  parser.addOption(pour);
+  parser.addOption(container);
+  parser.addOption(target);
+  parser.addOption(initial);
+  parser.addOption(after);
   parser.addOption(shot);
   parser.addOption(panel);
   parser.addOption(sequence);
@@ -63,6 +90,28 @@ int main(int argc, char** argv) {
       if (parser.isSet(shot)) return 3;
     }
     window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
+  }
+  if (parser.isSet(pour)) {
+    window.ShowPanel(QStringLiteral("pour"));
+    auto* p = window.pourPanel();
+    if (!p->SelectContainer(parser.value(container))) {
+      std::fprintf(stderr, "decant: no container '%s'\n", qPrintable(parser.value(container)));
+      return 3;
+    }
+    p->SetInitialMl(parser.value(initial).toDouble());
+    p->SetTargetMl(parser.value(target).toDouble());
+    if (!p->StartPour()) {
+      std::fprintf(stderr, "decant: %s\n", qPrintable(p->status()->text()));
+      return 3;
+    }
+    if (parser.isSet(shot)) {
+      // Wait (with the event loop running) for the pour to show enough frames, or to end.
+      const int frames = parser.value(after).toInt();
+      QElapsedTimer clock;
+      clock.start();
+      while (p->pouring() && p->framesShown() < frames && clock.elapsed() < 300000)
+        QApplication::processEvents(QEventLoop::AllEvents, 50);
+    }
   }
   if (parser.isSet(shot)) {
     const QString file = parser.value(shot);

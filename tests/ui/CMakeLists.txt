@@ -12,9 +12,18 @@ decant_gui_test(main_window_test main_window_test.cpp)
 decant_gui_test(containers_panel_test containers_panel_test.cpp)
 decant_gui_test(sequence_panel_test sequence_panel_test.cpp)
 target_link_libraries(sequence_panel_test PRIVATE decant::sim)
+decant_gui_test(pour_panel_test pour_panel_test.cpp)
 
 # The application itself, offscreen: the screenshot path a user runs.
 add_test(NAME decant_screenshot
   COMMAND decant --screenshot ${PROJECT_BINARY_DIR}/test-output/decant-containers.png --panel containers)
 set_tests_properties(decant_screenshot PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen"
   PASS_REGULAR_EXPRESSION "decant-containers.png")
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/test-output)
+# The live pour view, offscreen, a few seconds into a closed-loop pour.
+add_test(NAME decant_pour_screenshot
+  COMMAND decant --screenshot ${PROJECT_BINARY_DIR}/test-output/decant-pour.png --pour
+          --container tan_mug --target-ml 150 --initial-ml 350 --after-frames 60
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/test-output)
+set_tests_properties(decant_pour_screenshot PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen"
+  PASS_REGULAR_EXPRESSION "decant-pour.png")

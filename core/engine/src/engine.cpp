@@ -148,6 +148,7 @@ struct Pour {
   cv::Mat last_labels;
   control::ControllerOutput last_output;
   double last_tilt = 0.0;
+  double pour_time_s = 0.0;
 
   ~Pour() {
     if (control_csv) std::fclose(control_csv);
@@ -391,6 +392,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (frame->scale_ml) p.last_scale_ml = frame->scale_ml;
   }
   // Kept for Publish.
+  p.pour_time_s = now - p.start_s;
   p.last_output = out;
   p.last_tilt = tilt;
   if (out.phase == control::Phase::kDone) {
@@ -557,6 +559,7 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
     s->control = pour->controller ? pour->last_output : out;
     s->tilt_rad = pour->controller ? pour->last_tilt : tilt;
     s->target_ml = pour->target_ml;
+    s->pour_time_s = pour->pour_time_s;
     s->estimate = pour->estimate;
     if (pour->estimator) s->posterior = pour->estimator->posterior();
     s->regions = pour->located.regions;
@@ -564,6 +567,7 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
   } else {
     s->control = out;
     s->tilt_rad = tilt;
+    s->pour_time_s = 0.0;
     s->posterior.clear();
     s->labels = cv::Mat();
   }

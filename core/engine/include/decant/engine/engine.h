@@ -109,6 +109,7 @@ struct PourOutcome {
 struct Snapshot {
   int frame_index = -1;  // of the frame source; -1 before the first
   double time_s = 0.0;
+  double pour_time_s = 0.0;  // since the pour started (0 when idle)
   EngineState state = EngineState::kIdle;
   control::ControllerOutput control;
   double target_ml = 0.0;

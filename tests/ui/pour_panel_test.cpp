@@ -1,0 +1,73 @@
+// The live pour view drives a real closed-loop pour in the simulator: the posterior histogram
+// fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
+// request the engine refuses is reported instead of started.
+#include <QLabel>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QtTest>
+#include <filesystem>
+
+#include "decant/geometry/container.h"
+#include "support/test_support.h"
+#include "ui/panels/pour_panel.h"
+
+using namespace decant;
+
+class PourPanelTest : public QObject {
+  Q_OBJECT
+
+ private:
+  static std::vector<geometry::Container> Load() {
+    std::vector<geometry::Container> containers;
+    for (auto& d : geometry::ReadContainerCatalog(decant::testing::ResourceDir() / "containers"))
+      containers.emplace_back(std::move(d));
+    return containers;
+  }
+
+ private Q_SLOTS:
+  void pourShowsThePosteriorTakesATargetChangeAndStops() {
+    decant::testing::TempDir tmp;
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(tmp.path());  // the panel records under ./pours
+    ui::PourPanel panel;
+    panel.resize(1200, 700);
+    panel.show();
+    panel.SetContainers(Load());
+    QVERIFY(panel.SelectContainer(QStringLiteral("small_bowl")));
+    QVERIFY(!panel.SelectContainer(QStringLiteral("source_cup")));  // not a target
+    panel.SetInitialMl(350);
+    panel.SetTargetMl(250);
+    QSignalSpy finished(&panel, &ui::PourPanel::pourFinished);
+    QVERIFY(panel.StartPour());
+    QVERIFY(panel.pouring());
+    QTRY_VERIFY_WITH_TIMEOUT(panel.framesShown() >= 20, 120000);
+    QCOMPARE(panel.histogramBins(), 20);
+    QVERIFY(std::abs(panel.histogramMass() - 1.0) < 1e-6);
+    panel.targetSlider()->setValue(200);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.status()->text().contains(QStringLiteral("target 200")), 60000);
+    panel.Stop();
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 120000);
+    QCOMPARE(panel.lastStopReason(), QStringLiteral("operator stop"));
+    QVERIFY(!panel.pouring());
+    // The pour was recorded.
+    bool recorded = false;
+    for (const auto& e : std::filesystem::directory_iterator(tmp.path() / "pours"))
+      recorded = recorded || std::filesystem::exists(e.path() / "control.csv");
+    QVERIFY(recorded);
+    std::filesystem::current_path(cwd);
+  }
+
+  void refusesATargetAboveTheSource() {
+    ui::PourPanel panel;
+    panel.SetContainers(Load());
+    QVERIFY(panel.SelectContainer(QStringLiteral("tan_mug")));
+    panel.SetInitialMl(100);
+    panel.SetTargetMl(200);
+    QVERIFY(!panel.StartPour());
+    QVERIFY(panel.status()->text().contains(QStringLiteral("Cannot pour")));
+    QVERIFY(!panel.pouring());
+  }
+};
+
+QTEST_MAIN(PourPanelTest)
+#include "pour_panel_test.moc"

@@ -1,0 +1,341 @@
+#include "ui/panels/pour_panel.h"
+
+#include <QBarCategoryAxis>
+#include <QBarSeries>
+#include <QBarSet>
+#include <QChart>
+#include <QChartView>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineSeries>
+#include <QPushButton>
+#include <QSlider>
+#include <QSpinBox>
+#include <QVBoxLayout>
+#include <QValueAxis>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "ui/conversions.h"
+#include "ui/workers/sim_pour_worker.h"
+
+namespace decant::ui {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// RGB with the detections in cyan and the located container's inside outlined.
+cv::Mat Overlay(const cv::Mat& rgb, const cv::Mat& labels, const cv::Mat& regions) {
+  cv::Mat out = rgb.clone();
+  if (!labels.empty() && labels.size() == rgb.size()) {
+    cv::Mat mask;
+    if (labels.type() == CV_8UC1) {
+      mask = labels > 0;
+    } else {
+      mask = labels > 0.5;
+    }
+    cv::Mat tint(rgb.size(), CV_8UC3, cv::Scalar(255, 220, 0));
+    cv::Mat blended;
+    cv::addWeighted(rgb, 0.45, tint, 0.55, 0.0, blended);
+    blended.copyTo(out, mask);
+  }
+  if (!regions.empty() && regions.size() == rgb.size()) {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(regions == 255, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(out, contours, -1, cv::Scalar(0, 200, 255), 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+cv::Mat Heatmap(const cv::Mat& labels, cv::Size size) {
+  cv::Mat grey;
+  if (labels.empty()) {
+    grey = cv::Mat::zeros(size, CV_8UC1);
+  } else if (labels.type() == CV_8UC1) {
+    grey = labels;
+  } else {
+    labels.convertTo(grey, CV_8UC1, 255.0);
+  }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_INFERNO);
+  return colour;
+}
+
+QChartView* MakeChart(QChart* chart, QWidget* parent) {
+  chart->legend()->setAlignment(Qt::AlignBottom);
+  chart->setMargins(QMargins(4, 4, 4, 4));
+  auto* view = new QChartView(chart, parent);
+  view->setRenderHint(QPainter::Antialiasing);
+  view->setMinimumSize(320, 200);
+  return view;
+}
+
+}  // namespace
+
+PourPanel::PourPanel(QWidget* parent)
+    : QWidget(parent),
+      worker_(new SimPourWorker(this)),
+      container_(new QComboBox(this)),
+      initial_(new QDoubleSpinBox(this)),
+      target_(new QSlider(Qt::Horizontal, this)),
+      target_label_(new QLabel(this)),
+      seed_(new QSpinBox(this)),
+      controller_(new QComboBox(this)),
+      start_(new QPushButton(tr("Pour"), this)),
+      stop_(new QPushButton(tr("Stop"), this)),
+      estop_(new QPushButton(tr("Emergency stop"), this)),
+      rgb_(new QLabel(this)),
+      heatmap_(new QLabel(this)),
+      status_(new QLabel(this)) {
+  initial_->setRange(50.0, 1000.0);
+  initial_->setValue(350.0);
+  initial_->setSuffix(tr(" ml"));
+  target_->setRange(10, 400);
+  target_->setValue(150);
+  seed_->setRange(0, 1000000);
+  controller_->addItem(tr("paper (PD, stops at the target)"), QStringLiteral("paper"));
+  controller_->addItem(tr("predictive (accounts for what is in flight)"),
+                       QStringLiteral("predictive"));
+  estop_->setStyleSheet(QStringLiteral("QPushButton { background: #c62828; color: white; }"));
+  stop_->setEnabled(false);
+  estop_->setEnabled(false);
+  rgb_->setMinimumSize(320, 240);
+  heatmap_->setMinimumSize(320, 240);
+  rgb_->setAlignment(Qt::AlignCenter);
+  heatmap_->setAlignment(Qt::AlignCenter);
+  rgb_->setText(tr("Choose a container and press Pour."));
+  status_->setWordWrap(true);
+
+  auto* form = new QFormLayout;
+  form->addRow(tr("Target container"), container_);
+  form->addRow(tr("In the source"), initial_);
+  auto* target_row = new QHBoxLayout;
+  target_row->addWidget(target_, 1);
+  target_row->addWidget(target_label_);
+  form->addRow(tr("Pour"), target_row);
+  form->addRow(tr("Scene seed"), seed_);
+  form->addRow(tr("Controller"), controller_);
+  auto* buttons = new QHBoxLayout;
+  buttons->addWidget(start_);
+  buttons->addWidget(stop_);
+  buttons->addWidget(estop_);
+  auto* controls = new QVBoxLayout;
+  controls->addLayout(form);
+  controls->addLayout(buttons);
+  controls->addWidget(status_);
+  controls->addStretch(1);
+
+  // The posterior over the volume bins.
+  auto* bars = new QBarSeries;
+  posterior_ = new QBarSet(tr("P(volume)"));
+  bars->append(posterior_);
+  auto* posterior_chart = new QChart;
+  posterior_chart->addSeries(bars);
+  posterior_chart->setTitle(tr("Posterior over volume bins"));
+  bins_axis_ = new QBarCategoryAxis;
+  bins_axis_->setTitleText(tr("ml (bin centre)"));
+  bins_axis_->setLabelsAngle(-90);
+  QFont small = bins_axis_->labelsFont();
+  small.setPointSizeF(small.pointSizeF() * 0.75);
+  bins_axis_->setLabelsFont(small);
+  posterior_chart->addAxis(bins_axis_, Qt::AlignBottom);
+  bars->attachAxis(bins_axis_);
+  posterior_axis_ = new QValueAxis;
+  posterior_axis_->setRange(0.0, 1.0);
+  posterior_chart->addAxis(posterior_axis_, Qt::AlignLeft);
+  bars->attachAxis(posterior_axis_);
+  posterior_chart->legend()->hide();
+  // Estimate and target over time.
+  estimate_line_ = new QLineSeries;
+  estimate_line_->setName(tr("estimate"));
+  target_line_ = new QLineSeries;
+  target_line_->setName(tr("target"));
+  auto* volume_chart = new QChart;
+  volume_chart->addSeries(estimate_line_);
+  volume_chart->addSeries(target_line_);
+  volume_chart->setTitle(tr("Volume in the target"));
+  time_axis_ = new QValueAxis;
+  time_axis_->setTitleText(tr("time (s)"));
+  time_axis_->setRange(0.0, 25.0);
+  volume_axis_ = new QValueAxis;
+  volume_axis_->setTitleText(tr("ml"));
+  volume_axis_->setRange(0.0, 400.0);
+  volume_chart->addAxis(time_axis_, Qt::AlignBottom);
+  volume_chart->addAxis(volume_axis_, Qt::AlignLeft);
+  for (auto* s : {estimate_line_, target_line_}) {
+    s->attachAxis(time_axis_);
+    s->attachAxis(volume_axis_);
+  }
+
+  auto* grid = new QGridLayout(this);
+  grid->addLayout(controls, 0, 0, 2, 1);
+  grid->addWidget(rgb_, 0, 1);
+  grid->addWidget(heatmap_, 0, 2);
+  grid->addWidget(MakeChart(posterior_chart, this), 1, 1);
+  grid->addWidget(MakeChart(volume_chart, this), 1, 2);
+  grid->setColumnStretch(1, 1);
+  grid->setColumnStretch(2, 1);
+
+  connect(target_, &QSlider::valueChanged, this, [this](int v) {
+    target_label_->setText(FormatMl(v, 0));
+    if (worker_->running()) worker_->SetTarget(v);
+  });
+  target_label_->setText(FormatMl(target_->value(), 0));
+  connect(container_, &QComboBox::currentIndexChanged, this, [this] { UpdateTargetRange(); });
+  connect(start_, &QPushButton::clicked, this, [this] { StartPour(); });
+  connect(stop_, &QPushButton::clicked, this, &PourPanel::Stop);
+  connect(estop_, &QPushButton::clicked, this, &PourPanel::EmergencyStop);
+  connect(worker_, &SimPourWorker::updated, this, &PourPanel::Refresh);
+  connect(worker_, &SimPourWorker::finished, this, [this](const QString& reason) {
+    Refresh();
+    last_reason_ = reason;
+    start_->setEnabled(true);
+    stop_->setEnabled(false);
+    estop_->setEnabled(false);
+    Q_EMIT pourFinished(reason);
+  });
+}
+
+PourPanel::~PourPanel() = default;
+
+void PourPanel::SetContainers(std::vector<geometry::Container> containers) {
+  containers_.clear();
+  container_->clear();
+  for (auto& c : containers) {
+    if (c.definition().id == "source_cup") continue;  // the source, not a target
+    container_->addItem(ToQString(c.definition().name), ToQString(c.definition().id));
+    containers_.push_back(std::move(c));
+  }
+  UpdateTargetRange();
+}
+
+bool PourPanel::SelectContainer(const QString& id) {
+  const int i = container_->findData(id);
+  if (i < 0) return false;
+  container_->setCurrentIndex(i);
+  return true;
+}
+
+void PourPanel::SetTargetMl(double ml) {
+  target_->setValue(static_cast<int>(std::lround(ml)));
+}
+void PourPanel::SetInitialMl(double ml) {
+  initial_->setValue(ml);
+}
+bool PourPanel::pouring() const {
+  return worker_->running();
+}
+
+void PourPanel::UpdateTargetRange() {
+  const int i = container_->currentIndex();
+  if (i < 0 || i >= static_cast<int>(containers_.size())) return;
+  const double capacity = containers_[i].cavity().capacity_ml();
+  target_->setMaximum(static_cast<int>(std::min(capacity, 400.0)));
+}
+
+bool PourPanel::StartPour() {
+  const int i = container_->currentIndex();
+  if (i < 0 || i >= static_cast<int>(containers_.size())) {
+    status_->setText(tr("No target container."));
+    return false;
+  }
+  SimPourRequest r{containers_[i],
+                   initial_->value(),
+                   static_cast<double>(target_->value()),
+                   static_cast<std::uint64_t>(seed_->value()),
+                   controller_->currentData().toString(),
+                   QStringLiteral("pours/gui_") +
+                       QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss"))};
+  QString error;
+  if (!worker_->Start(r, &error)) {
+    status_->setText(tr("Cannot pour: %1").arg(error));
+    return false;
+  }
+  estimate_line_->clear();
+  target_line_->clear();
+  frames_shown_ = 0;
+  last_frame_ = -1;
+  last_reason_.clear();
+  start_->setEnabled(false);
+  stop_->setEnabled(true);
+  estop_->setEnabled(true);
+  status_->setText(tr("Recording to %1").arg(r.sequence));
+  return true;
+}
+
+void PourPanel::Stop() {
+  worker_->Stop();
+}
+void PourPanel::EmergencyStop() {
+  worker_->EmergencyStop();
+}
+
+int PourPanel::histogramBins() const {
+  return posterior_->count();
+}
+
+double PourPanel::histogramMass() const {
+  double sum = 0.0;
+  for (int i = 0; i < posterior_->count(); ++i)
+    sum += posterior_->at(i);
+  return sum;
+}
+
+void PourPanel::Refresh() {
+  const auto s = worker_->latest();
+  if (!s) return;
+  if (s->frame_index != last_frame_ && !s->rgb.empty()) {
+    last_frame_ = s->frame_index;
+    ++frames_shown_;
+    const QSize size = rgb_->size();
+    rgb_->setPixmap(QPixmap::fromImage(ToQImage(Overlay(s->rgb, s->labels, s->regions)))
+                        .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    heatmap_->setPixmap(QPixmap::fromImage(ToQImage(Heatmap(s->labels, s->rgb.size())))
+                            .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
+  }
+  if (!s->posterior.empty()) {
+    QList<qreal> values(s->posterior.begin(), s->posterior.end());
+    if (posterior_->count() != values.size()) {
+      posterior_->remove(0, posterior_->count());
+      posterior_->append(values);
+      QStringList categories;
+      for (int b = 0; b < values.size(); ++b)
+        categories << QString::number(s->bins.centre_ml(b), 'f', 0);
+      bins_axis_->setCategories(categories);
+    } else {
+      for (int i = 0; i < values.size(); ++i)
+        posterior_->replace(i, values[i]);
+    }
+  }
+  const double t = s->pour_time_s;
+  const bool fresh =
+      estimate_line_->count() == 0 || t > estimate_line_->at(estimate_line_->count() - 1).x();
+  if (s->state != engine::EngineState::kIdle && s->estimate.valid && fresh) {
+    estimate_line_->append(t, s->estimate.mean_ml);
+    target_line_->append(t, s->target_ml);
+    if (t > time_axis_->max()) time_axis_->setMax(std::ceil(t / 5.0) * 5.0);
+  }
+  QString text = tr("%1 · %2 · tilt %3° · estimate %4 ± %5 · target %6 · loop %7 ms")
+                     .arg(QString::fromLatin1(engine::ToString(s->state)),
+                          QString::fromLatin1(control::ToString(s->control.phase)))
+                     .arg(s->tilt_rad / kDeg, 0, 'f', 1)
+                     .arg(FormatMl(s->estimate.mean_ml, 0), FormatMl(s->estimate.spread_ml, 0),
+                          FormatMl(s->target_ml, 0))
+                     .arg(s->stages.total_ms, 0, 'f', 1);
+  if (s->last_outcome) {
+    text += QLatin1Char('\n') + tr("Last pour: %1 (%2 s, estimate %3)")
+                                    .arg(QString::fromStdString(s->last_outcome->stop_reason))
+                                    .arg(s->last_outcome->duration_s, 0, 'f', 1)
+                                    .arg(FormatMl(s->last_outcome->final_estimate_ml, 0));
+  }
+  if (!s->message.empty()) text += QLatin1Char('\n') + QString::fromStdString(s->message);
+  status_->setText(text);
+}
+
+}  // namespace decant::ui

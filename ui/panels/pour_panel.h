@@ -1,0 +1,88 @@
+// The live pour view: choose a container, what is in the source and the target, and pour in
+// closed loop in the simulator. Shows what the engine sees and thinks, as it happens: RGB with the
+// liquid detections over it and the located container's outline, the detection heatmap, the
+// posterior over volume bins (a histogram), and estimate against target over time. The target
+// slider may be moved during a pour; Stop turns the cup upright; Emergency stop halts the arm.
+#pragma once
+
+#include <QWidget>
+#include <memory>
+#include <vector>
+
+#include "decant/geometry/container.h"
+
+class QBarCategoryAxis;
+class QBarSet;
+class QChartView;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineSeries;
+class QPushButton;
+class QSlider;
+class QSpinBox;
+class QValueAxis;
+
+namespace decant::ui {
+
+class SimPourWorker;
+
+class PourPanel : public QWidget {
+  Q_OBJECT
+
+ public:
+  explicit PourPanel(QWidget* parent = nullptr);
+  ~PourPanel() override;
+
+  void SetContainers(std::vector<geometry::Container> containers);
+  // Starts a pour with the panel's settings; false with the reason in the status line.
+  bool StartPour();
+  bool SelectContainer(const QString& id);
+  void SetTargetMl(double ml);
+  void SetInitialMl(double ml);
+  bool pouring() const;
+  QLabel* status() const { return status_; }
+  QSlider* targetSlider() const { return target_; }
+  int histogramBins() const;
+  double histogramMass() const;  // sum of the shown posterior, 1 while pouring
+  int framesShown() const { return frames_shown_; }
+  QString lastStopReason() const { return last_reason_; }
+
+ public Q_SLOTS:
+  void Stop();
+  void EmergencyStop();
+
+ Q_SIGNALS:
+  void pourFinished(const QString& reason);
+
+ private:
+  void Refresh();
+  void UpdateTargetRange();
+
+  std::vector<geometry::Container> containers_;
+  SimPourWorker* worker_;
+  QComboBox* container_;
+  QDoubleSpinBox* initial_;
+  QSlider* target_;
+  QLabel* target_label_;
+  QSpinBox* seed_;
+  QComboBox* controller_;
+  QPushButton* start_;
+  QPushButton* stop_;
+  QPushButton* estop_;
+  QLabel* rgb_;
+  QLabel* heatmap_;
+  QLabel* status_;
+  QBarSet* posterior_;
+  QValueAxis* posterior_axis_;
+  QBarCategoryAxis* bins_axis_;
+  QLineSeries* estimate_line_;
+  QLineSeries* target_line_;
+  QValueAxis* time_axis_;
+  QValueAxis* volume_axis_;
+  int frames_shown_ = 0;
+  int last_frame_ = -1;
+  QString last_reason_;
+};
+
+}  // namespace decant::ui

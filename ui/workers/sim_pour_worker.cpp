@@ -1,0 +1,93 @@
+#include "ui/workers/sim_pour_worker.h"
+
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/sim/sim_backend.h"
+#include "decant/sim/world.h"
+
+namespace decant::ui {
+
+SimPourWorker::SimPourWorker(QObject* parent) : QObject(parent) {
+  timer_.setInterval(66);
+  connect(&timer_, &QTimer::timeout, this, &SimPourWorker::Poll);
+}
+
+SimPourWorker::~SimPourWorker() {
+  if (engine_) engine_->Stop();
+}
+
+bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
+  try {
+    if (engine_) {
+      engine_->Stop();
+      engine_.reset();
+    }
+    geometry::Container source = [] {
+      for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+        if (d.id == "source_cup") return geometry::Container(std::move(d));
+      }
+      throw InputError("no built-in source_cup container");
+    }();
+    if (!(r.target_ml > 0.0 && r.target_ml < r.initial_ml))
+      throw InputError("the target must be more than 0 and less than what is in the source");
+    auto world =
+        std::make_unique<sim::World>(sim::SimConfig{}, r.target, source, r.initial_ml, r.seed);
+    // Lock step: the simulation runs as fast as the loop, on its own clock.
+    backend_ = std::make_unique<sim::SimBackend>(std::move(world));
+    engine::EngineOptions options;
+    options.controller = r.controller.toStdString();
+    engine_ = std::make_unique<engine::Engine>(backend_->frames(), backend_->robot(), options);
+    auto request = std::make_shared<engine::PourRequest>();
+    request->container = std::make_shared<const geometry::Container>(r.target);
+    request->target_ml = r.target_ml;
+    request->initial_ml = r.initial_ml;
+    request->source_container_id = "source_cup";
+    request->sequence = r.sequence.toStdString();
+    request->overwrite = true;
+    request->seed = r.seed;
+    engine_->Post({engine::Command::Type::kStartPour, request, 0.0});
+    engine_->Start();
+    pours_seen_ = 0;
+    timer_.start();
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromStdString(e.what());
+    engine_.reset();
+    backend_.reset();
+    return false;
+  }
+}
+
+void SimPourWorker::SetTarget(double target_ml) {
+  if (engine_ && target_ml > 0.0)
+    engine_->Post({engine::Command::Type::kSetTarget, nullptr, target_ml});
+}
+
+void SimPourWorker::Stop() {
+  if (engine_) engine_->Post({engine::Command::Type::kStop, nullptr, 0.0});
+}
+
+void SimPourWorker::EmergencyStop() {
+  if (engine_) engine_->Post({engine::Command::Type::kEmergencyStop, nullptr, 0.0});
+}
+
+std::shared_ptr<const engine::Snapshot> SimPourWorker::latest() const {
+  return engine_ ? engine_->Latest() : last_;
+}
+
+void SimPourWorker::Poll() {
+  if (!engine_) return;
+  last_ = engine_->Latest();
+  Q_EMIT updated();
+  if (last_->pours_finished > pours_seen_) {
+    pours_seen_ = last_->pours_finished;
+    engine_->Stop();
+    timer_.stop();
+    engine_.reset();
+    backend_.reset();
+    Q_EMIT finished(last_->last_outcome ? QString::fromStdString(last_->last_outcome->stop_reason)
+                                        : QString());
+  }
+}
+
+}  // namespace decant::ui
