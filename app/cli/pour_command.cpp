@@ -97,6 +97,9 @@ struct PourArgs {
   EstimatorChoice e;
   double frames_stop_s = -1.0, robot_silent_s = -1.0;
   std::string rig;  // ros: the rig's cameras (a meta.json); default: the /decant/rig parameter
+  std::string rgb_topic = "/camera/rgb/image_raw",
+              depth_topic = "/camera/depth_registered/image_raw",
+              thermal_topic = "/thermal/image_raw";
   double ros_timeout_s = 120.0;
 };
 
@@ -131,6 +134,12 @@ void AddPour(CLI::App& app) {
                   "Simulated fault: the robot stops answering for 1 s from this time (s)");
   cmd->add_option("--rig", a->rig,
                   "ros: the rig's cameras as a meta.json (default: the /decant/rig parameter)");
+  cmd->add_option("--rgb-topic", a->rgb_topic, "ros: sensor_msgs/Image, bgr8 or rgb8")
+      ->capture_default_str();
+  cmd->add_option("--depth-topic", a->depth_topic, "ros: sensor_msgs/Image, 16UC1 millimetres")
+      ->capture_default_str();
+  cmd->add_option("--thermal-topic", a->thermal_topic, "ros: sensor_msgs/Image, mono16 counts")
+      ->capture_default_str();
   cmd->add_option("--ros-timeout-s", a->ros_timeout_s,
                   "ros: give up (and stop safely) after this many wall seconds")
       ->capture_default_str();
@@ -466,7 +475,11 @@ Output RunRosPour(const PourArgs& a) {
   ros_backend::InitRos("decant_pour");
   const ros_backend::RosClock clock;
   auto robot = ros_backend::MakeBaxterRobot(clock);
-  auto frames = ros_backend::MakeRosFrameSource(clock, a.rig);
+  ros_backend::RosTopics topics;
+  topics.rgb = a.rgb_topic;
+  topics.depth = a.depth_topic;
+  topics.thermal = a.thermal_topic;
+  auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
   eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
   engine::Engine engine(*frames, *robot, eo);
