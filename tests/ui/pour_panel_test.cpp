@@ -2,6 +2,7 @@
 // fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
 // request the engine refuses is reported instead of started.
 #include <QLabel>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QtTest>
@@ -54,6 +55,31 @@ class PourPanelTest : public QObject {
     for (const auto& e : std::filesystem::directory_iterator(tmp.path() / "pours"))
       recorded = recorded || std::filesystem::exists(e.path() / "control.csv");
     QVERIFY(recorded);
+    std::filesystem::current_path(cwd);
+  }
+
+  void escapeIsAnEmergencyStopThatReachesTheRobot() {
+    decant::testing::TempDir tmp;
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(tmp.path());
+    ui::PourPanel panel;
+    panel.show();
+    panel.SetContainers(Load());
+    QVERIFY(panel.SelectContainer(QStringLiteral("tan_mug")));
+    QVERIFY(panel.targetLabel()->text().contains(QStringLiteral("% full")));
+    QVERIFY(panel.emergencyStopButton()->isEnabled());  // always, even before a pour
+    panel.SetTargetMl(250);
+    QSignalSpy finished(&panel, &ui::PourPanel::pourFinished);
+    QVERIFY(panel.StartPour());
+    // Wait until the wrist is moving (the pre-tilt), then press Esc.
+    QTRY_VERIFY_WITH_TIMEOUT(panel.wristVelocity() && std::abs(*panel.wristVelocity()) > 0.1,
+                             120000);
+    QTest::keyClick(&panel, Qt::Key_Escape);
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
+    QCOMPARE(panel.lastStopReason(), QStringLiteral("emergency stop"));
+    // The simulated robot got the safe stop: its wrist comes to rest (within its servo lag).
+    QTRY_VERIFY_WITH_TIMEOUT(panel.wristVelocity() && std::abs(*panel.wristVelocity()) < 1e-3,
+                             5000);
     std::filesystem::current_path(cwd);
   }
 

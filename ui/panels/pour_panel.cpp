@@ -103,8 +103,11 @@ PourPanel::PourPanel(QWidget* parent)
   controller_->addItem(tr("predictive (accounts for what is in flight)"),
                        QStringLiteral("predictive"));
   estop_->setStyleSheet(QStringLiteral("QPushButton { background: #c62828; color: white; }"));
+  estop_->setShortcut(QKeySequence(Qt::Key_Escape));
+  estop_->setToolTip(
+      tr("Halts the arm where it is (Esc). A software stop, not a safety-rated "
+         "one: keep the robot's own e-stop within reach."));
   stop_->setEnabled(false);
-  estop_->setEnabled(false);
   rgb_->setMinimumSize(320, 240);
   heatmap_->setMinimumSize(320, 240);
   rgb_->setAlignment(Qt::AlignCenter);
@@ -121,6 +124,8 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(tr("Pour"), target_row);
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
+  auto* note = new QLabel(tr("Esc: emergency stop (software, not safety-rated)"), this);
+  note->setStyleSheet(QStringLiteral("color: #777;"));
   auto* buttons = new QHBoxLayout;
   buttons->addWidget(start_);
   buttons->addWidget(stop_);
@@ -128,6 +133,7 @@ PourPanel::PourPanel(QWidget* parent)
   auto* controls = new QVBoxLayout;
   controls->addLayout(form);
   controls->addLayout(buttons);
+  controls->addWidget(note);
   controls->addWidget(status_);
   controls->addStretch(1);
 
@@ -156,9 +162,12 @@ PourPanel::PourPanel(QWidget* parent)
   estimate_line_->setName(tr("estimate"));
   target_line_ = new QLineSeries;
   target_line_->setName(tr("target"));
+  tilt_line_ = new QLineSeries;
+  tilt_line_->setName(tr("wrist tilt (°)"));
   auto* volume_chart = new QChart;
   volume_chart->addSeries(estimate_line_);
   volume_chart->addSeries(target_line_);
+  volume_chart->addSeries(tilt_line_);
   volume_chart->setTitle(tr("Volume in the target"));
   time_axis_ = new QValueAxis;
   time_axis_->setTitleText(tr("time (s)"));
@@ -172,6 +181,12 @@ PourPanel::PourPanel(QWidget* parent)
     s->attachAxis(time_axis_);
     s->attachAxis(volume_axis_);
   }
+  tilt_axis_ = new QValueAxis;
+  tilt_axis_->setTitleText(tr("tilt (°)"));
+  tilt_axis_->setRange(0.0, 135.0);
+  volume_chart->addAxis(tilt_axis_, Qt::AlignRight);
+  tilt_line_->attachAxis(time_axis_);
+  tilt_line_->attachAxis(tilt_axis_);
 
   auto* grid = new QGridLayout(this);
   grid->addLayout(controls, 0, 0, 2, 1);
@@ -183,10 +198,10 @@ PourPanel::PourPanel(QWidget* parent)
   grid->setColumnStretch(2, 1);
 
   connect(target_, &QSlider::valueChanged, this, [this](int v) {
-    target_label_->setText(FormatMl(v, 0));
+    UpdateTargetLabel();
     if (worker_->running()) worker_->SetTarget(v);
   });
-  target_label_->setText(FormatMl(target_->value(), 0));
+  UpdateTargetLabel();
   connect(container_, &QComboBox::currentIndexChanged, this, [this] { UpdateTargetRange(); });
   connect(start_, &QPushButton::clicked, this, [this] { StartPour(); });
   connect(stop_, &QPushButton::clicked, this, &PourPanel::Stop);
@@ -197,7 +212,6 @@ PourPanel::PourPanel(QWidget* parent)
     last_reason_ = reason;
     start_->setEnabled(true);
     stop_->setEnabled(false);
-    estop_->setEnabled(false);
     Q_EMIT pourFinished(reason);
   });
 }
@@ -237,6 +251,21 @@ void PourPanel::UpdateTargetRange() {
   if (i < 0 || i >= static_cast<int>(containers_.size())) return;
   const double capacity = containers_[i].cavity().capacity_ml();
   target_->setMaximum(static_cast<int>(std::min(capacity, 400.0)));
+  UpdateTargetLabel();
+}
+
+void PourPanel::UpdateTargetLabel() {
+  const int i = container_->currentIndex();
+  QString text = FormatMl(target_->value(), 0);
+  if (i >= 0 && i < static_cast<int>(containers_.size())) {
+    const double fraction = target_->value() / containers_[i].cavity().capacity_ml();
+    text += tr(" (%1 % full)").arg(std::lround(100.0 * fraction));
+  }
+  target_label_->setText(text);
+}
+
+std::optional<double> PourPanel::wristVelocity() const {
+  return worker_->wristVelocity();
 }
 
 bool PourPanel::StartPour() {
@@ -259,12 +288,12 @@ bool PourPanel::StartPour() {
   }
   estimate_line_->clear();
   target_line_->clear();
+  tilt_line_->clear();
   frames_shown_ = 0;
   last_frame_ = -1;
   last_reason_.clear();
   start_->setEnabled(false);
   stop_->setEnabled(true);
-  estop_->setEnabled(true);
   status_->setText(tr("Recording to %1").arg(r.sequence));
   return true;
 }
@@ -319,6 +348,7 @@ void PourPanel::Refresh() {
   if (s->state != engine::EngineState::kIdle && s->estimate.valid && fresh) {
     estimate_line_->append(t, s->estimate.mean_ml);
     target_line_->append(t, s->target_ml);
+    tilt_line_->append(t, s->tilt_rad / kDeg);
     if (t > time_axis_->max()) time_axis_->setMax(std::ceil(t / 5.0) * 5.0);
   }
   QString text = tr("%1 · %2 · tilt %3° · estimate %4 ± %5 · target %6 · loop %7 ms")

@@ -7,6 +7,7 @@
 
 #include <QWidget>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "decant/geometry/container.h"
@@ -47,6 +48,10 @@ class PourPanel : public QWidget {
   double histogramMass() const;  // sum of the shown posterior, 1 while pouring
   int framesShown() const { return frames_shown_; }
   QString lastStopReason() const { return last_reason_; }
+  QPushButton* emergencyStopButton() const { return estop_; }
+  QLabel* targetLabel() const { return target_label_; }
+  // The simulated wrist's velocity as its backend reports it; nullopt before any pour.
+  std::optional<double> wristVelocity() const;
 
  public Q_SLOTS:
   void Stop();
@@ -58,6 +63,7 @@ class PourPanel : public QWidget {
  private:
   void Refresh();
   void UpdateTargetRange();
+  void UpdateTargetLabel();
 
   std::vector<geometry::Container> containers_;
   SimPourWorker* worker_;
@@ -78,6 +84,8 @@ class PourPanel : public QWidget {
   QBarCategoryAxis* bins_axis_;
   QLineSeries* estimate_line_;
   QLineSeries* target_line_;
+  QLineSeries* tilt_line_;
+  QValueAxis* tilt_axis_;
   QValueAxis* time_axis_;
   QValueAxis* volume_axis_;
   int frames_shown_ = 0;

@@ -48,6 +48,7 @@ bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
     engine_->Post({engine::Command::Type::kStartPour, request, 0.0});
     engine_->Start();
     pours_seen_ = 0;
+    ++generation_;
     timer_.start();
     return true;
   } catch (const std::exception& e) {
@@ -75,16 +76,32 @@ std::shared_ptr<const engine::Snapshot> SimPourWorker::latest() const {
   return engine_ ? engine_->Latest() : last_;
 }
 
+std::optional<double> SimPourWorker::wristVelocity() const {
+  if (!backend_) return std::nullopt;
+  const auto w = backend_->robot().Wrist();
+  return w ? std::optional<double>(w->velocity_rad_s) : std::nullopt;
+}
+
+std::optional<double> SimPourWorker::wristAngle() const {
+  if (!backend_) return std::nullopt;
+  const auto w = backend_->robot().Wrist();
+  return w ? std::optional<double>(w->position_rad) : std::nullopt;
+}
+
 void SimPourWorker::Poll() {
-  if (!engine_) return;
+  if (!engine_ || !timer_.isActive()) return;
   last_ = engine_->Latest();
   Q_EMIT updated();
   if (last_->pours_finished > pours_seen_) {
     pours_seen_ = last_->pours_finished;
-    engine_->Stop();
     timer_.stop();
-    engine_.reset();
-    backend_.reset();
+    // Let the rig run on for a second (the arm comes to rest, the liquid lands), then halt it;
+    // it stays until the next pour.
+    QTimer::singleShot(1000, this, [this, generation = generation_] {
+      if (generation != generation_ || !engine_) return;
+      engine_->Stop();
+      engine_.reset();
+    });
     Q_EMIT finished(last_->last_outcome ? QString::fromStdString(last_->last_outcome->stop_reason)
                                         : QString());
   }

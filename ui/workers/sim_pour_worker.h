@@ -8,6 +8,7 @@
 #include <QString>
 #include <QTimer>
 #include <memory>
+#include <optional>
 
 #include "decant/engine/engine.h"
 #include "decant/geometry/container.h"
@@ -40,8 +41,11 @@ class SimPourWorker : public QObject {
   void SetTarget(double target_ml);
   void Stop();
   void EmergencyStop();
-  bool running() const { return engine_ != nullptr; }
+  bool running() const { return engine_ != nullptr && timer_.isActive(); }
   std::shared_ptr<const engine::Snapshot> latest() const;
+  // The simulated wrist as the robot backend reports it (after a pour too, until the next).
+  std::optional<double> wristVelocity() const;
+  std::optional<double> wristAngle() const;
 
  Q_SIGNALS:
   void updated();                        // a new snapshot may be there (about 15 Hz)
@@ -55,6 +59,7 @@ class SimPourWorker : public QObject {
   std::shared_ptr<const engine::Snapshot> last_;
   QTimer timer_;
   int pours_seen_ = 0;
+  int generation_ = 0;  // which pour a delayed halt belongs to
 };
 
 }  // namespace decant::ui
