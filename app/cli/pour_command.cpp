@@ -38,6 +38,8 @@ constexpr double kDeg = M_PI / 180.0;
 struct EstimatorChoice {
   std::string estimator = "model-based-thermal";
   std::string controller = "paper";
+  int stream_filter_px = 0;
+  int bins = 20;
 };
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
@@ -49,6 +51,13 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "paper (PD, stops at the target) or predictive (accounts for what is in flight)")
       ->check(CLI::IsMember({"paper", "predictive"}))
       ->capture_default_str();
+  cmd->add_option("--bins", e->bins, "Volume bins over 0-400 ml (the paper: 20, of 20 ml)")
+      ->check(CLI::Range(4, 400))
+      ->capture_default_str();
+  cmd->add_option("--stream-filter-px", e->stream_filter_px,
+                  "Drop detections narrower than this (the falling stream) before observing; 0 off")
+      ->check(CLI::Range(0, 101))
+      ->capture_default_str();
 }
 
 engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
@@ -56,6 +65,8 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.detector = "thermal";
   o.observer = "model-based";
   o.controller = e.controller;
+  o.stream_filter_px = e.stream_filter_px;
+  o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
   return o;
 }
 

@@ -37,8 +37,8 @@ class PredictiveController final : public PourController {
   std::string name() const override { return "predictive"; }
 
  protected:
-  double Predicted(double estimate_ml, double rate_ml_s) const override {
-    return estimate_ml + std::max(rate_ml_s, 0.0) * options().lead_s;
+  double Predicted(double estimate_ml, double flow_ml_s) const override {
+    return estimate_ml + std::max(flow_ml_s, 0.0) * options().lead_s;
   }
 };
 
@@ -80,6 +80,8 @@ void ControllerOptions::Validate() const {
   Require(rate_time_constant_s >= 0.0 && rate_time_constant_s <= 10.0, "rate_time_constant_s",
           rate_time_constant_s, "[0, 10]");
   Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
+  Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s,
+          "(0, 10]");
   Require(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= 0.2, "upright_tolerance_rad",
           upright_tolerance_rad, "(0, 0.2]");
 }
@@ -111,9 +113,28 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
   last_time_s_ = in.time_s;
   last_estimate_ml_ = in.estimate_ml;
 
+  // The estimate's slope over the window, by least squares.
+  window_.emplace_back(in.time_s, in.estimate_ml);
+  while (window_.size() > 2 && in.time_s - window_.front().first > o.flow_window_s)
+    window_.pop_front();
+  double flow = 0.0;
+  if (window_.size() >= 3) {
+    double st = 0, sv = 0, stt = 0, stv = 0;
+    for (const auto& [t, v] : window_) {
+      st += t;
+      sv += v;
+      stt += t * t;
+      stv += t * v;
+    }
+    const double n = static_cast<double>(window_.size());
+    const double denominator = n * stt - st * st;
+    if (denominator > 1e-12) flow = (n * stv - st * sv) / denominator;
+  }
+
   ControllerOutput out;
   out.estimate_rate_ml_s = rate_ml_s_;
-  out.predicted_ml = Predicted(in.estimate_ml, rate_ml_s_);
+  out.flow_ml_s = flow;
+  out.predicted_ml = Predicted(in.estimate_ml, flow);
   out.error_ml = in.target_ml - out.predicted_ml;
   if (phase_ == Phase::kPreTilt || phase_ == Phase::kPouring) {
     if (out.error_ml <= 0.0) {

@@ -9,6 +9,8 @@
 #include <mutex>
 #include <thread>
 
+#include <opencv2/imgproc.hpp>
+
 #include "decant/base/error.h"
 #include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
@@ -37,14 +39,22 @@ class ThermalDetector final : public Detector {
   explicit ThermalDetector(const PourSetup& s)
       : labeller_(s.rig->rgb, s.rig->thermal, s.rig->thermal_scale, s.rig->calibration,
                   s.located->X_WR.translation().z(), s.container->cavity().rim_height_m(),
-                  s.located->regions, s.options->labels) {}
+                  s.located->regions, s.options->labels) {
+    if (s.options->stream_filter_px > 1)
+      kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s.options->stream_filter_px, 1});
+  }
   cv::Mat Detect(const sensors::Frame& frame) override {
     if (frame.thermal.empty()) return {};
-    return labeller_.Label(frame.thermal).mask;
+    cv::Mat mask = labeller_.Label(frame.thermal).mask;
+    if (kernel_.empty()) return mask;
+    cv::Mat opened;
+    cv::morphologyEx(mask, opened, cv::MORPH_OPEN, kernel_);
+    return opened;
   }
 
  private:
   perception::ThermalLabeller labeller_;
+  cv::Mat kernel_ = cv::Mat();
 };
 
 class ModelBasedEstimator final : public VolumeEstimator {
@@ -107,6 +117,9 @@ void EngineOptions::Validate() const {
                      ": expected >= 1");
   if (!(settle_s >= 0.0 && settle_s <= 10.0))
     throw InputError("settle_s = " + Num(settle_s) + ": expected [0, 10]");
+  if (stream_filter_px < 0 || stream_filter_px > 101)
+    throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
+                     ": expected 0..101");
   if (png_compression < 0 || png_compression > 9)
     throw InputError("png_compression = " + std::to_string(png_compression) + ": expected 0..9");
   if (max_record_queue < 1) throw InputError("max_record_queue: expected >= 1");

@@ -10,13 +10,14 @@
 //   predictive: the same PD law on the error the pour is heading for: what is already in the
 //               air, what the estimator has not seen yet (its lag) and what still runs off the
 //               lip while the cup turns upright are all about the current flow times a lead time,
-//               so it stops when estimate + flow * lead_s reaches the target. The flow comes from
-//               the estimate's own rate of change (low-pass filtered), never from the simulator.
+//               so it stops when estimate + flow * lead_s reaches the target. The flow is the
+//               slope of the estimate over the last 1.5 s, never the simulator's.
 //
 // Angles are the source cup's tilt from upright (rad); the engine maps them to the wrist joint.
 #pragma once
 
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <string>
 
@@ -42,6 +43,9 @@ struct ControllerOptions {
   double max_duration_s = 25.0;                       // the pour's time limit; (0, 600]
   double rate_time_constant_s = 0.4;  // low-pass on the estimate's rate of change; [0, 10]
   double lead_s = 1.1;                // predictive only: flow * lead_s is still to come; [0, 10]
+  // Predictive only: the flow is the least-squares slope of the estimate over this window, which
+  // the bin-sized steps of the estimate do not throw about as they do a frame-to-frame rate.
+  double flow_window_s = 1.5;  // (0, 10]
   double upright_tolerance_rad = 1.0 * M_PI / 180.0;  // done within this of upright; (0, 0.2]
 
   void Validate() const;  // throws InputError naming the field
@@ -59,6 +63,7 @@ struct ControllerOutput {
   Phase phase = Phase::kPreTilt;
   double error_ml = 0.0;            // what the PD law saw
   double estimate_rate_ml_s = 0.0;  // filtered d(estimate)/dt
+  double flow_ml_s = 0.0;           // the estimate's slope over flow_window_s
   double predicted_ml = 0.0;        // what the target will hold if the pour stopped now
   std::string stop_reason;          // set from the moment it starts returning
 };
@@ -81,7 +86,7 @@ class PourController {
 
  protected:
   // The volume the pour is heading for if it stopped now, from the estimate and its rate.
-  virtual double Predicted(double estimate_ml, double rate_ml_s) const = 0;
+  virtual double Predicted(double estimate_ml, double flow_ml_s) const = 0;
 
  private:
   ControllerOptions options_;
@@ -90,6 +95,7 @@ class PourController {
   double last_time_s_ = 0.0;
   double last_estimate_ml_ = 0.0;
   double rate_ml_s_ = 0.0;
+  std::deque<std::pair<double, double>> window_;  // (time, estimate) over flow_window_s
   double integral_ = 0.0;
   bool has_last_ = false;
 };

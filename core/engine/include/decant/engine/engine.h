@@ -48,6 +48,10 @@ struct EngineOptions {
   estimation::ObservationTable table;
   std::filesystem::path transition;  // a learned transition model; empty: the default
   perception::ThermalLabelOptions labels;
+  // Liquid narrower than this (pixels, horizontally) is dropped from the detections before the
+  // observation: the falling stream crosses the container's opening in front of the surface, and
+  // taken for surface it makes the model-based estimate run ahead. 0 keeps everything; [0, 101].
+  int stream_filter_px = 0;
   perception::LocatorOptions locator;
   double wrist_upright_rad = 0.0;     // the wrist joint angle at which the source cup is upright
   double frame_wait_s = 0.1;          // one iteration waits this long for a frame; (0, 1]
