@@ -10,6 +10,8 @@ add_library(decant_ui STATIC
   panels/containers_panel.cpp
   panels/sequence_panel.cpp
   panels/pour_panel.cpp
+  panels/labels_panel.cpp
+  widgets/label_canvas.cpp
   workers/sim_pour_worker.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)

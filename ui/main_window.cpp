@@ -10,10 +10,13 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "ui/panels/containers_panel.h"
+#include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
 
+#include <QCloseEvent>
 #include <QFileDialog>
+#include <QMessageBox>
 
 namespace decant::ui {
 
@@ -22,7 +25,8 @@ MainWindow::MainWindow(QWidget* parent)
       tabs_(new QTabWidget(this)),
       pour_(new PourPanel(this)),
       containers_(new ContainersPanel(this)),
-      sequence_(new SequencePanel(this)) {
+      sequence_(new SequencePanel(this)),
+      labels_(new LabelsPanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
   tabs_->addTab(pour_, tr("Pour"));
@@ -31,6 +35,8 @@ MainWindow::MainWindow(QWidget* parent)
   containers_->setObjectName(QStringLiteral("containers"));
   tabs_->addTab(sequence_, tr("Sequence"));
   sequence_->setObjectName(QStringLiteral("sequence"));
+  tabs_->addTab(labels_, tr("Labels"));
+  labels_->setObjectName(QStringLiteral("labels"));
   setCentralWidget(tabs_);
 
   QMenu* file = menuBar()->addMenu(tr("&File"));
@@ -71,9 +77,24 @@ void MainWindow::LoadContainers() {
   statusBar()->showMessage(tr("%n container(s) loaded", nullptr, count));
 }
 
+void MainWindow::closeEvent(QCloseEvent* event) {
+  if (labels_->hasUnsavedChanges()) {
+    const auto answer = QMessageBox::question(
+        this, tr("Unsaved label corrections"),
+        tr("Some label corrections are not saved. Save them before closing?"),
+        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+    if (answer == QMessageBox::Cancel || (answer == QMessageBox::Save && !labels_->Save())) {
+      event->ignore();
+      return;
+    }
+  }
+  event->accept();
+}
+
 bool MainWindow::OpenSequence(const QString& directory) {
   ShowPanel(QStringLiteral("sequence"));
   const bool ok = sequence_->Open(directory);
+  if (ok) labels_->Open(directory);
   statusBar()->showMessage(ok ? tr("Opened %1").arg(directory)
                               : tr("Could not open %1").arg(directory));
   return ok;

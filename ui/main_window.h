@@ -8,6 +8,7 @@ class QTabWidget;
 namespace decant::ui {
 
 class ContainersPanel;
+class LabelsPanel;
 class PourPanel;
 class SequencePanel;
 
@@ -23,6 +24,7 @@ class MainWindow : public QMainWindow {
   ContainersPanel* containersPanel() const { return containers_; }
   SequencePanel* sequencePanel() const { return sequence_; }
   PourPanel* pourPanel() const { return pour_; }
+  LabelsPanel* labelsPanel() const { return labels_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
 
@@ -33,6 +35,11 @@ class MainWindow : public QMainWindow {
   PourPanel* pour_;
   ContainersPanel* containers_;
   SequencePanel* sequence_;
+  LabelsPanel* labels_;
+
+ protected:
+  // Unsaved label corrections prompt before the window closes.
+  void closeEvent(QCloseEvent* event) override;
 };
 
 }  // namespace decant::ui

@@ -1,2 +1,2 @@
-decant_module(dataset src/sequence.cpp src/playback.cpp)
+decant_module(dataset src/sequence.cpp src/playback.cpp src/label_layer.cpp)
 target_link_libraries(decant_dataset PUBLIC decant::sensors decant::robot nlohmann_json::nlohmann_json PRIVATE opencv_imgcodecs)

@@ -62,7 +62,10 @@ bool SequenceContext::has_labels() const {
 }
 
 cv::Mat SequenceContext::Labels(int frame) const {
-  const fs::path p = reader_.dir() / "labels" / dataset::FrameFileName(frame);
+  // A person's correction (the label layer) wins over the thermal label.
+  const fs::path edited = reader_.dir() / "labels_edited" / dataset::FrameFileName(frame);
+  const fs::path p =
+      fs::exists(edited) ? edited : reader_.dir() / "labels" / dataset::FrameFileName(frame);
   if (!fs::exists(p))
     throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
   cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);

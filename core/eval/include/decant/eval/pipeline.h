@@ -49,6 +49,7 @@ class SequenceContext {
   LabelStats WriteThermalLabels(const std::filesystem::path& calibration = {},
                                 const perception::ThermalLabelOptions& options = {});
   bool has_labels() const;
+  // labels_edited/NNNNNN.png when a person corrected the frame (see dataset::LabelLayer), else
   // labels/NNNNNN.png (CV_8UC1); throws InputError when missing or corrupt.
   cv::Mat Labels(int frame) const;
 

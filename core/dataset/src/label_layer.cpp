@@ -1,0 +1,107 @@
+#include "decant/dataset/label_layer.h"
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/base/error.h"
+#include "decant/dataset/sequence.h"
+
+namespace decant::dataset {
+namespace fs = std::filesystem;
+namespace {
+
+cv::Mat ReadMask(const fs::path& file) {
+  if (!fs::exists(file)) return {};
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty() || m.type() != CV_8UC1)
+    throw InputError("label '" + file.string() + "': not an 8-bit single-channel PNG");
+  return m;
+}
+
+void WriteMask(const fs::path& file, const cv::Mat& mask) {
+  if (mask.empty() || mask.type() != CV_8UC1)
+    throw InputError("label for '" + file.string() + "': expected a CV_8UC1 mask");
+  const cv::Mat binary = mask != 0;  // 0 or 255, whatever came in
+  std::vector<uchar> png;
+  cv::imencode(".png", binary, png);
+  fs::create_directories(file.parent_path());
+  WriteFileAtomically(file, std::string(png.begin(), png.end()));
+}
+
+std::vector<int> FramesIn(const fs::path& dir) {
+  std::vector<int> frames;
+  if (!fs::is_directory(dir)) return frames;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const auto name = e.path().filename().string();
+    if (e.path().extension() != ".png" || name.size() != 10) continue;
+    try {
+      frames.push_back(std::stoi(name.substr(0, 6)));
+    } catch (const std::exception&) {
+    }
+  }
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
+std::string NowIso() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return b;
+}
+
+}  // namespace
+
+LabelLayer::LabelLayer(fs::path sequence)
+    : sequence_(std::move(sequence)), dir_(sequence_ / "labels_edited") {
+  if (!fs::is_directory(sequence_))
+    throw InputError("sequence '" + sequence_.string() + "': not a directory");
+}
+
+cv::Mat LabelLayer::Original(int frame) const {
+  return ReadMask(sequence_ / "labels" / FrameFileName(frame));
+}
+
+cv::Mat LabelLayer::Effective(int frame) const {
+  cv::Mat edited = ReadMask(dir_ / FrameFileName(frame));
+  return edited.empty() ? Original(frame) : edited;
+}
+
+bool LabelLayer::IsEdited(int frame) const {
+  return fs::exists(dir_ / FrameFileName(frame));
+}
+
+std::vector<int> LabelLayer::EditedFrames() const {
+  return FramesIn(dir_);
+}
+
+void LabelLayer::Save(int frame, const cv::Mat& mask, const std::string& what) {
+  WriteMask(dir_ / FrameFileName(frame), mask);
+  std::ofstream log(dir_ / "edits.jsonl", std::ios::app);
+  log << nlohmann::json{{"when", NowIso()}, {"frame", frame}, {"what", what}}.dump() << "\n";
+  if (!log) throw InputError("label layer '" + dir_.string() + "': cannot write edits.jsonl");
+  DropAutosave(frame);
+}
+
+void LabelLayer::Autosave(int frame, const cv::Mat& mask) const {
+  WriteMask(dir_ / "autosave" / FrameFileName(frame), mask);
+}
+
+std::vector<int> LabelLayer::AutosavedFrames() const {
+  return FramesIn(dir_ / "autosave");
+}
+
+cv::Mat LabelLayer::Autosaved(int frame) const {
+  return ReadMask(dir_ / "autosave" / FrameFileName(frame));
+}
+
+void LabelLayer::DropAutosave(int frame) const {
+  std::error_code ec;
+  fs::remove(dir_ / "autosave" / FrameFileName(frame), ec);
+}
+
+}  // namespace decant::dataset
