@@ -17,6 +17,7 @@
 #include <QCloseEvent>
 #include <QFileDialog>
 #include <QMessageBox>
+#include <QSettings>
 
 namespace decant::ui {
 
@@ -55,6 +56,12 @@ MainWindow::MainWindow(QWidget* parent)
     statusBar()->showMessage(tr("Pour finished: %1").arg(reason));
   });
   resize(1280, 760);
+  // Where the window was and which panel was showing, as the person left them.
+  QSettings settings;
+  if (settings.contains(QStringLiteral("window/geometry")))
+    restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
+  const QString last = settings.value(QStringLiteral("window/panel")).toString();
+  if (!last.isEmpty()) ShowPanel(last);
 }
 
 void MainWindow::LoadContainers() {
@@ -88,6 +95,9 @@ void MainWindow::closeEvent(QCloseEvent* event) {
       return;
     }
   }
+  QSettings settings;
+  settings.setValue(QStringLiteral("window/geometry"), saveGeometry());
+  settings.setValue(QStringLiteral("window/panel"), tabs_->currentWidget()->objectName());
   event->accept();
 }
 

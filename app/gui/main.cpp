@@ -17,6 +17,7 @@
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
 
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
                                 QStringLiteral("Render the window offscreen to <file> and exit."),
                                 QStringLiteral("file"));
   const QCommandLineOption panel(QStringLiteral("panel"), QStringLiteral("Panel to show first."),
-                                 QStringLiteral("name"), QStringLiteral("containers"));
+                                 QStringLiteral("name"));
   const QCommandLineOption sequence(QStringLiteral("sequence"),
                                     QStringLiteral("A recorded sequence to open."),
                                     QStringLiteral("dir"));
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
   parser.process(app);
 
   decant::ui::MainWindow window;
-  if (!window.ShowPanel(parser.value(panel))) {
+  if (parser.isSet(panel) && !window.ShowPanel(parser.value(panel))) {
     std::fprintf(stderr, "decant: no panel '%s'; panels: %s\n", qPrintable(parser.value(panel)),
                  qPrintable(window.panelNames().join(QStringLiteral(", "))));
     return 2;
@@ -90,6 +91,8 @@ int main(int argc, char** argv) {
       if (parser.isSet(shot)) return 3;
     }
     window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
+    window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
+    if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
   }
   if (parser.isSet(pour)) {
     window.ShowPanel(QStringLiteral("pour"));

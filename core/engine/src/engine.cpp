@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
@@ -458,6 +459,17 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
       std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
   p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
   fs::create_directories(p.request->sequence / "estimates");
+  fs::create_directories(p.request->sequence / "labels");
+  dataset::WriteFileAtomically(
+      p.request->sequence / "labels" / "labels.json",
+      nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
+                     {"fraction", options.labels.fraction},
+                     {"offset_c", options.labels.offset_c},
+                     {"min_contrast_c", options.labels.min_contrast_c},
+                     {"stream_filter_px", options.stream_filter_px},
+                     {"region", "located container"}}
+              .dump(2) +
+          "\n");
   const std::string method = "model-based-thermal";
   p.estimate_csv =
       std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
@@ -481,6 +493,16 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
     f.index = p.frames;
     f.time_s = now - p.start_s;
     p.async->Push(std::move(f));
+    // What the detector saw becomes the sequence's labels (as `decant-cli label` would write
+    // them), so that correcting a pour starts from what the robot acted on.
+    if (!p.last_labels.empty() && p.last_labels.type() == CV_8UC1) {
+      std::vector<uchar> png;
+      cv::imencode(".png", p.last_labels, png,
+                   {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+      dataset::WriteFileAtomically(
+          p.request->sequence / "labels" / dataset::FrameFileName(p.frames),
+          std::string(png.begin(), png.end()));
+    }
     std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(now - p.start_s).c_str(),
                  Num(p.estimate.median_ml).c_str(), Num(p.estimate.spread_ml).c_str(),
                  p.estimate.skipped ? 1 : 0);
