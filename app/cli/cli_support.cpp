@@ -29,6 +29,28 @@ geometry::Container BuiltinContainer(const std::string& id) {
                    "': no such built-in container (see `decant-cli containers`)");
 }
 
+void AddTargetOptions(CLI::App* cmd, TargetChoice* t) {
+  auto* c = cmd->add_option("--container", t->id, "Built-in target container id");
+  auto* m =
+      cmd->add_option("--container-mesh", t->mesh, "A target container as a closed solid mesh");
+  c->excludes(m);
+  cmd->add_option("--scale", t->scale, "Scale of --container-mesh (0.001 for millimetres)")
+      ->needs(m);
+  cmd->add_option("--up", t->up, "Up axis of --container-mesh")
+      ->check(CLI::IsMember({"z", "y"}))
+      ->needs(m);
+}
+
+geometry::Container TargetChoice::Load() const {
+  if (id.empty() == mesh.empty())
+    throw CLI::ValidationError("give one of --container and --container-mesh");
+  if (mesh.empty()) return BuiltinContainer(id);
+  geometry::MeshLoadOptions load;
+  load.scale = scale;
+  load.up = geometry::ParseUpAxis(up);
+  return geometry::Container::FromMeshFile(mesh, load);
+}
+
 void Bind(CLI::App* command, Action action) {
   auto json = std::make_shared<bool>(false);
   command->add_flag("--json", *json, "Print exactly one JSON object on stdout");

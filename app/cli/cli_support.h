@@ -33,6 +33,17 @@ inline nlohmann::json OptionalJson(const std::optional<double>& v) {
 // A built-in container by id; throws InputError naming the id when there is none.
 geometry::Container BuiltinContainer(const std::string& id);
 
+// The target-container options shared by `sim record` and `pour`: --container ID, or
+// --container-mesh FILE with --scale and --up.
+struct TargetChoice {
+  std::string id, mesh, up = "z";
+  double scale = 1.0;
+
+  // Throws CLI::ValidationError unless exactly one of the two was given; InputError for a bad mesh.
+  geometry::Container Load() const;
+};
+void AddTargetOptions(CLI::App* command, TargetChoice* choice);
+
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);
 

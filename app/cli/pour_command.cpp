@@ -70,17 +70,6 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   return o;
 }
 
-geometry::Container LoadTarget(const std::string& id, const std::string& mesh, double scale,
-                               const std::string& up) {
-  if (id.empty() == mesh.empty())
-    throw CLI::ValidationError("give one of --container and --container-mesh");
-  if (mesh.empty()) return BuiltinContainer(id);
-  geometry::MeshLoadOptions load;
-  load.scale = scale;
-  load.up = geometry::ParseUpAxis(up);
-  return geometry::Container::FromMeshFile(mesh, load);
-}
-
 nlohmann::json PourJson(const sim::ClosedLoopResult& r, double target_ml) {
   return {{"target_ml", target_ml},
           {"actual_ml", r.actual_ml},
@@ -101,8 +90,9 @@ std::string DefaultPourDir(std::uint64_t seed) {
 }
 
 struct PourArgs {
-  std::string backend = "sim", container, mesh, up = "z", out, config;
-  double scale = 1.0, initial_ml = 350.0, target_ml = 150.0;
+  TargetChoice target;
+  std::string backend = "sim", out, config;
+  double initial_ml = 350.0, target_ml = 150.0;
   std::uint64_t seed = 0;
   bool overwrite = false;
   EstimatorChoice e;
@@ -123,14 +113,7 @@ void AddPour(CLI::App& app) {
   cmd->add_option("--backend", a->backend, "sim (in process) or ros (Baxter and cameras over ROS1)")
       ->check(CLI::IsMember({"sim", "ros"}))
       ->capture_default_str();
-  auto* c = cmd->add_option("--container", a->container, "Built-in target container id");
-  auto* m = cmd->add_option("--container-mesh", a->mesh, "Target container as a closed solid mesh");
-  c->excludes(m);
-  cmd->add_option("--scale", a->scale, "Scale of --container-mesh (0.001 for millimetres)")
-      ->needs(m);
-  cmd->add_option("--up", a->up, "Up axis of --container-mesh")
-      ->check(CLI::IsMember({"z", "y"}))
-      ->needs(m);
+  AddTargetOptions(cmd, &a->target);
   cmd->add_option("--target-ml", a->target_ml, "Amount to pour, ml")->required();
   cmd->add_option("--initial-ml", a->initial_ml, "Liquid in the source cup, ml")->required();
   cmd->add_option("--seed", a->seed, "Seed of the simulated scene")->capture_default_str();
@@ -159,7 +142,7 @@ void AddPour(CLI::App& app) {
     if (a->backend == "ros") return RunRosPour(*a);
     sim::ClosedLoopOptions o;
     o.config = a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config);
-    o.target = LoadTarget(a->container, a->mesh, a->scale, a->up);
+    o.target = a->target.Load();
     o.source = BuiltinContainer("source_cup");
     o.initial_ml = a->initial_ml;
     o.target_ml = a->target_ml;
@@ -261,7 +244,7 @@ void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::s
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, "actual (ml)", cv::Point(5, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(L + 90, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+  cv::putText(img, title, cv::Point(L + 60, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
 }
@@ -305,7 +288,7 @@ void AddBenchPours(CLI::App* bench) {
     std::vector<std::string> names = a->meshes.empty() ? a->containers : a->meshes;
     std::map<std::string, geometry::Container> containers;
     for (const auto& n : names) {
-      containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n) : LoadTarget("", n, 1.0, "z"));
+      containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n) : TargetChoice{"", n}.Load());
     }
     const auto protocol = PaperProtocol(names, a->per, a->seed);
     fs::create_directories(a->out);
@@ -480,7 +463,7 @@ void AddBenchLatency(CLI::App* bench) {
 
 #ifdef DECANT_HAVE_ROS
 Output RunRosPour(const PourArgs& a) {
-  const geometry::Container target = LoadTarget(a.container, a.mesh, a.scale, a.up);
+  const geometry::Container target = a.target.Load();
   if (!(a.target_ml > 0.0 && a.target_ml < a.initial_ml))
     throw InputError("--target-ml: expected 0 < target < --initial-ml");
   ros_backend::InitRos("decant_pour");

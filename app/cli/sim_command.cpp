@@ -20,21 +20,14 @@ sim::SimConfig LoadConfig(const std::string& path) {
 void AddRecord(CLI::App* sim) {
   CLI::App* cmd = sim->add_subcommand("record", "Simulate and record one pour as a sequence");
   struct Args {
-    std::string container, mesh, up = "z", policy = "scripted", out, config;
-    double scale = 1.0, initial_ml = 350.0, target_ml = 150.0, seconds = 25.0;
+    TargetChoice target;
+    std::string policy = "scripted", out, config;
+    double initial_ml = 350.0, target_ml = 150.0, seconds = 25.0;
     std::uint64_t seed = 0;
     bool overwrite = false;
   };
   auto a = std::make_shared<Args>();
-  auto* c = cmd->add_option("--container", a->container, "Built-in target container id");
-  auto* m =
-      cmd->add_option("--container-mesh", a->mesh, "A target container as a closed solid mesh");
-  c->excludes(m);
-  cmd->add_option("--scale", a->scale, "Scale of --container-mesh (0.001 for millimetres)")
-      ->needs(m);
-  cmd->add_option("--up", a->up, "Up axis of --container-mesh")
-      ->check(CLI::IsMember({"z", "y"}))
-      ->needs(m);
+  AddTargetOptions(cmd, &a->target);
   cmd->add_option("--initial-ml", a->initial_ml, "Liquid in the source cup at the start, ml")
       ->required();
   cmd->add_option("--target-ml", a->target_ml, "Amount to pour, ml")->required();
@@ -48,18 +41,9 @@ void AddRecord(CLI::App* sim) {
                   "Simulator configuration JSON (see `decant-cli sim config`)");
   cmd->add_flag("--overwrite", a->overwrite, "Replace an existing sequence in --out");
   Bind(cmd, [a]() {
-    if (a->container.empty() == a->mesh.empty())
-      throw CLI::ValidationError("give one of --container and --container-mesh");
     sim::RecordOptions r;
     r.config = LoadConfig(a->config);
-    if (!a->mesh.empty()) {
-      geometry::MeshLoadOptions load;
-      load.scale = a->scale;
-      load.up = geometry::ParseUpAxis(a->up);
-      r.target = geometry::Container::FromMeshFile(a->mesh, load);
-    } else {
-      r.target = BuiltinContainer(a->container);
-    }
+    r.target = a->target.Load();
     r.source = BuiltinContainer("source_cup");
     r.initial_ml = a->initial_ml;
     r.target_ml = a->target_ml;

@@ -22,6 +22,16 @@ sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path
   return rig;
 }
 
+void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* m) {
+  m->rgb = rig.rgb;
+  m->depth = rig.depth;
+  m->thermal = rig.thermal;
+  m->thermal_scale = rig.thermal_scale;
+  m->frame_rate_hz = rig.frame_rate_hz;
+  m->depth_unit_m = rig.depth_unit_m;
+  m->source = rig.source;
+}
+
 // Time is the latest frame's stamp, as fast as possible; the wall clock's, in real time.
 class PlaybackClock final : public Clock {
  public:

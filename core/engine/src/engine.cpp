@@ -15,6 +15,7 @@
 #include "decant/base/error.h"
 #include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
+#include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
 
 namespace decant::engine {
@@ -424,18 +425,12 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
   const sensors::RigDescription& rig = frames.rig();
   const geometry::Container& c = *p.request->container;
   dataset::SequenceMeta& m = p.meta;
-  m.source = rig.source;
+  dataset::ApplyRig(rig, &m);
   m.software_version = SoftwareVersion();
   m.container_id = c.definition().id;
   m.container_name = c.definition().name;
   m.container_mesh_hash = dataset::MeshHash(c.solid().vertices, c.solid().triangles);
   m.source_container_id = p.request->source_container_id;
-  m.frame_rate_hz = rig.frame_rate_hz;
-  m.rgb = rig.rgb;
-  m.depth = rig.depth;
-  m.thermal = rig.thermal;
-  m.depth_unit_m = rig.depth_unit_m;
-  m.thermal_scale = rig.thermal_scale;
   m.initial_volume_ml = p.request->initial_ml;
   m.target_ml = p.target_ml;
   m.seed = p.request->seed;

@@ -6,18 +6,13 @@
 #include <thread>
 
 #include "decant/base/error.h"
+#include "decant/dataset/playback.h"
 
 namespace decant::sim {
 
 sensors::RigDescription DescribeRig(const World& world) {
   const dataset::SequenceMeta meta = world.Meta(0.0);
-  sensors::RigDescription rig;
-  rig.rgb = meta.rgb;
-  rig.depth = meta.depth;
-  rig.thermal = meta.thermal;
-  rig.thermal_scale = meta.thermal_scale;
-  rig.frame_rate_hz = meta.frame_rate_hz;
-  rig.depth_unit_m = meta.depth_unit_m;
+  sensors::RigDescription rig = dataset::RigOf(meta, ".");
   rig.source = "sim";
   rig.truth = meta.truth;
   rig.truth["container_id"] = meta.container_id;

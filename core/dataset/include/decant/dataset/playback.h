@@ -47,5 +47,7 @@ sensors::RigDescription RigOf(const SequenceMeta& meta, const std::filesystem::p
 inline sensors::RigDescription RigOf(const SequenceReader& reader) {
   return RigOf(reader.meta(), reader.dir());
 }
+// The other way: a rig's cameras, thermal scale, frame rate and source into a sequence's meta.
+void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* meta);
 
 }  // namespace decant::dataset
