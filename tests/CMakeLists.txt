@@ -25,7 +25,8 @@ decant_test(geometry_test unit
   core/geometry/cavity_test.cpp
   core/geometry/container_test.cpp)
 
-decant_test(dataset_test unit core/dataset/sequence_test.cpp LIBS decant::dataset opencv_imgcodecs)
+decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
+  LIBS decant::dataset opencv_imgcodecs opencv_imgproc)
 
 decant_test(sim_test unit
   core/sim/config_test.cpp

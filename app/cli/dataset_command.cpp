@@ -4,6 +4,7 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "decant/base/error.h"
+#include "decant/dataset/label_export.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/thermal_image.h"
 
@@ -15,6 +16,42 @@ namespace decant::cli {
 void AddDatasetCommand(CLI::App& app) {
   CLI::App* dataset = app.add_subcommand("dataset", "Inspect and validate recorded sequences");
   dataset->require_subcommand(1);
+
+  CLI::App* exp = dataset->add_subcommand(
+      "export", "Labels (COCO RLE, index masks) and volumes (CSV) for other tools");
+  struct ExportArgs {
+    std::string dir, coco, masks, volumes;
+  };
+  auto ea = std::make_shared<ExportArgs>();
+  exp->add_option("DIR", ea->dir, "Sequence directory")->required();
+  exp->add_option("--coco", ea->coco, "Write the labels as a COCO file (uncompressed RLE)");
+  exp->add_option("--index-masks", ea->masks, "Write index masks (0 background, 1 liquid) here");
+  exp->add_option("--volumes", ea->volumes, "Write every volume column as one CSV");
+  Bind(exp, [ea]() {
+    if (ea->coco.empty() && ea->masks.empty() && ea->volumes.empty())
+      throw CLI::ValidationError("give at least one of --coco, --index-masks, --volumes");
+    Output out;
+    std::ostringstream text;
+    if (!ea->coco.empty()) {
+      const auto r = dataset::ExportCoco(ea->dir, ea->coco);
+      out.json["coco"] = {
+          {"file", ea->coco}, {"frames", r.frames}, {"corrected", r.corrected_frames}};
+      text << "COCO: " << r.frames << " frames (" << r.corrected_frames << " corrected) to "
+           << ea->coco << "\n";
+    }
+    if (!ea->masks.empty()) {
+      const auto r = dataset::ExportIndexMasks(ea->dir, ea->masks);
+      out.json["index_masks"] = {{"dir", ea->masks}, {"frames", r.frames}};
+      text << "index masks: " << r.frames << " frames to " << ea->masks << "\n";
+    }
+    if (!ea->volumes.empty()) {
+      out.json["volumes"] = {{"file", ea->volumes},
+                             {"columns", dataset::ExportVolumesCsv(ea->dir, ea->volumes)}};
+      text << "volumes to " << ea->volumes << "\n";
+    }
+    out.text = text.str();
+    return out;
+  });
 
   CLI::App* info = dataset->add_subcommand("info", "Summarise a sequence");
   auto info_dir = std::make_shared<std::string>();

@@ -1,0 +1,151 @@
+#include "decant/dataset/label_layer.h"
+
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+#include "decant/dataset/label_export.h"
+#include "decant/dataset/sequence.h"
+#include "support/test_support.h"
+
+namespace decant::dataset {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool Same(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+TEST(CocoRle, RoundTripsRandomMasksAndCountsColumnMajor) {
+  std::mt19937 rng(5);
+  for (int k = 0; k < 20; ++k) {
+    cv::Mat m(7 + k, 11 + 2 * k, CV_8UC1);
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x)
+        m.at<uchar>(y, x) = (rng() % 3 == 0) ? 255 : 0;
+    EXPECT_TRUE(Same(DecodeCocoRle(EncodeCocoRle(m)), m));
+  }
+  // A 2x2 mask with only the top-right pixel set: column-major runs are 2 zeros, 1 one, 1 zero.
+  cv::Mat m = cv::Mat::zeros(2, 2, CV_8UC1);
+  m.at<uchar>(0, 1) = 255;
+  EXPECT_EQ(EncodeCocoRle(m)["counts"], nlohmann::json({2, 1, 1}));
+  // A mask that starts set begins with an empty run of zeros.
+  EXPECT_EQ(EncodeCocoRle(cv::Mat(2, 2, CV_8UC1, cv::Scalar(255)))["counts"],
+            nlohmann::json({0, 4}));
+  EXPECT_THROW_WITH(DecodeCocoRle({{"size", {2, 2}}, {"counts", {5}}}), InputError, "past");
+}
+
+// A tiny sequence: three frames of black images with labels.
+fs::path MakeSequence(const fs::path& dir) {
+  SequenceMeta meta;
+  meta.rgb.intrinsics = {32, 24, 30, 30, 15.5, 11.5};
+  meta.depth = meta.rgb;
+  meta.thermal = meta.rgb;
+  meta.depth.name = "depth";
+  meta.thermal.name = "thermal";
+  meta.container_id = "tan_mug";
+  SequenceWriter w(dir, meta);
+  for (int i = 0; i < 3; ++i) {
+    sensors::Frame f;
+    f.index = i;
+    f.time_s = i / 30.0;
+    f.rgb = cv::Mat::zeros(24, 32, CV_8UC3);
+    f.depth_mm = cv::Mat::zeros(24, 32, CV_16UC1);
+    f.thermal = cv::Mat::zeros(24, 32, CV_16UC1);
+    if (i == 2) f.scale_ml = 42.0;
+    w.Append(f);
+  }
+  fs::create_directories(dir / "labels");
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat m = cv::Mat::zeros(24, 32, CV_8UC1);
+    cv::rectangle(m, cv::Rect(5, 5, 4 + i, 3), cv::Scalar(255), cv::FILLED);
+    cv::imwrite((dir / "labels" / FrameFileName(i)).string(), m);
+  }
+  return dir;
+}
+
+TEST(LabelLayer, CorrectionsGoBesideTheOriginalsAndWin) {
+  testing::TempDir tmp;
+  const fs::path seq = MakeSequence(tmp / "seq");
+  LabelLayer layer(seq);
+  const cv::Mat original = layer.Original(1);
+  ASSERT_FALSE(original.empty());
+  EXPECT_FALSE(layer.IsEdited(1));
+  cv::Mat corrected = original.clone();
+  corrected.at<uchar>(20, 20) = 7;  // any non-zero value is stored as 255
+  layer.Save(1, corrected, "test edit");
+  EXPECT_TRUE(layer.IsEdited(1));
+  EXPECT_EQ(layer.EditedFrames(), std::vector<int>{1});
+  EXPECT_EQ(layer.Effective(1).at<uchar>(20, 20), 255);
+  EXPECT_TRUE(Same(layer.Original(1), original));
+  EXPECT_TRUE(Same(layer.Effective(0), layer.Original(0)));
+  std::ifstream log(seq / "labels_edited" / "edits.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(log, line));
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["frame"], 1);
+  EXPECT_EQ(j["what"], "test edit");
+  EXPECT_TRUE(j.contains("when"));
+  // Autosaves come and go.
+  layer.Autosave(2, original);
+  EXPECT_EQ(layer.AutosavedFrames(), std::vector<int>{2});
+  layer.Save(2, original, "saved");
+  EXPECT_TRUE(layer.AutosavedFrames().empty());
+  EXPECT_THROW_WITH(layer.Save(0, cv::Mat::zeros(3, 3, CV_16UC1), "bad"), InputError, "CV_8UC1");
+  EXPECT_THROW_WITH(LabelLayer(tmp / "nowhere"), InputError, "not a directory");
+}
+
+TEST(LabelExport, CocoIndexMasksAndVolumesCarryTheCorrections) {
+  testing::TempDir tmp;
+  const fs::path seq = MakeSequence(tmp / "seq");
+  LabelLayer layer(seq);
+  cv::Mat corrected = cv::Mat::zeros(24, 32, CV_8UC1);
+  cv::circle(corrected, {16, 12}, 5, cv::Scalar(255), cv::FILLED);
+  layer.Save(0, corrected, "redrawn");
+  const auto r = ExportCoco(seq, tmp / "coco.json");
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.corrected_frames, 1);
+  std::ifstream in(tmp / "coco.json");
+  const auto coco = nlohmann::json::parse(in);
+  ASSERT_EQ(coco["annotations"].size(), 3u);
+  EXPECT_TRUE(Same(DecodeCocoRle(coco["annotations"][0]["segmentation"]), corrected));
+  EXPECT_TRUE(Same(DecodeCocoRle(coco["annotations"][2]["segmentation"]), layer.Original(2)));
+  EXPECT_EQ(coco["annotations"][0]["area"], cv::countNonZero(corrected));
+  EXPECT_EQ(coco["categories"][0]["name"], "liquid");
+
+  ExportIndexMasks(seq, tmp / "masks");
+  const cv::Mat index =
+      cv::imread((tmp / "masks" / FrameFileName(0)).string(), cv::IMREAD_UNCHANGED);
+  double lo, hi;
+  cv::minMaxLoc(index, &lo, &hi);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 1.0);
+  EXPECT_EQ(cv::countNonZero(index), cv::countNonZero(corrected));
+
+  const auto columns = ExportVolumesCsv(seq, tmp / "volumes.csv");
+  EXPECT_EQ(columns, (std::vector<std::string>{"index", "time_s", "scale_ml"}));
+  std::ifstream v(tmp / "volumes.csv");
+  std::string header, row0, row1, row2;
+  std::getline(v, header);
+  std::getline(v, row0);
+  std::getline(v, row1);
+  std::getline(v, row2);
+  EXPECT_EQ(header, "index,time_s,scale_ml");
+  EXPECT_NE(row2.find("42"), std::string::npos);
+}
+
+TEST(LabelExport, RefusesASequenceWithoutLabels) {
+  testing::TempDir tmp;
+  const fs::path seq = MakeSequence(tmp / "seq");
+  fs::remove_all(seq / "labels");
+  EXPECT_THROW_WITH(ExportCoco(seq, tmp / "c.json"), InputError, "no labels");
+}
+
+}  // namespace
+}  // namespace decant::dataset
