@@ -391,6 +391,18 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
     if (apart > 15.0 * M_PI / 180.0 && refined[c].first < 1.05 * refined[0].first)
       result.yaw_ambiguous = true;
   }
+  // A handle mostly hidden leaves a range of yaws, not a second one: turn the best pose about
+  // the container's axis and see whether the view tells the difference.
+  {
+    const double best_score = chamfer(best_X_TR, 3);
+    for (const double step_deg : {-30.0, -15.0, 15.0, 30.0}) {
+      Eigen::Isometry3d turned = best_X_TR;
+      turned.linear() =
+          best_X_TR.linear() *
+          Eigen::AngleAxisd(step_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      if (chamfer(turned, 3) < 1.05 * best_score) result.yaw_ambiguous = true;
+    }
+  }
   const double t_icp =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The fit as seen from the cluster: every observed point's distance to the posed model's

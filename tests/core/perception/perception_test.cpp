@@ -63,6 +63,27 @@ INSTANTIATE_TEST_SUITE_P(Containers, LocateSimulated,
                                   std::to_string(info.param.seed);
                          });
 
+// When the handle is mostly hidden the view cannot tell yaws apart; the locator must say so
+// rather than report a confident wrong yaw. Seeds 3, 4, 7 and 8 put the red-gray mug's handle
+// out of sight (errors of 16-39 degrees before the check); the others show it.
+TEST(Locate, AWrongYawIsAlwaysFlaggedAmbiguous) {
+  int flagged = 0, confident = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const auto world = MakeWorld("redgray_mug", seed);
+    const sensors::Frame f = world->Capture();
+    const LocateResult r = LocateContainer(f.depth_mm, world->rig().depth_camera(), world->target(),
+                                           world->rig().rgb_camera());
+    ASSERT_TRUE(r.ok()) << r.message;
+    const double error = std::abs(std::remainder(r.yaw_rad - YawOf(world->rig().X_WR()), 2 * M_PI));
+    if (error > 5.0 * kDeg) {
+      EXPECT_TRUE(r.yaw_ambiguous) << "seed " << seed << ": yaw off by " << error / kDeg;
+    }
+    (r.yaw_ambiguous ? flagged : confident) += 1;
+  }
+  EXPECT_GE(confident, 3);  // the check does not flag everything
+  EXPECT_GE(flagged, 1);
+}
+
 TEST(Locate, RefusesScenesItCannotExplain) {
   const auto world = MakeWorld("tan_mug", 1);
   const auto& rig = world->rig();
