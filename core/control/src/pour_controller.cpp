@@ -80,8 +80,7 @@ void ControllerOptions::Validate() const {
   Require(rate_time_constant_s >= 0.0 && rate_time_constant_s <= 10.0, "rate_time_constant_s",
           rate_time_constant_s, "[0, 10]");
   Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
-  Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s,
-          "(0, 10]");
+  Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s, "(0, 10]");
   Require(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= 0.2, "upright_tolerance_rad",
           upright_tolerance_rad, "(0, 0.2]");
 }

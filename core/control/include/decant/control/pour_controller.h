@@ -45,7 +45,7 @@ struct ControllerOptions {
   double lead_s = 1.1;                // predictive only: flow * lead_s is still to come; [0, 10]
   // Predictive only: the flow is the least-squares slope of the estimate over this window, which
   // the bin-sized steps of the estimate do not throw about as they do a frame-to-frame rate.
-  double flow_window_s = 1.5;  // (0, 10]
+  double flow_window_s = 1.5;                         // (0, 10]
   double upright_tolerance_rad = 1.0 * M_PI / 180.0;  // done within this of upright; (0, 0.2]
 
   void Validate() const;  // throws InputError naming the field
