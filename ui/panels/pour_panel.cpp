@@ -1,8 +1,6 @@
 #include "ui/panels/pour_panel.h"
 
-#include <QBarCategoryAxis>
-#include <QBarSeries>
-#include <QBarSet>
+#include <QAreaSeries>
 #include <QChart>
 #include <QChartView>
 #include <QComboBox>
@@ -138,25 +136,37 @@ PourPanel::PourPanel(QWidget* parent)
   controls->addStretch(1);
 
   // The posterior over the volume bins.
-  auto* bars = new QBarSeries;
-  posterior_ = new QBarSet(tr("P(volume)"));
-  bars->append(posterior_);
+  // The posterior as a histogram over volume, in ml: one step per bin, with the target and the
+  // median marked.
+  posterior_ = new QLineSeries;
+  auto* area = new QAreaSeries(posterior_);
+  area->setName(tr("P(volume)"));
+  area->setColor(QColor(33, 150, 243, 170));
+  area->setBorderColor(QColor(21, 101, 192));
+  target_mark_ = new QLineSeries;
+  target_mark_->setName(tr("target"));
+  target_mark_->setColor(QColor(46, 125, 50));
+  median_mark_ = new QLineSeries;
+  median_mark_->setName(tr("median"));
+  median_mark_->setColor(QColor(230, 81, 0));
   auto* posterior_chart = new QChart;
-  posterior_chart->addSeries(bars);
-  posterior_chart->setTitle(tr("Posterior over volume bins"));
-  bins_axis_ = new QBarCategoryAxis;
-  bins_axis_->setTitleText(tr("ml (bin centre)"));
-  bins_axis_->setLabelsAngle(-90);
-  QFont small = bins_axis_->labelsFont();
-  small.setPointSizeF(small.pointSizeF() * 0.75);
-  bins_axis_->setLabelsFont(small);
-  posterior_chart->addAxis(bins_axis_, Qt::AlignBottom);
-  bars->attachAxis(bins_axis_);
+  posterior_chart->addSeries(area);
+  posterior_chart->addSeries(target_mark_);
+  posterior_chart->addSeries(median_mark_);
+  posterior_chart->setTitle(tr("Posterior over volume"));
+  bins_axis_ = new QValueAxis;
+  bins_axis_->setTitleText(tr("ml in the target"));
+  bins_axis_->setRange(0.0, 400.0);
+  bins_axis_->setLabelFormat(QStringLiteral("%.0f"));
   posterior_axis_ = new QValueAxis;
   posterior_axis_->setRange(0.0, 1.0);
+  posterior_chart->addAxis(bins_axis_, Qt::AlignBottom);
   posterior_chart->addAxis(posterior_axis_, Qt::AlignLeft);
-  bars->attachAxis(posterior_axis_);
-  posterior_chart->legend()->hide();
+  for (QAbstractSeries* series :
+       std::initializer_list<QAbstractSeries*>{area, target_mark_, median_mark_}) {
+    series->attachAxis(bins_axis_);
+    series->attachAxis(posterior_axis_);
+  }
   // Estimate and target over time.
   estimate_line_ = new QLineSeries;
   estimate_line_->setName(tr("estimate"));
@@ -306,14 +316,11 @@ void PourPanel::EmergencyStop() {
 }
 
 int PourPanel::histogramBins() const {
-  return posterior_->count();
+  return bins_shown_;
 }
 
 double PourPanel::histogramMass() const {
-  double sum = 0.0;
-  for (int i = 0; i < posterior_->count(); ++i)
-    sum += posterior_->at(i);
-  return sum;
+  return mass_shown_;
 }
 
 void PourPanel::Refresh() {
@@ -329,17 +336,22 @@ void PourPanel::Refresh() {
                             .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
   }
   if (!s->posterior.empty()) {
-    QList<qreal> values(s->posterior.begin(), s->posterior.end());
-    if (posterior_->count() != values.size()) {
-      posterior_->remove(0, posterior_->count());
-      posterior_->append(values);
-      QStringList categories;
-      for (int b = 0; b < values.size(); ++b)
-        categories << QString::number(s->bins.centre_ml(b), 'f', 0);
-      bins_axis_->setCategories(categories);
-    } else {
-      for (int i = 0; i < values.size(); ++i)
-        posterior_->replace(i, values[i]);
+    QList<QPointF> steps;
+    double mass = 0.0;
+    for (std::size_t b = 0; b < s->posterior.size(); ++b) {
+      const double lo = s->bins.min_ml + b * s->bins.width_ml();
+      const double p = s->posterior[b];
+      steps << QPointF(lo, p) << QPointF(lo + s->bins.width_ml(), p);
+      mass += p;
+    }
+    posterior_->replace(steps);
+    bins_axis_->setRange(s->bins.min_ml, s->bins.max_ml);
+    bins_shown_ = static_cast<int>(s->posterior.size());
+    mass_shown_ = mass;
+    target_mark_->replace({QPointF(s->target_ml, 0.0), QPointF(s->target_ml, 1.0)});
+    if (s->estimate.valid) {
+      median_mark_->replace(
+          {QPointF(s->estimate.median_ml, 0.0), QPointF(s->estimate.median_ml, 1.0)});
     }
   }
   const double t = s->pour_time_s;

@@ -12,8 +12,6 @@
 
 #include "decant/geometry/container.h"
 
-class QBarCategoryAxis;
-class QBarSet;
 class QChartView;
 class QComboBox;
 class QDoubleSpinBox;
@@ -79,9 +77,13 @@ class PourPanel : public QWidget {
   QLabel* rgb_;
   QLabel* heatmap_;
   QLabel* status_;
-  QBarSet* posterior_;
+  QLineSeries* posterior_;  // the histogram's outline
+  QLineSeries* target_mark_;
+  QLineSeries* median_mark_;
   QValueAxis* posterior_axis_;
-  QBarCategoryAxis* bins_axis_;
+  QValueAxis* bins_axis_;
+  int bins_shown_ = 0;
+  double mass_shown_ = 0.0;
   QLineSeries* estimate_line_;
   QLineSeries* target_line_;
   QLineSeries* tilt_line_;
