@@ -13,6 +13,7 @@
 #include <QElapsedTimer>
 #include <QLabel>
 #include <QPixmap>
+#include <QSlider>
 #include <QTimer>
 #include <cstdio>
 
@@ -66,6 +67,11 @@ int main(int argc, char** argv) {
                                  QStringLiteral("With --screenshot and --pour: shoot after this "
                                                 "many frames of the pour."),
                                  QStringLiteral("n"), QStringLiteral("150"));
+  const QCommandLineOption blend(QStringLiteral("thermal-blend"),
+                                 QStringLiteral("With --pour: blend the registered thermal image "
+                                                "over RGB, 0-100."),
+                                 QStringLiteral("percent"), QStringLiteral("0"));
+  parser.addOption(blend);
   parser.addOption(pour);
   parser.addOption(container);
   parser.addOption(target);
@@ -103,6 +109,7 @@ int main(int argc, char** argv) {
     }
     p->SetInitialMl(parser.value(initial).toDouble());
     p->SetTargetMl(parser.value(target).toDouble());
+    p->thermalBlend()->setValue(parser.value(blend).toInt());
     if (!p->StartPour()) {
       std::fprintf(stderr, "decant: %s\n", qPrintable(p->status()->text()));
       return 3;

@@ -44,6 +44,10 @@ class PourPanelTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(panel.framesShown() >= 20, 120000);
     QCOMPARE(panel.histogramBins(), 20);
     QVERIFY(std::abs(panel.histogramMass() - 1.0) < 1e-6);
+    // The registered thermal image blends over RGB, with its range in Celsius.
+    QVERIFY(panel.thermalRange()->text().isEmpty());
+    panel.thermalBlend()->setValue(60);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.thermalRange()->text().contains(QStringLiteral("°C")), 60000);
     panel.targetSlider()->setValue(200);
     QTRY_VERIFY_WITH_TIMEOUT(panel.status()->text().contains(QStringLiteral("target 200")), 60000);
     panel.Stop();

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
 #include "ui/workers/sim_pour_worker.h"
 
@@ -28,9 +29,23 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// RGB with the detections in cyan and the located container's inside outlined.
-cv::Mat Overlay(const cv::Mat& rgb, const cv::Mat& labels, const cv::Mat& regions) {
+// RGB blended with the registered thermal image (inferno), the detections in cyan and the
+// located container's inside outlined.
+cv::Mat Overlay(const engine::Snapshot& s, double blend, double* lo_c, double* hi_c) {
+  const cv::Mat& rgb = s.rgb;
+  const cv::Mat& labels = s.labels;
+  const cv::Mat& regions = s.regions;
   cv::Mat out = rgb.clone();
+  if (blend > 0.0 && !s.thermal.empty() && cv::norm(cv::Mat(s.thermal_to_rgb)) > 0.0) {
+    const cv::Mat colour = sensors::ColouriseThermal(s.thermal, s.thermal_scale, lo_c, hi_c);
+    cv::Mat warped, valid;
+    cv::warpPerspective(colour, warped, cv::Mat(s.thermal_to_rgb), rgb.size());
+    cv::warpPerspective(cv::Mat(colour.size(), CV_8UC1, cv::Scalar(255)), valid,
+                        cv::Mat(s.thermal_to_rgb), rgb.size(), cv::INTER_NEAREST);
+    cv::Mat blended;
+    cv::addWeighted(rgb, 1.0 - blend, warped, blend, 0.0, blended);
+    blended.copyTo(out, valid);
+  }
   if (!labels.empty() && labels.size() == rgb.size()) {
     cv::Mat mask;
     if (labels.type() == CV_8UC1) {
@@ -90,7 +105,12 @@ PourPanel::PourPanel(QWidget* parent)
       estop_(new QPushButton(tr("Emergency stop"), this)),
       rgb_(new QLabel(this)),
       heatmap_(new QLabel(this)),
-      status_(new QLabel(this)) {
+      status_(new QLabel(this)),
+      blend_(new QSlider(Qt::Horizontal, this)),
+      thermal_range_(new QLabel(this)) {
+  blend_->setRange(0, 100);
+  blend_->setValue(0);
+  blend_->setToolTip(tr("Blend the registered thermal image over RGB"));
   initial_->setRange(50.0, 1000.0);
   initial_->setValue(350.0);
   initial_->setSuffix(tr(" ml"));
@@ -122,6 +142,8 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(tr("Pour"), target_row);
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
+  form->addRow(tr("Thermal blend"), blend_);
+  form->addRow(QString(), thermal_range_);
   auto* note = new QLabel(tr("Esc: emergency stop (software, not safety-rated)"), this);
   note->setStyleSheet(QStringLiteral("color: #777;"));
   auto* buttons = new QHBoxLayout;
@@ -330,8 +352,12 @@ void PourPanel::Refresh() {
     last_frame_ = s->frame_index;
     ++frames_shown_;
     const QSize size = rgb_->size();
-    rgb_->setPixmap(QPixmap::fromImage(ToQImage(Overlay(s->rgb, s->labels, s->regions)))
+    double lo = 0.0, hi = 0.0;
+    rgb_->setPixmap(QPixmap::fromImage(ToQImage(Overlay(*s, blend_->value() / 100.0, &lo, &hi)))
                         .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    thermal_range_->setText(
+        hi > lo ? tr("thermal %1 to %2 °C (inferno)").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1)
+                : QString());
     heatmap_->setPixmap(QPixmap::fromImage(ToQImage(Heatmap(s->labels, s->rgb.size())))
                             .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
   }

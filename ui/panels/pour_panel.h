@@ -48,6 +48,8 @@ class PourPanel : public QWidget {
   QString lastStopReason() const { return last_reason_; }
   QPushButton* emergencyStopButton() const { return estop_; }
   QLabel* targetLabel() const { return target_label_; }
+  QSlider* thermalBlend() const { return blend_; }
+  QLabel* thermalRange() const { return thermal_range_; }
   // The simulated wrist's velocity as its backend reports it; nullopt before any pour.
   std::optional<double> wristVelocity() const;
 
@@ -77,6 +79,8 @@ class PourPanel : public QWidget {
   QLabel* rgb_;
   QLabel* heatmap_;
   QLabel* status_;
+  QSlider* blend_;
+  QLabel* thermal_range_;
   QLineSeries* posterior_;  // the histogram's outline
   QLineSeries* target_mark_;
   QLineSeries* median_mark_;

@@ -45,6 +45,7 @@ class ThermalDetector final : public Detector {
     if (s.options->stream_filter_px > 1)
       kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s.options->stream_filter_px, 1});
   }
+  cv::Matx33d ThermalToRgb() const override { return labeller_.thermal_to_rgb(); }
   cv::Mat Detect(const sensors::Frame& frame) override {
     if (frame.thermal.empty()) return {};
     cv::Mat mask = labeller_.Label(frame.thermal).mask;
@@ -582,6 +583,7 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
   }
   s->state = state;
   s->message = message;
+  s->thermal_scale = frames.rig().thermal_scale;
   s->stages = times;
   s->command_rad_s = last_command;
   s->bins = options.bins;
@@ -593,6 +595,7 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
     s->estimate = pour->estimate;
     if (pour->estimator) s->posterior = pour->estimator->posterior();
     s->regions = pour->located.regions;
+    if (pour->detector) s->thermal_to_rgb = pour->detector->ThermalToRgb();
     if (frame) s->labels = pour->last_labels;
   } else {
     s->control = out;

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/matx.hpp>
 
 #include "decant/control/pour_controller.h"
 #include "decant/control/safety.h"
@@ -122,8 +123,10 @@ struct Snapshot {
   estimation::Estimate estimate;
   std::vector<double> posterior;  // over the bins; empty when not pouring
   estimation::VolumeBins bins;
-  cv::Mat rgb;      // the frame's, BGR
-  cv::Mat thermal;  // raw counts
+  cv::Mat rgb;                                        // the frame's, BGR
+  cv::Mat thermal;                                    // raw counts
+  cv::Matx33d thermal_to_rgb = cv::Matx33d::zeros();  // the detector's registration; 0 if none
+  sensors::ThermalScale thermal_scale;
   cv::Mat labels;   // liquid detections in RGB pixels, CV_8UC1
   cv::Mat regions;  // the located container, as LocateResult::regions
   StageTimes stages;
@@ -138,6 +141,8 @@ class Detector {
   virtual ~Detector() = default;
   // Liquid labels in RGB pixels: CV_8UC1 (non-zero = liquid) or CV_32FC1 in [0, 1].
   virtual cv::Mat Detect(const sensors::Frame& frame) = 0;
+  // The thermal-to-RGB homography this detector registers with, when it has one (for overlays).
+  virtual cv::Matx33d ThermalToRgb() const { return cv::Matx33d::zeros(); }
 };
 class VolumeEstimator {
  public:

@@ -81,6 +81,8 @@ class ThermalLabeller {
   ThermalLabels Label(const cv::Mat& thermal_raw) const;
   // Where the registration came from, for provenance.
   const std::string& calibration_description() const { return description_; }
+  // The thermal-to-RGB mapping used for the liquid's plane (for display overlays).
+  const cv::Matx33d& thermal_to_rgb() const { return registration_.calibration().thermal_to_rgb; }
 
  private:
   std::string description_;  // first: the registration's initialiser sets it
