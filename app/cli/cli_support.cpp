@@ -22,11 +22,7 @@ Pending& pending() {
 }  // namespace
 
 geometry::Container BuiltinContainer(const std::string& id) {
-  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-    if (d.id == id) return geometry::Container(std::move(d));
-  }
-  throw InputError("container '" + id +
-                   "': no such built-in container (see `decant-cli containers`)");
+  return geometry::ReadCatalogContainer(FindResourceDir() / "containers", id);
 }
 
 void AddTargetOptions(CLI::App* cmd, TargetChoice* t) {

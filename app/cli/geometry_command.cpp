@@ -41,12 +41,7 @@ struct ContainerChoice {
       load.up = geometry::ParseUpAxis(up);
       return geometry::Container::FromMeshFile(mesh, load);
     }
-    const auto root = FindResourceDir() / "containers";
-    for (auto& definition : geometry::ReadContainerCatalog(root)) {
-      if (definition.id == id) return geometry::Container(std::move(definition));
-    }
-    throw InputError("container '" + id +
-                     "': no such built-in container (see `decant-cli containers`)");
+    return BuiltinContainer(id);
   }
 };
 

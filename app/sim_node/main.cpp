@@ -23,10 +23,7 @@ void OnSignal(int) {
 }
 
 decant::geometry::Container Builtin(const std::string& id) {
-  for (auto& d : decant::geometry::ReadContainerCatalog(decant::FindResourceDir() / "containers")) {
-    if (d.id == id) return decant::geometry::Container(std::move(d));
-  }
-  throw decant::InputError("container '" + id + "': no such built-in container");
+  return decant::geometry::ReadCatalogContainer(decant::FindResourceDir() / "containers", id);
 }
 
 }  // namespace

@@ -47,12 +47,8 @@ const geometry::Container& BuiltinContainer(const std::string& id) {
   static std::map<std::string, geometry::Container> cache;
   std::lock_guard lock(mutex);
   auto it = cache.find(id);
-  if (it == cache.end()) {
-    for (auto& d : geometry::ReadContainerCatalog(ResourceDir() / "containers")) {
-      if (d.id == id) it = cache.emplace(id, geometry::Container(std::move(d))).first;
-    }
-  }
-  if (it == cache.end()) throw std::runtime_error("no built-in container " + id);
+  if (it == cache.end())
+    it = cache.emplace(id, geometry::ReadCatalogContainer(ResourceDir() / "containers", id)).first;
   return it->second;
 }
 

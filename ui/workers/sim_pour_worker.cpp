@@ -22,12 +22,8 @@ bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
       engine_->Stop();
       engine_.reset();
     }
-    geometry::Container source = [] {
-      for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-        if (d.id == "source_cup") return geometry::Container(std::move(d));
-      }
-      throw InputError("no built-in source_cup container");
-    }();
+    const geometry::Container source =
+        geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
     if (!(r.target_ml > 0.0 && r.target_ml < r.initial_ml))
       throw InputError("the target must be more than 0 and less than what is in the source");
     auto world =

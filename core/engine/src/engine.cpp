@@ -488,17 +488,19 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
     sensors::Frame f = *frame;
     f.index = p.frames;
     f.time_s = now - p.start_s;
-    p.async->Push(std::move(f));
     // What the detector saw becomes the sequence's labels (as `decant-cli label` would write
-    // them), so that correcting a pour starts from what the robot acted on.
+    // them), so that correcting a pour starts from what the robot acted on. Encoded and written
+    // on the recording's thread, not the loop's.
+    std::function<void()> write_labels;
     if (!p.last_labels.empty() && p.last_labels.type() == CV_8UC1) {
-      std::vector<uchar> png;
-      cv::imencode(".png", p.last_labels, png,
-                   {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-      dataset::WriteFileAtomically(
-          p.request->sequence / "labels" / dataset::FrameFileName(p.frames),
-          std::string(png.begin(), png.end()));
+      write_labels = [labels = p.last_labels,
+                      file = p.request->sequence / "labels" / dataset::FrameFileName(p.frames)] {
+        std::vector<uchar> png;
+        cv::imencode(".png", labels, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+        dataset::WriteFileAtomically(file, std::string(png.begin(), png.end()));
+      };
     }
+    p.async->Push(std::move(f), std::move(write_labels));
     std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(now - p.start_s).c_str(),
                  Num(p.estimate.median_ml).c_str(), Num(p.estimate.spread_ml).c_str(),
                  p.estimate.skipped ? 1 : 0);

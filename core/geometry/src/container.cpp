@@ -310,6 +310,14 @@ std::vector<ContainerDefinition> ReadContainerCatalog(const std::filesystem::pat
   return catalog;
 }
 
+Container ReadCatalogContainer(const std::filesystem::path& root, const std::string& id) {
+  for (auto& d : ReadContainerCatalog(root)) {
+    if (d.id == id) return Container(std::move(d));
+  }
+  throw InputError("container '" + id +
+                   "': no such built-in container (see `decant-cli containers`)");
+}
+
 TriangleMesh GenerateSolid(const RevolutionProfile& p) {
   p.Validate("profile");
   const double b = p.bottom_thickness_m;

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -26,11 +27,13 @@ class AsyncSequenceWriter {
     if (thread_.joinable()) thread_.join();
   }
 
-  void Push(sensors::Frame frame) {
+  // `after` (optional) runs on the writing thread once the frame is written: files that belong
+  // with the frame (labels, say) are written there too, off the producer's thread.
+  void Push(sensors::Frame frame, std::function<void()> after = {}) {
     std::unique_lock lock(mutex_);
     room_.wait(lock, [this] { return queue_.size() < max_queue_ || error_; });
     if (error_) std::rethrow_exception(error_);
-    queue_.push_back(std::move(frame));
+    queue_.push_back({std::move(frame), std::move(after)});
     ready_.notify_one();
   }
 
@@ -43,17 +46,18 @@ class AsyncSequenceWriter {
  private:
   void Run() {
     for (;;) {
-      sensors::Frame frame;
+      Job job;
       {
         std::unique_lock lock(mutex_);
         ready_.wait(lock, [this] { return !queue_.empty() || closing_; });
         if (queue_.empty()) return;
-        frame = std::move(queue_.front());
+        job = std::move(queue_.front());
         queue_.pop_front();
         busy_ = true;
       }
       try {
-        writer_->Append(frame);
+        writer_->Append(job.frame);
+        if (job.after) job.after();
       } catch (...) {
         std::lock_guard lock(mutex_);
         error_ = std::current_exception();
@@ -71,7 +75,11 @@ class AsyncSequenceWriter {
   std::mutex mutex_;
   std::condition_variable ready_;
   std::condition_variable room_;
-  std::deque<sensors::Frame> queue_;
+  struct Job {
+    sensors::Frame frame;
+    std::function<void()> after;
+  };
+  std::deque<Job> queue_;
   bool busy_ = false;
   bool closing_ = false;
   std::exception_ptr error_;

@@ -108,4 +108,8 @@ class Container {
   std::vector<std::string> repairs_;
 };
 
+// The container `<root>/<id>/container.json`, built; throws InputError naming the id when the
+// catalogue has none.
+Container ReadCatalogContainer(const std::filesystem::path& root, const std::string& id);
+
 }  // namespace decant::geometry
