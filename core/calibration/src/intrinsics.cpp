@@ -34,26 +34,44 @@ std::vector<NamedImage> LoadImages(const fs::path& dir) {
   return images;
 }
 
-IntrinsicsResult CalibrateIntrinsics(const std::vector<NamedImage>& images,
-                                     const IntrinsicsOptions& o) {
+std::vector<IntrinsicsView> DetectIntrinsicsViews(const std::vector<NamedImage>& images,
+                                                  const IntrinsicsOptions& o,
+                                                  const std::function<void(int, int)>& progress) {
+  o.board.Validate();
+  std::vector<IntrinsicsView> views;
+  const int total = static_cast<int>(images.size());
+  for (const auto& img : images) {
+    if (progress) progress(static_cast<int>(views.size()), total);
+    views.push_back({img.name, img.image.size(), FindBoard(img.image, o.board, o.subpixel_window)});
+  }
+  if (progress) progress(total, total);
+  return views;
+}
+
+IntrinsicsResult SolveIntrinsics(const std::vector<IntrinsicsView>& views,
+                                 const std::vector<std::string>& excluded,
+                                 const IntrinsicsOptions& o) {
   o.board.Validate();
   IntrinsicsResult r;
   std::vector<std::vector<cv::Point3f>> object;
   std::vector<std::vector<cv::Point2f>> points;
-  for (const auto& img : images) {
-    if (r.image_size.area() == 0) r.image_size = img.image.size();
-    if (img.image.size() != r.image_size) {
-      r.rejected.emplace_back(img.name, "size differs from the first image's");
+  for (const auto& view : views) {
+    if (r.image_size.area() == 0) r.image_size = view.image_size;
+    if (view.image_size != r.image_size) {
+      r.rejected.emplace_back(view.name, "size differs from the first image's");
       continue;
     }
-    const BoardDetection d = FindBoard(img.image, o.board, o.subpixel_window);
-    if (!d.found) {
-      r.rejected.emplace_back(img.name, d.reason);
+    if (!view.detection.found) {
+      r.rejected.emplace_back(view.name, view.detection.reason);
+      continue;
+    }
+    if (std::find(excluded.begin(), excluded.end(), view.name) != excluded.end()) {
+      r.rejected.emplace_back(view.name, "excluded by the user");
       continue;
     }
     object.push_back(o.board.ObjectPoints());
-    points.push_back(d.corners);
-    r.used.push_back(img.name);
+    points.push_back(view.detection.corners);
+    r.used.push_back(view.name);
   }
   if (static_cast<int>(r.used.size()) < o.min_views) {
     std::string reasons;
@@ -75,6 +93,11 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<NamedImage>& images,
   for (int i = 0; i < per_view.rows; ++i)
     r.per_view_rms_px.push_back(per_view.at<double>(i));
   return r;
+}
+
+IntrinsicsResult CalibrateIntrinsics(const std::vector<NamedImage>& images,
+                                     const IntrinsicsOptions& o) {
+  return SolveIntrinsics(DetectIntrinsicsViews(images, o), {}, o);
 }
 
 void WriteCameraInfoYaml(const fs::path& path, const std::string& camera_name,

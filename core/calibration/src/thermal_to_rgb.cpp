@@ -214,15 +214,18 @@ cv::Point2d ThermalCalibration::RgbToThermal(const cv::Point2d& p) const {
   return Apply(thermal_to_rgb.inv(), p);
 }
 
-ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
-                                         const ThermalCalibrationOptions& o) {
+ThermalCalibration DetectBoards(const std::vector<ImagePair>& pairs,
+                                const ThermalCalibrationOptions& o,
+                                const std::function<void(int, int)>& progress) {
   o.Validate();
   if (pairs.empty()) throw InputError("thermal calibration: no image pairs");
   ThermalCalibration cal;
   cal.model = o.model;
   cal.rgb_size = pairs.front().rgb.size();
   cal.thermal_size = pairs.front().thermal.size();
+  const int total = static_cast<int>(pairs.size());
   for (const auto& pair : pairs) {
+    if (progress) progress(static_cast<int>(cal.views.size()), total);
     ViewReport v;
     v.name = pair.name;
     if (pair.rgb.size() != cal.rgb_size || pair.thermal.size() != cal.thermal_size) {
@@ -237,7 +240,9 @@ ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
     v.thermal_method = thermal.method;
     if (!rgb.found || !thermal.found) {
       v.reason = !rgb.found ? "RGB: " + rgb.reason : "thermal: " + thermal.reason;
+      // What was found is kept for display; a view is fitted only with both.
       if (rgb.found) v.rgb_corners = rgb.corners;
+      if (thermal.found) v.thermal_detected = thermal.corners;
       cal.views.push_back(std::move(v));
       continue;
     }
@@ -249,9 +254,17 @@ ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
     v.thermal_corners = thermal.corners;
     if (d_rgb.dot(d_thermal) < 0.0f)
       std::reverse(v.thermal_corners.begin(), v.thermal_corners.end());
+    v.thermal_detected = v.thermal_corners;
     v.used = true;
     cal.views.push_back(std::move(v));
   }
+  if (progress) progress(total, total);
+  return cal;
+}
+
+ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
+                                         const ThermalCalibrationOptions& o) {
+  ThermalCalibration cal = DetectBoards(pairs, o);
   Solve(&cal, o);
   return cal;
 }

@@ -1,5 +1,6 @@
 #include "decant/calibration/board.h"
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 
@@ -75,6 +76,24 @@ TEST(Intrinsics, ReproducesOpenCVsOwnCalibrationOfItsSample) {
   char fx[64];
   std::snprintf(fx, sizeof fx, "data: [%.10g, 0, ", r.K(0, 0));
   EXPECT_NE(text.find(fx), std::string::npos) << text;
+}
+
+TEST(Intrinsics, AnExcludedViewIsLeftOutAndSaidSo) {
+  IntrinsicsOptions o;
+  o.board = ParseBoard("9x6", 0.025);
+  o.fix_aspect = true;
+  const auto views =
+      DetectIntrinsicsViews(LoadImages(testing::TestDataDir() / "opencv_stereo_left"), o);
+  const IntrinsicsResult all = SolveIntrinsics(views, {}, o);
+  const std::string out = all.used.front();
+  const IntrinsicsResult less = SolveIntrinsics(views, {out}, o);
+  EXPECT_EQ(less.used.size(), all.used.size() - 1);
+  EXPECT_EQ(less.per_view_rms_px.size(), less.used.size());
+  const auto it = std::find_if(less.rejected.begin(), less.rejected.end(),
+                               [&](const auto& r) { return r.first == out; });
+  ASSERT_NE(it, less.rejected.end());
+  EXPECT_EQ(it->second, "excluded by the user");
+  EXPECT_NE(less.K(0, 0), all.K(0, 0));  // the fit really changed
 }
 
 TEST(Intrinsics, TooFewViewsSaysWhichFailed) {

@@ -90,6 +90,28 @@ TEST_F(SimulatedPairs, HomographyOptionAndResolveWithExclusion) {
   }
 }
 
+TEST_F(SimulatedPairs, DetectingOnceThenResolvingGivesTheSameFit) {
+  const auto pairs = LoadImagePairs(dir_->path());
+  const auto options = Options(MappingModel::kAffine);
+  std::vector<int> progress;
+  const ThermalCalibration detected =
+      DetectBoards(pairs, options, [&](int done, int total) {
+        EXPECT_EQ(total, static_cast<int>(pairs.size()));
+        progress.push_back(done);
+      });
+  ASSERT_EQ(detected.views.size(), pairs.size());
+  EXPECT_EQ(progress.front(), 0);
+  EXPECT_EQ(progress.back(), static_cast<int>(pairs.size()));
+  for (const auto& v : detected.views) {
+    EXPECT_EQ(v.used, v.rgb_found && v.thermal_found) << v.name;
+    EXPECT_EQ(v.thermal_detected.empty(), !v.thermal_found) << v.name;
+  }
+  const ThermalCalibration direct = CalibrateThermalToRgb(pairs, options);
+  const ThermalCalibration resolved = Resolve(detected, {}, options);
+  EXPECT_LT(cv::norm(cv::Mat(direct.thermal_to_rgb), cv::Mat(resolved.thermal_to_rgb)), 1e-9);
+  EXPECT_DOUBLE_EQ(direct.rms_px, resolved.rms_px);
+}
+
 TEST_F(SimulatedPairs, SavesAndLoadsThroughYaml) {
   const ThermalCalibration cal =
       CalibrateThermalToRgb(LoadImagePairs(dir_->path()), Options(MappingModel::kAffine));

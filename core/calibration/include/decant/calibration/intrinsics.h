@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,25 @@ struct IntrinsicsResult {
   std::vector<double> per_view_rms_px;
 };
 
+// One image's board, found once and kept, so views can be excluded and the solve rerun.
+struct IntrinsicsView {
+  std::string name;
+  cv::Size image_size;
+  BoardDetection detection;
+};
+
+// `progress(done, total)` after each image.
+std::vector<IntrinsicsView> DetectIntrinsicsViews(
+    const std::vector<NamedImage>& images, const IntrinsicsOptions& options,
+    const std::function<void(int, int)>& progress = {});
+
+// calibrateCamera over the views found, less those named in `excluded` (reported as rejected
+// "excluded by the user"). Throws InputError with each view's reason below min_views.
+IntrinsicsResult SolveIntrinsics(const std::vector<IntrinsicsView>& views,
+                                 const std::vector<std::string>& excluded,
+                                 const IntrinsicsOptions& options);
+
+// DetectIntrinsicsViews then SolveIntrinsics with nothing excluded.
 IntrinsicsResult CalibrateIntrinsics(const std::vector<NamedImage>& images,
                                      const IntrinsicsOptions& options);
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,8 @@ struct ViewReport {
   double rms_px = -1.0;  // residual in RGB pixels under the final mapping; -1 if no corners
   std::vector<cv::Point2f> rgb_corners;
   std::vector<cv::Point2f> thermal_corners;  // matched to rgb_corners, same order
+  // The thermal corners as found, also when the RGB board was not (for display).
+  std::vector<cv::Point2f> thermal_detected;
 };
 
 struct ThermalCalibration {
@@ -72,7 +75,15 @@ struct ThermalCalibration {
   static ThermalCalibration Load(const std::filesystem::path& path);
 };
 
-// Throws InputError when fewer than min_views views are usable (with each view's reason).
+// Finds the board in both images of every pair and matches the corners, without fitting: each
+// view is `used` when both were found (the mapping is still the identity). What a panel shows
+// before solving, and what Resolve fits. `progress(done, total)` is called after each pair.
+ThermalCalibration DetectBoards(const std::vector<ImagePair>& pairs,
+                                const ThermalCalibrationOptions& options,
+                                const std::function<void(int, int)>& progress = {});
+
+// DetectBoards, then the fit. Throws InputError when fewer than min_views views are usable (with
+// each view's reason).
 ThermalCalibration CalibrateThermalToRgb(const std::vector<ImagePair>& pairs,
                                          const ThermalCalibrationOptions& options);
 
