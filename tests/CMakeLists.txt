@@ -37,6 +37,7 @@ decant_test(sim_test unit
 decant_test(calibration_test unit
   core/calibration/board_test.cpp
   core/calibration/thermal_to_rgb_test.cpp
+  core/calibration/coverage_test.cpp
   LIBS decant::calibration decant::sim opencv_imgproc)
 
 decant_test(perception_test unit core/perception/perception_test.cpp

@@ -1,7 +1,7 @@
 # Qt6 widgets over the core. Built with QT_NO_KEYWORDS: libtorch headers use `slots` as an
 # identifier (DESIGN.md, traps), so Qt code says Q_SIGNALS, Q_SLOTS and Q_EMIT.
 set(CMAKE_AUTOMOC ON)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 add_library(decant_ui STATIC
   conversions.cpp
   models/fill_curve.cpp
@@ -12,6 +12,8 @@ add_library(decant_ui STATIC
   panels/pour_panel.cpp
   panels/labels_panel.cpp
   widgets/label_canvas.cpp
+  widgets/image_view.cpp
+  panels/calibration_panel.cpp
   workers/sim_pour_worker.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)
@@ -20,5 +22,5 @@ target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
   PUBLIC Qt6::Widgets Qt6::Charts decant::geometry decant::dataset decant::engine opencv_core
   PRIVATE decant::sim
-  PRIVATE opencv_imgproc opencv_imgcodecs
+  PRIVATE decant::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d
   decant::options)

@@ -9,6 +9,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
+#include "ui/panels/calibration_panel.h"
 #include "ui/panels/containers_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
@@ -27,7 +28,8 @@ MainWindow::MainWindow(QWidget* parent)
       pour_(new PourPanel(this)),
       containers_(new ContainersPanel(this)),
       sequence_(new SequencePanel(this)),
-      labels_(new LabelsPanel(this)) {
+      labels_(new LabelsPanel(this)),
+      calibration_(new CalibrationPanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
   tabs_->addTab(pour_, tr("Pour"));
@@ -38,6 +40,8 @@ MainWindow::MainWindow(QWidget* parent)
   sequence_->setObjectName(QStringLiteral("sequence"));
   tabs_->addTab(labels_, tr("Labels"));
   labels_->setObjectName(QStringLiteral("labels"));
+  tabs_->addTab(calibration_, tr("Calibration"));
+  calibration_->setObjectName(QStringLiteral("calibration"));
   setCentralWidget(tabs_);
 
   QMenu* file = menuBar()->addMenu(tr("&File"));

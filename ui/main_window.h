@@ -7,6 +7,7 @@ class QTabWidget;
 
 namespace decant::ui {
 
+class CalibrationPanel;
 class ContainersPanel;
 class LabelsPanel;
 class PourPanel;
@@ -25,6 +26,7 @@ class MainWindow : public QMainWindow {
   SequencePanel* sequencePanel() const { return sequence_; }
   PourPanel* pourPanel() const { return pour_; }
   LabelsPanel* labelsPanel() const { return labels_; }
+  CalibrationPanel* calibrationPanel() const { return calibration_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
 
@@ -36,6 +38,7 @@ class MainWindow : public QMainWindow {
   ContainersPanel* containers_;
   SequencePanel* sequence_;
   LabelsPanel* labels_;
+  CalibrationPanel* calibration_;
 
  protected:
   // Unsaved label corrections prompt before the window closes.

@@ -6,18 +6,22 @@
 //                                       pours in closed loop in the simulator, live
 //   decant --screenshot FILE.png [--panel NAME] [--sequence DIR --frame N]
 //                                       renders the window offscreen to FILE.png and exits
+//   decant --calibration-views DIR [--board 8x6]
+//                                       opens checkerboard views in the calibration panel, solves
 //   decant --screenshot FILE.png --pour ... --after-frames N
 //                                       the live pour view once N frames have been shown
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QLineEdit>
 #include <QPixmap>
 #include <QSlider>
 #include <QTimer>
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/panels/calibration_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
@@ -71,6 +75,16 @@ int main(int argc, char** argv) {
                                  QStringLiteral("With --pour: blend the registered thermal image "
                                                 "over RGB, 0-100."),
                                  QStringLiteral("percent"), QStringLiteral("0"));
+  const QCommandLineOption views(QStringLiteral("calibration-views"),
+                                 QStringLiteral("Checkerboard views (rgb/ and thermal/, or one "
+                                                "camera's images) to open in the calibration "
+                                                "panel and solve."),
+                                 QStringLiteral("dir"));
+  const QCommandLineOption board(QStringLiteral("board"),
+                                 QStringLiteral("With --calibration-views: inner corners."),
+                                 QStringLiteral("colsxrows"), QStringLiteral("8x6"));
+  parser.addOption(views);
+  parser.addOption(board);
   parser.addOption(blend);
   parser.addOption(pour);
   parser.addOption(container);
@@ -99,6 +113,15 @@ int main(int argc, char** argv) {
     window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
     window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
     if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
+  }
+  if (parser.isSet(views)) {
+    window.ShowPanel(QStringLiteral("calibration"));
+    auto* c = window.calibrationPanel();
+    c->boardEdit()->setText(parser.value(board));
+    if (!c->OpenFolder(parser.value(views)) || !c->Solve()) {
+      std::fprintf(stderr, "decant: %s\n", qPrintable(c->status()->text()));
+      if (parser.isSet(shot)) return 3;
+    }
   }
   if (parser.isSet(pour)) {
     window.ShowPanel(QStringLiteral("pour"));

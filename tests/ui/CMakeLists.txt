@@ -15,6 +15,8 @@ target_link_libraries(sequence_panel_test PRIVATE decant::sim)
 decant_gui_test(pour_panel_test pour_panel_test.cpp)
 decant_gui_test(labels_panel_test labels_panel_test.cpp)
 target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs opencv_imgproc)
+decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
+target_link_libraries(calibration_panel_test PRIVATE decant::calibration opencv_imgcodecs)
 
 # The application itself, offscreen: the screenshot path a user runs.
 add_test(NAME decant_screenshot

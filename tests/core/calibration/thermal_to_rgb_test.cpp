@@ -94,11 +94,10 @@ TEST_F(SimulatedPairs, DetectingOnceThenResolvingGivesTheSameFit) {
   const auto pairs = LoadImagePairs(dir_->path());
   const auto options = Options(MappingModel::kAffine);
   std::vector<int> progress;
-  const ThermalCalibration detected =
-      DetectBoards(pairs, options, [&](int done, int total) {
-        EXPECT_EQ(total, static_cast<int>(pairs.size()));
-        progress.push_back(done);
-      });
+  const ThermalCalibration detected = DetectBoards(pairs, options, [&](int done, int total) {
+    EXPECT_EQ(total, static_cast<int>(pairs.size()));
+    progress.push_back(done);
+  });
   ASSERT_EQ(detected.views.size(), pairs.size());
   EXPECT_EQ(progress.front(), 0);
   EXPECT_EQ(progress.back(), static_cast<int>(pairs.size()));
