@@ -14,6 +14,7 @@ add_library(decant_ui STATIC
   widgets/label_canvas.cpp
   widgets/image_view.cpp
   panels/calibration_panel.cpp
+  panels/dataset_panel.cpp
   workers/sim_pour_worker.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)

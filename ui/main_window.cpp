@@ -11,6 +11,7 @@
 #include "decant/base/resources.h"
 #include "ui/panels/calibration_panel.h"
 #include "ui/panels/containers_panel.h"
+#include "ui/panels/dataset_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
@@ -29,7 +30,8 @@ MainWindow::MainWindow(QWidget* parent)
       containers_(new ContainersPanel(this)),
       sequence_(new SequencePanel(this)),
       labels_(new LabelsPanel(this)),
-      calibration_(new CalibrationPanel(this)) {
+      calibration_(new CalibrationPanel(this)),
+      dataset_(new DatasetPanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
   tabs_->addTab(pour_, tr("Pour"));
@@ -42,6 +44,11 @@ MainWindow::MainWindow(QWidget* parent)
   labels_->setObjectName(QStringLiteral("labels"));
   tabs_->addTab(calibration_, tr("Calibration"));
   calibration_->setObjectName(QStringLiteral("calibration"));
+  tabs_->addTab(dataset_, tr("Dataset"));
+  dataset_->setObjectName(QStringLiteral("dataset"));
+  connect(dataset_, &DatasetPanel::openRequested, this, [this](const QString& dir) {
+    if (OpenSequence(dir)) ShowPanel(QStringLiteral("labels"));
+  });
   setCentralWidget(tabs_);
 
   QMenu* file = menuBar()->addMenu(tr("&File"));

@@ -9,6 +9,7 @@ namespace decant::ui {
 
 class CalibrationPanel;
 class ContainersPanel;
+class DatasetPanel;
 class LabelsPanel;
 class PourPanel;
 class SequencePanel;
@@ -27,6 +28,7 @@ class MainWindow : public QMainWindow {
   PourPanel* pourPanel() const { return pour_; }
   LabelsPanel* labelsPanel() const { return labels_; }
   CalibrationPanel* calibrationPanel() const { return calibration_; }
+  DatasetPanel* datasetPanel() const { return dataset_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
 
@@ -39,6 +41,7 @@ class MainWindow : public QMainWindow {
   SequencePanel* sequence_;
   LabelsPanel* labels_;
   CalibrationPanel* calibration_;
+  DatasetPanel* dataset_;
 
  protected:
   // Unsaved label corrections prompt before the window closes.

@@ -4,6 +4,7 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "decant/base/error.h"
+#include "decant/dataset/catalog.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/thermal_image.h"
@@ -48,6 +49,39 @@ void AddDatasetCommand(CLI::App& app) {
       out.json["volumes"] = {{"file", ea->volumes},
                              {"columns", dataset::ExportVolumesCsv(ea->dir, ea->volumes)}};
       text << "volumes to " << ea->volumes << "\n";
+    }
+    out.text = text.str();
+    return out;
+  });
+
+  CLI::App* list = dataset->add_subcommand(
+      "list", "Every sequence under a folder: container, volumes, label status, what was computed");
+  auto list_root = std::make_shared<std::string>();
+  list->add_option("ROOT", *list_root, "Dataset folder")->required();
+  Bind(list, [list_root]() {
+    Output out;
+    out.json = nlohmann::json::array();
+    std::ostringstream text;
+    for (const auto& s : dataset::ScanDataset(*list_root)) {
+      if (!s.error.empty()) {
+        out.json.push_back({{"sequence", s.name}, {"error", s.error}});
+        text << s.name << ": unreadable: " << s.error << "\n";
+        continue;
+      }
+      out.json.push_back({{"sequence", s.name},
+                          {"source", s.source},
+                          {"container", s.container_id},
+                          {"frames", s.frames},
+                          {"seconds", s.duration_s},
+                          {"initial_ml", s.initial_ml},
+                          {"target_ml", s.target_ml},
+                          {"final_ml", s.final_ml ? nlohmann::json(*s.final_ml) : nlohmann::json()},
+                          {"labels", s.LabelStatus()},
+                          {"ground_truth", s.ground_truth},
+                          {"estimates", s.estimates}});
+      text << s.name << ": " << s.source << ", " << s.container_id << ", " << s.frames
+           << " frames, " << s.initial_ml << " ml in the source, target " << s.target_ml
+           << " ml, labels " << s.LabelStatus() << (s.ground_truth ? ", ground truth" : "") << "\n";
     }
     out.text = text.str();
     return out;

@@ -6,6 +6,7 @@
 //                                       pours in closed loop in the simulator, live
 //   decant --screenshot FILE.png [--panel NAME] [--sequence DIR --frame N]
 //                                       renders the window offscreen to FILE.png and exits
+//   decant --dataset DIR                opens a folder of sequences in the dataset browser
 //   decant --calibration-views DIR [--board 8x6]
 //                                       opens checkerboard views in the calibration panel, solves
 //   decant --screenshot FILE.png --pour ... --after-frames N
@@ -22,6 +23,7 @@
 
 #include "ui/main_window.h"
 #include "ui/panels/calibration_panel.h"
+#include "ui/panels/dataset_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/panels/sequence_panel.h"
@@ -83,6 +85,10 @@ int main(int argc, char** argv) {
   const QCommandLineOption board(QStringLiteral("board"),
                                  QStringLiteral("With --calibration-views: inner corners."),
                                  QStringLiteral("colsxrows"), QStringLiteral("8x6"));
+  const QCommandLineOption dataset(QStringLiteral("dataset"),
+                                   QStringLiteral("A folder of sequences to browse."),
+                                   QStringLiteral("dir"));
+  parser.addOption(dataset);
   parser.addOption(views);
   parser.addOption(board);
   parser.addOption(blend);
@@ -113,6 +119,13 @@ int main(int argc, char** argv) {
     window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
     window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
     if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
+  }
+  if (parser.isSet(dataset)) {
+    window.ShowPanel(QStringLiteral("dataset"));
+    if (!window.datasetPanel()->OpenDataset(parser.value(dataset))) {
+      std::fprintf(stderr, "decant: %s\n", qPrintable(window.datasetPanel()->status()->text()));
+      if (parser.isSet(shot)) return 3;
+    }
   }
   if (parser.isSet(views)) {
     window.ShowPanel(QStringLiteral("calibration"));

@@ -1,3 +1,3 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-decant_module(dataset src/sequence.cpp src/playback.cpp src/label_layer.cpp src/label_export.cpp)
+decant_module(dataset src/catalog.cpp src/sequence.cpp src/playback.cpp src/label_layer.cpp src/label_export.cpp)
 target_link_libraries(decant_dataset PUBLIC decant::sensors decant::robot nlohmann_json::nlohmann_json PRIVATE opencv_imgcodecs opencv_imgproc)

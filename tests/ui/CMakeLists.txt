@@ -16,6 +16,8 @@ decant_gui_test(pour_panel_test pour_panel_test.cpp)
 decant_gui_test(labels_panel_test labels_panel_test.cpp)
 target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs opencv_imgproc)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
+decant_gui_test(dataset_panel_test dataset_panel_test.cpp)
+target_link_libraries(dataset_panel_test PRIVATE opencv_imgcodecs)
 target_link_libraries(calibration_panel_test PRIVATE decant::calibration opencv_imgcodecs)
 
 # The application itself, offscreen: the screenshot path a user runs.

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/catalog.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/sequence.h"
 #include "support/test_support.h"
@@ -145,6 +146,47 @@ TEST(LabelExport, RefusesASequenceWithoutLabels) {
   const fs::path seq = MakeSequence(tmp / "seq");
   fs::remove_all(seq / "labels");
   EXPECT_THROW_WITH(ExportCoco(seq, tmp / "c.json"), InputError, "no labels");
+}
+
+}  // namespace
+}  // namespace decant::dataset
+
+namespace decant::dataset {
+namespace {
+
+TEST(Catalog, ListsEverySequenceWithItsStatusAndTheUnreadableWithTheReason) {
+  testing::TempDir tmp;
+  MakeSequence(tmp / "mugs" / "a");
+  const fs::path b = MakeSequence(tmp / "b");
+  LabelLayer(b).Save(1, cv::Mat::zeros(24, 32, CV_8UC1), "test");
+  fs::create_directories(b / "estimates");
+  testing::WriteText(b / "estimates" / "model-based-thermal.csv", "frame,ml\n");
+  testing::WriteText(b / "groundtruth.csv", "frame\n");
+  fs::create_directories(tmp / "broken");
+  testing::WriteText(tmp / "broken" / "meta.json", "{ not json");
+  fs::create_directories(tmp / "not_a_sequence" / "rgb");
+
+  const auto all = ScanDataset(tmp.path());
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].name, "b");
+  EXPECT_EQ(all[1].name, "broken");
+  EXPECT_EQ(all[2].name, "mugs/a");
+  EXPECT_EQ(all[0].frames, 3);
+  EXPECT_EQ(all[0].container_id, "tan_mug");
+  ASSERT_TRUE(all[0].final_ml.has_value());
+  EXPECT_DOUBLE_EQ(*all[0].final_ml, 42.0);  // the last scale reading
+  EXPECT_EQ(all[0].thermal_labels, 3);
+  EXPECT_EQ(all[0].edited_labels, 1);
+  EXPECT_EQ(all[0].LabelStatus(), "thermal 3/3, 1 corrected");
+  EXPECT_TRUE(all[0].ground_truth);
+  EXPECT_EQ(all[0].estimates, std::vector<std::string>{"model-based-thermal"});
+  EXPECT_TRUE(all[0].error.empty());
+  EXPECT_FALSE(all[1].error.empty());  // listed, with why
+  EXPECT_NE(all[1].error.find("meta.json"), std::string::npos) << all[1].error;
+  EXPECT_FALSE(all[2].ground_truth);
+  EXPECT_EQ(all[2].edited_labels, 0);
+  EXPECT_EQ(ScanDataset(tmp / "mugs", 0).size(), 0u);  // a only one level down
+  EXPECT_THROW_WITH(ScanDataset(tmp / "nothing"), InputError, "not a directory");
 }
 
 }  // namespace

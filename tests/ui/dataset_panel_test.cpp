@@ -1,0 +1,132 @@
+// The dataset browser over a folder of small sequences: every sequence is listed with its
+// metadata, numbers sort as numbers, the filters narrow the rows, an unreadable sequence is shown
+// with its reason, and a double-click opens the sequence in the labelling panel.
+#include <QComboBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QTabWidget>
+#include <QTableView>
+#include <QtTest>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/dataset/label_layer.h"
+#include "decant/dataset/sequence.h"
+#include "support/test_support.h"
+#include "ui/main_window.h"
+#include "ui/panels/dataset_panel.h"
+#include "ui/panels/labels_panel.h"
+
+using namespace decant;
+namespace fs = std::filesystem;
+using Panel = ui::DatasetPanel;
+
+namespace {
+
+void MakeSequence(const fs::path& dir, const std::string& container, const std::string& source,
+                  double initial_ml, double final_ml) {
+  dataset::SequenceMeta meta;
+  meta.rgb.intrinsics = {32, 24, 30, 30, 15.5, 11.5};
+  meta.depth = meta.rgb;
+  meta.thermal = meta.rgb;
+  meta.depth.name = "depth";
+  meta.thermal.name = "thermal";
+  meta.container_id = container;
+  meta.source = source;
+  meta.initial_volume_ml = initial_ml;
+  meta.target_ml = 100.0;
+  dataset::SequenceWriter w(dir, meta);
+  for (int i = 0; i < 2; ++i) {
+    sensors::Frame f;
+    f.index = i;
+    f.time_s = i / 30.0;
+    f.rgb = cv::Mat::zeros(24, 32, CV_8UC3);
+    f.depth_mm = cv::Mat::zeros(24, 32, CV_16UC1);
+    f.thermal = cv::Mat::zeros(24, 32, CV_16UC1);
+    if (i == 1) f.scale_ml = final_ml;
+    w.Append(f);
+  }
+  fs::create_directories(dir / "labels");
+  for (int i = 0; i < 2; ++i)
+    cv::imwrite((dir / "labels" / dataset::FrameFileName(i)).string(),
+                cv::Mat::zeros(24, 32, CV_8UC1));
+}
+
+}  // namespace
+
+class DatasetPanelTest : public QObject {
+  Q_OBJECT
+
+ private:
+  decant::testing::TempDir tmp_;
+  QString root_;
+
+ private Q_SLOTS:
+  void initTestCase() {
+    MakeSequence(tmp_ / "a_tan", "tan_mug", "sim", 50.0, 98.0);
+    MakeSequence(tmp_ / "b_redgray", "redgray_mug", "robot", 1000.0, 120.0);
+    MakeSequence(tmp_ / "c_bowl", "small_bowl", "sim", 300.0, 90.0);
+    dataset::LabelLayer(tmp_ / "c_bowl").Save(0, cv::Mat::zeros(24, 32, CV_8UC1), "test");
+    fs::create_directories(tmp_ / "d_broken");
+    decant::testing::WriteText(tmp_ / "d_broken" / "meta.json", "{");
+    root_ = QString::fromStdString(tmp_.path().string());
+  }
+
+  void listsSortsAndFilters() {
+    Panel panel;
+    QVERIFY(panel.OpenDataset(root_));
+    QCOMPARE(panel.visibleRows(), 4);
+    QCOMPARE(panel.textAt(0, Panel::kSequence), QStringLiteral("a_tan"));
+    QCOMPARE(panel.textAt(0, Panel::kContainer), QStringLiteral("tan_mug"));
+    QCOMPARE(panel.textAt(0, Panel::kFrames), QStringLiteral("2"));
+    QCOMPARE(panel.textAt(0, Panel::kFinalMl), QStringLiteral("98.0"));
+    QCOMPARE(panel.textAt(0, Panel::kErrorMl), QStringLiteral("-2.0"));
+    QCOMPARE(panel.textAt(0, Panel::kLabels), QStringLiteral("thermal 2/2"));
+    QCOMPARE(panel.textAt(2, Panel::kLabels), QStringLiteral("thermal 2/2, 1 corrected"));
+    QVERIFY(panel.textAt(3, Panel::kLabels).startsWith("unreadable"));
+    QVERIFY(panel.status()->text().contains("1 unreadable"));
+
+    // Numbers sort as numbers (as text, "1000" would come before "300" and "50").
+    panel.table()->sortByColumn(Panel::kInitialMl, Qt::DescendingOrder);
+    QCOMPARE(panel.textAt(0, Panel::kInitialMl), QStringLiteral("1000"));
+    QCOMPARE(panel.textAt(1, Panel::kInitialMl), QStringLiteral("300"));
+    QCOMPARE(panel.textAt(2, Panel::kInitialMl), QStringLiteral("50"));
+
+    panel.filter()->setText(QStringLiteral("MUG"));  // any column, any case
+    QCOMPARE(panel.visibleRows(), 2);
+    panel.sourceFilter()->setCurrentIndex(panel.sourceFilter()->findData(QStringLiteral("robot")));
+    QCOMPARE(panel.visibleRows(), 1);
+    QCOMPARE(panel.textAt(0, Panel::kSequence), QStringLiteral("b_redgray"));
+    panel.filter()->clear();
+    panel.sourceFilter()->setCurrentIndex(0);
+    panel.filter()->setText(QStringLiteral("corrected"));
+    QCOMPARE(panel.visibleRows(), 1);
+    QCOMPARE(panel.textAt(0, Panel::kSequence), QStringLiteral("c_bowl"));
+
+    QVERIFY(!panel.OpenDataset(QStringLiteral("/nonexistent")));
+    QVERIFY(panel.status()->text().contains("not a directory"));
+  }
+
+  void doubleClickOpensTheSequenceInLabels() {
+    ui::MainWindow window;
+    auto* panel = window.datasetPanel();
+    QVERIFY(panel->OpenDataset(root_));
+    panel->table()->sortByColumn(Panel::kSequence, Qt::AscendingOrder);
+    QSignalSpy requested(panel, &Panel::openRequested);
+    const QModelIndex bowl = panel->table()->model()->index(2, Panel::kSequence);
+    Q_EMIT panel->table()->doubleClicked(bowl);
+    QCOMPARE(requested.count(), 1);
+    QCOMPARE(fs::path(requested.at(0).at(0).toString().toStdString()), tmp_ / "c_bowl");
+    auto* tabs = window.findChild<QTabWidget*>();
+    QCOMPARE(tabs->currentWidget()->objectName(), QStringLiteral("labels"));
+    QCOMPARE(window.labelsPanel()->frameCount(), 2);
+    // The unreadable one says why instead of opening.
+    panel->OpenRow(3);
+    QCOMPARE(requested.count(), 1);
+    QVERIFY(panel->status()->text().startsWith("Cannot open"));
+  }
+};
+
+QTEST_MAIN(DatasetPanelTest)
+#include "dataset_panel_test.moc"

@@ -1,0 +1,226 @@
+#include "ui/panels/dataset_panel.h"
+
+#include <QComboBox>
+#include <QFileDialog>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QRegularExpression>
+#include <QSortFilterProxyModel>
+#include <QStandardItemModel>
+#include <QTableView>
+#include <QVBoxLayout>
+#include <limits>
+
+#include "decant/base/error.h"
+#include "decant/dataset/catalog.h"
+#include "ui/conversions.h"
+
+namespace decant::ui {
+
+namespace {
+
+constexpr int kDirRole = Qt::UserRole + 1;
+
+// Source and free-text filters together: a row shows when it matches both.
+class DatasetFilter : public QSortFilterProxyModel {
+ public:
+  using QSortFilterProxyModel::QSortFilterProxyModel;
+  void SetSource(const QString& source) {
+    source_ = source;
+    invalidateFilter();
+  }
+
+ protected:
+  bool filterAcceptsRow(int row, const QModelIndex& parent) const override {
+    if (!source_.isEmpty() &&
+        sourceModel()->index(row, DatasetPanel::kSource, parent).data().toString() != source_)
+      return false;
+    return QSortFilterProxyModel::filterAcceptsRow(row, parent);
+  }
+
+ private:
+  QString source_;
+};
+
+QStandardItem* Number(double value, int decimals) {
+  auto* item = new QStandardItem;
+  // Stored as a number so that the column sorts numerically; shown rounded.
+  item->setData(decimals == 0 ? QVariant(static_cast<int>(value)) : QVariant(value), Qt::EditRole);
+  item->setData(QString::number(value, 'f', decimals), Qt::DisplayRole);
+  item->setData(value, Qt::UserRole);
+  item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+  return item;
+}
+
+}  // namespace
+
+DatasetPanel::DatasetPanel(QWidget* parent)
+    : QWidget(parent),
+      model_(new QStandardItemModel(0, kColumns, this)),
+      proxy_(new DatasetFilter(this)),
+      table_(new QTableView(this)),
+      filter_(new QLineEdit(this)),
+      source_(new QComboBox(this)),
+      status_(new QLabel(tr("Open a folder of recorded sequences (a dataset from `decant-cli sim "
+                            "dataset`, or pours recorded here)."),
+                         this)) {
+  model_->setHorizontalHeaderLabels({tr("Sequence"), tr("Source"), tr("Container"), tr("Frames"),
+                                     tr("Seconds"), tr("Initial ml"), tr("Target ml"),
+                                     tr("Final ml"), tr("Error ml"), tr("Labels"),
+                                     tr("Ground truth"), tr("Estimates")});
+  proxy_->setSourceModel(model_);
+  proxy_->setFilterCaseSensitivity(Qt::CaseInsensitive);
+  proxy_->setFilterKeyColumn(-1);  // any column
+  proxy_->setSortRole(Qt::UserRole);
+  table_->setModel(proxy_);
+  table_->setSortingEnabled(true);
+  table_->sortByColumn(kSequence, Qt::AscendingOrder);
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  table_->setSelectionMode(QAbstractItemView::SingleSelection);
+  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  table_->horizontalHeader()->setStretchLastSection(true);
+  table_->verticalHeader()->hide();
+  filter_->setPlaceholderText(tr("Filter: any column (container, status, name...)"));
+  filter_->setClearButtonEnabled(true);
+  source_->addItem(tr("All sources"), QString());
+  source_->addItem(tr("Simulated"), QStringLiteral("sim"));
+  source_->addItem(tr("Robot"), QStringLiteral("robot"));
+  auto* open = new QPushButton(tr("Open dataset..."), this);
+  auto* refresh = new QPushButton(tr("Refresh"), this);
+  auto* label = new QPushButton(tr("Open in Labels"), this);
+
+  auto* bar = new QHBoxLayout;
+  bar->addWidget(open);
+  bar->addWidget(refresh);
+  bar->addWidget(filter_, 1);
+  bar->addWidget(source_);
+  bar->addWidget(label);
+  auto* layout = new QVBoxLayout(this);
+  layout->addLayout(bar);
+  layout->addWidget(table_, 1);
+  status_->setWordWrap(true);
+  layout->addWidget(status_);
+
+  connect(open, &QPushButton::clicked, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Open a dataset folder"));
+    if (!dir.isEmpty()) OpenDataset(dir);
+  });
+  connect(refresh, &QPushButton::clicked, this, &DatasetPanel::Refresh);
+  connect(label, &QPushButton::clicked, this, [this] {
+    const QModelIndex current = table_->currentIndex();
+    if (current.isValid()) OpenRow(current.row());
+  });
+  connect(table_, &QTableView::doubleClicked, this,
+          [this](const QModelIndex& index) { OpenRow(index.row()); });
+  connect(filter_, &QLineEdit::textChanged, this, [this] { ApplyFilter(); });
+  connect(source_, &QComboBox::currentIndexChanged, this, [this] { ApplyFilter(); });
+}
+
+bool DatasetPanel::OpenDataset(const QString& directory) {
+  std::vector<dataset::SequenceSummary> sequences;
+  try {
+    sequences = dataset::ScanDataset(directory.toStdString());
+  } catch (const InputError& e) {
+    status_->setText(ToQString(e.what()));
+    return false;
+  }
+  directory_ = directory;
+  model_->removeRows(0, model_->rowCount());
+  int unreadable = 0, corrected = 0;
+  for (const auto& s : sequences) {
+    QList<QStandardItem*> row;
+    for (int c = 0; c < kColumns; ++c) {
+      row << new QStandardItem;
+      // A number that is not there sorts below every number.
+      if (c >= kFrames && c <= kErrorMl)
+        row.back()->setData(std::numeric_limits<double>::lowest(), Qt::UserRole);
+    }
+    row[kSequence]->setText(ToQString(s.name));
+    row[kSequence]->setData(ToQString(s.name), Qt::UserRole);
+    row[kSequence]->setData(QString::fromStdString(s.dir.string()), kDirRole);
+    if (!s.error.empty()) {
+      ++unreadable;
+      row[kLabels]->setText(tr("unreadable: %1").arg(ToQString(s.error)));
+      row[kLabels]->setToolTip(ToQString(s.error));
+      for (auto* item : row)
+        item->setForeground(QColor(0xc0, 0x20, 0x20));
+      model_->appendRow(row);
+      continue;
+    }
+    auto text = [](QStandardItem* item, const QString& t) {
+      item->setText(t);
+      item->setData(t, Qt::UserRole);
+    };
+    text(row[kSource], ToQString(s.source));
+    text(row[kContainer], ToQString(s.container_id));
+    delete row[kFrames];
+    row[kFrames] = Number(s.frames, 0);
+    delete row[kSeconds];
+    row[kSeconds] = Number(s.duration_s, 1);
+    delete row[kInitialMl];
+    row[kInitialMl] = Number(s.initial_ml, 0);
+    delete row[kTargetMl];
+    row[kTargetMl] = Number(s.target_ml, 0);
+    if (s.final_ml) {
+      delete row[kFinalMl];
+      row[kFinalMl] = Number(*s.final_ml, 1);
+      if (s.target_ml > 0.0) {
+        delete row[kErrorMl];
+        row[kErrorMl] = Number(*s.final_ml - s.target_ml, 1);
+      }
+    }
+    text(row[kLabels], ToQString(s.LabelStatus()));
+    text(row[kGroundTruth], s.ground_truth ? tr("yes") : tr("no"));
+    QStringList estimates;
+    for (const auto& e : s.estimates)
+      estimates << ToQString(e);
+    text(row[kEstimates], estimates.join(QStringLiteral(", ")));
+    corrected += s.edited_labels > 0 ? 1 : 0;
+    model_->appendRow(row);
+  }
+  table_->resizeColumnsToContents();
+  status_->setText(tr("%1: %2 sequence(s), %3 with corrected labels%4. Double-click one to open "
+                      "it in Labels.")
+                       .arg(directory)
+                       .arg(sequences.size())
+                       .arg(corrected)
+                       .arg(unreadable ? tr(", %1 unreadable").arg(unreadable) : QString()));
+  return true;
+}
+
+void DatasetPanel::Refresh() {
+  if (!directory_.isEmpty()) OpenDataset(directory_);
+}
+
+void DatasetPanel::ApplyFilter() {
+  static_cast<DatasetFilter*>(proxy_)->SetSource(source_->currentData().toString());
+  proxy_->setFilterRegularExpression(QRegularExpression(QRegularExpression::escape(filter_->text()),
+                                                        QRegularExpression::CaseInsensitiveOption));
+}
+
+int DatasetPanel::visibleRows() const {
+  return proxy_->rowCount();
+}
+
+QString DatasetPanel::sequenceAt(int row) const {
+  return proxy_->index(row, kSequence).data(kDirRole).toString();
+}
+
+QString DatasetPanel::textAt(int row, Column column) const {
+  return proxy_->index(row, column).data(Qt::DisplayRole).toString();
+}
+
+void DatasetPanel::OpenRow(int row) {
+  const QString dir = sequenceAt(row);
+  if (dir.isEmpty()) return;
+  if (textAt(row, kLabels).startsWith(tr("unreadable"))) {
+    status_->setText(tr("Cannot open %1: %2").arg(textAt(row, kSequence), textAt(row, kLabels)));
+    return;
+  }
+  Q_EMIT openRequested(dir);
+}
+
+}  // namespace decant::ui
