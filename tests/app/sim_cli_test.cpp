@@ -172,6 +172,19 @@ TEST(SimCli, DatasetHasThePapersDistribution) {
         0);
   }
   EXPECT_EQ(containers.size(), 3u);
+  // `dataset list` finds the same sequences, each with its container and volumes.
+  const auto list = RunCli("dataset list " + (dir / "ds").string() + " --json");
+  ASSERT_EQ(list.status, 0) << list.out;
+  const auto rows = nlohmann::json::parse(list.out);
+  ASSERT_EQ(rows.size(), 3u);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i]["sequence"], index["sequences"][i]["sequence"]);
+    EXPECT_EQ(rows[i]["container"], index["sequences"][i]["container"]);
+    EXPECT_EQ(rows[i]["initial_ml"], index["sequences"][i]["initial_ml"]);
+    EXPECT_EQ(rows[i]["labels"], "none");
+    EXPECT_FALSE(rows[i]["ground_truth"].get<bool>());
+  }
+  EXPECT_EQ(RunCli("dataset list /nonexistent").status, 3);
 }
 
 }  // namespace
