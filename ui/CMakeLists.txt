@@ -13,6 +13,7 @@ add_library(decant_ui STATIC
   panels/labels_panel.cpp
   widgets/label_canvas.cpp
   widgets/image_view.cpp
+  widgets/volume_chart.cpp
   panels/calibration_panel.cpp
   panels/dataset_panel.cpp
   workers/sim_pour_worker.cpp

@@ -20,26 +20,9 @@
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
+#include "ui/widgets/volume_chart.h"
 
 namespace decant::ui {
-namespace {
-
-QLineSeries* Line(const QString& name, const std::vector<double>& t, const std::vector<double>& v,
-                  const QColor& colour) {
-  auto* s = new QLineSeries;
-  s->setName(name);
-  QList<QPointF> points;
-  for (std::size_t i = 0; i < std::min(t.size(), v.size()); ++i) {
-    if (std::isfinite(v[i])) points.append(QPointF(t[i], v[i]));
-  }
-  s->replace(points);
-  QPen pen(colour);
-  pen.setWidthF(2.0);
-  s->setPen(pen);
-  return s;
-}
-
-}  // namespace
 
 SequencePanel::SequencePanel(QWidget* parent)
     : QWidget(parent),
@@ -51,10 +34,7 @@ SequencePanel::SequencePanel(QWidget* parent)
       opacity_(new QSlider(Qt::Horizontal, this)),
       play_(new QPushButton(tr("Play"), this)),
       timer_(new QTimer(this)),
-      chart_(new QChartView(this)),
-      cursor_(new QLineSeries),
-      x_axis_(new QValueAxis),
-      y_axis_(new QValueAxis) {
+      chart_(new VolumeChart(this)) {
   for (QLabel* view : {rgb_, thermal_}) {
     view->setMinimumSize(320, 240);
     view->setAlignment(Qt::AlignCenter);
@@ -82,9 +62,16 @@ SequencePanel::SequencePanel(QWidget* parent)
   layout->addLayout(controls);
   layout->addWidget(status_);
   chart_->setMinimumHeight(200);
-  chart_->setRenderHint(QPainter::Antialiasing);
 
   connect(slider_, &QSlider::valueChanged, this, &SequencePanel::ShowFrame);
+  connect(chart_, &VolumeChart::timeClicked, this, [this](double t) {
+    if (!reader_) return;
+    const auto& records = reader_->records();
+    const auto it = std::lower_bound(records.begin(), records.end(), t,
+                                     [](const auto& r, double time) { return r.time_s < time; });
+    ShowFrame(static_cast<int>(std::min<std::ptrdiff_t>(
+        it - records.begin(), static_cast<std::ptrdiff_t>(records.size()) - 1)));
+  });
   connect(opacity_, &QSlider::valueChanged, this, [this] { ShowFrame(currentFrame()); });
   connect(back, &QPushButton::clicked, this, &SequencePanel::StepBack);
   connect(forward, &QPushButton::clicked, this, &SequencePanel::StepForward);
@@ -108,7 +95,7 @@ int SequencePanel::currentFrame() const {
   return slider_->value();
 }
 int SequencePanel::cursorPoints() const {
-  return static_cast<int>(cursor_->count());
+  return chart_->cursorPoints();
 }
 
 bool SequencePanel::Open(const QString& directory) {
@@ -122,49 +109,12 @@ bool SequencePanel::Open(const QString& directory) {
     status_->setText(tr("Cannot open the sequence: %1").arg(QString::fromStdString(e.what())));
     return false;
   }
-  BuildChart();
+  chart_->SetSeries(series_);
   slider_->setEnabled(true);
   slider_->setRange(0, reader_->frame_count() - 1);
   slider_->setValue(0);
   ShowFrame(0);
   return true;
-}
-
-void SequencePanel::BuildChart() {
-  auto* chart = new QChart;
-  chart->addAxis(x_axis_ = new QValueAxis, Qt::AlignBottom);
-  chart->addAxis(y_axis_ = new QValueAxis, Qt::AlignLeft);
-  x_axis_->setTitleText(tr("time (s)"));
-  y_axis_->setTitleText(tr("volume in the target (ml)"));
-  const double t_max = series_.time_s.empty() ? 1.0 : series_.time_s.back();
-  x_axis_->setRange(0.0, t_max);
-  y_axis_->setRange(0.0, series_.max_ml() * 1.1);
-  auto add = [&](QAbstractSeries* s) {
-    chart->addSeries(s);
-    s->attachAxis(x_axis_);
-    s->attachAxis(y_axis_);
-  };
-  if (!series_.truth_ml.empty())
-    add(Line(tr("truth (simulated)"), series_.time_s, series_.truth_ml, QColor(0, 150, 0)));
-  if (!series_.groundtruth_ml.empty())
-    add(Line(tr("ground truth"), series_.time_s, series_.groundtruth_ml, Qt::black));
-  const QColor palette[] = {QColor(0, 90, 200), QColor(200, 90, 0), QColor(150, 0, 150)};
-  int k = 0;
-  for (const auto& [name, v] : series_.estimates_ml)
-    add(Line(QString::fromStdString(name), series_.time_s, v, palette[k++ % 3]));
-  if (!series_.scale_ml.empty()) {
-    auto* scale = new QScatterSeries;
-    scale->setName(tr("scale readings"));
-    scale->setMarkerSize(5.0);
-    for (const auto& [t, v] : series_.scale_ml)
-      scale->append(t, v);
-    add(scale);
-  }
-  cursor_ = new QLineSeries;
-  cursor_->setName(tr("now"));
-  cursor_->setPen(QPen(QColor(220, 0, 0), 1.5, Qt::DashLine));
-  add(cursor_);
-  chart_->setChart(chart);
 }
 
 void SequencePanel::ShowFrame(int index) {
@@ -197,7 +147,7 @@ void SequencePanel::ShowFrame(int index) {
             .scaled(thermal_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
     thermal_->setToolTip(tr("thermal, %1 to %2 °C").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1));
     const double t = f.time_s;
-    cursor_->replace({QPointF(t, 0.0), QPointF(t, y_axis_->max())});
+    chart_->SetCursor(t);
     QString text = tr("frame %1 of %2, %3 s; overlay: %4; thermal %5 to %6 °C")
                        .arg(index + 1)
                        .arg(reader_->frame_count())

@@ -24,6 +24,8 @@ class SequenceReader;
 
 namespace decant::ui {
 
+class VolumeChart;
+
 class SequencePanel : public QWidget {
   Q_OBJECT
 
@@ -48,8 +50,6 @@ class SequencePanel : public QWidget {
   void TogglePlay();
 
  private:
-  void BuildChart();
-
   std::unique_ptr<dataset::SequenceReader> reader_;
   VolumeSeries series_;
   QLabel* rgb_;
@@ -59,10 +59,7 @@ class SequencePanel : public QWidget {
   QSlider* opacity_;
   QPushButton* play_;
   QTimer* timer_;
-  QChartView* chart_;
-  QLineSeries* cursor_;
-  QValueAxis* x_axis_;
-  QValueAxis* y_axis_;
+  VolumeChart* chart_;
 };
 
 }  // namespace decant::ui

@@ -15,12 +15,7 @@ ImageView::ImageView(QWidget* parent) : QWidget(parent) {
 }
 
 void ImageView::SetImage(const QImage& image) {
-  const bool new_size = image.size() != image_.size();
   image_ = image;
-  if (new_size) {
-    zoom_ = 1.0;
-    centre_ = QPointF(image_.width() / 2.0, image_.height() / 2.0);
-  }
   update();
 }
 
@@ -32,9 +27,12 @@ void ImageView::SetPlaceholder(const QString& text) {
 
 void ImageView::SetViewport(double zoom, const QPointF& centre) {
   zoom = std::clamp(zoom, 1.0, 32.0);
-  if (zoom == zoom_ && centre == centre_) return;
+  const QPointF c =
+      zoom == 1.0 ? QPointF(0.5, 0.5)
+                  : QPointF(std::clamp(centre.x(), 0.0, 1.0), std::clamp(centre.y(), 0.0, 1.0));
+  if (zoom == zoom_ && c == centre_) return;
   zoom_ = zoom;
-  centre_ = centre;
+  centre_ = c;
   update();
   Q_EMIT viewportChanged(zoom_, centre_);
 }
@@ -44,12 +42,16 @@ double ImageView::Scale() const {
   return zoom_ * std::min(width() / double(image_.width()), height() / double(image_.height()));
 }
 
+QPointF ImageView::CentrePx() const {
+  return {centre_.x() * image_.width(), centre_.y() * image_.height()};
+}
+
 QPointF ImageView::WidgetToImage(const QPointF& p) const {
-  return centre_ + (p - QPointF(width() / 2.0, height() / 2.0)) / Scale();
+  return CentrePx() + (p - QPointF(width() / 2.0, height() / 2.0)) / Scale();
 }
 
 QPointF ImageView::ImageToWidget(const QPointF& p) const {
-  return QPointF(width() / 2.0, height() / 2.0) + (p - centre_) * Scale();
+  return QPointF(width() / 2.0, height() / 2.0) + (p - CentrePx()) * Scale();
 }
 
 void ImageView::paintEvent(QPaintEvent*) {
@@ -76,7 +78,7 @@ void ImageView::wheelEvent(QWheelEvent* e) {
   const double scale_after = Scale() / zoom_ * zoom;
   const QPointF centre =
       anchor - (e->position() - QPointF(width() / 2.0, height() / 2.0)) / scale_after;
-  SetViewport(zoom, zoom == 1.0 ? QPointF(image_.width() / 2.0, image_.height() / 2.0) : centre);
+  SetViewport(zoom, QPointF(centre.x() / image_.width(), centre.y() / image_.height()));
   e->accept();
 }
 
@@ -89,7 +91,7 @@ void ImageView::mouseMoveEvent(QMouseEvent* e) {
   if (dragging_ && zoom_ > 1.0) {
     const QPointF delta = (e->position() - drag_from_) / Scale();
     drag_from_ = e->position();
-    SetViewport(zoom_, centre_ - delta);
+    SetViewport(zoom_, centre_ - QPointF(delta.x() / image_.width(), delta.y() / image_.height()));
   }
   if (image_.isNull()) return;
   const QPointF p = WidgetToImage(e->position());
@@ -102,7 +104,7 @@ void ImageView::mouseReleaseEvent(QMouseEvent*) {
 }
 
 void ImageView::mouseDoubleClickEvent(QMouseEvent*) {
-  SetViewport(1.0, QPointF(image_.width() / 2.0, image_.height() / 2.0));
+  SetViewport(1.0, QPointF(0.5, 0.5));
 }
 
 }  // namespace decant::ui

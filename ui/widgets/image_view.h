@@ -19,17 +19,18 @@ class ImageView : public QWidget {
   const QImage& image() const { return image_; }
   // Shown in place of the image when there is none ("no board found: ...").
   void SetPlaceholder(const QString& text);
-  // zoom 1 = the whole image fitted; centre in image pixels.
-  void SetViewport(double zoom, const QPointF& centre);
+  // zoom 1 = the whole image fitted; centre as a fraction of the image (0.5, 0.5 = middle), so
+  // that views of different resolutions (RGB and thermal) can share one viewport.
+  void SetViewport(double zoom, const QPointF& centre_fraction);
   double zoom() const { return zoom_; }
-  QPointF centre() const { return centre_; }
+  QPointF centreFraction() const { return centre_; }
   QPointF WidgetToImage(const QPointF& widget_px) const;
   QPointF ImageToWidget(const QPointF& image_px) const;
 
  Q_SIGNALS:
   // The image pixel under the cursor (inside the image only).
   void hovered(int x, int y);
-  void viewportChanged(double zoom, const QPointF& centre);
+  void viewportChanged(double zoom, const QPointF& centre_fraction);
 
  protected:
   void paintEvent(QPaintEvent*) override;
@@ -44,7 +45,8 @@ class ImageView : public QWidget {
   QImage image_;
   QString placeholder_;
   double zoom_ = 1.0;
-  QPointF centre_;
+  QPointF centre_{0.5, 0.5};
+  QPointF CentrePx() const;
   bool dragging_ = false;
   QPointF drag_from_;
 };
