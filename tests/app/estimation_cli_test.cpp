@@ -1,9 +1,12 @@
 // decant-cli groundtruth, estimate and evaluate over simulated pours.
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "decant/dataset/label_layer.h"
+#include "decant/dataset/sequence.h"
 #include "support/cli_runner.h"
 #include "support/test_support.h"
 
@@ -54,6 +57,32 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
     }
     EXPECT_LE(e["rmse_vs_truth_ml"].get<double>(), 15.0);
     EXPECT_TRUE(fs::exists(ds / s / "estimates" / "model-based-thermal.csv"));
+  }
+  // A person's scale anchors (the labels panel's) move the ground truth towards them: here every
+  // reading after the pour is said to be 30 ml more than the scale recorded.
+  {
+    auto last_volume = [&] {
+      std::ifstream in(ds / "a" / "groundtruth.csv");
+      std::string line, last;
+      while (std::getline(in, line))
+        if (!line.empty()) last = line;
+      return std::stod(last.substr(last.rfind(',') + 1));
+    };
+    const double before = last_volume();
+    std::map<int, double> anchors;
+    for (const auto& r : dataset::SequenceReader(ds / "a").records()) {
+      if (r.index >= 600 && r.scale_ml) anchors[r.index] = *r.scale_ml + 30.0;
+    }
+    ASSERT_GE(anchors.size(), 20u);
+    dataset::LabelLayer(ds / "a").SaveScaleAnchors(anchors, "test anchors");
+    ASSERT_EQ(RunCli("groundtruth " + (ds / "a").string()).status, 0);
+    EXPECT_GT(last_volume(), before + 15.0);
+    std::ifstream provenance(ds / "a" / "groundtruth.json");
+    EXPECT_EQ(nlohmann::json::parse(provenance)["scale_anchors"].get<std::size_t>(),
+              anchors.size());
+    dataset::LabelLayer(ds / "a").SaveScaleAnchors({}, "test: anchors removed");
+    ASSERT_EQ(RunCli("groundtruth " + (ds / "a").string()).status, 0);
+    EXPECT_NEAR(last_volume(), before, 1e-6);
   }
   // A transition learned from the ground truth, saved with where it came from, used by the filter.
   const auto tr =

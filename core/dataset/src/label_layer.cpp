@@ -1,6 +1,8 @@
 #include "decant/dataset/label_layer.h"
 
 #include <chrono>
+#include <cmath>
+#include <sstream>
 #include <ctime>
 #include <fstream>
 
@@ -102,6 +104,65 @@ cv::Mat LabelLayer::Autosaved(int frame) const {
 void LabelLayer::DropAutosave(int frame) const {
   std::error_code ec;
   fs::remove(dir_ / "autosave" / FrameFileName(frame), ec);
+}
+
+std::map<int, double> LabelLayer::ScaleAnchors() const {
+  std::map<int, double> anchors;
+  const fs::path file = dir_ / "scale_anchors.csv";
+  std::ifstream in(file);
+  if (!in) return anchors;
+  std::string line;
+  std::getline(in, line);  // header
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::istringstream cells(line);
+    std::string frame, ml;
+    std::getline(cells, frame, ',');
+    std::getline(cells, ml, ',');
+    try {
+      const int f = std::stoi(frame);
+      const double v = std::stod(ml);
+      if (f < 0 || !std::isfinite(v) || v < 0.0) throw std::invalid_argument("range");
+      anchors[f] = v;
+    } catch (const std::exception&) {
+      throw InputError("'" + file.string() + "' row " + std::to_string(row) + ": expected " +
+                       "index,scale_ml with a frame >= 0 and a volume >= 0, got '" + line + "'");
+    }
+  }
+  return anchors;
+}
+
+void LabelLayer::SaveScaleAnchors(const std::map<int, double>& anchors, const std::string& what) {
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "index,scale_ml\n";
+  for (const auto& [frame, ml] : anchors) {
+    if (frame < 0 || !std::isfinite(ml) || ml < 0.0) {
+      throw InputError("scale anchor at frame " + std::to_string(frame) + ": " +
+                       std::to_string(ml) + " ml is not a volume");
+    }
+    csv << frame << "," << ml << "\n";
+  }
+  fs::create_directories(dir_);
+  WriteFileAtomically(dir_ / "scale_anchors.csv", csv.str());
+  std::ofstream log(dir_ / "edits.jsonl", std::ios::app);
+  log << nlohmann::json{{"when", NowIso()}, {"scale_anchors", anchors.size()}, {"what", what}}
+             .dump()
+      << "\n";
+  if (!log) throw InputError("label layer '" + dir_.string() + "': cannot write edits.jsonl");
+}
+
+std::map<int, double> EffectiveScaleReadings(const SequenceReader& reader) {
+  std::map<int, double> readings;
+  for (const auto& r : reader.records()) {
+    if (r.scale_ml) readings[r.index] = *r.scale_ml;
+  }
+  for (const auto& [frame, ml] : LabelLayer(reader.dir()).ScaleAnchors()) {
+    if (frame < reader.frame_count()) readings[frame] = ml;
+  }
+  return readings;
 }
 
 }  // namespace decant::dataset

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/label_layer.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -73,16 +74,16 @@ cv::Mat SequenceContext::Labels(int frame) const {
   return m;
 }
 
-LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
-                                               const perception::ThermalLabelOptions& o) {
+perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibration_file,
+                                                      const perception::ThermalLabelOptions& o,
+                                                      std::string* region) const {
   const auto& meta = reader_.meta();
-  LabelStats stats;
   cv::Mat regions;
-  stats.region = "located container";
+  if (region) *region = "located container";
   if (located_.ok()) {
     regions = located_.regions;
-  } else {
-    stats.region = "whole image (" + located_.message + ")";
+  } else if (region) {
+    *region = "whole image (" + located_.message + ")";
   }
   const fs::path meta_cal =
       meta.calibration.empty() ? fs::path() : reader_.dir() / meta.calibration;
@@ -93,9 +94,14 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
     cal_file = meta_cal.string();
   }
   const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
-  const perception::ThermalLabeller labeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file,
-                                             table_z, container_.cavity().rim_height_m(), regions,
-                                             o);
+  return perception::ThermalLabeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file,
+                                     table_z, container_.cavity().rim_height_m(), regions, o);
+}
+
+LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
+                                               const perception::ThermalLabelOptions& o) {
+  LabelStats stats;
+  const perception::ThermalLabeller labeller = Labeller(calibration_file, o, &stats.region);
   stats.calibration = labeller.calibration_description();
   const fs::path labels = reader_.dir() / "labels";
   fs::create_directories(labels);
@@ -158,10 +164,10 @@ namespace {
 
 std::vector<std::pair<double, double>> ScalePairs(const dataset::SequenceReader& reader,
                                                   const std::vector<double>& raw) {
+  // Recorded readings and a person's anchors (the label layer's), anchors winning.
   std::vector<std::pair<double, double>> pairs;
-  for (int i = 0; i < reader.frame_count(); ++i) {
-    if (reader.record(i).scale_ml) pairs.emplace_back(raw[i], *reader.record(i).scale_ml);
-  }
+  for (const auto& [frame, ml] : dataset::EffectiveScaleReadings(reader))
+    pairs.emplace_back(raw[frame], ml);
   return pairs;
 }
 
@@ -235,8 +241,11 @@ GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) 
                                                 o.bins, o.table);
   std::vector<std::vector<double>> lls;
   lls.reserve(reader.frame_count());
-  for (int i = 0; i < reader.frame_count(); ++i)
+  for (int i = 0; i < reader.frame_count(); ++i) {
+    if (o.progress) o.progress(i, reader.frame_count());
     lls.push_back(observer.LogLikelihood(c.Labels(i)));
+  }
+  if (o.progress) o.progress(reader.frame_count(), reader.frame_count());
   const auto transition = estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
   const estimation::ViterbiResult path = estimation::Viterbi(transition, lls);
   GroundTruth gt;
@@ -254,6 +263,7 @@ GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) 
   FitLine(pairs, &gt.slope, &gt.intercept);
   gt.scale_readings = static_cast<int>(pairs.size());
   gt.provenance["correction"] = "fitted to this sequence's own scale readings";
+  gt.provenance["scale_anchors"] = dataset::LabelLayer(reader.dir()).ScaleAnchors().size();
   Apply(reader, &gt);
   return gt;
 }

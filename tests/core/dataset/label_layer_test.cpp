@@ -154,6 +154,25 @@ TEST(LabelExport, RefusesASequenceWithoutLabels) {
 namespace decant::dataset {
 namespace {
 
+TEST(LabelLayer, ScaleAnchorsAddToAndReplaceTheRecordedReadings) {
+  testing::TempDir tmp;
+  const fs::path seq = MakeSequence(tmp / "seq");
+  LabelLayer layer(seq);
+  EXPECT_TRUE(layer.ScaleAnchors().empty());
+  const SequenceReader reader(seq);
+  EXPECT_EQ(EffectiveScaleReadings(reader), (std::map<int, double>{{2, 42.0}}));
+  layer.SaveScaleAnchors({{0, 0.0}, {2, 40.5}}, "test");
+  EXPECT_EQ(layer.ScaleAnchors(), (std::map<int, double>{{0, 0.0}, {2, 40.5}}));
+  EXPECT_EQ(EffectiveScaleReadings(reader), (std::map<int, double>{{0, 0.0}, {2, 40.5}}));
+  // frames.csv is never touched.
+  EXPECT_EQ(*SequenceReader(seq).record(2).scale_ml, 42.0);
+  EXPECT_THROW_WITH(layer.SaveScaleAnchors({{1, -3.0}}, "bad"), InputError, "not a volume");
+  EXPECT_THROW_WITH(layer.SaveScaleAnchors({{1, std::nan("")}}, "bad"), InputError,
+                    "not a volume");
+  testing::WriteText(seq / "labels_edited" / "scale_anchors.csv", "index,scale_ml\n1,abc\n");
+  EXPECT_THROW_WITH(layer.ScaleAnchors(), InputError, "row 2");
+}
+
 TEST(Catalog, ListsEverySequenceWithItsStatusAndTheUnreadableWithTheReason) {
   testing::TempDir tmp;
   MakeSequence(tmp / "mugs" / "a");

@@ -1,10 +1,13 @@
 // Corrected liquid labels, kept as a layer beside a sequence's originals (labels/, from the
 // thermal camera), never over them: labels_edited/NNNNNN.png (CV_8UC1, 0 or 255) and
 // labels_edited/edits.jsonl, one line per save with when, which frame and what was done.
-// Unsaved work goes to labels_edited/autosave/ so that it survives a crash.
+// Unsaved work goes to labels_edited/autosave/ so that it survives a crash. Scale readings a
+// person adds or corrects ("anchors" for the ground truth) are kept there too, in
+// labels_edited/scale_anchors.csv, never in frames.csv.
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,11 +36,23 @@ class LabelLayer {
   cv::Mat Autosaved(int frame) const;
   void DropAutosave(int frame) const;
 
+  // Frame -> ml. An anchor on a frame with a recorded scale reading replaces that reading.
+  std::map<int, double> ScaleAnchors() const;
+  // Replaces the anchors (atomically) and logs the change. Throws InputError for a negative or
+  // non-finite volume or a negative frame.
+  void SaveScaleAnchors(const std::map<int, double>& anchors, const std::string& what);
+
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
   std::filesystem::path sequence_;
   std::filesystem::path dir_;  // labels_edited/
 };
+
+class SequenceReader;
+
+// The scale readings the ground truth is fitted to: the recorded ones (frames.csv), with a
+// person's anchors added and replacing recorded readings on the same frames.
+std::map<int, double> EffectiveScaleReadings(const SequenceReader& reader);
 
 }  // namespace decant::dataset

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,12 @@ class SequenceContext {
   // empty for the sequence's own or its cameras' geometry.
   LabelStats WriteThermalLabels(const std::filesystem::path& calibration = {},
                                 const perception::ThermalLabelOptions& options = {});
+  // The labeller WriteThermalLabels uses (same registration, planes and container region), for
+  // relabelling some frames with other options. `region` (optional) says where the region came
+  // from.
+  perception::ThermalLabeller Labeller(const std::filesystem::path& calibration = {},
+                                       const perception::ThermalLabelOptions& options = {},
+                                       std::string* region = nullptr) const;
   bool has_labels() const;
   // labels_edited/NNNNNN.png when a person corrected the frame (see dataset::LabelLayer), else
   // labels/NNNNNN.png (CV_8UC1); throws InputError when missing or corrupt.
@@ -62,6 +69,7 @@ class SequenceContext {
 struct GroundTruthOptions {
   estimation::VolumeBins bins{0.0, 400.0, 100};  // finer than the filter's: this is the reference
   estimation::ObservationTable table;
+  std::function<void(int, int)> progress;  // (frames observed, frames)
 };
 
 struct GroundTruth {
@@ -76,7 +84,8 @@ struct GroundTruth {
 
 // Needs labels (writes thermal ones first if there are none). Writes groundtruth.csv
 // (index, time_s, viterbi_ml, volume_ml) and groundtruth.json (provenance).
-// The correction is fitted to the sequence's own scale readings; CorrectPerContainer refits it
+// The correction is fitted to the sequence's own scale readings (with a person's anchors, see
+// dataset::EffectiveScaleReadings); CorrectPerContainer refits it
 // per container across many sequences, as the paper does.
 GroundTruth ComputeGroundTruth(SequenceContext& context, const GroundTruthOptions& options = {});
 
