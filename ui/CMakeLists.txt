@@ -23,6 +23,6 @@ target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
   PUBLIC Qt6::Widgets Qt6::Charts decant::geometry decant::dataset decant::engine opencv_core
-  PRIVATE decant::sim
+  PRIVATE decant::sim decant::eval
   PRIVATE decant::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d
   decant::options)

@@ -126,13 +126,8 @@ void AddDatasetCommand(CLI::App& app) {
     double lo = 0, hi = 0;
     cv::Mat thermal = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
     cv::resize(thermal, thermal, f.rgb.size());
-    cv::Mat d8, depth;
     double dlo = 0, dhi = 0;
-    cv::minMaxLoc(f.depth_mm, &dlo, &dhi, nullptr, nullptr, f.depth_mm > 0);
-    f.depth_mm.convertTo(d8, CV_8U, 255.0 / std::max(dhi - dlo, 1.0),
-                         -dlo * 255.0 / std::max(dhi - dlo, 1.0));
-    cv::applyColorMap(d8, depth, cv::COLORMAP_VIRIDIS);
-    depth.setTo(cv::Scalar::all(0), f.depth_mm == 0);
+    const cv::Mat depth = sensors::ColouriseDepth(f.depth_mm, &dlo, &dhi);
     cv::Mat overlay = f.rgb.clone();
     if (!f.truth_mask.empty()) overlay.setTo(cv::Scalar(255, 80, 0), f.truth_mask);
     cv::Mat top, bottom, sheet;

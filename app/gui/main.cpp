@@ -161,7 +161,11 @@ int main(int argc, char** argv) {
   }
   if (parser.isSet(shot)) {
     const QString file = parser.value(shot);
-    QApplication::processEvents();
+    // Let layouts and charts settle (Qt Charts lays its series out after the first paint).
+    QElapsedTimer settle;
+    settle.start();
+    while (settle.elapsed() < 300)
+      QApplication::processEvents(QEventLoop::AllEvents, 20);
     const QPixmap pixmap = window.grab();
     if (pixmap.isNull() || !pixmap.save(file)) {
       std::fprintf(stderr, "decant: cannot write screenshot '%s'\n", qPrintable(file));

@@ -1,18 +1,37 @@
-// Labelling corrections: a recorded sequence frame by frame, its liquid label over RGB, and the
-// tools to fix it: brush and eraser (B, E; size with [ and ] or the wheel), copy the previous
-// frame's label, per-stroke undo and redo (Ctrl+Z, Ctrl+Shift+Z), save (Ctrl+S). Corrections go
-// to the sequence's label layer (labels_edited/), never over the thermal originals; unsaved work
-// is autosaved every 20 s and offered back when the sequence is opened again.
+// Labelling corrections over a recorded sequence, as CVAT and labelme are used, with a video
+// player's transport as in Foxglove. One time cursor drives every view: RGB with the liquid label
+// over it (the canvas being edited), the thermal image, the depth image and the volume plot.
+// Zoom (Ctrl+wheel) and pan (middle or right drag) are linked across the image views; hovering
+// reads out the pixel's RGB, label, depth and temperature.
+//
+// Tools: brush and eraser (B, E; radius with [ and ] or the wheel), polygon (P), flood fill with a
+// tolerance (F; Shift-click removes), copy the previous frame's label, carry the current label
+// forward over a frame range, and re-run the thermal threshold with an offset over a frame range.
+// Every edit is one undo step (Ctrl+Z, Ctrl+Shift+Z). N and Shift+N jump to the next and previous
+// frame that needs review: edited, without a thermal label, where the label's area jumps, or where
+// the ground truth and an estimate disagree.
+//
+// Volumes: add or change scale readings ("anchors", in the label layer) at the cursor and re-run
+// the Viterbi ground truth with them.
+//
+// Corrections go to the sequence's label layer (labels_edited/), never over the thermal
+// originals; Ctrl+S saves; unsaved work is autosaved every 20 s and offered back when the sequence
+// is opened again. Export writes COCO, index masks and a volumes CSV for other tools.
 #pragma once
 
 #include <QWidget>
 #include <map>
 #include <memory>
 #include <opencv2/core/mat.hpp>
+#include <vector>
 
+class QComboBox;
+class QDoubleSpinBox;
 class QLabel;
+class QPushButton;
 class QSlider;
 class QSpinBox;
+class QTimer;
 class QToolButton;
 class QUndoStack;
 
@@ -21,9 +40,16 @@ class LabelLayer;
 class SequenceReader;
 }  // namespace decant::dataset
 
+namespace decant::eval {
+class SequenceContext;
+}
+
 namespace decant::ui {
 
+class ImageView;
 class LabelCanvas;
+class VolumeChart;
+struct VolumeSeries;
 
 class LabelsPanel : public QWidget {
   Q_OBJECT
@@ -36,34 +62,95 @@ class LabelsPanel : public QWidget {
   int currentFrame() const { return frame_; }
   int frameCount() const;
   LabelCanvas* canvas() const { return canvas_; }
+  ImageView* thermalView() const { return thermal_view_; }
+  ImageView* depthView() const { return depth_view_; }
+  VolumeChart* volumeChart() const { return chart_; }
   QUndoStack* undoStack() const { return undo_; }
   QLabel* status() const { return status_; }
-  bool hasUnsavedChanges() const { return !dirty_.empty(); }
+  QLabel* readout() const { return readout_; }
+  QSpinBox* rangeEnd() const { return range_end_; }
+  QDoubleSpinBox* thresholdOffset() const { return offset_; }
+  QDoubleSpinBox* anchorMl() const { return anchor_ml_; }
+  QComboBox* speed() const { return speed_; }
+  bool playing() const;
+  bool hasUnsavedChanges() const { return !dirty_.empty() || anchors_dirty_; }
   // The label being edited for the current frame.
   cv::Mat currentLabel() const;
+  // The label a frame has now: unsaved work, else the corrected, else the thermal one.
+  cv::Mat WorkingLabel(int frame) const;
+  // Scale anchors as they stand (unsaved ones included), frame -> ml.
+  const std::map<int, double>& anchors() const { return anchors_; }
+  // Why frames need review: frame -> reason (edited frames included as they are now).
+  std::map<int, QString> ReviewFrames();
 
  public Q_SLOTS:
   void ShowFrame(int index);
   bool Save();
   void CopyPrevious();
+  // Copies the current frame's label to every frame after it up to rangeEnd().
+  void CarryForward();
+  // Relabels the frames from the cursor to rangeEnd() from the thermal camera, with the
+  // threshold moved by thresholdOffset() degrees; false (reason in the status) if it cannot.
+  bool Rethreshold();
+  // Adds (or changes) the scale anchor at the cursor to anchorMl(); removes it.
+  void SetAnchor();
+  void RemoveAnchor();
+  // Saves, then recomputes groundtruth.csv with the anchors and redraws the plot.
+  bool RerunGroundTruth();
+  // Writes DIR/labels_coco.json, DIR/masks/ and DIR/volumes.csv.
+  bool Export(const QString& directory);
+  void NextReview();
+  void PreviousReview();
+  void TogglePlay();
+  void StepForward();
+  void StepBack();
   void Autosave();
 
  private:
   friend class StrokeCommand;
+  friend class FramesCommand;
+  friend class AnchorsCommand;
   void SetWorking(int frame, const cv::Mat& mask);
+  void SetWorkingFrames(const std::map<int, cv::Mat>& masks);
+  void SetAnchors(const std::map<int, double>& anchors);
   void UpdateStatus();
+  void UpdateChart();
+  void Readout(int x, int y);
+  void JumpToReview(int direction);
+  eval::SequenceContext* Context();
 
   std::unique_ptr<dataset::SequenceReader> reader_;
   std::unique_ptr<dataset::LabelLayer> layer_;
+  std::unique_ptr<eval::SequenceContext> context_;  // made on first need (locates the container)
+  std::unique_ptr<VolumeSeries> series_;
   std::map<int, cv::Mat> dirty_;  // frame -> unsaved label
-  std::map<int, int> strokes_;    // frame -> strokes since the last save
+  std::map<int, int> strokes_;    // frame -> edits since the last save
+  std::map<int, QString> what_;   // frame -> what the last bulk edit was, for the log
+  std::map<int, double> anchors_;
+  bool anchors_dirty_ = false;
+  std::map<int, QString> review_static_;  // reasons that do not change with edits
+  bool review_ready_ = false;
+  cv::Mat rgb_, depth_, thermal_;  // of the current frame, for read-outs
   LabelCanvas* canvas_;
+  ImageView* thermal_view_;
+  ImageView* depth_view_;
+  VolumeChart* chart_;
   QSlider* slider_;
   QSpinBox* size_;
+  QSpinBox* tolerance_;
   QSlider* opacity_;
   QToolButton* brush_;
   QToolButton* eraser_;
+  QToolButton* polygon_;
+  QToolButton* flood_;
+  QSpinBox* range_end_;
+  QDoubleSpinBox* offset_;
+  QDoubleSpinBox* anchor_ml_;
+  QPushButton* play_;
+  QComboBox* speed_;
+  QTimer* timer_;
   QLabel* status_;
+  QLabel* readout_;
   QUndoStack* undo_;
   int frame_ = -1;
 };

@@ -41,7 +41,7 @@ void VolumeChart::SetSeries(const VolumeSeries& series,
   chart->addAxis(x_axis_ = new QValueAxis, Qt::AlignBottom);
   chart->addAxis(y_axis_ = new QValueAxis, Qt::AlignLeft);
   x_axis_->setTitleText(tr("time (s)"));
-  y_axis_->setTitleText(tr("volume in the target (ml)"));
+  y_axis_->setTitleText(tr("ml in the target"));
   x_axis_->setRange(0.0, series.time_s.empty() ? 1.0 : std::max(0.1, series.time_s.back()));
   double top = series.max_ml();
   for (const auto& [t, v] : anchors)
@@ -63,7 +63,8 @@ void VolumeChart::SetSeries(const VolumeSeries& series,
   if (!series.scale_ml.empty()) {
     auto* scale = new QScatterSeries;
     scale->setName(tr("scale readings"));
-    scale->setMarkerSize(6.0);
+    scale->setMarkerSize(5.0);
+    scale->setBorderColor(Qt::transparent);  // dense readings must not hide the lines
     for (const auto& [t, v] : series.scale_ml)
       scale->append(t, v);
     add(scale);
@@ -73,6 +74,7 @@ void VolumeChart::SetSeries(const VolumeSeries& series,
   anchors_->setMarkerShape(QScatterSeries::MarkerShapeRectangle);
   anchors_->setMarkerSize(9.0);
   anchors_->setColor(QColor(230, 120, 0));
+  anchors_->setBorderColor(QColor(120, 50, 0));
   for (const auto& [t, v] : anchors)
     anchors_->append(t, v);
   add(anchors_);

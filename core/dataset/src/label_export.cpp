@@ -165,6 +165,15 @@ std::vector<std::string> ExportVolumesCsv(const fs::path& sequence, const fs::pa
     t << rec.time_s;
     columns[i] = {std::to_string(i), t.str(), rec.scale_ml ? std::to_string(*rec.scale_ml) : ""};
   }
+  // A person's scale anchors, beside (not over) the recorded readings.
+  const auto anchors = LabelLayer(sequence).ScaleAnchors();
+  if (!anchors.empty()) {
+    names.push_back("scale_anchor_ml");
+    for (int i = 0; i < reader.frame_count(); ++i) {
+      const auto it = anchors.find(i);
+      columns[i].push_back(it != anchors.end() ? std::to_string(it->second) : "");
+    }
+  }
   if (reader.has_truth()) {
     names.push_back("true_target_ml");
     for (int i = 0; i < reader.frame_count(); ++i)

@@ -2,9 +2,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <ctime>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>

@@ -94,8 +94,8 @@ perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibratio
     cal_file = meta_cal.string();
   }
   const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
-  return perception::ThermalLabeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file,
-                                     table_z, container_.cavity().rim_height_m(), regions, o);
+  return perception::ThermalLabeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file, table_z,
+                                     container_.cavity().rim_height_m(), regions, o);
 }
 
 LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,

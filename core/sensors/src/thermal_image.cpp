@@ -27,4 +27,18 @@ cv::Mat ColouriseThermal(const cv::Mat& raw, const ThermalScale& scale, double* 
   return coloured;
 }
 
+cv::Mat ColouriseDepth(const cv::Mat& depth_mm, double* lo_mm, double* hi_mm) {
+  double lo = 0.0, hi = 0.0;
+  const cv::Mat valid = depth_mm > 0;
+  if (cv::countNonZero(valid) > 0) cv::minMaxLoc(depth_mm, &lo, &hi, nullptr, nullptr, valid);
+  const double span = std::max(hi - lo, 1.0);
+  cv::Mat d8, coloured;
+  depth_mm.convertTo(d8, CV_8U, 255.0 / span, -lo * 255.0 / span);
+  cv::applyColorMap(d8, coloured, cv::COLORMAP_VIRIDIS);
+  coloured.setTo(cv::Scalar::all(0), ~valid);
+  if (lo_mm != nullptr) *lo_mm = lo;
+  if (hi_mm != nullptr) *hi_mm = hi;
+  return coloured;
+}
+
 }  // namespace decant::sensors

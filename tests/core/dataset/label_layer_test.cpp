@@ -167,8 +167,7 @@ TEST(LabelLayer, ScaleAnchorsAddToAndReplaceTheRecordedReadings) {
   // frames.csv is never touched.
   EXPECT_EQ(*SequenceReader(seq).record(2).scale_ml, 42.0);
   EXPECT_THROW_WITH(layer.SaveScaleAnchors({{1, -3.0}}, "bad"), InputError, "not a volume");
-  EXPECT_THROW_WITH(layer.SaveScaleAnchors({{1, std::nan("")}}, "bad"), InputError,
-                    "not a volume");
+  EXPECT_THROW_WITH(layer.SaveScaleAnchors({{1, std::nan("")}}, "bad"), InputError, "not a volume");
   testing::WriteText(seq / "labels_edited" / "scale_anchors.csv", "index,scale_ml\n1,abc\n");
   EXPECT_THROW_WITH(layer.ScaleAnchors(), InputError, "row 2");
 }

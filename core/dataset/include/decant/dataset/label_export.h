@@ -28,8 +28,9 @@ LabelExportResult ExportCoco(const std::filesystem::path& sequence,
 // Writes DIR/NNNNNN.png index masks.
 LabelExportResult ExportIndexMasks(const std::filesystem::path& sequence,
                                    const std::filesystem::path& dir);
-// index, time_s, then whichever the sequence has: scale_ml, true_target_ml, groundtruth_ml and
-// one column per estimates/<method>.csv (estimate_<method>_ml). Returns the column names.
+// index, time_s, then whichever the sequence has: scale_ml, scale_anchor_ml, true_target_ml,
+// groundtruth_ml and one column per estimates/<method>.csv (estimate_<method>_ml). Returns the
+// column names.
 std::vector<std::string> ExportVolumesCsv(const std::filesystem::path& sequence,
                                           const std::filesystem::path& out);
 

@@ -15,4 +15,8 @@ cv::Mat ThermalToCelsius(const cv::Mat& raw, const ThermalScale& scale);
 cv::Mat ColouriseThermal(const cv::Mat& raw, const ThermalScale& scale, double* lo_c = nullptr,
                          double* hi_c = nullptr);
 
+// CV_8UC3 (BGR, viridis) of a CV_16UC1 depth image in mm over its valid (non-zero) pixels, whose
+// range is reported in lo_mm and hi_mm; invalid pixels are black.
+cv::Mat ColouriseDepth(const cv::Mat& depth_mm, double* lo_mm = nullptr, double* hi_mm = nullptr);
+
 }  // namespace decant::sensors
