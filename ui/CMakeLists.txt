@@ -14,6 +14,7 @@ add_library(decant_ui STATIC
   widgets/label_canvas.cpp
   widgets/image_view.cpp
   widgets/volume_chart.cpp
+  widgets/colour_bar.cpp
   panels/calibration_panel.cpp
   panels/dataset_panel.cpp
   workers/sim_pour_worker.cpp

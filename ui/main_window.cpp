@@ -3,9 +3,12 @@
 #include <QAction>
 #include <QApplication>
 #include <QKeySequence>
+#include <QLabel>
 #include <QMenuBar>
+#include <QPushButton>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QToolBar>
 
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
@@ -61,6 +64,31 @@ MainWindow::MainWindow(QWidget* parent)
   QAction* quit = file->addAction(tr("&Quit"));
   quit->setShortcut(QKeySequence::Quit);
   connect(quit, &QAction::triggered, this, &QWidget::close);
+
+  // The emergency stop: in every panel, on Esc from anywhere in the window.
+  QToolBar* safety = addToolBar(tr("Safety"));
+  safety->setObjectName(QStringLiteral("safety"));
+  safety->setMovable(false);
+  estop_ = safety->addAction(tr("EMERGENCY STOP (Esc)"));
+  estop_->setShortcut(QKeySequence(Qt::Key_Escape));
+  estop_->setShortcutContext(Qt::WindowShortcut);
+  estop_->setToolTip(
+      tr("Halts the arm where it is. A software stop, not a safety-rated one: keep "
+         "the robot's own e-stop within reach."));
+  if (QWidget* button = safety->widgetForAction(estop_)) {
+    button->setStyleSheet(
+        QStringLiteral("QToolButton { background: #c62828; color: white; font-weight: bold; "
+                       "padding: 4px 12px; }"));
+  }
+  auto* note = new QLabel(tr("  software stop, not safety-rated"), this);
+  note->setStyleSheet(QStringLiteral("color: #777;"));
+  safety->addWidget(note);
+  connect(estop_, &QAction::triggered, pour_, &PourPanel::EmergencyStop);
+  pour_->emergencyStopButton()->setShortcut(QKeySequence());  // Esc is the window's now
+  // A calibration solved or loaded in its panel is the rig's for the next pour.
+  connect(calibration_, &CalibrationPanel::calibrationChanged, this, [this](const QString& yaml) {
+    if (!yaml.isEmpty()) pour_->SetCalibration(yaml);
+  });
 
   LoadContainers();
   connect(pour_, &PourPanel::pourFinished, this, [this](const QString& reason) {

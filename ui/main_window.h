@@ -3,6 +3,7 @@
 
 #include <QMainWindow>
 
+class QAction;
 class QTabWidget;
 
 namespace decant::ui {
@@ -29,6 +30,7 @@ class MainWindow : public QMainWindow {
   LabelsPanel* labelsPanel() const { return labels_; }
   CalibrationPanel* calibrationPanel() const { return calibration_; }
   DatasetPanel* datasetPanel() const { return dataset_; }
+  QAction* emergencyStop() const { return estop_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
 
@@ -41,6 +43,7 @@ class MainWindow : public QMainWindow {
   SequencePanel* sequence_;
   LabelsPanel* labels_;
   CalibrationPanel* calibration_;
+  QAction* estop_;
   DatasetPanel* dataset_;
 
  protected:

@@ -70,7 +70,8 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
     };
     const double before = last_volume();
     std::map<int, double> anchors;
-    for (const auto& r : dataset::SequenceReader(ds / "a").records()) {
+    const dataset::SequenceReader reader(ds / "a");
+    for (const auto& r : reader.records()) {
       if (r.index >= 600 && r.scale_ml) anchors[r.index] = *r.scale_ml + 30.0;
     }
     ASSERT_GE(anchors.size(), 20u);

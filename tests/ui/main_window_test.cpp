@@ -5,8 +5,15 @@
 #include <QTableWidget>
 #include <QtTest>
 
+#include <QAction>
+#include <QSignalSpy>
+#include <cmath>
+#include <filesystem>
+
+#include "support/test_support.h"
 #include "ui/main_window.h"
 #include "ui/panels/containers_panel.h"
+#include "ui/panels/pour_panel.h"
 
 class MainWindowTest : public QObject {
   Q_OBJECT
@@ -40,6 +47,31 @@ class MainWindowTest : public QObject {
 
     QVERIFY(window.close());
     QVERIFY(!window.isVisible());
+  }
+
+  // The emergency stop is in the window's toolbar, on Esc from any panel, and reaches the robot.
+  void escapeFromAnyPanelStopsThePour() {
+    decant::testing::TempDir tmp;
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(tmp.path());
+    decant::ui::MainWindow window;
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    auto* pour = window.pourPanel();
+    QVERIFY(pour->SelectContainer(QStringLiteral("tan_mug")));
+    pour->SetTargetMl(250);
+    QSignalSpy finished(pour, &decant::ui::PourPanel::pourFinished);
+    QVERIFY(pour->StartPour());
+    QTRY_VERIFY_WITH_TIMEOUT(pour->wristVelocity() && std::abs(*pour->wristVelocity()) > 0.1,
+                             120000);
+    QVERIFY(window.ShowPanel(QStringLiteral("labels")));  // away from the pour view
+    QVERIFY(window.emergencyStop()->isEnabled());
+    QTest::keyClick(&window, Qt::Key_Escape);
+    QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
+    QCOMPARE(pour->lastStopReason(), QStringLiteral("emergency stop"));
+    QTRY_VERIFY_WITH_TIMEOUT(pour->wristVelocity() && std::abs(*pour->wristVelocity()) < 1e-3,
+                             5000);
+    std::filesystem::current_path(cwd);
   }
 };
 

@@ -1,6 +1,7 @@
 // The live pour view drives a real closed-loop pour in the simulator: the posterior histogram
 // fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
 // request the engine refuses is reported instead of started.
+#include <QComboBox>
 #include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
@@ -11,6 +12,8 @@
 #include "decant/geometry/container.h"
 #include "support/test_support.h"
 #include "ui/panels/pour_panel.h"
+#include "ui/widgets/colour_bar.h"
+#include "ui/widgets/image_view.h"
 
 using namespace decant;
 
@@ -48,6 +51,20 @@ class PourPanelTest : public QObject {
     QVERIFY(panel.thermalRange()->text().isEmpty());
     panel.thermalBlend()->setValue(60);
     QTRY_VERIFY_WITH_TIMEOUT(panel.thermalRange()->text().contains(QStringLiteral("°C")), 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.thermalBar()->hi() > panel.thermalBar()->lo(), 60000);
+    QCOMPARE(panel.heatmapBar()->hi(), 1.0);
+    // The simulated truth is drawn beside the estimate; the status names backend, robot, fps
+    // and each stage's time.
+    QTRY_VERIFY_WITH_TIMEOUT(panel.truthPoints() > 5, 60000);
+    QVERIFY(panel.status()->text().contains(QStringLiteral("robot enabled")));
+    QVERIFY(panel.status()->text().contains(QStringLiteral("fps")));
+    QVERIFY(panel.status()->text().contains(QStringLiteral("detect")));
+    // Hovering the RGB view reads out the pixel: colour, P(liquid), depth and temperature.
+    QTest::mouseMove(panel.rgbView(), panel.rgbView()->ImageToWidget({320, 300}).toPoint());
+    QVERIFY2(panel.readout()->text().contains(QStringLiteral("P(liquid)")),
+             qPrintable(panel.readout()->text()));
+    QVERIFY(panel.readout()->text().contains(QStringLiteral("depth")));
+    QVERIFY(panel.readout()->text().contains(QStringLiteral("°C")));
     panel.targetSlider()->setValue(200);
     QTRY_VERIFY_WITH_TIMEOUT(panel.status()->text().contains(QStringLiteral("target 200")), 60000);
     panel.Stop();
@@ -85,6 +102,34 @@ class PourPanelTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(panel.wristVelocity() && std::abs(*panel.wristVelocity()) < 1e-3,
                              5000);
     std::filesystem::current_path(cwd);
+  }
+
+  void pourWaitsForRobotContainerAndCalibrationAndSaysWhichIsMissing() {
+    ui::PourPanel panel;
+    panel.SetContainers(Load());
+    QVERIFY(panel.SelectContainer(QStringLiteral("redgray_mug")));
+    QVERIFY(panel.WaitUntilPrepared());
+    QVERIFY(panel.pourButton()->isEnabled());
+    QVERIFY(panel.missing().isEmpty());
+    QVERIFY(panel.readinessLabel()->text().contains(QStringLiteral("enabled")));
+    QVERIFY(panel.readinessLabel()->text().contains(QStringLiteral("located")));
+    // A calibration that is not there: Pour stays disabled and says why.
+    panel.SetCalibration(QStringLiteral("/nonexistent/thermal_to_rgb.yaml"));
+    QVERIFY(!panel.WaitUntilPrepared());
+    QVERIFY(!panel.pourButton()->isEnabled());
+    QVERIFY2(panel.missing().contains(QStringLiteral("calibration")), qPrintable(panel.missing()));
+    QVERIFY(!panel.StartPour());
+    panel.SetCalibration(QString());
+    QVERIFY(panel.WaitUntilPrepared());
+    // Presets: half the chosen mug's capacity, or a round amount.
+    const int half = panel.presets()->findText(QStringLiteral("half full"));
+    QVERIFY(half > 0);
+    panel.presets()->activated(half);
+    QVERIFY(panel.targetLabel()->text().contains(QStringLiteral("(50 % full)")));
+    panel.presets()->activated(panel.presets()->findText(QStringLiteral("200 ml")));
+    QCOMPARE(panel.targetSlider()->value(), 200);
+    // Only the simulator is driven from here; the ROS choice is shown, disabled, with the way.
+    QCOMPARE(panel.backendChooser()->currentData().toString(), QStringLiteral("sim"));
   }
 
   void refusesATargetAboveTheSource() {

@@ -6,6 +6,8 @@
 #include <QComboBox>
 #include <QDateTime>
 #include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QHBoxLayout>
@@ -14,6 +16,7 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QSpinBox>
+#include <QStandardItemModel>
 #include <QVBoxLayout>
 #include <QValueAxis>
 #include <algorithm>
@@ -22,6 +25,8 @@
 
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
+#include "ui/widgets/colour_bar.h"
+#include "ui/widgets/image_view.h"
 #include "ui/workers/sim_pour_worker.h"
 
 namespace decant::ui {
@@ -103,8 +108,16 @@ PourPanel::PourPanel(QWidget* parent)
       start_(new QPushButton(tr("Pour"), this)),
       stop_(new QPushButton(tr("Stop"), this)),
       estop_(new QPushButton(tr("Emergency stop"), this)),
-      rgb_(new QLabel(this)),
-      heatmap_(new QLabel(this)),
+      rgb_(new ImageView(this)),
+      heatmap_(new ImageView(this)),
+      heatmap_bar_(new ColourBar(cv::COLORMAP_INFERNO, tr("P(liquid)"), this)),
+      thermal_bar_(new ColourBar(cv::COLORMAP_INFERNO, tr("thermal"), this)),
+      presets_(new QComboBox(this)),
+      backend_(new QComboBox(this)),
+      readiness_(new QLabel(this)),
+      readout_(new QLabel(this)),
+      calibration_label_(new QLabel(this)),
+      truth_line_(new QLineSeries),
       status_(new QLabel(this)),
       blend_(new QSlider(Qt::Horizontal, this)),
       thermal_range_(new QLabel(this)) {
@@ -126,24 +139,57 @@ PourPanel::PourPanel(QWidget* parent)
       tr("Halts the arm where it is (Esc). A software stop, not a safety-rated "
          "one: keep the robot's own e-stop within reach."));
   stop_->setEnabled(false);
+  start_->setEnabled(false);
   rgb_->setMinimumSize(320, 240);
   heatmap_->setMinimumSize(320, 240);
-  rgb_->setAlignment(Qt::AlignCenter);
-  heatmap_->setAlignment(Qt::AlignCenter);
-  rgb_->setText(tr("Choose a container and press Pour."));
+  rgb_->SetPlaceholder(tr("Choose a container and press Pour."));
+  heatmap_->SetPlaceholder(tr("The detections, as P(liquid) per pixel, show here."));
+  heatmap_bar_->SetRange(0.0, 1.0);
+  thermal_bar_->setVisible(false);
   status_->setWordWrap(true);
+  readiness_->setWordWrap(true);
+  readiness_->setTextFormat(Qt::RichText);
+  readout_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  readout_->setWordWrap(true);
+  calibration_label_->setWordWrap(true);
+  // Presets for the target, as a fraction of the chosen container or in millilitres.
+  presets_->addItem(tr("Presets..."), QVariant());
+  for (const auto& [text, fraction] : std::vector<std::pair<QString, double>>{
+           {tr("a quarter full"), 0.25}, {tr("half full"), 0.5}, {tr("three quarters"), 0.75}})
+    presets_->addItem(text, fraction);
+  for (int ml : {100, 150, 200, 250})
+    presets_->addItem(tr("%1 ml").arg(ml), -double(ml));  // negative: millilitres
+  backend_->addItem(tr("Simulator (in process)"), QStringLiteral("sim"));
+  backend_->addItem(tr("Baxter over ROS1 (decant-cli pour --backend ros)"), QStringLiteral("ros"));
+  // The GUI drives the simulator; a real Baxter is poured on from the command line for now.
+  if (auto* model = qobject_cast<QStandardItemModel*>(backend_->model()))
+    model->item(1)->setEnabled(false);
+  backend_->setItemData(1,
+                        tr("Run `decant-cli pour --backend ros ...` with roscore, the robot and "
+                           "the cameras up; the README says how."),
+                        Qt::ToolTipRole);
 
   auto* form = new QFormLayout;
+  form->addRow(tr("Backend"), backend_);
   form->addRow(tr("Target container"), container_);
   form->addRow(tr("In the source"), initial_);
   auto* target_row = new QHBoxLayout;
   target_row->addWidget(target_, 1);
   target_row->addWidget(target_label_);
   form->addRow(tr("Pour"), target_row);
+  form->addRow(QString(), presets_);
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
   form->addRow(tr("Thermal blend"), blend_);
   form->addRow(QString(), thermal_range_);
+  auto* calibration_row = new QHBoxLayout;
+  auto* load_calibration = new QPushButton(tr("Load..."), this);
+  auto* clear_calibration = new QPushButton(tr("Cameras"), this);
+  clear_calibration->setToolTip(tr("Use the simulated cameras' own geometry"));
+  calibration_row->addWidget(calibration_label_, 1);
+  calibration_row->addWidget(load_calibration);
+  calibration_row->addWidget(clear_calibration);
+  form->addRow(tr("Calibration"), calibration_row);
   auto* note = new QLabel(tr("Esc: emergency stop (software, not safety-rated)"), this);
   note->setStyleSheet(QStringLiteral("color: #777;"));
   auto* buttons = new QHBoxLayout;
@@ -152,9 +198,11 @@ PourPanel::PourPanel(QWidget* parent)
   buttons->addWidget(estop_);
   auto* controls = new QVBoxLayout;
   controls->addLayout(form);
+  controls->addWidget(readiness_);
   controls->addLayout(buttons);
   controls->addWidget(note);
   controls->addWidget(status_);
+  controls->addWidget(readout_);
   controls->addStretch(1);
 
   // The posterior over the volume bins.
@@ -200,6 +248,9 @@ PourPanel::PourPanel(QWidget* parent)
   volume_chart->addSeries(estimate_line_);
   volume_chart->addSeries(target_line_);
   volume_chart->addSeries(tilt_line_);
+  truth_line_->setName(tr("truth (simulated)"));
+  truth_line_->setColor(QColor(0, 150, 0));
+  volume_chart->addSeries(truth_line_);
   volume_chart->setTitle(tr("Volume in the target"));
   time_axis_ = new QValueAxis;
   time_axis_->setTitleText(tr("time (s)"));
@@ -209,7 +260,7 @@ PourPanel::PourPanel(QWidget* parent)
   volume_axis_->setRange(0.0, 400.0);
   volume_chart->addAxis(time_axis_, Qt::AlignBottom);
   volume_chart->addAxis(volume_axis_, Qt::AlignLeft);
-  for (auto* s : {estimate_line_, target_line_}) {
+  for (auto* s : {estimate_line_, target_line_, truth_line_}) {
     s->attachAxis(time_axis_);
     s->attachAxis(volume_axis_);
   }
@@ -222,8 +273,14 @@ PourPanel::PourPanel(QWidget* parent)
 
   auto* grid = new QGridLayout(this);
   grid->addLayout(controls, 0, 0, 2, 1);
-  grid->addWidget(rgb_, 0, 1);
-  grid->addWidget(heatmap_, 0, 2);
+  auto* rgb_box = new QHBoxLayout;
+  rgb_box->addWidget(rgb_, 1);
+  rgb_box->addWidget(thermal_bar_);
+  auto* heat_box = new QHBoxLayout;
+  heat_box->addWidget(heatmap_, 1);
+  heat_box->addWidget(heatmap_bar_);
+  grid->addLayout(rgb_box, 0, 1);
+  grid->addLayout(heat_box, 0, 2);
   grid->addWidget(MakeChart(posterior_chart, this), 1, 1);
   grid->addWidget(MakeChart(volume_chart, this), 1, 2);
   grid->setColumnStretch(1, 1);
@@ -234,7 +291,32 @@ PourPanel::PourPanel(QWidget* parent)
     if (worker_->running()) worker_->SetTarget(v);
   });
   UpdateTargetLabel();
-  connect(container_, &QComboBox::currentIndexChanged, this, [this] { UpdateTargetRange(); });
+  connect(container_, &QComboBox::currentIndexChanged, this, [this] {
+    UpdateTargetRange();
+    Prepare();
+  });
+  connect(initial_, &QDoubleSpinBox::valueChanged, this, [this] { Prepare(); });
+  connect(seed_, &QSpinBox::valueChanged, this, [this] { Prepare(); });
+  connect(presets_, &QComboBox::activated, this, [this](int index) {
+    const QVariant v = presets_->itemData(index);
+    presets_->setCurrentIndex(0);
+    const int i = container_->currentIndex();
+    if (!v.isValid() || i < 0 || i >= static_cast<int>(containers_.size())) return;
+    const double x = v.toDouble();
+    SetTargetMl(x < 0.0 ? -x : x * containers_[i].cavity().capacity_ml());
+  });
+  connect(load_calibration, &QPushButton::clicked, this, [this] {
+    const QString file = QFileDialog::getOpenFileName(this, tr("A thermal-to-RGB calibration"),
+                                                      QString(), tr("YAML (*.yaml *.yml)"));
+    if (!file.isEmpty()) SetCalibration(file);
+  });
+  connect(clear_calibration, &QPushButton::clicked, this, [this] { SetCalibration(QString()); });
+  connect(worker_, &SimPourWorker::prepared, this, &PourPanel::UpdateReadiness);
+  connect(rgb_, &ImageView::hovered, this, &PourPanel::Readout);
+  connect(heatmap_, &ImageView::hovered, this, &PourPanel::Readout);
+  connect(rgb_, &ImageView::viewportChanged, heatmap_, &ImageView::SetViewport);
+  connect(heatmap_, &ImageView::viewportChanged, rgb_, &ImageView::SetViewport);
+  SetCalibration(QString());
   connect(start_, &QPushButton::clicked, this, [this] { StartPour(); });
   connect(stop_, &QPushButton::clicked, this, &PourPanel::Stop);
   connect(estop_, &QPushButton::clicked, this, &PourPanel::EmergencyStop);
@@ -242,9 +324,9 @@ PourPanel::PourPanel(QWidget* parent)
   connect(worker_, &SimPourWorker::finished, this, [this](const QString& reason) {
     Refresh();
     last_reason_ = reason;
-    start_->setEnabled(true);
     stop_->setEnabled(false);
     Q_EMIT pourFinished(reason);
+    Prepare();  // a fresh scene for the next pour
   });
 }
 
@@ -300,34 +382,128 @@ std::optional<double> PourPanel::wristVelocity() const {
   return worker_->wristVelocity();
 }
 
-bool PourPanel::StartPour() {
+SimPourRequest PourPanel::Request() const {
   const int i = container_->currentIndex();
-  if (i < 0 || i >= static_cast<int>(containers_.size())) {
-    status_->setText(tr("No target container."));
-    return false;
-  }
   SimPourRequest r{containers_[i],
                    initial_->value(),
                    static_cast<double>(target_->value()),
                    static_cast<std::uint64_t>(seed_->value()),
                    controller_->currentData().toString(),
                    QStringLiteral("pours/gui_") +
-                       QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss"))};
+                       QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss")),
+                   calibration_};
+  return r;
+}
+
+void PourPanel::SetCalibration(const QString& yaml) {
+  calibration_ = yaml;
+  calibration_label_->setText(yaml.isEmpty() ? tr("the simulated cameras' geometry")
+                                             : QFileInfo(yaml).fileName());
+  calibration_label_->setToolTip(yaml);
+  Prepare();
+}
+
+void PourPanel::Prepare() {
+  const int i = container_->currentIndex();
+  if (i < 0 || i >= static_cast<int>(containers_.size()) || worker_->running()) return;
+  worker_->Prepare(Request());
+  UpdateReadiness();
+}
+
+bool PourPanel::WaitUntilPrepared() {
+  const int i = container_->currentIndex();
+  if (i < 0 || i >= static_cast<int>(containers_.size())) return false;
+  worker_->PrepareNow(Request());
+  UpdateReadiness();
+  return ready();
+}
+
+bool PourPanel::ready() const {
+  return worker_->readiness().ready() && !worker_->preparing();
+}
+
+QString PourPanel::missing() const {
+  if (worker_->preparing()) return tr("preparing the rig");
+  return worker_->readiness().missing();
+}
+
+void PourPanel::UpdateReadiness() {
+  const Readiness& r = worker_->readiness();
+  auto line = [](bool ok, const QString& what, const QString& text) {
+    return QStringLiteral("<span style='color:%1'>%2</span> %3: %4")
+        .arg(ok ? QStringLiteral("#2e7d32") : QStringLiteral("#c62828"),
+             ok ? QStringLiteral("&#10003;") : QStringLiteral("&#10007;"), what,
+             text.toHtmlEscaped());
+  };
+  readiness_->setText(line(r.robot, tr("Robot"), r.robot_text) + QStringLiteral("<br>") +
+                      line(r.located, tr("Container"), r.located_text) + QStringLiteral("<br>") +
+                      line(r.calibration, tr("Calibration"), r.calibration_text));
+  const bool can = ready() && !worker_->running();
+  start_->setEnabled(can);
+  start_->setToolTip(can ? tr("Pour the target amount in closed loop")
+                         : tr("Not yet: %1").arg(missing()));
+}
+
+bool PourPanel::StartPour() {
+  const int i = container_->currentIndex();
+  if (i < 0 || i >= static_cast<int>(containers_.size())) {
+    status_->setText(tr("No target container."));
+    return false;
+  }
+  const SimPourRequest r = Request();
   QString error;
   if (!worker_->Start(r, &error)) {
     status_->setText(tr("Cannot pour: %1").arg(error));
+    UpdateReadiness();
     return false;
   }
   estimate_line_->clear();
   target_line_->clear();
   tilt_line_->clear();
+  truth_line_->clear();
   frames_shown_ = 0;
   last_frame_ = -1;
+  fps_frames_ = 0;
+  fps_since_ms_ = QDateTime::currentMSecsSinceEpoch();
   last_reason_.clear();
   start_->setEnabled(false);
   stop_->setEnabled(true);
   status_->setText(tr("Recording to %1").arg(r.sequence));
   return true;
+}
+
+int PourPanel::truthPoints() const {
+  return static_cast<int>(truth_line_->count());
+}
+
+void PourPanel::Readout(int x, int y) {
+  const auto s = shown_;
+  if (!s || s->rgb.empty() || x >= s->rgb.cols || y >= s->rgb.rows) return;
+  const cv::Vec3b bgr = s->rgb.at<cv::Vec3b>(y, x);
+  QString text = tr("(%1, %2) RGB %3 %4 %5").arg(x).arg(y).arg(bgr[2]).arg(bgr[1]).arg(bgr[0]);
+  if (!s->labels.empty() && s->labels.size() == s->rgb.size()) {
+    const double p = s->labels.type() == CV_8UC1 ? s->labels.at<uchar>(y, x) / 255.0
+                                                 : double(s->labels.at<float>(y, x));
+    text += tr(" · P(liquid) %1").arg(p, 0, 'f', 2);
+  }
+  if (!s->depth_mm.empty() && s->depth_mm.size() == s->rgb.size()) {
+    const int mm = s->depth_mm.at<std::uint16_t>(y, x);
+    text += mm > 0 ? tr(" · depth %1 mm").arg(mm) : tr(" · no depth");
+  }
+  if (!s->thermal.empty() && cv::norm(cv::Mat(s->thermal_to_rgb)) > 0.0) {
+    // The RGB pixel's thermal pixel, through the detector's own registration.
+    const cv::Vec3d t = s->thermal_to_rgb.inv() * cv::Vec3d(x, y, 1.0);
+    const int u = static_cast<int>(std::lround(t[0] / t[2]));
+    const int v = static_cast<int>(std::lround(t[1] / t[2]));
+    if (u >= 0 && v >= 0 && u < s->thermal.cols && v < s->thermal.rows) {
+      text += tr(" · %1 °C (thermal %2, %3: %4 counts)")
+                  .arg(s->thermal_scale.ToCelsius(s->thermal.at<std::uint16_t>(v, u)), 0, 'f', 1)
+                  .arg(u)
+                  .arg(v)
+                  .arg(s->thermal.at<std::uint16_t>(v, u));
+    }
+  }
+  readout_->setText(text);
 }
 
 void PourPanel::Stop() {
@@ -351,15 +527,16 @@ void PourPanel::Refresh() {
   if (s->frame_index != last_frame_ && !s->rgb.empty()) {
     last_frame_ = s->frame_index;
     ++frames_shown_;
-    const QSize size = rgb_->size();
+    ++fps_frames_;
+    shown_ = s;
     double lo = 0.0, hi = 0.0;
-    rgb_->setPixmap(QPixmap::fromImage(ToQImage(Overlay(*s, blend_->value() / 100.0, &lo, &hi)))
-                        .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    rgb_->SetImage(ToQImage(Overlay(*s, blend_->value() / 100.0, &lo, &hi)));
     thermal_range_->setText(
         hi > lo ? tr("thermal %1 to %2 °C (inferno)").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1)
                 : QString());
-    heatmap_->setPixmap(QPixmap::fromImage(ToQImage(Heatmap(s->labels, s->rgb.size())))
-                            .scaled(size, Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    thermal_bar_->setVisible(hi > lo);
+    thermal_bar_->SetRange(lo, hi, tr(" °C"));
+    heatmap_->SetImage(ToQImage(Heatmap(s->labels, s->rgb.size())));
   }
   if (!s->posterior.empty()) {
     QList<QPointF> steps;
@@ -387,15 +564,32 @@ void PourPanel::Refresh() {
     estimate_line_->append(t, s->estimate.mean_ml);
     target_line_->append(t, s->target_ml);
     tilt_line_->append(t, s->tilt_rad / kDeg);
+    if (s->truth) truth_line_->append(t, s->truth->target_ml);
     if (t > time_axis_->max()) time_axis_->setMax(std::ceil(t / 5.0) * 5.0);
   }
-  QString text = tr("%1 · %2 · tilt %3° · estimate %4 ± %5 · target %6 · loop %7 ms")
-                     .arg(QString::fromLatin1(engine::ToString(s->state)),
+  const qint64 now = QDateTime::currentMSecsSinceEpoch();
+  if (now - fps_since_ms_ >= 1000) {
+    fps_ = fps_frames_ * 1000.0 / double(now - fps_since_ms_);
+    fps_frames_ = 0;
+    fps_since_ms_ = now;
+  }
+  QString text = tr("%1 · robot %2 · %3 · %4 · tilt %5° · estimate %6 ± %7 · target %8")
+                     .arg(backend_->currentText().section(QLatin1Char(' '), 0, 0),
+                          worker_->robotState(), QString::fromLatin1(engine::ToString(s->state)),
                           QString::fromLatin1(control::ToString(s->control.phase)))
                      .arg(s->tilt_rad / kDeg, 0, 'f', 1)
                      .arg(FormatMl(s->estimate.mean_ml, 0), FormatMl(s->estimate.spread_ml, 0),
-                          FormatMl(s->target_ml, 0))
-                     .arg(s->stages.total_ms, 0, 'f', 1);
+                          FormatMl(s->target_ml, 0));
+  text += QLatin1Char('\n') +
+          tr("%1 fps shown · loop %2 ms (detect %3, observe %4, filter %5, control %6, "
+             "record %7)")
+              .arg(fps_, 0, 'f', 1)
+              .arg(s->stages.total_ms, 0, 'f', 1)
+              .arg(s->stages.detect_ms, 0, 'f', 1)
+              .arg(s->stages.observe_ms, 0, 'f', 2)
+              .arg(s->stages.filter_ms, 0, 'f', 2)
+              .arg(s->stages.control_ms, 0, 'f', 3)
+              .arg(s->stages.record_ms, 0, 'f', 1);
   if (s->last_outcome) {
     text += QLatin1Char('\n') + tr("Last pour: %1 (%2 s, estimate %3)")
                                     .arg(QString::fromStdString(s->last_outcome->stop_reason))

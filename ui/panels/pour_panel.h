@@ -12,6 +12,10 @@
 
 #include "decant/geometry/container.h"
 
+namespace decant::engine {
+struct Snapshot;
+}
+
 class QChartView;
 class QComboBox;
 class QDoubleSpinBox;
@@ -21,10 +25,14 @@ class QPushButton;
 class QSlider;
 class QSpinBox;
 class QValueAxis;
+class QLineEdit;
 
 namespace decant::ui {
 
+class ColourBar;
+class ImageView;
 class SimPourWorker;
+struct SimPourRequest;
 
 class PourPanel : public QWidget {
   Q_OBJECT
@@ -50,6 +58,24 @@ class PourPanel : public QWidget {
   QLabel* targetLabel() const { return target_label_; }
   QSlider* thermalBlend() const { return blend_; }
   QLabel* thermalRange() const { return thermal_range_; }
+  QPushButton* pourButton() const { return start_; }
+  QComboBox* presets() const { return presets_; }
+  QComboBox* backendChooser() const { return backend_; }
+  // What the pour still needs ("robot: ...; container: ..."), or empty when it may start.
+  QString missing() const;
+  bool ready() const;
+  QLabel* readinessLabel() const { return readiness_; }
+  QLabel* readout() const { return readout_; }
+  ImageView* rgbView() const { return rgb_; }
+  ImageView* heatmapView() const { return heatmap_; }
+  ColourBar* heatmapBar() const { return heatmap_bar_; }
+  ColourBar* thermalBar() const { return thermal_bar_; }
+  int truthPoints() const;
+  // A thermal-to-RGB YAML for the rig (empty: the simulated cameras' geometry).
+  void SetCalibration(const QString& yaml);
+  QString calibration() const { return calibration_; }
+  // Prepares the rig for the panel's settings and waits until it is (tests, --pour).
+  bool WaitUntilPrepared();
   // The simulated wrist's velocity as its backend reports it; nullopt before any pour.
   std::optional<double> wristVelocity() const;
 
@@ -62,6 +88,10 @@ class PourPanel : public QWidget {
 
  private:
   void Refresh();
+  void Readout(int x, int y);
+  void Prepare();
+  void UpdateReadiness();
+  SimPourRequest Request() const;
   void UpdateTargetRange();
   void UpdateTargetLabel();
 
@@ -76,8 +106,21 @@ class PourPanel : public QWidget {
   QPushButton* start_;
   QPushButton* stop_;
   QPushButton* estop_;
-  QLabel* rgb_;
-  QLabel* heatmap_;
+  ImageView* rgb_;
+  ImageView* heatmap_;
+  ColourBar* heatmap_bar_;
+  ColourBar* thermal_bar_;
+  QComboBox* presets_;
+  QComboBox* backend_;
+  QLabel* readiness_;
+  QLabel* readout_;
+  QLabel* calibration_label_;
+  QString calibration_;
+  QLineSeries* truth_line_;
+  std::shared_ptr<const engine::Snapshot> shown_;  // what the views show, for read-outs
+  qint64 fps_since_ms_ = 0;
+  int fps_frames_ = 0;
+  double fps_ = 0.0;
   QLabel* status_;
   QSlider* blend_;
   QLabel* thermal_range_;

@@ -1,38 +1,148 @@
 #include "ui/workers/sim_pour_worker.h"
 
+#include <QCoreApplication>
+#include <QFileInfo>
+#include <chrono>
+
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
+#include "decant/perception/container_locator.h"
 #include "decant/sim/sim_backend.h"
 #include "decant/sim/world.h"
 
 namespace decant::ui {
 
+struct SimPourWorker::Rig {
+  QString key;
+  std::unique_ptr<sim::SimBackend> backend;
+  Readiness readiness;
+};
+
+QString Readiness::missing() const {
+  QStringList parts;
+  if (!robot) parts << QObject::tr("robot: %1").arg(robot_text);
+  if (!located) parts << QObject::tr("container: %1").arg(located_text);
+  if (!calibration) parts << QObject::tr("calibration: %1").arg(calibration_text);
+  return parts.join(QStringLiteral("; "));
+}
+
 SimPourWorker::SimPourWorker(QObject* parent) : QObject(parent) {
   timer_.setInterval(66);
   connect(&timer_, &QTimer::timeout, this, &SimPourWorker::Poll);
+  prepare_timer_.setInterval(50);
+  connect(&prepare_timer_, &QTimer::timeout, this, &SimPourWorker::CollectPrepared);
+  readiness_.robot_text = tr("not connected");
+  readiness_.located_text = tr("not located yet");
+  readiness_.calibration_text = tr("not loaded");
 }
 
 SimPourWorker::~SimPourWorker() {
   if (engine_) engine_->Stop();
+  if (preparing_.valid()) preparing_.wait();
+}
+
+QString SimPourWorker::SceneKey(const SimPourRequest& r) {
+  return QStringLiteral("%1|%2|%3|%4")
+      .arg(QString::fromStdString(r.target.definition().id))
+      .arg(r.initial_ml)
+      .arg(r.seed)
+      .arg(r.calibration);
+}
+
+void SimPourWorker::Prepare(const SimPourRequest& request) {
+  if (running()) return;
+  const QString key = SceneKey(request);
+  if ((rig_ && rig_->key == key) || (preparing_.valid() && preparing_key_ == key)) return;
+  if (preparing_.valid()) preparing_.wait();  // a scene being prepared is replaced
+  preparing_key_ = key;
+  readiness_ = Readiness{};
+  readiness_.robot_text = tr("connecting...");
+  readiness_.located_text = tr("locating...");
+  readiness_.calibration_text = tr("loading...");
+  Q_EMIT prepared();
+  // Building the world (ray-tracing the scene) and locating the container take about a second.
+  preparing_ = std::async(std::launch::async, [request, key] {
+    auto rig = std::make_unique<Rig>();
+    rig->key = key;
+    Readiness& r = rig->readiness;
+    try {
+      const geometry::Container source =
+          geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
+      auto world = std::make_unique<sim::World>(sim::SimConfig{}, request.target, source,
+                                                request.initial_ml, request.seed);
+      sim::SimBackendOptions options;  // lock step: the simulation runs as fast as the loop
+      options.calibration = request.calibration.toStdString();
+      rig->backend = std::make_unique<sim::SimBackend>(std::move(world), options);
+      auto& robot = rig->backend->robot();
+      r.robot = robot.Enable(1.0) && robot.State().enabled;
+      r.robot_text = r.robot ? QObject::tr("%1, enabled").arg(QString::fromStdString(robot.name()))
+                             : QObject::tr("%1 did not enable: %2")
+                                   .arg(QString::fromStdString(robot.name()),
+                                        QString::fromStdString(robot.State().message));
+      const auto& rig_description = rig->backend->frames().rig();
+      if (request.calibration.isEmpty()) {
+        r.calibration = true;
+        r.calibration_text = QObject::tr("the simulated cameras' geometry");
+      } else {
+        r.calibration = QFileInfo::exists(request.calibration);
+        r.calibration_text = r.calibration ? QFileInfo(request.calibration).fileName()
+                                           : QObject::tr("%1 is missing").arg(request.calibration);
+      }
+      const auto frame = rig->backend->frames().Next(1.0);
+      if (!frame) {
+        r.located_text = QObject::tr("no frame from the cameras");
+      } else {
+        const auto located = perception::LocateContainer(frame->depth_mm, rig_description.depth,
+                                                         request.target, rig_description.rgb);
+        r.located = located.ok();
+        r.located_text =
+            r.located
+                ? QObject::tr("located (fit %1 mm)").arg(located.fit_rmse_m * 1000.0, 0, 'f', 1)
+                : QString::fromStdString(located.message);
+      }
+    } catch (const std::exception& e) {
+      r.robot = r.located = r.calibration = false;
+      r.robot_text = r.located_text = r.calibration_text = QString::fromStdString(e.what());
+    }
+    return rig;
+  });
+  prepare_timer_.start();
+}
+
+void SimPourWorker::CollectPrepared() {
+  if (!preparing_.valid() ||
+      preparing_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  prepare_timer_.stop();
+  rig_ = preparing_.get();
+  readiness_ = rig_->readiness;
+  Q_EMIT prepared();
+}
+
+Readiness SimPourWorker::PrepareNow(const SimPourRequest& request) {
+  Prepare(request);
+  while (preparing_.valid()) {
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    CollectPrepared();
+  }
+  return readiness_;
 }
 
 bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
   try {
+    if (!(r.target_ml > 0.0 && r.target_ml < r.initial_ml))
+      throw InputError("the target must be more than 0 and less than what is in the source");
     if (engine_) {
       engine_->Stop();
       engine_.reset();
     }
-    const geometry::Container source =
-        geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
-    if (!(r.target_ml > 0.0 && r.target_ml < r.initial_ml))
-      throw InputError("the target must be more than 0 and less than what is in the source");
-    auto world =
-        std::make_unique<sim::World>(sim::SimConfig{}, r.target, source, r.initial_ml, r.seed);
-    // Lock step: the simulation runs as fast as the loop, on its own clock.
-    backend_ = std::make_unique<sim::SimBackend>(std::move(world));
+    // A rig is poured on once: the next pour prepares a fresh scene.
+    if (!rig_ || rig_->key != SceneKey(r) || !rig_->backend) PrepareNow(r);
+    if (!readiness_.ready()) throw InputError(readiness_.missing().toStdString());
     engine::EngineOptions options;
     options.controller = r.controller.toStdString();
-    engine_ = std::make_unique<engine::Engine>(backend_->frames(), backend_->robot(), options);
+    engine_ =
+        std::make_unique<engine::Engine>(rig_->backend->frames(), rig_->backend->robot(), options);
     auto request = std::make_shared<engine::PourRequest>();
     request->container = std::make_shared<const geometry::Container>(r.target);
     request->target_ml = r.target_ml;
@@ -43,6 +153,7 @@ bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
     request->seed = r.seed;
     engine_->Post({engine::Command::Type::kStartPour, request, 0.0});
     engine_->Start();
+    rig_->key += QStringLiteral("|poured");  // never prepared-for-a-pour again
     pours_seen_ = 0;
     ++generation_;
     timer_.start();
@@ -50,7 +161,6 @@ bool SimPourWorker::Start(const SimPourRequest& r, QString* error) {
   } catch (const std::exception& e) {
     if (error) *error = QString::fromStdString(e.what());
     engine_.reset();
-    backend_.reset();
     return false;
   }
 }
@@ -65,7 +175,11 @@ void SimPourWorker::Stop() {
 }
 
 void SimPourWorker::EmergencyStop() {
-  if (engine_) engine_->Post({engine::Command::Type::kEmergencyStop, nullptr, 0.0});
+  if (engine_) {
+    engine_->Post({engine::Command::Type::kEmergencyStop, nullptr, 0.0});
+  } else if (rig_ && rig_->backend) {
+    rig_->backend->robot().SafeStop();
+  }
 }
 
 std::shared_ptr<const engine::Snapshot> SimPourWorker::latest() const {
@@ -73,15 +187,23 @@ std::shared_ptr<const engine::Snapshot> SimPourWorker::latest() const {
 }
 
 std::optional<double> SimPourWorker::wristVelocity() const {
-  if (!backend_) return std::nullopt;
-  const auto w = backend_->robot().Wrist();
+  if (!rig_ || !rig_->backend) return std::nullopt;
+  const auto w = rig_->backend->robot().Wrist();
   return w ? std::optional<double>(w->velocity_rad_s) : std::nullopt;
 }
 
 std::optional<double> SimPourWorker::wristAngle() const {
-  if (!backend_) return std::nullopt;
-  const auto w = backend_->robot().Wrist();
+  if (!rig_ || !rig_->backend) return std::nullopt;
+  const auto w = rig_->backend->robot().Wrist();
   return w ? std::optional<double>(w->position_rad) : std::nullopt;
+}
+
+QString SimPourWorker::robotState() const {
+  if (!rig_ || !rig_->backend) return tr("not connected");
+  const auto s = rig_->backend->robot().State();
+  if (s.error) return tr("error: %1").arg(QString::fromStdString(s.message));
+  if (s.stopped) return tr("e-stop asserted");
+  return s.enabled ? tr("enabled") : tr("disabled");
 }
 
 void SimPourWorker::Poll() {

@@ -2,11 +2,17 @@
 // runs on its own thread), takes the operator's commands, and hands out the engine's latest
 // snapshot. The GUI polls `latest()` on a timer: the mailbox never makes the loop wait, so a busy
 // GUI only misses snapshots.
+//
+// Before a pour the rig is prepared: the robot is connected and enabled, the target container is
+// located in the first depth frame, and the calibration is known (a YAML, or the cameras' own
+// geometry). The panel lets the operator pour only when all three are there, and says which is
+// not. Preparing runs in the background; `prepared()` says when it is done.
 #pragma once
 
 #include <QObject>
 #include <QString>
 #include <QTimer>
+#include <future>
 #include <memory>
 #include <optional>
 
@@ -25,7 +31,17 @@ struct SimPourRequest {
   double target_ml = 150.0;
   std::uint64_t seed = 0;
   QString controller = QStringLiteral("paper");
-  QString sequence;  // where to record
+  QString sequence;     // where to record
+  QString calibration;  // a thermal-to-RGB YAML; empty: the simulated cameras' geometry
+};
+
+// What a pour needs, each with what the panel shows for it.
+struct Readiness {
+  bool robot = false, located = false, calibration = false;
+  QString robot_text, located_text, calibration_text;
+  bool ready() const { return robot && located && calibration; }
+  // "container not located: ...", joined; empty when ready.
+  QString missing() const;
 };
 
 class SimPourWorker : public QObject {
@@ -35,8 +51,16 @@ class SimPourWorker : public QObject {
   explicit SimPourWorker(QObject* parent = nullptr);
   ~SimPourWorker() override;
 
-  // Builds a fresh simulated rig and starts pouring; false (with the reason in `error`) for a
-  // request the engine refuses.
+  // Builds the rig for `request` (its scene: container, source volume, seed, calibration) and
+  // checks it in the background; `prepared()` follows. Ignored while pouring.
+  void Prepare(const SimPourRequest& request);
+  // The same, waiting for it (with the event loop running).
+  Readiness PrepareNow(const SimPourRequest& request);
+  bool preparing() const { return preparing_.valid(); }
+  const Readiness& readiness() const { return readiness_; }
+
+  // Starts pouring on the prepared rig (preparing first if the scene changed); false (with the
+  // reason in `error`) when something is missing or the engine refuses.
   bool Start(const SimPourRequest& request, QString* error);
   void SetTarget(double target_ml);
   void Stop();
@@ -46,18 +70,28 @@ class SimPourWorker : public QObject {
   // The simulated wrist as the robot backend reports it (after a pour too, until the next).
   std::optional<double> wristVelocity() const;
   std::optional<double> wristAngle() const;
+  // The robot's state as its backend reports it ("enabled", "disabled", "e-stop", "error: ...").
+  QString robotState() const;
 
  Q_SIGNALS:
+  void prepared();                       // readiness() has changed
   void updated();                        // a new snapshot may be there (about 15 Hz)
   void finished(const QString& reason);  // the pour ended
 
  private:
+  struct Rig;
   void Poll();
+  void CollectPrepared();
+  static QString SceneKey(const SimPourRequest& r);
 
-  std::unique_ptr<sim::SimBackend> backend_;
+  std::unique_ptr<Rig> rig_;  // the prepared (or pouring) rig
+  std::future<std::unique_ptr<Rig>> preparing_;
+  QString preparing_key_;
+  Readiness readiness_;
   std::unique_ptr<engine::Engine> engine_;
   std::shared_ptr<const engine::Snapshot> last_;
   QTimer timer_;
+  QTimer prepare_timer_;
   int pours_seen_ = 0;
   int generation_ = 0;  // which pour a delayed halt belongs to
 };

@@ -582,6 +582,8 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
     s->time_s = frame->time_s;
     s->rgb = frame->rgb;
     s->thermal = frame->thermal;
+    s->depth_mm = frame->depth_mm;
+    s->truth = frame->truth;
   }
   s->state = state;
   s->message = message;

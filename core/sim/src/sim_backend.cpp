@@ -107,7 +107,9 @@ class SimBackend::Source final : public sensors::FrameSource {
         options_(options),
         robot_(robot),
         clock_(world, options.real_time),
-        rig_(DescribeRig(world)) {}
+        rig_(DescribeRig(world)) {
+    if (!options.calibration.empty()) rig_.calibration = options.calibration;
+  }
 
   const sensors::RigDescription& rig() const override { return rig_; }
   const Clock& clock() const override { return clock_; }

@@ -123,8 +123,12 @@ struct Snapshot {
   estimation::Estimate estimate;
   std::vector<double> posterior;  // over the bins; empty when not pouring
   estimation::VolumeBins bins;
-  cv::Mat rgb;                                        // the frame's, BGR
-  cv::Mat thermal;                                    // raw counts
+  cv::Mat rgb;       // the frame's, BGR
+  cv::Mat thermal;   // raw counts
+  cv::Mat depth_mm;  // CV_16UC1, registered to RGB
+  // The simulator's truth, when the source is simulated: for display and evaluation, as the
+  // recording keeps it; the engine's stages never read it.
+  std::optional<sensors::FrameTruth> truth;
   cv::Matx33d thermal_to_rgb = cv::Matx33d::zeros();  // the detector's registration; 0 if none
   sensors::ThermalScale thermal_scale;
   cv::Mat labels;   // liquid detections in RGB pixels, CV_8UC1

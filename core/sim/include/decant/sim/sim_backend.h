@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "decant/robot/robot_interface.h"
 #include "decant/sensors/frame_source.h"
@@ -31,6 +32,9 @@ struct SimBackendOptions {
   bool real_time = false;
   double command_timeout_s = 0.2;  // Baxter's default
   SimFaults faults;
+  // A thermal-to-RGB calibration YAML for the rig to report (one solved from simulated
+  // checkerboard views, say); empty: the simulated cameras' own geometry.
+  std::string calibration;
 };
 
 class SimBackend {
