@@ -17,10 +17,12 @@
 #include "ui/panels/dataset_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
+#include "ui/panels/scene_panel.h"
 #include "ui/panels/sequence_panel.h"
 
 #include <QCloseEvent>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QMessageBox>
 #include <QSettings>
 
@@ -34,7 +36,8 @@ MainWindow::MainWindow(QWidget* parent)
       sequence_(new SequencePanel(this)),
       labels_(new LabelsPanel(this)),
       calibration_(new CalibrationPanel(this)),
-      dataset_(new DatasetPanel(this)) {
+      dataset_(new DatasetPanel(this)),
+      scene_(new ScenePanel(this)) {
   setWindowTitle(tr("Decant"));
   setObjectName(QStringLiteral("DecantMainWindow"));
   tabs_->addTab(pour_, tr("Pour"));
@@ -49,6 +52,16 @@ MainWindow::MainWindow(QWidget* parent)
   calibration_->setObjectName(QStringLiteral("calibration"));
   tabs_->addTab(dataset_, tr("Dataset"));
   dataset_->setObjectName(QStringLiteral("dataset"));
+  tabs_->addTab(scene_, tr("3D"));
+  scene_->setObjectName(QStringLiteral("scene"));
+  // The 3D view locates the container (about a second): only when it is looked at.
+  connect(tabs_, &QTabWidget::currentChanged, this, [this] {
+    if (tabs_->currentWidget() == scene_ && !scene_pending_.isEmpty()) {
+      scene_->Open(scene_pending_);
+      scene_pending_.clear();
+    }
+  });
+  connect(dataset_, &DatasetPanel::datasetOpened, this, &MainWindow::AddRecent);
   connect(dataset_, &DatasetPanel::openRequested, this, [this](const QString& dir) {
     if (OpenSequence(dir)) ShowPanel(QStringLiteral("labels"));
   });
@@ -61,9 +74,23 @@ MainWindow::MainWindow(QWidget* parent)
     const QString dir = QFileDialog::getExistingDirectory(this, tr("Open a recorded sequence"));
     if (!dir.isEmpty()) OpenSequence(dir);
   });
+  QAction* open_dataset = file->addAction(tr("Open &dataset..."));
+  open_dataset->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_O));
+  connect(open_dataset, &QAction::triggered, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, tr("Open a dataset folder"));
+    if (!dir.isEmpty() && dataset_->OpenDataset(dir)) ShowPanel(QStringLiteral("dataset"));
+  });
+  recent_menu_ = file->addMenu(tr("Open &recent"));
+  UpdateRecentMenu();
+  file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"));
   quit->setShortcut(QKeySequence::Quit);
   connect(quit, &QAction::triggered, this, &QWidget::close);
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  QAction* keys = help->addAction(tr("&Keyboard shortcuts"));
+  keys->setShortcut(QKeySequence::HelpContents);
+  connect(keys, &QAction::triggered, this, &MainWindow::ShowShortcuts);
 
   // The emergency stop: in every panel, on Esc from anywhere in the window.
   QToolBar* safety = addToolBar(tr("Safety"));
@@ -140,10 +167,81 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   event->accept();
 }
 
+QStringList MainWindow::recentFiles() const {
+  return QSettings().value(QStringLiteral("recent/folders")).toStringList();
+}
+
+void MainWindow::AddRecent(const QString& directory) {
+  QStringList recent = recentFiles();
+  recent.removeAll(directory);
+  recent.prepend(directory);
+  while (recent.size() > 10)
+    recent.removeLast();
+  QSettings().setValue(QStringLiteral("recent/folders"), recent);
+  UpdateRecentMenu();
+}
+
+void MainWindow::UpdateRecentMenu() {
+  if (!recent_menu_) return;
+  recent_menu_->clear();
+  const QStringList recent = recentFiles();
+  for (const QString& dir : recent) {
+    QAction* a = recent_menu_->addAction(dir);
+    connect(a, &QAction::triggered, this, [this, dir] {
+      // A dataset folder holds sequences; a sequence has a meta.json.
+      if (QFileInfo::exists(dir + QStringLiteral("/meta.json"))) {
+        OpenSequence(dir);
+      } else if (dataset_->OpenDataset(dir)) {
+        ShowPanel(QStringLiteral("dataset"));
+      }
+    });
+  }
+  recent_menu_->setEnabled(!recent.isEmpty());
+}
+
+QString MainWindow::ShortcutsText() {
+  const std::pair<const char*, const char*> keys[] = {
+      {"Esc", "Emergency stop (software, not safety-rated), from any panel"},
+      {"Ctrl+O", "Open a recorded sequence"},
+      {"Ctrl+Shift+O", "Open a dataset folder"},
+      {"F1", "This list"},
+      {"Ctrl+Q", "Quit"},
+      {"Labels: B / E / P / F", "Brush, eraser, polygon, flood fill"},
+      {"Labels: [ and ], wheel", "Brush size"},
+      {"Labels: Ctrl+wheel, middle or right drag", "Zoom, pan (every view together)"},
+      {"Labels: double middle-click", "Fit the image again"},
+      {"Labels: Enter, Backspace, right-click", "Close the polygon, take a corner back, drop it"},
+      {"Labels: Shift-click (flood fill)", "Remove the region"},
+      {"Labels: Ctrl+Z, Ctrl+Shift+Z", "Undo, redo"},
+      {"Labels: Ctrl+S", "Save the corrections (a layer beside the originals)"},
+      {"Labels: N, Shift+N", "Next, previous frame to review"},
+      {"Labels and Sequence: Space, Left, Right", "Play or pause, previous frame, next frame"},
+      {"Calibration: double-click a bar", "Exclude the view (or take it back) and solve again"},
+  };
+  QString html = QStringLiteral("<table cellspacing='6'>");
+  for (const auto& [key, what] : keys) {
+    html += QStringLiteral("<tr><td><b>%1</b></td><td>%2</td></tr>")
+                .arg(QString::fromUtf8(key).toHtmlEscaped(), tr(what).toHtmlEscaped());
+  }
+  return html + QStringLiteral("</table>");
+}
+
+void MainWindow::ShowShortcuts() {
+  auto* box = new QMessageBox(QMessageBox::NoIcon, tr("Keyboard shortcuts"), ShortcutsText(),
+                              QMessageBox::Close, this);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->setTextFormat(Qt::RichText);
+  box->open();
+}
+
 bool MainWindow::OpenSequence(const QString& directory) {
   ShowPanel(QStringLiteral("sequence"));
   const bool ok = sequence_->Open(directory);
-  if (ok) labels_->Open(directory);
+  if (ok) {
+    labels_->Open(directory);
+    AddRecent(directory);
+    scene_pending_ = directory;
+  }
   statusBar()->showMessage(ok ? tr("Opened %1").arg(directory)
                               : tr("Could not open %1").arg(directory));
   return ok;

@@ -4,6 +4,7 @@
 #include <QMainWindow>
 
 class QAction;
+class QMenu;
 class QTabWidget;
 
 namespace decant::ui {
@@ -11,6 +12,7 @@ namespace decant::ui {
 class CalibrationPanel;
 class ContainersPanel;
 class DatasetPanel;
+class ScenePanel;
 class LabelsPanel;
 class PourPanel;
 class SequencePanel;
@@ -31,11 +33,22 @@ class MainWindow : public QMainWindow {
   CalibrationPanel* calibrationPanel() const { return calibration_; }
   DatasetPanel* datasetPanel() const { return dataset_; }
   QAction* emergencyStop() const { return estop_; }
+  ScenePanel* scenePanel() const { return scene_; }
   // Opens a recorded sequence in the sequence panel and shows it.
   bool OpenSequence(const QString& directory);
+  // Folders opened lately (sequences and datasets), newest first; kept in QSettings.
+  QStringList recentFiles() const;
+  QMenu* recentMenu() const { return recent_menu_; }
+  // The keyboard shortcuts, as the help dialog lists them (rich text).
+  static QString ShortcutsText();
+
+ public Q_SLOTS:
+  void ShowShortcuts();
 
  private:
   void LoadContainers();
+  void AddRecent(const QString& directory);
+  void UpdateRecentMenu();
 
   QTabWidget* tabs_;
   PourPanel* pour_;
@@ -44,7 +57,10 @@ class MainWindow : public QMainWindow {
   LabelsPanel* labels_;
   CalibrationPanel* calibration_;
   QAction* estop_;
+  QMenu* recent_menu_ = nullptr;
   DatasetPanel* dataset_;
+  ScenePanel* scene_;
+  QString scene_pending_;  // a sequence the 3D view opens when it is first shown
 
  protected:
   // Unsaved label corrections prompt before the window closes.

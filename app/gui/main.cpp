@@ -26,16 +26,24 @@
 #include "ui/panels/dataset_panel.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/panels/pour_panel.h"
+#include "ui/panels/scene_panel.h"
 #include "ui/panels/sequence_panel.h"
 
 int main(int argc, char** argv) {
   // A screenshot needs no display: render offscreen unless the caller chose a platform.
-  bool screenshot = false;
+  // The 3D view needs OpenGL, which offscreen has not: its screenshot uses the display (under
+  // xvfb-run on a machine without one).
+  bool screenshot = false, scene = false;
   for (int i = 1; i < argc; ++i) {
-    if (QByteArray(argv[i]) == "--screenshot" || QByteArray(argv[i]).startsWith("--screenshot="))
-      screenshot = true;
+    const QByteArray arg(argv[i]);
+    if (arg == "--screenshot" || arg.startsWith("--screenshot=")) screenshot = true;
+    if (arg == "--panel=scene" ||
+        (arg == "--panel" && i + 1 < argc && QByteArray(argv[i + 1]) == "scene"))
+      scene = true;
   }
-  if (screenshot && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
+  const bool display =
+      !qEnvironmentVariableIsEmpty("DISPLAY") || !qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY");
+  if (screenshot && !(scene && display) && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
     qputenv("QT_QPA_PLATFORM", "offscreen");
 
   QApplication app(argc, argv);
@@ -119,6 +127,7 @@ int main(int argc, char** argv) {
     window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
     window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
     if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
+    window.scenePanel()->ShowFrame(parser.value(frame).toInt());
   }
   if (parser.isSet(dataset)) {
     window.ShowPanel(QStringLiteral("dataset"));

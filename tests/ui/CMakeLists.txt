@@ -18,6 +18,12 @@ target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs ope
 decant_gui_test(labels_tools_test labels_tools_test.cpp)
 target_link_libraries(labels_tools_test PRIVATE decant::sim decant::eval opencv_imgcodecs)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
+# The 3D view needs OpenGL: it runs on the display xvfb-run gives the suite, not offscreen.
+add_executable(scene_panel_test scene_panel_test.cpp)
+target_link_libraries(scene_panel_test PRIVATE decant::ui decant_test_support decant::sim Qt6::Test)
+add_test(NAME scene_panel_test COMMAND scene_panel_test)
+set_tests_properties(scene_panel_test PROPERTIES LABELS gui
+  ENVIRONMENT "DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")
 decant_gui_test(dataset_panel_test dataset_panel_test.cpp)
 target_link_libraries(dataset_panel_test PRIVATE opencv_imgcodecs)
 target_link_libraries(calibration_panel_test PRIVATE decant::calibration opencv_imgcodecs)

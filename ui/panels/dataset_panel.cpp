@@ -182,6 +182,7 @@ bool DatasetPanel::OpenDataset(const QString& directory) {
     model_->appendRow(row);
   }
   table_->resizeColumnsToContents();
+  Q_EMIT datasetOpened(directory);
   status_->setText(tr("%1: %2 sequence(s), %3 with corrected labels%4. Double-click one to open "
                       "it in Labels.")
                        .arg(directory)

@@ -57,6 +57,7 @@ class DatasetPanel : public QWidget {
 
  Q_SIGNALS:
   void openRequested(const QString& sequence_dir);
+  void datasetOpened(const QString& directory);
 
  private:
   void ApplyFilter();
