@@ -1,8 +1,11 @@
 #include "ui/widgets/scene_view.h"
 
+#include <QGuiApplication>
+#include <QLabel>
 #include <QMouseEvent>
 #include <QOpenGLContext>
-#include <QPainter>
+#include <QOpenGLWidget>
+#include <QVBoxLayout>
 #include <QWheelEvent>
 
 #include <vtkActor.h>
@@ -49,7 +52,97 @@ vtkSmartPointer<vtkActor> ActorOf(vtkPolyData* data) {
 
 }  // namespace
 
-SceneView::SceneView(QWidget* parent) : QOpenGLWidget(parent), vtk_(std::make_unique<Vtk>()) {
+// The OpenGL surface VTK draws into; its context is Qt's.
+class GlSurface : public QOpenGLWidget {
+ public:
+  explicit GlSurface(SceneView* view) : QOpenGLWidget(view), view_(view) {
+    setFocusPolicy(Qt::StrongFocus);
+  }
+  ~GlSurface() override {
+    if (initialised_) {
+      makeCurrent();
+      view_->vtk_->renderer->RemoveAllViewProps();
+      view_->vtk_->window->Finalize();
+      doneCurrent();
+    }
+  }
+  bool initialised() const { return initialised_; }
+
+ protected:
+  void initializeGL() override {
+    if (context() == nullptr || !context()->isValid()) return;
+    auto& window = *view_->vtk_->window;
+    window.SetOwnContext(false);
+    window.SetFrameBlitModeToBlitToCurrent();
+    window.OpenGLInitContext();
+    initialised_ = true;
+  }
+  void resizeGL(int w, int h) override {
+    const double r = devicePixelRatioF();
+    view_->vtk_->window->SetSize(static_cast<int>(w * r), static_cast<int>(h * r));
+    view_->vtk_->interactor->SetSize(static_cast<int>(w * r), static_cast<int>(h * r));
+  }
+  void paintGL() override {
+    if (!initialised_) return;
+    view_->vtk_->window->SetIsCurrent(true);
+    view_->vtk_->window->Render();
+  }
+  // Qt's mouse to VTK's interactor: the trackball camera does the rest.
+  void Position(QMouseEvent* e) {
+    const double r = devicePixelRatioF();
+    view_->vtk_->interactor->SetEventInformationFlipY(
+        static_cast<int>(e->position().x() * r), static_cast<int>(e->position().y() * r),
+        e->modifiers() & Qt::ControlModifier, e->modifiers() & Qt::ShiftModifier);
+  }
+  void mousePressEvent(QMouseEvent* e) override {
+    Position(e);
+    auto& it = *view_->vtk_->interactor;
+    if (e->button() == Qt::LeftButton) it.LeftButtonPressEvent();
+    if (e->button() == Qt::RightButton) it.RightButtonPressEvent();
+    if (e->button() == Qt::MiddleButton) it.MiddleButtonPressEvent();
+    update();
+  }
+  void mouseMoveEvent(QMouseEvent* e) override {
+    Position(e);
+    view_->vtk_->interactor->MouseMoveEvent();
+    update();
+  }
+  void mouseReleaseEvent(QMouseEvent* e) override {
+    Position(e);
+    auto& it = *view_->vtk_->interactor;
+    if (e->button() == Qt::LeftButton) it.LeftButtonReleaseEvent();
+    if (e->button() == Qt::RightButton) it.RightButtonReleaseEvent();
+    if (e->button() == Qt::MiddleButton) it.MiddleButtonReleaseEvent();
+    update();
+  }
+  void wheelEvent(QWheelEvent* e) override {
+    auto& it = *view_->vtk_->interactor;
+    if (e->angleDelta().y() > 0) {
+      it.MouseWheelForwardEvent();
+    } else {
+      it.MouseWheelBackwardEvent();
+    }
+    update();
+  }
+
+ private:
+  SceneView* view_;
+  bool initialised_ = false;
+};
+
+namespace {
+
+// Whether this platform can give a widget an OpenGL context.
+bool HaveOpenGl() {
+  const QString platform = QGuiApplication::platformName();
+  if (platform == QLatin1String("offscreen") || platform == QLatin1String("minimal")) return false;
+  QOpenGLContext probe;
+  return probe.create();
+}
+
+}  // namespace
+
+SceneView::SceneView(QWidget* parent) : QWidget(parent), vtk_(std::make_unique<Vtk>()) {
   setMinimumSize(320, 240);
   vtk_->window->AddRenderer(vtk_->renderer);
   vtk_->renderer->SetBackground(0.12, 0.12, 0.14);
@@ -59,63 +152,44 @@ SceneView::SceneView(QWidget* parent) : QOpenGLWidget(parent), vtk_(std::make_un
   vtk_->interactor->SetRenderWindow(vtk_->window);
   vtk_->interactor->SetInteractorStyle(vtk_->style);
   vtk_->interactor->EnableRenderOff();  // Qt decides when to paint
-  // The context is Qt's: VTK must ask the widget to make it current, and never swap itself.
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  if (!HaveOpenGl()) {
+    auto* note = new QLabel(tr("The 3D view needs OpenGL, which this display (%1) does not "
+                               "offer. Run Decant on a desktop, or under xvfb-run.")
+                                .arg(QGuiApplication::platformName()),
+                            this);
+    note->setAlignment(Qt::AlignCenter);
+    note->setWordWrap(true);
+    layout->addWidget(note);
+    return;
+  }
+  gl_ = new GlSurface(this);
+  layout->addWidget(gl_);
+  // The context is Qt's: VTK asks the widget to make it current.
   vtkNew<vtkCallbackCommand> make_current;
-  make_current->SetClientData(this);
-  make_current->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-    static_cast<SceneView*>(self)->makeCurrent();
+  make_current->SetClientData(gl_);
+  make_current->SetCallback([](vtkObject*, unsigned long, void* gl, void*) {
+    static_cast<GlSurface*>(gl)->makeCurrent();
   });
   vtk_->window->AddObserver(vtkCommand::WindowMakeCurrentEvent, make_current);
   vtkNew<vtkCallbackCommand> is_current;
-  is_current->SetClientData(this);
-  is_current->SetCallback([](vtkObject*, unsigned long, void* self, void* data) {
-    auto* view = static_cast<SceneView*>(self);
+  is_current->SetClientData(gl_);
+  is_current->SetCallback([](vtkObject*, unsigned long, void* gl, void* data) {
+    auto* surface = static_cast<GlSurface*>(gl);
     *static_cast<bool*>(data) =
-        view->context() != nullptr && QOpenGLContext::currentContext() == view->context();
+        surface->context() != nullptr && QOpenGLContext::currentContext() == surface->context();
   });
   vtk_->window->AddObserver(vtkCommand::WindowIsCurrentEvent, is_current);
-  vtkNew<vtkCallbackCommand> frame;
-  frame->SetCallback([](vtkObject*, unsigned long, void*, void*) {});
-  vtk_->window->AddObserver(vtkCommand::WindowFrameEvent, frame);
-  setFocusPolicy(Qt::StrongFocus);
 }
 
 SceneView::~SceneView() {
-  if (initialised_) {
-    makeCurrent();
-    vtk_->renderer->RemoveAllViewProps();
-    vtk_->window->Finalize();
-    doneCurrent();
-  }
-}
-
-void SceneView::initializeGL() {
-  gl_ok_ = context() != nullptr && context()->isValid();
-  if (!gl_ok_) return;
-  vtk_->window->SetOwnContext(false);
-  vtk_->window->SetFrameBlitModeToBlitToCurrent();
-  vtk_->window->OpenGLInitContext();
-  initialised_ = true;
-}
-
-void SceneView::resizeGL(int w, int h) {
-  const double r = devicePixelRatioF();
-  vtk_->window->SetSize(static_cast<int>(w * r), static_cast<int>(h * r));
-  vtk_->interactor->SetSize(static_cast<int>(w * r), static_cast<int>(h * r));
-}
-
-void SceneView::paintGL() {
-  if (!initialised_) return;
-  vtk_->window->SetIsCurrent(true);
-  vtk_->window->Render();
+  delete gl_;  // finalises VTK's use of the context while both are there
+  gl_ = nullptr;
 }
 
 QImage SceneView::Render() {
-  if (!gl_ok_ && !initialised_) {
-    // Ask for the context now (a shown widget gets it; offscreen never does).
-    grabFramebuffer();
-  }
-  return initialised_ ? grabFramebuffer() : QImage();
+  return gl_ ? gl_->grabFramebuffer() : QImage();
 }
 
 int SceneView::sceneActors() const {
@@ -220,48 +294,7 @@ void SceneView::SetScene(const Scene3d& scene) {
     ren.ResetCameraClippingRange();
     vtk_->camera_set = true;
   }
-  update();
-}
-
-// Qt's mouse to VTK's interactor: the trackball camera does the rest.
-void SceneView::mousePressEvent(QMouseEvent* e) {
-  const double r = devicePixelRatioF();
-  auto& it = *vtk_->interactor;
-  it.SetEventInformationFlipY(
-      static_cast<int>(e->position().x() * r), static_cast<int>(e->position().y() * r),
-      e->modifiers() & Qt::ControlModifier, e->modifiers() & Qt::ShiftModifier);
-  if (e->button() == Qt::LeftButton) it.LeftButtonPressEvent();
-  if (e->button() == Qt::RightButton) it.RightButtonPressEvent();
-  if (e->button() == Qt::MiddleButton) it.MiddleButtonPressEvent();
-  update();
-}
-
-void SceneView::mouseMoveEvent(QMouseEvent* e) {
-  const double r = devicePixelRatioF();
-  auto& it = *vtk_->interactor;
-  it.SetEventInformationFlipY(
-      static_cast<int>(e->position().x() * r), static_cast<int>(e->position().y() * r),
-      e->modifiers() & Qt::ControlModifier, e->modifiers() & Qt::ShiftModifier);
-  it.MouseMoveEvent();
-  update();
-}
-
-void SceneView::mouseReleaseEvent(QMouseEvent* e) {
-  auto& it = *vtk_->interactor;
-  if (e->button() == Qt::LeftButton) it.LeftButtonReleaseEvent();
-  if (e->button() == Qt::RightButton) it.RightButtonReleaseEvent();
-  if (e->button() == Qt::MiddleButton) it.MiddleButtonReleaseEvent();
-  update();
-}
-
-void SceneView::wheelEvent(QWheelEvent* e) {
-  auto& it = *vtk_->interactor;
-  if (e->angleDelta().y() > 0) {
-    it.MouseWheelForwardEvent();
-  } else {
-    it.MouseWheelBackwardEvent();
-  }
-  update();
+  if (gl_) gl_->update();
 }
 
 }  // namespace decant::ui

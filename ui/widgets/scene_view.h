@@ -3,13 +3,14 @@
 // mesh, and the liquid's surface at the estimated height, with a trackball camera (left drag
 // turns, right drag or the wheel zooms, middle drag pans). VTK stays behind a pimpl here.
 //
-// Without an OpenGL context (QT_QPA_PLATFORM=offscreen has none) the view says so in its place;
-// the scene is still built, and sceneActors() reports what it holds.
+// Without OpenGL (QT_QPA_PLATFORM=offscreen has none, and a QOpenGLWidget there crashes its window)
+// no OpenGL widget is made and the view says so in its place; the scene is still built, and
+// sceneActors() reports what it holds.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <QOpenGLWidget>
+#include <QWidget>
 #include <array>
 #include <memory>
 #include <optional>
@@ -34,7 +35,7 @@ struct Scene3d {
   std::optional<Eigen::Isometry3d> view_from;
 };
 
-class SceneView : public QOpenGLWidget {
+class SceneView : public QWidget {
   Q_OBJECT
 
  public:
@@ -44,24 +45,15 @@ class SceneView : public QOpenGLWidget {
   void SetScene(const Scene3d& scene);
   // Points, table, container, liquid: which of the four the scene has.
   int sceneActors() const;
-  bool hasGl() const { return gl_ok_; }
+  bool hasGl() const { return gl_ != nullptr; }
   // Renders (when there is a context) and reads the picture back.
   QImage Render();
 
- protected:
-  void initializeGL() override;
-  void paintGL() override;
-  void resizeGL(int w, int h) override;
-  void mousePressEvent(QMouseEvent*) override;
-  void mouseMoveEvent(QMouseEvent*) override;
-  void mouseReleaseEvent(QMouseEvent*) override;
-  void wheelEvent(QWheelEvent*) override;
-
  private:
+  friend class GlSurface;
   struct Vtk;
   std::unique_ptr<Vtk> vtk_;
-  bool gl_ok_ = false;
-  bool initialised_ = false;
+  class GlSurface* gl_ = nullptr;  // the OpenGL widget, when this platform has OpenGL
 };
 
 }  // namespace decant::ui
