@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 include(GoogleTest)
 
-add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp)
+add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp
+  support/ros_master.cpp)
 target_include_directories(decant_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_test_support PUBLIC decant::geometry GTest::gtest GTest::gmock
                                             PRIVATE decant::options)

@@ -24,7 +24,7 @@ add_library(decant_ui STATIC
   panels/scene_panel.cpp
   panels/calibration_panel.cpp
   panels/dataset_panel.cpp
-  workers/sim_pour_worker.cpp
+  workers/pour_worker.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)
 target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
@@ -37,3 +37,9 @@ target_link_libraries(decant_ui
 target_link_libraries(decant_ui PRIVATE ${VTK_LIBRARIES})
 # VTK's object factories (the OpenGL renderer behind vtkRenderer, ...) are registered at start-up.
 vtk_module_autoinit(TARGETS decant_ui MODULES ${VTK_LIBRARIES})
+# Baxter over ROS1 from the Pour tab, when this build has ROS (the ros module's headers include no
+# ROS header, so the GUI stays C++20).
+if(DECANT_WITH_ROS)
+  target_link_libraries(decant_ui PRIVATE decant::ros)
+  target_compile_definitions(decant_ui PRIVATE DECANT_HAVE_ROS=1)
+endif()

@@ -1,16 +1,5 @@
 // The ROS path for real: a roscore on a free local port, decant-sim-node serving the simulator on
 // Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <cstdlib>
-#include <thread>
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -18,6 +7,7 @@
 #include "decant/dataset/sequence.h"
 #include "decant/ros/ros_backend.h"
 #include "support/cli_runner.h"
+#include "support/ros_master.h"
 #include "support/test_support.h"
 
 namespace decant::ros_backend {
@@ -28,66 +18,14 @@ TEST(BaxterMessages, CarryTheMd5TheRobotExpects) {
   EXPECT_EQ(AssemblyStateMd5(), "356d9dd237ce73b2667da9235f541933");
 }
 
-int FreePort() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
-  const int port = ntohs(a.sin_port);
-  close(s);
-  return port;
-}
-
-// A child process in its own process group, killed (with its children) when this goes.
-class Child {
- public:
-  explicit Child(const std::string& command) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
-  ~Child() {
-    if (pid_ <= 0) return;
-    kill(-pid_, SIGINT);
-    for (int i = 0; i < 50; ++i) {
-      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    kill(-pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-  }
-
- private:
-  pid_t pid_ = -1;
-};
-
 TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
   testing::TempDir tmp;
-  const int port = FreePort();
-  const std::string uri = "http://127.0.0.1:" + std::to_string(port);
-  setenv("ROS_MASTER_URI", uri.c_str(), 1);
-  setenv("ROS_HOSTNAME", "127.0.0.1", 1);
-  setenv("ROS_LOG_DIR", (tmp / "roslog").c_str(), 1);
-  setenv("ROS_HOME", (tmp / "roshome").c_str(), 1);
-  Child roscore("exec roscore -p " + std::to_string(port) + " > " + (tmp / "roscore.log").string() +
-                " 2>&1");
-  // The master answers within a few seconds.
-  bool up = false;
-  for (int i = 0; i < 100 && !up; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    up = std::system(("rosparam list > /dev/null 2>&1")) == 0;
-  }
-  ASSERT_TRUE(up) << "roscore did not come up on " << uri;
-  Child node(std::string(DECANT_SIM_NODE_PATH) +
-             " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
-             (tmp / "node.log").string() + " 2>&1");
+  const testing::LocalRosMaster master(tmp.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  testing::Child node(
+      std::string(DECANT_SIM_NODE_PATH) +
+      " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
+      (tmp / "node.log").string() + " 2>&1");
   const auto r = testing::RunCli(
       "pour --backend ros --container small_bowl --target-ml 150 "
       "--initial-ml 350 --out " +

@@ -18,6 +18,14 @@ target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs ope
 decant_gui_test(labels_tools_test labels_tools_test.cpp)
 target_link_libraries(labels_tools_test PRIVATE decant::sim decant::eval opencv_imgcodecs)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
+if(DECANT_WITH_ROS)
+  # Pouring on Baxter over ROS1 from the Pour tab, against decant-sim-node.
+  decant_gui_test(pour_panel_ros_test pour_panel_ros_test.cpp)
+  target_compile_definitions(pour_panel_ros_test PRIVATE
+    DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
+  add_dependencies(pour_panel_ros_test decant-sim-node)
+  set_tests_properties(pour_panel_ros_test PROPERTIES TIMEOUT 400)
+endif()
 # The 3D view needs OpenGL: it runs on the display xvfb-run gives the suite, not offscreen.
 add_executable(scene_panel_test scene_panel_test.cpp)
 target_link_libraries(scene_panel_test PRIVATE decant::ui decant_test_support decant::sim Qt6::Test)

@@ -12,6 +12,7 @@
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLineEdit>
 #include <QLineSeries>
 #include <QPushButton>
 #include <QSlider>
@@ -27,7 +28,7 @@
 #include "ui/conversions.h"
 #include "ui/widgets/colour_bar.h"
 #include "ui/widgets/image_view.h"
-#include "ui/workers/sim_pour_worker.h"
+#include "ui/workers/pour_worker.h"
 
 namespace decant::ui {
 namespace {
@@ -98,7 +99,7 @@ QChartView* MakeChart(QChart* chart, QWidget* parent) {
 
 PourPanel::PourPanel(QWidget* parent)
     : QWidget(parent),
-      worker_(new SimPourWorker(this)),
+      worker_(new PourWorker(this)),
       container_(new QComboBox(this)),
       initial_(new QDoubleSpinBox(this)),
       target_(new QSlider(Qt::Horizontal, this)),
@@ -160,17 +161,26 @@ PourPanel::PourPanel(QWidget* parent)
   for (int ml : {100, 150, 200, 250})
     presets_->addItem(tr("%1 ml").arg(ml), -double(ml));  // negative: millilitres
   backend_->addItem(tr("Simulator (in process)"), QStringLiteral("sim"));
-  backend_->addItem(tr("Baxter over ROS1 (decant-cli pour --backend ros)"), QStringLiteral("ros"));
-  // The GUI drives the simulator; a real Baxter is poured on from the command line for now.
-  if (auto* model = qobject_cast<QStandardItemModel*>(backend_->model()))
-    model->item(1)->setEnabled(false);
+  backend_->addItem(tr("Baxter over ROS1"), QStringLiteral("ros"));
   backend_->setItemData(1,
-                        tr("Run `decant-cli pour --backend ros ...` with roscore, the robot and "
-                           "the cameras up; the README says how."),
+                        tr("Baxter's right wrist and the rig's cameras on their ROS topics (a "
+                           "real robot, or decant-sim-node); ROS_MASTER_URI says where"),
                         Qt::ToolTipRole);
+  if (!PourWorker::HasRos()) {
+    if (auto* model = qobject_cast<QStandardItemModel*>(backend_->model()))
+      model->item(1)->setEnabled(false);
+    backend_->setItemData(1,
+                          tr("This build has no ROS: install it with "
+                             "packaging/install-deps.sh and rebuild"),
+                          Qt::ToolTipRole);
+  }
+  rig_file_ = new QLineEdit(this);
+  rig_file_->setPlaceholderText(tr("rig: the /decant/rig parameter, or a meta.json"));
+  rig_file_->setVisible(false);
 
   auto* form = new QFormLayout;
   form->addRow(tr("Backend"), backend_);
+  form->addRow(QString(), rig_file_);
   form->addRow(tr("Target container"), container_);
   form->addRow(tr("In the source"), initial_);
   auto* target_row = new QHBoxLayout;
@@ -223,6 +233,11 @@ PourPanel::PourPanel(QWidget* parent)
   posterior_chart->addSeries(area);
   posterior_chart->addSeries(target_mark_);
   posterior_chart->addSeries(median_mark_);
+  // The spread: a bar at half height from median - spread to median + spread.
+  spread_mark_ = new QLineSeries;
+  spread_mark_->setName(tr("± spread"));
+  spread_mark_->setPen(QPen(QColor(230, 81, 0), 2.0, Qt::DashLine));
+  posterior_chart->addSeries(spread_mark_);
   posterior_chart->setTitle(tr("Posterior over volume"));
   bins_axis_ = new QValueAxis;
   bins_axis_->setTitleText(tr("ml in the target"));
@@ -233,7 +248,7 @@ PourPanel::PourPanel(QWidget* parent)
   posterior_chart->addAxis(bins_axis_, Qt::AlignBottom);
   posterior_chart->addAxis(posterior_axis_, Qt::AlignLeft);
   for (QAbstractSeries* series :
-       std::initializer_list<QAbstractSeries*>{area, target_mark_, median_mark_}) {
+       std::initializer_list<QAbstractSeries*>{area, target_mark_, median_mark_, spread_mark_}) {
     series->attachAxis(bins_axis_);
     series->attachAxis(posterior_axis_);
   }
@@ -296,6 +311,11 @@ PourPanel::PourPanel(QWidget* parent)
     Prepare();
   });
   connect(initial_, &QDoubleSpinBox::valueChanged, this, [this] { Prepare(); });
+  connect(backend_, &QComboBox::currentIndexChanged, this, [this] {
+    rig_file_->setVisible(backend_->currentData().toString() == QLatin1String("ros"));
+    Prepare();
+  });
+  connect(rig_file_, &QLineEdit::editingFinished, this, [this] { Prepare(); });
   connect(seed_, &QSpinBox::valueChanged, this, [this] { Prepare(); });
   connect(presets_, &QComboBox::activated, this, [this](int index) {
     const QVariant v = presets_->itemData(index);
@@ -311,7 +331,7 @@ PourPanel::PourPanel(QWidget* parent)
     if (!file.isEmpty()) SetCalibration(file);
   });
   connect(clear_calibration, &QPushButton::clicked, this, [this] { SetCalibration(QString()); });
-  connect(worker_, &SimPourWorker::prepared, this, &PourPanel::UpdateReadiness);
+  connect(worker_, &PourWorker::prepared, this, &PourPanel::UpdateReadiness);
   connect(rgb_, &ImageView::hovered, this, &PourPanel::Readout);
   connect(heatmap_, &ImageView::hovered, this, &PourPanel::Readout);
   connect(rgb_, &ImageView::viewportChanged, heatmap_, &ImageView::SetViewport);
@@ -320,8 +340,8 @@ PourPanel::PourPanel(QWidget* parent)
   connect(start_, &QPushButton::clicked, this, [this] { StartPour(); });
   connect(stop_, &QPushButton::clicked, this, &PourPanel::Stop);
   connect(estop_, &QPushButton::clicked, this, &PourPanel::EmergencyStop);
-  connect(worker_, &SimPourWorker::updated, this, &PourPanel::Refresh);
-  connect(worker_, &SimPourWorker::finished, this, [this](const QString& reason) {
+  connect(worker_, &PourWorker::updated, this, &PourPanel::Refresh);
+  connect(worker_, &PourWorker::finished, this, [this](const QString& reason) {
     Refresh();
     last_reason_ = reason;
     stop_->setEnabled(false);
@@ -382,16 +402,18 @@ std::optional<double> PourPanel::wristVelocity() const {
   return worker_->wristVelocity();
 }
 
-SimPourRequest PourPanel::Request() const {
+PourSettings PourPanel::Request() const {
   const int i = container_->currentIndex();
-  SimPourRequest r{containers_[i],
-                   initial_->value(),
-                   static_cast<double>(target_->value()),
-                   static_cast<std::uint64_t>(seed_->value()),
-                   controller_->currentData().toString(),
-                   QStringLiteral("pours/gui_") +
-                       QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss")),
-                   calibration_};
+  PourSettings r{containers_[i],
+                 initial_->value(),
+                 static_cast<double>(target_->value()),
+                 static_cast<std::uint64_t>(seed_->value()),
+                 controller_->currentData().toString(),
+                 QStringLiteral("pours/gui_") +
+                     QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss")),
+                 calibration_,
+                 backend_->currentData().toString(),
+                 rig_file_->text().trimmed()};
   return r;
 }
 
@@ -450,7 +472,7 @@ bool PourPanel::StartPour() {
     status_->setText(tr("No target container."));
     return false;
   }
-  const SimPourRequest r = Request();
+  const PourSettings r = Request();
   QString error;
   if (!worker_->Start(r, &error)) {
     status_->setText(tr("Cannot pour: %1").arg(error));
@@ -555,6 +577,9 @@ void PourPanel::Refresh() {
     if (s->estimate.valid) {
       median_mark_->replace(
           {QPointF(s->estimate.median_ml, 0.0), QPointF(s->estimate.median_ml, 1.0)});
+      const double m = s->estimate.median_ml, w = s->estimate.spread_ml;
+      spread_mark_->replace({QPointF(m - w, 0.45), QPointF(m - w, 0.55), QPointF(m - w, 0.5),
+                             QPointF(m + w, 0.5), QPointF(m + w, 0.45), QPointF(m + w, 0.55)});
     }
   }
   const double t = s->pour_time_s;

@@ -31,8 +31,8 @@ namespace decant::ui {
 
 class ColourBar;
 class ImageView;
-class SimPourWorker;
-struct SimPourRequest;
+class PourWorker;
+struct PourSettings;
 
 class PourPanel : public QWidget {
   Q_OBJECT
@@ -91,12 +91,12 @@ class PourPanel : public QWidget {
   void Readout(int x, int y);
   void Prepare();
   void UpdateReadiness();
-  SimPourRequest Request() const;
+  PourSettings Request() const;
   void UpdateTargetRange();
   void UpdateTargetLabel();
 
   std::vector<geometry::Container> containers_;
-  SimPourWorker* worker_;
+  PourWorker* worker_;
   QComboBox* container_;
   QDoubleSpinBox* initial_;
   QSlider* target_;
@@ -112,6 +112,7 @@ class PourPanel : public QWidget {
   ColourBar* thermal_bar_;
   QComboBox* presets_;
   QComboBox* backend_;
+  QLineEdit* rig_file_;
   QLabel* readiness_;
   QLabel* readout_;
   QLabel* calibration_label_;
@@ -127,6 +128,7 @@ class PourPanel : public QWidget {
   QLineSeries* posterior_;  // the histogram's outline
   QLineSeries* target_mark_;
   QLineSeries* median_mark_;
+  QLineSeries* spread_mark_;
   QValueAxis* posterior_axis_;
   QValueAxis* bins_axis_;
   int bins_shown_ = 0;

@@ -1,7 +1,8 @@
-// A closed-loop pour in the simulator for the GUI: owns the simulated rig and the engine (which
-// runs on its own thread), takes the operator's commands, and hands out the engine's latest
-// snapshot. The GUI polls `latest()` on a timer: the mailbox never makes the loop wait, so a busy
-// GUI only misses snapshots.
+// A closed-loop pour for the GUI, in the simulator (in process) or on Baxter and the rig's cameras
+// over ROS1 (a real robot, or decant-sim-node): owns the rig and the engine (which runs on its own
+// thread), takes the operator's commands, and hands out the engine's latest snapshot. The GUI polls
+// `latest()` on a timer: the mailbox never makes the loop wait, so a busy GUI only misses
+// snapshots.
 //
 // Before a pour the rig is prepared: the robot is connected and enabled, the target container is
 // located in the first depth frame, and the calibration is known (a YAML, or the cameras' own
@@ -25,7 +26,7 @@ class SimBackend;
 
 namespace decant::ui {
 
-struct SimPourRequest {
+struct PourSettings {
   geometry::Container target;
   double initial_ml = 350.0;
   double target_ml = 150.0;
@@ -33,6 +34,9 @@ struct SimPourRequest {
   QString controller = QStringLiteral("paper");
   QString sequence;     // where to record
   QString calibration;  // a thermal-to-RGB YAML; empty: the simulated cameras' geometry
+  QString backend = QStringLiteral("sim");  // "sim" or "ros"
+  // ros: the rig's cameras as a meta.json; empty: the /decant/rig parameter.
+  QString rig_file;
 };
 
 // What a pour needs, each with what the panel shows for it.
@@ -44,24 +48,27 @@ struct Readiness {
   QString missing() const;
 };
 
-class SimPourWorker : public QObject {
+class PourWorker : public QObject {
   Q_OBJECT
 
  public:
-  explicit SimPourWorker(QObject* parent = nullptr);
-  ~SimPourWorker() override;
+  explicit PourWorker(QObject* parent = nullptr);
+  ~PourWorker() override;
+
+  // Whether this build can pour over ROS1.
+  static bool HasRos();
 
   // Builds the rig for `request` (its scene: container, source volume, seed, calibration) and
   // checks it in the background; `prepared()` follows. Ignored while pouring.
-  void Prepare(const SimPourRequest& request);
+  void Prepare(const PourSettings& request);
   // The same, waiting for it (with the event loop running).
-  Readiness PrepareNow(const SimPourRequest& request);
+  Readiness PrepareNow(const PourSettings& request);
   bool preparing() const { return preparing_.valid(); }
   const Readiness& readiness() const { return readiness_; }
 
   // Starts pouring on the prepared rig (preparing first if the scene changed); false (with the
   // reason in `error`) when something is missing or the engine refuses.
-  bool Start(const SimPourRequest& request, QString* error);
+  bool Start(const PourSettings& request, QString* error);
   void SetTarget(double target_ml);
   void Stop();
   void EmergencyStop();
@@ -82,7 +89,7 @@ class SimPourWorker : public QObject {
   struct Rig;
   void Poll();
   void CollectPrepared();
-  static QString SceneKey(const SimPourRequest& r);
+  static QString SceneKey(const PourSettings& r);
 
   std::unique_ptr<Rig> rig_;  // the prepared (or pouring) rig
   std::future<std::unique_ptr<Rig>> preparing_;

@@ -1,0 +1,44 @@
+// A roscore of the test's own on a free local port, and child processes (a simulator node) that
+// go with their children when the test ends: for the tests that run the ROS path for real.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <sys/types.h>
+
+namespace decant::testing {
+
+// A free TCP port on 127.0.0.1, as the kernel hands one out.
+int FreePort();
+
+// `sh -c command` in its own process group; SIGINT (then SIGKILL) to the group when this goes.
+class Child {
+ public:
+  explicit Child(const std::string& command);
+  ~Child();
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// Points ROS_MASTER_URI (and the log and home folders) at `dir` and a free port and starts
+// roscore there; up() says whether the master answered within 20 s.
+class LocalRosMaster {
+ public:
+  explicit LocalRosMaster(const std::filesystem::path& dir);
+  bool up() const { return up_; }
+  const std::string& uri() const { return uri_; }
+
+ private:
+  std::string uri_;
+  Child* roscore_ = nullptr;
+  bool up_ = false;
+
+ public:
+  ~LocalRosMaster();
+};
+
+}  // namespace decant::testing
