@@ -10,6 +10,7 @@
 //   decant --calibration-views DIR [--board 8x6]
 //                                       opens checkerboard views in the calibration panel, solves
 //   decant --screenshot FILE.png --pour ... --after-frames N
+//                                       (--panel pour alone: the default pour, 150 frames in)
 //                                       the live pour view once N frames have been shown
 #include <QApplication>
 #include <QCommandLineParser>
@@ -145,7 +146,9 @@ int main(int argc, char** argv) {
       if (parser.isSet(shot)) return 3;
     }
   }
-  if (parser.isSet(pour)) {
+  // A screenshot of the pour panel is taken mid-pour: with no --pour, the default one.
+  const bool pour_shot = parser.isSet(shot) && parser.value(panel) == QLatin1String("pour");
+  if (parser.isSet(pour) || pour_shot) {
     window.ShowPanel(QStringLiteral("pour"));
     auto* p = window.pourPanel();
     if (!p->SelectContainer(parser.value(container))) {
