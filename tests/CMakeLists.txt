@@ -11,6 +11,9 @@ target_compile_definitions(decant_test_support PRIVATE
   DECANT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   DECANT_TEST_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 
+add_library(decant_test_sim_support STATIC support/sim_support.cpp)
+target_link_libraries(decant_test_sim_support PUBLIC decant_test_support PRIVATE decant::sim)
+
 # decant_test(NAME LABEL SOURCES... [LIBS ...]) is a GoogleTest executable whose tests ctest
 # discovers with the label.
 function(decant_test name label)

@@ -17,7 +17,7 @@
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/pipeline.h"
-#include "decant/sim/record.h"
+#include "support/sim_support.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/widgets/image_view.h"
@@ -60,14 +60,7 @@ class LabelsToolsTest : public QObject {
  private Q_SLOTS:
   void initTestCase() {
     seq_ = tmp_ / "pour";
-    sim::RecordOptions r;
-    r.target = decant::testing::BuiltinContainer("tan_mug");
-    r.source = decant::testing::BuiltinContainer("source_cup");
-    r.initial_ml = 400.0;
-    r.seconds = 9.0;
-    r.seed = 3;
-    r.out = seq_;
-    QVERIFY(sim::RecordSequence(r).final_target_ml > 50.0);
+    QVERIFY(decant::testing::RecordPour(seq_, "tan_mug", 400.0, 9.0, 3) > 50.0);
     eval::SequenceContext context(seq_, decant::testing::BuiltinContainer("tan_mug"));
     context.WriteThermalLabels();
     dataset::LabelLayer layer(seq_);

@@ -8,7 +8,7 @@
 #include <QtTest>
 #include <filesystem>
 
-#include "decant/sim/record.h"
+#include "support/sim_support.h"
 #include "support/test_support.h"
 #include "ui/panels/scene_panel.h"
 #include "ui/widgets/scene_view.h"
@@ -25,15 +25,7 @@ class ScenePanelTest : public QObject {
  private Q_SLOTS:
   void showsPointsTableContainerAndLiquid() {
     const fs::path seq = tmp_ / "pour";
-    sim::RecordOptions r;
-    r.target = decant::testing::BuiltinContainer("tan_mug");
-    r.source = decant::testing::BuiltinContainer("source_cup");
-    r.initial_ml = 400.0;
-    r.seconds = 9.0;
-    r.seed = 3;
-    r.out = seq;
-    const double poured = sim::RecordSequence(r).final_target_ml;
-    QVERIFY(poured > 50.0);
+    QVERIFY(decant::testing::RecordPour(seq, "tan_mug", 400.0, 9.0, 3) > 50.0);
 
     ui::ScenePanel panel;
     panel.resize(800, 600);
