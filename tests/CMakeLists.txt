@@ -11,8 +11,9 @@ target_compile_definitions(decant_test_support PRIVATE
   DECANT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   DECANT_TEST_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 
-add_library(decant_test_sim_support STATIC support/sim_support.cpp)
-target_link_libraries(decant_test_sim_support PUBLIC decant_test_support PRIVATE decant::sim)
+add_library(decant_test_fixtures STATIC support/fixtures.cpp)
+target_link_libraries(decant_test_fixtures PUBLIC decant_test_support
+  PRIVATE decant::sim decant::dataset opencv_imgcodecs opencv_imgproc)
 
 # decant_test(NAME LABEL SOURCES... [LIBS ...]) is a GoogleTest executable whose tests ctest
 # discovers with the label.
@@ -30,7 +31,7 @@ decant_test(geometry_test unit
   core/geometry/container_test.cpp)
 
 decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
-  LIBS decant::dataset opencv_imgcodecs opencv_imgproc)
+  LIBS decant::dataset decant_test_fixtures opencv_imgcodecs opencv_imgproc)
 
 decant_test(sim_test unit
   core/sim/config_test.cpp

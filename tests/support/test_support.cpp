@@ -52,4 +52,11 @@ const geometry::Container& BuiltinContainer(const std::string& id) {
   return it->second;
 }
 
+std::vector<geometry::Container> BuiltinContainers() {
+  std::vector<geometry::Container> containers;
+  for (auto& d : geometry::ReadContainerCatalog(ResourceDir() / "containers"))
+    containers.emplace_back(std::move(d));
+  return containers;
+}
+
 }  // namespace decant::testing

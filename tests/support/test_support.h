@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -54,5 +55,7 @@ namespace decant::testing {
 
 // A built-in container by id (from resources/containers), built once per process.
 const geometry::Container& BuiltinContainer(const std::string& id);
+// Every built-in container, in the catalogue's order (what the GUI loads).
+std::vector<geometry::Container> BuiltinContainers();
 
 }  // namespace decant::testing

@@ -16,7 +16,7 @@ decant_gui_test(pour_panel_test pour_panel_test.cpp)
 decant_gui_test(labels_panel_test labels_panel_test.cpp)
 target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs opencv_imgproc)
 decant_gui_test(labels_tools_test labels_tools_test.cpp)
-target_link_libraries(labels_tools_test PRIVATE decant_test_sim_support decant::eval opencv_imgcodecs)
+target_link_libraries(labels_tools_test PRIVATE decant_test_fixtures decant::eval opencv_imgcodecs)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
 if(DECANT_WITH_ROS)
   # Pouring on Baxter over ROS1 from the Pour tab, against decant-sim-node.
@@ -28,12 +28,12 @@ if(DECANT_WITH_ROS)
 endif()
 # The 3D view needs OpenGL: it runs on the display xvfb-run gives the suite, not offscreen.
 add_executable(scene_panel_test scene_panel_test.cpp)
-target_link_libraries(scene_panel_test PRIVATE decant::ui decant_test_sim_support Qt6::Test)
+target_link_libraries(scene_panel_test PRIVATE decant::ui decant_test_fixtures Qt6::Test)
 add_test(NAME scene_panel_test COMMAND scene_panel_test)
 set_tests_properties(scene_panel_test PROPERTIES LABELS gui
   ENVIRONMENT "DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")
 decant_gui_test(dataset_panel_test dataset_panel_test.cpp)
-target_link_libraries(dataset_panel_test PRIVATE opencv_imgcodecs)
+target_link_libraries(dataset_panel_test PRIVATE decant_test_fixtures opencv_imgcodecs)
 target_link_libraries(calibration_panel_test PRIVATE decant::calibration opencv_imgcodecs)
 
 # The application itself, offscreen: the screenshot path a user runs.

@@ -17,13 +17,7 @@ class ContainersPanelTest : public QObject {
   Q_OBJECT
 
  private:
-  static std::vector<geometry::Container> Load() {
-    std::vector<geometry::Container> containers;
-    for (auto& d : geometry::ReadContainerCatalog(decant::testing::ResourceDir() / "containers")) {
-      containers.emplace_back(std::move(d));
-    }
-    return containers;
-  }
+  static std::vector<geometry::Container> Load() { return decant::testing::BuiltinContainers(); }
 
  private Q_SLOTS:
   void fillCurveIsMonotoneAndSpansTheCavity() {

@@ -13,6 +13,7 @@
 
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/main_window.h"
 #include "ui/panels/dataset_panel.h"
@@ -26,31 +27,14 @@ namespace {
 
 void MakeSequence(const fs::path& dir, const std::string& container, const std::string& source,
                   double initial_ml, double final_ml) {
-  dataset::SequenceMeta meta;
-  meta.rgb.intrinsics = {32, 24, 30, 30, 15.5, 11.5};
-  meta.depth = meta.rgb;
-  meta.thermal = meta.rgb;
-  meta.depth.name = "depth";
-  meta.thermal.name = "thermal";
-  meta.container_id = container;
-  meta.source = source;
-  meta.initial_volume_ml = initial_ml;
-  meta.target_ml = 100.0;
-  dataset::SequenceWriter w(dir, meta);
-  for (int i = 0; i < 2; ++i) {
-    sensors::Frame f;
-    f.index = i;
-    f.time_s = i / 30.0;
-    f.rgb = cv::Mat::zeros(24, 32, CV_8UC3);
-    f.depth_mm = cv::Mat::zeros(24, 32, CV_16UC1);
-    f.thermal = cv::Mat::zeros(24, 32, CV_16UC1);
-    if (i == 1) f.scale_ml = final_ml;
-    w.Append(f);
-  }
-  fs::create_directories(dir / "labels");
-  for (int i = 0; i < 2; ++i)
-    cv::imwrite((dir / "labels" / dataset::FrameFileName(i)).string(),
-                cv::Mat::zeros(24, 32, CV_8UC1));
+  decant::testing::TinySequence s;
+  s.container = container;
+  s.source = source;
+  s.initial_ml = initial_ml;
+  s.target_ml = 100.0;
+  s.frames = 2;
+  s.last_scale_ml = final_ml;
+  decant::testing::WriteTinySequence(dir, s);
 }
 
 }  // namespace

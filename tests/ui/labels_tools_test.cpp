@@ -17,7 +17,7 @@
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/pipeline.h"
-#include "support/sim_support.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/widgets/image_view.h"

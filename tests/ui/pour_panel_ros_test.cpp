@@ -31,10 +31,7 @@ class PourPanelRosTest : public QObject {
     const auto cwd = std::filesystem::current_path();
     std::filesystem::current_path(tmp.path());
     ui::PourPanel panel;
-    std::vector<geometry::Container> containers;
-    for (auto& d : geometry::ReadContainerCatalog(decant::testing::ResourceDir() / "containers"))
-      containers.emplace_back(std::move(d));
-    panel.SetContainers(std::move(containers));
+    panel.SetContainers(decant::testing::BuiltinContainers());
     QVERIFY(panel.SelectContainer(QStringLiteral("small_bowl")));
     panel.SetInitialMl(350);
     panel.SetTargetMl(150);

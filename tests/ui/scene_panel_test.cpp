@@ -8,7 +8,7 @@
 #include <QtTest>
 #include <filesystem>
 
-#include "support/sim_support.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/panels/scene_panel.h"
 #include "ui/widgets/scene_view.h"

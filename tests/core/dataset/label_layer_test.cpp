@@ -12,6 +12,7 @@
 #include "decant/dataset/catalog.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/sequence.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 
 namespace decant::dataset {
@@ -42,33 +43,11 @@ TEST(CocoRle, RoundTripsRandomMasksAndCountsColumnMajor) {
   EXPECT_THROW_WITH(DecodeCocoRle({{"size", {2, 2}}, {"counts", {5}}}), InputError, "past");
 }
 
-// A tiny sequence: three frames of black images with labels.
+// A tiny sequence: three frames of black images with labels, a scale reading of 42 ml at the end.
 fs::path MakeSequence(const fs::path& dir) {
-  SequenceMeta meta;
-  meta.rgb.intrinsics = {32, 24, 30, 30, 15.5, 11.5};
-  meta.depth = meta.rgb;
-  meta.thermal = meta.rgb;
-  meta.depth.name = "depth";
-  meta.thermal.name = "thermal";
-  meta.container_id = "tan_mug";
-  SequenceWriter w(dir, meta);
-  for (int i = 0; i < 3; ++i) {
-    sensors::Frame f;
-    f.index = i;
-    f.time_s = i / 30.0;
-    f.rgb = cv::Mat::zeros(24, 32, CV_8UC3);
-    f.depth_mm = cv::Mat::zeros(24, 32, CV_16UC1);
-    f.thermal = cv::Mat::zeros(24, 32, CV_16UC1);
-    if (i == 2) f.scale_ml = 42.0;
-    w.Append(f);
-  }
-  fs::create_directories(dir / "labels");
-  for (int i = 0; i < 3; ++i) {
-    cv::Mat m = cv::Mat::zeros(24, 32, CV_8UC1);
-    cv::rectangle(m, cv::Rect(5, 5, 4 + i, 3), cv::Scalar(255), cv::FILLED);
-    cv::imwrite((dir / "labels" / FrameFileName(i)).string(), m);
-  }
-  return dir;
+  testing::TinySequence s;
+  s.last_scale_ml = 42.0;
+  return testing::WriteTinySequence(dir, s);
 }
 
 TEST(LabelLayer, CorrectionsGoBesideTheOriginalsAndWin) {
