@@ -229,7 +229,9 @@ void SceneView::SetScene(const Scene3d& scene) {
     // Two in-plane axes for the square's corners.
     const Eigen::Vector3d a = n.unitOrthogonal() * scene.table_half_size_m;
     const Eigen::Vector3d b = n.cross(a);
-    const Eigen::Vector3d c = *scene.table_centre;
+    // A few millimetres under the table's points: drawn on the same surface, the translucent
+    // plane and the points fight for depth and the points come out in stripes.
+    const Eigen::Vector3d c = *scene.table_centre - n * 0.004;
     Eigen::Vector3d origin = c - a - b, p1 = c + a - b, p2 = c - a + b;
     plane->SetOrigin(origin.data());
     plane->SetPoint1(p1.data());
