@@ -193,8 +193,8 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   rerun->setToolTip(tr("Save, then the Viterbi ground truth again with the anchors"));
 
   auto* edit_bar = new QHBoxLayout;
-  for (QWidget* w : std::initializer_list<QWidget*>{brush_, eraser_, polygon_, flood_, size_,
-                                                   tolerance_})
+  for (QWidget* w :
+       std::initializer_list<QWidget*>{brush_, eraser_, polygon_, flood_, size_, tolerance_})
     edit_bar->addWidget(w);
   edit_bar->addWidget(new QLabel(tr("Opacity"), this));
   edit_bar->addWidget(opacity_);
@@ -202,8 +202,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   for (QWidget* w : {undo_button, redo_button, save, export_button})
     edit_bar->addWidget(w);
   auto* frames_bar = new QHBoxLayout;
-  for (QWidget* w :
-       std::initializer_list<QWidget*>{copy, carry, rethreshold, offset_, range_end_})
+  for (QWidget* w : std::initializer_list<QWidget*>{copy, carry, rethreshold, offset_, range_end_})
     frames_bar->addWidget(w);
   frames_bar->addStretch(1);
   auto* transport = new QHBoxLayout;
