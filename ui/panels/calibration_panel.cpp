@@ -57,6 +57,11 @@ struct CalibrationPanel::State {
   std::optional<calibration::IntrinsicsResult> intrinsics;
   std::set<std::string> excluded;
 
+  // The views as last solved (residuals, reasons), else as found.
+  const std::vector<calibration::ViewReport>& Views() const {
+    return solved ? solved->views : detected.views;
+  }
+
   std::string Name(int i) const { return !pairs.empty() ? pairs[i].name : images[i].name; }
 };
 
@@ -360,7 +365,7 @@ double CalibrationPanel::residualPx(int view) const {
 bool CalibrationPanel::usedInFit(int view) const {
   if (view < 0 || view >= viewCount()) return false;
   if (mode_ == Mode::kThermalToRgb) {
-    const auto& views = state_->solved ? state_->solved->views : state_->detected.views;
+    const auto& views = state_->Views();
     return views[view].used;
   }
   if (state_->intrinsics) {
@@ -465,15 +470,7 @@ bool CalibrationPanel::LoadYaml(const QString& file) {
       shown.model = loaded.model;
       shown.thermal_to_rgb = loaded.thermal_to_rgb;
       shown.rms_px = loaded.rms_px;
-      for (auto& v : shown.views) {
-        double sum = 0.0;
-        for (std::size_t i = 0; i < v.thermal_corners.size(); ++i) {
-          const cv::Point2d d =
-              shown.ThermalToRgb(v.thermal_corners[i]) - cv::Point2d(v.rgb_corners[i]);
-          sum += d.dot(d);
-        }
-        v.rms_px = v.thermal_corners.empty() ? -1.0 : std::sqrt(sum / v.thermal_corners.size());
-      }
+      shown.RecomputeResiduals();
       state_->solved = std::move(shown);
     } else {
       Reset();
@@ -513,7 +510,7 @@ void CalibrationPanel::UpdateRows() {
     QString rgb, thermal, reason;
     bool usable = false;
     if (mode_ == Mode::kThermalToRgb) {
-      const auto& v = (state_->solved ? state_->solved->views : state_->detected.views)[i];
+      const auto& v = state_->Views()[i];
       rgb = Found(v.rgb_found, v.rgb_corners.size());
       thermal = Found(v.thermal_found, v.thermal_detected.size());
       usable = !v.rgb_corners.empty() && !v.thermal_corners.empty();
@@ -600,7 +597,7 @@ void CalibrationPanel::UpdateCoverage() {
     for (int i = 0; i < viewCount(); ++i) {
       if (!usedInFit(i)) continue;
       if (mode_ == Mode::kThermalToRgb) {
-        const auto& v = (state_->solved ? state_->solved->views : state_->detected.views)[i];
+        const auto& v = state_->Views()[i];
         params.push_back(
             calibration::ParametersOf(v.rgb_corners, board, state_->detected.rgb_size));
       } else {
@@ -645,7 +642,7 @@ void CalibrationPanel::ShowView(int view) {
   };
   if (mode_ == Mode::kThermalToRgb) {
     const auto& pair = state_->pairs[view];
-    const auto& v = (state_->solved ? state_->solved->views : state_->detected.views)[view];
+    const auto& v = state_->Views()[view];
     rgb_image_ = WithCorners(pair.rgb, false, board, v.rgb_corners);
     thermal_image_ = WithCorners(pair.thermal, true, board, v.thermal_detected);
     show(rgb_view_, rgb_image_,

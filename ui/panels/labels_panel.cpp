@@ -321,12 +321,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
           [this](int v) { canvas_->SetOpacity(v / 100.0); });
   connect(slider_, &QSlider::valueChanged, this, &LabelsPanel::ShowFrame);
   connect(chart_, &VolumeChart::timeClicked, this, [this](double t) {
-    if (!reader_) return;
-    const auto& records = reader_->records();
-    const auto it = std::lower_bound(records.begin(), records.end(), t,
-                                     [](const auto& r, double time) { return r.time_s < time; });
-    ShowFrame(
-        static_cast<int>(std::min<std::ptrdiff_t>(it - records.begin(), std::ssize(records) - 1)));
+    if (reader_) ShowFrame(reader_->FrameAtTime(t));
   });
   connect(canvas_, &LabelCanvas::strokeFinished, this,
           [this](const cv::Mat& before, const cv::Mat& after) {

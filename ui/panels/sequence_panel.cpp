@@ -65,12 +65,7 @@ SequencePanel::SequencePanel(QWidget* parent)
 
   connect(slider_, &QSlider::valueChanged, this, &SequencePanel::ShowFrame);
   connect(chart_, &VolumeChart::timeClicked, this, [this](double t) {
-    if (!reader_) return;
-    const auto& records = reader_->records();
-    const auto it = std::lower_bound(records.begin(), records.end(), t,
-                                     [](const auto& r, double time) { return r.time_s < time; });
-    ShowFrame(static_cast<int>(std::min<std::ptrdiff_t>(
-        it - records.begin(), static_cast<std::ptrdiff_t>(records.size()) - 1)));
+    if (reader_) ShowFrame(reader_->FrameAtTime(t));
   });
   connect(opacity_, &QSlider::valueChanged, this, [this] { ShowFrame(currentFrame()); });
   connect(back, &QPushButton::clicked, this, &SequencePanel::StepBack);

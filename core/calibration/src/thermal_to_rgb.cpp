@@ -207,6 +207,11 @@ int ThermalCalibration::views_rejected() const {
   return static_cast<int>(views.size()) - views_used();
 }
 
+void ThermalCalibration::RecomputeResiduals() {
+  for (auto& v : views)
+    v.rms_px = Rms(thermal_to_rgb, v.thermal_corners, v.rgb_corners);
+}
+
 cv::Point2d ThermalCalibration::ThermalToRgb(const cv::Point2d& p) const {
   return Apply(thermal_to_rgb, p);
 }

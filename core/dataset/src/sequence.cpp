@@ -1,5 +1,7 @@
 #include "decant/dataset/sequence.h"
 
+#include <algorithm>
+
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -414,6 +416,13 @@ bool SequenceReader::has_truth() const {
 double SequenceReader::duration_s() const {
   if (records_.size() < 2) return 0.0;
   return records_.back().time_s - records_.front().time_s + 1.0 / meta_.frame_rate_hz;
+}
+
+int SequenceReader::FrameAtTime(double time_s) const {
+  const auto it = std::lower_bound(records_.begin(), records_.end(), time_s,
+                                   [](const FrameRecord& r, double t) { return r.time_s < t; });
+  return static_cast<int>(std::min<std::ptrdiff_t>(
+      it - records_.begin(), std::max<std::ptrdiff_t>(0, std::ssize(records_) - 1)));
 }
 
 fs::path SequenceReader::ImagePath(const std::string& channel, int index) const {

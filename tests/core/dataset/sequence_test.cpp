@@ -62,6 +62,9 @@ TEST(Sequence, RoundTripIsLossless) {
   EXPECT_EQ(r.meta().container_id, "tan_mug");
   EXPECT_EQ(r.meta().seed.value(), 7u);
   EXPECT_NEAR(r.duration_s(), 5 / 30.0, 1e-12);
+  EXPECT_EQ(r.FrameAtTime(0.0), 0);
+  EXPECT_EQ(r.FrameAtTime(2.5 / 30.0), 3);  // the first frame at or after the time
+  EXPECT_EQ(r.FrameAtTime(100.0), r.frame_count() - 1);
   for (int i : {3, 0, 4}) {  // random access
     const sensors::Frame expected = SmallFrame(i);
     const sensors::Frame got = r.ReadFrame(i);

@@ -67,6 +67,9 @@ struct ThermalCalibration {
   int views_used() const;
   int views_rejected() const;
   cv::Point2d ThermalToRgb(const cv::Point2d& p) const;
+  // Sets every view's rms_px to its residual under thermal_to_rgb (-1 without matched corners),
+  // e.g. after taking a mapping loaded from a file onto these views.
+  void RecomputeResiduals();
   cv::Point2d RgbToThermal(const cv::Point2d& p) const;
 
   // OpenCV FileStorage YAML; written through a temporary name. Load throws InputError naming the

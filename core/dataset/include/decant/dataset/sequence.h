@@ -124,6 +124,8 @@ class SequenceReader {
   const std::vector<FrameRecord>& records() const { return records_; }
   bool has_truth() const;
   double duration_s() const;
+  // The first frame at or after time_s (the last frame past the end); 0 when there are none.
+  int FrameAtTime(double time_s) const;
   // Loads frame `index`'s images (the channels asked for); throws InputError for a missing or
   // corrupt PNG or one of the wrong size or type.
   sensors::Frame ReadFrame(int index, unsigned channels = kAllChannels) const;
