@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
@@ -21,33 +22,80 @@ void ThermalLabelOptions::Validate() const {
   if (edge_window_px < 1 || edge_window_px > 50) {
     throw InputError("edge_window_px = " + std::to_string(edge_window_px) + ": expected 1..50");
   }
+  if (stream_width_px < 1 || stream_width_px > 50) {
+    throw InputError("stream_width_px = " + std::to_string(stream_width_px) + ": expected 1..50");
+  }
   if (!(hot_percentile > 50.0 && hot_percentile <= 100.0)) {
     throw InputError("hot_percentile = " + std::to_string(hot_percentile) + ": expected (50, 100]");
   }
 }
 
+namespace {
+
+// The liquid pixels of a registered thermal image in Celsius, given the region's statistics.
+cv::Mat HotMask(const cv::Mat& celsius, const cv::Mat& valid, const ThermalLabels& t,
+                const ThermalLabelOptions& o) {
+  // Where the liquid meets something only somewhat cooler (a wetted wall), the global threshold
+  // cuts into the blurred edge; there the edge goes half way between the local extremes.
+  cv::Mat local_max, local_min;
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_RECT, cv::Size(2 * o.edge_window_px + 1, 2 * o.edge_window_px + 1));
+  cv::dilate(celsius, local_max, kernel);
+  cv::erode(celsius, local_min, kernel);
+  const cv::Mat midpoint = 0.5 * (local_max + local_min);
+  const double low = t.mean_c + 0.5 * o.fraction * (t.hot_c - t.mean_c) + o.offset_c;
+  const cv::Mat edge = (local_max - local_min) > 0.25 * (t.hot_c - t.mean_c);
+  const cv::Mat at_edge = edge & (celsius > low) & (celsius > midpoint + o.offset_c);
+  const cv::Mat inside = ~edge & (celsius > t.threshold_c);
+  return (at_edge | inside) & valid;
+}
+
+cv::Mat Celsius(const cv::Mat& counts, const sensors::ThermalScale& scale) {
+  cv::Mat celsius;
+  counts.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+  return celsius;
+}
+
+// Over the inside of the container a label is either the liquid's surface, a blob, or the
+// falling stream, a thin curve well above it (no wider than 2 * stream_width_px + 1). The two
+// were registered for their own heights: keep the blobs of `surface_mask` (with their edges) and
+// the thin curves of `stream_mask` (away from its blobs).
+cv::Mat SplitSurfaceAndStream(const cv::Mat& surface_mask, const cv::Mat& stream_mask,
+                              const cv::Mat& inner, int stream_width_px) {
+  const cv::Mat wide = cv::getStructuringElement(
+      cv::MORPH_ELLIPSE, cv::Size(2 * stream_width_px + 1, 2 * stream_width_px + 1));
+  const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat blobs;
+  cv::morphologyEx(surface_mask & inner, blobs, cv::MORPH_OPEN, wide);
+  cv::dilate(blobs, blobs, step, {-1, -1}, 2);
+  const cv::Mat surface = surface_mask & inner & blobs;
+  cv::Mat stream_blobs;
+  cv::morphologyEx(stream_mask, stream_blobs, cv::MORPH_OPEN, wide);
+  cv::dilate(stream_blobs, stream_blobs, step, {-1, -1}, 2);
+  return surface | (stream_mask & ~stream_blobs & inner);
+}
+
+}  // namespace
+
 ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScale& scale,
                           const calibration::Registration& registration, const cv::Mat& regions,
-                          const ThermalLabelOptions& o, const calibration::Registration* above) {
+                          const ThermalLabelOptions& o, const StreamRegistrations* stream) {
   o.Validate();
   if (thermal_raw.empty() || thermal_raw.type() != CV_16UC1) {
     throw InputError("thermal image: expected 16-bit single-channel counts");
   }
   cv::Mat warped = registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR);
-  if (above != nullptr && !regions.empty()) {
-    const cv::Mat outside = above->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+  if (!regions.empty() && (regions.size() != warped.size() || regions.type() != CV_8UC1)) {
+    throw InputError("container regions: expected an 8-bit map the size of the RGB image");
+  }
+  if (stream != nullptr && stream->outside != nullptr && !regions.empty()) {
+    const cv::Mat outside = stream->outside->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
     outside.copyTo(warped, regions == 0);
   }
-  cv::Mat celsius;
-  warped.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
+  const cv::Mat celsius = Celsius(warped, scale);
   const cv::Mat valid = warped > 0;
   cv::Mat use = valid.clone();
-  if (!regions.empty()) {
-    if (regions.size() != warped.size() || regions.type() != CV_8UC1) {
-      throw InputError("container regions: expected an 8-bit map the size of the RGB image");
-    }
-    use &= regions > 0;
-  }
+  if (!regions.empty()) use &= regions > 0;
   std::vector<float> values;
   values.reserve(static_cast<std::size_t>(cv::countNonZero(use)));
   for (int v = 0; v < celsius.rows; ++v) {
@@ -68,22 +116,26 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
       values.size() - 1, static_cast<std::size_t>(o.hot_percentile / 100.0 * (values.size() - 1)));
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
   out.hot_c = values[k];
-  out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
+  // Liquid can be less of the region than the percentile leaves out (the first of the stream):
+  // then the hot end is its hottest spot, noise and lone pixels aside.
+  cv::Mat smoothed;
+  cv::medianBlur(celsius, smoothed, 3);
+  double hottest = 0.0;
+  cv::minMaxLoc(smoothed, nullptr, &hottest, nullptr, nullptr, use);
+  out.hot_c = std::max(out.hot_c, hottest);
   out.liquid_present = out.hot_c - out.mean_c >= o.min_contrast_c;
+  out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
   if (!out.liquid_present) return out;
-  // Where the liquid meets something only somewhat cooler (a wetted wall), the global threshold
-  // cuts into the blurred edge; there the edge goes half way between the local extremes.
-  cv::Mat local_max, local_min;
-  const cv::Mat kernel = cv::getStructuringElement(
-      cv::MORPH_RECT, cv::Size(2 * o.edge_window_px + 1, 2 * o.edge_window_px + 1));
-  cv::dilate(celsius, local_max, kernel);
-  cv::erode(celsius, local_min, kernel);
-  const cv::Mat midpoint = 0.5 * (local_max + local_min);
-  const double low = out.mean_c + 0.5 * o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
-  const cv::Mat edge = (local_max - local_min) > 0.25 * (out.hot_c - out.mean_c);
-  const cv::Mat at_edge = edge & (celsius > low) & (celsius > midpoint + o.offset_c);
-  const cv::Mat inside = ~edge & (celsius > out.threshold_c);
-  out.mask = (at_edge | inside) & valid;
+  out.mask = HotMask(celsius, valid, out, o);
+  if (stream != nullptr && stream->inside != nullptr && !regions.empty()) {
+    const cv::Mat inner = regions == 255;
+    const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+    const cv::Mat stream_mask = HotMask(Celsius(warped_stream, scale), warped_stream > 0, out, o);
+    const cv::Mat labelled_inside =
+        SplitSurfaceAndStream(out.mask, stream_mask, inner, o.stream_width_px);
+    out.mask.setTo(0, inner);
+    out.mask |= labelled_inside;
+  }
   if (!regions.empty()) out.mask.setTo(0, regions == 128);
   return out;
 }
@@ -138,6 +190,12 @@ calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
 
 }  // namespace
 
+// Where the falling stream is registered: outside the container well above its rim, over its
+// inside (where it comes down toward the surface) a little above it. Chosen over simulated pours
+// into the three built-in targets (README, "Thermal labels").
+constexpr double kStreamOutsideAboveRimM = 0.08;
+constexpr double kStreamInsideAboveRimM = 0.03;
+
 ThermalLabeller::ThermalLabeller(const sensors::Camera& rgb, const sensors::Camera& thermal,
                                  const sensors::ThermalScale& scale,
                                  const std::string& calibration_file, double table_z_m,
@@ -149,13 +207,18 @@ ThermalLabeller::ThermalLabeller(const sensors::Camera& rgb, const sensors::Came
       regions_(std::move(regions)),
       options_(options) {
   options_.Validate();
-  if (calibration_file.empty())
-    above_.emplace(RegistrationFromCameras(rgb, thermal, table_z_m + rim_height_m + 0.08));
+  if (calibration_file.empty()) {
+    outside_.emplace(
+        RegistrationFromCameras(rgb, thermal, table_z_m + rim_height_m + kStreamOutsideAboveRimM));
+    inside_.emplace(
+        RegistrationFromCameras(rgb, thermal, table_z_m + rim_height_m + kStreamInsideAboveRimM));
+  }
 }
 
 ThermalLabels ThermalLabeller::Label(const cv::Mat& thermal_raw) const {
-  return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_,
-                     above_ ? &*above_ : nullptr);
+  if (!outside_) return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_);
+  const StreamRegistrations stream{&*outside_, &*inside_};
+  return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_, &stream);
 }
 
 }  // namespace decant::perception

@@ -1,9 +1,11 @@
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
 #include "decant/perception/container_locator.h"
@@ -166,7 +168,9 @@ TEST(Locate, RealPouringScenesFindTheTableAndTheCup) {
   EXPECT_EQ(found, 3);
 }
 
-// Thermal labels against the simulator's true masks, over whole pours into the three targets.
+// Thermal labels against the simulator's true masks, over whole pours into the three targets,
+// through the labeller the engine and `decant-cli label` use; and against one registration for
+// everything (the liquid's plane), which puts the falling stream off by its parallax.
 TEST(ThermalLabels, MatchTheTrueMasksOverSimulatedPours) {
   double iou_sum = 0.0;
   int frames = 0;
@@ -177,22 +181,25 @@ TEST(ThermalLabels, MatchTheTrueMasksOverSimulatedPours) {
     const LocateResult located = LocateContainer(first.depth_mm, world->rig().depth_camera(),
                                                  world->target(), world->rig().rgb_camera());
     ASSERT_TRUE(located.ok()) << located.message;
+    const sensors::ThermalScale scale{0.01, 0.0};
     const double table_z = located.X_WR.translation().z();
     const double rim = world->target().cavity().rim_height_m();
-    const calibration::Registration at_liquid(RegistrationFromCameras(
+    const ThermalLabeller labeller(world->rig().rgb_camera(), world->rig().thermal_camera(), scale,
+                                   "", table_z, rim, located.regions);
+    const calibration::Registration one_plane(RegistrationFromCameras(
         world->rig().rgb_camera(), world->rig().thermal_camera(), table_z + 0.5 * rim));
-    const calibration::Registration at_stream(RegistrationFromCameras(
-        world->rig().rgb_camera(), world->rig().thermal_camera(), table_z + rim + 0.08));
     auto policy = sim::MakePolicy("scripted", world->source().cavity(), 350.0, 150.0, 25.0, 7);
-    const sensors::ThermalScale scale{0.01, 0.0};
+    double pour_sum = 0.0, one_plane_sum = 0.0;
+    int pour_frames = 0;
     while (world->time_s() < 25.0) {
       if (world->frame_index() % 5 == 0) {
         const sensors::Frame f = world->Capture();
-        const ThermalLabels labels =
-            LabelLiquid(f.thermal, scale, at_liquid, located.regions, {}, &at_stream);
+        const ThermalLabels labels = labeller.Label(f.thermal);
         if (cv::countNonZero(f.truth_mask) > 0) {
-          iou_sum += MaskIoU(labels.mask, f.truth_mask);
-          ++frames;
+          pour_sum += MaskIoU(labels.mask, f.truth_mask);
+          one_plane_sum +=
+              MaskIoU(LabelLiquid(f.thermal, scale, one_plane, located.regions).mask, f.truth_mask);
+          ++pour_frames;
         } else {
           EXPECT_EQ(cv::countNonZero(labels.mask), 0) << "frame " << f.index;
         }
@@ -202,10 +209,67 @@ TEST(ThermalLabels, MatchTheTrueMasksOverSimulatedPours) {
       in.tilt_rad = world->tilt_rad();
       world->Advance(policy->TiltVelocity(in));
     }
+    ASSERT_GT(pour_frames, 20);
+    const double mean = pour_sum / pour_frames, one_plane_mean = one_plane_sum / pour_frames;
+    EXPECT_GE(mean, 0.80);
+    EXPECT_GT(mean, one_plane_mean + 0.01) << "one plane: " << one_plane_mean;
+    std::printf("[ labels   ] %s: mean IoU %.3f (one registration: %.3f) over %d frames\n", target,
+                mean, one_plane_mean, pour_frames);
+    RecordProperty(std::string("mean_iou_") + target, std::to_string(mean));
+    iou_sum += pour_sum;
+    frames += pour_frames;
   }
-  ASSERT_GT(frames, 60);
   EXPECT_GE(iou_sum / frames, 0.85) << "over " << frames << " frames";
-  RecordProperty("mean_iou", std::to_string(iou_sum / frames));
+}
+
+// Over the inside, a blob (the surface) keeps the surface's registration and a thin curve (the
+// stream) takes the stream's; outside, everything takes the stream's.
+TEST(ThermalLabels, TheStreamIsRegisteredForItsOwnHeight) {
+  calibration::ThermalCalibration at_surface;
+  at_surface.rgb_size = {120, 90};
+  at_surface.thermal_size = {120, 90};
+  calibration::ThermalCalibration at_stream = at_surface;
+  at_stream.thermal_to_rgb(0, 2) = 6.0;  // parallax: the stream lands 6 px further right
+  const calibration::Registration surface(at_surface), stream_reg(at_stream);
+  const StreamRegistrations stream{&stream_reg, &stream_reg};
+  const sensors::ThermalScale scale{0.01, 0.0};
+  cv::Mat thermal(90, 120, CV_16UC1, cv::Scalar(29515));             // 22 C
+  cv::circle(thermal, {50, 60}, 12, cv::Scalar(36615), cv::FILLED);  // the surface, 93 C
+  cv::line(thermal, {40, 10}, {40, 45}, cv::Scalar(36615), 3);       // the stream, inside
+  cv::Mat regions(90, 120, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(regions, cv::Rect(20, 20, 70, 60), cv::Scalar(255), cv::FILLED);
+  const ThermalLabels labels = LabelLiquid(thermal, scale, surface, regions, {}, &stream);
+  ASSERT_TRUE(labels.liquid_present);
+  const cv::Mat& m = labels.mask;
+  // The surface where the surface's mapping puts it, not 6 px right.
+  EXPECT_TRUE(m.at<uchar>(60, 40) && m.at<uchar>(60, 60));
+  EXPECT_FALSE(m.at<uchar>(60, 66));
+  // The stream, inside (row 30) and outside (row 12), 6 px right.
+  EXPECT_TRUE(m.at<uchar>(30, 46) && m.at<uchar>(12, 46));
+  EXPECT_FALSE(m.at<uchar>(30, 40) || m.at<uchar>(12, 40));
+  // Without the stream's mapping everything stays where the surface's mapping puts it.
+  const cv::Mat plain = LabelLiquid(thermal, scale, surface, regions).mask;
+  EXPECT_TRUE(plain.at<uchar>(30, 40) && !plain.at<uchar>(30, 46));
+}
+
+// A first thin stream is far less than 1 % of the region: the hot end is still the liquid's, so the
+// stream is labelled and a warm cup beside it (a quarter of the way from room to liquid) is not.
+TEST(ThermalLabels, AFewHotPixelsStillSetTheHotEnd) {
+  calibration::ThermalCalibration cal;
+  cal.rgb_size = {200, 150};
+  cal.thermal_size = {200, 150};
+  const calibration::Registration identity(cal);
+  const sensors::ThermalScale scale{0.01, 0.0};
+  cv::Mat thermal(150, 200, CV_16UC1, cv::Scalar(29515));         // 22 C
+  thermal(cv::Rect(10, 10, 40, 30)).setTo(31315);                 // cup, 40 C
+  cv::line(thermal, {120, 40}, {120, 80}, cv::Scalar(36615), 2);  // stream, 93 C
+  cv::Mat regions(150, 200, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(regions, cv::Rect(60, 30, 130, 110), cv::Scalar(255), cv::FILLED);
+  const ThermalLabels labels = LabelLiquid(thermal, scale, identity, regions);
+  ASSERT_TRUE(labels.liquid_present);
+  EXPECT_GT(labels.hot_c, 80.0);
+  EXPECT_EQ(cv::countNonZero(labels.mask(cv::Rect(10, 10, 40, 30))), 0);
+  EXPECT_GT(cv::countNonZero(labels.mask(cv::Rect(115, 40, 10, 41))), 50);
 }
 
 TEST(ThermalLabels, NoHotSpotNoLiquidAndBadInput) {

@@ -28,6 +28,9 @@ struct ThermalLabelOptions {
   double min_contrast_c = 8.0;   // >= 0
   double hot_percentile = 99.0;  // (50, 100]
   int edge_window_px = 4;        // half size of the window for the local half-way edge; [1, 50]
+  // Over the inside of the container, hot structure thinner than this (half width, RGB pixels)
+  // is the falling stream rather than the liquid's surface; [1, 50]
+  int stream_width_px = 5;
 
   void Validate() const;
 };
@@ -44,13 +47,22 @@ struct ThermalLabels {
 // container, 128 where it sees the container's outside, 0 elsewhere. The mean is taken over both;
 // nothing is labelled on the outside, which hides whatever is behind it (the thermal camera,
 // mounted higher, sees a sliver of liquid past the near rim that the RGB camera cannot). An empty
-// map means the whole image. `above` (optional) registers the pixels outside the container: the
-// falling stream is well above the pour's plane, and one mapping for both would put it several
-// pixels off (parallax between the two cameras).
+// map means the whole image. The hot end is the region's hot_percentile, or the maximum of its 3x3
+// median when that is hotter: liquid can be less of the region than the percentile leaves out
+// (the first of the stream), and a warm source cup must not pass for it.
+//
+// One mapping for the liquid's surface and for the falling stream, well above it, would put the
+// stream several pixels off (parallax between the two cameras). `stream` (optional) registers it
+// for its own height: `outside` for every pixel outside the container, and `inside` for the thin
+// hot curves over its inside, where the blobs (the surface) keep `registration`.
+struct StreamRegistrations {
+  const calibration::Registration* outside = nullptr;
+  const calibration::Registration* inside = nullptr;
+};
 ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScale& scale,
                           const calibration::Registration& registration, const cv::Mat& regions,
                           const ThermalLabelOptions& options = {},
-                          const calibration::Registration* above = nullptr);
+                          const StreamRegistrations* stream = nullptr);
 
 // A registration from known camera geometry: the homography that maps thermal pixels to RGB
 // pixels for points on the plane z_W = plane_height_m. For sequences whose cameras are known
@@ -68,8 +80,9 @@ namespace decant::perception {
 
 // LabelLiquid with its registration chosen once for a located container: a thermal-to-RGB
 // calibration file when one is given, otherwise the cameras' known geometry for the liquid's
-// plane (half way up the container) and, outside the container, the stream's (8 cm above its
-// rim). Used by the offline labeller and by the engine, so both label alike.
+// plane (half way up the container) and the stream's (8 cm above the rim outside the container,
+// 3 cm above it over its inside). Used by the offline labeller and by the engine, so both label
+// alike.
 class ThermalLabeller {
  public:
   // `calibration`: a YAML (see calibration::ThermalCalibration::Save) or empty. `regions`: the
@@ -88,7 +101,8 @@ class ThermalLabeller {
   std::string description_;  // first: the registration's initialiser sets it
   sensors::ThermalScale scale_;
   calibration::Registration registration_;
-  std::optional<calibration::Registration> above_;
+  std::optional<calibration::Registration> outside_;  // the stream's, outside the container
+  std::optional<calibration::Registration> inside_;   // and over its inside
   cv::Mat regions_;
   ThermalLabelOptions options_;
 };
