@@ -168,6 +168,14 @@ TEST(Locate, RealPouringScenesFindTheTableAndTheCup) {
   EXPECT_EQ(found, 3);
 }
 
+// The identity thermal-to-RGB registration for images of `size`.
+calibration::Registration Identity(cv::Size size) {
+  calibration::ThermalCalibration cal;
+  cal.rgb_size = size;
+  cal.thermal_size = size;
+  return calibration::Registration(cal);
+}
+
 // Thermal labels against the simulator's true masks, over whole pours into the three targets,
 // through the labeller the engine and `decant-cli label` use; and against one registration for
 // everything (the liquid's plane), which puts the falling stream off by its parallax.
@@ -225,12 +233,10 @@ TEST(ThermalLabels, MatchTheTrueMasksOverSimulatedPours) {
 // Over the inside, a blob (the surface) keeps the surface's registration and a thin curve (the
 // stream) takes the stream's; outside, everything takes the stream's.
 TEST(ThermalLabels, TheStreamIsRegisteredForItsOwnHeight) {
-  calibration::ThermalCalibration at_surface;
-  at_surface.rgb_size = {120, 90};
-  at_surface.thermal_size = {120, 90};
-  calibration::ThermalCalibration at_stream = at_surface;
+  const calibration::Registration surface = Identity({120, 90});
+  calibration::ThermalCalibration at_stream = surface.calibration();
   at_stream.thermal_to_rgb(0, 2) = 6.0;  // parallax: the stream lands 6 px further right
-  const calibration::Registration surface(at_surface), stream_reg(at_stream);
+  const calibration::Registration stream_reg(at_stream);
   const StreamRegistrations stream{&stream_reg, &stream_reg};
   const sensors::ThermalScale scale{0.01, 0.0};
   cv::Mat thermal(90, 120, CV_16UC1, cv::Scalar(29515));             // 22 C
@@ -255,10 +261,7 @@ TEST(ThermalLabels, TheStreamIsRegisteredForItsOwnHeight) {
 // A first thin stream is far less than 1 % of the region: the hot end is still the liquid's, so the
 // stream is labelled and a warm cup beside it (a quarter of the way from room to liquid) is not.
 TEST(ThermalLabels, AFewHotPixelsStillSetTheHotEnd) {
-  calibration::ThermalCalibration cal;
-  cal.rgb_size = {200, 150};
-  cal.thermal_size = {200, 150};
-  const calibration::Registration identity(cal);
+  const calibration::Registration identity = Identity({200, 150});
   const sensors::ThermalScale scale{0.01, 0.0};
   cv::Mat thermal(150, 200, CV_16UC1, cv::Scalar(29515));         // 22 C
   thermal(cv::Rect(10, 10, 40, 30)).setTo(31315);                 // cup, 40 C
@@ -273,10 +276,7 @@ TEST(ThermalLabels, AFewHotPixelsStillSetTheHotEnd) {
 }
 
 TEST(ThermalLabels, NoHotSpotNoLiquidAndBadInput) {
-  calibration::ThermalCalibration cal;
-  cal.rgb_size = {64, 48};
-  cal.thermal_size = {64, 48};
-  const calibration::Registration identity(cal);
+  const calibration::Registration identity = Identity({64, 48});
   const sensors::ThermalScale scale{0.01, 0.0};
   cv::Mat room(48, 64, CV_16UC1, cv::Scalar(29515));  // 22 C
   cv::RNG rng(1);
