@@ -373,16 +373,21 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
 
 Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {}
 
-cv::Mat Registration::WarpToRgb(const cv::Mat& thermal_image, int interpolation) const {
+cv::Mat Registration::WarpToRgb(const cv::Mat& thermal_image, int interpolation,
+                                const cv::Rect& rgb_box) const {
+  const cv::Rect all({0, 0}, calibration_.rgb_size);
+  const cv::Rect box = rgb_box.empty() ? all : rgb_box & all;
+  // The box's own pixels: RGB pixels shifted by its corner.
+  const cv::Matx33d H =
+      cv::Matx33d(1, 0, -box.x, 0, 1, -box.y, 0, 0, 1) * calibration_.thermal_to_rgb;
   cv::Mat out;
-  const cv::Matx33d& H = calibration_.thermal_to_rgb;
   if (calibration_.model == MappingModel::kAffine) {
     const cv::Matx23d A(H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2));
-    cv::warpAffine(thermal_image, out, A, calibration_.rgb_size, interpolation, cv::BORDER_CONSTANT,
+    cv::warpAffine(thermal_image, out, A, box.size(), interpolation, cv::BORDER_CONSTANT,
                    cv::Scalar(0));
   } else {
-    cv::warpPerspective(thermal_image, out, H, calibration_.rgb_size, interpolation,
-                        cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::warpPerspective(thermal_image, out, H, box.size(), interpolation, cv::BORDER_CONSTANT,
+                        cv::Scalar(0));
   }
   return out;
 }

@@ -50,6 +50,17 @@ cv::Mat HotMask(const cv::Mat& celsius, const cv::Mat& valid, const ThermalLabel
   return (at_edge | inside) & valid;
 }
 
+// The bounding box of the region map's non-zero pixels grown by `margin` (the whole image when
+// the map is empty or has none).
+cv::Rect RegionBox(const cv::Mat& regions, cv::Size size, int margin) {
+  const cv::Rect all({0, 0}, size);
+  if (regions.empty()) return all;
+  const cv::Rect box = cv::boundingRect(regions);
+  if (box.empty()) return all;
+  return cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+         all;
+}
+
 cv::Mat Celsius(const cv::Mat& counts, const sensors::ThermalScale& scale) {
   cv::Mat celsius;
   counts.convertTo(celsius, CV_32F, scale.kelvin_per_count, scale.offset_kelvin - 273.15);
@@ -118,23 +129,28 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   out.hot_c = values[k];
   // Liquid can be less of the region than the percentile leaves out (the first of the stream):
   // then the hot end is its hottest spot, noise and lone pixels aside.
+  const cv::Rect box = RegionBox(regions, celsius.size(), 1);
   cv::Mat smoothed;
-  cv::medianBlur(celsius, smoothed, 3);
+  cv::medianBlur(celsius(box), smoothed, 3);
   double hottest = 0.0;
-  cv::minMaxLoc(smoothed, nullptr, &hottest, nullptr, nullptr, use);
+  cv::minMaxLoc(smoothed, nullptr, &hottest, nullptr, nullptr, use(box));
   out.hot_c = std::max(out.hot_c, hottest);
   out.liquid_present = out.hot_c - out.mean_c >= o.min_contrast_c;
   out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
   if (!out.liquid_present) return out;
   out.mask = HotMask(celsius, valid, out, o);
   if (stream != nullptr && stream->inside != nullptr && !regions.empty()) {
-    const cv::Mat inner = regions == 255;
-    const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+    // Over the container and as far around it as the filters below reach.
+    const cv::Rect near =
+        RegionBox(regions, celsius.size(), 2 * o.stream_width_px + o.edge_window_px + 4);
+    const cv::Mat inner = regions(near) == 255;
+    const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR, near);
     const cv::Mat stream_mask = HotMask(Celsius(warped_stream, scale), warped_stream > 0, out, o);
+    cv::Mat mask_near = out.mask(near);
     const cv::Mat labelled_inside =
-        SplitSurfaceAndStream(out.mask, stream_mask, inner, o.stream_width_px);
-    out.mask.setTo(0, inner);
-    out.mask |= labelled_inside;
+        SplitSurfaceAndStream(mask_near, stream_mask, inner, o.stream_width_px);
+    mask_near.setTo(0, inner);
+    mask_near |= labelled_inside;
   }
   if (!regions.empty()) out.mask.setTo(0, regions == 128);
   return out;

@@ -165,6 +165,21 @@ TEST(Registration, WarpsThermalPixelsToWhereTheMappingSays) {
   EXPECT_EQ(warped.size(), cv::Size(640, 480));
   const cv::Point2d round_trip = cal.RgbToThermal(cal.ThermalToRgb({123.0, 45.0}));
   EXPECT_NEAR(round_trip.x, 123.0, 1e-9);
+  // A box of the RGB image is that part of the whole warp, for either model; one partly outside
+  // the image is clipped to it.
+  for (const MappingModel model : {MappingModel::kAffine, MappingModel::kHomography}) {
+    cal.model = model;
+    cal.thermal_to_rgb(2, 0) = model == MappingModel::kHomography ? 1e-5 : 0.0;
+    const Registration registration(cal);
+    const cv::Mat whole = registration.WarpToRgb(thermal);
+    const cv::Rect box(250, 230, 60, 40);
+    const cv::Mat part = registration.WarpToRgb(thermal, cv::INTER_LINEAR, box);
+    ASSERT_EQ(part.size(), box.size());
+    EXPECT_LE(cv::norm(part, whole(box), cv::NORM_INF), 1.0);
+    EXPECT_GT(cv::countNonZero(part > 30000), 10);
+    EXPECT_EQ(registration.WarpToRgb(thermal, cv::INTER_LINEAR, {600, 470, 100, 100}).size(),
+              cv::Size(40, 10));
+  }
 }
 
 }  // namespace

@@ -99,9 +99,10 @@ ThermalCalibration Resolve(const ThermalCalibration& previous,
 class Registration {
  public:
   explicit Registration(const ThermalCalibration& calibration);
-  // Pixels with no thermal source are 0. Masks: use cv::INTER_NEAREST.
-  cv::Mat WarpToRgb(const cv::Mat& thermal_image,
-                    int interpolation = 1 /* cv::INTER_LINEAR */) const;
+  // Pixels with no thermal source are 0. Masks: use cv::INTER_NEAREST. `rgb_box` (optional):
+  // only that box of the RGB image, as an image of its size.
+  cv::Mat WarpToRgb(const cv::Mat& thermal_image, int interpolation = 1 /* cv::INTER_LINEAR */,
+                    const cv::Rect& rgb_box = {}) const;
   const ThermalCalibration& calibration() const { return calibration_; }
 
  private:
