@@ -54,16 +54,12 @@ LocalRosMaster::LocalRosMaster(const std::filesystem::path& dir) {
   setenv("ROS_HOSTNAME", "127.0.0.1", 1);
   setenv("ROS_LOG_DIR", (dir / "roslog").c_str(), 1);
   setenv("ROS_HOME", (dir / "roshome").c_str(), 1);
-  roscore_ = new Child("exec roscore -p " + std::to_string(port) + " > " +
-                       (dir / "roscore.log").string() + " 2>&1");
+  roscore_.emplace("exec roscore -p " + std::to_string(port) + " > " +
+                   (dir / "roscore.log").string() + " 2>&1");
   for (int i = 0; i < 100 && !up_; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     up_ = std::system("rosparam list > /dev/null 2>&1") == 0;
   }
-}
-
-LocalRosMaster::~LocalRosMaster() {
-  delete roscore_;
 }
 
 }  // namespace decant::testing

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <sys/types.h>
@@ -34,11 +35,8 @@ class LocalRosMaster {
 
  private:
   std::string uri_;
-  Child* roscore_ = nullptr;
+  std::optional<Child> roscore_;
   bool up_ = false;
-
- public:
-  ~LocalRosMaster();
 };
 
 }  // namespace decant::testing

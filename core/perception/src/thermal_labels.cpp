@@ -50,15 +50,17 @@ cv::Mat HotMask(const cv::Mat& celsius, const cv::Mat& valid, const ThermalLabel
   return (at_edge | inside) & valid;
 }
 
-// The bounding box of the region map's non-zero pixels grown by `margin` (the whole image when
-// the map is empty or has none).
-cv::Rect RegionBox(const cv::Mat& regions, cv::Size size, int margin) {
-  const cv::Rect all({0, 0}, size);
-  if (regions.empty()) return all;
-  const cv::Rect box = cv::boundingRect(regions);
-  if (box.empty()) return all;
+// The bounding box of the region map's non-zero pixels (the whole image when the map is empty or
+// has none).
+cv::Rect RegionBox(const cv::Mat& regions, cv::Size size) {
+  const cv::Rect box = regions.empty() ? cv::Rect() : cv::boundingRect(regions);
+  return box.empty() ? cv::Rect({0, 0}, size) : box;
+}
+
+// `box` grown by `margin` on every side, within the image.
+cv::Rect Grown(const cv::Rect& box, int margin, cv::Size size) {
   return cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
-         all;
+         cv::Rect({0, 0}, size);
 }
 
 cv::Mat Celsius(const cv::Mat& counts, const sensors::ThermalScale& scale) {
@@ -76,14 +78,15 @@ cv::Mat SplitSurfaceAndStream(const cv::Mat& surface_mask, const cv::Mat& stream
   const cv::Mat wide = cv::getStructuringElement(
       cv::MORPH_ELLIPSE, cv::Size(2 * stream_width_px + 1, 2 * stream_width_px + 1));
   const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-  cv::Mat blobs;
-  cv::morphologyEx(surface_mask & inner, blobs, cv::MORPH_OPEN, wide);
-  cv::dilate(blobs, blobs, step, {-1, -1}, 2);
-  const cv::Mat surface = surface_mask & inner & blobs;
-  cv::Mat stream_blobs;
-  cv::morphologyEx(stream_mask, stream_blobs, cv::MORPH_OPEN, wide);
-  cv::dilate(stream_blobs, stream_blobs, step, {-1, -1}, 2);
-  return surface | (stream_mask & ~stream_blobs & inner);
+  // What survives an opening wider than the stream, and the 2 px around it.
+  auto blobs_and_edges = [&](const cv::Mat& mask) {
+    cv::Mat blobs;
+    cv::morphologyEx(mask, blobs, cv::MORPH_OPEN, wide);
+    cv::dilate(blobs, blobs, step, {-1, -1}, 2);
+    return blobs;
+  };
+  const cv::Mat surface = surface_mask & inner & blobs_and_edges(surface_mask & inner);
+  return surface | (stream_mask & ~blobs_and_edges(stream_mask) & inner);
 }
 
 }  // namespace
@@ -129,7 +132,8 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   out.hot_c = values[k];
   // Liquid can be less of the region than the percentile leaves out (the first of the stream):
   // then the hot end is its hottest spot, noise and lone pixels aside.
-  const cv::Rect box = RegionBox(regions, celsius.size(), 1);
+  const cv::Rect region_box = RegionBox(regions, celsius.size());
+  const cv::Rect box = Grown(region_box, 1, celsius.size());
   cv::Mat smoothed;
   cv::medianBlur(celsius(box), smoothed, 3);
   double hottest = 0.0;
@@ -142,7 +146,7 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   if (stream != nullptr && stream->inside != nullptr && !regions.empty()) {
     // Over the container and as far around it as the filters below reach.
     const cv::Rect near =
-        RegionBox(regions, celsius.size(), 2 * o.stream_width_px + o.edge_window_px + 4);
+        Grown(region_box, 2 * o.stream_width_px + o.edge_window_px + 4, celsius.size());
     const cv::Mat inner = regions(near) == 255;
     const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR, near);
     const cv::Mat stream_mask = HotMask(Celsius(warped_stream, scale), warped_stream > 0, out, o);
@@ -232,8 +236,7 @@ ThermalLabeller::ThermalLabeller(const sensors::Camera& rgb, const sensors::Came
 }
 
 ThermalLabels ThermalLabeller::Label(const cv::Mat& thermal_raw) const {
-  if (!outside_) return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_);
-  const StreamRegistrations stream{&*outside_, &*inside_};
+  const StreamRegistrations stream{outside_ ? &*outside_ : nullptr, inside_ ? &*inside_ : nullptr};
   return LabelLiquid(thermal_raw, scale_, registration_, regions_, options_, &stream);
 }
 
