@@ -9,9 +9,10 @@ add_executable(decant-cli
   cli/perception_command.cpp
   cli/estimation_command.cpp
   cli/pour_command.cpp
+  cli/learning_command.cpp
   cli/progress.cpp)
 target_include_directories(decant-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(decant-cli PRIVATE decant::options decant::geometry decant::dataset decant::sim decant::calibration decant::perception decant::eval decant::engine CLI11::CLI11
+target_link_libraries(decant-cli PRIVATE decant::options decant::geometry decant::dataset decant::sim decant::calibration decant::perception decant::eval decant::engine decant::learning CLI11::CLI11
                                          nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(decant-cli PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
 if(DECANT_WITH_ROS)

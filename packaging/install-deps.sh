@@ -12,6 +12,8 @@ packages=(
   libcli11-dev
   # networks (libtorch 1.13, CPU)
   libtorch-dev
+  # the BLAS libtorch multiplies with: the reference BLAS is 50x slower (DESIGN.md, traps)
+  libopenblas0-openmp
   # Qt6 GUI, charts and the VTK 3D view
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
   libvtk9-dev

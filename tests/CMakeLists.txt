@@ -53,6 +53,9 @@ decant_test(estimation_test unit
   core/estimation/model_based_test.cpp
   LIBS decant::estimation decant::perception decant::sim)
 
+decant_test(learning_test unit core/learning/detector_net_test.cpp
+  LIBS decant::learning decant::eval decant::perception opencv_imgproc nlohmann_json::nlohmann_json)
+
 decant_test(control_test unit
   core/control/pour_controller_test.cpp
   core/control/safety_test.cpp

@@ -15,5 +15,6 @@ void AddPerceptionCommands(CLI::App& app);
 void AddEstimationCommands(CLI::App& app);
 // pour, bench pours, bench latency
 void AddPourCommand(CLI::App& app);
+void AddLearningCommands(CLI::App& app);
 
 }  // namespace decant::cli

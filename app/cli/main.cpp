@@ -15,5 +15,6 @@ int main(int argc, char** argv) {
   decant::cli::AddPerceptionCommands(app);
   decant::cli::AddEstimationCommands(app);
   decant::cli::AddPourCommand(app);
+  decant::cli::AddLearningCommands(app);
   return decant::cli::Run(app, argc, argv);
 }

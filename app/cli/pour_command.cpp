@@ -22,6 +22,7 @@
 #include "decant/dataset/playback.h"
 #include "decant/engine/engine.h"
 #include "decant/eval/pipeline.h"
+#include "decant/learning/network_detector.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #ifdef DECANT_HAVE_ROS
@@ -37,6 +38,8 @@ constexpr double kDeg = M_PI / 180.0;
 
 struct EstimatorChoice {
   std::string estimator = "model-based-thermal";
+  std::string detector;  // default: thermal for model-based-thermal, lstm for model-based-detector
+  std::string model;     // a network detector's model: a shipped name or a directory
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
@@ -44,9 +47,17 @@ struct EstimatorChoice {
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--estimator", e->estimator,
-                  "Volume estimator: model-based-thermal (thermal labels, model-based HMM)")
-      ->check(CLI::IsMember({"model-based-thermal"}))
+                  "Volume estimator: model-based-thermal (thermal labels, model-based HMM) or "
+                  "model-based-detector (a colour network's detections, model-based HMM)")
+      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector"}))
       ->capture_default_str();
+  cmd->add_option("--detector", e->detector,
+                  "Liquid detector: thermal, or a colour network lstm, cnn, mf (default: what "
+                  "the estimator needs)")
+      ->check(CLI::IsMember({"thermal", "lstm", "cnn", "mf"}));
+  cmd->add_option("--model", e->model,
+                  "The network detector's model: a shipped name (decant-cli models) or a "
+                  "directory (default: detector-<arch>)");
   cmd->add_option("--controller", e->controller,
                   "paper (PD, stops at the target) or predictive (accounts for what is in flight)")
       ->check(CLI::IsMember({"paper", "predictive"}))
@@ -62,7 +73,18 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
 
 engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   engine::EngineOptions o;
-  o.detector = "thermal";
+  const engine::EstimatorKind estimator = engine::EstimatorKindFromString(e.estimator);
+  const bool network_estimator = estimator == engine::EstimatorKind::kModelBasedDetector;
+  o.detector = engine::DetectorKindFromString(
+      !e.detector.empty() ? e.detector : network_estimator ? "lstm" : "thermal");
+  if (engine::IsNetwork(o.detector) != network_estimator)
+    throw InputError("--detector " + std::string(engine::ToString(o.detector)) + ": the " +
+                     e.estimator + " estimator needs " +
+                     (network_estimator ? "a colour network (lstm, cnn or mf)" : "thermal"));
+  if (engine::IsNetwork(o.detector))
+    o.detector_model = learning::ResolveModel(
+        e.model.empty() ? "detector-" + std::string(engine::ToString(o.detector)) : e.model,
+        FindResourceDir() / "models");
   o.observer = "model-based";
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;

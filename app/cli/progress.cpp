@@ -12,7 +12,7 @@ ProgressBar::ProgressBar(std::string label, bool quiet)
       tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-void ProgressBar::Update(int done, int total) {
+void ProgressBar::Update(int done, int total, const std::string& extra) {
   if (quiet_ || total <= 0) return;
   const double fraction = static_cast<double>(done) / total;
   const double elapsed =
@@ -21,16 +21,22 @@ void ProgressBar::Update(int done, int total) {
   if (tty_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
-    if (filled == last_width_ && done != total) return;
+    // With extra text the bar is redrawn at most twice a second, so the loss stays readable.
+    const auto now = std::chrono::steady_clock::now();
+    if (extra.empty() ? (filled == last_width_ && done != total)
+                      : (now - last_draw_ < std::chrono::milliseconds(500) && done != total))
+      return;
     last_width_ = filled;
-    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.0f s left ", label_.c_str(), filled,
-                 "##############################", kWidth - filled, "", done, total, eta);
+    last_draw_ = now;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.0f s left  %s ", label_.c_str(), filled,
+                 "##############################", kWidth - filled, "", done, total, eta,
+                 extra.c_str());
   } else {
     const int decile = static_cast<int>(fraction * 10.0);
     if (decile == last_decile_) return;
     last_decile_ = decile;
-    std::fprintf(stderr, "%s: %d/%d (%d%%), %.0f s elapsed\n", label_.c_str(), done, total,
-                 decile * 10, elapsed);
+    std::fprintf(stderr, "%s: %d/%d (%d%%), %.0f s elapsed, %.0f s left  %s\n", label_.c_str(),
+                 done, total, decile * 10, elapsed, eta, extra.c_str());
   }
   std::fflush(stderr);
 }

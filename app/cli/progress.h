@@ -10,7 +10,8 @@ namespace decant::cli {
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label, bool quiet = false);
-  void Update(int done, int total);
+  // `extra` (optional) follows the counts: a loss, a rate.
+  void Update(int done, int total, const std::string& extra = {});
   void Finish();
 
  private:
@@ -20,6 +21,7 @@ class ProgressBar {
   int last_decile_ = -1;
   int last_width_ = -1;
   std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_{};
 };
 
 }  // namespace decant::cli

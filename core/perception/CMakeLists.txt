@@ -12,7 +12,7 @@ foreach(pcl_target pcl_features pcl_io pcl_surface pcl_2d pcl_common pcl_filters
   endif()
 endforeach()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
-decant_module(perception src/thermal_labels.cpp src/container_locator.cpp)
+decant_module(perception src/thermal_labels.cpp src/container_locator.cpp src/liquid_detector.cpp)
 target_link_libraries(decant_perception
   PUBLIC decant::geometry decant::sensors decant::calibration opencv_core
   PRIVATE decant::raycast opencv_imgproc opencv_calib3d

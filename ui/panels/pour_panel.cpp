@@ -5,12 +5,16 @@
 #include <QChartView>
 #include <QComboBox>
 #include <QDateTime>
+#include <QDir>
 #include <QDoubleSpinBox>
+#include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QHBoxLayout>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QLabel>
 #include <QLineEdit>
 #include <QLineSeries>
@@ -24,6 +28,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "decant/base/resources.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
 #include "ui/widgets/colour_bar.h"
@@ -32,6 +37,34 @@
 
 namespace decant::ui {
 namespace {
+
+struct DetectorModel {
+  QString label, arch, dir;
+};
+
+// The colour detectors shipped in resources/models (model.json of kind "detector").
+std::vector<DetectorModel> ShippedDetectors() {
+  std::vector<DetectorModel> out;
+  QDir root;
+  try {
+    root = QDir(QString::fromStdString((FindResourceDir() / "models").string()));
+  } catch (const std::exception&) {
+    return out;
+  }
+  for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
+    QFile file(root.filePath(name + QStringLiteral("/model.json")));
+    if (!file.open(QIODevice::ReadOnly)) continue;
+    const QJsonObject j = QJsonDocument::fromJson(file.readAll()).object();
+    if (j.value(QStringLiteral("kind")).toString() != QStringLiteral("detector")) continue;
+    const QString arch = j.value(QStringLiteral("arch")).toString();
+    const QString what = arch == QStringLiteral("lstm")  ? QStringLiteral("LSTM-CNN")
+                         : arch == QStringLiteral("mf") ? QStringLiteral("multi-frame CNN")
+                                                        : QStringLiteral("single-frame CNN");
+    out.push_back({QStringLiteral("%1 (%2, colour only)").arg(what, name), arch,
+                   root.filePath(name)});
+  }
+  return out;
+}
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -106,6 +139,7 @@ PourPanel::PourPanel(QWidget* parent)
       target_label_(new QLabel(this)),
       seed_(new QSpinBox(this)),
       controller_(new QComboBox(this)),
+      detector_(new QComboBox(this)),
       start_(new QPushButton(tr("Pour"), this)),
       stop_(new QPushButton(tr("Stop"), this)),
       estop_(new QPushButton(tr("Emergency stop"), this)),
@@ -134,6 +168,13 @@ PourPanel::PourPanel(QWidget* parent)
   controller_->addItem(tr("paper (PD, stops at the target)"), QStringLiteral("paper"));
   controller_->addItem(tr("predictive (accounts for what is in flight)"),
                        QStringLiteral("predictive"));
+  // The detector: the thermal threshold, or each shipped colour network (resources/models).
+  detector_->addItem(tr("thermal threshold"), QStringList{QStringLiteral("thermal"), QString()});
+  for (const DetectorModel& m : ShippedDetectors())
+    detector_->addItem(m.label, QStringList{m.arch, m.dir});
+  detector_->setToolTip(
+      tr("What finds the liquid: the thermal camera, or a network on the colour image alone. "
+         "The heatmap shows its P(liquid)."));
   estop_->setStyleSheet(QStringLiteral("QPushButton { background: #c62828; color: white; }"));
   estop_->setShortcut(QKeySequence(Qt::Key_Escape));
   estop_->setToolTip(
@@ -190,6 +231,7 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(QString(), presets_);
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
+  form->addRow(tr("Detector"), detector_);
   form->addRow(tr("Thermal blend"), blend_);
   form->addRow(QString(), thermal_range_);
   auto* calibration_row = new QHBoxLayout;
@@ -414,6 +456,11 @@ PourSettings PourPanel::Request() const {
                  calibration_,
                  backend_->currentData().toString(),
                  rig_file_->text().trimmed()};
+  const QStringList detector = detector_->currentData().toStringList();
+  if (detector.size() == 2) {
+    r.detector = detector[0];
+    r.detector_model = detector[1];
+  }
   return r;
 }
 

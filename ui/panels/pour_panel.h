@@ -103,6 +103,7 @@ class PourPanel : public QWidget {
   QLabel* target_label_;
   QSpinBox* seed_;
   QComboBox* controller_;
+  QComboBox* detector_;
   QPushButton* start_;
   QPushButton* stop_;
   QPushButton* estop_;

@@ -196,6 +196,8 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
     if (!readiness_.ready()) throw InputError(readiness_.missing().toStdString());
     engine::EngineOptions options;
     options.controller = r.controller.toStdString();
+    options.detector = engine::DetectorKindFromString(r.detector.toStdString());
+    options.detector_model = r.detector_model.toStdString();
     if (rig_->ros) options.settle_s = 3.0;  // for the scale under the target to settle and read
     engine_ = std::make_unique<engine::Engine>(rig_->Frames(), rig_->Robot(), options);
     auto request = std::make_shared<engine::PourRequest>();

@@ -37,6 +37,10 @@ struct PourSettings {
   QString backend = QStringLiteral("sim");  // "sim" or "ros"
   // ros: the rig's cameras as a meta.json; empty: the /decant/rig parameter.
   QString rig_file;
+  // The liquid detector: "thermal", or a colour network ("lstm", "cnn", "mf") with its model
+  // directory.
+  QString detector = QStringLiteral("thermal");
+  QString detector_model;
 };
 
 // What a pour needs, each with what the panel shows for it.

@@ -17,6 +17,7 @@
 #include "decant/dataset/async_writer.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
+#include "decant/learning/network_detector.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -46,6 +47,7 @@ class ThermalDetector final : public Detector {
       kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s.options->stream_filter_px, 1});
   }
   cv::Matx33d ThermalToRgb() const override { return labeller_.thermal_to_rgb(); }
+  unsigned channels() const override { return 4u; }
   cv::Mat Detect(const sensors::Frame& frame) override {
     if (frame.thermal.empty()) return {};
     cv::Mat mask = labeller_.Label(frame.thermal).mask;
@@ -98,9 +100,66 @@ const char* ToString(EngineState state) {
   return "?";
 }
 
+const char* ToString(DetectorKind kind) {
+  switch (kind) {
+    case DetectorKind::kThermal:
+      return "thermal";
+    case DetectorKind::kLstm:
+      return "lstm";
+    case DetectorKind::kCnn:
+      return "cnn";
+    case DetectorKind::kMultiFrame:
+      return "mf";
+  }
+  return "?";
+}
+
+DetectorKind DetectorKindFromString(const std::string& name) {
+  for (DetectorKind k :
+       {DetectorKind::kThermal, DetectorKind::kLstm, DetectorKind::kCnn, DetectorKind::kMultiFrame})
+    if (name == ToString(k)) return k;
+  throw InputError("detector '" + name + "': expected thermal, lstm, cnn or mf");
+}
+
+const char* ToString(EstimatorKind kind) {
+  switch (kind) {
+    case EstimatorKind::kModelBasedThermal:
+      return "model-based-thermal";
+    case EstimatorKind::kModelBasedDetector:
+      return "model-based-detector";
+  }
+  return "?";
+}
+
+EstimatorKind EstimatorKindFromString(const std::string& name) {
+  for (EstimatorKind k : {EstimatorKind::kModelBasedThermal, EstimatorKind::kModelBasedDetector})
+    if (name == ToString(k)) return k;
+  throw InputError("estimator '" + name +
+                   "': expected model-based-thermal or model-based-detector");
+}
+
+namespace {
+learning::DetectorArch ArchOf(DetectorKind kind) {
+  switch (kind) {
+    case DetectorKind::kCnn:
+      return learning::DetectorArch::kCnn;
+    case DetectorKind::kMultiFrame:
+      return learning::DetectorArch::kMultiFrame;
+    default:
+      return learning::DetectorArch::kLstm;
+  }
+}
+}  // namespace
+
 void EngineOptions::Validate() const {
-  if (detector != "thermal")
-    throw InputError("detector '" + detector + "': expected 'thermal' (networks come later)");
+  if (IsNetwork(detector)) {
+    if (detector_model.empty())
+      throw InputError(std::string("detector '") + ToString(detector) +
+                       "': needs a model directory (detector_model)");
+    if (!fs::exists(detector_model / "model.json"))
+      throw InputError("detector_model '" + detector_model.string() + "': no model.json there");
+  }
+  roi.Validate();
   if (observer != "model-based")
     throw InputError("observer '" + observer + "': expected 'model-based'");
   if (controller != "paper" && controller != "predictive")
@@ -129,7 +188,11 @@ void EngineOptions::Validate() const {
 }
 
 std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
-  return std::make_unique<ThermalDetector>(setup);
+  const EngineOptions& o = *setup.options;
+  if (!IsNetwork(o.detector)) return std::make_unique<ThermalDetector>(setup);
+  return std::make_unique<learning::NetworkDetector>(
+      learning::DetectorNet::Load(o.detector_model, ArchOf(o.detector)),
+      perception::DetectionRoi(setup.located->regions, o.roi));
 }
 std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
   return std::make_unique<ModelBasedEstimator>(setup);
@@ -438,7 +501,8 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
   m.truth = rig.truth;
   m.producer = {{"name", "decant engine"},
                 {"controller", options.controller},
-                {"detector", options.detector},
+                {"detector", ToString(options.detector)},
+                {"detector_model", options.detector_model.string()},
                 {"observer", options.observer},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)}};
   dataset::WriterOptions wo;
@@ -455,8 +519,10 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
       std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
   p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
   fs::create_directories(p.request->sequence / "estimates");
-  fs::create_directories(p.request->sequence / "labels");
-  dataset::WriteFileAtomically(
+  const bool thermal = !IsNetwork(options.detector);
+  if (thermal) fs::create_directories(p.request->sequence / "labels");
+  if (thermal)
+    dataset::WriteFileAtomically(
       p.request->sequence / "labels" / "labels.json",
       nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
                      {"fraction", options.labels.fraction},
@@ -466,7 +532,8 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
                      {"region", "located container"}}
               .dump(2) +
           "\n");
-  const std::string method = "model-based-thermal";
+  const std::string method = ToString(thermal ? EstimatorKind::kModelBasedThermal
+                                              : EstimatorKind::kModelBasedDetector);
   p.estimate_csv =
       std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
   if (!p.control_csv || !p.estimate_csv)

@@ -3,8 +3,8 @@
 //   frame -> (once per pour) container localisation -> liquid detection -> volume observation
 //         -> HMM filter -> safety supervisor -> pour controller -> robot command -> recording
 //
-// Stages are chosen by name in EngineOptions (detector "thermal"; observer "model-based"), and
-// tests may inject their own (EngineParts). Commands come in through a thread-safe queue (Post);
+// Stages are chosen in EngineOptions (the detector: the thermal labeller or a colour network; the
+// observer "model-based"), and tests may inject their own (EngineParts). Commands come in through a thread-safe queue (Post);
 // the latest state goes out through a mailbox (Latest) that the loop fills and never waits on, so
 // a slow consumer misses snapshots but never slows the loop. Every pour is recorded as a sequence
 // (the dataset format) with control.csv beside it: per frame, the estimate, the controller's
@@ -33,14 +33,31 @@
 #include "decant/estimation/model_based.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
+#include "decant/perception/liquid_detector.h"
 #include "decant/perception/thermal_labels.h"
 #include "decant/robot/robot_interface.h"
 #include "decant/sensors/frame_source.h"
 
 namespace decant::engine {
 
+// The detector stage: the thermal labeller, or one of the paper's colour networks (a model
+// directory in EngineOptions::detector_model).
+enum class DetectorKind { kThermal, kLstm, kCnn, kMultiFrame };
+const char* ToString(DetectorKind kind);  // "thermal", "lstm", "cnn", "mf"
+// Throws InputError naming the spelling and the choices.
+DetectorKind DetectorKindFromString(const std::string& name);
+inline bool IsNetwork(DetectorKind kind) { return kind != DetectorKind::kThermal; }
+
+// The volume estimator, by the paper's names: the model-based HMM on thermal labels, or on a
+// colour network's soft detections.
+enum class EstimatorKind { kModelBasedThermal, kModelBasedDetector };
+const char* ToString(EstimatorKind kind);  // "model-based-thermal", "model-based-detector"
+EstimatorKind EstimatorKindFromString(const std::string& name);
+
 struct EngineOptions {
-  std::string detector = "thermal";      // "thermal" (a network comes later)
+  DetectorKind detector = DetectorKind::kThermal;
+  std::filesystem::path detector_model;  // a network detector's model directory
+  perception::RoiOptions roi;            // where a network detector looks
   std::string observer = "model-based";  // "model-based" (model-free comes later)
   std::string controller = "paper";      // "paper" or "predictive"
   control::ControllerOptions control;
@@ -139,15 +156,9 @@ struct Snapshot {
   std::optional<PourOutcome> last_outcome;
 };
 
-// The stages, for injecting other implementations (tests; later, networks).
-class Detector {
- public:
-  virtual ~Detector() = default;
-  // Liquid labels in RGB pixels: CV_8UC1 (non-zero = liquid) or CV_32FC1 in [0, 1].
-  virtual cv::Mat Detect(const sensors::Frame& frame) = 0;
-  // The thermal-to-RGB homography this detector registers with, when it has one (for overlays).
-  virtual cv::Matx33d ThermalToRgb() const { return cv::Matx33d::zeros(); }
-};
+// The stages, for injecting other implementations (tests). The detector's interface lives with
+// its family, in perception.
+using Detector = perception::LiquidDetector;
 class VolumeEstimator {
  public:
   virtual ~VolumeEstimator() = default;

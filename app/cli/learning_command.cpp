@@ -1,0 +1,301 @@
+// decant-cli train detector, detect, models: the colour detectors' training, running and listing.
+#include <csignal>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "cli/cli_support.h"
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/base/version.h"
+#include "decant/dataset/catalog.h"
+#include "decant/eval/detection.h"
+#include "decant/learning/detector_training.h"
+#include "decant/learning/network_detector.h"
+
+namespace decant::cli {
+namespace {
+namespace fs = std::filesystem;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+
+eval::SequenceContext Open(const fs::path& seq) {
+  const dataset::SequenceReader probe(seq);
+  return eval::SequenceContext(seq, eval::SequenceContainer(probe.meta(), FindResourceDir()));
+}
+
+fs::path ModelsDir() { return FindResourceDir() / "models"; }
+
+// The sequences under `root` that can be read, by name; the split is by sequence.
+struct Split {
+  std::vector<dataset::SequenceSummary> train, validation;
+};
+Split SplitDataset(const fs::path& root, double val_fraction, std::uint64_t seed) {
+  std::vector<dataset::SequenceSummary> all;
+  for (auto& s : dataset::ScanDataset(root))
+    if (s.error.empty()) all.push_back(std::move(s));
+  if (all.empty()) throw InputError("dataset '" + root.string() + "': no readable sequence");
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = all.size(); i > 1; --i) std::swap(all[i - 1], all[rng() % i]);
+  std::size_t n_val = static_cast<std::size_t>(std::lround(val_fraction * all.size()));
+  if (val_fraction > 0 && n_val == 0 && all.size() > 1) n_val = 1;
+  n_val = std::min(n_val, all.size() - 1);
+  Split split;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    (i < n_val ? split.validation : split.train).push_back(all[i]);
+  auto by_name = [](const auto& a, const auto& b) { return a.name < b.name; };
+  std::sort(split.train.begin(), split.train.end(), by_name);
+  std::sort(split.validation.begin(), split.validation.end(), by_name);
+  return split;
+}
+
+nlohmann::json StatsJson(const eval::DetectionStats& s) {
+  return {{"frames", s.frames},
+          {"ms_per_frame", s.ms_per_frame},
+          {"ap_vs_thermal", OptionalJson(s.ap_vs_thermal)},
+          {"ap_vs_truth", OptionalJson(s.ap_vs_truth)},
+          {"iou_vs_truth", OptionalJson(s.iou_vs_truth)}};
+}
+
+void AddTrainDetector(CLI::App* train) {
+  CLI::App* cmd = train->add_subcommand(
+      "detector", "Train a colour liquid detector on a dataset's thermal (or corrected) labels");
+  struct Args {
+    std::string dataset, out, arch = "lstm";
+    learning::DetectorTrainOptions o;
+    double val_fraction = 0.25;
+    bool resume = false, quiet = false;
+    int stride = 1;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DATASET", a->dataset, "A folder of labelled sequences")->required();
+  cmd->add_option("--arch", a->arch, "lstm (the paper's LSTM-CNN), cnn or mf")
+      ->check(CLI::IsMember({"lstm", "cnn", "mf"}));
+  cmd->add_option("--out", a->out, "The model directory to write")->required();
+  cmd->add_option("--iterations", a->o.iterations, "Iterations in all, pre-training included");
+  cmd->add_option("--seed", a->o.seed, "Seeds the weights, the split and the sampling");
+  cmd->add_flag("--resume", a->resume, "Continue from the checkpoint in --out");
+  cmd->add_option("--val-fraction", a->val_fraction, "Sequences held out for validation")
+      ->check(CLI::Range(0.0, 0.9));
+  cmd->add_option("--input-size", a->o.net.input_size_px, "Network input side, px (x8)");
+  cmd->add_option("--batch", a->o.batch, "Clips per iteration");
+  cmd->add_option("--unroll", a->o.unroll, "Frames per clip (LSTM, multi-frame)");
+  cmd->add_option("--window", a->o.net.window, "Multi-frame window");
+  cmd->add_option("--learning-rate", a->o.learning_rate, "Adam's (the paper's 1e-4)");
+  cmd->add_option("--liquid-weight", a->o.liquid_weight, "Loss weight of liquid pixels");
+  cmd->add_option("--pretrain-fraction", a->o.pretrain_fraction,
+                  "Share of iterations on crops of liquid");
+  cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");
+  cmd->add_option("--threads", a->o.threads, "libtorch threads (0: all cores)");
+  cmd->add_flag("--quiet", a->quiet, "No progress bar");
+  Bind(cmd, [a]() {
+    a->o.net.arch = learning::DetectorArchFromString(a->arch);
+    a->o.Validate();
+    const auto t0 = std::chrono::steady_clock::now();
+    const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
+    std::vector<learning::DetectorSequence> data;
+    nlohmann::json ids = nlohmann::json::array(), val_ids = nlohmann::json::array();
+    {
+      ProgressBar bar("loading", a->quiet);
+      int done = 0;
+      for (const auto& s : split.train) {
+        const eval::SequenceContext context = Open(s.dir);
+        if (!context.has_labels())
+          throw InputError("sequence '" + s.dir.string() +
+                           "': no labels (run `decant-cli label` on it first)");
+        data.push_back(eval::LoadDetectorFrames(context, a->o.net.input_size_px));
+        ids.push_back(s.name);
+        bar.Update(++done, static_cast<int>(split.train.size()));
+      }
+      bar.Finish();
+    }
+    for (const auto& s : split.validation) val_ids.push_back(s.name);
+    const double load_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    learning::SetThreads(a->o.threads);
+    learning::DetectorNet net(a->o.net, a->o.seed);
+    g_interrupted = false;
+    auto previous = std::signal(SIGINT, OnInterrupt);
+    ProgressBar bar("training " + a->arch, a->quiet);
+    learning::DetectorTrainResult r;
+    try {
+      r = learning::TrainDetector(
+          net, data, a->o, a->out, a->resume,
+          [&](const learning::DetectorTrainProgress& p) {
+            char extra[96];
+            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss,
+                          p.iterations_per_s, p.pretraining ? "  (pre-training)" : "");
+            bar.Update(p.iteration, p.iterations, extra);
+          },
+          &g_interrupted);
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      throw;
+    }
+    std::signal(SIGINT, previous);
+    bar.Finish();
+
+    // Validation on the held-out sequences, against their labels and (simulated) the truth: the
+    // mean over sequences of each sequence's average precision.
+    nlohmann::json metrics = nlohmann::json::object();
+    if (!r.cancelled && !split.validation.empty()) {
+      ProgressBar vbar("validating", a->quiet);
+      double ms = 0.0, ap_t = 0.0, ap_v = 0.0, iou = 0.0;
+      int frames = 0, n_t = 0, n_v = 0, done = 0;
+      for (const auto& s : split.validation) {
+        const eval::SequenceContext context = Open(s.dir);
+        const eval::DetectionStats st = eval::RunDetector(context, net, "validation", false);
+        ms += st.ms_per_frame * st.frames;
+        frames += st.frames;
+        if (st.ap_vs_thermal) ap_t += *st.ap_vs_thermal, ++n_t;
+        if (st.ap_vs_truth) ap_v += *st.ap_vs_truth, iou += *st.iou_vs_truth, ++n_v;
+        vbar.Update(++done, static_cast<int>(split.validation.size()));
+      }
+      vbar.Finish();
+      auto mean = [](double sum, int n) {
+        return n ? nlohmann::json(sum / n) : nlohmann::json(nullptr);
+      };
+      metrics = {{"sequences", val_ids},
+                 {"frames", frames},
+                 {"ms_per_frame", frames > 0 ? ms / frames : 0.0},
+                 {"ap_vs_thermal", mean(ap_t, n_t)},
+                 {"ap_vs_truth", mean(ap_v, n_v)},
+                 {"iou_vs_truth", mean(iou, n_v)}};
+    }
+    const nlohmann::json info = {
+        {"name", fs::path(a->out).filename().string()},
+        {"software_version", DECANT_VERSION},
+        {"dataset", {{"path", fs::absolute(a->dataset).string()}, {"sequences", ids},
+                     {"data_hash", learning::DetectorDataHash(data)}}},
+        {"labels", "effective labels: corrected where a person corrected, else thermal"},
+        {"training", a->o.ToJson()},
+        {"iterations", r.iterations},
+        {"seconds", r.seconds},
+        {"seconds_per_iteration", r.seconds_per_iteration},
+        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
+        {"threads", a->o.threads},
+        {"validation", metrics}};
+    if (!r.cancelled) net.Save(a->out, info);
+    Output out;
+    out.json = {{"model", a->out},
+                {"arch", a->arch},
+                {"iterations", r.iterations},
+                {"cancelled", r.cancelled},
+                {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
+                {"seconds", r.seconds},
+                {"seconds_per_iteration", r.seconds_per_iteration},
+                {"seconds_loading", load_s},
+                {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
+                {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
+                {"train_sequences", ids.size()},
+                {"validation_sequences", val_ids.size()},
+                {"weights_hash", net.WeightsHash()},
+                {"validation", metrics}};
+    std::ostringstream text;
+    if (r.cancelled)
+      text << "interrupted at iteration " << r.iterations << "; checkpoint in " << a->out
+           << " (run again with --resume)\n";
+    else
+      text << "trained " << a->arch << " for " << r.iterations << " iterations ("
+           << r.seconds << " s); model in " << a->out << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
+void AddDetect(CLI::App& app) {
+  CLI::App* cmd =
+      app.add_subcommand("detect", "Run a colour detector over a sequence; writes detections/");
+  struct Args {
+    std::string seq, model;
+    bool quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
+  cmd->add_option("--model", a->model, "A shipped model's name or a model directory")->required();
+  cmd->add_flag("--quiet", a->quiet, "No progress bar");
+  Bind(cmd, [a]() {
+    const fs::path dir = learning::ResolveModel(a->model, ModelsDir());
+    learning::SetThreads(0);
+    learning::DetectorNet net = learning::DetectorNet::Load(dir);
+    const eval::SequenceContext context = Open(a->seq);
+    ProgressBar bar("detect", a->quiet);
+    const std::string name = dir.filename().string();
+    const eval::DetectionStats st = eval::RunDetector(
+        context, net, name, true, {}, [&](int d, int n) { bar.Update(d, n); });
+    bar.Finish();
+    Output out;
+    out.json = StatsJson(st);
+    out.json["model"] = name;
+    out.json["detections"] = st.dir.string();
+    std::ostringstream text;
+    text << st.frames << " frames, " << st.ms_per_frame << " ms a frame; written to "
+         << st.dir.string() << "\n";
+    if (st.ap_vs_truth) text << "AP against the true masks " << *st.ap_vs_truth << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
+void AddModels(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("models", "List the shipped trained models");
+  Bind(cmd, []() {
+    Output out;
+    nlohmann::json list = nlohmann::json::array();
+    std::ostringstream text;
+    const fs::path root = ModelsDir();
+    std::vector<fs::path> dirs;
+    if (fs::is_directory(root))
+      for (const auto& e : fs::directory_iterator(root))
+        if (e.is_directory() && fs::exists(e.path() / "model.json")) dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    for (const fs::path& d : dirs) {
+      std::ifstream in(d / "model.json");
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        list.push_back({{"name", d.filename().string()}, {"error", e.what()}});
+        continue;
+      }
+      std::uintmax_t bytes = 0;
+      for (const auto& f : fs::directory_iterator(d))
+        if (f.is_regular_file()) bytes += f.file_size();
+      list.push_back({{"name", d.filename().string()},
+                      {"kind", j.value("kind", "")},
+                      {"arch", j.value("arch", "")},
+                      {"input_size_px", j.value("input_size_px", 0)},
+                      {"iterations", j.value("iterations", 0)},
+                      {"seconds", j.value("seconds", 0.0)},
+                      {"bytes", bytes},
+                      {"validation", j.value("validation", nlohmann::json::object())}});
+      text << d.filename().string() << "  " << j.value("kind", "") << " " << j.value("arch", "")
+           << "  " << j.value("iterations", 0) << " iterations\n";
+    }
+    out.json = {{"models_dir", root.string()}, {"models", list}};
+    out.text = list.empty() ? "no models in " + root.string() + "\n" : text.str();
+    return out;
+  });
+}
+
+}  // namespace
+
+void AddLearningCommands(CLI::App& app) {
+  CLI::App* train = app.add_subcommand("train", "Train a network");
+  train->require_subcommand(1);
+  AddTrainDetector(train);
+  AddDetect(app);
+  AddModels(app);
+}
+
+}  // namespace decant::cli

@@ -1,0 +1,234 @@
+#include "decant/eval/detection.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+#include "decant/learning/network_detector.h"
+
+namespace decant::eval {
+namespace fs = std::filesystem;
+
+cv::Rect SequenceRoi(const SequenceContext& context, const perception::RoiOptions& options) {
+  if (!context.located().ok())
+    throw InputError("sequence '" + context.reader().dir().string() +
+                     "': the container was not located (" + context.located().message +
+                     "), so the detectors have no region to look at");
+  return perception::DetectionRoi(context.located().regions, options);
+}
+
+learning::DetectorSequence LoadDetectorFrames(const SequenceContext& context, int size_px,
+                                              const perception::RoiOptions& roi_options,
+                                              const std::function<void(int, int)>& progress) {
+  const cv::Rect roi = SequenceRoi(context, roi_options);
+  const auto& reader = context.reader();
+  learning::DetectorSequence s;
+  s.id = reader.dir().filename().string();
+  const int n = reader.frame_count();
+  s.bgr.reserve(n);
+  s.label.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    const sensors::Frame f = reader.ReadFrame(i, dataset::kRgb);
+    cv::Mat bgr, label;
+    cv::resize(f.rgb(roi), bgr, {size_px, size_px}, 0, 0, cv::INTER_AREA);
+    const cv::Mat full = context.Labels(i);
+    if (full.size() != f.rgb.size())
+      throw InputError("labels of '" + reader.dir().string() + "' frame " + std::to_string(i) +
+                       ": " + std::to_string(full.cols) + "x" + std::to_string(full.rows) +
+                       "; expected the RGB size " + std::to_string(f.rgb.cols) + "x" +
+                       std::to_string(f.rgb.rows));
+    // Area-averaged, then half or more liquid is liquid: thin streams stay visible.
+    cv::resize(full(roi), label, {size_px, size_px}, 0, 0, cv::INTER_AREA);
+    cv::threshold(label, label, 96, 255, cv::THRESH_BINARY);
+    s.bgr.push_back(std::move(bgr));
+    s.label.push_back(std::move(label));
+    if (progress) progress(i + 1, n);
+  }
+  return s;
+}
+
+void PrecisionRecall::Add(const cv::Mat& score, const cv::Mat& truth, const cv::Mat& where) {
+  if (score.size() != truth.size() || truth.type() != CV_8UC1 ||
+      (score.type() != CV_32FC1 && score.type() != CV_8UC1) ||
+      (!where.empty() && (where.size() != truth.size() || where.type() != CV_8UC1)))
+    throw InputError("precision-recall: score, truth and mask must be the same size (score "
+                     "CV_32FC1 or CV_8UC1, truth and mask CV_8UC1)");
+  cv::Mat levels;
+  if (score.type() == CV_32FC1)
+    score.convertTo(levels, CV_8UC1, 255.0);
+  else
+    levels = score;
+  for (int y = 0; y < truth.rows; ++y) {
+    const unsigned char* l = levels.ptr(y);
+    const unsigned char* t = truth.ptr(y);
+    const unsigned char* w = where.empty() ? nullptr : where.ptr(y);
+    for (int x = 0; x < truth.cols; ++x) {
+      if (w && !w[x]) continue;
+      (t[x] ? pos_ : neg_)[l[x]]++;
+    }
+  }
+}
+
+long long PrecisionRecall::positives() const {
+  long long p = 0;
+  for (long long v : pos_) p += v;
+  return p;
+}
+
+std::vector<PrecisionRecall::Point> PrecisionRecall::Curve() const {
+  std::vector<Point> curve;
+  const long long total = positives();
+  long long tp = 0, fp = 0;
+  for (int level = 255; level >= 0; --level) {
+    if (pos_[level] + neg_[level] == 0) continue;
+    tp += pos_[level];
+    fp += neg_[level];
+    curve.push_back({level / 255.0, static_cast<double>(tp) / (tp + fp),
+                     total > 0 ? static_cast<double>(tp) / total : 0.0});
+  }
+  return curve;
+}
+
+std::optional<double> PrecisionRecall::AveragePrecision() const {
+  if (positives() == 0) return std::nullopt;
+  double ap = 0.0, last_recall = 0.0;
+  for (const Point& p : Curve()) {
+    ap += (p.recall - last_recall) * p.precision;
+    last_recall = p.recall;
+  }
+  return ap;
+}
+
+double PrecisionRecall::IoU(double threshold) const {
+  const int cut = static_cast<int>(std::ceil(threshold * 255.0 - 1e-9));
+  long long tp = 0, fp = 0, fn = 0;
+  for (int level = 0; level < 256; ++level) {
+    if (level >= cut) {
+      tp += pos_[level];
+      fp += neg_[level];
+    } else {
+      fn += pos_[level];
+    }
+  }
+  const long long u = tp + fp + fn;
+  return u == 0 ? 1.0 : static_cast<double>(tp) / u;
+}
+
+DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet& net,
+                           const std::string& name, bool write,
+                           const perception::RoiOptions& roi_options,
+                           const std::function<void(int, int)>& progress) {
+  const cv::Rect roi = SequenceRoi(context, roi_options);
+  const auto& reader = context.reader();
+  DetectionStats stats;
+  if (write) {
+    stats.dir = reader.dir() / "detections" / name;
+    fs::create_directories(stats.dir);
+    fs::remove(stats.dir / "detections.json");
+  }
+  const bool thermal = context.has_labels();
+  net.Reset();
+  double ms = 0.0;
+  for (int i = 0; i < reader.frame_count(); ++i) {
+    const sensors::Frame f = reader.ReadFrame(i, dataset::kRgb | dataset::kTruthMask);
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat p = learning::DetectInRoi(net, f.rgb, roi);
+    ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    cv::Mat p8;
+    p.convertTo(p8, CV_8UC1, 255.0);
+    if (write) {
+      std::vector<uchar> png;
+      cv::imencode(".png", p8, png);
+      dataset::WriteFileAtomically(stats.dir / dataset::FrameFileName(i),
+                                   std::string(png.begin(), png.end()));
+    }
+    if (thermal) stats.vs_thermal.Add(p8, context.Labels(i));
+    if (!f.truth_mask.empty()) stats.vs_truth.Add(p8, f.truth_mask);
+    ++stats.frames;
+    if (progress) progress(i + 1, reader.frame_count());
+  }
+  stats.ms_per_frame = stats.frames > 0 ? ms / stats.frames : 0.0;
+  stats.ap_vs_thermal = stats.vs_thermal.AveragePrecision();
+  stats.ap_vs_truth = stats.vs_truth.AveragePrecision();
+  if (stats.vs_truth.positives() > 0) stats.iou_vs_truth = stats.vs_truth.IoU(0.5);
+  if (write) {
+    nlohmann::json j = {{"model", name},
+                        {"model_info", net.info()},
+                        {"roi", {roi.x, roi.y, roi.width, roi.height}},
+                        {"frames", stats.frames},
+                        {"encoding", "P(liquid) x 255, 8-bit PNG"},
+                        {"ms_per_frame", stats.ms_per_frame}};
+    dataset::WriteFileAtomically(stats.dir / "detections.json", j.dump(2) + "\n");
+  }
+  return stats;
+}
+
+PrecisionRecall ThermalAgainstTruth(const SequenceContext& context) {
+  PrecisionRecall pr;
+  const auto& reader = context.reader();
+  for (int i = 0; i < reader.frame_count(); ++i) {
+    const sensors::Frame f = reader.ReadFrame(i, dataset::kTruthMask);
+    if (f.truth_mask.empty()) continue;
+    pr.Add(context.Labels(i), f.truth_mask);
+  }
+  return pr;
+}
+
+void WritePrecisionRecallPlot(
+    const fs::path& png, const std::string& title,
+    const std::vector<std::pair<std::string, const PrecisionRecall*>>& curves) {
+  const int W = 600, H = 560, L = 70, R = 20, T = 40, B = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](double recall, double precision) {
+    return cv::Point(L + static_cast<int>((W - L - R) * recall),
+                     H - B - static_cast<int>((H - T - B) * precision));
+  };
+  for (int k = 0; k <= 10; ++k) {
+    const double v = k / 10.0;
+    cv::line(img, px(0, v), px(1, v), cv::Scalar(230, 230, 230), 1);
+    cv::line(img, px(v, 0), px(v, 1), cv::Scalar(230, 230, 230), 1);
+    char label[8];
+    std::snprintf(label, sizeof label, "%.1f", v);
+    cv::putText(img, label, px(0, v) + cv::Point(-35, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, label, px(v, 0) + cv::Point(-10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, px(0, 1), px(1, 0), cv::Scalar(120, 120, 120), 1);
+  cv::putText(img, "recall", cv::Point(W / 2 - 20, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "precision", cv::Point(5, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(L + 110, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const cv::Scalar palette[] = {{200, 80, 0}, {0, 140, 255}, {60, 160, 60},
+                                {40, 40, 200}, {160, 60, 160}, {90, 90, 90}};
+  int legend_y = H - B - 20 * static_cast<int>(curves.size()) - 5;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const cv::Scalar colour = palette[k % 6];
+    const auto curve = curves[k].second->Curve();
+    if (curve.size() == 1) {
+      cv::circle(img, px(curve[0].recall, curve[0].precision), 5, colour, cv::FILLED, cv::LINE_AA);
+    }
+    for (std::size_t i = 1; i < curve.size(); ++i)
+      cv::line(img, px(curve[i - 1].recall, curve[i - 1].precision),
+               px(curve[i].recall, curve[i].precision), colour, 2, cv::LINE_AA);
+    const auto ap = curves[k].second->AveragePrecision();
+    char text[96];
+    std::snprintf(text, sizeof text, "%s (AP %.3f)", curves[k].first.c_str(), ap ? *ap : 0.0);
+    cv::line(img, cv::Point(L + 15, legend_y - 5), cv::Point(L + 45, legend_y - 5), colour, 2,
+             cv::LINE_AA);
+    cv::putText(img, text, cv::Point(L + 52, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    legend_y += 20;
+  }
+  std::vector<uchar> buf;
+  cv::imencode(".png", img, buf);
+  dataset::WriteFileAtomically(png, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace decant::eval

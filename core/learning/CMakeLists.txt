@@ -1,0 +1,10 @@
+# The networks, on Debian's libtorch (CPU). Torch stays inside this module's sources: no public
+# header includes it, and consumers link it through this target only.
+find_package(Torch REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+decant_module(learning src/detector_net.cpp src/detector_training.cpp src/network_detector.cpp)
+target_link_libraries(decant_learning
+  PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
+  PRIVATE decant::base opencv_imgproc ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+# Torch's headers warn under -Wpedantic; they are not Decant's code.
+target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

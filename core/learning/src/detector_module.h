@@ -1,0 +1,60 @@
+// Inside the learning module only: the detectors' torch modules, shared by the network and its
+// trainer. Never included from a public header.
+#pragma once
+
+#include <deque>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "decant/learning/detector_net.h"
+
+namespace decant::learning {
+
+// Conv 5x5 x4 (pooling after the first three) and a 17x17: 32 channels at 1/8 of the input.
+struct TowerImpl : torch::nn::Module {
+  TowerImpl();
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr}, c5{nullptr};
+};
+TORCH_MODULE(Tower);
+
+struct DetectorModuleImpl : torch::nn::Module {
+  explicit DetectorModuleImpl(const DetectorConfig& config);
+
+  // Logits [B, T, 2, H, W] for clips [B, T, 3, H, W], from zero state (the LSTM) or with the
+  // first frame repeated before the clip (the multi-frame window).
+  torch::Tensor ForwardClip(const torch::Tensor& clip);
+  // One frame [B, 3, H, W] of a running sequence; the state lives in `state`.
+  struct State {
+    torch::Tensor h, c;                 // kLstm
+    std::deque<torch::Tensor> window;   // kMultiFrame: tower outputs, oldest first
+  };
+  torch::Tensor ForwardStep(const torch::Tensor& frame, State& state);
+
+  torch::Tensor Head(const torch::Tensor& features);
+  torch::Tensor LstmCell(const torch::Tensor& features, torch::Tensor& h, torch::Tensor& c);
+
+  DetectorConfig config;
+  Tower tower{nullptr};
+  torch::nn::Conv2d r1{nullptr}, r2{nullptr}, r3{nullptr}, gates{nullptr};  // kLstm
+  torch::nn::Conv2d fuse{nullptr};                                          // kMultiFrame
+  torch::nn::Conv2d fc{nullptr};
+  torch::nn::ConvTranspose2d deconv{nullptr};
+};
+TORCH_MODULE(DetectorModule);
+
+struct DetectorNet::Impl {
+  DetectorConfig config;
+  DetectorModule module{nullptr};
+  DetectorModuleImpl::State state;
+  nlohmann::json info = nlohmann::json::object();
+};
+
+// 8-bit BGR images (already at the input size) as a normalised float tensor [N, 3, S, S].
+torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size);
+
+inline constexpr int kTowerChannels = 32;
+inline constexpr int kLstmChannels = 20;
+
+}  // namespace decant::learning

@@ -1,0 +1,325 @@
+#include "decant/learning/detector_net.h"
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+
+#include "decant/base/error.h"
+#include "detector_module.h"
+
+namespace decant::learning {
+namespace fs = std::filesystem;
+namespace nn = torch::nn;
+
+namespace {
+
+nn::Conv2d Conv(int in, int out, int kernel) {
+  return nn::Conv2d(nn::Conv2dOptions(in, out, kernel).padding(kernel / 2));
+}
+
+void WriteAtomically(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) throw InputError("'" + tmp.string() + "': cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+const char* ToString(DetectorArch arch) {
+  switch (arch) {
+    case DetectorArch::kLstm:
+      return "lstm";
+    case DetectorArch::kCnn:
+      return "cnn";
+    case DetectorArch::kMultiFrame:
+      return "mf";
+  }
+  return "?";
+}
+
+DetectorArch DetectorArchFromString(const std::string& name) {
+  for (DetectorArch a : {DetectorArch::kLstm, DetectorArch::kCnn, DetectorArch::kMultiFrame})
+    if (name == ToString(a)) return a;
+  throw InputError("detector architecture '" + name + "': expected lstm, cnn or mf");
+}
+
+void DetectorConfig::Validate() const {
+  if (input_size_px < 32 || input_size_px > 512 || input_size_px % 8 != 0)
+    throw InputError("input_size_px = " + std::to_string(input_size_px) +
+                     ": expected a multiple of 8 in [32, 512]");
+  if (window < 2 || window > 32)
+    throw InputError("window = " + std::to_string(window) + ": expected [2, 32]");
+}
+
+nlohmann::json DetectorConfig::ToJson() const {
+  return {{"arch", ToString(arch)}, {"input_size_px", input_size_px}, {"window", window}};
+}
+
+DetectorConfig DetectorConfig::FromJson(const nlohmann::json& j, const std::string& where) {
+  DetectorConfig c;
+  try {
+    c.arch = DetectorArchFromString(j.at("arch").get<std::string>());
+    c.input_size_px = j.at("input_size_px").get<int>();
+    c.window = j.value("window", c.window);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  try {
+    c.Validate();
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  return c;
+}
+
+void SetThreads(int threads) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads);
+}
+
+TowerImpl::TowerImpl() {
+  c1 = register_module("c1", Conv(3, kTowerChannels, 5));
+  c2 = register_module("c2", Conv(kTowerChannels, kTowerChannels, 5));
+  c3 = register_module("c3", Conv(kTowerChannels, kTowerChannels, 5));
+  c4 = register_module("c4", Conv(kTowerChannels, kTowerChannels, 5));
+  c5 = register_module("c5", Conv(kTowerChannels, kTowerChannels, 17));
+}
+
+torch::Tensor TowerImpl::forward(torch::Tensor x) {
+  x = torch::max_pool2d(torch::relu(c1(x)), 2, 2);
+  x = torch::max_pool2d(torch::relu(c2(x)), 2, 2);
+  x = torch::max_pool2d(torch::relu(c3(x)), 2, 2);
+  x = torch::relu(c4(x));
+  return torch::relu(c5(x));
+}
+
+DetectorModuleImpl::DetectorModuleImpl(const DetectorConfig& c) : config(c) {
+  tower = register_module("tower", Tower());
+  int head_in = kTowerChannels;
+  if (c.arch == DetectorArch::kLstm) {
+    r1 = register_module("r1", Conv(kLstmChannels, kLstmChannels, 5));
+    r2 = register_module("r2", Conv(kLstmChannels, kLstmChannels, 5));
+    r3 = register_module("r3", Conv(kLstmChannels, kLstmChannels, 5));
+    gates = register_module(
+        "gates", nn::Conv2d(nn::Conv2dOptions(kTowerChannels + kLstmChannels, 4 * kLstmChannels, 1)));
+    head_in = kLstmChannels;
+  } else if (c.arch == DetectorArch::kMultiFrame) {
+    fuse = register_module("fuse", Conv(kTowerChannels * c.window, kTowerChannels, 5));
+  }
+  fc = register_module("fc", nn::Conv2d(nn::Conv2dOptions(head_in, 64, 1)));
+  deconv = register_module(
+      "deconv", nn::ConvTranspose2d(nn::ConvTranspose2dOptions(64, 2, 16).stride(8).padding(4)));
+}
+
+torch::Tensor DetectorModuleImpl::Head(const torch::Tensor& features) {
+  return deconv(torch::relu(fc(features)));
+}
+
+torch::Tensor DetectorModuleImpl::LstmCell(const torch::Tensor& features, torch::Tensor& h,
+                                           torch::Tensor& c) {
+  const torch::Tensor r = torch::relu(r3(torch::relu(r2(torch::relu(r1(h))))));
+  const auto g = gates(torch::cat({features, r}, 1)).chunk(4, 1);
+  const torch::Tensor i = torch::sigmoid(g[0]), f = torch::sigmoid(g[1]),
+                      o = torch::sigmoid(g[2]), u = torch::tanh(g[3]);
+  c = f * c + i * u;
+  h = o * torch::tanh(c);
+  return h;
+}
+
+torch::Tensor DetectorModuleImpl::ForwardClip(const torch::Tensor& clip) {
+  const auto b = clip.size(0), t = clip.size(1);
+  const torch::Tensor flat = clip.reshape({b * t, clip.size(2), clip.size(3), clip.size(4)});
+  const torch::Tensor features = tower(flat);
+  const auto fs_ = features.size(2);
+  const torch::Tensor seq = features.reshape({b, t, kTowerChannels, fs_, features.size(3)});
+  std::vector<torch::Tensor> logits;
+  logits.reserve(t);
+  if (config.arch == DetectorArch::kCnn) {
+    const torch::Tensor out = Head(features);
+    return out.reshape({b, t, 2, out.size(2), out.size(3)});
+  }
+  if (config.arch == DetectorArch::kLstm) {
+    torch::Tensor h = torch::zeros({b, kLstmChannels, fs_, features.size(3)});
+    torch::Tensor c = torch::zeros_like(h);
+    for (int64_t k = 0; k < t; ++k) logits.push_back(Head(LstmCell(seq.select(1, k), h, c)));
+  } else {
+    for (int64_t k = 0; k < t; ++k) {
+      std::vector<torch::Tensor> window;
+      for (int w = config.window - 1; w >= 0; --w)
+        window.push_back(seq.select(1, std::max<int64_t>(0, k - w)));
+      logits.push_back(Head(torch::relu(fuse(torch::cat(window, 1)))));
+    }
+  }
+  return torch::stack(logits, 1);
+}
+
+torch::Tensor DetectorModuleImpl::ForwardStep(const torch::Tensor& frame, State& state) {
+  const torch::Tensor features = tower(frame);
+  if (config.arch == DetectorArch::kCnn) return Head(features);
+  if (config.arch == DetectorArch::kLstm) {
+    if (!state.h.defined()) {
+      state.h = torch::zeros({frame.size(0), kLstmChannels, features.size(2), features.size(3)});
+      state.c = torch::zeros_like(state.h);
+    }
+    return Head(LstmCell(features, state.h, state.c));
+  }
+  if (state.window.empty())
+    for (int w = 0; w < config.window; ++w) state.window.push_back(features);
+  else {
+    state.window.push_back(features);
+    state.window.pop_front();
+  }
+  return Head(torch::relu(fuse(torch::cat(std::vector<torch::Tensor>(state.window.begin(),
+                                                                      state.window.end()),
+                                          1))));
+}
+
+torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size) {
+  torch::Tensor out = torch::empty({static_cast<int64_t>(images.size()), 3, size, size});
+  float* dst = out.data_ptr<float>();
+  const std::size_t plane = static_cast<std::size_t>(size) * size;
+  for (std::size_t n = 0; n < images.size(); ++n) {
+    const cv::Mat& m = *images[n];
+    DECANT_DEMAND(m.type() == CV_8UC3 && m.rows == size && m.cols == size);
+    float* base = dst + n * 3 * plane;
+    for (int y = 0; y < size; ++y) {
+      const cv::Vec3b* row = m.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < size; ++x)
+        for (int k = 0; k < 3; ++k)
+          base[k * plane + static_cast<std::size_t>(y) * size + x] =
+              (row[x][k] / 255.0f - 0.5f) / 0.25f;
+    }
+  }
+  return out;
+}
+
+DetectorNet::DetectorNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+DetectorNet::DetectorNet(const DetectorConfig& config, std::uint64_t seed) {
+  config.Validate();
+  torch::manual_seed(seed);
+  impl_ = std::make_unique<Impl>();
+  impl_->config = config;
+  impl_->module = DetectorModule(config);
+  impl_->module->eval();
+}
+
+DetectorNet::~DetectorNet() = default;
+DetectorNet::DetectorNet(DetectorNet&&) noexcept = default;
+DetectorNet& DetectorNet::operator=(DetectorNet&&) noexcept = default;
+
+DetectorNet DetectorNet::Load(const fs::path& dir) {
+  const fs::path meta = dir / "model.json";
+  const fs::path weights = dir / "weights.pt";
+  if (!fs::is_regular_file(meta))
+    throw InputError("model '" + dir.string() + "': no model.json (not a model directory)");
+  nlohmann::json j;
+  try {
+    std::ifstream in(meta);
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("'" + meta.string() + "': " + e.what());
+  }
+  if (!j.is_object() || j.value("kind", std::string()) != "detector")
+    throw InputError("'" + meta.string() + "': field 'kind' is not \"detector\"");
+  const int version = j.value("format_version", 0);
+  if (version != kModelFormatVersion)
+    throw InputError("'" + meta.string() + "': format_version " + std::to_string(version) +
+                     "; this Decant reads version " + std::to_string(kModelFormatVersion));
+  const DetectorConfig config = DetectorConfig::FromJson(j, "'" + meta.string() + "'");
+  auto impl = std::make_unique<Impl>();
+  impl->config = config;
+  impl->module = DetectorModule(config);
+  if (!fs::is_regular_file(weights))
+    throw InputError("model '" + dir.string() + "': no weights.pt");
+  try {
+    torch::load(impl->module, weights.string());
+  } catch (const c10::Error& e) {
+    std::string what = e.what_without_backtrace();
+    throw InputError("'" + weights.string() + "': weights do not fit a '" +
+                     ToString(config.arch) + "' detector of input " +
+                     std::to_string(config.input_size_px) + ": " + what.substr(0, 300));
+  }
+  impl->module->eval();
+  impl->info = std::move(j);
+  return DetectorNet(std::move(impl));
+}
+
+DetectorNet DetectorNet::Load(const fs::path& dir, DetectorArch expected) {
+  DetectorNet net = Load(dir);
+  if (net.config().arch != expected)
+    throw InputError("model '" + dir.string() + "': a '" + ToString(net.config().arch) +
+                     "' detector; expected '" + ToString(expected) + "'");
+  return net;
+}
+
+void DetectorNet::Save(const fs::path& dir, const nlohmann::json& info) const {
+  fs::create_directories(dir);
+  std::ostringstream bytes;
+  torch::save(impl_->module, bytes);
+  WriteAtomically(dir / "weights.pt", bytes.str());
+  nlohmann::json j = info.is_object() ? info : nlohmann::json::object();
+  const nlohmann::json config = impl_->config.ToJson();
+  for (const auto& [k, v] : config.items()) j[k] = v;
+  j["kind"] = "detector";
+  j["format_version"] = kModelFormatVersion;
+  j["normalisation"] = {{"channels", "bgr"}, {"scale", 1.0 / 255.0}, {"mean", 0.5}, {"std", 0.25}};
+  j["parameters"] = parameter_count();
+  j["weights_hash"] = WeightsHash();
+  WriteAtomically(dir / "model.json", j.dump(2) + "\n");
+  impl_->info = std::move(j);
+}
+
+const DetectorConfig& DetectorNet::config() const { return impl_->config; }
+const nlohmann::json& DetectorNet::info() const { return impl_->info; }
+
+cv::Mat DetectorNet::Step(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw InputError("detector input: expected an 8-bit BGR image");
+  const int s = impl_->config.input_size_px;
+  cv::Mat resized;
+  if (bgr.rows == s && bgr.cols == s)
+    resized = bgr;
+  else
+    cv::resize(bgr, resized, {s, s}, 0, 0, cv::INTER_AREA);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor logits = impl_->module->ForwardStep(ToInput({&resized}, s), impl_->state);
+  const torch::Tensor p = torch::softmax(logits, 1).select(1, 1).squeeze(0).contiguous();
+  cv::Mat out(s, s, CV_32FC1);
+  std::memcpy(out.data, p.data_ptr<float>(), sizeof(float) * s * s);
+  return out;
+}
+
+void DetectorNet::Reset() { impl_->state = {}; }
+
+std::int64_t DetectorNet::parameter_count() const {
+  std::int64_t n = 0;
+  for (const auto& p : impl_->module->parameters()) n += p.numel();
+  return n;
+}
+
+std::string DetectorNet::WeightsHash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& p : impl_->module->parameters()) {
+    const torch::Tensor c = p.detach().contiguous();
+    const auto* bytes = static_cast<const unsigned char*>(c.data_ptr());
+    for (std::size_t i = 0; i < static_cast<std::size_t>(c.numel()) * c.element_size(); ++i) {
+      h ^= bytes[i];
+      h *= 1099511628211ull;
+    }
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace decant::learning

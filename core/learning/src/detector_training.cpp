@@ -1,0 +1,362 @@
+#include "decant/learning/detector_training.h"
+
+#include <dlfcn.h>
+#include <link.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+
+#include "decant/base/error.h"
+#include "detector_module.h"
+
+namespace decant::learning {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void RangeCheck(const char* name, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi))
+    throw InputError(std::string("DetectorTrainOptions.") + name + " = " + std::to_string(v) +
+                     ": expected [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+}  // namespace
+
+std::string DetectorDataHash(const std::vector<DetectorSequence>& data) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const DetectorSequence& s : data) {
+    mix(s.id.data(), s.id.size());
+    for (std::size_t i = 0; i < s.bgr.size(); ++i) {
+      // Every 7th row keeps hashing cheap and still catches any other data.
+      for (int y = 0; y < s.bgr[i].rows; y += 7) mix(s.bgr[i].ptr(y), s.bgr[i].cols * 3);
+      for (int y = 0; y < s.label[i].rows; y += 7) mix(s.label[i].ptr(y), s.label[i].cols);
+    }
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+struct ClipRef {
+  int sequence = 0;
+  int start = 0;
+  cv::Rect crop;  // in input pixels; the whole input outside pre-training
+};
+
+class Sampler {
+ public:
+  Sampler(const std::vector<DetectorSequence>& data, int size) : data_(data), size_(size) {
+    for (int s = 0; s < static_cast<int>(data.size()); ++s)
+      for (int i = 0; i < static_cast<int>(data[s].label.size()); ++i)
+        if (cv::countNonZero(data[s].label[i]) > 0) liquid_.push_back({s, i});
+    for (int s = 0; s < static_cast<int>(data.size()); ++s) total_ += data[s].bgr.size();
+  }
+  bool has_liquid() const { return !liquid_.empty(); }
+
+  ClipRef Draw(std::mt19937_64& rng, int length, bool pretraining) const {
+    ClipRef r;
+    if (pretraining) {
+      // A crop of liquid: half the input, around a liquid pixel of a frame that has some.
+      const auto [s, i] = liquid_[Uniform(rng, liquid_.size())];
+      r.sequence = s;
+      const int n = static_cast<int>(data_[s].bgr.size());
+      r.start = std::clamp(i - length / 2, 0, std::max(0, n - length));
+      std::vector<cv::Point> points;
+      cv::findNonZero(data_[s].label[i], points);
+      const cv::Point p = points[Uniform(rng, points.size())];
+      const int half = size_ / 2;
+      const int jitter = static_cast<int>(Uniform(rng, half / 2 + 1)) - half / 4;
+      const int x = std::clamp(p.x - half / 2 + jitter, 0, size_ - half);
+      const int y = std::clamp(p.y - half / 2 - jitter, 0, size_ - half);
+      r.crop = {x, y, half, half};
+      return r;
+    }
+    std::size_t k = Uniform(rng, total_);
+    for (r.sequence = 0; k >= data_[r.sequence].bgr.size(); ++r.sequence)
+      k -= data_[r.sequence].bgr.size();
+    const int n = static_cast<int>(data_[r.sequence].bgr.size());
+    r.start = std::clamp(static_cast<int>(k) - length / 2, 0, std::max(0, n - length));
+    r.crop = {0, 0, size_, size_};
+    return r;
+  }
+
+ private:
+  static std::size_t Uniform(std::mt19937_64& rng, std::size_t n) {
+    // Not std::uniform_int_distribution: its draws differ between standard libraries.
+    return static_cast<std::size_t>(rng() % n);
+  }
+  const std::vector<DetectorSequence>& data_;
+  int size_;
+  std::size_t total_ = 0;
+  std::vector<std::pair<int, int>> liquid_;
+};
+
+// A batch of clips as input [B, T, 3, h, w] and targets [B, T, h, w].
+std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequence>& data,
+                                                  const std::vector<ClipRef>& clips, int length) {
+  const int h = clips[0].crop.height, w = clips[0].crop.width;
+  std::vector<cv::Mat> crops;
+  std::vector<const cv::Mat*> images;
+  torch::Tensor target = torch::zeros({static_cast<int64_t>(clips.size()), length, h, w},
+                                      torch::kLong);
+  auto acc = target.accessor<int64_t, 4>();
+  crops.reserve(clips.size() * length);
+  for (std::size_t b = 0; b < clips.size(); ++b) {
+    const DetectorSequence& s = data[clips[b].sequence];
+    const int n = static_cast<int>(s.bgr.size());
+    for (int t = 0; t < length; ++t) {
+      const int i = std::min(n - 1, clips[b].start + t);
+      crops.push_back(s.bgr[i](clips[b].crop).clone());
+      const cv::Mat label = s.label[i](clips[b].crop);
+      for (int y = 0; y < h; ++y) {
+        const unsigned char* row = label.ptr(y);
+        for (int x = 0; x < w; ++x) acc[b][t][y][x] = row[x] != 0 ? 1 : 0;
+      }
+    }
+  }
+  for (const cv::Mat& c : crops) images.push_back(&c);
+  DECANT_DEMAND(h == w);
+  torch::Tensor input = ToInput(images, h).reshape(
+      {static_cast<int64_t>(clips.size()), length, 3, h, w});
+  return {input, target};
+}
+
+nlohmann::json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("'" + path.string() + "': cannot read");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("'" + path.string() + "': " + e.what());
+  }
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw InputError("'" + tmp.string() + "': cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+void DetectorTrainOptions::Validate() const {
+  net.Validate();
+  RangeCheck("iterations", iterations, 1, 1e8);
+  RangeCheck("pretrain_fraction", pretrain_fraction, 0, 1);
+  RangeCheck("batch", batch, 1, 64);
+  RangeCheck("unroll", unroll, 1, 64);
+  RangeCheck("learning_rate", learning_rate, 1e-9, 0.999);
+  RangeCheck("liquid_weight", liquid_weight, 0.1, 100);
+  RangeCheck("checkpoint_every_s", checkpoint_every_s, 1e-9, 86400);
+  RangeCheck("threads", threads, 0, 256);
+}
+
+nlohmann::json DetectorTrainOptions::ToJson() const {
+  return {{"net", net.ToJson()},
+          {"iterations", iterations},
+          {"pretrain_fraction", pretrain_fraction},
+          {"batch", batch},
+          {"unroll", unroll},
+          {"learning_rate", learning_rate},
+          {"liquid_weight", liquid_weight},
+          {"seed", seed},
+          {"optimizer", "adam"}};
+}
+
+DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSequence>& data,
+                                  const DetectorTrainOptions& options, const fs::path& model_dir,
+                                  bool resume,
+                                  const std::function<void(const DetectorTrainProgress&)>& progress,
+                                  const std::atomic<bool>* cancel) {
+  options.Validate();
+  if (!(net.config().arch == options.net.arch &&
+        net.config().input_size_px == options.net.input_size_px &&
+        net.config().window == options.net.window))
+    throw InputError("training options: the network's configuration differs from options.net");
+  for (const DetectorSequence& s : data) {
+    if (s.bgr.size() != s.label.size() || s.bgr.empty())
+      throw InputError("training data '" + s.id + "': frames and labels differ in number or are none");
+    for (std::size_t i = 0; i < s.bgr.size(); ++i)
+      if (s.bgr[i].type() != CV_8UC3 || s.bgr[i].rows != options.net.input_size_px ||
+          s.bgr[i].cols != options.net.input_size_px || s.label[i].type() != CV_8UC1 ||
+          s.label[i].size() != s.bgr[i].size())
+        throw InputError("training data '" + s.id + "' frame " + std::to_string(i) +
+                         ": expected BGR8 and 8-bit labels of " +
+                         std::to_string(options.net.input_size_px) + " px square");
+  }
+  if (data.empty()) throw InputError("training data: no sequences");
+  const Sampler sampler(data, options.net.input_size_px);
+  if (!sampler.has_liquid())
+    throw InputError("training data: no frame has a liquid label (label the sequences first)");
+
+  SetThreads(options.threads);
+  DetectorNet::Impl& impl = net.impl();
+  impl.state = {};
+  DetectorModule& module = impl.module;
+  torch::optim::Adam optimizer(module->parameters(),
+                               torch::optim::AdamOptions(options.learning_rate));
+  std::mt19937_64 rng(options.seed);
+  DetectorTrainResult result;
+
+  const nlohmann::json options_json = options.ToJson();
+  const std::string data_hash = DetectorDataHash(data);
+  const fs::path ck_json = model_dir / "checkpoint.json";
+  const fs::path ck_weights = model_dir / "checkpoint.pt";
+  const fs::path ck_optimizer = model_dir / "checkpoint_optimizer.pt";
+  if (resume) {
+    if (!fs::is_regular_file(ck_json))
+      throw InputError("--resume: '" + ck_json.string() + "' does not exist (nothing to resume)");
+    const nlohmann::json ck = ReadJson(ck_json);
+    nlohmann::json saved = ck.value("options", nlohmann::json::object());
+    nlohmann::json now = options_json;
+    saved.erase("iterations");
+    now.erase("iterations");
+    if (saved != now)
+      throw InputError("--resume: '" + ck_json.string() + "' was made with other options: " +
+                       ck.value("options", nlohmann::json::object()).dump());
+    if (ck.value("data_hash", std::string()) != data_hash)
+      throw InputError("--resume: '" + ck_json.string() +
+                       "' was made on other data (its data hash differs)");
+    try {
+      torch::load(module, ck_weights.string());
+      torch::load(optimizer, ck_optimizer.string());
+    } catch (const c10::Error& e) {
+      throw InputError("--resume: checkpoint in '" + model_dir.string() +
+                       "' cannot be read: " + std::string(e.what_without_backtrace()).substr(0, 300));
+    }
+    std::istringstream(ck.at("rng").get<std::string>()) >> rng;
+    result.iterations = ck.at("iteration").get<int>();
+    result.seconds = ck.at("seconds").get<double>();
+    result.loss = ck.at("loss").get<std::vector<double>>();
+    result.resumed = true;
+    result.resumed_from = result.iterations;
+  }
+
+  fs::create_directories(model_dir);
+  auto checkpoint = [&] {
+    std::ostringstream rng_state;
+    rng_state << rng;
+    torch::save(module, ck_weights.string());
+    torch::save(optimizer, ck_optimizer.string());
+    const nlohmann::json ck = {{"iteration", result.iterations},
+                               {"seconds", result.seconds},
+                               {"rng", rng_state.str()},
+                               {"options", options_json},
+                               {"data_hash", data_hash},
+                               {"loss", result.loss}};
+    WriteText(ck_json, ck.dump() + "\n");
+  };
+
+  const bool recurrent = options.net.arch != DetectorArch::kCnn;
+  const int length = recurrent ? options.unroll : 1;
+  const int pretrain_iterations =
+      static_cast<int>(std::lround(options.pretrain_fraction * options.iterations));
+  const torch::Tensor class_weight = torch::tensor({1.0f, static_cast<float>(options.liquid_weight)});
+  module->train();
+  auto last_checkpoint = Clock::now();
+  const auto run_start = Clock::now();
+  const int first = result.iterations;
+  while (result.iterations < options.iterations) {
+    if (cancel && cancel->load()) {
+      result.cancelled = true;
+      break;
+    }
+    const auto t0 = Clock::now();
+    const bool pretraining = result.iterations < pretrain_iterations;
+    // The single-frame CNN sees frames, so a batch of them costs what one clip does.
+    const int batch = recurrent ? options.batch : options.batch * options.unroll;
+    std::vector<ClipRef> clips;
+    for (int b = 0; b < batch; ++b) clips.push_back(sampler.Draw(rng, length, pretraining));
+    auto [input, target] = MakeBatch(data, clips, length);
+    optimizer.zero_grad();
+    const torch::Tensor logits = module->ForwardClip(input);  // [B, T, 2, h, w]
+    const torch::Tensor flat =
+        logits.reshape({-1, 2, logits.size(3), logits.size(4)});
+    const torch::Tensor loss = torch::nn::functional::cross_entropy(
+        flat, target.reshape({-1, target.size(2), target.size(3)}),
+        torch::nn::functional::CrossEntropyFuncOptions().weight(class_weight));
+    loss.backward();
+    optimizer.step();
+    result.loss.push_back(loss.item<double>());
+    ++result.iterations;
+    result.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+
+    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+        options.checkpoint_every_s) {
+      checkpoint();
+      last_checkpoint = Clock::now();
+    }
+    if (progress) {
+      DetectorTrainProgress p;
+      p.iteration = result.iterations;
+      p.iterations = options.iterations;
+      const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
+      for (int k = 0; k < n; ++k) p.loss += result.loss[result.loss.size() - 1 - k] / n;
+      const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
+      p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
+      p.eta_s = (options.iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
+      p.pretraining = pretraining;
+      progress(p);
+    }
+  }
+  checkpoint();
+  module->eval();
+  impl.state = {};
+  result.seconds_per_iteration =
+      result.iterations > 0 ? result.seconds / result.iterations : 0.0;
+  return result;
+}
+
+BlasReport CheckBlas() {
+  BlasReport r;
+  // Make sure libblas.so.3 is loaded (libtorch loads it on the first matrix product anyway).
+  torch::NoGradGuard no_grad;
+  const torch::Tensor a = torch::ones({512, 12800}), b = torch::ones({12800, 256});
+  (void)torch::mm(a.narrow(0, 0, 8), b.narrow(1, 0, 8));
+  const auto t0 = Clock::now();
+  const torch::Tensor c = torch::mm(a, b);
+  r.matmul_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  DECANT_DEMAND(c.numel() == 512 * 256);
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("libblas") != std::string::npos ||
+            name.find("libopenblas") != std::string::npos ||
+            name.find("libmkl") != std::string::npos || name.find("libblis") != std::string::npos) {
+          std::error_code ec;
+          const fs::path real = fs::canonical(name, ec);
+          auto* out = static_cast<std::string*>(data);
+          if (out->empty() || name.find("libblas") != std::string::npos)
+            *out = ec ? name : real.string();
+        }
+        return 0;
+      },
+      &r.library);
+  r.optimised = r.library.find("openblas") != std::string::npos ||
+                r.library.find("blis") != std::string::npos ||
+                r.library.find("mkl") != std::string::npos;
+  return r;
+}
+
+}  // namespace decant::learning

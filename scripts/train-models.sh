@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Makes the shipped models in resources/models/ from scratch: records a simulated training set
+# (the paper's mix of containers and volumes), labels it with the thermal labeller, and trains the
+# colour detectors on those labels (never on the simulator's truth). Resumable: a model whose
+# checkpoint exists is continued (--resume), a recorded sequence is not recorded again.
+#
+#   scripts/train-models.sh                 # everything, with the figures in the README
+#   ARCHS="lstm" ITERATIONS=200 scripts/train-models.sh   # a quicker, weaker model
+#
+# Build first (scripts/run-main.sh or cmake --build --preset release).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+CLI=${CLI:-build/bin/decant-cli}
+DATA=${DATA:-build/train/detector-data}
+WORK=${WORK:-build/train/models}
+SEQUENCES=${SEQUENCES:-12}
+SECONDS_PER_POUR=${SECONDS_PER_POUR:-15}
+SEED=${SEED:-101}
+ARCHS=${ARCHS:-"lstm cnn mf"}
+ITERATIONS=${ITERATIONS:-1500}
+INPUT=${INPUT:-96}
+BATCH=${BATCH:-4}
+UNROLL=${UNROLL:-8}
+THREADS=${THREADS:-2}
+
+if [ ! -f "$DATA/dataset.json" ]; then
+  "$CLI" sim dataset --sequences "$SEQUENCES" --seed "$SEED" --seconds "$SECONDS_PER_POUR" \
+    --out "$DATA" --overwrite
+fi
+for seq in "$DATA"/seq_*; do
+  if [ ! -f "$seq/labels/labels.json" ]; then
+    "$CLI" label "$seq" --json > /dev/null
+  fi
+done
+
+for arch in $ARCHS; do
+  out="$WORK/detector-$arch"
+  resume=()
+  if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+  if [ ! -f "$out/model.json" ]; then
+    "$CLI" train detector "$DATA" --arch "$arch" --out "$out" --iterations "$ITERATIONS" \
+      --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$SEED" \
+      --threads "$THREADS" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
+      > "$WORK/detector-$arch.json"
+  fi
+  mkdir -p resources/models/detector-$arch
+  cp "$out/model.json" "$out/weights.pt" resources/models/detector-$arch/
+done
+"$CLI" models
