@@ -18,8 +18,12 @@ SEQUENCES=${SEQUENCES:-12}
 SECONDS_PER_POUR=${SECONDS_PER_POUR:-15}
 SEED=${SEED:-101}
 ARCHS=${ARCHS:-"lstm cnn mf"}
-ITERATIONS=${ITERATIONS:-1500}
-INPUT=${INPUT:-96}
+# Iterations per architecture (the LSTM-CNN, the shipped default, gets the most); ITERATIONS
+# overrides them all.
+ITERATIONS_lstm=${ITERATIONS:-2500}
+ITERATIONS_cnn=${ITERATIONS:-1200}
+ITERATIONS_mf=${ITERATIONS:-1200}
+INPUT=${INPUT:-128}
 BATCH=${BATCH:-4}
 UNROLL=${UNROLL:-8}
 THREADS=${THREADS:-2}
@@ -38,13 +42,14 @@ for arch in $ARCHS; do
   out="$WORK/detector-$arch"
   resume=()
   if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+  iterations_var="ITERATIONS_$arch"
   if [ ! -f "$out/model.json" ]; then
-    "$CLI" train detector "$DATA" --arch "$arch" --out "$out" --iterations "$ITERATIONS" \
+    "$CLI" train detector "$DATA" --arch "$arch" --out "$out" --iterations "${!iterations_var}" \
       --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$SEED" \
       --threads "$THREADS" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
       > "$WORK/detector-$arch.json"
   fi
-  mkdir -p resources/models/detector-$arch
-  cp "$out/model.json" "$out/weights.pt" resources/models/detector-$arch/
+  mkdir -p "resources/models/detector-$arch"
+  cp "$out/model.json" "$out/weights.pt" "resources/models/detector-$arch/"
 done
 "$CLI" models

@@ -11,6 +11,7 @@ add_library(decant_ui STATIC
   conversions.cpp
   models/fill_curve.cpp
   models/volume_series.cpp
+  models/detector_models.cpp
   widgets/fill_curve_chart.cpp
   panels/containers_panel.cpp
   panels/sequence_panel.cpp
@@ -31,7 +32,7 @@ target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
   PUBLIC Qt6::Widgets Qt6::Charts Qt6::OpenGLWidgets decant::geometry decant::dataset decant::engine opencv_core
-  PRIVATE decant::sim decant::eval
+  PRIVATE decant::sim decant::eval decant::learning
   PRIVATE decant::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d
   decant::options)
 target_link_libraries(decant_ui PRIVATE ${VTK_LIBRARIES})

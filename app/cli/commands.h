@@ -1,6 +1,13 @@
 // The subcommands of decant-cli, each registered on the top-level app.
 #pragma once
 
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
 #include <CLI/CLI.hpp>
 
 namespace decant::cli {
@@ -16,5 +23,12 @@ void AddEstimationCommands(CLI::App& app);
 // pour, bench pours, bench latency
 void AddPourCommand(CLI::App& app);
 void AddLearningCommands(CLI::App& app);
+
+// `evaluate --detectors`: the paper's precision-recall curves (Figure 5b) of each detector (a
+// shipped model's name or a model directory) and of the thermal labels, over `sequences`,
+// against the labels and (simulated) the true masks; writes pr.png and pr.json into `out`.
+nlohmann::json EvaluateDetectors(const std::vector<std::filesystem::path>& sequences,
+                                 const std::vector<std::string>& detectors,
+                                 const std::filesystem::path& out);
 
 }  // namespace decant::cli

@@ -123,19 +123,27 @@ void AddEvaluate(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "evaluate", "Ground truth and estimators over a dataset: tables and plots");
   struct Args {
-    std::string dataset, out, methods = "model-based-thermal";
+    std::string dataset, out, methods = "model-based-thermal", detectors;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("DATASET", a->dataset, "A folder of sequences (as `sim dataset` writes)")
       ->required();
-  cmd->add_option("--methods", a->methods, "Comma-separated estimators")->capture_default_str();
+  cmd->add_option("--methods", a->methods, "Comma-separated estimators, or none")
+      ->capture_default_str();
+  cmd->add_option("--detectors", a->detectors,
+                  "Comma-separated colour detectors (shipped names or model directories): "
+                  "precision-recall curves, pr.png and pr.json");
   cmd->add_option("--out", a->out, "Folder for the table and the plots")->required();
   Bind(cmd, [a]() {
-    std::vector<std::string> methods;
-    std::stringstream ms(a->methods);
-    for (std::string m; std::getline(ms, m, ',');) {
-      if (!m.empty()) methods.push_back(m);
-    }
+    auto split = [](const std::string& list) {
+      std::vector<std::string> items;
+      std::stringstream ss(list);
+      for (std::string m; std::getline(ss, m, ',');)
+        if (!m.empty() && m != "none") items.push_back(m);
+      return items;
+    };
+    const std::vector<std::string> methods = split(a->methods);
+    const std::vector<std::string> detectors = split(a->detectors);
     if (!fs::is_directory(a->dataset))
       throw InputError("dataset '" + a->dataset + "': not a directory");
     std::vector<fs::path> sequences;
@@ -146,6 +154,14 @@ void AddEvaluate(CLI::App& app) {
     if (sequences.empty())
       throw InputError("dataset '" + a->dataset + "': no sequences (folders with meta.json)");
     fs::create_directories(a->out);
+    nlohmann::json detectors_json = nlohmann::json(nullptr);
+    if (!detectors.empty()) detectors_json = EvaluateDetectors(sequences, detectors, a->out);
+    if (methods.empty()) {
+      Output out;
+      out.json = {{"detectors", detectors_json}, {"out", a->out}};
+      dataset::WriteFileAtomically(fs::path(a->out) / "evaluation.json", out.json.dump(2) + "\n");
+      return out;
+    }
     struct Acc {
       double sq = 0, abs = 0, sq_truth = 0;
       int n = 0, n_truth = 0, sequences = 0;
@@ -264,6 +280,7 @@ void AddEvaluate(CLI::App& app) {
     }
     Output out;
     out.json = {{"methods", methods_json},
+                {"detectors", detectors_json},
                 {"groundtruth", gt_json},
                 {"sequences", per_sequence},
                 {"out", a->out}};

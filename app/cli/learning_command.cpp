@@ -17,6 +17,7 @@
 #include "decant/base/resources.h"
 #include "decant/base/version.h"
 #include "decant/dataset/catalog.h"
+#include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
 #include "decant/learning/detector_training.h"
 #include "decant/learning/network_detector.h"
@@ -289,6 +290,76 @@ void AddModels(CLI::App& app) {
 }
 
 }  // namespace
+
+nlohmann::json EvaluateDetectors(const std::vector<fs::path>& sequences,
+                                 const std::vector<std::string>& detectors, const fs::path& out) {
+  learning::SetThreads(0);
+  struct Curves {
+    eval::PrecisionRecall vs_thermal, vs_truth;
+    double ms = 0.0;
+    int frames = 0;
+  };
+  std::vector<std::string> names;
+  std::vector<learning::DetectorNet> nets;
+  for (const std::string& d : detectors) {
+    const fs::path dir = learning::ResolveModel(d, ModelsDir());
+    nets.push_back(learning::DetectorNet::Load(dir));
+    names.push_back(dir.filename().string());
+  }
+  std::vector<Curves> curves(nets.size());
+  eval::PrecisionRecall thermal;
+  bool simulated = false;
+  ProgressBar bar("detectors");
+  int done = 0;
+  for (const fs::path& seq : sequences) {
+    const eval::SequenceContext context = Open(seq);
+    if (!context.has_labels())
+      throw InputError("sequence '" + seq.string() + "': no labels (run `decant-cli label` first)");
+    for (std::size_t k = 0; k < nets.size(); ++k) {
+      const eval::DetectionStats st = eval::RunDetector(context, nets[k], names[k], false);
+      curves[k].vs_thermal.Merge(st.vs_thermal);
+      curves[k].vs_truth.Merge(st.vs_truth);
+      curves[k].ms += st.ms_per_frame * st.frames;
+      curves[k].frames += st.frames;
+    }
+    if (context.reader().has_truth()) {
+      simulated = true;
+      thermal.Merge(eval::ThermalAgainstTruth(context));
+    }
+    bar.Update(++done, static_cast<int>(sequences.size()));
+  }
+  bar.Finish();
+  auto curve_json = [](const eval::PrecisionRecall& pr) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& p : pr.Curve()) points.push_back({p.threshold, p.precision, p.recall});
+    return nlohmann::json{{"ap", OptionalJson(pr.AveragePrecision())},
+                          {"iou_at_0.5", pr.positives() > 0 ? nlohmann::json(pr.IoU(0.5))
+                                                            : nlohmann::json(nullptr)},
+                          {"curve_threshold_precision_recall", points}};
+  };
+  nlohmann::json j = nlohmann::json::object();
+  std::vector<std::pair<std::string, const eval::PrecisionRecall*>> vs_thermal, vs_truth;
+  for (std::size_t k = 0; k < nets.size(); ++k) {
+    j[names[k]] = {{"vs_thermal", curve_json(curves[k].vs_thermal)},
+                   {"vs_truth", simulated ? curve_json(curves[k].vs_truth) : nlohmann::json(nullptr)},
+                   {"ms_per_frame", curves[k].frames ? curves[k].ms / curves[k].frames : 0.0},
+                   {"frames", curves[k].frames}};
+    vs_thermal.emplace_back(names[k], &curves[k].vs_thermal);
+    vs_truth.emplace_back(names[k], &curves[k].vs_truth);
+  }
+  if (simulated) {
+    j["thermal"] = {{"vs_truth", curve_json(thermal)}};
+    vs_truth.emplace_back("thermal labels", &thermal);
+  }
+  eval::WritePrecisionRecallPlot(out / "pr.png",
+                                 simulated ? "against the true masks" : "against the thermal labels",
+                                 simulated ? vs_truth : vs_thermal);
+  if (simulated)
+    eval::WritePrecisionRecallPlot(out / "pr_vs_thermal.png", "against the thermal labels",
+                                   vs_thermal);
+  dataset::WriteFileAtomically(out / "pr.json", j.dump(2) + "\n");
+  return j;
+}
 
 void AddLearningCommands(CLI::App& app) {
   CLI::App* train = app.add_subcommand("train", "Train a network");

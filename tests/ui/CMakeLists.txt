@@ -16,7 +16,7 @@ decant_gui_test(pour_panel_test pour_panel_test.cpp)
 decant_gui_test(labels_panel_test labels_panel_test.cpp)
 target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs opencv_imgproc)
 decant_gui_test(labels_tools_test labels_tools_test.cpp)
-target_link_libraries(labels_tools_test PRIVATE decant_test_fixtures decant::eval opencv_imgcodecs)
+target_link_libraries(labels_tools_test PRIVATE decant_test_fixtures decant::eval decant::learning opencv_imgcodecs)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
 if(DECANT_WITH_ROS)
   # Pouring on Baxter over ROS1 from the Pour tab, against decant-sim-node.

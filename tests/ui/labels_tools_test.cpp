@@ -16,7 +16,9 @@
 
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
+#include "decant/learning/network_detector.h"
 #include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
@@ -148,6 +150,49 @@ class LabelsToolsTest : public QObject {
     QVERIFY(text.find("offset 6") != std::string::npos);
     // Leave the sequence as it was for the other tests.
     fs::remove_all(seq_ / "labels_edited");
+  }
+
+  void proposeFromDetectorIsOneUndoStepAndReviewFindsDisagreement() {
+    // A small, untrained single-frame CNN: what it proposes is whatever it says, exactly.
+    const fs::path model = tmp_ / "tiny-cnn";
+    learning::DetectorConfig config;
+    config.arch = learning::DetectorArch::kCnn;
+    config.input_size_px = 32;
+    learning::DetectorNet(config, 7).Save(model, {});
+    ui::LabelsPanel panel;
+    QVERIFY(panel.Open(Seq()));
+    const int first = liquid_frame_ - 2;
+    panel.ShowFrame(first);
+    panel.rangeEnd()->setValue(liquid_frame_);
+    const cv::Mat before = panel.WorkingLabel(liquid_frame_).clone();
+    const int steps = panel.undoStack()->index();
+    QVERIFY2(panel.ProposeFromDetector(QString::fromStdString(model.string())),
+             qPrintable(panel.status()->text()));
+    QCOMPARE(panel.undoStack()->index(), steps + 1);
+    eval::SequenceContext context(seq_, decant::testing::BuiltinContainer("tan_mug"));
+    learning::DetectorNet net = learning::DetectorNet::Load(model);
+    const cv::Rect roi = eval::SequenceRoi(context);
+    for (int f = first; f <= liquid_frame_; ++f) {
+      const cv::Mat expected =
+          learning::DetectInRoi(net, context.reader().ReadFrame(f, dataset::kRgb).rgb, roi) >= 0.5f;
+      QVERIFY2(Same(panel.WorkingLabel(f), expected), qPrintable(QString::number(f)));
+    }
+    panel.undoStack()->undo();
+    QVERIFY(Same(panel.WorkingLabel(liquid_frame_), before));
+    QVERIFY(!panel.ProposeFromDetector(QString::fromStdString((tmp_ / "none").string())));
+    QVERIFY(panel.status()->text().contains(QStringLiteral("no model.json")));
+
+    // Saved detections that disagree with the thermal label send Review there.
+    const fs::path detections = seq_ / "detections" / "tiny-cnn";
+    fs::create_directories(detections);
+    cv::imwrite((detections / dataset::FrameFileName(5)).string(),
+                cv::Mat(480, 640, CV_8UC1, cv::Scalar(255)));
+    ui::LabelsPanel again;
+    QVERIFY(again.Open(Seq()));
+    const auto review = again.ReviewFrames();
+    QVERIFY(review.count(5));
+    QVERIFY(review.at(5).contains(QStringLiteral("disagree")));
+    fs::remove_all(seq_ / "detections");
   }
 
   void anchorsMoveTheGroundTruth() {

@@ -6,11 +6,13 @@
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
+#include <QFileInfo>
 #include <QtTest>
 #include <filesystem>
 
 #include "decant/geometry/container.h"
 #include "support/test_support.h"
+#include "ui/models/detector_models.h"
 #include "ui/panels/pour_panel.h"
 #include "ui/widgets/colour_bar.h"
 #include "ui/widgets/image_view.h"
@@ -125,6 +127,15 @@ class PourPanelTest : public QObject {
     QCOMPARE(panel.targetSlider()->value(), 200);
     // Only the simulator is driven from here; the ROS choice is shown, disabled, with the way.
     QCOMPARE(panel.backendChooser()->currentData().toString(), QStringLiteral("sim"));
+    // The detector: the thermal threshold by default, or any shipped colour network.
+    QComboBox* detector = panel.detectorChooser();
+    QCOMPARE(detector->count(), 1 + static_cast<int>(ui::ShippedDetectors().size()));
+    QCOMPARE(detector->currentData().toStringList().value(0), QStringLiteral("thermal"));
+    for (int i = 1; i < detector->count(); ++i) {
+      const QStringList choice = detector->itemData(i).toStringList();
+      QVERIFY(QStringList({"lstm", "cnn", "mf"}).contains(choice.value(0)));
+      QVERIFY(QFileInfo::exists(choice.value(1) + QStringLiteral("/model.json")));
+    }
   }
 
   void refusesATargetAboveTheSource() {

@@ -21,6 +21,8 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
@@ -28,9 +30,12 @@
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
+#include "decant/learning/network_detector.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
+#include "ui/models/detector_models.h"
 #include "ui/models/volume_series.h"
 #include "ui/widgets/image_view.h"
 #include "ui/widgets/label_canvas.h"
@@ -121,6 +126,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
       anchor_ml_(new QDoubleSpinBox(this)),
       play_(new QPushButton(tr("Play"), this)),
       speed_(new QComboBox(this)),
+      detector_(new QComboBox(this)),
       timer_(new QTimer(this)),
       status_(new QLabel(this)),
       readout_(new QLabel(this)),
@@ -186,6 +192,13 @@ LabelsPanel::LabelsPanel(QWidget* parent)
       tr("Next frame to review (N): edited, no thermal label, the label's area jumps, or ground "
          "truth and estimate differ by more than %1 ml")
           .arg(kDisagreeMl));
+  auto* propose = new QPushButton(tr("Propose from detector"), this);
+  propose->setToolTip(
+      tr("Labels from a colour network over the frames from here to \"to frame\" (one undo "
+         "step)"));
+  for (const DetectorModel& m : ShippedDetectors()) detector_->addItem(m.label, m.dir);
+  detector_->setToolTip(tr("The colour detector that proposes labels"));
+  propose->setEnabled(detector_->count() > 0);
   auto* set_anchor = new QPushButton(tr("Set anchor"), this);
   set_anchor->setToolTip(tr("A scale reading at this frame, for the ground truth"));
   auto* remove_anchor = new QPushButton(tr("Remove anchor"), this);
@@ -202,7 +215,8 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   for (QWidget* w : {undo_button, redo_button, save, export_button})
     edit_bar->addWidget(w);
   auto* frames_bar = new QHBoxLayout;
-  for (QWidget* w : std::initializer_list<QWidget*>{copy, carry, rethreshold, offset_, range_end_})
+  for (QWidget* w : std::initializer_list<QWidget*>{copy, carry, rethreshold, offset_, range_end_,
+                                                   propose, detector_})
     frames_bar->addWidget(w);
   frames_bar->addStretch(1);
   auto* transport = new QHBoxLayout;
@@ -286,6 +300,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   connect(copy, &QPushButton::clicked, this, &LabelsPanel::CopyPrevious);
   connect(carry, &QPushButton::clicked, this, &LabelsPanel::CarryForward);
   connect(rethreshold, &QPushButton::clicked, this, &LabelsPanel::Rethreshold);
+  connect(propose, &QPushButton::clicked, this, [this] { ProposeFromDetector(); });
   connect(set_anchor, &QPushButton::clicked, this, &LabelsPanel::SetAnchor);
   connect(remove_anchor, &QPushButton::clicked, this, &LabelsPanel::RemoveAnchor);
   connect(rerun, &QPushButton::clicked, this, &LabelsPanel::RerunGroundTruth);
@@ -576,6 +591,48 @@ bool LabelsPanel::Rethreshold() {
   return true;
 }
 
+bool LabelsPanel::ProposeFromDetector(const QString& model_dir) {
+  if (!reader_ || frame_ < 0) return false;
+  const QString dir = !model_dir.isEmpty() ? model_dir : detector_->currentData().toString();
+  if (dir.isEmpty()) {
+    status_->setText(tr("Propose: no colour detector (see resources/models)"));
+    return false;
+  }
+  const int first = frame_, last = std::max(frame_, range_end_->value());
+  QProgressDialog progress(tr("Proposing labels from the colour detector..."), tr("Cancel"), 0,
+                           last - first + 1, this);
+  progress.setWindowModality(Qt::WindowModal);
+  progress.setMinimumDuration(500);
+  std::map<int, cv::Mat> before, after;
+  QString name;
+  try {
+    learning::DetectorNet net = learning::DetectorNet::Load(dir.toStdString());
+    name = ToQString(std::filesystem::path(dir.toStdString()).filename().string());
+    const cv::Rect roi = eval::SequenceRoi(*Context());
+    // The recurrent state starts at the range's first frame, as it does at a sequence's start.
+    for (int f = first; f <= last; ++f) {
+      progress.setValue(f - first);
+      QApplication::processEvents();
+      if (progress.wasCanceled()) return false;
+      const cv::Mat p =
+          learning::DetectInRoi(net, reader_->ReadFrame(f, dataset::kRgb).rgb, roi);
+      cv::Mat mask = p >= 0.5f;
+      before[f] = WorkingLabel(f).clone();
+      if (before[f].empty()) before[f] = cv::Mat::zeros(mask.size(), CV_8UC1);
+      after[f] = mask;
+      ++strokes_[f];
+      what_[f] = tr("proposed by the colour detector %1 (P >= 0.5)").arg(name);
+    }
+  } catch (const std::exception& e) {
+    status_->setText(tr("Propose: %1").arg(ToQString(e.what())));
+    return false;
+  }
+  progress.setValue(last - first + 1);
+  undo_->push(new FramesCommand(this, std::move(before), std::move(after),
+                                tr("propose frames %1-%2 from %3").arg(first).arg(last).arg(name)));
+  return true;
+}
+
 void LabelsPanel::SetAnchor() {
   if (!reader_ || frame_ < 0) return;
   auto after = anchors_;
@@ -717,6 +774,32 @@ std::map<int, QString> LabelsPanel::ReviewFrames() {
           review_static_[f] = tr("label area jumps by %1 px").arg(jump);
       }
       previous_area = area;
+    }
+    // Where a colour detector's saved detections (decant-cli detect) and the thermal label
+    // disagree most: more than half of their union, and at least 150 px.
+    const std::filesystem::path detections = reader_->dir() / "detections";
+    if (std::filesystem::is_directory(detections)) {
+      for (const auto& model : std::filesystem::directory_iterator(detections)) {
+        if (!model.is_directory()) continue;
+        for (int f = 0; f < reader_->frame_count(); ++f) {
+          const auto png = model.path() / dataset::FrameFileName(f);
+          if (review_static_.count(f) || !std::filesystem::exists(png)) continue;
+          const cv::Mat p = cv::imread(png.string(), cv::IMREAD_GRAYSCALE);
+          cv::Mat original;
+          try {
+            original = layer_->Original(f);
+          } catch (const InputError&) {
+          }
+          if (p.empty() || original.empty() || p.size() != original.size()) continue;
+          const cv::Mat detected = p >= 128, thermal = original > 0;
+          const int differ = cv::countNonZero(detected != thermal);
+          const int either = cv::countNonZero(detected | thermal);
+          if (differ >= 150 && differ > either / 2)
+            review_static_[f] = tr("%1 and the thermal label disagree on %2 px")
+                                    .arg(ToQString(model.path().filename().string()))
+                                    .arg(differ);
+        }
+      }
     }
     if (!series_->groundtruth_ml.empty()) {
       for (const auto& [method, values] : series_->estimates_ml) {

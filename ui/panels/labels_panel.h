@@ -72,6 +72,7 @@ class LabelsPanel : public QWidget {
   QDoubleSpinBox* thresholdOffset() const { return offset_; }
   QDoubleSpinBox* anchorMl() const { return anchor_ml_; }
   QComboBox* speed() const { return speed_; }
+  QComboBox* detectorChoice() const { return detector_; }
   bool playing() const;
   bool hasUnsavedChanges() const { return !dirty_.empty() || anchors_dirty_; }
   // The label being edited for the current frame.
@@ -92,6 +93,10 @@ class LabelsPanel : public QWidget {
   // Relabels the frames from the cursor to rangeEnd() from the thermal camera, with the
   // threshold moved by thresholdOffset() degrees; false (reason in the status) if it cannot.
   bool Rethreshold();
+  // Proposes labels from the chosen colour detector (detectorChoice()) over the frames from the
+  // cursor to rangeEnd(), P(liquid) >= 0.5, as one undo step; false (reason in the status) if it
+  // cannot. `model_dir` (optional) overrides the chooser.
+  bool ProposeFromDetector(const QString& model_dir = QString());
   // Adds (or changes) the scale anchor at the cursor to anchorMl(); removes it.
   void SetAnchor();
   void RemoveAnchor();
@@ -148,6 +153,7 @@ class LabelsPanel : public QWidget {
   QDoubleSpinBox* anchor_ml_;
   QPushButton* play_;
   QComboBox* speed_;
+  QComboBox* detector_;
   QTimer* timer_;
   QLabel* status_;
   QLabel* readout_;

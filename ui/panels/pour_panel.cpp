@@ -5,16 +5,12 @@
 #include <QChartView>
 #include <QComboBox>
 #include <QDateTime>
-#include <QDir>
 #include <QDoubleSpinBox>
-#include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QHBoxLayout>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QLabel>
 #include <QLineEdit>
 #include <QLineSeries>
@@ -28,9 +24,9 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "decant/base/resources.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
+#include "ui/models/detector_models.h"
 #include "ui/widgets/colour_bar.h"
 #include "ui/widgets/image_view.h"
 #include "ui/workers/pour_worker.h"
@@ -38,33 +34,6 @@
 namespace decant::ui {
 namespace {
 
-struct DetectorModel {
-  QString label, arch, dir;
-};
-
-// The colour detectors shipped in resources/models (model.json of kind "detector").
-std::vector<DetectorModel> ShippedDetectors() {
-  std::vector<DetectorModel> out;
-  QDir root;
-  try {
-    root = QDir(QString::fromStdString((FindResourceDir() / "models").string()));
-  } catch (const std::exception&) {
-    return out;
-  }
-  for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
-    QFile file(root.filePath(name + QStringLiteral("/model.json")));
-    if (!file.open(QIODevice::ReadOnly)) continue;
-    const QJsonObject j = QJsonDocument::fromJson(file.readAll()).object();
-    if (j.value(QStringLiteral("kind")).toString() != QStringLiteral("detector")) continue;
-    const QString arch = j.value(QStringLiteral("arch")).toString();
-    const QString what = arch == QStringLiteral("lstm")  ? QStringLiteral("LSTM-CNN")
-                         : arch == QStringLiteral("mf") ? QStringLiteral("multi-frame CNN")
-                                                        : QStringLiteral("single-frame CNN");
-    out.push_back({QStringLiteral("%1 (%2, colour only)").arg(what, name), arch,
-                   root.filePath(name)});
-  }
-  return out;
-}
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -455,7 +424,9 @@ PourSettings PourPanel::Request() const {
                      QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd_hhmmss")),
                  calibration_,
                  backend_->currentData().toString(),
-                 rig_file_->text().trimmed()};
+                 rig_file_->text().trimmed(),
+                 QStringLiteral("thermal"),
+                 QString()};
   const QStringList detector = detector_->currentData().toStringList();
   if (detector.size() == 2) {
     r.detector = detector[0];

@@ -61,6 +61,8 @@ class PourPanel : public QWidget {
   QPushButton* pourButton() const { return start_; }
   QComboBox* presets() const { return presets_; }
   QComboBox* backendChooser() const { return backend_; }
+  // The thermal threshold first, then every shipped colour network (resources/models).
+  QComboBox* detectorChooser() const { return detector_; }
   // What the pour still needs ("robot: ...; container: ..."), or empty when it may start.
   QString missing() const;
   bool ready() const;

@@ -158,6 +158,9 @@ void EngineOptions::Validate() const {
                        "': needs a model directory (detector_model)");
     if (!fs::exists(detector_model / "model.json"))
       throw InputError("detector_model '" + detector_model.string() + "': no model.json there");
+    // Refused here, before a pour starts, rather than on the loop's thread: another architecture
+    // than the one chosen, another format, weights that do not fit.
+    (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
   }
   roi.Validate();
   if (observer != "model-based")

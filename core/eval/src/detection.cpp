@@ -79,6 +79,13 @@ long long PrecisionRecall::positives() const {
   return p;
 }
 
+void PrecisionRecall::Merge(const PrecisionRecall& other) {
+  for (int level = 0; level < 256; ++level) {
+    pos_[level] += other.pos_[level];
+    neg_[level] += other.neg_[level];
+  }
+}
+
 std::vector<PrecisionRecall::Point> PrecisionRecall::Curve() const {
   std::vector<Point> curve;
   const long long total = positives();

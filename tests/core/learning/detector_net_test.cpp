@@ -255,7 +255,7 @@ TEST(DetectionRoi, HoldsTheContainerAndTheStreamAboveItInsideTheImage) {
   const cv::Rect roi = DetectionRoi(regions);
   EXPECT_EQ(roi.width, roi.height);
   EXPECT_EQ(roi & cv::Rect(300, 300, 80, 100), cv::Rect(300, 300, 80, 100));
-  EXPECT_LE(roi.y, 300 - 100) << "a box height above the rim for the stream";
+  EXPECT_LE(roi.y, 300 - 40) << "0.4 box heights above the rim for the stream";
   EXPECT_EQ(roi & cv::Rect(0, 0, 640, 480), roi);
   // Near the edge it slides back in and keeps its size.
   cv::Mat edge(480, 640, CV_8UC1, cv::Scalar(0));

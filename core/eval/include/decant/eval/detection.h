@@ -48,6 +48,7 @@ class PrecisionRecall {
   };
   std::vector<Point> Curve() const;  // from the highest threshold down
   long long positives() const;
+  void Merge(const PrecisionRecall& other);  // as if other's pixels had been added here
 
  private:
   std::vector<long long> pos_ = std::vector<long long>(256, 0);

@@ -44,8 +44,10 @@ class LiquidDetector {
 };
 
 struct RoiOptions {
-  double grow_up = 1.0;     // the box grows up by this many box heights (the stream); [0, 4]
-  double grow_side = 0.35;  // and by this many box widths on each side; [0, 2]
+  // The box grows up by this many box heights, for the stream falling from the source's lip (in
+  // the simulated rig it starts about a quarter of the mug's height above its rim); [0, 4]
+  double grow_up = 0.4;
+  double grow_side = 0.25;  // and by this many box widths on each side; [0, 2]
   double grow_down = 0.1;   // and down by this many box heights; [0, 1]
   bool square = true;       // widened to a square (the networks' input is square)
 

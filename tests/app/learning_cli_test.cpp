@@ -1,0 +1,142 @@
+// decant-cli train detector, detect, evaluate --detectors and pour --estimator
+// model-based-detector, end to end on a short simulated pour: CI's smoke training.
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "support/cli_runner.h"
+#include "support/fixtures.h"
+#include "support/test_support.h"
+
+namespace decant::testing {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json Json(const CliResult& r) {
+  EXPECT_FALSE(r.out.empty());
+  return json::parse(r.out);
+}
+
+class LearningCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    // Two short pours, labelled by the thermal labeller: one to train on, one held out.
+    for (int k = 0; k < 2; ++k) {
+      const fs::path seq = dir_->path() / "data" / ("seq_" + std::to_string(k));
+      RecordPour(seq, "tan_mug", 350, 6.0, 40 + k);
+      ASSERT_EQ(RunCli("label " + seq.string() + " --json").status, 0);
+    }
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path Data() { return dir_->path() / "data"; }
+  static fs::path Root() { return dir_->path(); }
+  static TempDir* dir_;
+};
+TempDir* LearningCli::dir_ = nullptr;
+
+TEST_F(LearningCli, TrainsDetectsAndEvaluatesATinyDetector) {
+  const fs::path model = Root() / "tiny-lstm";
+  const std::string train = "train detector " + Data().string() + " --arch lstm --out " +
+                            model.string() +
+                            " --iterations 8 --input-size 32 --batch 2 --unroll 3 --seed 3 "
+                            "--learning-rate 1e-3 --val-fraction 0.5 --threads 2 --quiet --json";
+  const CliResult r = RunCli(train);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json j = Json(r);
+  EXPECT_EQ(j["iterations"], 8);
+  EXPECT_EQ(j["train_sequences"], 1);
+  EXPECT_EQ(j["validation_sequences"], 1);
+  EXPECT_GT(j["seconds_per_iteration"].get<double>(), 0.0);
+  ASSERT_TRUE(fs::exists(model / "model.json"));
+  ASSERT_TRUE(fs::exists(model / "weights.pt"));
+  json info;
+  std::ifstream(model / "model.json") >> info;
+  EXPECT_EQ(info["arch"], "lstm");
+  EXPECT_EQ(info["dataset"]["sequences"].size(), 1u);
+  EXPECT_EQ(info["training"]["learning_rate"], 1e-3);
+  // Validated on the held-out pour, every frame of it.
+  EXPECT_EQ(info["validation"]["frames"], 180);
+  EXPECT_EQ(info["validation"]["sequences"].size(), 1u);
+  EXPECT_NE(info["validation"]["sequences"][0], info["dataset"]["sequences"][0]);
+  EXPECT_EQ(info["weights_hash"], j["weights_hash"]);
+
+  // The same command again from scratch gives the same weights (seeded), and --resume from the
+  // final checkpoint has nothing left to do and keeps them.
+  const fs::path again = Root() / "tiny-lstm-again";
+  std::string train_again = train;
+  train_again.replace(train_again.find(model.string()), model.string().size(), again.string());
+  const json j2 = Json(RunCli(train_again));
+  EXPECT_EQ(j2["weights_hash"], j["weights_hash"]);
+  const json j3 = Json(RunCli(train + " --resume"));
+  EXPECT_EQ(j3["resumed_from"], 8);
+  EXPECT_EQ(j3["weights_hash"], j["weights_hash"]);
+
+  // detect writes every frame's P(liquid) and says how it did.
+  const fs::path seq = Data() / "seq_1";
+  const CliResult d = RunCli("detect " + seq.string() + " --model " + model.string() + " --json");
+  ASSERT_EQ(d.status, 0) << d.out;
+  const json dj = Json(d);
+  EXPECT_EQ(dj["frames"], 180);
+  EXPECT_TRUE(dj["ap_vs_thermal"].is_number());
+  EXPECT_TRUE(dj["ap_vs_truth"].is_number());
+  EXPECT_GT(dj["ms_per_frame"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(seq / "detections" / "tiny-lstm" / "000179.png"));
+  EXPECT_TRUE(fs::exists(seq / "detections" / "tiny-lstm" / "detections.json"));
+
+  // evaluate --detectors: the precision-recall curves, the thermal labels' among them.
+  const fs::path eval_dir = Root() / "eval";
+  const CliResult e = RunCli("evaluate " + Data().string() + " --methods none --detectors " +
+                             model.string() + " --out " + eval_dir.string() + " --json");
+  ASSERT_EQ(e.status, 0) << e.out;
+  const json ej = Json(e);
+  EXPECT_TRUE(ej["detectors"]["tiny-lstm"]["vs_truth"]["ap"].is_number());
+  const double thermal_ap = ej["detectors"]["thermal"]["vs_truth"]["ap"].get<double>();
+  EXPECT_GT(thermal_ap, 0.5) << "the thermal labels are good against the truth";
+  EXPECT_TRUE(fs::exists(eval_dir / "pr.png"));
+  EXPECT_TRUE(fs::exists(eval_dir / "pr.json"));
+
+  // A model of another architecture than the one asked for is refused, naming both.
+  EXPECT_EQ(RunCli("pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 "
+                   "--estimator model-based-detector --detector cnn --model " +
+                   model.string() + " --out " + (Root() / "refused").string() + " --json")
+                .status,
+            3);
+  // A missing model is bad input, named.
+  EXPECT_EQ(RunCli("detect " + seq.string() + " --model no-such-model --json").status, 3);
+  // Resuming without a checkpoint is refused.
+  EXPECT_EQ(RunCli("train detector " + Data().string() + " --out " + (Root() / "none").string() +
+                   " --iterations 2 --input-size 32 --resume --quiet --json")
+                .status,
+            3);
+}
+
+TEST_F(LearningCli, PoursWithTheNetworkDetectorAndRecordsItsEstimates) {
+  const fs::path model = Root() / "tiny-cnn";
+  ASSERT_EQ(RunCli("train detector " + Data().string() + " --arch cnn --out " + model.string() +
+                   " --iterations 3 --input-size 32 --batch 1 --unroll 2 --val-fraction 0 "
+                   "--quiet --json")
+                .status,
+            0);
+  const fs::path pour = Root() / "pour";
+  const CliResult r =
+      RunCli("pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
+             "--estimator model-based-detector --detector cnn --model " +
+             model.string() + " --out " + pour.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json j = Json(r);
+  EXPECT_TRUE(j["error"].get<std::string>().empty()) << j.dump();
+  EXPECT_TRUE(fs::exists(pour / "estimates" / "model-based-detector-live.csv"));
+  EXPECT_FALSE(fs::exists(pour / "labels")) << "network detections are not thermal labels";
+  json meta;
+  std::ifstream(pour / "meta.json") >> meta;
+  EXPECT_EQ(meta["producer"]["detector"], "cnn");
+}
+
+}  // namespace
+}  // namespace decant::testing

@@ -1,0 +1,18 @@
+// The colour detectors a user can choose: the shipped models in resources/models (model.json of
+// kind "detector"), for the Pour tab's detector chooser and the Labels tab's proposals.
+#pragma once
+
+#include <QString>
+#include <vector>
+
+namespace decant::ui {
+
+struct DetectorModel {
+  QString label;  // "LSTM-CNN (detector-lstm, colour only)"
+  QString arch;   // "lstm", "cnn", "mf"
+  QString dir;    // the model directory
+};
+
+std::vector<DetectorModel> ShippedDetectors();
+
+}  // namespace decant::ui
