@@ -33,7 +33,7 @@ add_test(NAME scene_panel_test COMMAND scene_panel_test)
 set_tests_properties(scene_panel_test PROPERTIES LABELS gui
   ENVIRONMENT "DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")
 decant_gui_test(dataset_panel_test dataset_panel_test.cpp)
-target_link_libraries(dataset_panel_test PRIVATE decant_test_fixtures opencv_imgcodecs)
+target_link_libraries(dataset_panel_test PRIVATE decant_test_fixtures decant::eval opencv_imgcodecs)
 target_link_libraries(calibration_panel_test PRIVATE decant::calibration opencv_imgcodecs)
 
 # The application itself, offscreen: the screenshot path a user runs.

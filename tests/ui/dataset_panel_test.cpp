@@ -6,12 +6,23 @@
 #include <QLineEdit>
 #include <QTabWidget>
 #include <QTableView>
+#include <QDir>
+#include <QFileInfo>
 #include <QtTest>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <QLineSeries>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QStandardPaths>
+#include <QTimer>
+
 #include "decant/dataset/label_layer.h"
+#include "decant/eval/pipeline.h"
+#include "ui/models/detector_models.h"
+#include "ui/workers/train_worker.h"
 #include "decant/dataset/sequence.h"
 #include "support/fixtures.h"
 #include "support/test_support.h"
@@ -109,6 +120,52 @@ class DatasetPanelTest : public QObject {
     panel->OpenRow(3);
     QCOMPARE(requested.count(), 1);
     QVERIFY(panel->status()->text().startsWith("Cannot open"));
+  }
+
+  void trainsADetectorInTheBackgroundAndCancels() {
+    QStandardPaths::setTestModeEnabled(true);  // models go under ~/.qttest, not the user's
+    const fs::path data = tmp_ / "train";
+    QVERIFY(decant::testing::RecordPour(data / "pour", "tan_mug", 400.0, 7.0, 3) > 10.0);
+    eval::SequenceContext(data / "pour", decant::testing::BuiltinContainer("tan_mug"))
+        .WriteThermalLabels();
+    Panel panel;
+    QVERIFY(panel.OpenDataset(QString::fromStdString(data.string())));
+    panel.trainingOptions().net.input_size_px = 32;
+    panel.trainingOptions().batch = 1;
+    panel.trainingOptions().unroll = 2;
+    panel.trainIterations()->setValue(4);
+    panel.trainArch()->setCurrentIndex(panel.trainArch()->findData(QStringLiteral("cnn")));
+    const QString name = QStringLiteral("test-cnn-%1").arg(QCoreApplication::applicationPid());
+    QSignalSpy finished(&panel, &Panel::trainingFinished);
+    int ticks = 0;
+    QTimer timer;
+    QObject::connect(&timer, &QTimer::timeout, [&ticks] { ++ticks; });
+    timer.start(10);
+    QVERIFY2(panel.TrainDetector(name), qPrintable(panel.status()->text()));
+    QVERIFY(!panel.TrainDetector(name));  // one job at a time
+    QVERIFY(finished.wait(120000));
+    QVERIFY2(finished.at(0).at(1).toString().isEmpty(), qPrintable(finished.at(0).at(1).toString()));
+    QCOMPARE(finished.at(0).at(2).toBool(), false);
+    QCOMPARE(panel.lossSeries()->count(), 4);
+    QVERIFY2(ticks > 5, "the event loop kept turning while the detector trained");
+    const QString dir = finished.at(0).at(0).toString();
+    QVERIFY(QFileInfo::exists(dir + QStringLiteral("/model.json")));
+    bool listed = false;
+    for (const auto& m : ui::ShippedDetectors()) listed = listed || m.dir == dir;
+    QVERIFY(listed);
+
+    // Cancel stops a long job at its next iteration, with a checkpoint to resume from.
+    panel.trainIterations()->setValue(100000);
+    QVERIFY(panel.TrainDetector(name + QStringLiteral("-long")));
+    QSignalSpy progressed(panel.lossSeries(), &QLineSeries::pointAdded);
+    QVERIFY(progressed.wait(120000));
+    panel.CancelTraining();
+    QVERIFY(finished.wait(120000));
+    QCOMPARE(finished.at(1).at(2).toBool(), true);
+    QVERIFY(panel.lossSeries()->count() < 100000);
+    QVERIFY(QFileInfo::exists(finished.at(1).at(0).toString() + QStringLiteral("/checkpoint.json")));
+    QDir(dir).removeRecursively();
+    QDir(finished.at(1).at(0).toString()).removeRecursively();
   }
 };
 

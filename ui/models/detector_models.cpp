@@ -7,17 +7,26 @@
 #include <exception>
 
 #include "decant/base/resources.h"
+#include "ui/workers/train_worker.h"
 
 namespace decant::ui {
+namespace {
+void AddDetectors(const QDir& root, std::vector<DetectorModel>* out);
+}
 
 std::vector<DetectorModel> ShippedDetectors() {
   std::vector<DetectorModel> out;
-  QDir root;
   try {
-    root = QDir(QString::fromStdString((FindResourceDir() / "models").string()));
+    AddDetectors(QDir(QString::fromStdString((FindResourceDir() / "models").string())), &out);
   } catch (const std::exception&) {
-    return out;
+    // No shipped resources (a broken install): the user's own models still count.
   }
+  AddDetectors(QDir(UserModelsDir()), &out);
+  return out;
+}
+
+namespace {
+void AddDetectors(const QDir& root, std::vector<DetectorModel>* out) {
   for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
     QFile file(root.filePath(name + QStringLiteral("/model.json")));
     if (!file.open(QIODevice::ReadOnly)) continue;
@@ -27,10 +36,10 @@ std::vector<DetectorModel> ShippedDetectors() {
     const QString what = arch == QStringLiteral("lstm") ? QStringLiteral("LSTM-CNN")
                          : arch == QStringLiteral("mf") ? QStringLiteral("multi-frame CNN")
                                                         : QStringLiteral("single-frame CNN");
-    out.push_back(
+    out->push_back(
         {QStringLiteral("%1 (%2, colour only)").arg(what, name), arch, root.filePath(name)});
   }
-  return out;
 }
+}  // namespace
 
 }  // namespace decant::ui

@@ -1,5 +1,6 @@
-// The colour detectors a user can choose: the shipped models in resources/models (model.json of
-// kind "detector"), for the Pour tab's detector chooser and the Labels tab's proposals.
+// The colour detectors a user can choose: the shipped models in resources/models and those trained
+// in the Dataset tab (UserModelsDir()), each a directory with a model.json of kind "detector", for
+// the Pour tab's detector chooser and the Labels tab's proposals.
 #pragma once
 
 #include <QString>

@@ -1,6 +1,13 @@
 #include "ui/panels/dataset_panel.h"
 
+#include <QChart>
+#include <QChartView>
 #include <QComboBox>
+#include <QDateTime>
+#include <QItemSelectionModel>
+#include <QLineSeries>
+#include <QSpinBox>
+#include <QValueAxis>
 #include <QFileDialog>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -17,6 +24,7 @@
 #include "decant/base/error.h"
 #include "decant/dataset/catalog.h"
 #include "ui/conversions.h"
+#include "ui/workers/train_worker.h"
 
 namespace decant::ui {
 
@@ -66,7 +74,14 @@ DatasetPanel::DatasetPanel(QWidget* parent)
       source_(new QComboBox(this)),
       status_(new QLabel(tr("Open a folder of recorded sequences (a dataset from `decant-cli sim "
                             "dataset`, or pours recorded here)."),
-                         this)) {
+                         this)),
+      trainer_(new TrainWorker(this)),
+      train_arch_(new QComboBox(this)),
+      train_iterations_(new QSpinBox(this)),
+      train_(new QPushButton(tr("Train detector..."), this)),
+      cancel_(new QPushButton(tr("Cancel training"), this)),
+      loss_(new QLineSeries),
+      loss_view_(new QChartView(this)) {
   model_->setHorizontalHeaderLabels({tr("Sequence"), tr("Source"), tr("Container"), tr("Frames"),
                                      tr("Seconds"), tr("Initial ml"), tr("Target ml"),
                                      tr("Final ml"), tr("Error ml"), tr("Labels"),
@@ -79,7 +94,7 @@ DatasetPanel::DatasetPanel(QWidget* parent)
   table_->setSortingEnabled(true);
   table_->sortByColumn(kSequence, Qt::AscendingOrder);
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
-  table_->setSelectionMode(QAbstractItemView::SingleSelection);
+  table_->setSelectionMode(QAbstractItemView::ExtendedSelection);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->hide();
@@ -98,9 +113,42 @@ DatasetPanel::DatasetPanel(QWidget* parent)
   bar->addWidget(filter_, 1);
   bar->addWidget(source_);
   bar->addWidget(label);
+  train_arch_->addItem(tr("LSTM-CNN"), QStringLiteral("lstm"));
+  train_arch_->addItem(tr("single-frame CNN"), QStringLiteral("cnn"));
+  train_arch_->addItem(tr("multi-frame CNN"), QStringLiteral("mf"));
+  train_iterations_->setRange(1, 1000000);
+  train_iterations_->setValue(train_options_.iterations);
+  train_iterations_->setSuffix(tr(" iterations"));
+  train_->setToolTip(
+      tr("Train a colour detector on the selected sequences' labels (all shown when none is "
+         "selected), in the background"));
+  cancel_->setEnabled(false);
+  auto* chart = new QChart;
+  chart->addSeries(loss_);
+  chart->legend()->hide();
+  chart->setTitle(tr("training loss"));
+  auto* x = new QValueAxis;
+  x->setTitleText(tr("iteration"));
+  auto* y = new QValueAxis;
+  y->setTitleText(tr("loss"));
+  chart->addAxis(x, Qt::AlignBottom);
+  chart->addAxis(y, Qt::AlignLeft);
+  loss_->attachAxis(x);
+  loss_->attachAxis(y);
+  loss_view_->setChart(chart);
+  loss_view_->setMinimumHeight(160);
+  loss_view_->hide();
+  auto* train_bar = new QHBoxLayout;
+  train_bar->addWidget(train_arch_);
+  train_bar->addWidget(train_iterations_);
+  train_bar->addWidget(train_);
+  train_bar->addWidget(cancel_);
+  train_bar->addStretch(1);
   auto* layout = new QVBoxLayout(this);
   layout->addLayout(bar);
   layout->addWidget(table_, 1);
+  layout->addLayout(train_bar);
+  layout->addWidget(loss_view_);
   status_->setWordWrap(true);
   layout->addWidget(status_);
 
@@ -117,6 +165,83 @@ DatasetPanel::DatasetPanel(QWidget* parent)
           [this](const QModelIndex& index) { OpenRow(index.row()); });
   connect(filter_, &QLineEdit::textChanged, this, [this] { ApplyFilter(); });
   connect(source_, &QComboBox::currentIndexChanged, this, [this] { ApplyFilter(); });
+  connect(train_, &QPushButton::clicked, this, [this] { TrainDetector(); });
+  connect(cancel_, &QPushButton::clicked, this, &DatasetPanel::CancelTraining);
+  connect(trainer_, &TrainWorker::loading, this, [this](int done, int total) {
+    status_->setText(tr("Training: loading sequence %1 of %2...").arg(done).arg(total));
+  });
+  connect(trainer_, &TrainWorker::progress, this,
+          [this, x, y](int it, int total, double loss, double rate) {
+            loss_->append(it, loss);
+            x->setRange(0, total);
+            y->setRange(0, std::max(y->max(), loss * 1.1));
+            const double eta = rate > 0 ? (total - it) / rate : 0.0;
+            status_->setText(tr("Training: iteration %1 of %2, loss %3, %4 it/s, %5 s left")
+                                 .arg(it)
+                                 .arg(total)
+                                 .arg(loss, 0, 'f', 4)
+                                 .arg(rate, 0, 'f', 2)
+                                 .arg(eta, 0, 'f', 0));
+          });
+  connect(trainer_, &TrainWorker::finished, this,
+          [this](const QString& dir, const QString& error, bool cancelled) {
+            train_->setEnabled(true);
+            cancel_->setEnabled(false);
+            if (!error.isEmpty())
+              status_->setText(tr("Training failed: %1").arg(error));
+            else if (cancelled)
+              status_->setText(
+                  tr("Training cancelled; its checkpoint is in %1 (decant-cli train detector "
+                     "... --resume continues it)")
+                      .arg(dir));
+            else
+              status_->setText(tr("Trained %1: it is in the detector choosers now").arg(dir));
+            Q_EMIT trainingFinished(dir, error, cancelled);
+          });
+}
+
+bool DatasetPanel::training() const { return trainer_->running(); }
+
+void DatasetPanel::CancelTraining() { trainer_->Cancel(); }
+
+bool DatasetPanel::TrainDetector(const QString& name) {
+  if (trainer_->running()) {
+    status_->setText(tr("A detector is training already"));
+    return false;
+  }
+  QStringList sequences;
+  const auto selected = table_->selectionModel()->selectedRows();
+  if (!selected.isEmpty()) {
+    for (const QModelIndex& index : selected) sequences << sequenceAt(index.row());
+  } else {
+    for (int row = 0; row < visibleRows(); ++row) sequences << sequenceAt(row);
+  }
+  sequences.removeAll(QString());
+  if (sequences.isEmpty()) {
+    status_->setText(tr("Train detector: no sequences (open a dataset)"));
+    return false;
+  }
+  learning::DetectorTrainOptions options = train_options_;
+  try {
+    options.net.arch = learning::DetectorArchFromString(
+        train_arch_->currentData().toString().toStdString());
+    options.iterations = train_iterations_->value();
+    options.Validate();
+  } catch (const std::exception& e) {
+    status_->setText(tr("Train detector: %1").arg(ToQString(e.what())));
+    return false;
+  }
+  const QString model_name =
+      !name.isEmpty() ? name
+                      : QStringLiteral("%1-%2").arg(
+                            train_arch_->currentData().toString(),
+                            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-hhmmss")));
+  loss_->clear();
+  loss_view_->show();
+  train_->setEnabled(false);
+  cancel_->setEnabled(true);
+  status_->setText(tr("Training %1 on %2 sequence(s)...").arg(model_name).arg(sequences.size()));
+  return trainer_->Start(sequences, UserModelsDir() + QStringLiteral("/") + model_name, options);
 }
 
 bool DatasetPanel::OpenDataset(const QString& directory) {

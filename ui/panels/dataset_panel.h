@@ -7,14 +7,22 @@
 
 #include <QWidget>
 
+#include "decant/learning/detector_training.h"
+
+class QChartView;
 class QComboBox;
 class QLabel;
+class QLineSeries;
+class QPushButton;
+class QSpinBox;
 class QLineEdit;
 class QSortFilterProxyModel;
 class QStandardItemModel;
 class QTableView;
 
 namespace decant::ui {
+
+class TrainWorker;
 
 class DatasetPanel : public QWidget {
   Q_OBJECT
@@ -52,12 +60,27 @@ class DatasetPanel : public QWidget {
   QLabel* status() const { return status_; }
   QString directory() const { return directory_; }
 
+  // "Train detector...": a colour detector trained on the selected sequences (every visible one
+  // when none is selected) in the background, its loss plotted as it falls; Cancel stops it. The
+  // model goes to UserModelsDir()/<name> and joins the detector choosers. False (reason in the
+  // status) when it cannot start.
+  bool TrainDetector(const QString& name = QString());
+  void CancelTraining();
+  bool training() const;
+  // What "Train detector..." trains with (the architecture and iterations from the panel's
+  // choosers; the rest as set here; defaults as decant-cli's).
+  learning::DetectorTrainOptions& trainingOptions() { return train_options_; }
+  QComboBox* trainArch() const { return train_arch_; }
+  QSpinBox* trainIterations() const { return train_iterations_; }
+  QLineSeries* lossSeries() const { return loss_; }
+
  public Q_SLOTS:
   void OpenRow(int visible_row);
 
  Q_SIGNALS:
   void openRequested(const QString& sequence_dir);
   void datasetOpened(const QString& directory);
+  void trainingFinished(const QString& model_dir, const QString& error, bool cancelled);
 
  private:
   void ApplyFilter();
@@ -68,6 +91,14 @@ class DatasetPanel : public QWidget {
   QLineEdit* filter_;
   QComboBox* source_;
   QLabel* status_;
+  TrainWorker* trainer_;
+  learning::DetectorTrainOptions train_options_;
+  QComboBox* train_arch_;
+  QSpinBox* train_iterations_;
+  QPushButton* train_;
+  QPushButton* cancel_;
+  QLineSeries* loss_;
+  QChartView* loss_view_;
 };
 
 }  // namespace decant::ui
