@@ -21,8 +21,8 @@ ARCHS=${ARCHS:-"lstm cnn mf"}
 # Iterations per architecture (the LSTM-CNN, the shipped default, gets the most); ITERATIONS
 # overrides them all.
 ITERATIONS_lstm=${ITERATIONS:-2500}
-ITERATIONS_cnn=${ITERATIONS:-1200}
-ITERATIONS_mf=${ITERATIONS:-1200}
+ITERATIONS_cnn=${ITERATIONS:-600}
+ITERATIONS_mf=${ITERATIONS:-500}
 INPUT=${INPUT:-128}
 BATCH=${BATCH:-4}
 UNROLL=${UNROLL:-8}

@@ -32,8 +32,9 @@ add_library(decant::ui ALIAS decant_ui)
 target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
-  PUBLIC Qt6::Widgets Qt6::Charts Qt6::OpenGLWidgets decant::geometry decant::dataset decant::engine opencv_core
-  PRIVATE decant::sim decant::eval decant::learning
+  PUBLIC Qt6::Widgets Qt6::Charts Qt6::OpenGLWidgets decant::geometry decant::dataset decant::engine
+         decant::learning opencv_core
+  PRIVATE decant::sim decant::eval
   PRIVATE decant::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d
   decant::options)
 target_link_libraries(decant_ui PRIVATE ${VTK_LIBRARIES})

@@ -12,6 +12,7 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "decant/eval/pipeline.h"
+#include "decant/sensors/regions.h"
 
 #include <opencv2/core.hpp>
 
@@ -89,7 +90,7 @@ void AddEstimate(CLI::App& app) {
       }
       explained = {{"frame", a->explain},
                    {"labelled_liquid_pixels", cv::countNonZero(context.Labels(a->explain) &
-                                                               (context.located().regions == 255))},
+                                                               (context.located().regions == sensors::kRegionInner))},
                    {"bins", explained}};
     }
     eval::EstimatorOptions o;

@@ -17,6 +17,7 @@
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/thermal_labels.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::cli {
 namespace {
@@ -176,8 +177,10 @@ Located LocateIn(const dataset::SequenceReader& reader, int frame,
     const fs::path regions_path = reader.dir() / "truth_regions.png";
     if (fs::exists(regions_path)) {
       const cv::Mat truth_regions = cv::imread(regions_path.string(), cv::IMREAD_GRAYSCALE);
-      l.inner_iou = perception::MaskIoU(truth_regions == 255, l.result.regions == 255);
-      l.outer_iou = perception::MaskIoU(truth_regions == 128, l.result.regions == 128);
+      l.inner_iou = perception::MaskIoU(truth_regions == sensors::kRegionInner,
+                                         l.result.regions == sensors::kRegionInner);
+      l.outer_iou = perception::MaskIoU(truth_regions == sensors::kRegionOuter,
+                                         l.result.regions == sensors::kRegionOuter);
       l.container_iou = perception::MaskIoU(truth_regions > 0, l.result.regions > 0);
     }
   }

@@ -355,6 +355,11 @@ void AddBenchPours(CLI::App* bench) {
     out.json["mean_abs_error_ml"] = total / static_cast<double>(protocol.size());
     out.json["controller"] = a->e.controller;
     out.json["estimator"] = a->e.estimator;
+    {
+      const engine::EngineOptions eo = EngineOptionsFor(a->e);
+      out.json["detector"] = engine::ToString(eo.detector);
+      out.json["detector_model"] = eo.detector_model.string();
+    }
     std::ostringstream text;
     text.precision(3);
     for (const auto& [name, sum] : per_container) {
@@ -471,7 +476,10 @@ void AddBenchLatency(CLI::App* bench) {
                   {"observe_and_filter", stage(observe)},
                   {"safety_and_control", stage(control)},
                   {"command", stage(command)}}},
-                {"sequence", a->sequence.empty() ? "a 10 s simulated pour" : a->sequence}};
+                {"sequence", a->sequence.empty() ? "a 10 s simulated pour" : a->sequence},
+                {"estimator", a->e.estimator},
+                {"detector", engine::ToString(eo.detector)},
+                {"detector_model", eo.detector_model.string()}};
     std::ostringstream text;
     text.precision(3);
     text << total.size() << " frames: p50 " << p50 << " ms, p99 " << Percentile(total, 0.99)

@@ -10,6 +10,7 @@
 
 #include "decant/base/error.h"
 #include "decant/dataset/label_layer.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -105,7 +106,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   stats.calibration = labeller.calibration_description();
   const fs::path labels = reader_.dir() / "labels";
   fs::create_directories(labels);
-  const cv::Mat inner = located_.ok() ? cv::Mat(located_.regions == 255) : cv::Mat();
+  const cv::Mat inner = located_.ok() ? cv::Mat(located_.regions == sensors::kRegionInner) : cv::Mat();
   double iou = 0.0, iou_inner = 0.0;
   int inner_frames = 0;
   for (int i = 0; i < reader_.frame_count(); ++i) {

@@ -20,6 +20,7 @@
 #include "decant/base/error.h"
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::perception {
 namespace {
@@ -125,7 +126,8 @@ cv::Mat LabelRegions(const geometry::Container& container, const Eigen::Isometry
   for (std::size_t i = 0; i < rays.size(); ++i) {
     if (!hits.solid[i].hit()) continue;
     regions.at<uchar>(static_cast<int>(i)) =
-        raycast::LooksInside(rays[i], hits.solid[i], hits.cavity[i]) ? 255 : 128;
+        raycast::LooksInside(rays[i], hits.solid[i], hits.cavity[i]) ? sensors::kRegionInner
+                                                                     : sensors::kRegionOuter;
   }
   return regions;
 }

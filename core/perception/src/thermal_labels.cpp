@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::perception {
 
@@ -147,7 +148,7 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
     // Over the container and as far around it as the filters below reach.
     const cv::Rect near =
         Grown(region_box, 2 * o.stream_width_px + o.edge_window_px + 4, celsius.size());
-    const cv::Mat inner = regions(near) == 255;
+    const cv::Mat inner = regions(near) == sensors::kRegionInner;
     const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR, near);
     const cv::Mat stream_mask = HotMask(Celsius(warped_stream, scale), warped_stream > 0, out, o);
     cv::Mat mask_near = out.mask(near);
@@ -156,7 +157,7 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
     mask_near.setTo(0, inner);
     mask_near |= labelled_inside;
   }
-  if (!regions.empty()) out.mask.setTo(0, regions == 128);
+  if (!regions.empty()) out.mask.setTo(0, regions == sensors::kRegionOuter);
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::sim {
 namespace {
@@ -509,9 +510,9 @@ cv::Mat Renderer::TargetRegions() const {
   const CameraCache& c = impl_->rgb;
   cv::Mat regions(c.height, c.width, CV_8UC1, cv::Scalar(0));
   for (int i : c.outer)
-    regions.at<std::uint8_t>(i) = 128;
+    regions.at<std::uint8_t>(i) = sensors::kRegionOuter;
   for (int i : c.inner)
-    regions.at<std::uint8_t>(i) = 255;
+    regions.at<std::uint8_t>(i) = sensors::kRegionInner;
   return regions;
 }
 

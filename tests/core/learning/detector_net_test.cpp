@@ -249,6 +249,7 @@ namespace decant::perception {
 namespace {
 
 TEST(DetectionRoi, HoldsTheContainerAndTheStreamAboveItInsideTheImage) {
+  using sensors::kRegionInner, sensors::kRegionNone, sensors::kRegionOuter;
   cv::Mat regions(480, 640, CV_8UC1, cv::Scalar(kRegionNone));
   regions(cv::Rect(300, 300, 80, 100)).setTo(kRegionOuter);
   regions(cv::Rect(310, 300, 60, 30)).setTo(kRegionInner);

@@ -17,13 +17,9 @@
 #include <opencv2/core/types.hpp>
 
 #include "decant/sensors/frame.h"
+#include "decant/sensors/regions.h"
 
 namespace decant::perception {
-
-// The locator's region codes (LocateResult::regions): what an RGB pixel sees.
-inline constexpr unsigned char kRegionInner = 255;  // into the target container
-inline constexpr unsigned char kRegionOuter = 128;  // the container's outside
-inline constexpr unsigned char kRegionNone = 0;
 
 class LiquidDetector {
  public:
