@@ -20,13 +20,17 @@ SEED=${SEED:-101}
 ARCHS=${ARCHS:-"lstm cnn mf"}
 # Iterations per architecture (the LSTM-CNN, the shipped default, gets the most); ITERATIONS
 # overrides them all.
-ITERATIONS_lstm=${ITERATIONS:-2500}
+ITERATIONS_lstm=${ITERATIONS:-2000}
 ITERATIONS_cnn=${ITERATIONS:-600}
-ITERATIONS_mf=${ITERATIONS:-500}
+ITERATIONS_mf=${ITERATIONS:-400}
 INPUT=${INPUT:-128}
 BATCH=${BATCH:-4}
 UNROLL=${UNROLL:-8}
-THREADS=${THREADS:-2}
+# libtorch threads per architecture: the shipped CNN and multi-frame CNN were trained side by
+# side, one thread each; a run's weights are reproducible for a given thread count.
+THREADS_lstm=${THREADS:-2}
+THREADS_cnn=${THREADS:-1}
+THREADS_mf=${THREADS:-1}
 
 if [ ! -f "$DATA/dataset.json" ]; then
   "$CLI" sim dataset --sequences "$SEQUENCES" --seed "$SEED" --seconds "$SECONDS_PER_POUR" \
@@ -43,10 +47,11 @@ for arch in $ARCHS; do
   resume=()
   if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
   iterations_var="ITERATIONS_$arch"
+  threads_var="THREADS_$arch"
   if [ ! -f "$out/model.json" ]; then
     "$CLI" train detector "$DATA" --arch "$arch" --out "$out" --iterations "${!iterations_var}" \
       --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$SEED" \
-      --threads "$THREADS" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
+      --threads "${!threads_var}" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
       > "$WORK/detector-$arch.json"
   fi
   mkdir -p "resources/models/detector-$arch"
