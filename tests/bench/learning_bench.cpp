@@ -48,7 +48,7 @@ void BM_DetectorTrainIteration(benchmark::State& state) {
   o.unroll = 8;
   o.threads = 2;
   o.pretrain_fraction = 0.0;
-  o.checkpoint_every_s = 1e6;
+  o.checkpoint_every_s = 86400;
   DetectorSequence s;
   s.id = "noise";
   std::mt19937 rng(1);
