@@ -127,10 +127,12 @@ TEST_F(LearningCli, PoursWithTheNetworkDetectorAndRecordsItsEstimates) {
   const CliResult r =
       RunCli("pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
              "--estimator model-based-detector --detector cnn --model " +
-             model.string() + " --out " + pour.string() + " --json");
+             model.string() + " --out " + pour.string() + " --fault-frames-stop-s 3 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const json j = Json(r);
   EXPECT_TRUE(j["error"].get<std::string>().empty()) << j.dump();
+  // The cameras fall silent at 3 s (to keep the test short): a safe stop, the cup upright.
+  EXPECT_TRUE(j["safety_stop"].get<bool>()) << j.dump();
   EXPECT_TRUE(fs::exists(pour / "estimates" / "model-based-detector-live.csv"));
   EXPECT_FALSE(fs::exists(pour / "labels")) << "network detections are not thermal labels";
   json meta;
