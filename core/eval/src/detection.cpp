@@ -217,7 +217,10 @@ void WritePrecisionRecallPlot(
   int legend_y = H - B - 20 * static_cast<int>(curves.size()) - 5;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const cv::Scalar colour = palette[k % 6];
-    const auto curve = curves[k].second->Curve();
+    // The threshold-0 point (everything called liquid) is the same trivial corner for every
+    // curve; without it a binary detector (the thermal labels) is the single point it is.
+    auto curve = curves[k].second->Curve();
+    if (curve.size() > 1 && curve.back().threshold == 0.0) curve.pop_back();
     if (curve.size() == 1) {
       cv::circle(img, px(curve[0].recall, curve[0].precision), 5, colour, cv::FILLED, cv::LINE_AA);
     }
