@@ -89,8 +89,9 @@ void AddEstimate(CLI::App& app) {
              {"expected_liquid_pixels", cv::countNonZero(observer.ExpectedMask(b))}});
       }
       explained = {{"frame", a->explain},
-                   {"labelled_liquid_pixels", cv::countNonZero(context.Labels(a->explain) &
-                                                               (context.located().regions == sensors::kRegionInner))},
+                   {"labelled_liquid_pixels",
+                    cv::countNonZero(context.Labels(a->explain) &
+                                     (context.located().regions == sensors::kRegionInner))},
                    {"bins", explained}};
     }
     eval::EstimatorOptions o;

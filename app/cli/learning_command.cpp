@@ -27,14 +27,18 @@ namespace {
 namespace fs = std::filesystem;
 
 std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+extern "C" void OnInterrupt(int) {
+  g_interrupted.store(true);
+}
 
 eval::SequenceContext Open(const fs::path& seq) {
   const dataset::SequenceReader probe(seq);
   return eval::SequenceContext(seq, eval::SequenceContainer(probe.meta(), FindResourceDir()));
 }
 
-fs::path ModelsDir() { return FindResourceDir() / "models"; }
+fs::path ModelsDir() {
+  return FindResourceDir() / "models";
+}
 
 // The sequences under `root` that can be read, by name; the split is by sequence.
 struct Split {
@@ -46,7 +50,8 @@ Split SplitDataset(const fs::path& root, double val_fraction, std::uint64_t seed
     if (s.error.empty()) all.push_back(std::move(s));
   if (all.empty()) throw InputError("dataset '" + root.string() + "': no readable sequence");
   std::mt19937_64 rng(seed);
-  for (std::size_t i = all.size(); i > 1; --i) std::swap(all[i - 1], all[rng() % i]);
+  for (std::size_t i = all.size(); i > 1; --i)
+    std::swap(all[i - 1], all[rng() % i]);
   std::size_t n_val = static_cast<std::size_t>(std::lround(val_fraction * all.size()));
   if (val_fraction > 0 && n_val == 0 && all.size() > 1) n_val = 1;
   n_val = std::min(n_val, all.size() - 1);
@@ -119,7 +124,8 @@ void AddTrainDetector(CLI::App* train) {
       }
       bar.Finish();
     }
-    for (const auto& s : split.validation) val_ids.push_back(s.name);
+    for (const auto& s : split.validation)
+      val_ids.push_back(s.name);
     const double load_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -134,8 +140,8 @@ void AddTrainDetector(CLI::App* train) {
           net, data, a->o, a->out, a->resume,
           [&](const learning::DetectorTrainProgress& p) {
             char extra[96];
-            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss,
-                          p.iterations_per_s, p.pretraining ? "  (pre-training)" : "");
+            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss, p.iterations_per_s,
+                          p.pretraining ? "  (pre-training)" : "");
             bar.Update(p.iteration, p.iterations, extra);
           },
           &g_interrupted);
@@ -176,8 +182,10 @@ void AddTrainDetector(CLI::App* train) {
     const nlohmann::json info = {
         {"name", fs::path(a->out).filename().string()},
         {"software_version", DECANT_VERSION},
-        {"dataset", {{"path", fs::absolute(a->dataset).string()}, {"sequences", ids},
-                     {"data_hash", learning::DetectorDataHash(data)}}},
+        {"dataset",
+         {{"path", fs::absolute(a->dataset).string()},
+          {"sequences", ids},
+          {"data_hash", learning::DetectorDataHash(data)}}},
         {"labels", "effective labels: corrected where a person corrected, else thermal"},
         {"training", a->o.ToJson()},
         {"iterations", r.iterations},
@@ -188,27 +196,28 @@ void AddTrainDetector(CLI::App* train) {
         {"validation", metrics}};
     if (!r.cancelled) net.Save(a->out, info);
     Output out;
-    out.json = {{"model", a->out},
-                {"arch", a->arch},
-                {"iterations", r.iterations},
-                {"cancelled", r.cancelled},
-                {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
-                {"seconds", r.seconds},
-                {"seconds_per_iteration", r.seconds_per_iteration},
-                {"seconds_loading", load_s},
-                {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
-                {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
-                {"train_sequences", ids.size()},
-                {"validation_sequences", val_ids.size()},
-                {"weights_hash", net.WeightsHash()},
-                {"validation", metrics}};
+    out.json = {
+        {"model", a->out},
+        {"arch", a->arch},
+        {"iterations", r.iterations},
+        {"cancelled", r.cancelled},
+        {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
+        {"seconds", r.seconds},
+        {"seconds_per_iteration", r.seconds_per_iteration},
+        {"seconds_loading", load_s},
+        {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
+        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
+        {"train_sequences", ids.size()},
+        {"validation_sequences", val_ids.size()},
+        {"weights_hash", net.WeightsHash()},
+        {"validation", metrics}};
     std::ostringstream text;
     if (r.cancelled)
       text << "interrupted at iteration " << r.iterations << "; checkpoint in " << a->out
            << " (run again with --resume)\n";
     else
-      text << "trained " << a->arch << " for " << r.iterations << " iterations ("
-           << r.seconds << " s); model in " << a->out << "\n";
+      text << "trained " << a->arch << " for " << r.iterations << " iterations (" << r.seconds
+           << " s); model in " << a->out << "\n";
     out.text = text.str();
     return out;
   });
@@ -232,8 +241,8 @@ void AddDetect(CLI::App& app) {
     const eval::SequenceContext context = Open(a->seq);
     ProgressBar bar("detect", a->quiet);
     const std::string name = dir.filename().string();
-    const eval::DetectionStats st = eval::RunDetector(
-        context, net, name, true, {}, [&](int d, int n) { bar.Update(d, n); });
+    const eval::DetectionStats st =
+        eval::RunDetector(context, net, name, true, {}, [&](int d, int n) { bar.Update(d, n); });
     bar.Finish();
     Output out;
     out.json = StatsJson(st);
@@ -331,19 +340,21 @@ nlohmann::json EvaluateDetectors(const std::vector<fs::path>& sequences,
   bar.Finish();
   auto curve_json = [](const eval::PrecisionRecall& pr) {
     nlohmann::json points = nlohmann::json::array();
-    for (const auto& p : pr.Curve()) points.push_back({p.threshold, p.precision, p.recall});
-    return nlohmann::json{{"ap", OptionalJson(pr.AveragePrecision())},
-                          {"iou_at_0.5", pr.positives() > 0 ? nlohmann::json(pr.IoU(0.5))
-                                                            : nlohmann::json(nullptr)},
-                          {"curve_threshold_precision_recall", points}};
+    for (const auto& p : pr.Curve())
+      points.push_back({p.threshold, p.precision, p.recall});
+    return nlohmann::json{
+        {"ap", OptionalJson(pr.AveragePrecision())},
+        {"iou_at_0.5", pr.positives() > 0 ? nlohmann::json(pr.IoU(0.5)) : nlohmann::json(nullptr)},
+        {"curve_threshold_precision_recall", points}};
   };
   nlohmann::json j = nlohmann::json::object();
   std::vector<std::pair<std::string, const eval::PrecisionRecall*>> vs_thermal, vs_truth;
   for (std::size_t k = 0; k < nets.size(); ++k) {
-    j[names[k]] = {{"vs_thermal", curve_json(curves[k].vs_thermal)},
-                   {"vs_truth", simulated ? curve_json(curves[k].vs_truth) : nlohmann::json(nullptr)},
-                   {"ms_per_frame", curves[k].frames ? curves[k].ms / curves[k].frames : 0.0},
-                   {"frames", curves[k].frames}};
+    j[names[k]] = {
+        {"vs_thermal", curve_json(curves[k].vs_thermal)},
+        {"vs_truth", simulated ? curve_json(curves[k].vs_truth) : nlohmann::json(nullptr)},
+        {"ms_per_frame", curves[k].frames ? curves[k].ms / curves[k].frames : 0.0},
+        {"frames", curves[k].frames}};
     vs_thermal.emplace_back(names[k], &curves[k].vs_thermal);
     vs_truth.emplace_back(names[k], &curves[k].vs_truth);
   }
@@ -351,9 +362,9 @@ nlohmann::json EvaluateDetectors(const std::vector<fs::path>& sequences,
     j["thermal"] = {{"vs_truth", curve_json(thermal)}};
     vs_truth.emplace_back("thermal labels", &thermal);
   }
-  eval::WritePrecisionRecallPlot(out / "pr.png",
-                                 simulated ? "against the true masks" : "against the thermal labels",
-                                 simulated ? vs_truth : vs_thermal);
+  eval::WritePrecisionRecallPlot(
+      out / "pr.png", simulated ? "against the true masks" : "against the thermal labels",
+      simulated ? vs_truth : vs_thermal);
   if (simulated)
     eval::WritePrecisionRecallPlot(out / "pr_vs_thermal.png", "against the thermal labels",
                                    vs_thermal);

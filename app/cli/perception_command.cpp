@@ -178,9 +178,9 @@ Located LocateIn(const dataset::SequenceReader& reader, int frame,
     if (fs::exists(regions_path)) {
       const cv::Mat truth_regions = cv::imread(regions_path.string(), cv::IMREAD_GRAYSCALE);
       l.inner_iou = perception::MaskIoU(truth_regions == sensors::kRegionInner,
-                                         l.result.regions == sensors::kRegionInner);
+                                        l.result.regions == sensors::kRegionInner);
       l.outer_iou = perception::MaskIoU(truth_regions == sensors::kRegionOuter,
-                                         l.result.regions == sensors::kRegionOuter);
+                                        l.result.regions == sensors::kRegionOuter);
       l.container_iou = perception::MaskIoU(truth_regions > 0, l.result.regions > 0);
     }
   }

@@ -75,8 +75,9 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   engine::EngineOptions o;
   const engine::EstimatorKind estimator = engine::EstimatorKindFromString(e.estimator);
   const bool network_estimator = estimator == engine::EstimatorKind::kModelBasedDetector;
-  o.detector = engine::DetectorKindFromString(
-      !e.detector.empty() ? e.detector : network_estimator ? "lstm" : "thermal");
+  o.detector = engine::DetectorKindFromString(!e.detector.empty() ? e.detector
+                                              : network_estimator ? "lstm"
+                                                                  : "thermal");
   if (engine::IsNetwork(o.detector) != network_estimator)
     throw InputError("--detector " + std::string(engine::ToString(o.detector)) + ": the " +
                      e.estimator + " estimator needs " +

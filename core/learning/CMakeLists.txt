@@ -5,6 +5,6 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 decant_module(learning src/detector_net.cpp src/detector_training.cpp src/network_detector.cpp)
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant::base opencv_imgproc ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+  PRIVATE decant::base decant::dataset opencv_imgproc ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
 target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

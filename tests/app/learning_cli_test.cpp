@@ -124,10 +124,10 @@ TEST_F(LearningCli, PoursWithTheNetworkDetectorAndRecordsItsEstimates) {
                 .status,
             0);
   const fs::path pour = Root() / "pour";
-  const CliResult r =
-      RunCli("pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
-             "--estimator model-based-detector --detector cnn --model " +
-             model.string() + " --out " + pour.string() + " --fault-frames-stop-s 3 --json");
+  const CliResult r = RunCli(
+      "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
+      "--estimator model-based-detector --detector cnn --model " +
+      model.string() + " --out " + pour.string() + " --fault-frames-stop-s 3 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const json j = Json(r);
   EXPECT_TRUE(j["error"].get<std::string>().empty()) << j.dump();

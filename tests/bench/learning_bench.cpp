@@ -27,8 +27,10 @@ void BM_DetectorStep(benchmark::State& state) {
   c.input_size_px = static_cast<int>(state.range(1));
   DetectorNet net(c, 1);
   const cv::Mat frame = Noise(c.input_size_px);
-  for (int i = 0; i < 4; ++i) net.Step(frame);  // fill the multi-frame window
-  for (auto _ : state) benchmark::DoNotOptimize(net.Step(frame));
+  for (int i = 0; i < 4; ++i)
+    net.Step(frame);  // fill the multi-frame window
+  for (auto _ : state)
+    benchmark::DoNotOptimize(net.Step(frame));
   state.SetLabel(std::string(ToString(c.arch)) + " " + std::to_string(c.input_size_px) + " px");
 }
 BENCHMARK(BM_DetectorStep)
@@ -70,7 +72,12 @@ void BM_DetectorTrainIteration(benchmark::State& state) {
   std::filesystem::remove_all(dir);
   state.SetLabel(std::string(ToString(o.net.arch)) + ", 2 iterations of batch 4 x 8 frames");
 }
-BENCHMARK(BM_DetectorTrainIteration)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_DetectorTrainIteration)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 }  // namespace
 

@@ -2,12 +2,12 @@
 // metadata, numbers sort as numbers, the filters narrow the rows, an unreadable sequence is shown
 // with its reason, and a double-click opens the sequence in the labelling panel.
 #include <QComboBox>
+#include <QDir>
+#include <QFileInfo>
 #include <QLabel>
 #include <QLineEdit>
 #include <QTabWidget>
 #include <QTableView>
-#include <QDir>
-#include <QFileInfo>
 #include <QtTest>
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -20,15 +20,15 @@
 #include <QTimer>
 
 #include "decant/dataset/label_layer.h"
-#include "decant/eval/pipeline.h"
-#include "ui/models/detector_models.h"
-#include "ui/workers/train_worker.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/pipeline.h"
 #include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/main_window.h"
+#include "ui/models/detector_models.h"
 #include "ui/panels/dataset_panel.h"
 #include "ui/panels/labels_panel.h"
+#include "ui/workers/train_worker.h"
 
 using namespace decant;
 namespace fs = std::filesystem;
@@ -144,14 +144,16 @@ class DatasetPanelTest : public QObject {
     QVERIFY2(panel.TrainDetector(name), qPrintable(panel.status()->text()));
     QVERIFY(!panel.TrainDetector(name));  // one job at a time
     QVERIFY(finished.wait(120000));
-    QVERIFY2(finished.at(0).at(1).toString().isEmpty(), qPrintable(finished.at(0).at(1).toString()));
+    QVERIFY2(finished.at(0).at(1).toString().isEmpty(),
+             qPrintable(finished.at(0).at(1).toString()));
     QCOMPARE(finished.at(0).at(2).toBool(), false);
     QCOMPARE(panel.lossSeries()->count(), 4);
     QVERIFY2(ticks > 5, "the event loop kept turning while the detector trained");
     const QString dir = finished.at(0).at(0).toString();
     QVERIFY(QFileInfo::exists(dir + QStringLiteral("/model.json")));
     bool listed = false;
-    for (const auto& m : ui::ShippedDetectors()) listed = listed || m.dir == dir;
+    for (const auto& m : ui::ShippedDetectors())
+      listed = listed || m.dir == dir;
     QVERIFY(listed);
 
     // Cancel stops a long job at its next iteration, with a checkpoint to resume from.
@@ -163,7 +165,8 @@ class DatasetPanelTest : public QObject {
     QVERIFY(finished.wait(120000));
     QCOMPARE(finished.at(1).at(2).toBool(), true);
     QVERIFY(panel.lossSeries()->count() < 100000);
-    QVERIFY(QFileInfo::exists(finished.at(1).at(0).toString() + QStringLiteral("/checkpoint.json")));
+    QVERIFY(
+        QFileInfo::exists(finished.at(1).at(0).toString() + QStringLiteral("/checkpoint.json")));
     QDir(dir).removeRecursively();
     QDir(finished.at(1).at(0).toString()).removeRecursively();
   }

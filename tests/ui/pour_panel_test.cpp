@@ -2,11 +2,11 @@
 // fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
 // request the engine refuses is reported instead of started.
 #include <QComboBox>
+#include <QFileInfo>
 #include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
-#include <QFileInfo>
 #include <QtTest>
 #include <filesystem>
 

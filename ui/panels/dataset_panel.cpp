@@ -4,21 +4,21 @@
 #include <QChartView>
 #include <QComboBox>
 #include <QDateTime>
-#include <QItemSelectionModel>
-#include <QLineSeries>
-#include <QSpinBox>
-#include <QValueAxis>
 #include <QFileDialog>
 #include <QHBoxLayout>
 #include <QHeaderView>
+#include <QItemSelectionModel>
 #include <QLabel>
 #include <QLineEdit>
+#include <QLineSeries>
 #include <QPushButton>
 #include <QRegularExpression>
 #include <QSortFilterProxyModel>
+#include <QSpinBox>
 #include <QStandardItemModel>
 #include <QTableView>
 #include <QVBoxLayout>
+#include <QValueAxis>
 #include <limits>
 
 #include "decant/base/error.h"
@@ -200,9 +200,13 @@ DatasetPanel::DatasetPanel(QWidget* parent)
           });
 }
 
-bool DatasetPanel::training() const { return trainer_->running(); }
+bool DatasetPanel::training() const {
+  return trainer_->running();
+}
 
-void DatasetPanel::CancelTraining() { trainer_->Cancel(); }
+void DatasetPanel::CancelTraining() {
+  trainer_->Cancel();
+}
 
 bool DatasetPanel::TrainDetector(const QString& name) {
   if (trainer_->running()) {
@@ -212,9 +216,11 @@ bool DatasetPanel::TrainDetector(const QString& name) {
   QStringList sequences;
   const auto selected = table_->selectionModel()->selectedRows();
   if (!selected.isEmpty()) {
-    for (const QModelIndex& index : selected) sequences << sequenceAt(index.row());
+    for (const QModelIndex& index : selected)
+      sequences << sequenceAt(index.row());
   } else {
-    for (int row = 0; row < visibleRows(); ++row) sequences << sequenceAt(row);
+    for (int row = 0; row < visibleRows(); ++row)
+      sequences << sequenceAt(row);
   }
   sequences.removeAll(QString());
   if (sequences.isEmpty()) {
@@ -223,8 +229,8 @@ bool DatasetPanel::TrainDetector(const QString& name) {
   }
   learning::DetectorTrainOptions options = train_options_;
   try {
-    options.net.arch = learning::DetectorArchFromString(
-        train_arch_->currentData().toString().toStdString());
+    options.net.arch =
+        learning::DetectorArchFromString(train_arch_->currentData().toString().toStdString());
     options.iterations = train_iterations_->value();
     options.Validate();
   } catch (const std::exception& e) {
@@ -232,10 +238,11 @@ bool DatasetPanel::TrainDetector(const QString& name) {
     return false;
   }
   const QString model_name =
-      !name.isEmpty() ? name
-                      : QStringLiteral("%1-%2").arg(
-                            train_arch_->currentData().toString(),
-                            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-hhmmss")));
+      !name.isEmpty()
+          ? name
+          : QStringLiteral("%1-%2").arg(
+                train_arch_->currentData().toString(),
+                QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-hhmmss")));
   loss_->clear();
   loss_view_->show();
   train_->setEnabled(false);

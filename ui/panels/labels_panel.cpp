@@ -196,7 +196,8 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   propose->setToolTip(
       tr("Labels from a colour network over the frames from here to \"to frame\" (one undo "
          "step)"));
-  for (const DetectorModel& m : ShippedDetectors()) detector_->addItem(m.label, m.dir);
+  for (const DetectorModel& m : ShippedDetectors())
+    detector_->addItem(m.label, m.dir);
   detector_->setToolTip(tr("The colour detector that proposes labels"));
   propose->setEnabled(detector_->count() > 0);
   auto* set_anchor = new QPushButton(tr("Set anchor"), this);
@@ -216,7 +217,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
     edit_bar->addWidget(w);
   auto* frames_bar = new QHBoxLayout;
   for (QWidget* w : std::initializer_list<QWidget*>{copy, carry, rethreshold, offset_, range_end_,
-                                                   propose, detector_})
+                                                    propose, detector_})
     frames_bar->addWidget(w);
   frames_bar->addStretch(1);
   auto* transport = new QHBoxLayout;
@@ -614,8 +615,7 @@ bool LabelsPanel::ProposeFromDetector(const QString& model_dir) {
       progress.setValue(f - first);
       QApplication::processEvents();
       if (progress.wasCanceled()) return false;
-      const cv::Mat p =
-          learning::DetectInRoi(net, reader_->ReadFrame(f, dataset::kRgb).rgb, roi);
+      const cv::Mat p = learning::DetectInRoi(net, reader_->ReadFrame(f, dataset::kRgb).rgb, roi);
       cv::Mat mask = p >= 0.5f;
       before[f] = WorkingLabel(f).clone();
       if (before[f].empty()) before[f] = cv::Mat::zeros(mask.size(), CV_8UC1);

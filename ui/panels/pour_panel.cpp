@@ -24,8 +24,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "decant/sensors/thermal_image.h"
 #include "decant/sensors/regions.h"
+#include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
 #include "ui/models/detector_models.h"
 #include "ui/widgets/colour_bar.h"
@@ -34,7 +34,6 @@
 
 namespace decant::ui {
 namespace {
-
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -69,7 +68,8 @@ cv::Mat Overlay(const engine::Snapshot& s, double blend, double* lo_c, double* h
   }
   if (!regions.empty() && regions.size() == rgb.size()) {
     std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(regions == sensors::kRegionInner, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::findContours(regions == sensors::kRegionInner, contours, cv::RETR_EXTERNAL,
+                     cv::CHAIN_APPROX_SIMPLE);
     cv::drawContours(out, contours, -1, cv::Scalar(0, 200, 255), 1, cv::LINE_AA);
   }
   return out;

@@ -23,7 +23,9 @@ TrainWorker::~TrainWorker() {
   if (thread_.joinable()) thread_.join();
 }
 
-void TrainWorker::Cancel() { cancel_ = true; }
+void TrainWorker::Cancel() {
+  cancel_ = true;
+}
 
 bool TrainWorker::Start(const QStringList& sequences, const QString& model_dir,
                         const learning::DetectorTrainOptions& options) {
@@ -32,7 +34,8 @@ bool TrainWorker::Start(const QStringList& sequences, const QString& model_dir,
   cancel_ = false;
   running_ = true;
   std::vector<std::filesystem::path> dirs;
-  for (const QString& s : sequences) dirs.emplace_back(s.toStdString());
+  for (const QString& s : sequences)
+    dirs.emplace_back(s.toStdString());
   const std::filesystem::path out = model_dir.toStdString();
   thread_ = std::thread([this, dirs, out, options] {
     QString error;
@@ -64,8 +67,8 @@ bool TrainWorker::Start(const QStringList& sequences, const QString& model_dir,
         cancelled = r.cancelled;
         if (!cancelled)
           net.Save(out, {{"name", out.filename().string()},
-                         {"dataset", {{"sequences", ids},
-                                      {"data_hash", learning::DetectorDataHash(data)}}},
+                         {"dataset",
+                          {{"sequences", ids}, {"data_hash", learning::DetectorDataHash(data)}}},
                          {"labels", "effective labels: corrected where corrected, else thermal"},
                          {"training", options.ToJson()},
                          {"iterations", r.iterations},

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 
 namespace decant::dataset {
@@ -120,26 +121,17 @@ void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
 
 std::string MeshHash(const std::vector<Eigen::Vector3d>& vertices,
                      const std::vector<Eigen::Vector3i>& triangles) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&h](const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a h;
   for (const auto& v : vertices) {
     // Round to 0.1 micrometre so the hash survives float round trips through mesh files.
     for (int k = 0; k < 3; ++k) {
       const long long q = std::llround(v[k] * 1e7);
-      mix(&q, sizeof q);
+      h.Mix(&q, sizeof q);
     }
   }
   for (const auto& t : triangles)
-    mix(t.data(), 3 * sizeof(int));
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return buf;
+    h.Mix(t.data(), 3 * sizeof(int));
+  return h.Hex();
 }
 
 void SequenceMeta::Validate() const {

@@ -523,20 +523,21 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
   p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
   fs::create_directories(p.request->sequence / "estimates");
   const bool thermal = !IsNetwork(options.detector);
-  if (thermal) fs::create_directories(p.request->sequence / "labels");
-  if (thermal)
+  if (thermal) {
+    fs::create_directories(p.request->sequence / "labels");
     dataset::WriteFileAtomically(
-      p.request->sequence / "labels" / "labels.json",
-      nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
-                     {"fraction", options.labels.fraction},
-                     {"offset_c", options.labels.offset_c},
-                     {"min_contrast_c", options.labels.min_contrast_c},
-                     {"stream_filter_px", options.stream_filter_px},
-                     {"region", "located container"}}
-              .dump(2) +
-          "\n");
-  const std::string method = ToString(thermal ? EstimatorKind::kModelBasedThermal
-                                              : EstimatorKind::kModelBasedDetector);
+        p.request->sequence / "labels" / "labels.json",
+        nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
+                       {"fraction", options.labels.fraction},
+                       {"offset_c", options.labels.offset_c},
+                       {"min_contrast_c", options.labels.min_contrast_c},
+                       {"stream_filter_px", options.stream_filter_px},
+                       {"region", "located container"}}
+                .dump(2) +
+            "\n");
+  }
+  const std::string method =
+      ToString(thermal ? EstimatorKind::kModelBasedThermal : EstimatorKind::kModelBasedDetector);
   p.estimate_csv =
       std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
   if (!p.control_csv || !p.estimate_csv)

@@ -9,6 +9,7 @@
 
 #include "decant/base/error.h"
 #include "decant/learning/network_detector.h"
+#include "png.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -55,8 +56,9 @@ void PrecisionRecall::Add(const cv::Mat& score, const cv::Mat& truth, const cv::
   if (score.size() != truth.size() || truth.type() != CV_8UC1 ||
       (score.type() != CV_32FC1 && score.type() != CV_8UC1) ||
       (!where.empty() && (where.size() != truth.size() || where.type() != CV_8UC1)))
-    throw InputError("precision-recall: score, truth and mask must be the same size (score "
-                     "CV_32FC1 or CV_8UC1, truth and mask CV_8UC1)");
+    throw InputError(
+        "precision-recall: score, truth and mask must be the same size (score "
+        "CV_32FC1 or CV_8UC1, truth and mask CV_8UC1)");
   cv::Mat levels;
   if (score.type() == CV_32FC1)
     score.convertTo(levels, CV_8UC1, 255.0);
@@ -75,7 +77,8 @@ void PrecisionRecall::Add(const cv::Mat& score, const cv::Mat& truth, const cv::
 
 long long PrecisionRecall::positives() const {
   long long p = 0;
-  for (long long v : pos_) p += v;
+  for (long long v : pos_)
+    p += v;
   return p;
 }
 
@@ -148,10 +151,7 @@ DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet
     cv::Mat p8;
     p.convertTo(p8, CV_8UC1, 255.0);
     if (write) {
-      std::vector<uchar> png;
-      cv::imencode(".png", p8, png);
-      dataset::WriteFileAtomically(stats.dir / dataset::FrameFileName(i),
-                                   std::string(png.begin(), png.end()));
+      WritePng(stats.dir / dataset::FrameFileName(i), p8);
     }
     if (thermal) stats.vs_thermal.Add(p8, context.Labels(i));
     if (!f.truth_mask.empty()) stats.vs_truth.Add(p8, f.truth_mask);
@@ -212,7 +212,7 @@ void WritePrecisionRecallPlot(
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, title, cv::Point(L + 110, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  const cv::Scalar palette[] = {{200, 80, 0}, {0, 140, 255}, {60, 160, 60},
+  const cv::Scalar palette[] = {{200, 80, 0},  {0, 140, 255},  {60, 160, 60},
                                 {40, 40, 200}, {160, 60, 160}, {90, 90, 90}};
   int legend_y = H - B - 20 * static_cast<int>(curves.size()) - 5;
   for (std::size_t k = 0; k < curves.size(); ++k) {
@@ -236,9 +236,7 @@ void WritePrecisionRecallPlot(
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     legend_y += 20;
   }
-  std::vector<uchar> buf;
-  cv::imencode(".png", img, buf);
-  dataset::WriteFileAtomically(png, std::string(buf.begin(), buf.end()));
+  WritePng(png, img);
 }
 
 }  // namespace decant::eval

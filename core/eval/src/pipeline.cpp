@@ -11,6 +11,7 @@
 #include "decant/base/error.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/sensors/regions.h"
+#include "png.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -106,16 +107,15 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   stats.calibration = labeller.calibration_description();
   const fs::path labels = reader_.dir() / "labels";
   fs::create_directories(labels);
-  const cv::Mat inner = located_.ok() ? cv::Mat(located_.regions == sensors::kRegionInner) : cv::Mat();
+  const cv::Mat inner =
+      located_.ok() ? cv::Mat(located_.regions == sensors::kRegionInner) : cv::Mat();
   double iou = 0.0, iou_inner = 0.0;
   int inner_frames = 0;
   for (int i = 0; i < reader_.frame_count(); ++i) {
     const sensors::Frame f = reader_.ReadFrame(i, dataset::kThermal | dataset::kTruthMask);
     const auto lab = labeller.Label(f.thermal);
-    std::vector<uchar> png;
-    cv::imencode(".png", lab.mask, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-    dataset::WriteFileAtomically(labels / dataset::FrameFileName(i),
-                                 std::string(png.begin(), png.end()));
+    WritePng(labels / dataset::FrameFileName(i), lab.mask,
+             {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
     if (!f.truth_mask.empty() && cv::countNonZero(f.truth_mask) > 0) {
       iou += perception::MaskIoU(lab.mask, f.truth_mask);
       ++stats.frames_with_liquid;
@@ -364,9 +364,7 @@ void WriteVolumePlot(const fs::path& png, const std::string& title, const std::v
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     legend_y += 20;
   }
-  std::vector<uchar> buf;
-  cv::imencode(".png", img, buf);
-  dataset::WriteFileAtomically(png, std::string(buf.begin(), buf.end()));
+  WritePng(png, img);
 }
 
 }  // namespace decant::eval

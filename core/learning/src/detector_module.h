@@ -27,8 +27,8 @@ struct DetectorModuleImpl : torch::nn::Module {
   torch::Tensor ForwardClip(const torch::Tensor& clip);
   // One frame [B, 3, H, W] of a running sequence; the state lives in `state`.
   struct State {
-    torch::Tensor h, c;                 // kLstm
-    std::deque<torch::Tensor> window;   // kMultiFrame: tower outputs, oldest first
+    torch::Tensor h, c;                // kLstm
+    std::deque<torch::Tensor> window;  // kMultiFrame: tower outputs, oldest first
   };
   torch::Tensor ForwardStep(const torch::Tensor& frame, State& state);
 

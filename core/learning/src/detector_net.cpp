@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
+#include "decant/dataset/sequence.h"
 #include "detector_module.h"
 
 namespace decant::learning {
@@ -18,16 +20,6 @@ namespace {
 
 nn::Conv2d Conv(int in, int out, int kernel) {
   return nn::Conv2d(nn::Conv2dOptions(in, out, kernel).padding(kernel / 2));
-}
-
-void WriteAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw InputError("'" + tmp.string() + "': cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -109,8 +101,8 @@ DetectorModuleImpl::DetectorModuleImpl(const DetectorConfig& c) : config(c) {
     r1 = register_module("r1", Conv(kLstmChannels, kLstmChannels, 5));
     r2 = register_module("r2", Conv(kLstmChannels, kLstmChannels, 5));
     r3 = register_module("r3", Conv(kLstmChannels, kLstmChannels, 5));
-    gates = register_module(
-        "gates", nn::Conv2d(nn::Conv2dOptions(kTowerChannels + kLstmChannels, 4 * kLstmChannels, 1)));
+    gates = register_module("gates", nn::Conv2d(nn::Conv2dOptions(kTowerChannels + kLstmChannels,
+                                                                  4 * kLstmChannels, 1)));
     head_in = kLstmChannels;
   } else if (c.arch == DetectorArch::kMultiFrame) {
     fuse = register_module("fuse", Conv(kTowerChannels * c.window, kTowerChannels, 5));
@@ -128,8 +120,8 @@ torch::Tensor DetectorModuleImpl::LstmCell(const torch::Tensor& features, torch:
                                            torch::Tensor& c) {
   const torch::Tensor r = torch::relu(r3(torch::relu(r2(torch::relu(r1(h))))));
   const auto g = gates(torch::cat({features, r}, 1)).chunk(4, 1);
-  const torch::Tensor i = torch::sigmoid(g[0]), f = torch::sigmoid(g[1]),
-                      o = torch::sigmoid(g[2]), u = torch::tanh(g[3]);
+  const torch::Tensor i = torch::sigmoid(g[0]), f = torch::sigmoid(g[1]), o = torch::sigmoid(g[2]),
+                      u = torch::tanh(g[3]);
   c = f * c + i * u;
   h = o * torch::tanh(c);
   return h;
@@ -150,7 +142,8 @@ torch::Tensor DetectorModuleImpl::ForwardClip(const torch::Tensor& clip) {
   if (config.arch == DetectorArch::kLstm) {
     torch::Tensor h = torch::zeros({b, kLstmChannels, fs_, features.size(3)});
     torch::Tensor c = torch::zeros_like(h);
-    for (int64_t k = 0; k < t; ++k) logits.push_back(Head(LstmCell(seq.select(1, k), h, c)));
+    for (int64_t k = 0; k < t; ++k)
+      logits.push_back(Head(LstmCell(seq.select(1, k), h, c)));
   } else {
     for (int64_t k = 0; k < t; ++k) {
       std::vector<torch::Tensor> window;
@@ -173,14 +166,14 @@ torch::Tensor DetectorModuleImpl::ForwardStep(const torch::Tensor& frame, State&
     return Head(LstmCell(features, state.h, state.c));
   }
   if (state.window.empty())
-    for (int w = 0; w < config.window; ++w) state.window.push_back(features);
+    for (int w = 0; w < config.window; ++w)
+      state.window.push_back(features);
   else {
     state.window.push_back(features);
     state.window.pop_front();
   }
-  return Head(torch::relu(fuse(torch::cat(std::vector<torch::Tensor>(state.window.begin(),
-                                                                      state.window.end()),
-                                          1))));
+  return Head(torch::relu(
+      fuse(torch::cat(std::vector<torch::Tensor>(state.window.begin(), state.window.end()), 1))));
 }
 
 torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size) {
@@ -245,9 +238,9 @@ DetectorNet DetectorNet::Load(const fs::path& dir) {
     torch::load(impl->module, weights.string());
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
-    throw InputError("'" + weights.string() + "': weights do not fit a '" +
-                     ToString(config.arch) + "' detector of input " +
-                     std::to_string(config.input_size_px) + ": " + what.substr(0, 300));
+    throw InputError("'" + weights.string() + "': weights do not fit a '" + ToString(config.arch) +
+                     "' detector of input " + std::to_string(config.input_size_px) + ": " +
+                     what.substr(0, 300));
   }
   impl->module->eval();
   impl->info = std::move(j);
@@ -266,21 +259,26 @@ void DetectorNet::Save(const fs::path& dir, const nlohmann::json& info) const {
   fs::create_directories(dir);
   std::ostringstream bytes;
   torch::save(impl_->module, bytes);
-  WriteAtomically(dir / "weights.pt", bytes.str());
+  dataset::WriteFileAtomically(dir / "weights.pt", bytes.str());
   nlohmann::json j = info.is_object() ? info : nlohmann::json::object();
   const nlohmann::json config = impl_->config.ToJson();
-  for (const auto& [k, v] : config.items()) j[k] = v;
+  for (const auto& [k, v] : config.items())
+    j[k] = v;
   j["kind"] = "detector";
   j["format_version"] = kModelFormatVersion;
   j["normalisation"] = {{"channels", "bgr"}, {"scale", 1.0 / 255.0}, {"mean", 0.5}, {"std", 0.25}};
   j["parameters"] = parameter_count();
   j["weights_hash"] = WeightsHash();
-  WriteAtomically(dir / "model.json", j.dump(2) + "\n");
+  dataset::WriteFileAtomically(dir / "model.json", j.dump(2) + "\n");
   impl_->info = std::move(j);
 }
 
-const DetectorConfig& DetectorNet::config() const { return impl_->config; }
-const nlohmann::json& DetectorNet::info() const { return impl_->info; }
+const DetectorConfig& DetectorNet::config() const {
+  return impl_->config;
+}
+const nlohmann::json& DetectorNet::info() const {
+  return impl_->info;
+}
 
 cv::Mat DetectorNet::Step(const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
@@ -299,27 +297,24 @@ cv::Mat DetectorNet::Step(const cv::Mat& bgr) {
   return out;
 }
 
-void DetectorNet::Reset() { impl_->state = {}; }
+void DetectorNet::Reset() {
+  impl_->state = {};
+}
 
 std::int64_t DetectorNet::parameter_count() const {
   std::int64_t n = 0;
-  for (const auto& p : impl_->module->parameters()) n += p.numel();
+  for (const auto& p : impl_->module->parameters())
+    n += p.numel();
   return n;
 }
 
 std::string DetectorNet::WeightsHash() const {
-  std::uint64_t h = 1469598103934665603ull;
+  Fnv1a h;
   for (const auto& p : impl_->module->parameters()) {
     const torch::Tensor c = p.detach().contiguous();
-    const auto* bytes = static_cast<const unsigned char*>(c.data_ptr());
-    for (std::size_t i = 0; i < static_cast<std::size_t>(c.numel()) * c.element_size(); ++i) {
-      h ^= bytes[i];
-      h *= 1099511628211ull;
-    }
+    h.Mix(c.data_ptr(), static_cast<std::size_t>(c.numel()) * c.element_size());
   }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return h.Hex();
 }
 
 }  // namespace decant::learning

@@ -13,6 +13,8 @@
 #include <opencv2/core.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
+#include "decant/dataset/sequence.h"
 #include "detector_module.h"
 
 namespace decant::learning {
@@ -31,25 +33,18 @@ void RangeCheck(const char* name, double v, double lo, double hi) {
 }  // namespace
 
 std::string DetectorDataHash(const std::vector<DetectorSequence>& data) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&h](const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= b[i];
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a h;
   for (const DetectorSequence& s : data) {
-    mix(s.id.data(), s.id.size());
+    h.Mix(s.id.data(), s.id.size());
     for (std::size_t i = 0; i < s.bgr.size(); ++i) {
       // Every 7th row keeps hashing cheap and still catches any other data.
-      for (int y = 0; y < s.bgr[i].rows; y += 7) mix(s.bgr[i].ptr(y), s.bgr[i].cols * 3);
-      for (int y = 0; y < s.label[i].rows; y += 7) mix(s.label[i].ptr(y), s.label[i].cols);
+      for (int y = 0; y < s.bgr[i].rows; y += 7)
+        h.Mix(s.bgr[i].ptr(y), s.bgr[i].cols * 3);
+      for (int y = 0; y < s.label[i].rows; y += 7)
+        h.Mix(s.label[i].ptr(y), s.label[i].cols);
     }
   }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return h.Hex();
 }
 
 namespace {
@@ -66,7 +61,8 @@ class Sampler {
     for (int s = 0; s < static_cast<int>(data.size()); ++s)
       for (int i = 0; i < static_cast<int>(data[s].label.size()); ++i)
         if (cv::countNonZero(data[s].label[i]) > 0) liquid_.push_back({s, i});
-    for (int s = 0; s < static_cast<int>(data.size()); ++s) total_ += data[s].bgr.size();
+    for (int s = 0; s < static_cast<int>(data.size()); ++s)
+      total_ += data[s].bgr.size();
   }
   bool has_liquid() const { return !liquid_.empty(); }
 
@@ -114,8 +110,8 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
   const int h = clips[0].crop.height, w = clips[0].crop.width;
   std::vector<cv::Mat> crops;
   std::vector<const cv::Mat*> images;
-  torch::Tensor target = torch::zeros({static_cast<int64_t>(clips.size()), length, h, w},
-                                      torch::kLong);
+  torch::Tensor target =
+      torch::zeros({static_cast<int64_t>(clips.size()), length, h, w}, torch::kLong);
   auto acc = target.accessor<int64_t, 4>();
   crops.reserve(clips.size() * length);
   for (std::size_t b = 0; b < clips.size(); ++b) {
@@ -127,14 +123,16 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
       const cv::Mat label = s.label[i](clips[b].crop);
       for (int y = 0; y < h; ++y) {
         const unsigned char* row = label.ptr(y);
-        for (int x = 0; x < w; ++x) acc[b][t][y][x] = row[x] != 0 ? 1 : 0;
+        for (int x = 0; x < w; ++x)
+          acc[b][t][y][x] = row[x] != 0 ? 1 : 0;
       }
     }
   }
-  for (const cv::Mat& c : crops) images.push_back(&c);
+  for (const cv::Mat& c : crops)
+    images.push_back(&c);
   DECANT_DEMAND(h == w);
-  torch::Tensor input = ToInput(images, h).reshape(
-      {static_cast<int64_t>(clips.size()), length, 3, h, w});
+  torch::Tensor input =
+      ToInput(images, h).reshape({static_cast<int64_t>(clips.size()), length, 3, h, w});
   return {input, target};
 }
 
@@ -146,16 +144,6 @@ nlohmann::json ReadJson(const fs::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError("'" + path.string() + "': " + e.what());
   }
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw InputError("'" + tmp.string() + "': cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -196,7 +184,8 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
     throw InputError("training options: the network's configuration differs from options.net");
   for (const DetectorSequence& s : data) {
     if (s.bgr.size() != s.label.size() || s.bgr.empty())
-      throw InputError("training data '" + s.id + "': frames and labels differ in number or are none");
+      throw InputError("training data '" + s.id +
+                       "': frames and labels differ in number or are none");
     for (std::size_t i = 0; i < s.bgr.size(); ++i)
       if (s.bgr[i].type() != CV_8UC3 || s.bgr[i].rows != options.net.input_size_px ||
           s.bgr[i].cols != options.net.input_size_px || s.label[i].type() != CV_8UC1 ||
@@ -242,8 +231,8 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
       torch::load(module, ck_weights.string());
       torch::load(optimizer, ck_optimizer.string());
     } catch (const c10::Error& e) {
-      throw InputError("--resume: checkpoint in '" + model_dir.string() +
-                       "' cannot be read: " + std::string(e.what_without_backtrace()).substr(0, 300));
+      throw InputError("--resume: checkpoint in '" + model_dir.string() + "' cannot be read: " +
+                       std::string(e.what_without_backtrace()).substr(0, 300));
     }
     std::istringstream(ck.at("rng").get<std::string>()) >> rng;
     result.iterations = ck.at("iteration").get<int>();
@@ -257,22 +246,24 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   auto checkpoint = [&] {
     std::ostringstream rng_state;
     rng_state << rng;
-    torch::save(module, ck_weights.string());
-    torch::save(optimizer, ck_optimizer.string());
-    const nlohmann::json ck = {{"iteration", result.iterations},
-                               {"seconds", result.seconds},
-                               {"rng", rng_state.str()},
-                               {"options", options_json},
-                               {"data_hash", data_hash},
-                               {"loss", result.loss}};
-    WriteText(ck_json, ck.dump() + "\n");
+    // Each file whole, then renamed: a run killed mid-save keeps its previous checkpoint.
+    std::ostringstream weights, adam;
+    torch::save(module, weights);
+    torch::save(optimizer, adam);
+    dataset::WriteFileAtomically(ck_weights, weights.str());
+    dataset::WriteFileAtomically(ck_optimizer, adam.str());
+    const nlohmann::json ck = {{"iteration", result.iterations}, {"seconds", result.seconds},
+                               {"rng", rng_state.str()},         {"options", options_json},
+                               {"data_hash", data_hash},         {"loss", result.loss}};
+    dataset::WriteFileAtomically(ck_json, ck.dump() + "\n");
   };
 
   const bool recurrent = options.net.arch != DetectorArch::kCnn;
   const int length = recurrent ? options.unroll : 1;
   const int pretrain_iterations =
       static_cast<int>(std::lround(options.pretrain_fraction * options.iterations));
-  const torch::Tensor class_weight = torch::tensor({1.0f, static_cast<float>(options.liquid_weight)});
+  const torch::Tensor class_weight =
+      torch::tensor({1.0f, static_cast<float>(options.liquid_weight)});
   module->train();
   auto last_checkpoint = Clock::now();
   const auto run_start = Clock::now();
@@ -287,12 +278,12 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
     // The single-frame CNN sees frames, so a batch of them costs what one clip does.
     const int batch = recurrent ? options.batch : options.batch * options.unroll;
     std::vector<ClipRef> clips;
-    for (int b = 0; b < batch; ++b) clips.push_back(sampler.Draw(rng, length, pretraining));
+    for (int b = 0; b < batch; ++b)
+      clips.push_back(sampler.Draw(rng, length, pretraining));
     auto [input, target] = MakeBatch(data, clips, length);
     optimizer.zero_grad();
     const torch::Tensor logits = module->ForwardClip(input);  // [B, T, 2, h, w]
-    const torch::Tensor flat =
-        logits.reshape({-1, 2, logits.size(3), logits.size(4)});
+    const torch::Tensor flat = logits.reshape({-1, 2, logits.size(3), logits.size(4)});
     const torch::Tensor loss = torch::nn::functional::cross_entropy(
         flat, target.reshape({-1, target.size(2), target.size(3)}),
         torch::nn::functional::CrossEntropyFuncOptions().weight(class_weight));
@@ -312,7 +303,8 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
       p.iteration = result.iterations;
       p.iterations = options.iterations;
       const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
-      for (int k = 0; k < n; ++k) p.loss += result.loss[result.loss.size() - 1 - k] / n;
+      for (int k = 0; k < n; ++k)
+        p.loss += result.loss[result.loss.size() - 1 - k] / n;
       const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
       p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
       p.eta_s = (options.iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
@@ -323,8 +315,7 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   checkpoint();
   module->eval();
   impl.state = {};
-  result.seconds_per_iteration =
-      result.iterations > 0 ? result.seconds / result.iterations : 0.0;
+  result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
   return result;
 }
 

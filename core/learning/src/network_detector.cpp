@@ -18,8 +18,7 @@ cv::Mat DetectInRoi(DetectorNet& net, const cv::Mat& bgr, const cv::Rect& roi) {
   return out;
 }
 
-NetworkDetector::NetworkDetector(DetectorNet net, cv::Rect roi)
-    : net_(std::move(net)), roi_(roi) {
+NetworkDetector::NetworkDetector(DetectorNet net, cv::Rect roi) : net_(std::move(net)), roi_(roi) {
   if (roi_.area() <= 0) throw InputError("network detector: empty region of interest");
 }
 

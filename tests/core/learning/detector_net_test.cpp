@@ -150,15 +150,18 @@ TEST(DetectorTraining, TheLossFallsAndTheNetworkFindsTheLiquid) {
   DetectorNet net(o.net, o.seed);
   eval::PrecisionRecall before, after;
   const DetectorSequence test = Blobs(12, 10);
-  for (int i = 0; i < 10; ++i) before.Add(net.Step(test.bgr[i]), test.label[i]);
+  for (int i = 0; i < 10; ++i)
+    before.Add(net.Step(test.bgr[i]), test.label[i]);
   const DetectorTrainResult r = TrainDetector(net, data, o, dir.path(), false);
   ASSERT_EQ(r.iterations, 150);
   ASSERT_EQ(r.loss.size(), 150u);
   double first = 0, last = 0;
-  for (int i = 0; i < 10; ++i) first += r.loss[i] / 10, last += r.loss[140 + i] / 10;
+  for (int i = 0; i < 10; ++i)
+    first += r.loss[i] / 10, last += r.loss[140 + i] / 10;
   EXPECT_LT(last, 0.7 * first) << "first " << first << ", last " << last;
   net.Reset();
-  for (int i = 0; i < 10; ++i) after.Add(net.Step(test.bgr[i]), test.label[i]);
+  for (int i = 0; i < 10; ++i)
+    after.Add(net.Step(test.bgr[i]), test.label[i]);
   ASSERT_TRUE(before.AveragePrecision() && after.AveragePrecision());
   EXPECT_GT(*after.AveragePrecision(), *before.AveragePrecision() + 0.2);
   EXPECT_GT(*after.AveragePrecision(), 0.7);
@@ -207,7 +210,8 @@ TEST(DetectorTraining, BadDataIsRefused) {
   const DetectorTrainOptions o = Tiny(DetectorArch::kCnn);
   DetectorNet net(o.net, 1);
   DetectorSequence no_liquid = Blobs(1, 4);
-  for (cv::Mat& l : no_liquid.label) l.setTo(0);
+  for (cv::Mat& l : no_liquid.label)
+    l.setTo(0);
   EXPECT_THROW_WITH(TrainDetector(net, {no_liquid}, o, dir.path(), false), InputError,
                     "no frame has a liquid label");
   DetectorSequence wrong = Blobs(1, 4);

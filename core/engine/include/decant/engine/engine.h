@@ -4,11 +4,11 @@
 //         -> HMM filter -> safety supervisor -> pour controller -> robot command -> recording
 //
 // Stages are chosen in EngineOptions (the detector: the thermal labeller or a colour network; the
-// observer "model-based"), and tests may inject their own (EngineParts). Commands come in through a thread-safe queue (Post);
-// the latest state goes out through a mailbox (Latest) that the loop fills and never waits on, so
-// a slow consumer misses snapshots but never slows the loop. Every pour is recorded as a sequence
-// (the dataset format) with control.csv beside it: per frame, the estimate, the controller's
-// state and the command.
+// observer "model-based"), and tests may inject their own (EngineParts). Commands come in through a
+// thread-safe queue (Post); the latest state goes out through a mailbox (Latest) that the loop
+// fills and never waits on, so a slow consumer misses snapshots but never slows the loop. Every
+// pour is recorded as a sequence (the dataset format) with control.csv beside it: per frame, the
+// estimate, the controller's state and the command.
 //
 // When no frame comes within frame_wait_s, the loop still runs its checks and keeps commanding the
 // robot from its joint state, so a pour whose cameras fall silent stops and turns upright. The
@@ -46,7 +46,9 @@ enum class DetectorKind { kThermal, kLstm, kCnn, kMultiFrame };
 const char* ToString(DetectorKind kind);  // "thermal", "lstm", "cnn", "mf"
 // Throws InputError naming the spelling and the choices.
 DetectorKind DetectorKindFromString(const std::string& name);
-inline bool IsNetwork(DetectorKind kind) { return kind != DetectorKind::kThermal; }
+inline bool IsNetwork(DetectorKind kind) {
+  return kind != DetectorKind::kThermal;
+}
 
 // The volume estimator, by the paper's names: the model-based HMM on thermal labels, or on a
 // colour network's soft detections.

@@ -28,9 +28,9 @@ cv::Rect SequenceRoi(const SequenceContext& context, const perception::RoiOption
 
 // Every frame's RGB crop (resized to `size_px` square) and its effective label, resized alike.
 // Needs labels (throws InputError naming the file otherwise).
-learning::DetectorSequence LoadDetectorFrames(
-    const SequenceContext& context, int size_px, const perception::RoiOptions& roi = {},
-    const std::function<void(int, int)>& progress = {});
+learning::DetectorSequence LoadDetectorFrames(const SequenceContext& context, int size_px,
+                                              const perception::RoiOptions& roi = {},
+                                              const std::function<void(int, int)>& progress = {});
 
 // Per-pixel precision and recall of a score against a binary truth, over 256 score levels.
 class PrecisionRecall {
@@ -75,7 +75,8 @@ DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet
 PrecisionRecall ThermalAgainstTruth(const SequenceContext& context);
 
 // Writes the paper's Figure 5b: precision against recall per detector, as a PNG.
-void WritePrecisionRecallPlot(const std::filesystem::path& png, const std::string& title,
-                              const std::vector<std::pair<std::string, const PrecisionRecall*>>& curves);
+void WritePrecisionRecallPlot(
+    const std::filesystem::path& png, const std::string& title,
+    const std::vector<std::pair<std::string, const PrecisionRecall*>>& curves);
 
 }  // namespace decant::eval

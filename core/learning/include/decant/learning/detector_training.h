@@ -35,12 +35,12 @@ struct DetectorSequence {
 
 struct DetectorTrainOptions {
   DetectorConfig net;
-  int iterations = 2000;         // in all, pre-training included; >= 1
+  int iterations = 2000;            // in all, pre-training included; >= 1
   double pretrain_fraction = 0.25;  // of the iterations, on crops of liquid; [0, 1]
-  int batch = 4;                 // clips (or frames, single-frame CNN) per iteration; [1, 64]
-  int unroll = 8;                // frames per clip for the LSTM-CNN and multi-frame CNN; [1, 64]
-  double learning_rate = 1e-4;   // Adam's, the paper's; (0, 1)
-  double liquid_weight = 1.0;    // the loss's weight on liquid pixels; [0.1, 100]
+  int batch = 4;                    // clips (or frames, single-frame CNN) per iteration; [1, 64]
+  int unroll = 8;                   // frames per clip for the LSTM-CNN and multi-frame CNN; [1, 64]
+  double learning_rate = 1e-4;      // Adam's, the paper's; (0, 1)
+  double liquid_weight = 1.0;       // the loss's weight on liquid pixels; [0.1, 100]
   std::uint64_t seed = 1;
   double checkpoint_every_s = 180.0;  // (0, 86400]
   int threads = 0;                    // 0: the machine's cores
@@ -59,11 +59,11 @@ struct DetectorTrainProgress {
 };
 
 struct DetectorTrainResult {
-  int iterations = 0;  // done, across resumes
+  int iterations = 0;    // done, across resumes
   double seconds = 0.0;  // training time, across resumes
   bool cancelled = false;
   bool resumed = false;
-  int resumed_from = 0;  // the checkpoint's iteration
+  int resumed_from = 0;      // the checkpoint's iteration
   std::vector<double> loss;  // per iteration, across resumes
   double seconds_per_iteration = 0.0;
 };
@@ -72,11 +72,11 @@ struct DetectorTrainResult {
 // with the reason when there is none or its options differ); otherwise starts from `net`'s
 // weights. Checkpoints go to `model_dir`. Throws InputError for options out of range or no
 // usable data.
-DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSequence>& data,
-                                  const DetectorTrainOptions& options,
-                                  const std::filesystem::path& model_dir, bool resume,
-                                  const std::function<void(const DetectorTrainProgress&)>& progress = {},
-                                  const std::atomic<bool>* cancel = nullptr);
+DetectorTrainResult TrainDetector(
+    DetectorNet& net, const std::vector<DetectorSequence>& data,
+    const DetectorTrainOptions& options, const std::filesystem::path& model_dir, bool resume,
+    const std::function<void(const DetectorTrainProgress&)>& progress = {},
+    const std::atomic<bool>* cancel = nullptr);
 
 // A stable hash of training data (ids and pixels), recorded with a model and its checkpoints.
 std::string DetectorDataHash(const std::vector<DetectorSequence>& data);
