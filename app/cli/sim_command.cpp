@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -24,7 +25,7 @@ void AddRecord(CLI::App* sim) {
     std::string policy = "scripted", out, config;
     double initial_ml = 350.0, target_ml = 150.0, seconds = 25.0;
     std::uint64_t seed = 0;
-    bool overwrite = false;
+    bool overwrite = false, store_noise = false;
   };
   auto a = std::make_shared<Args>();
   AddTargetOptions(cmd, &a->target);
@@ -40,6 +41,10 @@ void AddRecord(CLI::App* sim) {
   cmd->add_option("--config", a->config,
                   "Simulator configuration JSON (see `decant-cli sim config`)");
   cmd->add_flag("--overwrite", a->overwrite, "Replace an existing sequence in --out");
+  cmd->add_flag("--store-noise", a->store_noise,
+                "Store the images with their sensor noise, as a real rig's are (default: "
+                "noise-free, the noise named in meta.json and added back on read; both read the "
+                "same, bit for bit)");
   Bind(cmd, [a]() {
     sim::RecordOptions r;
     r.config = LoadConfig(a->config);
@@ -52,6 +57,7 @@ void AddRecord(CLI::App* sim) {
     r.policy = a->policy;
     r.out = a->out;
     r.overwrite = a->overwrite;
+    r.store_noise = a->store_noise;
     ProgressBar bar("recording");
     r.progress = [&bar](int done, int total) { bar.Update(done, total); };
     const sim::RecordResult result = sim::RecordSequence(r);
@@ -63,10 +69,11 @@ void AddRecord(CLI::App* sim) {
                 {"final_source_ml", result.final_source_ml},
                 {"seconds_wall", result.seconds_wall},
                 {"seconds_render", result.render_seconds},
+                {"bytes", result.bytes},
                 {"sequence", a->out}};
     std::ostringstream text;
-    text << "wrote " << result.frames << " frames to " << a->out << " in " << result.seconds_wall
-         << " s\n"
+    text << "wrote " << result.frames << " frames (" << result.bytes / 1e6 << " MB) to " << a->out
+         << " in " << result.seconds_wall << " s\n"
          << "poured " << result.final_target_ml << " ml into " << r.target->definition().id
          << " (target " << a->target_ml << " ml), spilled " << result.spilled_ml << " ml\n";
     out.text = text.str();
@@ -75,39 +82,62 @@ void AddRecord(CLI::App* sim) {
 }
 
 void AddDataset(CLI::App* sim) {
-  CLI::App* cmd =
-      sim->add_subcommand("dataset", "Simulate a dataset of pours with the paper's distribution");
+  CLI::App* cmd = sim->add_subcommand(
+      "dataset", "Simulate a dataset of pours (resumable: run it again after an interruption)");
   struct Args {
-    int sequences = 6;
+    std::string preset = "mixed";
+    std::optional<int> sequences;
     std::uint64_t seed = 0;
-    double seconds = 25.0;
+    std::optional<double> seconds;
     std::string out, config;
     bool overwrite = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--sequences", a->sequences, "How many pours")->required();
-  cmd->add_option("--seed", a->seed, "Seed")->required();
+  cmd->add_option("--preset", a->preset,
+                  "mixed (targets 100-300 ml) or paper (the paper's 279 pours of 25 s, each "
+                  "attempting 250 ml from 300/350/400 ml)")
+      ->check(CLI::IsMember({"mixed", "paper"}))
+      ->capture_default_str();
+  cmd->add_option("--sequences", a->sequences, "How many pours (default: paper 279, mixed 6)");
+  cmd->add_option("--seed", a->seed, "Seed of every random choice")->capture_default_str();
   cmd->add_option("--out", a->out, "Dataset directory")->required();
-  cmd->add_option("--seconds", a->seconds, "Length of each pour, s")->capture_default_str();
+  cmd->add_option("--seconds", a->seconds, "Length of each pour, s (default 25)");
   cmd->add_option("--config", a->config, "Simulator configuration JSON");
-  cmd->add_flag("--overwrite", a->overwrite, "Replace existing sequences");
+  cmd->add_flag("--overwrite", a->overwrite,
+                "Make the dataset again (default: resume one of the same recipe)");
   Bind(cmd, [a]() {
     sim::DatasetOptions d;
     d.config = LoadConfig(a->config);
-    d.sequences = a->sequences;
+    d.preset = a->preset;
+    d.sequences = a->sequences.value_or(a->preset == "paper" ? 279 : 6);
     d.seed = a->seed;
-    d.seconds = a->seconds;
+    d.seconds = a->seconds.value_or(25.0);
     d.out = a->out;
     d.resources = FindResourceDir();
     d.overwrite = a->overwrite;
     ProgressBar bar("dataset");
-    d.progress = [&bar](int done, int total) { bar.Update(done, total); };
-    const int frames = sim::MakeDataset(d);
+    d.progress = [&bar, n = d.sequences](long long done, long long total, int sequence) {
+      // Frames (at most 100000 sequences of 600 s at 30 Hz: an int holds them).
+      bar.Update(static_cast<int>(done), static_cast<int>(total),
+                 "sequence " + std::to_string(sequence + 1) + "/" + std::to_string(n));
+    };
+    const sim::DatasetResult r = sim::MakeDataset(d);
     bar.Finish();
     Output out;
-    out.json = {{"sequences", a->sequences}, {"frames", frames}, {"dataset", a->out}};
-    out.text = "wrote " + std::to_string(a->sequences) + " sequences (" + std::to_string(frames) +
-               " frames) to " + a->out + "\n";
+    out.json = {{"sequences", r.sequences},
+                {"resumed", r.resumed},
+                {"frames", r.frames},
+                {"bytes", r.bytes},
+                {"bytes_per_sequence", r.bytes / std::max(1, r.sequences)},
+                {"seconds_wall", r.seconds_wall},
+                {"preset", d.preset},
+                {"dataset", a->out}};
+    std::ostringstream text;
+    text << "wrote " << r.sequences << " sequences (" << r.frames << " frames, " << r.bytes / 1e9
+         << " GB) to " << a->out << " in " << r.seconds_wall << " s";
+    if (r.resumed > 0) text << " (" << r.resumed << " kept from an earlier run)";
+    text << "\n";
+    out.text = text.str();
     return out;
   });
 }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "decant/dataset/sequence.h"
 #include "support/cli_runner.h"
@@ -102,6 +103,107 @@ TEST(SimCli, KilledRecordingStaysReadable) {
   const int frames = nlohmann::json::parse(check.out)["frames"].get<int>();
   EXPECT_GT(frames, 3);
   EXPECT_LT(frames, 600);
+}
+
+// Noise-free storage (the default) and noisy storage read back the same frames, bit for bit, and
+// the noise-free one is much smaller.
+TEST(SimCli, NoiseFreeAndNoisyStorageReadTheSame) {
+  testing::TempDir dir;
+  const std::string common =
+      "sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 0.5 --seed 12 "
+      "--json --out ";
+  const auto clean = RunCli(common + (dir / "clean").string());
+  const auto noisy = RunCli(common + (dir / "noisy").string() + " --store-noise");
+  ASSERT_EQ(clean.status, 0);
+  ASSERT_EQ(noisy.status, 0);
+  const dataset::SequenceReader a(dir / "clean"), b(dir / "noisy");
+  ASSERT_TRUE(a.meta().sensor_noise.has_value());
+  ASSERT_FALSE(b.meta().sensor_noise.has_value());
+  ASSERT_EQ(a.frame_count(), 15);
+  ASSERT_EQ(b.frame_count(), 15);
+  for (int i = 0; i < a.frame_count(); ++i) {
+    const sensors::Frame fa = a.ReadFrame(i), fb = b.ReadFrame(i);
+    ASSERT_EQ(cv::norm(fa.rgb, fb.rgb, cv::NORM_INF), 0.0) << i;
+    ASSERT_EQ(cv::norm(fa.depth_mm, fb.depth_mm, cv::NORM_INF), 0.0) << i;
+    ASSERT_EQ(cv::norm(fa.thermal, fb.thermal, cv::NORM_INF), 0.0) << i;
+    ASSERT_EQ(cv::norm(fa.truth_mask, fb.truth_mask, cv::NORM_INF), 0.0) << i;
+  }
+  // The noise is there: the stored noise-free image differs from what is read.
+  const cv::Mat stored = cv::imread((dir / "clean" / "rgb" / "000007.png").string());
+  EXPECT_GT(cv::norm(stored, a.ReadFrame(7).rgb, cv::NORM_L1) / stored.total(), 1.0);
+  const auto bytes_clean = nlohmann::json::parse(clean.out)["bytes"].get<double>();
+  const auto bytes_noisy = nlohmann::json::parse(noisy.out)["bytes"].get<double>();
+  EXPECT_LT(bytes_clean * 3.0, bytes_noisy);
+}
+
+// The paper's preset, killed mid-run and run again: the finished sequences are kept (not
+// rewritten), the unfinished one is made again, and the result is what an uninterrupted run makes.
+TEST(SimCli, PaperDatasetResumesAfterAKill) {
+  testing::TempDir dir;
+  const auto killed = dir / "killed";
+  const std::string cli = DECANT_CLI_PATH;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    freopen("/dev/null", "w", stderr);
+    execl(cli.c_str(), cli.c_str(), "sim", "dataset", "--preset", "paper", "--sequences", "4",
+          "--seconds", "1.5", "--seed", "3", "--out", killed.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once the first sequence is listed and the second is under way.
+  auto listed = [&] {
+    try {
+      std::ifstream in(killed / "dataset.json");
+      return nlohmann::json::parse(in)["sequences"].size();
+    } catch (...) {
+      return std::size_t{0};
+    }
+  };
+  for (int i = 0; i < 600 && !(listed() >= 1 && fs::exists(killed / "seq_0001" / "frames.csv"));
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "finished before it could be killed";
+  const std::size_t kept = listed();
+  ASSERT_GE(kept, 1u);
+  ASSERT_LT(kept, 4u);
+  const auto first_meta = fs::last_write_time(killed / "seq_0000" / "meta.json");
+
+  const std::string args = " --preset paper --sequences 4 --seconds 1.5 --seed 3 --json --out ";
+  const auto resumed = RunCli("sim dataset" + args + killed.string());
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  const auto j = nlohmann::json::parse(resumed.out);
+  EXPECT_EQ(j["sequences"].get<int>(), 4);
+  EXPECT_EQ(j["resumed"].get<std::size_t>(), kept);
+  EXPECT_EQ(j["frames"].get<int>(), 4 * 45);
+  EXPECT_GT(j["bytes"].get<double>(), 0.0);
+  EXPECT_EQ(fs::last_write_time(killed / "seq_0000" / "meta.json"), first_meta);
+
+  const auto whole = dir / "whole";
+  ASSERT_EQ(RunCli("sim dataset" + args + whole.string()).status, 0);
+  std::ifstream a_in(killed / "dataset.json"), b_in(whole / "dataset.json");
+  const auto a = nlohmann::json::parse(a_in), b = nlohmann::json::parse(b_in);
+  EXPECT_TRUE(a["complete"].get<bool>());
+  EXPECT_EQ(a["recipe"], b["recipe"]);
+  EXPECT_EQ(a["sequences"], b["sequences"]);
+  EXPECT_EQ(a["recipe"]["target_ml"].get<double>(), 250.0);
+  EXPECT_EQ(a["test"].size(), 1u);  // a quarter of 4
+  EXPECT_EQ(a["train"].size(), 3u);
+  for (const auto& s : a["sequences"]) {
+    const double initial = s["initial_ml"].get<double>();
+    EXPECT_TRUE(initial == 300 || initial == 350 || initial == 400);
+    EXPECT_EQ(s["target_ml"].get<double>(), 250.0);
+    const std::string name = s["sequence"];
+    for (const char* f : {"frames.csv", "rgb/000044.png", "thermal/000020.png"})
+      EXPECT_EQ(Bytes(killed / name / f), Bytes(whole / name / f)) << name << "/" << f;
+  }
+  // Another recipe in the same directory is refused, naming why.
+  EXPECT_EQ(RunCli("sim dataset --preset paper --sequences 5 --seconds 1.5 --seed 3 --out " +
+                   killed.string())
+                .status,
+            3);
 }
 
 TEST(SimCli, BadInputIsStatusThree) {

@@ -103,6 +103,15 @@ std::string FrameFileName(int index) {
   return buf;
 }
 
+std::uintmax_t DirectoryBytes(const fs::path& dir) {
+  std::uintmax_t total = 0;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->is_regular_file(ec)) total += it->file_size(ec);
+  }
+  return total;
+}
+
 void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
   const fs::path tmp = path.string() + ".partial";
   {
@@ -138,8 +147,16 @@ void SequenceMeta::Validate() const {
   auto fail = [](const std::string& field, const std::string& why) {
     throw InputError("sequence meta: field '" + field + "': " + why);
   };
-  if (format_version != kFormatVersion)
-    fail("format_version", "expected " + std::to_string(kFormatVersion));
+  if (format_version < kOldestFormatVersion || format_version > kFormatVersion) {
+    fail("format_version", std::to_string(format_version) + "; expected " +
+                               std::to_string(kOldestFormatVersion) + ".." +
+                               std::to_string(kFormatVersion));
+  }
+  if (sensor_noise) {
+    if (format_version < 2) fail("sensor_noise", "needs format_version 2");
+    if (source != "sim") fail("sensor_noise", "only a simulated sequence may regenerate noise");
+    sensor_noise->Validate("sequence meta");
+  }
   if (source != "sim" && source != "robot")
     fail("source", "expected \"sim\" or \"robot\", got \"" + source + "\"");
   if (!(frame_rate_hz > 0.0 && frame_rate_hz <= 1000.0))
@@ -173,6 +190,7 @@ json SequenceMeta::ToJson() const {
   j["target_ml"] = target_ml;
   j["calibration"] = calibration;
   j["seed"] = seed ? json(*seed) : json(nullptr);
+  if (sensor_noise) j["sensor_noise"] = sensor_noise->ToJson();
   j["truth"] = truth;
   j["producer"] = producer;
   return j;
@@ -182,8 +200,11 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
   const JsonFields f(j, where);
   SequenceMeta m;
   m.format_version = f.Integer("format_version");
-  if (m.format_version != kFormatVersion) {
-    f.Fail("format_version", std::to_string(kFormatVersion) + " (this Decant reads no other)");
+  if (m.format_version < kOldestFormatVersion || m.format_version > kFormatVersion) {
+    f.Fail("format_version", std::to_string(kOldestFormatVersion) + ".." +
+                                 std::to_string(kFormatVersion) + " (the sequence has " +
+                                 std::to_string(m.format_version) +
+                                 "; this Decant reads no other)");
   }
   m.source = f.String("source");
   if (m.source != "sim" && m.source != "robot") f.Fail("source", "\"sim\" or \"robot\"");
@@ -211,6 +232,10 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
     if (!f.Raw("seed").is_number_unsigned()) f.Fail("seed", "a non-negative integer or null");
     m.seed = f.Raw("seed").get<std::uint64_t>();
   }
+  if (f.Has("sensor_noise")) {
+    if (m.format_version < 2) f.Fail("sensor_noise", "absent in format_version 1");
+    m.sensor_noise = sensors::SensorNoise::FromJson(f.Raw("sensor_noise"), where);
+  }
   if (f.Has("truth")) m.truth = f.Raw("truth");
   if (f.Has("producer")) m.producer = f.Raw("producer");
   try {
@@ -224,9 +249,9 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
 SequenceWriter::SequenceWriter(fs::path dir, const SequenceMeta& meta, WriterOptions options)
     : dir_(std::move(dir)), meta_(meta), options_(options) {
   meta_.Validate();
-  if (options_.png_compression < 0 || options_.png_compression > 9) {
+  if (options_.png_compression < -1 || options_.png_compression > 9) {
     throw InputError("png_compression = " + std::to_string(options_.png_compression) +
-                     ": expected 0..9");
+                     ": expected 0..9, or -1 for the fast default");
   }
   if (fs::exists(dir_ / "meta.json") || fs::exists(dir_ / "frames.csv")) {
     if (!options_.overwrite) {
@@ -292,13 +317,14 @@ void SequenceWriter::Append(const sensors::Frame& frame) {
   std::vector<char> encoded(jobs.size(), 0);
   cv::parallel_for_(cv::Range(0, static_cast<int>(jobs.size())), [&](const cv::Range& range) {
     for (int j = range.start; j < range.end; ++j) {
-      // Noisy camera images gain little from LZ77: Huffman coding alone is several times faster
-      // for nearly the same size. Masks are runs.
-      const int strategy = jobs[j].channel == "truth" ? cv::IMWRITE_PNG_STRATEGY_RLE
-                                                      : cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY;
-      const std::vector<int> params{
-          cv::IMWRITE_PNG_COMPRESSION, options_.png_compression, cv::IMWRITE_PNG_STRATEGY,
-          options_.png_compression == 0 ? cv::IMWRITE_PNG_STRATEGY_DEFAULT : strategy};
+      // With no level given, OpenCV filters each row by its left neighbour (SUB) and deflates at
+      // level 1 with run-length matching; a level given makes libpng try all five filters per
+      // row, twice as slow for images no smaller (measured: README, levers table).
+      std::vector<int> params;
+      if (options_.png_compression >= 0) {
+        params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression, cv::IMWRITE_PNG_STRATEGY,
+                  cv::IMWRITE_PNG_STRATEGY_RLE};
+      }
       encoded[j] = cv::imencode(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
     }
   });
@@ -455,6 +481,10 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   if (channels & kRgb) frame.rgb = load("rgb");
   if (channels & kDepth) frame.depth_mm = load("depth");
   if (channels & kThermal) frame.thermal = load("thermal");
+  if (meta_.sensor_noise && (channels & (kRgb | kDepth | kThermal))) {
+    sensors::SensorNoiseModel::Shared(*meta_.sensor_noise)
+        ->Apply(frame.index, &frame.rgb, &frame.depth_mm, &frame.thermal);
+  }
   if ((channels & kTruthMask) && fs::exists(ImagePath("truth", index)))
     frame.truth_mask = load("truth");
   return frame;

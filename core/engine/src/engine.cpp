@@ -185,8 +185,10 @@ void EngineOptions::Validate() const {
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");
-  if (png_compression < 0 || png_compression > 9)
-    throw InputError("png_compression = " + std::to_string(png_compression) + ": expected 0..9");
+  if (png_compression < -1 || png_compression > 9) {
+    throw InputError("png_compression = " + std::to_string(png_compression) +
+                     ": expected 0..9, or -1 for the fast default");
+  }
   if (max_record_queue < 1) throw InputError("max_record_queue: expected >= 1");
 }
 

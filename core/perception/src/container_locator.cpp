@@ -385,7 +385,26 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
   }
   std::sort(refined.begin(), refined.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  const Eigen::Isometry3d best_X_TR = refined.front().second;
+  // The winner, polished: ICP stops where the handle's few points stop pulling, so try it turned
+  // a little either way about its axis, keep the turn the view explains best, and refine that on
+  // every visible point.
+  Eigen::Isometry3d best_X_TR = refined.front().second;
+  {
+    double best = chamfer(best_X_TR, 2);
+    const Eigen::Isometry3d start_X_TR = best_X_TR;
+    for (const double step_deg : {-8.0, -6.0, -4.0, -2.0, 2.0, 4.0, 6.0, 8.0}) {
+      Eigen::Isometry3d turned = start_X_TR;
+      turned.linear() =
+          start_X_TR.linear() *
+          Eigen::AngleAxisd(step_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const double score = chamfer(turned, 2);
+      if (score < best) {
+        best = score;
+        best_X_TR = turned;
+      }
+    }
+  }
+  refine(&best_X_TR, 1, 0.005, 15);
   // Two different yaws that fit about as well: the handle (what breaks the symmetry) is hidden.
   for (std::size_t c = 1; c < refined.size(); ++c) {
     const Eigen::Matrix3d R = refined[0].second.linear().transpose() * refined[c].second.linear();

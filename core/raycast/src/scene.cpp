@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -132,28 +133,33 @@ Hit Scene::Cast(const Ray& ray) const {
   return hit;
 }
 
-void Scene::CastBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
-  DECANT_DEMAND(impl_->committed);
-  DECANT_DEMAND(rays.size() == hits.size());
+namespace {
+
+// Casts count rays in packets of 16; ray(i, &origin, &direction, &t_near, &t_far) describes ray i.
+template <typename RayAt>
+void CastPackets(RTCScene scene, const std::vector<std::vector<Eigen::Vector3f>>& normals,
+                 std::size_t count, RayAt&& ray_at, std::span<Hit> hits) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 packet;
   alignas(64) int valid[16];
-  for (std::size_t base = 0; base < rays.size(); base += 16) {
-    const std::size_t n = std::min<std::size_t>(16, rays.size() - base);
+  for (std::size_t base = 0; base < count; base += 16) {
+    const std::size_t n = std::min<std::size_t>(16, count - base);
     for (std::size_t k = 0; k < 16; ++k) {
       const bool on = k < n;
       valid[k] = on ? -1 : 0;
-      const Ray& r = rays[base + (on ? k : 0)];
-      packet.ray.org_x[k] = r.origin.x();
-      packet.ray.org_y[k] = r.origin.y();
-      packet.ray.org_z[k] = r.origin.z();
-      packet.ray.dir_x[k] = r.direction.x();
-      packet.ray.dir_y[k] = r.direction.y();
-      packet.ray.dir_z[k] = r.direction.z();
-      packet.ray.tnear[k] = r.t_near;
-      packet.ray.tfar[k] = r.t_far;
+      Eigen::Vector3f origin, direction;
+      float t_near = 0.0f, t_far = 0.0f;
+      ray_at(base + (on ? k : 0), &origin, &direction, &t_near, &t_far);
+      packet.ray.org_x[k] = origin.x();
+      packet.ray.org_y[k] = origin.y();
+      packet.ray.org_z[k] = origin.z();
+      packet.ray.dir_x[k] = direction.x();
+      packet.ray.dir_y[k] = direction.y();
+      packet.ray.dir_z[k] = direction.z();
+      packet.ray.tnear[k] = t_near;
+      packet.ray.tfar[k] = t_far;
       packet.ray.time[k] = 0.0f;
       packet.ray.mask[k] = 0xFFFFFFFFu;
       packet.ray.id[k] = static_cast<unsigned>(k);
@@ -161,7 +167,7 @@ void Scene::CastBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
       packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
       packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect16(valid, impl_->scene, &context, &packet);
+    rtcIntersect16(valid, scene, &context, &packet);
     for (std::size_t k = 0; k < n; ++k) {
       Hit& hit = hits[base + k];
       if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
@@ -171,9 +177,40 @@ void Scene::CastBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
       hit.t = packet.ray.tfar[k];
       hit.mesh = static_cast<int>(packet.hit.geomID[k]);
       hit.triangle = static_cast<int>(packet.hit.primID[k]);
-      hit.normal = impl_->normals[hit.mesh][hit.triangle];
+      hit.normal = normals[hit.mesh][hit.triangle];
     }
   }
+}
+
+}  // namespace
+
+void Scene::CastBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
+  DECANT_DEMAND(impl_->committed);
+  DECANT_DEMAND(rays.size() == hits.size());
+  CastPackets(
+      impl_->scene, impl_->normals, rays.size(),
+      [&](std::size_t i, Eigen::Vector3f* o, Eigen::Vector3f* d, float* t0, float* t1) {
+        *o = rays[i].origin;
+        *d = rays[i].direction;
+        *t0 = rays[i].t_near;
+        *t1 = rays[i].t_far;
+      },
+      hits);
+}
+
+void Scene::CastFan(const Eigen::Vector3f& origin, const Eigen::Matrix3f& R,
+                    std::span<const Eigen::Vector3f> directions, std::span<Hit> hits) const {
+  DECANT_DEMAND(impl_->committed);
+  DECANT_DEMAND(directions.size() == hits.size());
+  CastPackets(
+      impl_->scene, impl_->normals, directions.size(),
+      [&](std::size_t i, Eigen::Vector3f* o, Eigen::Vector3f* d, float* t0, float* t1) {
+        *o = origin;
+        *d = R * directions[i];
+        *t0 = 0.0f;
+        *t1 = std::numeric_limits<float>::infinity();
+      },
+      hits);
 }
 
 }  // namespace decant::raycast

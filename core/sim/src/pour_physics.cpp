@@ -81,12 +81,34 @@ double PourPhysics::SolveSurfaceOffset(const Eigen::Vector3d& n_S) const {
     lo = std::min(lo, n_S.dot(v));
     hi = std::max(hi, n_S.dot(v));
   }
-  const geometry::Plane probe{n_S, 0.0};
-  for (int i = 0; i < 40 && hi - lo > 1e-8; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (source_.VolumeBelowMl(geometry::Plane{probe.normal, mid}) < state_.source_ml ? lo : hi) = mid;
+  // The offset where the volume below equals the source's: Illinois false position (the volume
+  // is monotone in the offset), a few mesh clips where bisection takes twenty-odd.
+  auto excess = [&](double offset) {
+    return source_.VolumeBelowMl(geometry::Plane{n_S, offset}) - state_.source_ml;
+  };
+  if (!(state_.source_ml > 0.0)) return lo;
+  double f_lo = -state_.source_ml, f_hi = excess(hi);
+  if (!(f_hi > 0.0)) return hi;
+  int side = 0;
+  double x = 0.5 * (lo + hi);
+  for (int i = 0; i < 60 && hi - lo > 1e-8; ++i) {
+    x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    const double f = excess(x);
+    if (std::abs(f) < 1e-6) break;  // a microlitre
+    if (f < 0.0) {
+      lo = x;
+      f_lo = f;
+      if (side == -1) f_hi *= 0.5;
+      side = -1;
+    } else {
+      hi = x;
+      f_hi = f;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    }
   }
-  return 0.5 * (lo + hi);
+  return x;
 }
 
 void PourPhysics::Step(double dt, const Eigen::Isometry3d& X_WS, double tilt_rad) {

@@ -1,10 +1,15 @@
 #include "decant/sim/record.h"
 
+#include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <numeric>
+#include <random>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sim/policy.h"
@@ -41,6 +46,7 @@ RecordResult RecordSequence(const RecordOptions& options) {
   writer_options.png_compression = options.png_compression;
   dataset::SequenceMeta meta = world.Meta(options.target_ml);
   meta.producer["policy"] = options.policy;
+  if (!options.store_noise) meta.sensor_noise = world.noise().noise();
   dataset::SequenceWriter writer(options.out, meta, writer_options);
   // Truth for localisation: which RGB pixels see into the target, see its outside, or neither.
   {
@@ -54,10 +60,13 @@ RecordResult RecordSequence(const RecordOptions& options) {
   RecordResult result;
   double render_s = 0.0;
   {
+    // Frames are encoded and written on the writer's threads while the next one is made.
     dataset::AsyncSequenceWriter async(&writer);
     for (int k = 0; k < frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      sensors::Frame frame = world.Capture();
+      sensors::Frame frame = world.CaptureNoiseFree();
+      if (options.store_noise)
+        world.noise().Apply(frame.index, &frame.rgb, &frame.depth_mm, &frame.thermal);
       PolicyInput input;
       input.time_s = world.time_s();
       input.tilt_rad = world.tilt_rad();
@@ -83,18 +92,29 @@ RecordResult RecordSequence(const RecordOptions& options) {
   result.render_seconds = render_s;
   result.seconds_wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.bytes = dataset::DirectoryBytes(options.out);
   return result;
 }
 
-int MakeDataset(const DatasetOptions& options) {
-  options.config.Validate();
-  if (options.sequences < 1 || options.sequences > 100000) {
-    throw InputError("--sequences " + std::to_string(options.sequences) + ": expected 1..100000");
+void DatasetOptions::Validate() const {
+  config.Validate();
+  if (preset != "mixed" && preset != "paper")
+    throw InputError("--preset '" + preset + "': expected mixed or paper");
+  if (sequences < 1 || sequences > 100000) {
+    throw InputError("--sequences " + std::to_string(sequences) + ": expected 1..100000");
   }
+  if (!(seconds > 0.0 && seconds <= 600.0)) {
+    throw InputError("--seconds " + std::to_string(seconds) + ": expected 0 < seconds <= 600");
+  }
+  if (!(test_fraction >= 0.0 && test_fraction < 1.0))
+    throw InputError("test fraction " + std::to_string(test_fraction) + ": expected [0, 1)");
+  if (out.empty()) throw InputError("--out: a dataset directory is required");
+}
+
+DatasetResult MakeDataset(const DatasetOptions& options) {
+  options.Validate();
   namespace fs = std::filesystem;
-  if (fs::exists(options.out / "dataset.json") && !options.overwrite) {
-    throw InputError("dataset '" + options.out.string() + "' already exists");
-  }
+  const auto start = std::chrono::steady_clock::now();
   const auto catalog = geometry::ReadContainerCatalog(options.resources / "containers");
   std::vector<geometry::ContainerDefinition> targets;
   std::optional<geometry::Container> source;
@@ -105,20 +125,110 @@ int MakeDataset(const DatasetOptions& options) {
   if (targets.size() != 3 || !source)
     throw InputError("dataset: the built-in containers are missing");
   std::vector<geometry::Container> built;
-  for (const auto& d : targets)
+  nlohmann::json container_ids = nlohmann::json::array();
+  for (const auto& d : targets) {
     built.emplace_back(d);
+    container_ids.push_back(d.id);
+  }
+  const bool paper = options.preset == "paper";
+  const nlohmann::json recipe = {
+      {"preset", options.preset},
+      {"sequences", options.sequences},
+      {"seed", options.seed},
+      {"seconds", options.seconds},
+      {"frame_rate_hz", options.config.rig.frame_rate_hz},
+      {"targets_in_turn", container_ids},
+      {"source", "source_cup"},
+      {"initial_ml", {300.0, 350.0, 400.0}},
+      {"target_ml", paper ? nlohmann::json(250.0)
+                          : nlohmann::json("100..300 in steps of 50, at least 100 below initial")},
+      {"policy", "scripted"},
+      {"test_fraction", options.test_fraction},
+      {"software_version", SoftwareVersion()},
+      {"sim_config", options.config.ToJson()}};
 
-  std::mt19937_64 rng(options.seed ^ 0xDA7A5E7ULL);
+  // The split: a fixed share of the sequences, chosen at random, for testing.
+  std::vector<int> order(options.sequences);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 split_rng(options.seed ^ 0x5E117ULL);
+  std::shuffle(order.begin(), order.end(), split_rng);
+  const int tests = static_cast<int>(std::lround(options.test_fraction * options.sequences));
+  std::vector<std::string> split(options.sequences, "train");
+  for (int k = 0; k < tests; ++k)
+    split[order[k]] = "test";
+
+  // An earlier run of the same recipe is resumed; another is refused.
   nlohmann::json index = nlohmann::json::array();
-  int frames = 0;
+  const fs::path index_path = options.out / "dataset.json";
+  if (fs::exists(index_path) && !options.overwrite) {
+    std::ifstream in(index_path);
+    nlohmann::json old;
+    try {
+      old = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("'" + index_path.string() + "': not valid JSON (" + e.what() +
+                       "); use --overwrite to make the dataset again");
+    }
+    if (!old.contains("recipe") || old["recipe"] != recipe) {
+      throw InputError("dataset '" + options.out.string() +
+                       "' was made with another recipe (preset, seed, sequences, seconds, "
+                       "configuration or software version); use another --out, or --overwrite");
+    }
+    if (old.contains("sequences") && old["sequences"].is_array()) index = old["sequences"];
+  }
+  const int frames_each =
+      static_cast<int>(std::lround(options.seconds * options.config.rig.frame_rate_hz));
+  const long long frames_total = static_cast<long long>(frames_each) * options.sequences;
+
+  auto write_index = [&](bool complete) {
+    nlohmann::json train = nlohmann::json::array(), test = nlohmann::json::array();
+    for (const auto& e : index)
+      (e["split"] == "test" ? test : train).push_back(e["sequence"]);
+    dataset::WriteFileAtomically(index_path, nlohmann::json{{"format_version", 2},
+                                                            {"recipe", recipe},
+                                                            {"complete", complete},
+                                                            {"train", train},
+                                                            {"test", test},
+                                                            {"sequences", index}}
+                                                     .dump(2) +
+                                                 "\n");
+  };
+  fs::create_directories(options.out);
+
+  DatasetResult result;
+  std::mt19937_64 rng(options.seed ^ 0xDA7A5E7ULL);
   for (int i = 0; i < options.sequences; ++i) {
+    // Every draw is made whether or not the sequence is kept, so a resumed run makes the same.
     const double initials[] = {300.0, 350.0, 400.0};
     const double initial = initials[std::uniform_int_distribution<int>(0, 2)(rng)];
-    std::vector<double> targets_ml;
-    for (double t = 100.0; t <= 300.0 && t <= initial - 100.0; t += 50.0)
-      targets_ml.push_back(t);
-    const double target =
-        targets_ml[std::uniform_int_distribution<std::size_t>(0, targets_ml.size() - 1)(rng)];
+    double target = 250.0;
+    if (!paper) {
+      std::vector<double> targets_ml;
+      for (double t = 100.0; t <= 300.0 && t <= initial - 100.0; t += 50.0)
+        targets_ml.push_back(t);
+      target =
+          targets_ml[std::uniform_int_distribution<std::size_t>(0, targets_ml.size() - 1)(rng)];
+    }
+    const std::uint64_t seed = rng();
+    char name[32];
+    std::snprintf(name, sizeof name, "seq_%04d", i);
+    const fs::path dir = options.out / name;
+    if (i < static_cast<int>(index.size())) {
+      // Finished in an earlier run: kept if it reads whole.
+      bool whole = false;
+      try {
+        whole = index[i]["sequence"] == name &&
+                dataset::SequenceReader(dir).frame_count() == frames_each;
+      } catch (const InputError&) {
+      }
+      if (whole) {
+        ++result.resumed;
+        result.frames += frames_each;
+        if (options.progress) options.progress(result.frames, frames_total, i);
+        continue;
+      }
+      index.erase(index.begin() + i, index.end());
+    }
     RecordOptions r;
     r.config = options.config;
     r.target = built[i % 3];
@@ -126,27 +236,34 @@ int MakeDataset(const DatasetOptions& options) {
     r.initial_ml = initial;
     r.target_ml = target;
     r.seconds = options.seconds;
-    r.seed = rng();
+    r.seed = seed;
     r.policy = "scripted";
-    char name[32];
-    std::snprintf(name, sizeof name, "seq_%04d", i);
-    r.out = options.out / name;
-    r.overwrite = options.overwrite;
-    const RecordResult result = RecordSequence(r);
-    frames += result.frames;
+    r.out = dir;
+    r.overwrite = true;  // a sequence of this dataset left unfinished, or --overwrite
+    const long long before = result.frames;
+    r.progress = [&](int done, int) {
+      if (options.progress) options.progress(before + done, frames_total, i);
+    };
+    const RecordResult recorded = RecordSequence(r);
+    result.frames += recorded.frames;
     index.push_back({{"sequence", name},
                      {"container", r.target->definition().id},
                      {"initial_ml", initial},
                      {"target_ml", target},
-                     {"final_target_ml", result.final_target_ml},
-                     {"spilled_ml", result.spilled_ml},
-                     {"frames", result.frames}});
-    dataset::WriteFileAtomically(
-        options.out / "dataset.json",
-        nlohmann::json{{"format_version", 1}, {"sequences", index}}.dump(2) + "\n");
-    if (options.progress) options.progress(i + 1, options.sequences);
+                     {"seed", seed},
+                     {"split", split[i]},
+                     {"final_target_ml", recorded.final_target_ml},
+                     {"spilled_ml", recorded.spilled_ml},
+                     {"frames", recorded.frames},
+                     {"bytes", recorded.bytes}});
+    write_index(false);
   }
-  return frames;
+  write_index(true);
+  result.sequences = options.sequences;
+  result.bytes = dataset::DirectoryBytes(options.out);
+  result.seconds_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 }  // namespace decant::sim

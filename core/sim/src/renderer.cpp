@@ -4,11 +4,15 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
+#include <span>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "decant/base/error.h"
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
 #include "decant/sensors/regions.h"
@@ -17,7 +21,7 @@ namespace decant::sim {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr std::uint8_t kNothing = 0, kTable = 1, kTarget = 2, kSource = 3, kStream = 4;
+constexpr std::uint8_t kNothing = 0, kTable = 1, kTarget = 2;
 
 geometry::TriangleMesh Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   geometry::TriangleMesh m;
@@ -96,23 +100,6 @@ class Gamma {
   std::array<std::uint8_t, kSize> table_;
 };
 
-// A fixed table of standard normal samples: noise for millions of pixels a frame, at the cost of
-// a lookup, drawn deterministically from the sequence's seed.
-class NoiseTable {
- public:
-  explicit NoiseTable(std::uint64_t seed) : values_(kSize) {
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<float> normal(0.0f, 1.0f);
-    for (auto& v : values_)
-      v = normal(rng);
-  }
-  float operator()(std::uint64_t i) const { return values_[i & (kSize - 1)]; }
-
- private:
-  static constexpr std::uint64_t kSize = 1u << 20;
-  std::vector<float> values_;
-};
-
 struct CameraCache {
   sensors::Camera camera;
   int width = 0, height = 0;
@@ -126,8 +113,20 @@ struct CameraCache {
   std::vector<int> inner;      // pixels that look into the cavity
   std::vector<int> outer;      // pixels on the target's outside
   cv::Mat static_colour;       // CV_32FC3, linear RGB (RGB camera)
+  cv::Mat static_rgb;          // CV_8UC3, sRGB BGR (RGB camera)
+  cv::Mat static_depth_mm;     // CV_16UC1 (RGB camera: the depth is registered to it)
   cv::Mat static_temperature;  // CV_32FC1, Celsius (thermal camera)
-  std::uint64_t salt = 0;
+  cv::Mat static_raw;          // static_temperature through the lens blur, in raw counts
+  cv::Rect target_box;         // the pixels that see the target (inner or outer)
+};
+
+// Per camera, what a frame changed, to be undone at the next: Render is not reentrant.
+struct Scratch {
+  std::vector<cv::Vec3f> colour;  // linear RGB, the static colour where untouched
+  std::vector<float> visible_t;   // distance to what the pixel sees
+  std::vector<int> touched;
+  cv::Mat temperature;  // Celsius (thermal camera): the static temperature outside `dirty`
+  cv::Rect dirty;
 };
 
 }  // namespace
@@ -141,32 +140,37 @@ struct Renderer::Impl {
   std::uint64_t seed;
   raycast::Scene static_scene;
   raycast::Scene cavity_scene;
+  raycast::Scene source_scene;  // the source cup in its own frame S
   CameraCache rgb;
   CameraCache thermal;
+  mutable Scratch rgb_scratch;
+  mutable Scratch thermal_scratch;
   Gamma gamma;
-  NoiseTable noise;
   Eigen::Vector3f light;
   Eigen::AlignedBox3d source_box_S;
 
   Impl(const SimConfig& c, const Rig& rig, const SceneSample& s, const geometry::Container& t,
        const geometry::Container& src, std::uint64_t sd)
-      : config(c),
-        sample(s),
-        target(t),
-        source(src),
-        X_WR(rig.X_WR()),
-        seed(sd),
-        noise(sd ^ 0x5DEECE66DULL) {
+      : config(c), sample(s), target(t), source(src), X_WR(rig.X_WR()), seed(sd) {
     light = s.light_direction_W.normalized().cast<float>();
     static_scene.AddMesh(Box(Eigen::Vector3d(-0.6, -0.7, -0.03), Eigen::Vector3d(0.9, 0.7, 0.0)));
     static_scene.AddMesh(target.solid(), X_WR);
     static_scene.Commit();
     cavity_scene.AddMesh(target.cavity().surface(), X_WR);
     cavity_scene.Commit();
+    source_scene.AddMesh(source.solid());
+    source_scene.Commit();
     source_box_S = source.solid().Bounds();
-    Prepare(rig.rgb_camera(), &rgb, 0x52474231ULL);
-    Prepare(rig.thermal_camera(), &thermal, 0x54484d31ULL);
+    Prepare(rig.rgb_camera(), &rgb);
+    Prepare(rig.thermal_camera(), &thermal);
     ShadeStatic();
+    for (auto [c, w] : {std::pair{&rgb, &rgb_scratch}, std::pair{&thermal, &thermal_scratch}}) {
+      w->visible_t = c->t;
+      if (c == &rgb)
+        w->colour.assign(c->static_colour.begin<cv::Vec3f>(), c->static_colour.end<cv::Vec3f>());
+      else
+        w->temperature = c->static_temperature.clone();
+    }
   }
 
   Eigen::Vector3f TableAlbedo(const Eigen::Vector3f& p) const {
@@ -179,9 +183,8 @@ struct Renderer::Impl {
     return float(sample.ambient) + float(sample.light_intensity) * std::max(0.0f, n.dot(light));
   }
 
-  void Prepare(const sensors::Camera& camera, CameraCache* c, std::uint64_t salt) {
+  void Prepare(const sensors::Camera& camera, CameraCache* c) {
     c->camera = camera;
-    c->salt = salt;
     c->width = camera.intrinsics.width;
     c->height = camera.intrinsics.height;
     const int n = c->width * c->height;
@@ -219,6 +222,7 @@ struct Renderer::Impl {
       } else if (c->object[i] == kTarget) {
         c->outer.push_back(i);
       }
+      if (c->object[i] == kTarget) c->target_box |= cv::Rect(i % c->width, i / c->width, 1, 1);
     }
   }
 
@@ -246,6 +250,14 @@ struct Renderer::Impl {
       }
       rgb.static_colour.at<cv::Vec3f>(i) = cv::Vec3f(colour.x(), colour.y(), colour.z());
     }
+    rgb.static_rgb.create(rgb.height, rgb.width, CV_8UC3);
+    rgb.static_depth_mm.create(rgb.height, rgb.width, CV_16UC1);
+    for (int i = 0; i < rgb.width * rgb.height; ++i) {
+      const cv::Vec3f& px = rgb.static_colour.at<cv::Vec3f>(i);
+      rgb.static_rgb.at<cv::Vec3b>(i) = cv::Vec3b(gamma(px[2]), gamma(px[1]), gamma(px[0]));
+      rgb.static_depth_mm.at<std::uint16_t>(i) =
+          rgb.object[i] == kNothing ? 0 : DepthMm(rgb, i, rgb.t[i], rgb.normal[i]);
+    }
     thermal.static_temperature.create(thermal.height, thermal.width, CV_32FC1);
     const float variation = float(config.thermal.room_variation_c);
     for (int i = 0; i < thermal.width * thermal.height; ++i) {
@@ -258,17 +270,15 @@ struct Renderer::Impl {
       }
       thermal.static_temperature.at<float>(i) = temperature;
     }
+    cv::Mat blurred;
+    cv::GaussianBlur(thermal.static_temperature, blurred, cv::Size(0, 0), sample.thermal_blur_px);
+    blurred.convertTo(thermal.static_raw, CV_16UC1, 1.0 / kThermalKelvinPerCount,
+                      273.15 / kThermalKelvinPerCount);
   }
 
-  // The pixel box that the moving things (the source cup and the stream) can cover.
-  cv::Rect DynamicBox(const CameraCache& c, const RenderState& s,
-                      const geometry::TriangleMesh& stream) const {
-    std::vector<Eigen::Vector3d> points;
-    for (int k = 0; k < 8; ++k)
-      points.push_back(s.X_WS *
-                       source_box_S.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
-    for (const auto& v : stream.vertices)
-      points.push_back(v);
+  // The pixel box that `points` cover in camera `c`, grown by two pixels; empty when none.
+  cv::Rect ScreenBox(const CameraCache& c, const std::vector<Eigen::Vector3d>& points) const {
+    if (points.empty()) return {};
     double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
     for (const auto& p : points) {
       double z = 0.0;
@@ -285,49 +295,179 @@ struct Renderer::Impl {
     return box & cv::Rect(0, 0, c.width, c.height);
   }
 
-  // The nearest moving thing seen by each pixel of `box`.
-  void TraceDynamic(const CameraCache& c, const raycast::Scene& scene, const cv::Rect& box,
-                    std::vector<raycast::Hit>* hits) const {
-    std::vector<raycast::Ray> rays(static_cast<std::size_t>(box.area()));
-    for (int v = 0; v < box.height; ++v) {
-      for (int u = 0; u < box.width; ++u) {
-        const int i = (box.y + v) * c.width + box.x + u;
-        auto& r = rays[static_cast<std::size_t>(v) * box.width + u];
-        r.origin = c.origin;
-        r.direction = c.dir[i];
-      }
+  // What moves in one frame, as each camera sees it: the source cup (traced in its own frame,
+  // against a scene built once) and the stream (a small scene built per frame), each over its own
+  // screen box. hits[i] answers pixel i of the box, row by row.
+  struct Moving {
+    cv::Rect box;
+    std::vector<raycast::Hit> hits;
+  };
+
+  Moving TraceSource(const CameraCache& c, const RenderState& s) const {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(source.solid().vertices.size());
+    for (const auto& v : source.solid().vertices)
+      points.push_back(s.X_WS * v);
+    Moving m;
+    m.box = ScreenBox(c, points);
+    const Eigen::Isometry3f X_SW = s.X_WS.inverse().cast<float>();
+    const Eigen::Matrix3f R_WS = s.X_WS.linear().cast<float>();
+    const Eigen::Vector3f origin_S = X_SW * c.origin;
+    Trace(c, source_scene, m.box, origin_S, X_SW.linear(), &m.hits, HullSpans(c, points, m.box));
+    for (auto& h : m.hits) {
+      if (h.hit()) h.normal = R_WS * h.normal;
     }
-    hits->resize(rays.size());
-    scene.CastBatch(rays, *hits);
+    return m;
   }
 
-  cv::Mat Shift(const cv::Mat& image, double dx, double dy, int interpolation) const {
+  // Per row of `box`, the columns [first, last) that the convex hull of the points' projections
+  // covers, grown by two pixels: a ray outside it cannot meet the points' solid (a solid projects
+  // inside the hull of its vertices' projections). All of each row when a point is behind the
+  // camera.
+  std::vector<std::pair<int, int>> HullSpans(const CameraCache& c,
+                                             const std::vector<Eigen::Vector3d>& points,
+                                             const cv::Rect& box) const {
+    std::vector<std::pair<int, int>> spans(box.height, {0, box.width});
+    std::vector<cv::Point2f> projected;
+    projected.reserve(points.size());
+    for (const auto& p : points) {
+      double z = 0.0;
+      const Eigen::Vector2d px = c.camera.Project(p, &z);
+      if (!(z > 0.01)) return spans;
+      projected.emplace_back(static_cast<float>(px.x() - box.x),
+                             static_cast<float>(px.y() - box.y));
+    }
+    if (box.empty() || projected.size() < 3) return spans;
+    std::vector<cv::Point2f> hull_f;
+    cv::convexHull(projected, hull_f);
+    std::vector<cv::Point> hull;
+    for (const auto& p : hull_f)
+      hull.emplace_back(cvRound(p.x), cvRound(p.y));
+    cv::Mat mask(box.size(), CV_8UC1, cv::Scalar(0));
+    cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+    for (int v = 0; v < box.height; ++v) {
+      const std::uint8_t* row = mask.ptr<std::uint8_t>(v);
+      int first = 0, last = box.width;
+      while (first < box.width && row[first] == 0)
+        ++first;
+      while (last > first && row[last - 1] == 0)
+        --last;
+      spans[v] = {first, last};
+    }
+    return spans;
+  }
+
+  Moving TraceStream(const CameraCache& c, const raycast::Scene* stream,
+                     const geometry::TriangleMesh& mesh) const {
+    Moving m;
+    if (stream == nullptr) return m;
+    m.box = ScreenBox(c, mesh.vertices);
+    Trace(c, *stream, m.box, c.origin, Eigen::Matrix3f::Identity(), &m.hits);
+    return m;
+  }
+
+  // Casts the camera's rays over `box` (only columns spans[v] of row v, when given; the others
+  // miss), rotated by R into the scene's frame, from `origin`.
+  void Trace(const CameraCache& c, const raycast::Scene& scene, const cv::Rect& box,
+             const Eigen::Vector3f& origin, const Eigen::Matrix3f& R,
+             std::vector<raycast::Hit>* hits,
+             const std::vector<std::pair<int, int>>& spans = {}) const {
+    hits->assign(static_cast<std::size_t>(box.area()), raycast::Hit{});
+    const std::span<raycast::Hit> all(*hits);
+    for (int v = 0; v < box.height; ++v) {
+      const auto [first, last] = spans.empty() ? std::pair{0, box.width} : spans[v];
+      if (last <= first) continue;
+      const std::size_t row = static_cast<std::size_t>(v) * box.width;
+      scene.CastFan(origin, R,
+                    std::span<const Eigen::Vector3f>(
+                        c.dir.data() + (box.y + v) * c.width + box.x + first, last - first),
+                    all.subspan(row + first, last - first));
+    }
+  }
+
+  // The image moved by (dx, dy) pixels: out(x, y) = image(x - dx, y - dy), edges replicated.
+  // Nearest: a move of less than half a pixel moves nothing. Linear: bilinear weights, the same
+  // for every pixel, so one pass of four multiply-adds (a general warp costs several times more).
+  static cv::Mat Shift(const cv::Mat& image, double dx, double dy, int interpolation) {
     if (dx == 0.0 && dy == 0.0) return image;
-    const cv::Matx23d m(1, 0, dx, 0, 1, dy);
-    cv::Mat out;
-    cv::warpAffine(image, out, m, image.size(), interpolation, cv::BORDER_REPLICATE);
+    if (interpolation == cv::INTER_NEAREST) {
+      if (std::abs(dx) < 0.5 && std::abs(dy) < 0.5) return image;
+      const cv::Matx23d m(1, 0, dx, 0, 1, dy);
+      cv::Mat out;
+      cv::warpAffine(image, out, m, image.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+      return out;
+    }
+    if (image.type() == CV_8UC3) return ShiftLinear<std::uint8_t, 3>(image, dx, dy);
+    DECANT_DEMAND(image.type() == CV_16UC1);
+    return ShiftLinear<std::uint16_t, 1>(image, dx, dy);
+  }
+
+  template <typename T, int C>
+  static cv::Mat ShiftLinear(const cv::Mat& image, double dx, double dy) {
+    const int w = image.cols, h = image.rows;
+    const int ix = static_cast<int>(std::floor(-dx)), iy = static_cast<int>(std::floor(-dy));
+    const float fx = static_cast<float>(-dx - ix), fy = static_cast<float>(-dy - iy);
+    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+    cv::Mat out(image.size(), image.type());
+    // Columns x whose neighbours x + ix and x + ix + 1 are both inside: no clamping there.
+    const int x0 = std::clamp(-ix, 0, w), x1 = std::clamp(w - 1 - ix, x0, w);
+    for (int y = 0; y < h; ++y) {
+      const T* r0 = image.ptr<T>(std::clamp(y + iy, 0, h - 1));
+      const T* r1 = image.ptr<T>(std::clamp(y + iy + 1, 0, h - 1));
+      T* o = out.ptr<T>(y);
+      auto mix = [&](int x, int c0, int c1) {
+        for (int k = 0; k < C; ++k) {
+          const float v = w00 * r0[c0 * C + k] + w01 * r0[c1 * C + k] + w10 * r1[c0 * C + k] +
+                          w11 * r1[c1 * C + k];
+          o[x * C + k] = static_cast<T>(v + 0.5f);
+        }
+      };
+      for (int x = 0; x < x0; ++x)
+        mix(x, std::clamp(x + ix, 0, w - 1), std::clamp(x + ix + 1, 0, w - 1));
+      const T* a = r0 + ix * C;
+      const T* b = r1 + ix * C;
+      for (int j = x0 * C; j < x1 * C; ++j) {
+        const float v = w00 * a[j] + w01 * a[j + C] + w10 * b[j] + w11 * b[j + C];
+        o[j] = static_cast<T>(v + 0.5f);
+      }
+      for (int x = x1; x < w; ++x)
+        mix(x, std::clamp(x + ix, 0, w - 1), std::clamp(x + ix + 1, 0, w - 1));
+    }
     return out;
   }
 
   RenderedImages Render(const RenderState& s) const {
-    // The moving world for this frame.
-    raycast::Scene dynamic;
-    dynamic.AddMesh(source.solid(), s.X_WS);
-    const geometry::TriangleMesh stream = Tubes(s.stream);
-    const int stream_mesh = stream.empty() ? -1 : dynamic.AddMesh(stream);
-    dynamic.Commit();
+    // The stream, this frame's only new geometry.
+    const geometry::TriangleMesh stream_mesh = Tubes(s.stream);
+    std::optional<raycast::Scene> stream;
+    if (!stream_mesh.empty()) {
+      stream.emplace();
+      stream->AddMesh(stream_mesh);
+      stream->Commit();
+    }
+    const raycast::Scene* stream_scene = stream ? &*stream : nullptr;
 
     std::mt19937_64 rng(seed ^
                         (0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(s.frame_index + 1)));
     std::normal_distribution<double> jitter(0.0, config.rig.camera_jitter_px);
-    RenderedImages out;
-    RenderRgb(s, dynamic, stream, stream_mesh, rng, &out);
     const double dx = jitter(rng), dy = jitter(rng);
-    out.rgb = Shift(out.rgb, dx, dy, cv::INTER_LINEAR);
-    out.depth_mm = Shift(out.depth_mm, dx, dy, cv::INTER_NEAREST);
-    out.truth_mask = Shift(out.truth_mask, dx, dy, cv::INTER_NEAREST);
-    out.thermal = RenderThermal(s, dynamic, stream, stream_mesh, rng);
-    out.thermal = Shift(out.thermal, jitter(rng), jitter(rng), cv::INTER_LINEAR);
+    const double thermal_dx = jitter(rng), thermal_dy = jitter(rng);
+    // The two cameras share nothing that changes: each renders on its own core.
+    RenderedImages out;
+    cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
+      for (int camera = range.start; camera < range.end; ++camera) {
+        if (camera == 0) {
+          RenderRgb(s, stream_scene, stream_mesh, &out);
+          out.rgb = Shift(out.rgb, dx, dy, cv::INTER_LINEAR);
+          out.depth_mm = Shift(out.depth_mm, dx, dy, cv::INTER_NEAREST);
+          out.truth_mask = Shift(out.truth_mask, dx, dy, cv::INTER_NEAREST);
+        } else {
+          out.thermal = Shift(RenderThermal(s, stream_scene, stream_mesh), thermal_dx, thermal_dy,
+                              cv::INTER_LINEAR);
+        }
+      }
+    });
     return out;
   }
 
@@ -341,12 +481,18 @@ struct Renderer::Impl {
     return true;
   }
 
-  void RenderRgb(const RenderState& s, const raycast::Scene& dynamic,
-                 const geometry::TriangleMesh& stream, int stream_mesh, std::mt19937_64& rng,
-                 RenderedImages* out) const {
+  // Noise-free 8-bit BGR, 16-bit depth and the truth mask. The static world's images are made
+  // once; a frame redraws only the pixels that see liquid or something that moves.
+  void RenderRgb(const RenderState& s, const raycast::Scene* stream_scene,
+                 const geometry::TriangleMesh& stream_mesh, RenderedImages* out) const {
     const CameraCache& c = rgb;
-    cv::Mat colour = c.static_colour.clone();
-    std::vector<float> visible_t(c.t);
+    Scratch& w = rgb_scratch;
+    // Undo the last frame's changes to the working colour and distances.
+    for (int i : w.touched) {
+      w.colour[i] = c.static_colour.at<cv::Vec3f>(i);
+      w.visible_t[i] = c.t[i];
+    }
+    w.touched.clear();
     cv::Mat mask(c.height, c.width, CV_8UC1, cv::Scalar(0));
     const float tint_dark = float(sample.liquid_darkening);
     const Eigen::Vector3f tint = sample.liquid_tint.cast<float>();
@@ -373,94 +519,93 @@ struct Renderer::Impl {
       const Eigen::Vector3f half = (light - c.dir[i]).normalized();
       const float spec = float(config.appearance.specular * sample.light_intensity) *
                          std::pow(std::max(0.0f, n.dot(half)), 60.0f);
-      cv::Vec3f& px = colour.at<cv::Vec3f>(i);
+      cv::Vec3f& px = w.colour[i];
       for (int k = 0; k < 3; ++k)
         px[k] = tint_dark * tint[k] * below[k] + 0.03f + spec;
-      visible_t[i] = t;
+      w.visible_t[i] = t;
+      w.touched.push_back(i);
       mask.at<std::uint8_t>(i) = 255;
     }
 
-    const cv::Rect box = DynamicBox(c, s, stream);
-    std::vector<raycast::Hit> hits;
-    TraceDynamic(c, dynamic, box, &hits);
-    std::vector<std::uint8_t> depth_object(c.object);
-    std::vector<float> depth_t(c.t);
-    std::vector<Eigen::Vector3f> depth_normal(c.normal);
-    for (int v = 0; v < box.height; ++v) {
-      for (int u = 0; u < box.width; ++u) {
-        const raycast::Hit& h = hits[static_cast<std::size_t>(v) * box.width + u];
-        const int i = (box.y + v) * c.width + box.x + u;
-        if (!h.hit() || !(h.t < visible_t[i])) continue;
-        cv::Vec3f& px = colour.at<cv::Vec3f>(i);
-        if (h.mesh == stream_mesh) {
-          const Eigen::Vector3f half = (light - c.dir[i]).normalized();
-          const float spec = float(config.appearance.specular * sample.light_intensity) *
-                             std::pow(std::max(0.0f, h.normal.dot(half)), 30.0f);
-          const float lit = Lambert(h.normal) * 0.8f;
-          for (int k = 0; k < 3; ++k)
-            px[k] = 0.55f * px[k] + 0.45f * tint[k] * lit + spec;
-          mask.at<std::uint8_t>(i) = 255;
-          visible_t[i] = h.t;
-        } else {
-          const Eigen::Vector3f c3 = sample.source_colour.cast<float>() * Lambert(h.normal);
-          px = cv::Vec3f(c3.x(), c3.y(), c3.z());
-          mask.at<std::uint8_t>(i) = 0;
-          visible_t[i] = h.t;
-          if (h.t < depth_t[i]) {
-            depth_t[i] = h.t;
-            depth_object[i] = kSource;
-            depth_normal[i] = h.normal;
-          }
-        }
-      }
-    }
+    // Depth: what the structured light sees (water is invisible to it).
+    out->depth_mm = c.static_depth_mm.clone();
+    const Moving source_hits = TraceSource(c, s);
+    ForEach(c, source_hits, [&](int i, const raycast::Hit& h) {
+      if (h.t < c.t[i]) out->depth_mm.at<std::uint16_t>(i) = DepthMm(c, i, h.t, h.normal);
+      if (!(h.t < w.visible_t[i])) return;
+      const Eigen::Vector3f c3 = sample.source_colour.cast<float>() * Lambert(h.normal);
+      w.colour[i] = cv::Vec3f(c3.x(), c3.y(), c3.z());
+      w.visible_t[i] = h.t;
+      w.touched.push_back(i);
+      mask.at<std::uint8_t>(i) = 0;
+    });
+    const Moving stream_hits = TraceStream(c, stream_scene, stream_mesh);
+    ForEach(c, stream_hits, [&](int i, const raycast::Hit& h) {
+      if (!(h.t < w.visible_t[i])) return;
+      const Eigen::Vector3f half = (light - c.dir[i]).normalized();
+      const float spec = float(config.appearance.specular * sample.light_intensity) *
+                         std::pow(std::max(0.0f, h.normal.dot(half)), 30.0f);
+      const float lit = Lambert(h.normal) * 0.8f;
+      cv::Vec3f& px = w.colour[i];
+      for (int k = 0; k < 3; ++k)
+        px[k] = 0.55f * px[k] + 0.45f * tint[k] * lit + spec;
+      w.visible_t[i] = h.t;
+      w.touched.push_back(i);
+      mask.at<std::uint8_t>(i) = 255;
+    });
 
-    // Sensor: noise, 8-bit BGR.
-    out->rgb.create(c.height, c.width, CV_8UC3);
-    const float sigma = float(sample.rgb_sigma / 255.0);
-    std::uint64_t k = rng();
-    for (int i = 0; i < c.width * c.height; ++i) {
-      const cv::Vec3f& px = colour.at<cv::Vec3f>(i);
-      cv::Vec3b& o = out->rgb.at<cv::Vec3b>(i);
-      o[2] = gamma(px[0] + sigma * noise(k++));
-      o[1] = gamma(px[1] + sigma * noise(k++));
-      o[0] = gamma(px[2] + sigma * noise(k++));
+    // 8-bit sRGB BGR.
+    out->rgb = c.static_rgb.clone();
+    for (int i : w.touched) {
+      const cv::Vec3f& px = w.colour[i];
+      out->rgb.at<cv::Vec3b>(i) = cv::Vec3b(gamma(px[2]), gamma(px[1]), gamma(px[0]));
     }
     out->truth_mask = mask;
+  }
 
-    // Depth: what the structured light sees (water is invisible to it), with Kinect-like noise.
-    out->depth_mm.create(c.height, c.width, CV_16UC1);
-    const float scale = float(sample.depth_noise_scale);
-    for (int i = 0; i < c.width * c.height; ++i) {
-      std::uint16_t mm = 0;
-      if (depth_object[i] != kNothing && std::abs(depth_normal[i].dot(c.dir[i])) > 0.1f) {
-        const float z = depth_t[i] * c.z_per_t[i];
-        const float sd = scale * (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f));
-        const float noisy = z + sd * noise(k++);
-        mm = static_cast<std::uint16_t>(std::clamp(std::lround(noisy * 1000.0f), 0L, 65535L));
+  template <typename F>
+  static void ForEach(const CameraCache& c, const Moving& m, F&& f) {
+    for (int v = 0; v < m.box.height; ++v) {
+      for (int u = 0; u < m.box.width; ++u) {
+        const raycast::Hit& h = m.hits[static_cast<std::size_t>(v) * m.box.width + u];
+        if (h.hit()) f((m.box.y + v) * c.width + m.box.x + u, h);
       }
-      out->depth_mm.at<std::uint16_t>(i) = mm;
     }
   }
 
-  cv::Mat RenderThermal(const RenderState& s, const raycast::Scene& dynamic,
-                        const geometry::TriangleMesh& stream, int stream_mesh,
-                        std::mt19937_64& rng) const {
+  // Millimetres along +Z for a hit at distance t with normal n; 0 at grazing angles, which
+  // structured light does not return.
+  static std::uint16_t DepthMm(const CameraCache& c, int i, float t, const Eigen::Vector3f& n) {
+    if (!(std::abs(n.dot(c.dir[i])) > 0.1f)) return 0;
+    const float mm = std::clamp(t * c.z_per_t[i] * 1000.0f, 0.0f, 65535.0f);
+    return static_cast<std::uint16_t>(mm + 0.5f);
+  }
+
+  cv::Mat RenderThermal(const RenderState& s, const raycast::Scene* stream_scene,
+                        const geometry::TriangleMesh& stream_mesh) const {
     const CameraCache& c = thermal;
     const auto& th = config.thermal;
     const float room = float(th.room_temperature_c);
-    cv::Mat temperature = c.static_temperature.clone();
+    Scratch& w = thermal_scratch;
+    for (int i : w.touched)
+      w.visible_t[i] = c.t[i];
+    w.touched.clear();
+    if (!w.dirty.empty()) {
+      cv::Mat dirty = w.temperature(w.dirty);
+      c.static_temperature(w.dirty).copyTo(dirty);
+    }
+    cv::Mat& temperature = w.temperature;
     const float liquid = float(s.target_temperature_c);
     const float fill = float(std::clamp(s.target_ml / target.cavity().capacity_ml(), 0.0, 1.0));
     for (int i : c.outer)
       temperature.at<float>(i) = room + float(th.outer_wall_fraction) * fill * (liquid - room);
-    std::vector<float> visible_t(c.t);
     const float base_z = float(X_WR.translation().z());
     for (int i : c.inner) {
       float t = 0.0f;
       if (SeesLiquid(c, i, s, &t)) {
         temperature.at<float>(i) = liquid;
-        visible_t[i] = t;
+        w.visible_t[i] = t;
+        w.touched.push_back(i);
       } else {
         const float z_R = c.origin.z() + c.t[i] * c.dir[i].z() - base_z;
         temperature.at<float>(i) = z_R < float(s.wetted_height_m)
@@ -468,28 +613,36 @@ struct Renderer::Impl {
                                        : room + 0.3f;
       }
     }
-    const cv::Rect box = DynamicBox(c, s, stream);
-    std::vector<raycast::Hit> hits;
-    TraceDynamic(c, dynamic, box, &hits);
     const float source_wall =
         room + float(th.source_wall_fraction) * (float(s.source_temperature_c) - room);
-    for (int v = 0; v < box.height; ++v) {
-      for (int u = 0; u < box.width; ++u) {
-        const raycast::Hit& h = hits[static_cast<std::size_t>(v) * box.width + u];
-        const int i = (box.y + v) * c.width + box.x + u;
-        if (!h.hit() || !(h.t < visible_t[i])) continue;
-        temperature.at<float>(i) =
-            h.mesh == stream_mesh ? float(s.source_temperature_c) - 1.0f : source_wall;
-      }
-    }
-    cv::GaussianBlur(temperature, temperature, cv::Size(0, 0), sample.thermal_blur_px);
-    cv::Mat raw(c.height, c.width, CV_16UC1);
-    const float sigma = float(sample.thermal_sigma_c);
-    std::uint64_t k = rng();
-    for (int i = 0; i < c.width * c.height; ++i) {
-      const float kelvin = temperature.at<float>(i) + sigma * noise(k++) + 273.15f;
-      raw.at<std::uint16_t>(i) = static_cast<std::uint16_t>(
-          std::clamp(std::lround(kelvin / float(kThermalKelvinPerCount)), 0L, 65535L));
+    const Moving source_hits = TraceSource(c, s);
+    ForEach(c, source_hits, [&](int i, const raycast::Hit& h) {
+      if (!(h.t < w.visible_t[i])) return;
+      temperature.at<float>(i) = source_wall;
+      w.visible_t[i] = h.t;
+      w.touched.push_back(i);
+    });
+    const float stream_temperature = float(s.source_temperature_c) - 1.0f;
+    const Moving stream_hits = TraceStream(c, stream_scene, stream_mesh);
+    ForEach(c, stream_hits, [&](int i, const raycast::Hit& h) {
+      if (h.t < w.visible_t[i]) temperature.at<float>(i) = stream_temperature;
+    });
+    // The lens blur: the static world's is made once; only the pixels within the kernel's reach of
+    // a change are blurred again (a blur of a region reads the pixels around it, so the values
+    // are those of a blur of the whole image).
+    const cv::Rect image(0, 0, c.width, c.height);
+    w.dirty = (c.target_box | source_hits.box | stream_hits.box) & image;
+    const int reach = 1 + static_cast<int>(std::ceil(4.0 * sample.thermal_blur_px));
+    const cv::Rect changed = cv::Rect(w.dirty.x - reach, w.dirty.y - reach,
+                                      w.dirty.width + 2 * reach, w.dirty.height + 2 * reach) &
+                             image;
+    cv::Mat raw = c.static_raw.clone();
+    if (!w.dirty.empty()) {
+      cv::Mat region;
+      cv::GaussianBlur(temperature(changed), region, cv::Size(0, 0), sample.thermal_blur_px);
+      cv::Mat raw_region = raw(changed);
+      region.convertTo(raw_region, CV_16UC1, 1.0 / kThermalKelvinPerCount,
+                       273.15 / kThermalKelvinPerCount);
     }
     return raw;
   }

@@ -13,6 +13,15 @@ std::mt19937_64 SampleRng(std::uint64_t seed) {
   return std::mt19937_64(seed * 0x2545F4914F6CDD1DULL + 17);
 }
 
+sensors::SensorNoise SensorNoiseOf(const SceneSample& sample, std::uint64_t seed) {
+  sensors::SensorNoise n;
+  n.seed = seed ^ 0x5DEECE66DULL;
+  n.rgb_sigma_levels = sample.rgb_sigma;
+  n.depth_scale = sample.depth_noise_scale;
+  n.thermal_sigma_counts = sample.thermal_sigma_c / kThermalKelvinPerCount;
+  return n;
+}
+
 }  // namespace
 
 World::World(const SimConfig& config, geometry::Container target, geometry::Container source,
@@ -48,6 +57,7 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
   physics_ =
       std::make_unique<PourPhysics>(source_.cavity(), target_.cavity(), rig_.X_WR(), initial_ml, p);
   renderer_ = std::make_unique<Renderer>(config_, rig_, sample_, target_, source_, seed);
+  noise_ = std::make_shared<const sensors::SensorNoiseModel>(SensorNoiseOf(sample_, seed));
   joint_rad_ = config_.rig.wrist_upright_rad;
 }
 
@@ -95,22 +105,39 @@ RenderState World::MakeRenderState() const {
 }
 
 sensors::Frame World::Capture() const {
-  RenderedImages images = renderer_->Render(MakeRenderState());
+  sensors::Frame f = CaptureNoiseFree();
+  noise_->Apply(f.index, &f.rgb, &f.depth_mm, &f.thermal);
+  return f;
+}
+
+sensors::Frame World::CaptureNoiseFree() const {
+  return Render(Now());
+}
+
+World::Instant World::Now() const {
   const PourState& s = physics_->state();
-  sensors::Frame f;
+  Instant now;
+  now.render = MakeRenderState();
+  sensors::Frame& f = now.frame;
   f.index = frame_index_;
   f.time_s = time_s();
   f.wrist_angle_rad = joint_rad_;
   f.wrist_velocity_rad_s = joint_velocity_;
-  f.rgb = std::move(images.rgb);
-  f.depth_mm = std::move(images.depth_mm);
-  f.thermal = std::move(images.thermal);
-  f.truth_mask = std::move(images.truth_mask);
   f.truth = sensors::FrameTruth{s.source_ml, s.in_flight_ml, s.target_ml, s.spilled_ml};
   if (TargetAtRest()) {
     std::normal_distribution<double> noise(0.0, config_.noise.scale_sigma_ml);
     f.scale_ml = std::max(0.0, std::round(s.target_ml + noise(scale_rng_)));
   }
+  return now;
+}
+
+sensors::Frame World::Render(Instant now) const {
+  RenderedImages images = renderer_->Render(now.render);
+  sensors::Frame f = std::move(now.frame);
+  f.rgb = std::move(images.rgb);
+  f.depth_mm = std::move(images.depth_mm);
+  f.thermal = std::move(images.thermal);
+  f.truth_mask = std::move(images.truth_mask);
   return f;
 }
 

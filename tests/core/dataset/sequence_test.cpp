@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -79,6 +80,128 @@ TEST(Sequence, RoundTripIsLossless) {
     EXPECT_DOUBLE_EQ(got.truth->target_ml, expected.truth->target_ml);
   }
   EXPECT_TRUE(CheckSequence(dir / "seq").ok());
+}
+
+// A sequence stored noise-free with its noise named reads with the noise added: what
+// SensorNoiseModel::Apply gives on the frame, and never the stored bytes.
+TEST(Sequence, NoiseNamedInMetaIsAddedOnRead) {
+  TempDir dir;
+  SequenceMeta meta = SmallMeta();
+  sensors::SensorNoise noise;
+  noise.seed = 99;
+  noise.rgb_sigma_levels = 2.0;
+  noise.depth_scale = 1.0;
+  noise.thermal_sigma_counts = 25.0;
+  meta.sensor_noise = noise;
+  {
+    SequenceWriter w(dir / "seq", meta);
+    for (int i = 0; i < 3; ++i)
+      w.Append(SmallFrame(i));
+  }
+  const SequenceReader r(dir / "seq");
+  ASSERT_TRUE(r.meta().sensor_noise.has_value());
+  EXPECT_EQ(*r.meta().sensor_noise, noise);
+  const sensors::SensorNoiseModel model(noise);
+  for (int i = 0; i < 3; ++i) {
+    sensors::Frame expected = SmallFrame(i);
+    const cv::Mat stored_rgb = expected.rgb.clone();
+    model.Apply(i, &expected.rgb, &expected.depth_mm, &expected.thermal);
+    const sensors::Frame got = r.ReadFrame(i);
+    EXPECT_EQ(cv::norm(got.rgb, expected.rgb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(got.depth_mm, expected.depth_mm, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(got.thermal, expected.thermal, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(got.rgb, stored_rgb, cv::NORM_L1), 0.0);
+    EXPECT_EQ(cv::norm(got.truth_mask, SmallFrame(i).truth_mask, cv::NORM_INF), 0.0);
+  }
+}
+
+TEST(SensorNoise, HasTheNamedSpreadAndDependsOnSeedAndFrame) {
+  sensors::SensorNoise noise;
+  noise.seed = 5;
+  noise.rgb_sigma_levels = 3.0;
+  noise.depth_scale = 1.0;
+  noise.thermal_sigma_counts = 20.0;
+  const sensors::SensorNoiseModel model(noise);
+  cv::Mat rgb(240, 320, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat depth(240, 320, CV_16UC1, cv::Scalar(1000));  // 1 m: sigma 1.2 + 1.9 * 0.36 = 1.884 mm
+  cv::Mat thermal(240, 320, CV_16UC1, cv::Scalar(30000));
+  depth(cv::Rect(0, 0, 10, 10)).setTo(0);  // no return stays no return
+  cv::Mat rgb0 = rgb.clone(), depth0 = depth.clone(), thermal0 = thermal.clone();
+  model.Apply(4, &rgb, &depth, &thermal);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(rgb.reshape(1), mean, sd);
+  EXPECT_NEAR(mean[0], 128.0, 0.05);
+  EXPECT_NEAR(sd[0], 3.0, 0.1);  // rounding adds 1/12 to the variance: sqrt(9.083) = 3.01
+  cv::Mat depth_f;
+  depth(cv::Rect(10, 10, 310, 230)).convertTo(depth_f, CV_64F);
+  cv::meanStdDev(depth_f, mean, sd);
+  EXPECT_NEAR(mean[0], 1000.0, 0.05);
+  EXPECT_NEAR(sd[0], 1.884, 0.08);
+  EXPECT_EQ(cv::countNonZero(depth(cv::Rect(0, 0, 10, 10))), 0);
+  cv::Mat thermal_f;
+  thermal.convertTo(thermal_f, CV_64F);
+  cv::meanStdDev(thermal_f, mean, sd);
+  EXPECT_NEAR(sd[0], 20.0, 0.3);
+  // The same seed and frame give the same noise; another frame or seed, other noise.
+  cv::Mat again = rgb0.clone(), other_frame = rgb0.clone(), other_seed = rgb0.clone();
+  model.Apply(4, &again, nullptr, nullptr);
+  model.Apply(5, &other_frame, nullptr, nullptr);
+  sensors::SensorNoise reseeded = noise;
+  reseeded.seed = 6;
+  sensors::SensorNoiseModel(reseeded).Apply(4, &other_seed, nullptr, nullptr);
+  EXPECT_EQ(cv::norm(again, rgb, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(other_frame, rgb, cv::NORM_L1), 0.0);
+  EXPECT_GT(cv::norm(other_seed, rgb, cv::NORM_L1), 0.0);
+  // Saturation at the ends of the range, never wrap-around.
+  cv::Mat white(64, 64, CV_8UC3, cv::Scalar(255, 255, 255));
+  model.Apply(1, &white, nullptr, nullptr);
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(white.reshape(1), &lo, &hi);
+  EXPECT_EQ(hi, 255.0);
+  EXPECT_GT(lo, 230.0);
+}
+
+TEST(Sequence, ReadsFormatOneRefusesNewerAndNoiseInFormatOne) {
+  TempDir dir;
+  {
+    SequenceWriter w(dir / "seq", SmallMeta());
+    w.Append(SmallFrame(0));
+  }
+  auto meta_json = [&] {
+    std::ifstream in(dir / "seq" / "meta.json");
+    return nlohmann::json::parse(in);
+  };
+  auto rewrite = [&](const nlohmann::json& j) {
+    testing::WriteText(dir / "seq" / "meta.json", j.dump(2));
+  };
+  nlohmann::json j = meta_json();
+  EXPECT_EQ(j["format_version"], kFormatVersion);
+  j["format_version"] = 1;  // what Decant wrote before noise-free storage
+  rewrite(j);
+  EXPECT_EQ(SequenceReader(dir / "seq").meta().format_version, 1);
+  EXPECT_EQ(cv::norm(SequenceReader(dir / "seq").ReadFrame(0).rgb, SmallFrame(0).rgb, cv::NORM_INF),
+            0.0);
+  j["sensor_noise"] = {{"model_version", 1},
+                       {"seed", 1},
+                       {"rgb_sigma_levels", 1.0},
+                       {"depth_scale", 1.0},
+                       {"thermal_sigma_counts", 10.0}};
+  rewrite(j);
+  EXPECT_THROW_WITH(SequenceReader(dir / "seq"), InputError, "sensor_noise", "format_version 1");
+  j.erase("sensor_noise");
+  j["format_version"] = kFormatVersion + 1;
+  rewrite(j);
+  static_assert(kFormatVersion == 2);
+  EXPECT_THROW_WITH(SequenceReader(dir / "seq"), InputError, "format_version",
+                    "the sequence has 3");
+  j["format_version"] = kFormatVersion;
+  j["sensor_noise"] = {{"model_version", 2},
+                       {"seed", 1},
+                       {"rgb_sigma_levels", 1.0},
+                       {"depth_scale", 1.0},
+                       {"thermal_sigma_counts", 10.0}};
+  rewrite(j);
+  EXPECT_THROW_WITH(SequenceReader(dir / "seq"), InputError, "model_version", "the sequence has 2");
 }
 
 TEST(Sequence, KilledWriterLeavesAReadablePrefix) {

@@ -11,6 +11,9 @@
 //   rgb/NNNNNN.png      8-bit colour          depth/NNNNNN.png  16-bit millimetres, 0 = none
 //   thermal/NNNNNN.png  16-bit raw counts (scale in meta.json)
 //   truth/NNNNNN.png    8-bit liquid mask in RGB pixels, 255 = liquid (simulated only)
+// A simulated sequence may store its rgb, depth and thermal images noise-free and name their
+// noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
+// frame with the noise added, the same bytes as if the noisy images had been stored.
 // Later stages add their own files and folders beside these (labels/, estimates), never over
 // them.
 //
@@ -30,10 +33,14 @@
 
 #include "decant/sensors/camera.h"
 #include "decant/sensors/frame.h"
+#include "decant/sensors/noise.h"
 
 namespace decant::dataset {
 
-inline constexpr int kFormatVersion = 1;
+// 2: meta.json may hold "sensor_noise" (the images are stored noise-free; the reader adds the
+// noise). 1: no sensor_noise; still read.
+inline constexpr int kFormatVersion = 2;
+inline constexpr int kOldestFormatVersion = 1;
 
 struct SequenceMeta {
   int format_version = kFormatVersion;
@@ -53,6 +60,9 @@ struct SequenceMeta {
   double target_ml = 0.0;
   std::string calibration;  // what thermal-to-RGB calibration applies; empty if unknown
   std::optional<std::uint64_t> seed;
+  // Simulated only: the rgb, depth and thermal PNGs are stored without their sensor noise, and
+  // the reader adds this noise (sensors/noise.h) to every frame it reads, bit-exactly.
+  std::optional<sensors::SensorNoise> sensor_noise;
   nlohmann::json truth = nlohmann::json::object();     // simulation only; evaluation only
   nlohmann::json producer = nlohmann::json::object();  // free-form: what made the sequence
 
@@ -78,8 +88,9 @@ struct FrameRecord {
 };
 
 struct WriterOptions {
-  // zlib level for PNGs, 0..9: lossless at every level; 1 is fast. Default 1.
-  int png_compression = 1;
+  // zlib level for PNGs, 0..9, or -1 (the default): zlib level 1 on rows filtered by their left
+  // neighbour, the fastest measured (see the README's levers table). Lossless at every level.
+  int png_compression = -1;
   // Replace an existing sequence directory. Default false: refuse.
   bool overwrite = false;
 };
@@ -149,6 +160,9 @@ CheckReport CheckSequence(const std::filesystem::path& dir);
 
 // "000123.png"
 std::string FrameFileName(int index);
+
+// The sizes of the regular files under `dir`, added up.
+std::uintmax_t DirectoryBytes(const std::filesystem::path& dir);
 
 // Writes `bytes` to `path` through a temporary name and a rename.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& bytes);

@@ -54,6 +54,10 @@ class Scene {
   Hit Cast(const Ray& ray) const;
   // Casts `rays` in packets of 16 (Embree's rtcIntersect16); hits[i] answers rays[i].
   void CastBatch(std::span<const Ray> rays, std::span<Hit> hits) const;
+  // Rays from one origin along R * directions[i] (a camera's rays, rotated into the scene's
+  // frame), in packets of 16, without building Rays first.
+  void CastFan(const Eigen::Vector3f& origin, const Eigen::Matrix3f& R,
+               std::span<const Eigen::Vector3f> directions, std::span<Hit> hits) const;
 
  private:
   struct Impl;

@@ -1,10 +1,11 @@
 // The simulator's cameras: RGB with registered depth (the Xtion) and thermal, rendered by CPU
 // ray casting (Embree through decant::raycast), headless and deterministic: the same state and
-// seed give the same images, bit for bit.
+// seed give the same images, bit for bit. The images are noise-free: sensor noise is added after,
+// by sensors::SensorNoiseModel (see World::Capture).
 //
 // The static world (table, target container, and which pixels look into the target's cavity)
-// is traced once per camera; each frame re-traces only the screen box of what moves (the source
-// cup and the stream), and finds the target's liquid surface per pixel from the cached rays: a
+// is traced and shaded once per camera; each frame re-traces only the screen boxes of what moves
+// (the source cup, in its own frame against a scene built once, and the stream), and finds the target's liquid surface per pixel from the cached rays: a
 // ray that enters the cavity sees liquid where it crosses the surface's plane before it meets
 // the container, exactly the test the paper's model-based observation makes.
 #pragma once
@@ -41,7 +42,7 @@ struct RenderState {
   std::vector<std::vector<StreamPoint>> stream;  // polylines, each from its top down
 };
 
-struct RenderedImages {
+struct RenderedImages {  // noise-free
   cv::Mat rgb;         // CV_8UC3 BGR
   cv::Mat depth_mm;    // CV_16UC1
   cv::Mat thermal;     // CV_16UC1, counts of 0.01 K
@@ -57,6 +58,7 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
+  // Not reentrant: one Render at a time per Renderer.
   RenderedImages Render(const RenderState& state) const;
 
   // Truth for localisation: RGB pixels that see into the target's cavity (255), that see the

@@ -11,6 +11,7 @@
 #include "decant/dataset/sequence.h"
 #include "decant/geometry/container.h"
 #include "decant/sensors/frame.h"
+#include "decant/sensors/noise.h"
 #include "decant/sim/config.h"
 #include "decant/sim/pour_physics.h"
 #include "decant/sim/renderer.h"
@@ -30,6 +31,19 @@ class World {
   // The current instant as the cameras and the joint encoder see it, with the truth attached
   // (truth fields are for recording; Decant's estimators never read them).
   sensors::Frame Capture() const;
+  // The same frame before sensor noise (as the cameras would see it without noise); Capture()
+  // is this with noise().Apply. A simulated recording stores these and names the noise.
+  sensors::Frame CaptureNoiseFree() const;
+  const sensors::SensorNoiseModel& noise() const { return *noise_; }
+  // CaptureNoiseFree in two halves, so that the world can advance while a frame renders:
+  // Now() takes the instant (cheap; in frame order), Render draws it (noise-free, one at a time,
+  // from any thread, while the world goes on).
+  struct Instant {
+    RenderState render;
+    sensors::Frame frame;  // without its images
+  };
+  Instant Now() const;
+  sensors::Frame Render(Instant now) const;
   // Advances one frame period with the wrist joint servoing to this velocity (rad/s), clamped to
   // the joint's velocity and position limits.
   void Advance(double wrist_velocity_command_rad_s);
@@ -66,6 +80,7 @@ class World {
   Rig rig_;
   std::unique_ptr<PourPhysics> physics_;
   std::unique_ptr<Renderer> renderer_;
+  std::shared_ptr<const sensors::SensorNoiseModel> noise_;
   double joint_rad_ = 0.0;
   double joint_velocity_ = 0.0;
   int frame_index_ = 0;
