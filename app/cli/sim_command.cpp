@@ -89,6 +89,7 @@ void AddDataset(CLI::App* sim) {
     std::optional<int> sequences;
     std::uint64_t seed = 0;
     std::optional<double> seconds;
+    int jobs = 2;
     std::string out, config;
     bool overwrite = false;
   };
@@ -103,6 +104,8 @@ void AddDataset(CLI::App* sim) {
   cmd->add_option("--out", a->out, "Dataset directory")->required();
   cmd->add_option("--seconds", a->seconds, "Length of each pour, s (default 25)");
   cmd->add_option("--config", a->config, "Simulator configuration JSON");
+  cmd->add_option("--jobs", a->jobs, "Sequences made at once (one per core)")
+      ->capture_default_str();
   cmd->add_flag("--overwrite", a->overwrite,
                 "Make the dataset again (default: resume one of the same recipe)");
   Bind(cmd, [a]() {
@@ -115,6 +118,7 @@ void AddDataset(CLI::App* sim) {
     d.out = a->out;
     d.resources = FindResourceDir();
     d.overwrite = a->overwrite;
+    d.jobs = a->jobs;
     ProgressBar bar("dataset");
     d.progress = [&bar, n = d.sequences](long long done, long long total, int sequence) {
       // Frames (at most 100000 sequences of 600 s at 30 Hz: an int holds them).

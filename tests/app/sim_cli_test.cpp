@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -169,7 +170,15 @@ TEST(SimCli, PaperDatasetResumesAfterAKill) {
   const std::size_t kept = listed();
   ASSERT_GE(kept, 1u);
   ASSERT_LT(kept, 4u);
-  const auto first_meta = fs::last_write_time(killed / "seq_0000" / "meta.json");
+  // The finished ones (two are made at once, so not always the first) and when they were written.
+  std::map<std::string, fs::file_time_type> written;
+  {
+    std::ifstream in(killed / "dataset.json");
+    for (const auto& e : nlohmann::json::parse(in)["sequences"]) {
+      const std::string name = e["sequence"];
+      written[name] = fs::last_write_time(killed / name / "meta.json");
+    }
+  }
 
   const std::string args = " --preset paper --sequences 4 --seconds 1.5 --seed 3 --json --out ";
   const auto resumed = RunCli("sim dataset" + args + killed.string());
@@ -179,7 +188,8 @@ TEST(SimCli, PaperDatasetResumesAfterAKill) {
   EXPECT_EQ(j["resumed"].get<std::size_t>(), kept);
   EXPECT_EQ(j["frames"].get<int>(), 4 * 45);
   EXPECT_GT(j["bytes"].get<double>(), 0.0);
-  EXPECT_EQ(fs::last_write_time(killed / "seq_0000" / "meta.json"), first_meta);
+  for (const auto& [name, when] : written)
+    EXPECT_EQ(fs::last_write_time(killed / name / "meta.json"), when) << name << " was made again";
 
   const auto whole = dir / "whole";
   ASSERT_EQ(RunCli("sim dataset" + args + whole.string()).status, 0);

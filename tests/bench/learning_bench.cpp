@@ -3,16 +3,27 @@
 // 400 px input standing in for the paper's whole 400x300 frame; one training iteration.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <optional>
 #include <random>
 
 #include <opencv2/core.hpp>
 
+#include "decant/base/resources.h"
+#include "decant/eval/detection.h"
+#include "decant/eval/pipeline.h"
+#include "decant/geometry/container.h"
 #include "decant/learning/detector_net.h"
 #include "decant/learning/detector_training.h"
+#include "decant/sim/record.h"
 
 namespace {
 
 using namespace decant::learning;
+namespace geometry = decant::geometry;
+namespace sim = decant::sim;
+namespace eval = decant::eval;
+using decant::FindResourceDir;
 
 cv::Mat Noise(int size) {
   cv::Mat m(size, size, CV_8UC3);
@@ -78,6 +89,52 @@ BENCHMARK(BM_DetectorTrainIteration)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
+
+// Loading a labelled sequence's crops for training: made from the PNGs (decode, crop, resize),
+// or read from the cache beside the sequence. Counter: frames per second.
+void BM_LoadDetectorFrames(benchmark::State& state) {
+  const bool from_cache = state.range(0) != 0;
+  static const std::filesystem::path seq = [] {
+    const auto dir = std::filesystem::temp_directory_path() / "decant-bench-cache";
+    std::filesystem::remove_all(dir);
+    auto builtin = [](const std::string& id) {
+      for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+        if (d.id == id) return geometry::Container(std::move(d));
+      }
+      throw std::runtime_error(id);
+    };
+    sim::RecordOptions r;
+    r.target = builtin("tan_mug");
+    r.source = builtin("source_cup");
+    r.seconds = 3.0;
+    r.seed = 3;
+    r.out = dir / "seq";
+    sim::RecordSequence(r);
+    eval::SequenceContext(r.out, builtin("tan_mug")).WriteThermalLabels();
+    return r.out;
+  }();
+  std::vector<geometry::ContainerDefinition> catalog =
+      geometry::ReadContainerCatalog(FindResourceDir() / "containers");
+  std::optional<geometry::Container> mug;
+  for (auto& d : catalog)
+    if (d.id == "tan_mug") mug.emplace(std::move(d));
+  const eval::SequenceContext context(seq, *mug);
+  long long frames = 0;
+  for (auto _ : state) {
+    if (!from_cache) {
+      state.PauseTiming();
+      std::filesystem::remove_all(seq / "cache");
+      state.ResumeTiming();
+    }
+    bool cached = false;
+    frames +=
+        static_cast<long long>(eval::LoadDetectorFrames(context, 128, {}, {}, &cached).bgr.size());
+    if (cached != from_cache) state.SkipWithError("the cache was not used as asked");
+  }
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_LoadDetectorFrames)->ArgName("cached")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

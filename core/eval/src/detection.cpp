@@ -3,11 +3,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <optional>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
+#include "decant/dataset/sequence.h"
 #include "decant/learning/network_detector.h"
 #include "png.h"
 
@@ -22,14 +29,103 @@ cv::Rect SequenceRoi(const SequenceContext& context, const perception::RoiOption
   return perception::DetectionRoi(context.located().regions, options);
 }
 
+namespace {
+
+std::string FileBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// What the cached crops depend on: the sequence's records and its labels' provenance.
+std::string CacheSignature(const fs::path& seq) {
+  Fnv1a h;
+  for (const char* file :
+       {"meta.json", "frames.csv", "labels/labels.json", "labels_edited/edits.jsonl"}) {
+    const std::string bytes = FileBytes(seq / file);
+    h.Mix(file, std::strlen(file));
+    h.Mix(bytes.data(), bytes.size());
+  }
+  return h.Hex();
+}
+
+nlohmann::json CacheHeader(int size_px, const cv::Rect& roi, int frames,
+                           const std::string& signature) {
+  return {{"format", "decant-detector-cache"},
+          {"version", kDetectorCacheVersion},
+          {"size_px", size_px},
+          {"roi", {roi.x, roi.y, roi.width, roi.height}},
+          {"frames", frames},
+          {"signature", signature}};
+}
+
+// The cached sequence, or nothing when the cache is missing, stale or unreadable.
+std::optional<learning::DetectorSequence> ReadCache(const fs::path& path,
+                                                    const nlohmann::json& expected) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string line;
+  if (!std::getline(in, line)) return std::nullopt;
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+  if (header != expected) return std::nullopt;
+  const int n = expected["frames"].get<int>(), size = expected["size_px"].get<int>();
+  // One block for the colour crops and one for the labels; each frame is a view into them.
+  cv::Mat bgr(n * size, size, CV_8UC3), label(n * size, size, CV_8UC1);
+  in.read(reinterpret_cast<char*>(bgr.data), static_cast<std::streamsize>(bgr.total() * 3));
+  in.read(reinterpret_cast<char*>(label.data), static_cast<std::streamsize>(label.total()));
+  if (!in || in.peek() != std::char_traits<char>::eof()) return std::nullopt;
+  learning::DetectorSequence s;
+  s.bgr.reserve(n);
+  s.label.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    s.bgr.push_back(bgr.rowRange(i * size, (i + 1) * size));
+    s.label.push_back(label.rowRange(i * size, (i + 1) * size));
+  }
+  return s;
+}
+
+void WriteCache(const fs::path& path, const nlohmann::json& header,
+                const learning::DetectorSequence& s) {
+  std::string bytes = header.dump() + "\n";
+  for (const cv::Mat& m : s.bgr)
+    bytes.append(reinterpret_cast<const char*>(m.data), m.total() * 3);
+  for (const cv::Mat& m : s.label)
+    bytes.append(reinterpret_cast<const char*>(m.data), m.total());
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  // A cache that cannot be written (a read-only dataset) only costs the next run the crops.
+  try {
+    dataset::WriteFileAtomically(path, bytes);
+  } catch (const InputError&) {
+  }
+}
+
+}  // namespace
+
 learning::DetectorSequence LoadDetectorFrames(const SequenceContext& context, int size_px,
                                               const perception::RoiOptions& roi_options,
-                                              const std::function<void(int, int)>& progress) {
+                                              const std::function<void(int, int)>& progress,
+                                              bool* cached) {
   const cv::Rect roi = SequenceRoi(context, roi_options);
   const auto& reader = context.reader();
+  const int n = reader.frame_count();
+  const fs::path cache_path =
+      reader.dir() / "cache" / ("detector-" + std::to_string(size_px) + "px.bin");
+  const nlohmann::json header = CacheHeader(size_px, roi, n, CacheSignature(reader.dir()));
+  if (auto hit = ReadCache(cache_path, header)) {
+    hit->id = reader.dir().filename().string();
+    if (progress) progress(n, n);
+    if (cached) *cached = true;
+    return std::move(*hit);
+  }
+  if (cached) *cached = false;
   learning::DetectorSequence s;
   s.id = reader.dir().filename().string();
-  const int n = reader.frame_count();
   s.bgr.reserve(n);
   s.label.reserve(n);
   for (int i = 0; i < n; ++i) {
@@ -49,6 +145,7 @@ learning::DetectorSequence LoadDetectorFrames(const SequenceContext& context, in
     s.label.push_back(std::move(label));
     if (progress) progress(i + 1, n);
   }
+  WriteCache(cache_path, header, s);
   return s;
 }
 

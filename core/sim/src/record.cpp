@@ -1,10 +1,14 @@
 #include "decant/sim/record.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <numeric>
 #include <random>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -109,6 +113,8 @@ void DatasetOptions::Validate() const {
   if (!(test_fraction >= 0.0 && test_fraction < 1.0))
     throw InputError("test fraction " + std::to_string(test_fraction) + ": expected [0, 1)");
   if (out.empty()) throw InputError("--out: a dataset directory is required");
+  if (jobs < 1 || jobs > 64)
+    throw InputError("--jobs " + std::to_string(jobs) + ": expected 1..64");
 }
 
 DatasetResult MakeDataset(const DatasetOptions& options) {
@@ -158,7 +164,7 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
     split[order[k]] = "test";
 
   // An earlier run of the same recipe is resumed; another is refused.
-  nlohmann::json index = nlohmann::json::array();
+  std::map<std::string, nlohmann::json> finished;  // by sequence name
   const fs::path index_path = options.out / "dataset.json";
   if (fs::exists(index_path) && !options.overwrite) {
     std::ifstream in(index_path);
@@ -174,90 +180,151 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
                        "' was made with another recipe (preset, seed, sequences, seconds, "
                        "configuration or software version); use another --out, or --overwrite");
     }
-    if (old.contains("sequences") && old["sequences"].is_array()) index = old["sequences"];
+    if (old.contains("sequences") && old["sequences"].is_array()) {
+      for (const auto& e : old["sequences"]) {
+        if (e.contains("sequence") && e["sequence"].is_string()) finished[e["sequence"]] = e;
+      }
+    }
   }
   const int frames_each =
       static_cast<int>(std::lround(options.seconds * options.config.rig.frame_rate_hz));
   const long long frames_total = static_cast<long long>(frames_each) * options.sequences;
 
+  // Every sequence's recipe, drawn in order up front: a resumed or parallel run makes the same.
+  struct Planned {
+    std::string name;
+    double initial_ml = 0.0, target_ml = 0.0;
+    std::uint64_t seed = 0;
+  };
+  std::vector<Planned> plan(options.sequences);
+  std::mt19937_64 rng(options.seed ^ 0xDA7A5E7ULL);
+  for (int i = 0; i < options.sequences; ++i) {
+    const double initials[] = {300.0, 350.0, 400.0};
+    Planned& p = plan[i];
+    p.initial_ml = initials[std::uniform_int_distribution<int>(0, 2)(rng)];
+    p.target_ml = 250.0;
+    if (!paper) {
+      std::vector<double> targets_ml;
+      for (double t = 100.0; t <= 300.0 && t <= p.initial_ml - 100.0; t += 50.0)
+        targets_ml.push_back(t);
+      p.target_ml =
+          targets_ml[std::uniform_int_distribution<std::size_t>(0, targets_ml.size() - 1)(rng)];
+    }
+    p.seed = rng();
+    char name[32];
+    std::snprintf(name, sizeof name, "seq_%04d", i);
+    p.name = name;
+  }
+
+  fs::create_directories(options.out);
+  std::mutex mutex;  // guards finished, the index file, the counts and the progress callback
   auto write_index = [&](bool complete) {
-    nlohmann::json train = nlohmann::json::array(), test = nlohmann::json::array();
-    for (const auto& e : index)
-      (e["split"] == "test" ? test : train).push_back(e["sequence"]);
+    nlohmann::json sequences = nlohmann::json::array(), train = nlohmann::json::array(),
+                   test = nlohmann::json::array();
+    for (const auto& [name, e] : finished) {  // in name order
+      sequences.push_back(e);
+      (e["split"] == "test" ? test : train).push_back(name);
+    }
     dataset::WriteFileAtomically(index_path, nlohmann::json{{"format_version", 2},
                                                             {"recipe", recipe},
                                                             {"complete", complete},
                                                             {"train", train},
                                                             {"test", test},
-                                                            {"sequences", index}}
+                                                            {"sequences", sequences}}
                                                      .dump(2) +
                                                  "\n");
   };
-  fs::create_directories(options.out);
 
   DatasetResult result;
-  std::mt19937_64 rng(options.seed ^ 0xDA7A5E7ULL);
+  std::vector<int> todo;
   for (int i = 0; i < options.sequences; ++i) {
-    // Every draw is made whether or not the sequence is kept, so a resumed run makes the same.
-    const double initials[] = {300.0, 350.0, 400.0};
-    const double initial = initials[std::uniform_int_distribution<int>(0, 2)(rng)];
-    double target = 250.0;
-    if (!paper) {
-      std::vector<double> targets_ml;
-      for (double t = 100.0; t <= 300.0 && t <= initial - 100.0; t += 50.0)
-        targets_ml.push_back(t);
-      target =
-          targets_ml[std::uniform_int_distribution<std::size_t>(0, targets_ml.size() - 1)(rng)];
-    }
-    const std::uint64_t seed = rng();
-    char name[32];
-    std::snprintf(name, sizeof name, "seq_%04d", i);
-    const fs::path dir = options.out / name;
-    if (i < static_cast<int>(index.size())) {
-      // Finished in an earlier run: kept if it reads whole.
-      bool whole = false;
-      try {
-        whole = index[i]["sequence"] == name &&
-                dataset::SequenceReader(dir).frame_count() == frames_each;
+    const auto it = finished.find(plan[i].name);
+    bool whole = false;
+    if (it != finished.end()) {
+      try {  // finished in an earlier run: kept if it reads whole
+        whole = dataset::SequenceReader(options.out / plan[i].name).frame_count() == frames_each;
       } catch (const InputError&) {
       }
-      if (whole) {
-        ++result.resumed;
-        result.frames += frames_each;
-        if (options.progress) options.progress(result.frames, frames_total, i);
-        continue;
-      }
-      index.erase(index.begin() + i, index.end());
+      if (!whole) finished.erase(it);
     }
-    RecordOptions r;
-    r.config = options.config;
-    r.target = built[i % 3];
-    r.source = source;
-    r.initial_ml = initial;
-    r.target_ml = target;
-    r.seconds = options.seconds;
-    r.seed = seed;
-    r.policy = "scripted";
-    r.out = dir;
-    r.overwrite = true;  // a sequence of this dataset left unfinished, or --overwrite
-    const long long before = result.frames;
-    r.progress = [&](int done, int) {
-      if (options.progress) options.progress(before + done, frames_total, i);
-    };
-    const RecordResult recorded = RecordSequence(r);
-    result.frames += recorded.frames;
-    index.push_back({{"sequence", name},
-                     {"container", r.target->definition().id},
-                     {"initial_ml", initial},
-                     {"target_ml", target},
-                     {"seed", seed},
-                     {"split", split[i]},
-                     {"final_target_ml", recorded.final_target_ml},
-                     {"spilled_ml", recorded.spilled_ml},
-                     {"frames", recorded.frames},
-                     {"bytes", recorded.bytes}});
-    write_index(false);
+    if (whole) {
+      ++result.resumed;
+      result.frames += frames_each;
+    } else {
+      todo.push_back(i);
+    }
   }
+  if (options.progress) options.progress(result.frames, frames_total, 0);
+
+  // Sequences are made `jobs` at a time, one per core: a recording alone keeps about one and a
+  // half cores busy, two keep both.
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::vector<long long> in_progress(todo.size(), 0);
+  auto work = [&] {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      {
+        std::lock_guard lock(mutex);
+        if (error) return;
+      }
+      const int i = todo[k];
+      const Planned& p = plan[i];
+      try {
+        RecordOptions r;
+        r.config = options.config;
+        r.target = built[i % 3];
+        r.source = source;
+        r.initial_ml = p.initial_ml;
+        r.target_ml = p.target_ml;
+        r.seconds = options.seconds;
+        r.seed = p.seed;
+        r.policy = "scripted";
+        r.out = options.out / p.name;
+        r.overwrite = true;  // a sequence of this dataset left unfinished, or --overwrite
+        r.progress = [&, k, i](int done, int) {
+          std::lock_guard lock(mutex);
+          in_progress[k] = done;
+          if (options.progress) {
+            long long all = result.frames;
+            for (long long f : in_progress)
+              all += f;
+            options.progress(all, frames_total, i);
+          }
+        };
+        const RecordResult recorded = RecordSequence(r);
+        std::lock_guard lock(mutex);
+        in_progress[k] = 0;
+        result.frames += recorded.frames;
+        finished[p.name] = {{"sequence", p.name},
+                            {"container", r.target->definition().id},
+                            {"initial_ml", p.initial_ml},
+                            {"target_ml", p.target_ml},
+                            {"seed", p.seed},
+                            {"split", split[i]},
+                            {"final_target_ml", recorded.final_target_ml},
+                            {"spilled_ml", recorded.spilled_ml},
+                            {"frames", recorded.frames},
+                            {"bytes", recorded.bytes}};
+        write_index(false);
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        if (!error) error = std::current_exception();
+        return;
+      }
+    }
+  };
+  {
+    std::vector<std::thread> workers;
+    const int jobs = std::min<int>(options.jobs, static_cast<int>(todo.size()));
+    for (int j = 1; j < jobs; ++j)
+      workers.emplace_back(work);
+    work();
+    for (auto& t : workers)
+      t.join();
+  }
+  if (error) std::rethrow_exception(error);
   write_index(true);
   result.sequences = options.sequences;
   result.bytes = dataset::DirectoryBytes(options.out);

@@ -9,10 +9,15 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/resources.h"
+#include "decant/dataset/label_layer.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/pipeline.h"
+#include "decant/geometry/container.h"
 #include "decant/learning/detector_training.h"
 #include "decant/learning/network_detector.h"
 #include "decant/perception/liquid_detector.h"
+#include "decant/sim/record.h"
 #include "support/test_support.h"
 
 namespace decant::learning {
@@ -280,6 +285,67 @@ TEST(DetectionRoi, HoldsTheContainerAndTheStreamAboveItInsideTheImage) {
 
 namespace decant::eval {
 namespace {
+
+namespace fs = std::filesystem;
+
+geometry::Container Builtin(const std::string& id) {
+  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
+    if (d.id == id) return geometry::Container(std::move(d));
+  }
+  throw std::runtime_error(id);
+}
+
+// The crops are made once and cached beside the sequence; the cache is used while the sequence
+// and its labels stay as they were, and made again when a label is corrected or the file is
+// damaged.
+TEST(DetectorCache, IsUsedUntilTheLabelsChangeAndReadsTheSameFrames) {
+  decant::testing::TempDir dir;
+  const fs::path seq = dir / "seq";
+  sim::RecordOptions r;
+  r.target = Builtin("tan_mug");
+  r.source = Builtin("source_cup");
+  r.initial_ml = 350;
+  r.target_ml = 150;
+  r.seconds = 0.5;
+  r.seed = 3;
+  r.out = seq;
+  sim::RecordSequence(r);
+  SequenceContext context(seq, Builtin("tan_mug"));
+  context.WriteThermalLabels();
+  bool cached = true;
+  const learning::DetectorSequence made = LoadDetectorFrames(context, 48, {}, {}, &cached);
+  EXPECT_FALSE(cached);
+  ASSERT_TRUE(fs::exists(seq / "cache" / "detector-48px.bin"));
+  ASSERT_EQ(made.bgr.size(), 15u);
+  auto same = [](const learning::DetectorSequence& a, const learning::DetectorSequence& b) {
+    if (a.bgr.size() != b.bgr.size()) return false;
+    for (std::size_t i = 0; i < a.bgr.size(); ++i) {
+      if (cv::norm(a.bgr[i], b.bgr[i], cv::NORM_INF) != 0.0 ||
+          cv::norm(a.label[i], b.label[i], cv::NORM_INF) != 0.0)
+        return false;
+    }
+    return true;
+  };
+  const learning::DetectorSequence again = LoadDetectorFrames(context, 48, {}, {}, &cached);
+  EXPECT_TRUE(cached);
+  EXPECT_TRUE(same(made, again));
+  EXPECT_EQ(again.id, "seq");
+  // Another size is another cache.
+  LoadDetectorFrames(context, 32, {}, {}, &cached);
+  EXPECT_FALSE(cached);
+  // A corrected label: the cache is made again, with the correction.
+  dataset::LabelLayer(seq).Save(4, cv::Mat(480, 640, CV_8UC1, cv::Scalar(255)), "all liquid");
+  const learning::DetectorSequence corrected = LoadDetectorFrames(context, 48, {}, {}, &cached);
+  EXPECT_FALSE(cached);
+  EXPECT_EQ(cv::countNonZero(corrected.label[4]), 48 * 48);
+  EXPECT_EQ(cv::norm(corrected.label[3], made.label[3], cv::NORM_INF), 0.0);
+  LoadDetectorFrames(context, 48, {}, {}, &cached);
+  EXPECT_TRUE(cached);
+  // A damaged cache is not trusted.
+  fs::resize_file(seq / "cache" / "detector-48px.bin", 1000);
+  EXPECT_TRUE(same(corrected, LoadDetectorFrames(context, 48, {}, {}, &cached)));
+  EXPECT_FALSE(cached);
+}
 
 TEST(PrecisionRecall, AveragePrecisionMatchesAHandComputedCurve) {
   // Scores 0.9 (liquid), 0.8 (not), 0.7 (liquid), 0.1 (not): precision 1 at recall 0.5, then

@@ -28,9 +28,19 @@ cv::Rect SequenceRoi(const SequenceContext& context, const perception::RoiOption
 
 // Every frame's RGB crop (resized to `size_px` square) and its effective label, resized alike.
 // Needs labels (throws InputError naming the file otherwise).
+//
+// The crops are made once and cached beside the sequence, in
+// SEQ/cache/detector-<size>px.bin: one line of JSON (format "decant-detector-cache", version
+// 1, size_px, roi [x, y, width, height], frames, signature) and then, for frame after frame,
+// size² × 3 bytes of BGR, then frame after frame size² bytes of label (0 or 255). The signature
+// hashes meta.json, frames.csv, labels/labels.json and labels_edited/edits.jsonl: re-labelling
+// or correcting a frame rebuilds the cache, as does another region or size; a cache that cannot
+// be read is made again. `cached` (optional) says whether the cache was used.
 learning::DetectorSequence LoadDetectorFrames(const SequenceContext& context, int size_px,
                                               const perception::RoiOptions& roi = {},
-                                              const std::function<void(int, int)>& progress = {});
+                                              const std::function<void(int, int)>& progress = {},
+                                              bool* cached = nullptr);
+inline constexpr int kDetectorCacheVersion = 1;
 
 // Per-pixel precision and recall of a score against a binary truth, over 256 score levels.
 class PrecisionRecall {

@@ -62,6 +62,7 @@ struct DatasetOptions {
   std::uint64_t seed = 0;
   double seconds = 25.0;
   double test_fraction = 0.25;
+  int jobs = 2;  // sequences made at once: one per core
   std::filesystem::path out;
   std::filesystem::path resources;  // where containers/ lives
   // Replace an existing dataset. Without it, a dataset of the same recipe is resumed: every
