@@ -5,7 +5,7 @@ function(decant_gui_test name)
   target_link_libraries(${name} PRIVATE decant::ui decant_test_support decant::options Qt6::Test)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS gui
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;QTEST_DISABLE_STACK_DUMP=1;DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")
 endfunction()
 
 decant_gui_test(main_window_test main_window_test.cpp)
