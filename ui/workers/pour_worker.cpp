@@ -169,6 +169,11 @@ void PourWorker::CollectPrepared() {
       preparing_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
     return;
   prepare_timer_.stop();
+  // The engine runs on the old rig's frames, robot and clock: stop it before they go.
+  if (engine_) {
+    engine_->Stop();
+    engine_.reset();
+  }
   rig_ = preparing_.get();
   readiness_ = rig_->readiness;
   Q_EMIT prepared();

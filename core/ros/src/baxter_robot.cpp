@@ -26,6 +26,10 @@ class BaxterRobot final : public robot::RobotInterface {
     publisher_ = std::thread([this] { Publish(); });
   }
   ~BaxterRobot() override {
+    // The subscribers first: their callbacks (on the spinner's threads) write members that
+    // would otherwise be destroyed before them. shutdown() waits for a callback under way.
+    joints_sub_.shutdown();
+    state_sub_.shutdown();
     quit_ = true;
     if (publisher_.joinable()) publisher_.join();
   }

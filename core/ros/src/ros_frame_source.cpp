@@ -75,6 +75,18 @@ class RosFrameSource final : public sensors::FrameSource {
     scale_ = nh.subscribe(t.scale, 10, &RosFrameSource::OnScale, this);
   }
 
+  // The subscriptions end first: their callbacks (on the spinner's threads) use the queue, the
+  // mutex and the wrist state, which are destroyed before the subscribers would be.
+  // shutdown() and unsubscribe() wait for a callback under way.
+  ~RosFrameSource() override {
+    joints_.shutdown();
+    scale_.shutdown();
+    rgb_.unsubscribe();
+    depth_.unsubscribe();
+    thermal_.unsubscribe();
+    sync_.reset();
+  }
+
   const sensors::RigDescription& rig() const override { return rig_; }
   const Clock& clock() const override { return clock_; }
   std::string name() const override { return "ros"; }
