@@ -54,7 +54,7 @@ decant_test(estimation_test unit
   LIBS decant::estimation decant::perception decant::sim)
 
 decant_test(learning_test unit core/learning/detector_net_test.cpp
-  LIBS decant::learning decant::eval decant::perception decant::sim opencv_imgproc nlohmann_json::nlohmann_json)
+  LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
 decant_test(control_test unit
   core/control/pour_controller_test.cpp
@@ -88,4 +88,4 @@ target_link_libraries(decant-bench-sim PRIVATE decant::sim decant::options bench
 add_executable(decant-bench-estimation bench/estimation_bench.cpp)
 target_link_libraries(decant-bench-estimation PRIVATE decant::estimation decant::sim decant::options benchmark::benchmark)
 add_executable(decant-bench-learning bench/learning_bench.cpp)
-target_link_libraries(decant-bench-learning PRIVATE decant::learning decant::eval decant::sim decant::options benchmark::benchmark opencv_core)
+target_link_libraries(decant-bench-learning PRIVATE decant::learning decant::eval decant_test_fixtures decant::options benchmark::benchmark opencv_core)

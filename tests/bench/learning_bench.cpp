@@ -4,26 +4,21 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
-#include <optional>
 #include <random>
 
 #include <opencv2/core.hpp>
 
-#include "decant/base/resources.h"
 #include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
-#include "decant/geometry/container.h"
 #include "decant/learning/detector_net.h"
 #include "decant/learning/detector_training.h"
-#include "decant/sim/record.h"
+#include "support/fixtures.h"
+#include "support/test_support.h"
 
 namespace {
 
 using namespace decant::learning;
-namespace geometry = decant::geometry;
-namespace sim = decant::sim;
 namespace eval = decant::eval;
-using decant::FindResourceDir;
 
 cv::Mat Noise(int size) {
   cv::Mat m(size, size, CV_8UC3);
@@ -97,28 +92,12 @@ void BM_LoadDetectorFrames(benchmark::State& state) {
   static const std::filesystem::path seq = [] {
     const auto dir = std::filesystem::temp_directory_path() / "decant-bench-cache";
     std::filesystem::remove_all(dir);
-    auto builtin = [](const std::string& id) {
-      for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-        if (d.id == id) return geometry::Container(std::move(d));
-      }
-      throw std::runtime_error(id);
-    };
-    sim::RecordOptions r;
-    r.target = builtin("tan_mug");
-    r.source = builtin("source_cup");
-    r.seconds = 3.0;
-    r.seed = 3;
-    r.out = dir / "seq";
-    sim::RecordSequence(r);
-    eval::SequenceContext(r.out, builtin("tan_mug")).WriteThermalLabels();
-    return r.out;
+    decant::testing::RecordPour(dir / "seq", "tan_mug", 350.0, 3.0, 3);
+    eval::SequenceContext(dir / "seq", decant::testing::BuiltinContainer("tan_mug"))
+        .WriteThermalLabels();
+    return dir / "seq";
   }();
-  std::vector<geometry::ContainerDefinition> catalog =
-      geometry::ReadContainerCatalog(FindResourceDir() / "containers");
-  std::optional<geometry::Container> mug;
-  for (auto& d : catalog)
-    if (d.id == "tan_mug") mug.emplace(std::move(d));
-  const eval::SequenceContext context(seq, *mug);
+  const eval::SequenceContext context(seq, decant::testing::BuiltinContainer("tan_mug"));
   long long frames = 0;
   for (auto _ : state) {
     if (!from_cache) {

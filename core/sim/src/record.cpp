@@ -68,9 +68,7 @@ RecordResult RecordSequence(const RecordOptions& options) {
     dataset::AsyncSequenceWriter async(&writer);
     for (int k = 0; k < frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      sensors::Frame frame = world.CaptureNoiseFree();
-      if (options.store_noise)
-        world.noise().Apply(frame.index, &frame.rgb, &frame.depth_mm, &frame.thermal);
+      sensors::Frame frame = options.store_noise ? world.Capture() : world.CaptureNoiseFree();
       PolicyInput input;
       input.time_s = world.time_s();
       input.tilt_rad = world.tilt_rad();
@@ -260,7 +258,7 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
   // half cores busy, two keep both.
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
-  std::vector<long long> in_progress(todo.size(), 0);
+  long long in_flight = 0;  // frames written of the sequences under way
   auto work = [&] {
     for (;;) {
       const std::size_t k = next.fetch_add(1);
@@ -283,19 +281,16 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
         r.policy = "scripted";
         r.out = options.out / p.name;
         r.overwrite = true;  // a sequence of this dataset left unfinished, or --overwrite
-        r.progress = [&, k, i](int done, int) {
+        int written = 0;     // of this sequence
+        r.progress = [&, i](int done, int) {
           std::lock_guard lock(mutex);
-          in_progress[k] = done;
-          if (options.progress) {
-            long long all = result.frames;
-            for (long long f : in_progress)
-              all += f;
-            options.progress(all, frames_total, i);
-          }
+          in_flight += done - written;
+          written = done;
+          if (options.progress) options.progress(result.frames + in_flight, frames_total, i);
         };
         const RecordResult recorded = RecordSequence(r);
         std::lock_guard lock(mutex);
-        in_progress[k] = 0;
+        in_flight -= written;
         result.frames += recorded.frames;
         finished[p.name] = {{"sequence", p.name},
                             {"container", r.target->definition().id},

@@ -276,14 +276,28 @@ struct Renderer::Impl {
                       273.15 / kThermalKelvinPerCount);
   }
 
-  // The pixel box that `points` cover in camera `c`, grown by two pixels; empty when none.
-  cv::Rect ScreenBox(const CameraCache& c, const std::vector<Eigen::Vector3d>& points) const {
-    if (points.empty()) return {};
-    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  // The points in camera `c`'s pixels; nothing when one is behind the camera.
+  static std::optional<std::vector<Eigen::Vector2d>> Projected(
+      const CameraCache& c, const std::vector<Eigen::Vector3d>& points) {
+    std::vector<Eigen::Vector2d> pixels;
+    pixels.reserve(points.size());
     for (const auto& p : points) {
       double z = 0.0;
-      const Eigen::Vector2d px = c.camera.Project(p, &z);
-      if (!(z > 0.01)) return cv::Rect(0, 0, c.width, c.height);
+      pixels.push_back(c.camera.Project(p, &z));
+      if (!(z > 0.01)) return std::nullopt;
+    }
+    return pixels;
+  }
+
+  // The pixel box that the projected points cover, grown by two pixels; empty when there are
+  // none, the whole image when a point is behind the camera.
+  static cv::Rect ScreenBox(const CameraCache& c,
+                            const std::optional<std::vector<Eigen::Vector2d>>& pixels) {
+    const cv::Rect image(0, 0, c.width, c.height);
+    if (!pixels) return image;
+    if (pixels->empty()) return {};
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (const auto& px : *pixels) {
       u0 = std::min(u0, px.x());
       v0 = std::min(v0, px.y());
       u1 = std::max(u1, px.x());
@@ -292,7 +306,7 @@ struct Renderer::Impl {
     const cv::Rect box(static_cast<int>(std::floor(u0)) - 2, static_cast<int>(std::floor(v0)) - 2,
                        static_cast<int>(std::ceil(u1 - u0)) + 5,
                        static_cast<int>(std::ceil(v1 - v0)) + 5);
-    return box & cv::Rect(0, 0, c.width, c.height);
+    return box & image;
   }
 
   // What moves in one frame, as each camera sees it: the source cup (traced in its own frame,
@@ -308,35 +322,32 @@ struct Renderer::Impl {
     points.reserve(source.solid().vertices.size());
     for (const auto& v : source.solid().vertices)
       points.push_back(s.X_WS * v);
+    const auto pixels = Projected(c, points);
     Moving m;
-    m.box = ScreenBox(c, points);
+    m.box = ScreenBox(c, pixels);
     const Eigen::Isometry3f X_SW = s.X_WS.inverse().cast<float>();
     const Eigen::Matrix3f R_WS = s.X_WS.linear().cast<float>();
     const Eigen::Vector3f origin_S = X_SW * c.origin;
-    Trace(c, source_scene, m.box, origin_S, X_SW.linear(), &m.hits, HullSpans(c, points, m.box));
+    Trace(c, source_scene, m.box, origin_S, X_SW.linear(), &m.hits, HullSpans(pixels, m.box));
     for (auto& h : m.hits) {
       if (h.hit()) h.normal = R_WS * h.normal;
     }
     return m;
   }
 
-  // Per row of `box`, the columns [first, last) that the convex hull of the points' projections
+  // Per row of `box`, the columns [first, last) that the convex hull of the projected points
   // covers, grown by two pixels: a ray outside it cannot meet the points' solid (a solid projects
   // inside the hull of its vertices' projections). All of each row when a point is behind the
   // camera.
-  std::vector<std::pair<int, int>> HullSpans(const CameraCache& c,
-                                             const std::vector<Eigen::Vector3d>& points,
-                                             const cv::Rect& box) const {
+  static std::vector<std::pair<int, int>> HullSpans(
+      const std::optional<std::vector<Eigen::Vector2d>>& pixels, const cv::Rect& box) {
     std::vector<std::pair<int, int>> spans(box.height, {0, box.width});
+    if (!pixels) return spans;
     std::vector<cv::Point2f> projected;
-    projected.reserve(points.size());
-    for (const auto& p : points) {
-      double z = 0.0;
-      const Eigen::Vector2d px = c.camera.Project(p, &z);
-      if (!(z > 0.01)) return spans;
+    projected.reserve(pixels->size());
+    for (const auto& px : *pixels)
       projected.emplace_back(static_cast<float>(px.x() - box.x),
                              static_cast<float>(px.y() - box.y));
-    }
     if (box.empty() || projected.size() < 3) return spans;
     std::vector<cv::Point2f> hull_f;
     cv::convexHull(projected, hull_f);
@@ -362,7 +373,7 @@ struct Renderer::Impl {
                      const geometry::TriangleMesh& mesh) const {
     Moving m;
     if (stream == nullptr) return m;
-    m.box = ScreenBox(c, mesh.vertices);
+    m.box = ScreenBox(c, Projected(c, mesh.vertices));
     Trace(c, *stream, m.box, c.origin, Eigen::Matrix3f::Identity(), &m.hits);
     return m;
   }

@@ -9,15 +9,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
-#include "decant/base/resources.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
-#include "decant/geometry/container.h"
 #include "decant/learning/detector_training.h"
 #include "decant/learning/network_detector.h"
 #include "decant/perception/liquid_detector.h"
-#include "decant/sim/record.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 
 namespace decant::learning {
@@ -288,29 +286,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-geometry::Container Builtin(const std::string& id) {
-  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-    if (d.id == id) return geometry::Container(std::move(d));
-  }
-  throw std::runtime_error(id);
-}
-
 // The crops are made once and cached beside the sequence; the cache is used while the sequence
 // and its labels stay as they were, and made again when a label is corrected or the file is
 // damaged.
 TEST(DetectorCache, IsUsedUntilTheLabelsChangeAndReadsTheSameFrames) {
   decant::testing::TempDir dir;
   const fs::path seq = dir / "seq";
-  sim::RecordOptions r;
-  r.target = Builtin("tan_mug");
-  r.source = Builtin("source_cup");
-  r.initial_ml = 350;
-  r.target_ml = 150;
-  r.seconds = 0.5;
-  r.seed = 3;
-  r.out = seq;
-  sim::RecordSequence(r);
-  SequenceContext context(seq, Builtin("tan_mug"));
+  decant::testing::RecordPour(seq, "tan_mug", 350, 0.5, 3);
+  SequenceContext context(seq, decant::testing::BuiltinContainer("tan_mug"));
   context.WriteThermalLabels();
   bool cached = true;
   const learning::DetectorSequence made = LoadDetectorFrames(context, 48, {}, {}, &cached);

@@ -5,9 +5,10 @@
 //
 // The static world (table, target container, and which pixels look into the target's cavity)
 // is traced and shaded once per camera; each frame re-traces only the screen boxes of what moves
-// (the source cup, in its own frame against a scene built once, and the stream), and finds the target's liquid surface per pixel from the cached rays: a
-// ray that enters the cavity sees liquid where it crosses the surface's plane before it meets
-// the container, exactly the test the paper's model-based observation makes.
+// (the source cup, in its own frame against a scene built once, and the stream), and finds the
+// target's liquid surface per pixel from the cached rays: a ray that enters the cavity sees liquid
+// where it crosses the surface's plane before it meets the container, exactly the test the paper's
+// model-based observation makes.
 #pragma once
 
 #include <cstdint>
@@ -43,10 +44,10 @@ struct RenderState {
 };
 
 struct RenderedImages {  // noise-free
-  cv::Mat rgb;         // CV_8UC3 BGR
-  cv::Mat depth_mm;    // CV_16UC1
-  cv::Mat thermal;     // CV_16UC1, counts of 0.01 K
-  cv::Mat truth_mask;  // CV_8UC1, 255 = liquid visible in RGB
+  cv::Mat rgb;           // CV_8UC3 BGR
+  cv::Mat depth_mm;      // CV_16UC1
+  cv::Mat thermal;       // CV_16UC1, counts of 0.01 K
+  cv::Mat truth_mask;    // CV_8UC1, 255 = liquid visible in RGB
 };
 
 class Renderer {
