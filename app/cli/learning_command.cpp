@@ -98,6 +98,8 @@ void AddTrainDetector(CLI::App* train) {
   cmd->add_option("--window", a->o.net.window, "Multi-frame window");
   cmd->add_option("--learning-rate", a->o.learning_rate, "Adam's (the paper's 1e-4)");
   cmd->add_option("--liquid-weight", a->o.liquid_weight, "Loss weight of liquid pixels");
+  cmd->add_flag("!--no-augment", a->o.augment,
+                "No mirroring or colour jitter of the training clips (default: both)");
   cmd->add_option("--pretrain-fraction", a->o.pretrain_fraction,
                   "Share of iterations on crops of liquid");
   cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");

@@ -53,7 +53,25 @@ struct ClipRef {
   int sequence = 0;
   int start = 0;
   cv::Rect crop;  // in input pixels; the whole input outside pre-training
+  bool mirror = false;
+  cv::Scalar gain{1.0, 1.0, 1.0};
+  cv::Scalar offset{0.0, 0.0, 0.0};
 };
+
+// A uniform draw in [lo, hi] from 24 bits of the generator (portable, unlike the standard
+// library's distributions).
+double UniformIn(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * static_cast<double>(rng() >> 40) / static_cast<double>((1 << 24) - 1);
+}
+
+void DrawAugmentation(std::mt19937_64& rng, ClipRef& clip) {
+  clip.mirror = (rng() & 1) != 0;
+  const double shift = UniformIn(rng, -24.0, 24.0);
+  for (int c = 0; c < 3; ++c) {
+    clip.gain[c] = UniformIn(rng, 0.75, 1.25);
+    clip.offset[c] = shift;
+  }
+}
 
 class Sampler {
  public:
@@ -119,8 +137,24 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
     const int n = static_cast<int>(s.bgr.size());
     for (int t = 0; t < length; ++t) {
       const int i = std::min(n - 1, clips[b].start + t);
-      crops.push_back(s.bgr[i](clips[b].crop).clone());
-      const cv::Mat label = s.label[i](clips[b].crop);
+      const ClipRef& clip = clips[b];
+      cv::Mat crop = s.bgr[i](clip.crop).clone();
+      cv::Mat label = s.label[i](clip.crop);
+      if (clip.mirror) {
+        cv::flip(crop, crop, 1);
+        cv::Mat mirrored;  // never in place: `label` views the training data
+        cv::flip(label, mirrored, 1);
+        label = mirrored;
+      }
+      if (clip.gain != cv::Scalar(1.0, 1.0, 1.0) || clip.offset != cv::Scalar(0.0, 0.0, 0.0)) {
+        cv::Matx34d m = cv::Matx34d::zeros();
+        for (int c = 0; c < 3; ++c) {
+          m(c, c) = clip.gain[c];
+          m(c, 3) = clip.offset[c];
+        }
+        cv::transform(crop, crop, m);  // saturating, in 8 bits
+      }
+      crops.push_back(crop);
       for (int y = 0; y < h; ++y) {
         const unsigned char* row = label.ptr(y);
         for (int x = 0; x < w; ++x)
@@ -168,6 +202,7 @@ nlohmann::json DetectorTrainOptions::ToJson() const {
           {"unroll", unroll},
           {"learning_rate", learning_rate},
           {"liquid_weight", liquid_weight},
+          {"augment", augment},
           {"seed", seed},
           {"optimizer", "adam"}};
 }
@@ -278,8 +313,10 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
     // The single-frame CNN sees frames, so a batch of them costs what one clip does.
     const int batch = recurrent ? options.batch : options.batch * options.unroll;
     std::vector<ClipRef> clips;
-    for (int b = 0; b < batch; ++b)
+    for (int b = 0; b < batch; ++b) {
       clips.push_back(sampler.Draw(rng, length, pretraining));
+      if (options.augment) DrawAugmentation(rng, clips.back());
+    }
     auto [input, target] = MakeBatch(data, clips, length);
     optimizer.zero_grad();
     const torch::Tensor logits = module->ForwardClip(input);  // [B, T, 2, h, w]

@@ -41,6 +41,10 @@ struct DetectorTrainOptions {
   int unroll = 8;                   // frames per clip for the LSTM-CNN and multi-frame CNN; [1, 64]
   double learning_rate = 1e-4;      // Adam's, the paper's; (0, 1)
   double liquid_weight = 1.0;       // the loss's weight on liquid pixels; [0.1, 100]
+  // Each clip mirrored left-right half the time, and its colours scaled per channel by a gain
+  // in [0.75, 1.25] and shifted by [-24, 24] levels (the same for every frame of the clip): the
+  // simulator draws light and colours per pour, so this widens what a few pours show.
+  bool augment = true;
   std::uint64_t seed = 1;
   double checkpoint_every_s = 180.0;  // (0, 86400]
   int threads = 0;                    // 0: the machine's cores
