@@ -62,7 +62,7 @@ decant_test(control_test unit
   LIBS decant::control)
 
 decant_test(engine_test integration core/engine/engine_test.cpp
-  LIBS decant::engine decant::sim decant::dataset)
+  LIBS decant::engine decant::sim decant::dataset decant::eval)
 
 decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp app/pour_cli_test.cpp app/learning_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset decant_test_fixtures)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")

@@ -22,6 +22,7 @@
 #include "decant/dataset/playback.h"
 #include "decant/engine/engine.h"
 #include "decant/eval/pipeline.h"
+#include "decant/eval/pour_budget.h"
 #include "decant/learning/network_detector.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
@@ -108,6 +109,13 @@ nlohmann::json PourJson(const sim::ClosedLoopResult& r, double target_ml) {
           {"seconds_wall", r.seconds_wall}};
 }
 
+// The pour's error budget from its recording (null when it has no truth or never stopped).
+nlohmann::json BudgetJson(const sim::ClosedLoopResult& r) {
+  if (r.outcome.sequence.empty() || !r.outcome.error.empty()) return nullptr;
+  const std::optional<eval::PourBudget> b = eval::ComputePourBudget(r.outcome.sequence);
+  return b ? b->ToJson() : nlohmann::json(nullptr);
+}
+
 std::string DefaultPourDir(std::uint64_t seed) {
   return (fs::path("pours") / ("pour_seed" + std::to_string(seed))).string();
 }
@@ -183,6 +191,7 @@ void AddPour(CLI::App& app) {
     bar.Finish();
     Output out;
     out.json = PourJson(r, a->target_ml);
+    out.json["budget"] = BudgetJson(r);
     std::ostringstream text;
     text.precision(4);
     text << "poured " << r.actual_ml << " ml into " << o.target->definition().id << " (target "
@@ -191,6 +200,15 @@ void AddPour(CLI::App& app) {
          << " s, max tilt " << r.outcome.max_tilt_rad / kDeg << " deg\nrecorded in "
          << r.outcome.sequence.string() << "\n";
     if (!r.outcome.error.empty()) text << "problem: " << r.outcome.error << "\n";
+    if (!out.json["budget"].is_null()) {
+      text.precision(3);
+      text << "error budget (ml):";
+      int part_count = 0;
+      const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
+      for (int k = 0; k < part_count; ++k)
+        text << " " << parts[k].label << " " << out.json["budget"][parts[k].key].get<double>();
+      text << "\n";
+    }
     out.text = text.str();
     return out;
   });
@@ -272,6 +290,96 @@ void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::s
   if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
 }
 
+// The error budget per container: a stacked bar of the mean signed parts (positive parts up from
+// zero, negative ones down), with the mean signed error marked. Where the millilitres go.
+void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
+                     const std::string& title) {
+  int part_count = 0;
+  const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
+  const int W = 720, H = 520, L = 70, R = 190, T = 50, B = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double lo = -10, hi = 10;
+  for (const auto& [name, c] : per_container.items()) {
+    if (!c.contains("budget")) continue;
+    double up = 0, down = 0;
+    for (int k = 0; k < part_count; ++k) {
+      const double v = c["budget"][parts[k].key].get<double>();
+      (v > 0 ? up : down) += v;
+    }
+    hi = std::max(hi, up + 2);
+    lo = std::min(lo, down - 2);
+  }
+  const double step = hi - lo > 60 ? 10 : 5;
+  lo = std::floor(lo / step) * step;
+  hi = std::ceil(hi / step) * step;
+  auto y_of = [&](double v) { return T + static_cast<int>((H - T - B) * (hi - v) / (hi - lo)); };
+  for (double v = lo; v <= hi + 1e-9; v += step) {
+    cv::line(img, {L, y_of(v)}, {W - R, y_of(v)},
+             std::abs(v) < 1e-9 ? cv::Scalar(90, 90, 90) : cv::Scalar(230, 230, 230), 1);
+    cv::putText(img, std::to_string(static_cast<int>(v)), {L - 40, y_of(v) + 5},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  const cv::Scalar colours[] = {{200, 90, 30}, {20, 140, 200}, {40, 160, 40},
+                                {160, 40, 160}, {40, 40, 210},  {120, 120, 120}};
+  const int n = static_cast<int>(per_container.size());
+  const int slot = (W - L - R) / std::max(n, 1);
+  int i = 0;
+  for (const auto& [name, c] : per_container.items()) {
+    const int x0 = L + i * slot + slot / 4, x1 = L + (i + 1) * slot - slot / 4;
+    if (c.contains("budget")) {
+      double up = 0, down = 0;
+      for (int k = 0; k < part_count; ++k) {
+        const double v = c["budget"][parts[k].key].get<double>();
+        double& base = v > 0 ? up : down;
+        cv::rectangle(img, cv::Point(x0, y_of(base)), cv::Point(x1, y_of(base + v)),
+                      colours[k % 6], cv::FILLED);
+        base += v;
+      }
+      const int ye = y_of(c["budget"]["error_ml"].get<double>());
+      cv::line(img, {x0 - 8, ye}, {x1 + 8, ye}, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+    }
+    cv::putText(img, name, {x0 - 10, H - B + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    ++i;
+  }
+  for (int k = 0; k < part_count; ++k) {
+    const cv::Point at(W - R + 15, T + 20 + 22 * k);
+    cv::rectangle(img, at + cv::Point(-5, -5), at + cv::Point(5, 5), colours[k % 6], cv::FILLED);
+    cv::putText(img, parts[k].label, at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  const cv::Point at(W - R + 15, T + 20 + 22 * part_count);
+  cv::line(img, at + cv::Point(-8, 0), at + cv::Point(8, 0), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, "mean error", at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "ml (signed mean)", {5, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title, {L + 120, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0),
+              1, cv::LINE_AA);
+  if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
+}
+
+// Adds each budget part (and the error) of `budget` into `sums`, for means.
+void AccumulateBudget(nlohmann::json& sums, const nlohmann::json& budget) {
+  if (budget.is_null()) return;
+  int part_count = 0;
+  const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
+  for (int k = 0; k < part_count; ++k)
+    sums[parts[k].key] = sums.value(parts[k].key, 0.0) + budget[parts[k].key].get<double>();
+  sums["error_ml"] = sums.value("error_ml", 0.0) + budget["error_ml"].get<double>();
+  sums["pours"] = sums.value("pours", 0) + 1;
+}
+
+nlohmann::json MeanBudget(const nlohmann::json& sums) {
+  if (sums.is_null() || sums.value("pours", 0) == 0) return nullptr;
+  nlohmann::json mean = nlohmann::json::object();
+  const double n = sums["pours"].get<int>();
+  for (const auto& [k, v] : sums.items())
+    if (k != "pours") mean[k] = v.get<double>() / n;
+  mean["pours"] = sums["pours"];
+  return mean;
+}
+
 // Keeps a bench pour's record (meta, CSVs) and drops its images, which are most of its size.
 void DropImages(const fs::path& seq) {
   for (const char* d : {"rgb", "depth", "thermal", "truth", "labels"})
@@ -320,6 +428,8 @@ void AddBenchPours(CLI::App* bench) {
         a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config);
     nlohmann::json pours = nlohmann::json::array();
     std::map<std::string, std::pair<double, int>> per_container;
+    std::map<std::string, nlohmann::json> budget_sums;
+    nlohmann::json all_budget_sums;
     double total = 0.0;
     ProgressBar bar("pours");
     for (std::size_t i = 0; i < protocol.size(); ++i) {
@@ -344,6 +454,9 @@ void AddBenchPours(CLI::App* bench) {
       j["container"] = label;
       j["initial_ml"] = p.initial_ml;
       j["seed"] = p.seed;
+      j["budget"] = BudgetJson(r);
+      AccumulateBudget(budget_sums[label], j["budget"]);
+      AccumulateBudget(all_budget_sums, j["budget"]);
       pours.push_back(j);
       per_container[label].first += std::abs(r.error_ml);
       per_container[label].second += 1;
@@ -367,8 +480,19 @@ void AddBenchPours(CLI::App* bench) {
       out.json["per_container"][name] = {{"mean_abs_error_ml", sum.first / sum.second},
                                          {"pours", sum.second}};
       text << name << ": mean |error| " << sum.first / sum.second << " ml over " << sum.second
-           << " pours\n";
+           << " pours";
+      const nlohmann::json budget = MeanBudget(budget_sums[name]);
+      if (!budget.is_null()) {
+        out.json["per_container"][name]["budget"] = budget;
+        text << "; mean budget:";
+        int part_count = 0;
+        const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
+        for (int k = 0; k < part_count; ++k)
+          text << " " << parts[k].label << " " << budget[parts[k].key].get<double>();
+      }
+      text << "\n";
     }
+    out.json["budget"] = MeanBudget(all_budget_sums);
     const fs::path plot = fs::path(a->out) / "scatter.png";
     std::ostringstream title;
     title.precision(3);
@@ -376,6 +500,9 @@ void AddBenchPours(CLI::App* bench) {
           << out.json["mean_abs_error_ml"].get<double>() << " ml";
     WriteScatter(plot, pours, title.str());
     out.json["plot"] = plot.string();
+    const fs::path budget_plot = fs::path(a->out) / "budget.png";
+    WriteBudgetPlot(budget_plot, out.json["per_container"], title.str());
+    out.json["budget_plot"] = budget_plot.string();
     text << "all: mean |error| " << out.json["mean_abs_error_ml"].get<double>() << " ml; plot "
          << plot.string() << "\n";
     out.text = text.str();

@@ -37,6 +37,19 @@ TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   EXPECT_LT(j["actual_ml"].get<double>(), 200.0);
   EXPECT_GT(j["max_tilt_deg"].get<double>(), 70.0);
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+  // The error budget of a pour the supervisor stopped: at the stall, the parts still sum to it.
+  const auto& b = j["budget"];
+  ASSERT_TRUE(b.is_object()) << j.dump(1);
+  double sum = 0.0;
+  for (const char* part : {"estimate_bias_ml", "stop_rule_ml", "in_air_ml", "turning_upright_ml",
+                           "dripped_after_ml", "spilled_ml"})
+    sum += b.at(part).get<double>();
+  EXPECT_NEAR(sum, j["error_ml"].get<double>(), 1e-6);
+  EXPECT_NEAR(b["error_ml"].get<double>(), j["error_ml"].get<double>(), 1e-9);
+  EXPECT_THAT(b["stop_reason"].get<std::string>(), ::testing::HasSubstr("frames stopped"));
+  EXPECT_GT(b["stop_time_s"].get<double>(), 5.0);
+  EXPECT_LT(b["stop_time_s"].get<double>(), 9.0);
+  EXPECT_GT(b["upright_time_s"].get<double>(), b["stop_time_s"].get<double>());
 }
 
 TEST(PourCli, RefusesImpossiblePours) {

@@ -12,6 +12,7 @@
 #include "decant/base/error.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/pour_budget.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #include "decant/sim/world.h"
@@ -77,6 +78,39 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   const auto estimates = ReadCsv(tmp / "pour" / "estimates" / "model-based-thermal-live.csv");
   ASSERT_EQ(estimates.size(), static_cast<std::size_t>(reader.frame_count()) + 1);
   EXPECT_GT(std::stod(estimates.back()[2]), 150.0 - 25.0);
+
+  // The error budget: six signed parts that add up to the error, each from the recording.
+  const std::optional<eval::PourBudget> b = eval::ComputePourBudget(tmp / "pour");
+  ASSERT_TRUE(b.has_value());
+  EXPECT_NEAR(b->error_ml, r.error_ml, 1e-9);
+  EXPECT_NEAR(b->Sum(), b->error_ml, 1e-6);
+  EXPECT_EQ(b->stop_reason, "target reached");
+  EXPECT_DOUBLE_EQ(b->target_ml, 150.0);
+  // The stop is the first row that is no longer pouring, and the estimate there had reached the
+  // target (the paper's rule); the cup then took under two seconds to come upright.
+  std::size_t stop = 1;
+  while (control[stop][3] == "pre-tilt" || control[stop][3] == "pouring") ++stop;
+  EXPECT_NEAR(b->stop_time_s, std::stod(control[stop][1]), 1e-9);
+  EXPECT_NEAR(b->estimate_at_stop_ml, std::stod(control[stop][5]), 1e-9);
+  EXPECT_GE(b->stop_rule_ml, 0.0);
+  EXPECT_NEAR(b->truth_at_stop_ml,
+              reader.record(std::stoi(control[stop][0])).truth->target_ml, 1e-9);
+  EXPECT_GT(b->upright_time_s, b->stop_time_s);
+  EXPECT_LT(b->upright_time_s - b->stop_time_s, 2.0);
+  // Water was falling and running off the lip when it decided; none flows back up.
+  EXPECT_GT(b->in_air_ml, 0.0);
+  EXPECT_GE(b->turning_upright_ml, 0.0);
+  EXPECT_GE(b->dripped_after_ml, -1e-9);
+  EXPECT_LE(b->spilled_ml, 1e-9);
+
+  // A recording without the engine's control.csv is refused by name.
+  fs::remove(tmp / "pour" / "control.csv");
+  try {
+    (void)eval::ComputePourBudget(tmp / "pour");
+    ADD_FAILURE() << "no control.csv, yet a budget";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("control.csv"));
+  }
 }
 
 TEST(Engine, FramesThatStopMidPourStopItAndTurnTheCupUpright) {
