@@ -143,7 +143,8 @@ std::optional<PourBudget> ComputePourBudget(const fs::path& sequence) {
   b.final_ml = end.target_ml;
   b.error_ml = end.target_ml - at_stop.target_ml;
   b.stop_time_s = at_stop.time_s;
-  b.upright_time_s = reader.record(upright_frame).time_s;
+  // The control period's clock, which runs on when frames stop (their truth is the last frame's).
+  b.upright_time_s = upright < control.size() ? control[upright].time_s : control.back().time_s;
   b.estimate_at_stop_ml = at_stop.estimate_ml;
   b.truth_at_stop_ml = s.target_ml;
   b.stop_reason = at_stop.stop_reason;

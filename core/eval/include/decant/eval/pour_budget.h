@@ -15,7 +15,9 @@
 //   dripped_after      = S(upright) - S(end) - F(end)   left the cup once upright
 //   spilled            = -(P(end) - P(stop))       missed the target after the stop
 //
-// and the six parts sum to the error exactly (conservation of the simulator's volume).
+// and the six parts sum to the error exactly (conservation of the simulator's volume). Truth is
+// only known for recorded frames: when the frames stopped, each moment after the last one reads
+// the last one's truth.
 #pragma once
 
 #include <filesystem>
@@ -31,7 +33,7 @@ struct PourBudget {
   double final_ml = 0.0;   // T(end)
   double error_ml = 0.0;   // T(end) - G
   double stop_time_s = 0.0;
-  double upright_time_s = 0.0;  // the recording's end if it never came upright
+  double upright_time_s = 0.0;  // control.csv's last period if it never came upright
   double estimate_at_stop_ml = 0.0;
   double truth_at_stop_ml = 0.0;
   std::string stop_reason;
