@@ -25,6 +25,35 @@ geometry::Container BuiltinContainer(const std::string& id) {
   return geometry::ReadCatalogContainer(FindResourceDir() / "containers", id);
 }
 
+void AddObservationOptions(CLI::App* cmd, estimation::ObservationTable* t) {
+  // First, so that any of the numbers below given with it override the file's.
+  cmd->add_option_function<std::string>(
+      "--observation", [t](const std::string& file) { *t = estimation::ObservationTable::Load(file); },
+      "An observation table JSON (decant-cli train-observation; default: the paper's 90/10, "
+      "20/80)");
+  cmd->add_option("--liquid-given-liquid", t->liquid_given_liquid,
+                  "P(labelled liquid | liquid expected) (the paper: 0.9)")
+      ->check(CLI::Range(0.001, 0.999))
+      ->capture_default_str();
+  cmd->add_option("--liquid-given-not", t->liquid_given_not,
+                  "P(labelled liquid | none expected) (the paper: 0.2)")
+      ->check(CLI::Range(0.001, 0.999))
+      ->capture_default_str();
+  cmd->add_option("--label-edge-px", t->edge_px,
+                  "Pixels round the expected liquid where a label's blur is scored apart; 0 off")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
+  cmd->add_option("--evidence-scale", t->evidence_scale,
+                  "Multiplies the observation's log-likelihood (pixels err together); 1: the "
+                  "paper's")
+      ->check(CLI::Range(0.0001, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--liquid-given-edge", t->liquid_given_edge,
+                  "P(labelled liquid | within --label-edge-px of the expected liquid)")
+      ->check(CLI::Range(0.001, 0.999))
+      ->capture_default_str();
+}
+
 void AddTargetOptions(CLI::App* cmd, TargetChoice* t) {
   auto* c = cmd->add_option("--container", t->id, "Built-in target container id");
   auto* m =

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "decant/estimation/model_based.h"
 #include "decant/geometry/container.h"
 
 namespace decant::cli {
@@ -43,6 +44,10 @@ struct TargetChoice {
   geometry::Container Load() const;
 };
 void AddTargetOptions(CLI::App* command, TargetChoice* choice);
+
+// The model-based observation's table: --observation FILE, then --liquid-given-liquid,
+// --liquid-given-not, --label-edge-px, --liquid-given-edge over it.
+void AddObservationOptions(CLI::App* command, estimation::ObservationTable* table);
 
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);

@@ -61,6 +61,7 @@ void AddEstimate(CLI::App& app) {
     int explain = -1;
     int bins = 20;
     double max_ml = 400.0;
+    estimation::ObservationTable table;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
@@ -71,14 +72,16 @@ void AddEstimate(CLI::App& app) {
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
   cmd->add_option("--explain-frame", a->explain, "Also report that frame's log-likelihood per bin");
+  AddObservationOptions(cmd, &a->table);
   Bind(cmd, [a]() {
+    a->table.Validate();
     eval::SequenceContext context = Open(a->seq);
     nlohmann::json explained;
     if (a->explain >= 0) {
       if (!context.located().ok()) throw InputError("estimate: " + context.located().message);
       const estimation::VolumeBins bins;
       const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
-                                                    context.reader().meta().rgb, bins);
+                                                    context.reader().meta().rgb, bins, a->table);
       if (!context.has_labels()) context.WriteThermalLabels();
       const auto ll = observer.LogLikelihood(context.Labels(a->explain));
       const double top = *std::max_element(ll.begin(), ll.end());
@@ -98,6 +101,7 @@ void AddEstimate(CLI::App& app) {
     o.method = a->method;
     o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
     o.bins.Validate();
+    o.table = a->table;
     if (!a->transition.empty()) o.transition = a->transition;
     const eval::EstimateSeries s = eval::RunEstimator(context, o);
     Output out;
@@ -292,6 +296,140 @@ void AddEvaluate(CLI::App& app) {
   });
 }
 
+// The sequences of a dataset folder, in name order: its training split when dataset.json names
+// one (so that what is learned never saw the test pours), else every sequence in it.
+std::vector<fs::path> DatasetSequences(const std::string& dataset) {
+  if (!fs::is_directory(dataset)) throw InputError("dataset '" + dataset + "': not a directory");
+  std::vector<fs::path> dirs;
+  const fs::path index = fs::path(dataset) / "dataset.json";
+  if (fs::is_regular_file(index)) {
+    std::ifstream in(index);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("'" + index.string() + "': not valid JSON: " + e.what());
+    }
+    if (j.is_object() && j.contains("train") && j["train"].is_array()) {
+      for (const auto& id : j["train"]) {
+        if (!id.is_string()) throw InputError("'" + index.string() + "': field 'train': expected names");
+        const fs::path dir = fs::path(dataset) / id.get<std::string>();
+        if (dir.filename() != id.get<std::string>() || !fs::exists(dir / "meta.json"))
+          throw InputError("'" + index.string() + "': train sequence '" +
+                           id.get<std::string>() + "' is not a sequence in " + dataset);
+        dirs.push_back(dir);
+      }
+      std::sort(dirs.begin(), dirs.end());
+      return dirs;
+    }
+  }
+  for (const auto& e : fs::directory_iterator(dataset)) {
+    if (e.is_directory() && fs::exists(e.path() / "meta.json")) dirs.push_back(e.path());
+  }
+  std::sort(dirs.begin(), dirs.end());
+  if (dirs.empty()) throw InputError("dataset '" + dataset + "': no sequences");
+  return dirs;
+}
+
+// The volume in the target per frame: "truth" (the simulator's, recorded) or "groundtruth"
+// (groundtruth.csv's corrected column).
+std::vector<double> ReferenceSeries(const fs::path& dir, const std::string& source) {
+  std::vector<double> s;
+  if (source == "truth") {
+    const dataset::SequenceReader reader(dir);
+    if (!reader.has_truth())
+      throw InputError("'" + dir.string() + "': no simulator truth (use --from groundtruth)");
+    for (const auto& r : reader.records())
+      s.push_back(r.truth->target_ml);
+    return s;
+  }
+  std::ifstream in(dir / "groundtruth.csv");
+  if (!in)
+    throw InputError("'" + (dir / "groundtruth.csv").string() +
+                     "': missing (run `decant-cli groundtruth` first)");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    try {
+      s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+    } catch (const std::exception&) {
+      throw InputError("'" + (dir / "groundtruth.csv").string() + "': row '" + line +
+                       "': expected a volume in its last column");
+    }
+  }
+  return s;
+}
+
+void AddTrainObservation(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "train-observation",
+      "Fit the model-based observation table to how the labels fall on recorded pours");
+  struct Args {
+    std::string dataset, out, source = "truth";
+    int edge_px = 1, every = 3;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DATASET", a->dataset,
+                  "A folder of labelled sequences (its training split when it names one)")
+      ->required();
+  cmd->add_option("--out", a->out, "Observation table JSON to write")->required();
+  cmd->add_option("--from", a->source,
+                  "The volume the labels are held against: truth (the simulator's, recorded) or "
+                  "groundtruth (groundtruth.csv)")
+      ->check(CLI::IsMember({"groundtruth", "truth"}))
+      ->capture_default_str();
+  cmd->add_option("--edge-px", a->edge_px, "Width of the edge class round the expected liquid")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
+  cmd->add_option("--every", a->every, "Use every N-th frame")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  Bind(cmd, [a]() {
+    const std::vector<fs::path> dirs = DatasetSequences(a->dataset);
+    estimation::LabelRates all;
+    nlohmann::json per_container = nlohmann::json::object(), names = nlohmann::json::array();
+    std::map<std::string, estimation::LabelRates> by_container;
+    ProgressBar bar("sequences");
+    for (std::size_t k = 0; k < dirs.size(); ++k) {
+      eval::SequenceContext context = Open(dirs[k].string());
+      if (!context.has_labels())
+        throw InputError("'" + dirs[k].string() + "': no labels (run `decant-cli label` first)");
+      const estimation::LabelRates r = eval::CountLabelRates(
+          context, ReferenceSeries(dirs[k], a->source), a->edge_px, a->every);
+      all.Add(r);
+      by_container[context.container().definition().id].Add(r);
+      names.push_back(dirs[k].filename().string());
+      bar.Update(static_cast<int>(k + 1), static_cast<int>(dirs.size()));
+    }
+    bar.Finish();
+    const std::string provenance = "fitted to " + std::to_string(all.frames) + " frames of " +
+                                   std::to_string(dirs.size()) + " sequence(s) of " +
+                                   a->dataset + " (labels against " + a->source + ")";
+    const estimation::ObservationTable table = all.Table(a->edge_px, provenance);
+    table.Save(a->out);
+    for (const auto& [id, r] : by_container) {
+      nlohmann::json c;
+      const char* classes[] = {"not", "edge", "liquid"};
+      for (int i = 0; i < 3; ++i)
+        c[std::string("liquid_given_") + classes[i]] =
+            r.pixels[i] > 0 ? nlohmann::json(r.labelled[i] / r.pixels[i]) : nlohmann::json();
+      c["frames"] = r.frames;
+      per_container[id] = c;
+    }
+    Output out;
+    out.json = table.ToJson();
+    out.json["out"] = a->out;
+    out.json["sequences"] = names;
+    out.json["per_container"] = per_container;
+    std::ostringstream text;
+    text << "wrote " << a->out << ": P(labelled | liquid) " << table.liquid_given_liquid
+         << ", | edge " << table.liquid_given_edge << ", | not " << table.liquid_given_not
+         << "; " << provenance << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
 void AddTrainTransition(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "train-transition", "Learn the HMM's transition P(v_t | v_t-1) from recorded sequences");
@@ -311,33 +449,10 @@ void AddTrainTransition(CLI::App& app) {
   cmd->add_option("--smoothing", a->smoothing, "Added to every plausible move's count")
       ->capture_default_str();
   Bind(cmd, [a]() {
-    if (!fs::is_directory(a->dataset))
-      throw InputError("dataset '" + a->dataset + "': not a directory");
     std::vector<std::vector<double>> series;
     std::vector<std::string> names;
-    std::vector<fs::path> dirs;
-    for (const auto& e : fs::directory_iterator(a->dataset)) {
-      if (e.is_directory() && fs::exists(e.path() / "meta.json")) dirs.push_back(e.path());
-    }
-    std::sort(dirs.begin(), dirs.end());
-    for (const auto& dir : dirs) {
-      std::vector<double> s;
-      if (a->source == "truth") {
-        const dataset::SequenceReader reader(dir);
-        if (!reader.has_truth())
-          throw InputError("'" + dir.string() + "': no simulator truth (use --from groundtruth)");
-        for (const auto& r : reader.records())
-          s.push_back(r.truth->target_ml);
-      } else {
-        std::ifstream in(dir / "groundtruth.csv");
-        if (!in)
-          throw InputError("'" + (dir / "groundtruth.csv").string() +
-                           "': missing (run `decant-cli groundtruth` first)");
-        std::string line;
-        std::getline(in, line);
-        while (std::getline(in, line))
-          s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
-      }
+    for (const auto& dir : DatasetSequences(a->dataset)) {
+      std::vector<double> s = ReferenceSeries(dir, a->source);
       series.push_back(std::move(s));
       names.push_back(dir.filename().string());
     }
@@ -361,6 +476,7 @@ void AddTrainTransition(CLI::App& app) {
 
 void AddEstimationCommands(CLI::App& app) {
   AddTrainTransition(app);
+  AddTrainObservation(app);
   AddGroundTruth(app);
   AddEstimate(app);
   AddEvaluate(app);

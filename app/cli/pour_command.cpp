@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <random>
@@ -18,8 +19,11 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
 #include "decant/base/resources.h"
+#include "decant/control/stop_model.h"
 #include "decant/dataset/playback.h"
+#include "decant/dataset/sequence.h"
 #include "decant/engine/engine.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/pour_budget.h"
@@ -44,6 +48,8 @@ struct EstimatorChoice {
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
+  estimation::ObservationTable table;
+  std::string stop_model;  // a StopModel JSON; empty: stop at the target
 };
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
@@ -70,6 +76,22 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "Drop detections narrower than this (the falling stream) before observing; 0 off")
       ->check(CLI::Range(0, 101))
       ->capture_default_str();
+  AddObservationOptions(cmd, &e->table);
+  cmd->add_option("--stop-model", e->stop_model,
+                  "A stop rule learned from training pours (decant-cli train-stop): how far short "
+                  "of the target to stop");
+}
+
+// The stop model's offset for this target container, into the controller's options (0 without
+// a model). Refuses a model fitted for another controller or bins.
+double ApplyStopModel(const EstimatorChoice& e, const std::string& container_id,
+                      engine::EngineOptions& o) {
+  if (e.stop_model.empty()) return 0.0;
+  const control::StopModel model = control::StopModel::Load(e.stop_model);
+  model.CheckFits(e.controller, e.bins);
+  o.control.stop_offset_ml = model.OffsetFor(container_id);
+  o.control.Validate();
+  return o.control.stop_offset_ml;
 }
 
 engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
@@ -91,6 +113,8 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
+  o.table = e.table;
+  o.table.Validate();
   return o;
 }
 
@@ -179,6 +203,7 @@ void AddPour(CLI::App& app) {
     o.target_ml = a->target_ml;
     o.seed = a->seed;
     o.engine = EngineOptionsFor(a->e);
+    const double stop_offset = ApplyStopModel(a->e, o.target->definition().id, o.engine);
     o.sequence = a->out.empty() ? DefaultPourDir(a->seed) : a->out;
     o.overwrite = a->overwrite;
     if (a->frames_stop_s >= 0.0) o.backend.faults.frames_stop_s = a->frames_stop_s;
@@ -192,6 +217,7 @@ void AddPour(CLI::App& app) {
     Output out;
     out.json = PourJson(r, a->target_ml);
     out.json["budget"] = BudgetJson(r);
+    out.json["stop_offset_ml"] = stop_offset;
     std::ostringstream text;
     text.precision(4);
     text << "poured " << r.actual_ml << " ml into " << o.target->definition().id << " (target "
@@ -362,6 +388,7 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
 // Adds each budget part (and the error) of `budget` into `sums`, for means.
 void AccumulateBudget(nlohmann::json& sums, const nlohmann::json& budget) {
   if (budget.is_null()) return;
+  if (sums.is_null()) sums = nlohmann::json::object();
   int part_count = 0;
   const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
   for (int k = 0; k < part_count; ++k)
@@ -442,6 +469,7 @@ void AddBenchPours(CLI::App* bench) {
       o.target_ml = p.target_ml;
       o.seed = p.seed;
       o.engine = EngineOptionsFor(a->e);
+      const double stop_offset = ApplyStopModel(a->e, o.target->definition().id, o.engine);
       char dir[32];
       std::snprintf(dir, sizeof dir, "pour_%03zu", i);
       o.sequence = fs::path(a->out) / dir;
@@ -454,6 +482,8 @@ void AddBenchPours(CLI::App* bench) {
       j["container"] = label;
       j["initial_ml"] = p.initial_ml;
       j["seed"] = p.seed;
+      j["container_id"] = o.target->definition().id;
+      j["stop_offset_ml"] = stop_offset;
       j["budget"] = BudgetJson(r);
       AccumulateBudget(budget_sums[label], j["budget"]);
       AccumulateBudget(all_budget_sums, j["budget"]);
@@ -469,6 +499,9 @@ void AddBenchPours(CLI::App* bench) {
     out.json["mean_abs_error_ml"] = total / static_cast<double>(protocol.size());
     out.json["controller"] = a->e.controller;
     out.json["estimator"] = a->e.estimator;
+    out.json["bins"] = a->e.bins;
+    out.json["observation"] = a->e.table.ToJson();
+    out.json["stop_model"] = a->e.stop_model;
     {
       const engine::EngineOptions eo = EngineOptionsFor(a->e);
       out.json["detector"] = engine::ToString(eo.detector);
@@ -505,6 +538,8 @@ void AddBenchPours(CLI::App* bench) {
     out.json["budget_plot"] = budget_plot.string();
     text << "all: mean |error| " << out.json["mean_abs_error_ml"].get<double>() << " ml; plot "
          << plot.string() << "\n";
+    // The whole result beside the pours, for train-stop.
+    dataset::WriteFileAtomically(fs::path(a->out) / "bench.json", out.json.dump(1) + "\n");
     out.text = text.str();
     return out;
   });
@@ -633,6 +668,7 @@ Output RunRosPour(const PourArgs& a) {
   topics.thermal = a.thermal_topic;
   auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
+  ApplyStopModel(a.e, target.definition().id, eo);
   eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
   engine::Engine engine(*frames, *robot, eo);
   auto request = std::make_shared<engine::PourRequest>();
@@ -739,11 +775,98 @@ void AddBagCommands(CLI::App& app) {
   });
 }
 
+// train-stop: the stop rule's offsets from the budgets of training pours (bench pours folders).
+void AddTrainStop(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "train-stop",
+      "Learn how far short of the target to stop, from the error budgets of training pours");
+  struct Args {
+    std::vector<std::string> benches;
+    std::string out;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("BENCH", a->benches,
+                  "Folders written by `decant-cli bench pours` (their bench.json), run on "
+                  "training seeds with the configuration the model is for")
+      ->required();
+  cmd->add_option("--out", a->out, "Stop model JSON to write")->required();
+  Bind(cmd, [a]() {
+    control::StopModel model;
+    std::map<std::string, std::pair<double, int>> sums;
+    double total = 0.0;
+    int n = 0;
+    std::string first;
+    for (const std::string& dir : a->benches) {
+      const fs::path file = fs::path(dir) / "bench.json";
+      std::ifstream in(file);
+      if (!in) throw InputError("'" + file.string() + "': cannot read (not a bench pours folder?)");
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError("'" + file.string() + "': not valid JSON: " + e.what());
+      }
+      const JsonFields f(j, "'" + file.string() + "'");
+      const std::string controller = f.String("controller");
+      const int bins = f.Integer("bins");
+      const std::string stop_model = f.String("stop_model", "");
+      if (!stop_model.empty())
+        throw InputError("'" + file.string() + "': its pours already used a stop model (" +
+                         stop_model + "); train on pours without one");
+      const std::string config = controller + ", " + std::to_string(bins) + " bins, " +
+                                 f.Raw("observation").dump() + ", " + f.String("estimator");
+      if (first.empty()) {
+        first = config;
+        model.controller = controller;
+        model.bins = bins;
+      } else if (config != first) {
+        throw InputError("'" + file.string() + "': pours of another configuration (" + config +
+                         ") than the first folder's (" + first + ")");
+      }
+      const nlohmann::json& pours = f.Raw("pours");
+      if (!pours.is_array()) f.Fail("pours", "an array");
+      for (const auto& p : pours) {
+        const JsonFields pf(p, "'" + file.string() + "' pour");
+        if (!pf.Has("budget"))
+          throw InputError("'" + file.string() + "': a pour with no error budget (" +
+                           pf.String("sequence", "?") + ")");
+        const double error = pf.Object("budget").Number("error_ml");
+        const std::string id = pf.String("container_id");
+        sums[id].first += error;
+        sums[id].second += 1;
+        total += error;
+        ++n;
+      }
+    }
+    if (n == 0) throw InputError("train-stop: no pours in the folders given");
+    for (const auto& [id, s] : sums) model.per_container[id] = {s.first / s.second, s.second};
+    model.all = {total / n, n};
+    std::ostringstream provenance;
+    provenance << "the mean signed error of " << n << " training pours in";
+    for (const auto& d : a->benches) provenance << " " << d;
+    provenance << " (" << first << ")";
+    model.provenance = provenance.str();
+    model.Save(a->out);
+    Output out;
+    out.json = model.ToJson();
+    out.json["out"] = a->out;
+    std::ostringstream text;
+    text.precision(3);
+    text << "wrote " << a->out << ": stop " << model.all.offset_ml << " ml short over all "
+         << n << " pours";
+    for (const auto& [id, e] : model.per_container) text << "; " << id << " " << e.offset_ml;
+    text << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
 }  // namespace
 
 void AddPourCommand(CLI::App& app) {
   AddBagCommands(app);
   AddPour(app);
+  AddTrainStop(app);
   CLI::App* bench = app.add_subcommand("bench", "Closed-loop accuracy and engine latency");
   bench->require_subcommand(1);
   AddBenchPours(bench);

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -18,6 +20,7 @@ namespace decant {
 namespace {
 
 using testing::RunCli;
+namespace fs = std::filesystem;
 
 TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   testing::TempDir tmp;
@@ -50,6 +53,51 @@ TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   EXPECT_GT(b["stop_time_s"].get<double>(), 5.0);
   EXPECT_LT(b["stop_time_s"].get<double>(), 9.0);
   EXPECT_GT(b["upright_time_s"].get<double>(), b["stop_time_s"].get<double>());
+}
+
+// One pour of the paper's protocol: its budget in the JSON, per container and in budget.png; a
+// stop model trained on it; and that model refused for a configuration it was not fitted for.
+TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
+  testing::TempDir tmp;
+  const std::string dir = (tmp / "bench").string();
+  const auto r = RunCli("bench pours --protocol paper --seed 3 --containers tan_mug "
+                        "--pours-per-container 1 --out " + dir + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["pours"].size(), 1u);
+  const auto& pour = j["pours"][0];
+  const auto& b = pour["budget"];
+  ASSERT_TRUE(b.is_object()) << pour.dump(1);
+  double sum = 0.0;
+  for (const char* part : {"estimate_bias_ml", "stop_rule_ml", "in_air_ml", "turning_upright_ml",
+                           "dripped_after_ml", "spilled_ml"}) {
+    sum += b.at(part).get<double>();
+    EXPECT_NEAR(j["per_container"]["tan_mug"]["budget"][part].get<double>(),
+                b[part].get<double>(), 1e-9);
+    EXPECT_NEAR(j["budget"][part].get<double>(), b[part].get<double>(), 1e-9);
+  }
+  EXPECT_NEAR(sum, pour["error_ml"].get<double>(), 1e-6);
+  EXPECT_GT(fs::file_size(fs::path(dir) / "budget.png"), 1000u);
+  ASSERT_TRUE(fs::exists(fs::path(dir) / "bench.json"));
+
+  const std::string stop = (tmp / "stop.json").string();
+  const auto t = RunCli("train-stop " + dir + " --out " + stop + " --json");
+  ASSERT_EQ(t.status, 0) << t.out;
+  const auto m = nlohmann::json::parse(t.out);
+  EXPECT_NEAR(m["all"]["offset_ml"].get<double>(), pour["error_ml"].get<double>(), 1e-9);
+  EXPECT_NEAR(m["per_container"]["tan_mug"]["offset_ml"].get<double>(),
+              pour["error_ml"].get<double>(), 1e-9);
+  EXPECT_EQ(m["bins"], 20);
+  // Fitted with 20 bins: a pour with 40 is refused before it starts, with the reason.
+  const auto refused = RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --bins 40 "
+                              "--stop-model " + stop + " --out " + (tmp / "p").string());
+  EXPECT_EQ(refused.status, 3);
+  EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
+  // Pours that already used a stop model are no training data for one.
+  nlohmann::json used = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
+  used["stop_model"] = stop;
+  std::ofstream(fs::path(dir) / "bench.json") << used.dump();
+  EXPECT_EQ(RunCli("train-stop " + dir + " --out " + stop).status, 3);
 }
 
 TEST(PourCli, RefusesImpossiblePours) {

@@ -81,6 +81,7 @@ void ControllerOptions::Validate() const {
           rate_time_constant_s, "[0, 10]");
   Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
   Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s, "(0, 10]");
+  Require(std::abs(stop_offset_ml) <= 100.0, "stop_offset_ml", stop_offset_ml, "[-100, 100]");
   Require(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= 0.2, "upright_tolerance_rad",
           upright_tolerance_rad, "(0, 0.2]");
 }
@@ -134,7 +135,7 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
   out.estimate_rate_ml_s = rate_ml_s_;
   out.flow_ml_s = flow;
   out.predicted_ml = Predicted(in.estimate_ml, flow);
-  out.error_ml = in.target_ml - out.predicted_ml;
+  out.error_ml = in.target_ml - o.stop_offset_ml - out.predicted_ml;
   if (phase_ == Phase::kPreTilt || phase_ == Phase::kPouring) {
     if (out.error_ml <= 0.0) {
       Abort("target reached");

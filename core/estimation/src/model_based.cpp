@@ -1,17 +1,110 @@
 #include "decant/estimation/model_based.h"
 
 #include <cmath>
+#include <fstream>
+
+#include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
 #include "decant/raycast/container_view.h"
 
 namespace decant::estimation {
 
 void ObservationTable::Validate() const {
-  for (double p : {liquid_given_liquid, liquid_given_not}) {
+  for (double p : {liquid_given_liquid, liquid_given_not, liquid_given_edge}) {
     if (!(p > 0.0 && p < 1.0))
       throw InputError("observation table: probability " + std::to_string(p) + ": expected (0, 1)");
   }
+  if (!(evidence_scale > 0.0 && evidence_scale <= 1.0))
+    throw InputError("observation table: evidence_scale " + std::to_string(evidence_scale) +
+                     ": expected (0, 1]");
+  if (edge_px < 0 || edge_px > 10)
+    throw InputError("observation table: edge_px " + std::to_string(edge_px) +
+                     ": expected 0..10 pixels");
+}
+
+nlohmann::json ObservationTable::ToJson() const {
+  return {{"format", "decant-observation-table"},
+          {"format_version", 1},
+          {"liquid_given_liquid", liquid_given_liquid},
+          {"liquid_given_not", liquid_given_not},
+          {"edge_px", edge_px},
+          {"liquid_given_edge", liquid_given_edge},
+          {"evidence_scale", evidence_scale},
+          {"provenance", provenance}};
+}
+
+ObservationTable ObservationTable::FromJson(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_object()) throw InputError(what + ": expected a JSON object");
+  const JsonFields f(j, what);
+  if (f.String("format", "") != "decant-observation-table")
+    f.Fail("format", "\"decant-observation-table\"");
+  if (f.Integer("format_version") != 1) f.Fail("format_version", "1");
+  ObservationTable t;
+  t.liquid_given_liquid = f.Number("liquid_given_liquid");
+  t.liquid_given_not = f.Number("liquid_given_not");
+  t.edge_px = f.Integer("edge_px", 0);
+  t.liquid_given_edge = f.Number("liquid_given_edge", t.liquid_given_edge);
+  t.evidence_scale = f.Number("evidence_scale", t.evidence_scale);
+  t.provenance = f.String("provenance", "");
+  try {
+    t.Validate();
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
+  return t;
+}
+
+void ObservationTable::Save(const std::filesystem::path& path) const {
+  const auto tmp = path.string() + ".partial";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError("cannot write '" + path.string() + "'");
+    out << ToJson().dump(1) << "\n";
+    if (!out) throw InputError("cannot write '" + path.string() + "'");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+ObservationTable ObservationTable::Load(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("observation table '" + path.string() + "': cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError("observation table '" + path.string() + "': not valid JSON: " + e.what());
+  }
+  return FromJson(j, "observation table '" + path.string() + "'");
+}
+
+void LabelRates::Add(const LabelRates& o) {
+  for (int c = 0; c < 3; ++c) {
+    pixels[c] += o.pixels[c];
+    labelled[c] += o.labelled[c];
+  }
+  frames += o.frames;
+}
+
+ObservationTable LabelRates::Table(int edge_px, const std::string& provenance) const {
+  const char* names[] = {"not liquid", "edge", "liquid"};
+  std::array<double, 3> rate{};
+  for (int c = 0; c < 3; ++c) {
+    if (c == 1 && edge_px == 0) continue;
+    if (!(pixels[c] > 0.0))
+      throw InputError("observation fit: no " + std::string(names[c]) +
+                       " pixels were seen (no frames, or no liquid in any)");
+    rate[c] = std::clamp(labelled[c] / pixels[c], 0.01, 0.99);
+  }
+  ObservationTable t;
+  t.liquid_given_not = rate[0];
+  t.liquid_given_liquid = rate[2];
+  t.edge_px = edge_px;
+  if (edge_px > 0) t.liquid_given_edge = rate[1];
+  t.provenance = provenance;
+  t.Validate();
+  return t;
 }
 
 ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
@@ -48,6 +141,19 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
     pixel_.push_back(static_cast<int>(i));
     first_bin_.push_back(first);
   }
+  edge_bin_ = first_bin_;
+  if (table.edge_px > 0) {
+    // The first bin at which some pixel within edge_px is expected liquid: a minimum filter
+    // (erosion) of the per-pixel threshold, over a disc.
+    cv::Mat first(size_, CV_32FC1, cv::Scalar(static_cast<float>(bins.count)));
+    for (std::size_t j = 0; j < pixel_.size(); ++j)
+      first.at<float>(pixel_[j]) = static_cast<float>(first_bin_[j]);
+    cv::Mat near;
+    const int side = 2 * table.edge_px + 1;
+    cv::erode(first, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {side, side}));
+    for (std::size_t j = 0; j < pixel_.size(); ++j)
+      edge_bin_[j] = std::min(first_bin_[j], static_cast<int>(near.at<float>(pixel_[j])));
+  }
 }
 
 std::vector<double> ModelBasedObserver::LogLikelihood(const cv::Mat& labels) const {
@@ -63,34 +169,64 @@ std::vector<double> ModelBasedObserver::LogLikelihood(const cv::Mat& labels) con
   const double ll_not_obs_liquid = std::log(1.0 - table_.liquid_given_liquid);
   const double ll_liquid_obs_not = std::log(table_.liquid_given_not);
   const double ll_not_obs_not = std::log(1.0 - table_.liquid_given_not);
-  // L(b) = sum_j N_j + sum over pixels expected liquid at b of (A_j - N_j).
+  const double ll_liquid_obs_edge = std::log(table_.liquid_given_edge);
+  const double ll_not_obs_edge = std::log(1.0 - table_.liquid_given_edge);
+  // L(b) = sum_j N_j + sum over pixels at the edge at b of (E_j - N_j) + sum over pixels expected
+  // liquid at b of (A_j - N_j): a pixel is not, then edge (from edge_bin_), then liquid (from
+  // first_bin_) as the bins rise.
   std::vector<double> delta(bins_.count + 1, 0.0);
   double base = 0.0;
   for (std::size_t j = 0; j < pixel_.size(); ++j) {
-    double a, n;  // log P(observation | expected liquid), log P(observation | expected not)
+    // log P(observation | expected liquid), ... | at the edge, ... | expected not.
+    double a, e, n;
     if (soft) {
       const float p = labels.at<float>(pixel_[j]);
       if (!std::isfinite(p)) continue;
       const double q = std::clamp(static_cast<double>(p), 0.0, 1.0);
       a = std::log(q * table_.liquid_given_liquid + (1.0 - q) * (1.0 - table_.liquid_given_liquid));
+      e = std::log(q * table_.liquid_given_edge + (1.0 - q) * (1.0 - table_.liquid_given_edge));
       n = std::log(q * table_.liquid_given_not + (1.0 - q) * (1.0 - table_.liquid_given_not));
     } else if (labels.at<uchar>(pixel_[j]) != 0) {
       a = ll_liquid_obs_liquid;
+      e = ll_liquid_obs_edge;
       n = ll_liquid_obs_not;
     } else {
       a = ll_not_obs_liquid;
+      e = ll_not_obs_edge;
       n = ll_not_obs_not;
     }
     base += n;
-    delta[first_bin_[j]] += a - n;
+    delta[edge_bin_[j]] += e - n;
+    delta[first_bin_[j]] += a - e;
   }
   std::vector<double> ll(bins_.count);
   double acc = 0.0;
   for (int b = 0; b < bins_.count; ++b) {
     acc += delta[b];
-    ll[b] = base + acc;
+    ll[b] = table_.evidence_scale * (base + acc);
   }
   return ll;
+}
+
+void ModelBasedObserver::CountLabels(const cv::Mat& labels, int bin, LabelRates& rates) const {
+  if (labels.size() != size_ || (labels.type() != CV_8UC1 && labels.type() != CV_32FC1))
+    throw InputError("labels: expected " + std::to_string(size_.width) + "x" +
+                     std::to_string(size_.height) + ", 8-bit or float single-channel");
+  const bool soft = labels.type() == CV_32FC1;
+  for (std::size_t j = 0; j < pixel_.size(); ++j) {
+    const int c = bin >= first_bin_[j] ? 2 : bin >= edge_bin_[j] ? 1 : 0;
+    double p;
+    if (soft) {
+      p = labels.at<float>(pixel_[j]);
+      if (!std::isfinite(p)) continue;
+      p = std::clamp(p, 0.0, 1.0);
+    } else {
+      p = labels.at<uchar>(pixel_[j]) != 0 ? 1.0 : 0.0;
+    }
+    rates.pixels[c] += 1.0;
+    rates.labelled[c] += p;
+  }
+  ++rates.frames;
 }
 
 cv::Mat ModelBasedObserver::ExpectedMask(int bin) const {

@@ -139,6 +139,29 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   return stats;
 }
 
+estimation::LabelRates CountLabelRates(SequenceContext& context,
+                                       const std::vector<double>& reference_ml, int edge_px,
+                                       int every) {
+  const dataset::SequenceReader& reader = context.reader();
+  if (static_cast<int>(reference_ml.size()) != reader.frame_count())
+    throw InputError("sequence '" + reader.dir().string() + "': " +
+                     std::to_string(reference_ml.size()) + " reference volumes for " +
+                     std::to_string(reader.frame_count()) + " frames");
+  if (!context.located().ok())
+    throw InputError("sequence '" + reader.dir().string() + "': " + context.located().message);
+  if (every < 1) throw InputError("every: expected >= 1");
+  // 1 ml bins, so that each frame is classed at its own volume, not a bin centre.
+  estimation::ObservationTable table;
+  table.edge_px = edge_px;
+  const estimation::VolumeBins fine{0.0, 400.0, 400};
+  const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
+                                                reader.meta().rgb, fine, table);
+  estimation::LabelRates rates;
+  for (int i = 0; i < reader.frame_count(); i += every)
+    observer.CountLabels(context.Labels(i), fine.BinOf(reference_ml[i]), rates);
+  return rates;
+}
+
 double Rmse(const std::vector<double>& a, const std::vector<double>& b) {
   double sum = 0.0;
   int n = 0;

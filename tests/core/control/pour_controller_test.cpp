@@ -1,10 +1,12 @@
 #include "decant/control/pour_controller.h"
 
 #include <cmath>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
 #include "decant/base/error.h"
+#include "decant/control/stop_model.h"
 #include "support/test_support.h"
 
 namespace decant::control {
@@ -131,6 +133,65 @@ TEST(PourController, PredictiveStopsEarlierByWhatIsStillToCome) {
   EXPECT_LT(estimate_at_stop[1], 150.0);
   EXPECT_GT(final_error[0], final_error[1]);
   EXPECT_LT(std::abs(final_error[1]), std::abs(final_error[0]));
+}
+
+TEST(PourController, AStopOffsetStopsThatFarShortOfTheTarget) {
+  for (const char* name : {"paper", "predictive"}) {
+    SCOPED_TRACE(name);
+    double at_stop[2];
+    for (int k = 0; k < 2; ++k) {
+      ControllerOptions o;
+      o.stop_offset_ml = k == 0 ? 0.0 : 12.0;
+      auto c = MakeController(name, o);
+      ToyPour plant;
+      at_stop[k] = -1;
+      for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
+        const auto out = plant.Step(*c, 150.0);
+        // What the rule held against the target (the predictive one adds what is to come).
+        if (out.phase == Phase::kReturning && at_stop[k] < 0) at_stop[k] = out.predicted_ml;
+      }
+      ASSERT_GT(at_stop[k], 0.0);
+    }
+    // The toy's estimate moves about a millilitre per period when it stops.
+    EXPECT_NEAR(at_stop[0] - at_stop[1], 12.0, 1.5);
+  }
+  ControllerOptions o;
+  o.stop_offset_ml = 150.0;
+  EXPECT_THROW_WITH(MakeController("paper", o), InputError, "stop_offset_ml");
+}
+
+TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
+  testing::TempDir tmp;
+  StopModel m;
+  m.controller = "paper";
+  m.bins = 100;
+  m.all = {-3.5, 30};
+  m.per_container["tan_mug"] = {-6.0, 10};
+  m.provenance = "test";
+  m.Save(tmp / "stop.json");
+  const StopModel back = StopModel::Load(tmp / "stop.json");
+  EXPECT_DOUBLE_EQ(back.OffsetFor("tan_mug"), -6.0);
+  EXPECT_DOUBLE_EQ(back.OffsetFor("a mug it never saw"), -3.5);
+  EXPECT_EQ(back.all.pours, 30);
+  EXPECT_EQ(back.provenance, "test");
+  EXPECT_NO_THROW(back.CheckFits("paper", 100));
+  EXPECT_THROW_WITH(back.CheckFits("paper", 20), InputError, "100 bins", "20 bins");
+  EXPECT_THROW_WITH(back.CheckFits("predictive", 100), InputError, "paper controller");
+  auto write = [&](const nlohmann::json& j) {
+    std::ofstream(tmp / "bad.json") << j.dump();
+    return tmp / "bad.json";
+  };
+  nlohmann::json j = m.ToJson();
+  j["per_container"]["tan_mug"]["offset_ml"] = 1e6;
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "per_container.tan_mug.offset_ml",
+                    "[-100, 100]");
+  j = m.ToJson();
+  j["format"] = "something else";
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "format");
+  j = m.ToJson();
+  j["all"].erase("pours");
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "all.pours");
+  EXPECT_THROW_WITH(StopModel::Load(tmp / "missing.json"), InputError, "cannot open");
 }
 
 TEST(PourController, RefusesBadOptionsAndNames) {

@@ -1,7 +1,10 @@
 #include "decant/estimation/model_based.h"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
 #include "decant/perception/thermal_labels.h"
@@ -75,6 +78,86 @@ TEST(ModelBasedObserver, ExpectedMasksGrowWithVolumeAndBadLabelsAreRefused) {
   EXPECT_THROW_WITH(ModelBasedObserver(p.world->target(), p.world->rig().X_WR(),
                                        p.world->rig().rgb_camera(), bins, bad),
                     InputError, "(0, 1)");
+}
+
+// A label a pixel too wide all round (what the thermal labels are: blur, coarse pixels) reads as a
+// fuller container under the paper's table; scored apart as an edge, it reads the truth again.
+TEST(ModelBasedObserver, ALabelThatBleedsAPixelReadsHighUnlessItsEdgeIsScoredApart) {
+  const Poured p = PourInto("tan_mug", 140.0);
+  const double truth = p.world->truth().target_ml;
+  cv::Mat wide;
+  cv::dilate(p.frame.truth_mask, wide, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  const VolumeBins bins{0.0, 400.0, 80};  // 5 ml
+  auto best = [&](const ObservationTable& table, const cv::Mat& labels) {
+    const ModelBasedObserver observer(p.world->target(), p.world->rig().X_WR(),
+                                      p.world->rig().rgb_camera(), bins, table);
+    const auto ll = observer.LogLikelihood(labels);
+    return bins.centre_ml(static_cast<int>(std::max_element(ll.begin(), ll.end()) - ll.begin()));
+  };
+  const ObservationTable paper;
+  ObservationTable edge;
+  edge.edge_px = 1;
+  edge.liquid_given_edge = 0.8;
+  EXPECT_LT(std::abs(best(paper, p.frame.truth_mask) - truth), 5.0) << "truth " << truth;
+  EXPECT_GT(best(paper, wide) - truth, 5.0) << "truth " << truth;
+  EXPECT_LT(std::abs(best(edge, wide) - truth), 5.0) << "truth " << truth;
+  // On sharp labels the edge class expects a bleed that is not there, and reads a little low.
+  EXPECT_LT(std::abs(best(edge, p.frame.truth_mask) - truth), 10.0) << "truth " << truth;
+
+  // The rates a table is fitted to: counted at the true volume's bin, class by class.
+  const VolumeBins fine{0.0, 400.0, 400};
+  const ModelBasedObserver observer(p.world->target(), p.world->rig().X_WR(),
+                                    p.world->rig().rgb_camera(), fine, edge);
+  LabelRates sharp, bled;
+  observer.CountLabels(p.frame.truth_mask, fine.BinOf(truth), sharp);
+  observer.CountLabels(wide, fine.BinOf(truth), bled);
+  EXPECT_EQ(sharp.frames, 1);
+  EXPECT_DOUBLE_EQ(sharp.pixels[0] + sharp.pixels[1] + sharp.pixels[2], observer.inner_pixels());
+  EXPECT_GT(sharp.pixels[1], 50.0);  // a ring round the surface
+  const ObservationTable fitted_sharp = sharp.Table(1, "test");
+  const ObservationTable fitted_bled = bled.Table(1, "test");
+  EXPECT_GT(fitted_sharp.liquid_given_liquid, 0.9);
+  EXPECT_LT(fitted_sharp.liquid_given_edge, 0.3);
+  EXPECT_GT(fitted_bled.liquid_given_edge, 0.6);
+  EXPECT_LT(fitted_bled.liquid_given_not, 0.05);
+  EXPECT_EQ(fitted_bled.provenance, "test");
+}
+
+TEST(ObservationTable, RoundTripsThroughItsFileAndRefusesBadOnes) {
+  testing::TempDir tmp;
+  ObservationTable t;
+  t.liquid_given_liquid = 0.93;
+  t.liquid_given_not = 0.04;
+  t.edge_px = 2;
+  t.liquid_given_edge = 0.61;
+  t.provenance = "fitted to 3 frames";
+  t.Save(tmp / "t.json");
+  const ObservationTable back = ObservationTable::Load(tmp / "t.json");
+  EXPECT_DOUBLE_EQ(back.liquid_given_liquid, 0.93);
+  EXPECT_DOUBLE_EQ(back.liquid_given_not, 0.04);
+  EXPECT_EQ(back.edge_px, 2);
+  EXPECT_DOUBLE_EQ(back.liquid_given_edge, 0.61);
+  EXPECT_EQ(back.provenance, "fitted to 3 frames");
+  auto write = [&](const std::string& text) {
+    std::ofstream(tmp / "bad.json") << text;
+    return tmp / "bad.json";
+  };
+  EXPECT_THROW_WITH(ObservationTable::Load(tmp / "none.json"), InputError, "cannot open");
+  EXPECT_THROW_WITH(ObservationTable::Load(write("{")), InputError, "not valid JSON");
+  nlohmann::json j = t.ToJson();
+  j["liquid_given_edge"] = 1.5;
+  EXPECT_THROW_WITH(ObservationTable::Load(write(j.dump())), InputError, "(0, 1)");
+  j = t.ToJson();
+  j["edge_px"] = 40;
+  EXPECT_THROW_WITH(ObservationTable::Load(write(j.dump())), InputError, "edge_px");
+  j = t.ToJson();
+  j["format_version"] = 2;
+  EXPECT_THROW_WITH(ObservationTable::Load(write(j.dump())), InputError, "format_version");
+  j = t.ToJson();
+  j.erase("liquid_given_not");
+  EXPECT_THROW_WITH(ObservationTable::Load(write(j.dump())), InputError, "liquid_given_not");
+  LabelRates none;
+  EXPECT_THROW_WITH(none.Table(1, "x"), InputError, "no not liquid pixels");
 }
 
 }  // namespace

@@ -47,6 +47,9 @@ struct ControllerOptions {
   // the bin-sized steps of the estimate do not throw about as they do a frame-to-frame rate.
   double flow_window_s = 1.5;                         // (0, 10]
   double upright_tolerance_rad = 1.0 * M_PI / 180.0;  // done within this of upright; (0, 0.2]
+  // Both: aim this far short of the target (a learned StopModel's offset, for what is still to
+  // come once the stop is decided); [-100, 100] ml, 0: the paper's.
+  double stop_offset_ml = 0.0;
 
   void Validate() const;  // throws InputError naming the field
 };

@@ -9,9 +9,13 @@
 // the pixels and one prefix sum over the bins.
 #pragma once
 
+#include <array>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 
 #include "decant/estimation/hmm.h"
@@ -21,11 +25,42 @@
 namespace decant::estimation {
 
 // P(observed label | expected label); the paper's 90/10 and 20/80.
+//
+// A label is rarely sharp where the liquid's visible edge is: the thermal image's blur, its
+// coarser pixels and the registration widen what it calls liquid by a pixel or two all round,
+// which the paper's two rows read as a fuller container (about one 20 ml bin in the mugs here).
+// With edge_px > 0, an inner pixel within edge_px of a bin's expected liquid (but not in it) is
+// an edge pixel of that bin, scored with liquid_given_edge instead of liquid_given_not.
 struct ObservationTable {
   double liquid_given_liquid = 0.9;  // (0, 1)
   double liquid_given_not = 0.2;     // (0, 1)
+  int edge_px = 0;                   // [0, 10]; 0: the paper's two rows
+  double liquid_given_edge = 0.5;    // (0, 1); used when edge_px > 0
+  // The log-likelihood is multiplied by this. Neighbouring pixels' labels err together (a blurred
+  // edge, a splash), so counting each as independent evidence makes the posterior all but one
+  // bin and the estimate a bin centre; below 1, the neighbouring bins keep mass in proportion to
+  // how well they fit and the estimate moves within a bin. (0, 1]; 1: the paper's.
+  double evidence_scale = 1.0;
+  std::string provenance = "the paper's table";
 
-  void Validate() const;
+  void Validate() const;  // throws InputError naming the field
+  nlohmann::json ToJson() const;
+  // Throws InputError naming `what` and the field for a malformed or out-of-range table.
+  static ObservationTable FromJson(const nlohmann::json& j, const std::string& what);
+  void Save(const std::filesystem::path& path) const;  // atomically
+  static ObservationTable Load(const std::filesystem::path& path);
+};
+
+// Labelled pixels per expected class (0: not liquid, 1: edge, 2: liquid), counted over frames:
+// what a table is fitted to.
+struct LabelRates {
+  std::array<double, 3> pixels{};    // inner pixels of each class
+  std::array<double, 3> labelled{};  // of those, labelled liquid (soft labels add their P)
+  int frames = 0;
+  void Add(const LabelRates& other);
+  // P(labelled liquid | class) as a table with `edge_px`, each rate kept inside [0.01, 0.99];
+  // throws InputError when a class has no pixels.
+  ObservationTable Table(int edge_px, const std::string& provenance) const;
 };
 
 class ModelBasedObserver {
@@ -42,6 +77,8 @@ class ModelBasedObserver {
   std::vector<double> LogLikelihood(const cv::Mat& labels) const;
 
   int inner_pixels() const { return static_cast<int>(pixel_.size()); }
+  // Adds this frame's inner pixels, by their class at `bin`, and how many were labelled liquid.
+  void CountLabels(const cv::Mat& labels, int bin, LabelRates& rates) const;
   // The expected liquid mask for a bin (CV_8UC1, 255 = liquid), for display and tests.
   cv::Mat ExpectedMask(int bin) const;
   const VolumeBins& bins() const { return bins_; }
@@ -52,6 +89,7 @@ class ModelBasedObserver {
   cv::Size size_;
   std::vector<int> pixel_;      // inner pixels, row-major index
   std::vector<int> first_bin_;  // expected liquid for bins >= this; bins.count = never
+  std::vector<int> edge_bin_;   // an edge pixel for bins in [edge_bin_, first_bin_)
 };
 
 }  // namespace decant::estimation

@@ -111,6 +111,15 @@ struct EstimateSeries {
 // estimates/<method>.csv (index, time_s, estimate_ml, spread_ml, skipped).
 EstimateSeries RunEstimator(SequenceContext& context, const EstimatorOptions& options = {});
 
+// How the sequence's labels (corrected where a person corrected) fall on the model's expected
+// classes (not liquid, edge, liquid; see estimation::ObservationTable) with the liquid at
+// `reference_ml` (one per frame: the ground truth, or in simulation the recorded truth), over
+// every `every`-th frame: what train-observation fits the table to. Offline, on training pours;
+// never at run time. Throws InputError when the container was not located or the sizes differ.
+estimation::LabelRates CountLabelRates(SequenceContext& context,
+                                       const std::vector<double>& reference_ml, int edge_px,
+                                       int every = 3);
+
 double Rmse(const std::vector<double>& a, const std::vector<double>& b);
 double Mae(const std::vector<double>& a, const std::vector<double>& b);
 

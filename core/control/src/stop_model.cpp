@@ -1,0 +1,90 @@
+#include "decant/control/stop_model.h"
+
+#include <cmath>
+#include <fstream>
+
+#include "decant/base/error.h"
+#include "decant/base/json_fields.h"
+
+namespace decant::control {
+namespace {
+
+constexpr double kMaxOffsetMl = 100.0;
+
+StopModel::Entry ReadEntry(const JsonFields& f) {
+  StopModel::Entry e;
+  e.offset_ml = f.Number("offset_ml");
+  e.pours = f.Integer("pours");
+  if (!(std::abs(e.offset_ml) <= kMaxOffsetMl)) f.Fail(f.Name("offset_ml"), "within [-100, 100] ml");
+  if (e.pours < 1) f.Fail(f.Name("pours"), "at least 1");
+  return e;
+}
+
+nlohmann::json EntryJson(const StopModel::Entry& e) {
+  return {{"offset_ml", e.offset_ml}, {"pours", e.pours}};
+}
+
+}  // namespace
+
+double StopModel::OffsetFor(const std::string& container_id) const {
+  const auto it = per_container.find(container_id);
+  return it != per_container.end() ? it->second.offset_ml : all.offset_ml;
+}
+
+void StopModel::CheckFits(const std::string& c, int b) const {
+  if (c != controller || b != bins)
+    throw InputError("stop model: fitted for the " + controller + " controller with " +
+                     std::to_string(bins) + " bins; this pour uses the " + c + " controller with " +
+                     std::to_string(b) + " bins (fit one for it with decant-cli train-stop)");
+}
+
+nlohmann::json StopModel::ToJson() const {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [id, e] : per_container) per[id] = EntryJson(e);
+  return {{"format", "decant-stop-model"}, {"format_version", 1}, {"controller", controller},
+          {"bins", bins},                  {"all", EntryJson(all)},
+          {"per_container", per},          {"provenance", provenance}};
+}
+
+StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_object()) throw InputError(what + ": expected a JSON object");
+  const JsonFields f(j, what);
+  if (f.String("format", "") != "decant-stop-model") f.Fail("format", "\"decant-stop-model\"");
+  if (f.Integer("format_version") != 1) f.Fail("format_version", "1");
+  StopModel m;
+  m.controller = f.String("controller");
+  m.bins = f.Integer("bins");
+  if (m.bins < 4 || m.bins > 400) f.Fail("bins", "4..400");
+  m.all = ReadEntry(f.Object("all"));
+  const nlohmann::json& per = f.Raw("per_container");
+  if (!per.is_object()) f.Fail("per_container", "an object of container ids");
+  const JsonFields pf = f.Object("per_container");
+  for (const auto& [id, e] : per.items()) m.per_container[id] = ReadEntry(pf.Object(id));
+  m.provenance = f.String("provenance", "");
+  return m;
+}
+
+void StopModel::Save(const std::filesystem::path& path) const {
+  const auto tmp = path.string() + ".partial";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError("cannot write '" + path.string() + "'");
+    out << ToJson().dump(1) << "\n";
+    if (!out) throw InputError("cannot write '" + path.string() + "'");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+StopModel StopModel::Load(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("stop model '" + path.string() + "': cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError("stop model '" + path.string() + "': not valid JSON: " + e.what());
+  }
+  return FromJson(j, "stop model '" + path.string() + "'");
+}
+
+}  // namespace decant::control
