@@ -25,33 +25,35 @@ geometry::Container BuiltinContainer(const std::string& id) {
   return geometry::ReadCatalogContainer(FindResourceDir() / "containers", id);
 }
 
-void AddObservationOptions(CLI::App* cmd, estimation::ObservationTable* t) {
-  // First, so that any of the numbers below given with it override the file's.
-  cmd->add_option_function<std::string>(
-      "--observation", [t](const std::string& file) { *t = estimation::ObservationTable::Load(file); },
-      "An observation table JSON (decant-cli train-observation; default: the paper's 90/10, "
-      "20/80)");
-  cmd->add_option("--liquid-given-liquid", t->liquid_given_liquid,
+estimation::ObservationTable ObservationChoice::Resolve() const {
+  if (!file.empty()) return estimation::ObservationTable::Load(file);
+  table.Validate();
+  return table;
+}
+
+void AddObservationOptions(CLI::App* cmd, ObservationChoice* choice) {
+  estimation::ObservationTable* t = &choice->table;
+  auto* file = cmd->add_option("--observation", choice->file,
+                               "An observation table JSON (decant-cli train-observation; default: "
+                               "the paper's 90/10, 20/80)");
+  std::vector<CLI::Option*> numbers;
+  numbers.push_back(cmd->add_option("--liquid-given-liquid", t->liquid_given_liquid,
                   "P(labelled liquid | liquid expected) (the paper: 0.9)")
       ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str();
-  cmd->add_option("--liquid-given-not", t->liquid_given_not,
+      ->capture_default_str());
+  numbers.push_back(cmd->add_option("--liquid-given-not", t->liquid_given_not,
                   "P(labelled liquid | none expected) (the paper: 0.2)")
       ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str();
-  cmd->add_option("--label-edge-px", t->edge_px,
+      ->capture_default_str());
+  numbers.push_back(cmd->add_option("--label-edge-px", t->edge_px,
                   "Pixels round the expected liquid where a label's blur is scored apart; 0 off")
       ->check(CLI::Range(0, 10))
-      ->capture_default_str();
-  cmd->add_option("--evidence-scale", t->evidence_scale,
-                  "Multiplies the observation's log-likelihood (pixels err together); 1: the "
-                  "paper's")
-      ->check(CLI::Range(0.0001, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--liquid-given-edge", t->liquid_given_edge,
+      ->capture_default_str());
+  numbers.push_back(cmd->add_option("--liquid-given-edge", t->liquid_given_edge,
                   "P(labelled liquid | within --label-edge-px of the expected liquid)")
       ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str();
+      ->capture_default_str());
+  for (CLI::Option* n : numbers) file->excludes(n);
 }
 
 void AddTargetOptions(CLI::App* cmd, TargetChoice* t) {

@@ -45,9 +45,16 @@ struct TargetChoice {
 };
 void AddTargetOptions(CLI::App* command, TargetChoice* choice);
 
-// The model-based observation's table: --observation FILE, then --liquid-given-liquid,
-// --liquid-given-not, --label-edge-px, --liquid-given-edge over it.
-void AddObservationOptions(CLI::App* command, estimation::ObservationTable* table);
+// The model-based observation's table: a file (--observation, from train-observation), or the
+// numbers given one by one (--liquid-given-liquid, --liquid-given-not, --label-edge-px,
+// --liquid-given-edge), the paper's by default.
+struct ObservationChoice {
+  estimation::ObservationTable table;
+  std::string file;
+  // The table to use; throws InputError naming the file or the field.
+  estimation::ObservationTable Resolve() const;
+};
+void AddObservationOptions(CLI::App* command, ObservationChoice* choice);
 
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);

@@ -61,7 +61,7 @@ void AddEstimate(CLI::App& app) {
     int explain = -1;
     int bins = 20;
     double max_ml = 400.0;
-    estimation::ObservationTable table;
+    ObservationChoice observation;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
@@ -72,16 +72,16 @@ void AddEstimate(CLI::App& app) {
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
   cmd->add_option("--explain-frame", a->explain, "Also report that frame's log-likelihood per bin");
-  AddObservationOptions(cmd, &a->table);
+  AddObservationOptions(cmd, &a->observation);
   Bind(cmd, [a]() {
-    a->table.Validate();
+    const estimation::ObservationTable table = a->observation.Resolve();
     eval::SequenceContext context = Open(a->seq);
     nlohmann::json explained;
     if (a->explain >= 0) {
       if (!context.located().ok()) throw InputError("estimate: " + context.located().message);
       const estimation::VolumeBins bins;
       const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
-                                                    context.reader().meta().rgb, bins, a->table);
+                                                    context.reader().meta().rgb, bins, table);
       if (!context.has_labels()) context.WriteThermalLabels();
       const auto ll = observer.LogLikelihood(context.Labels(a->explain));
       const double top = *std::max_element(ll.begin(), ll.end());
@@ -101,7 +101,7 @@ void AddEstimate(CLI::App& app) {
     o.method = a->method;
     o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
     o.bins.Validate();
-    o.table = a->table;
+    o.table = table;
     if (!a->transition.empty()) o.transition = a->transition;
     const eval::EstimateSeries s = eval::RunEstimator(context, o);
     Output out;

@@ -48,7 +48,7 @@ struct EstimatorChoice {
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
-  estimation::ObservationTable table;
+  ObservationChoice observation;
   std::string stop_model;  // a StopModel JSON; empty: stop at the target
 };
 
@@ -76,7 +76,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "Drop detections narrower than this (the falling stream) before observing; 0 off")
       ->check(CLI::Range(0, 101))
       ->capture_default_str();
-  AddObservationOptions(cmd, &e->table);
+  AddObservationOptions(cmd, &e->observation);
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
                   "of the target to stop");
@@ -113,8 +113,7 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
-  o.table = e.table;
-  o.table.Validate();
+  o.table = e.observation.Resolve();
   return o;
 }
 
@@ -500,7 +499,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["controller"] = a->e.controller;
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
-    out.json["observation"] = a->e.table.ToJson();
+    out.json["observation"] = a->e.observation.Resolve().ToJson();
     out.json["stop_model"] = a->e.stop_model;
     {
       const engine::EngineOptions eo = EngineOptionsFor(a->e);

@@ -16,9 +16,6 @@ void ObservationTable::Validate() const {
     if (!(p > 0.0 && p < 1.0))
       throw InputError("observation table: probability " + std::to_string(p) + ": expected (0, 1)");
   }
-  if (!(evidence_scale > 0.0 && evidence_scale <= 1.0))
-    throw InputError("observation table: evidence_scale " + std::to_string(evidence_scale) +
-                     ": expected (0, 1]");
   if (edge_px < 0 || edge_px > 10)
     throw InputError("observation table: edge_px " + std::to_string(edge_px) +
                      ": expected 0..10 pixels");
@@ -31,7 +28,6 @@ nlohmann::json ObservationTable::ToJson() const {
           {"liquid_given_not", liquid_given_not},
           {"edge_px", edge_px},
           {"liquid_given_edge", liquid_given_edge},
-          {"evidence_scale", evidence_scale},
           {"provenance", provenance}};
 }
 
@@ -46,7 +42,6 @@ ObservationTable ObservationTable::FromJson(const nlohmann::json& j, const std::
   t.liquid_given_not = f.Number("liquid_given_not");
   t.edge_px = f.Integer("edge_px", 0);
   t.liquid_given_edge = f.Number("liquid_given_edge", t.liquid_given_edge);
-  t.evidence_scale = f.Number("evidence_scale", t.evidence_scale);
   t.provenance = f.String("provenance", "");
   try {
     t.Validate();
@@ -203,7 +198,7 @@ std::vector<double> ModelBasedObserver::LogLikelihood(const cv::Mat& labels) con
   double acc = 0.0;
   for (int b = 0; b < bins_.count; ++b) {
     acc += delta[b];
-    ll[b] = table_.evidence_scale * (base + acc);
+    ll[b] = base + acc;
   }
   return ll;
 }

@@ -36,11 +36,6 @@ struct ObservationTable {
   double liquid_given_not = 0.2;     // (0, 1)
   int edge_px = 0;                   // [0, 10]; 0: the paper's two rows
   double liquid_given_edge = 0.5;    // (0, 1); used when edge_px > 0
-  // The log-likelihood is multiplied by this. Neighbouring pixels' labels err together (a blurred
-  // edge, a splash), so counting each as independent evidence makes the posterior all but one
-  // bin and the estimate a bin centre; below 1, the neighbouring bins keep mass in proportion to
-  // how well they fit and the estimate moves within a bin. (0, 1]; 1: the paper's.
-  double evidence_scale = 1.0;
   std::string provenance = "the paper's table";
 
   void Validate() const;  // throws InputError naming the field
