@@ -85,11 +85,11 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
 // The stop model's offset for this target container, into the controller's options (0 without
 // a model). Refuses a model fitted for another controller or bins.
 double ApplyStopModel(const EstimatorChoice& e, const std::string& container_id,
-                      engine::EngineOptions& o) {
+                      double target_ml, engine::EngineOptions& o) {
   if (e.stop_model.empty()) return 0.0;
   const control::StopModel model = control::StopModel::Load(e.stop_model);
   model.CheckFits(e.controller, e.bins);
-  o.control.stop_offset_ml = model.OffsetFor(container_id);
+  o.control.stop_offset_ml = model.OffsetFor(container_id, target_ml);
   o.control.Validate();
   return o.control.stop_offset_ml;
 }
@@ -202,7 +202,8 @@ void AddPour(CLI::App& app) {
     o.target_ml = a->target_ml;
     o.seed = a->seed;
     o.engine = EngineOptionsFor(a->e);
-    const double stop_offset = ApplyStopModel(a->e, o.target->definition().id, o.engine);
+    const double stop_offset =
+        ApplyStopModel(a->e, o.target->definition().id, a->target_ml, o.engine);
     o.sequence = a->out.empty() ? DefaultPourDir(a->seed) : a->out;
     o.overwrite = a->overwrite;
     if (a->frames_stop_s >= 0.0) o.backend.faults.frames_stop_s = a->frames_stop_s;
@@ -468,7 +469,8 @@ void AddBenchPours(CLI::App* bench) {
       o.target_ml = p.target_ml;
       o.seed = p.seed;
       o.engine = EngineOptionsFor(a->e);
-      const double stop_offset = ApplyStopModel(a->e, o.target->definition().id, o.engine);
+      const double stop_offset =
+          ApplyStopModel(a->e, o.target->definition().id, p.target_ml, o.engine);
       char dir[32];
       std::snprintf(dir, sizeof dir, "pour_%03zu", i);
       o.sequence = fs::path(a->out) / dir;
@@ -667,7 +669,7 @@ Output RunRosPour(const PourArgs& a) {
   topics.thermal = a.thermal_topic;
   auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
-  ApplyStopModel(a.e, target.definition().id, eo);
+  ApplyStopModel(a.e, target.definition().id, a.target_ml, eo);
   eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
   engine::Engine engine(*frames, *robot, eo);
   auto request = std::make_shared<engine::PourRequest>();
@@ -791,9 +793,8 @@ void AddTrainStop(CLI::App& app) {
   cmd->add_option("--out", a->out, "Stop model JSON to write")->required();
   Bind(cmd, [a]() {
     control::StopModel model;
-    std::map<std::string, std::pair<double, int>> sums;
-    double total = 0.0;
-    int n = 0;
+    std::map<std::string, std::vector<std::pair<double, double>>> by_container;
+    std::vector<std::pair<double, double>> every;
     std::string first;
     for (const std::string& dir : a->benches) {
       const fs::path file = fs::path(dir) / "bench.json";
@@ -830,18 +831,18 @@ void AddTrainStop(CLI::App& app) {
           throw InputError("'" + file.string() + "': a pour with no error budget (" +
                            pf.String("sequence", "?") + ")");
         const double error = pf.Object("budget").Number("error_ml");
-        const std::string id = pf.String("container_id");
-        sums[id].first += error;
-        sums[id].second += 1;
-        total += error;
-        ++n;
+        const double target = pf.Number("target_ml");
+        by_container[pf.String("container_id")].emplace_back(target, error);
+        every.emplace_back(target, error);
       }
     }
+    const int n = static_cast<int>(every.size());
     if (n == 0) throw InputError("train-stop: no pours in the folders given");
-    for (const auto& [id, s] : sums) model.per_container[id] = {s.first / s.second, s.second};
-    model.all = {total / n, n};
+    for (const auto& [id, xy] : by_container) model.per_container[id] = control::StopModel::Fit(xy);
+    model.all = control::StopModel::Fit(every);
     std::ostringstream provenance;
-    provenance << "the mean signed error of " << n << " training pours in";
+    provenance << "a line through the signed errors against the targets of " << n
+               << " training pours in";
     for (const auto& d : a->benches) provenance << " " << d;
     provenance << " (" << first << ")";
     model.provenance = provenance.str();
@@ -851,9 +852,10 @@ void AddTrainStop(CLI::App& app) {
     out.json["out"] = a->out;
     std::ostringstream text;
     text.precision(3);
-    text << "wrote " << a->out << ": stop " << model.all.offset_ml << " ml short over all "
-         << n << " pours";
-    for (const auto& [id, e] : model.per_container) text << "; " << id << " " << e.offset_ml;
+    text << "wrote " << a->out << ": stop " << model.all.offset_ml << " ml + " << model.all.per_ml
+         << " x target short over all " << n << " pours";
+    for (const auto& [id, e] : model.per_container)
+      text << "; " << id << " " << e.offset_ml << " + " << e.per_ml << " x target";
     text << "\n";
     out.text = text.str();
     return out;

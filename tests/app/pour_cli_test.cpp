@@ -84,7 +84,9 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   const auto t = RunCli("train-stop " + dir + " --out " + stop + " --json");
   ASSERT_EQ(t.status, 0) << t.out;
   const auto m = nlohmann::json::parse(t.out);
+  // One pour: a flat line through its error.
   EXPECT_NEAR(m["all"]["offset_ml"].get<double>(), pour["error_ml"].get<double>(), 1e-9);
+  EXPECT_EQ(m["all"]["per_ml"].get<double>(), 0.0);
   EXPECT_NEAR(m["per_container"]["tan_mug"]["offset_ml"].get<double>(),
               pour["error_ml"].get<double>(), 1e-9);
   EXPECT_EQ(m["bins"], 20);

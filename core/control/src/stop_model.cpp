@@ -1,5 +1,6 @@
 #include "decant/control/stop_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -14,21 +15,45 @@ constexpr double kMaxOffsetMl = 100.0;
 StopModel::Entry ReadEntry(const JsonFields& f) {
   StopModel::Entry e;
   e.offset_ml = f.Number("offset_ml");
+  e.per_ml = f.Number("per_ml", 0.0);
   e.pours = f.Integer("pours");
+  if (!(std::abs(e.per_ml) <= 0.5)) f.Fail(f.Name("per_ml"), "within [-0.5, 0.5] ml per ml");
   if (!(std::abs(e.offset_ml) <= kMaxOffsetMl)) f.Fail(f.Name("offset_ml"), "within [-100, 100] ml");
   if (e.pours < 1) f.Fail(f.Name("pours"), "at least 1");
   return e;
 }
 
 nlohmann::json EntryJson(const StopModel::Entry& e) {
-  return {{"offset_ml", e.offset_ml}, {"pours", e.pours}};
+  return {{"offset_ml", e.offset_ml}, {"per_ml", e.per_ml}, {"pours", e.pours}};
 }
 
 }  // namespace
 
-double StopModel::OffsetFor(const std::string& container_id) const {
+double StopModel::OffsetFor(const std::string& container_id, double target_ml) const {
   const auto it = per_container.find(container_id);
-  return it != per_container.end() ? it->second.offset_ml : all.offset_ml;
+  const double offset = (it != per_container.end() ? it->second : all).At(target_ml);
+  return std::clamp(offset, -kMaxOffsetMl, kMaxOffsetMl);
+}
+
+StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy) {
+  Entry e;
+  e.pours = static_cast<int>(xy.size());
+  if (xy.empty()) return e;
+  double mx = 0, my = 0;
+  for (const auto& [x, y] : xy) {
+    mx += x;
+    my += y;
+  }
+  mx /= xy.size();
+  my /= xy.size();
+  double sxx = 0, sxy = 0;
+  for (const auto& [x, y] : xy) {
+    sxx += (x - mx) * (x - mx);
+    sxy += (x - mx) * (y - my);
+  }
+  e.per_ml = sxx > 1e-9 ? std::clamp(sxy / sxx, -0.5, 0.5) : 0.0;
+  e.offset_ml = my - e.per_ml * mx;
+  return e;
 }
 
 void StopModel::CheckFits(const std::string& c, int b) const {

@@ -165,13 +165,21 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   StopModel m;
   m.controller = "paper";
   m.bins = 100;
-  m.all = {-3.5, 30};
-  m.per_container["tan_mug"] = {-6.0, 10};
+  m.all = {-3.5, 0.0, 30};
+  m.per_container["tan_mug"] = {-6.0, 0.1, 10};
   m.provenance = "test";
   m.Save(tmp / "stop.json");
   const StopModel back = StopModel::Load(tmp / "stop.json");
-  EXPECT_DOUBLE_EQ(back.OffsetFor("tan_mug"), -6.0);
-  EXPECT_DOUBLE_EQ(back.OffsetFor("a mug it never saw"), -3.5);
+  EXPECT_DOUBLE_EQ(back.OffsetFor("tan_mug", 100.0), 4.0);
+  EXPECT_DOUBLE_EQ(back.OffsetFor("a mug it never saw", 100.0), -3.5);
+  // The line: least squares, flat through one target's mean.
+  const StopModel::Entry line = StopModel::Fit({{100, -8}, {200, 2}, {300, 12}, {200, 4}, {200, 0}});
+  EXPECT_NEAR(line.per_ml, 0.1, 1e-12);
+  EXPECT_NEAR(line.At(200.0), 2.0, 1e-12);
+  EXPECT_EQ(line.pours, 5);
+  const StopModel::Entry flat = StopModel::Fit({{150, 3}, {150, 5}});
+  EXPECT_DOUBLE_EQ(flat.per_ml, 0.0);
+  EXPECT_DOUBLE_EQ(flat.At(999.0), 4.0);
   EXPECT_EQ(back.all.pours, 30);
   EXPECT_EQ(back.provenance, "test");
   EXPECT_NO_THROW(back.CheckFits("paper", 100));

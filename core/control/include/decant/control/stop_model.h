@@ -11,15 +11,21 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace decant::control {
 
 struct StopModel {
+  // Stop when the estimate reaches target - (offset_ml + per_ml * target): the lead of the
+  // thermal labels grows with the fill (a line fitted to the training pours' signed errors).
   struct Entry {
-    double offset_ml = 0.0;  // stop when the estimate reaches target - offset
+    double offset_ml = 0.0;
+    double per_ml = 0.0;  // ml of offset per ml of target
     int pours = 0;
+    double At(double target_ml) const { return offset_ml + per_ml * target_ml; }
   };
   std::string controller = "paper";
   int bins = 20;
@@ -27,8 +33,11 @@ struct StopModel {
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
 
-  // The offset for a target container: its own when it was trained on, else the overall one.
-  double OffsetFor(const std::string& container_id) const;
+  // The offset for a target container and target volume: the container's line when it was trained
+  // on, else the overall one.
+  double OffsetFor(const std::string& container_id, double target_ml) const;
+  // Least squares through (target, signed error) pairs; a flat line when they share one target.
+  static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
   // Throws InputError when the model was fitted for another controller or number of bins.
   void CheckFits(const std::string& controller, int bins) const;
 
