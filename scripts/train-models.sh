@@ -14,21 +14,25 @@ cd "$(dirname "$0")/.."
 CLI=${CLI:-build/bin/decant-cli}
 DATA=${DATA:-build/train/detector-data}
 WORK=${WORK:-build/train/models}
-SEQUENCES=${SEQUENCES:-12}
+SEQUENCES=${SEQUENCES:-72}
 SECONDS_PER_POUR=${SECONDS_PER_POUR:-15}
-SEED=${SEED:-101}
+SEED=${SEED:-202}
 ARCHS=${ARCHS:-"lstm cnn mf"}
 # Iterations per architecture (the LSTM-CNN, the shipped default, gets the most); ITERATIONS
 # overrides them all.
-ITERATIONS_lstm=${ITERATIONS:-2000}
+ITERATIONS_lstm=${ITERATIONS:-2500}
 ITERATIONS_cnn=${ITERATIONS:-600}
 ITERATIONS_mf=${ITERATIONS:-400}
 INPUT=${INPUT:-128}
+# Share of the iterations on crops of liquid (the shipped LSTM-CNN: its first 750 of 2500).
+PRETRAIN_lstm=${PRETRAIN:-0.3}
+PRETRAIN_cnn=${PRETRAIN:-0.25}
+PRETRAIN_mf=${PRETRAIN:-0.25}
 BATCH=${BATCH:-4}
 UNROLL=${UNROLL:-8}
 # libtorch threads per architecture: the shipped CNN and multi-frame CNN were trained side by
 # side, one thread each; a run's weights are reproducible for a given thread count.
-THREADS_lstm=${THREADS:-2}
+THREADS_lstm=${THREADS:-1}
 THREADS_cnn=${THREADS:-1}
 THREADS_mf=${THREADS:-1}
 
@@ -48,10 +52,11 @@ for arch in $ARCHS; do
   if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
   iterations_var="ITERATIONS_$arch"
   threads_var="THREADS_$arch"
+  pretrain_var="PRETRAIN_$arch"
   if [ ! -f "$out/model.json" ]; then
     "$CLI" train detector "$DATA" --arch "$arch" --out "$out" --iterations "${!iterations_var}" \
       --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$SEED" \
-      --threads "${!threads_var}" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
+      --threads "${!threads_var}" --pretrain-fraction "${!pretrain_var}" --learning-rate 1e-3 --liquid-weight 2 "${resume[@]}" --json \
       > "$WORK/detector-$arch.json"
   fi
   mkdir -p "resources/models/detector-$arch"
