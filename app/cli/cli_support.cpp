@@ -38,22 +38,26 @@ void AddObservationOptions(CLI::App* cmd, ObservationChoice* choice) {
                                "the paper's 90/10, 20/80)");
   std::vector<CLI::Option*> numbers;
   numbers.push_back(cmd->add_option("--liquid-given-liquid", t->liquid_given_liquid,
-                  "P(labelled liquid | liquid expected) (the paper: 0.9)")
-      ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str());
+                                    "P(labelled liquid | liquid expected) (the paper: 0.9)")
+                        ->check(CLI::Range(0.001, 0.999))
+                        ->capture_default_str());
   numbers.push_back(cmd->add_option("--liquid-given-not", t->liquid_given_not,
-                  "P(labelled liquid | none expected) (the paper: 0.2)")
-      ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str());
-  numbers.push_back(cmd->add_option("--label-edge-px", t->edge_px,
-                  "Pixels round the expected liquid where a label's blur is scored apart; 0 off")
-      ->check(CLI::Range(0, 10))
-      ->capture_default_str());
-  numbers.push_back(cmd->add_option("--liquid-given-edge", t->liquid_given_edge,
-                  "P(labelled liquid | within --label-edge-px of the expected liquid)")
-      ->check(CLI::Range(0.001, 0.999))
-      ->capture_default_str());
-  for (CLI::Option* n : numbers) file->excludes(n);
+                                    "P(labelled liquid | none expected) (the paper: 0.2)")
+                        ->check(CLI::Range(0.001, 0.999))
+                        ->capture_default_str());
+  numbers.push_back(
+      cmd->add_option(
+             "--label-edge-px", t->edge_px,
+             "Pixels round the expected liquid where a label's blur is scored apart; 0 off")
+          ->check(CLI::Range(0, 10))
+          ->capture_default_str());
+  numbers.push_back(
+      cmd->add_option("--liquid-given-edge", t->liquid_given_edge,
+                      "P(labelled liquid | within --label-edge-px of the expected liquid)")
+          ->check(CLI::Range(0.001, 0.999))
+          ->capture_default_str());
+  for (CLI::Option* n : numbers)
+    file->excludes(n);
 }
 
 void AddTargetOptions(CLI::App* cmd, TargetChoice* t) {

@@ -312,11 +312,12 @@ std::vector<fs::path> DatasetSequences(const std::string& dataset) {
     }
     if (j.is_object() && j.contains("train") && j["train"].is_array()) {
       for (const auto& id : j["train"]) {
-        if (!id.is_string()) throw InputError("'" + index.string() + "': field 'train': expected names");
+        if (!id.is_string())
+          throw InputError("'" + index.string() + "': field 'train': expected names");
         const fs::path dir = fs::path(dataset) / id.get<std::string>();
         if (dir.filename() != id.get<std::string>() || !fs::exists(dir / "meta.json"))
-          throw InputError("'" + index.string() + "': train sequence '" +
-                           id.get<std::string>() + "' is not a sequence in " + dataset);
+          throw InputError("'" + index.string() + "': train sequence '" + id.get<std::string>() +
+                           "' is not a sequence in " + dataset);
         dirs.push_back(dir);
       }
       std::sort(dirs.begin(), dirs.end());
@@ -394,8 +395,8 @@ void AddTrainObservation(CLI::App& app) {
       eval::SequenceContext context = Open(dirs[k].string());
       if (!context.has_labels())
         throw InputError("'" + dirs[k].string() + "': no labels (run `decant-cli label` first)");
-      const estimation::LabelRates r = eval::CountLabelRates(
-          context, ReferenceSeries(dirs[k], a->source), a->edge_px, a->every);
+      const estimation::LabelRates r =
+          eval::CountLabelRates(context, ReferenceSeries(dirs[k], a->source), a->edge_px, a->every);
       all.Add(r);
       by_container[context.container().definition().id].Add(r);
       names.push_back(dirs[k].filename().string());
@@ -403,8 +404,8 @@ void AddTrainObservation(CLI::App& app) {
     }
     bar.Finish();
     const std::string provenance = "fitted to " + std::to_string(all.frames) + " frames of " +
-                                   std::to_string(dirs.size()) + " sequence(s) of " +
-                                   a->dataset + " (labels against " + a->source + ")";
+                                   std::to_string(dirs.size()) + " sequence(s) of " + a->dataset +
+                                   " (labels against " + a->source + ")";
     const estimation::ObservationTable table = all.Table(a->edge_px, provenance);
     table.Save(a->out);
     for (const auto& [id, r] : by_container) {
@@ -423,8 +424,8 @@ void AddTrainObservation(CLI::App& app) {
     out.json["per_container"] = per_container;
     std::ostringstream text;
     text << "wrote " << a->out << ": P(labelled | liquid) " << table.liquid_given_liquid
-         << ", | edge " << table.liquid_given_edge << ", | not " << table.liquid_given_not
-         << "; " << provenance << "\n";
+         << ", | edge " << table.liquid_given_edge << ", | not " << table.liquid_given_not << "; "
+         << provenance << "\n";
     out.text = text.str();
     return out;
   });

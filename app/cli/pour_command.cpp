@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -20,6 +21,7 @@
 #include "cli/progress.h"
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 #include "decant/base/resources.h"
 #include "decant/control/stop_model.h"
 #include "decant/dataset/playback.h"
@@ -82,14 +84,20 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "of the target to stop");
 }
 
-// The stop model's offset for this target container, into the controller's options (0 without
-// a model). Refuses a model fitted for another controller or bins.
-double ApplyStopModel(const EstimatorChoice& e, const std::string& container_id,
-                      double target_ml, engine::EngineOptions& o) {
-  if (e.stop_model.empty()) return 0.0;
-  const control::StopModel model = control::StopModel::Load(e.stop_model);
+// The --stop-model, read once; refused when fitted for another controller or bins.
+std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e) {
+  if (e.stop_model.empty()) return std::nullopt;
+  control::StopModel model = control::StopModel::Load(e.stop_model);
   model.CheckFits(e.controller, e.bins);
-  o.control.stop_offset_ml = model.OffsetFor(container_id, target_ml);
+  return model;
+}
+
+// The stop model's offset for this target container and target, into the controller's options
+// (0 without a model).
+double ApplyStopModel(const std::optional<control::StopModel>& model,
+                      const std::string& container_id, double target_ml, engine::EngineOptions& o) {
+  if (!model) return 0.0;
+  o.control.stop_offset_ml = model->OffsetFor(container_id, target_ml);
   o.control.Validate();
   return o.control.stop_offset_ml;
 }
@@ -130,6 +138,17 @@ nlohmann::json PourJson(const sim::ClosedLoopResult& r, double target_ml) {
           {"error", r.outcome.error},
           {"sequence", r.outcome.sequence.string()},
           {"seconds_wall", r.seconds_wall}};
+}
+
+// " estimate bias -19 stop rule 0 ..." for a budget's parts (a budget object or their means).
+std::string BudgetText(const nlohmann::json& budget) {
+  std::ostringstream text;
+  text.precision(3);
+  int part_count = 0;
+  const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
+  for (int k = 0; k < part_count; ++k)
+    text << " " << parts[k].label << " " << budget[parts[k].key].get<double>();
+  return text.str();
 }
 
 // The pour's error budget from its recording (null when it has no truth or never stopped).
@@ -203,7 +222,7 @@ void AddPour(CLI::App& app) {
     o.seed = a->seed;
     o.engine = EngineOptionsFor(a->e);
     const double stop_offset =
-        ApplyStopModel(a->e, o.target->definition().id, a->target_ml, o.engine);
+        ApplyStopModel(LoadStopModel(a->e), o.target->definition().id, a->target_ml, o.engine);
     o.sequence = a->out.empty() ? DefaultPourDir(a->seed) : a->out;
     o.overwrite = a->overwrite;
     if (a->frames_stop_s >= 0.0) o.backend.faults.frames_stop_s = a->frames_stop_s;
@@ -226,15 +245,8 @@ void AddPour(CLI::App& app) {
          << " s, max tilt " << r.outcome.max_tilt_rad / kDeg << " deg\nrecorded in "
          << r.outcome.sequence.string() << "\n";
     if (!r.outcome.error.empty()) text << "problem: " << r.outcome.error << "\n";
-    if (!out.json["budget"].is_null()) {
-      text.precision(3);
-      text << "error budget (ml):";
-      int part_count = 0;
-      const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
-      for (int k = 0; k < part_count; ++k)
-        text << " " << parts[k].label << " " << out.json["budget"][parts[k].key].get<double>();
-      text << "\n";
-    }
+    if (!out.json["budget"].is_null())
+      text << "error budget (ml):" << BudgetText(out.json["budget"]) << "\n";
     out.text = text.str();
     return out;
   });
@@ -345,7 +357,7 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
     cv::putText(img, std::to_string(static_cast<int>(v)), {L - 40, y_of(v) + 5},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
-  const cv::Scalar colours[] = {{200, 90, 30}, {20, 140, 200}, {40, 160, 40},
+  const cv::Scalar colours[] = {{200, 90, 30},  {20, 140, 200}, {40, 160, 40},
                                 {160, 40, 160}, {40, 40, 210},  {120, 120, 120}};
   const int n = static_cast<int>(per_container.size());
   const int slot = (W - L - R) / std::max(n, 1);
@@ -357,8 +369,8 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
       for (int k = 0; k < part_count; ++k) {
         const double v = c["budget"][parts[k].key].get<double>();
         double& base = v > 0 ? up : down;
-        cv::rectangle(img, cv::Point(x0, y_of(base)), cv::Point(x1, y_of(base + v)),
-                      colours[k % 6], cv::FILLED);
+        cv::rectangle(img, cv::Point(x0, y_of(base)), cv::Point(x1, y_of(base + v)), colours[k % 6],
+                      cv::FILLED);
         base += v;
       }
       const int ye = y_of(c["budget"]["error_ml"].get<double>());
@@ -380,8 +392,8 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, "ml (signed mean)", {5, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, {L + 120, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0),
-              1, cv::LINE_AA);
+  cv::putText(img, title, {L + 120, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
 }
 
@@ -458,6 +470,8 @@ void AddBenchPours(CLI::App* bench) {
     std::map<std::string, nlohmann::json> budget_sums;
     nlohmann::json all_budget_sums;
     double total = 0.0;
+    const engine::EngineOptions engine_options = EngineOptionsFor(a->e);
+    const std::optional<control::StopModel> stop_model = LoadStopModel(a->e);
     ProgressBar bar("pours");
     for (std::size_t i = 0; i < protocol.size(); ++i) {
       const ProtocolPour& p = protocol[i];
@@ -468,9 +482,9 @@ void AddBenchPours(CLI::App* bench) {
       o.initial_ml = p.initial_ml;
       o.target_ml = p.target_ml;
       o.seed = p.seed;
-      o.engine = EngineOptionsFor(a->e);
+      o.engine = engine_options;
       const double stop_offset =
-          ApplyStopModel(a->e, o.target->definition().id, p.target_ml, o.engine);
+          ApplyStopModel(stop_model, o.target->definition().id, p.target_ml, o.engine);
       char dir[32];
       std::snprintf(dir, sizeof dir, "pour_%03zu", i);
       o.sequence = fs::path(a->out) / dir;
@@ -501,13 +515,10 @@ void AddBenchPours(CLI::App* bench) {
     out.json["controller"] = a->e.controller;
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
-    out.json["observation"] = a->e.observation.Resolve().ToJson();
+    out.json["observation"] = engine_options.table.ToJson();
     out.json["stop_model"] = a->e.stop_model;
-    {
-      const engine::EngineOptions eo = EngineOptionsFor(a->e);
-      out.json["detector"] = engine::ToString(eo.detector);
-      out.json["detector_model"] = eo.detector_model.string();
-    }
+    out.json["detector"] = engine::ToString(engine_options.detector);
+    out.json["detector_model"] = engine_options.detector_model.string();
     std::ostringstream text;
     text.precision(3);
     for (const auto& [name, sum] : per_container) {
@@ -518,11 +529,7 @@ void AddBenchPours(CLI::App* bench) {
       const nlohmann::json budget = MeanBudget(budget_sums[name]);
       if (!budget.is_null()) {
         out.json["per_container"][name]["budget"] = budget;
-        text << "; mean budget:";
-        int part_count = 0;
-        const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
-        for (int k = 0; k < part_count; ++k)
-          text << " " << parts[k].label << " " << budget[parts[k].key].get<double>();
+        text << "; mean budget:" << BudgetText(budget);
       }
       text << "\n";
     }
@@ -669,7 +676,7 @@ Output RunRosPour(const PourArgs& a) {
   topics.thermal = a.thermal_topic;
   auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
-  ApplyStopModel(a.e, target.definition().id, a.target_ml, eo);
+  ApplyStopModel(LoadStopModel(a.e), target.definition().id, a.target_ml, eo);
   eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
   engine::Engine engine(*frames, *robot, eo);
   auto request = std::make_shared<engine::PourRequest>();
@@ -798,14 +805,7 @@ void AddTrainStop(CLI::App& app) {
     std::string first;
     for (const std::string& dir : a->benches) {
       const fs::path file = fs::path(dir) / "bench.json";
-      std::ifstream in(file);
-      if (!in) throw InputError("'" + file.string() + "': cannot read (not a bench pours folder?)");
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(in);
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError("'" + file.string() + "': not valid JSON: " + e.what());
-      }
+      const nlohmann::json j = ReadJsonFile(file, "bench pours result");
       const JsonFields f(j, "'" + file.string() + "'");
       const std::string controller = f.String("controller");
       const int bins = f.Integer("bins");
@@ -838,12 +838,14 @@ void AddTrainStop(CLI::App& app) {
     }
     const int n = static_cast<int>(every.size());
     if (n == 0) throw InputError("train-stop: no pours in the folders given");
-    for (const auto& [id, xy] : by_container) model.per_container[id] = control::StopModel::Fit(xy);
+    for (const auto& [id, xy] : by_container)
+      model.per_container[id] = control::StopModel::Fit(xy);
     model.all = control::StopModel::Fit(every);
     std::ostringstream provenance;
     provenance << "a line through the signed errors against the targets of " << n
                << " training pours in";
-    for (const auto& d : a->benches) provenance << " " << d;
+    for (const auto& d : a->benches)
+      provenance << " " << d;
     provenance << " (" << first << ")";
     model.provenance = provenance.str();
     model.Save(a->out);

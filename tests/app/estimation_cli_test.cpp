@@ -108,18 +108,17 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
   EXPECT_GT(table["liquid_given_liquid"].get<double>(), table["liquid_given_edge"].get<double>());
   EXPECT_GT(table["liquid_given_edge"].get<double>(), table["liquid_given_not"].get<double>());
   EXPECT_TRUE(table["per_container"].contains("tan_mug"));
-  EXPECT_NE(table["provenance"].get<std::string>().find("labels against truth"),
-            std::string::npos);
+  EXPECT_NE(table["provenance"].get<std::string>().find("labels against truth"), std::string::npos);
   const auto observed = RunCli("estimate " + (ds / "a").string() + " --observation " +
                                (dir / "O.json").string() + " --json");
   ASSERT_EQ(observed.status, 0);
   EXPECT_LE(nlohmann::json::parse(observed.out)["rmse_vs_truth_ml"].get<double>(), 15.0);
   std::ofstream(dir / "bad.json") << R"({"format": "decant-observation-table", "format_version": 1,
       "liquid_given_liquid": 0.9, "liquid_given_not": 2})";
-  EXPECT_EQ(RunCli("estimate " + (ds / "a").string() + " --observation " +
-                   (dir / "bad.json").string())
-                .status,
-            3);
+  EXPECT_EQ(
+      RunCli("estimate " + (ds / "a").string() + " --observation " + (dir / "bad.json").string())
+          .status,
+      3);
   const auto ev = RunCli("evaluate " + ds.string() + " --methods model-based-thermal --out " +
                          (dir / "eval").string() + " --json");
   ASSERT_EQ(ev.status, 0) << ev.out;

@@ -60,8 +60,10 @@ TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
 TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   testing::TempDir tmp;
   const std::string dir = (tmp / "bench").string();
-  const auto r = RunCli("bench pours --protocol paper --seed 3 --containers tan_mug "
-                        "--pours-per-container 1 --out " + dir + " --json");
+  const auto r = RunCli(
+      "bench pours --protocol paper --seed 3 --containers tan_mug "
+      "--pours-per-container 1 --out " +
+      dir + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["pours"].size(), 1u);
@@ -72,8 +74,8 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   for (const char* part : {"estimate_bias_ml", "stop_rule_ml", "in_air_ml", "turning_upright_ml",
                            "dripped_after_ml", "spilled_ml"}) {
     sum += b.at(part).get<double>();
-    EXPECT_NEAR(j["per_container"]["tan_mug"]["budget"][part].get<double>(),
-                b[part].get<double>(), 1e-9);
+    EXPECT_NEAR(j["per_container"]["tan_mug"]["budget"][part].get<double>(), b[part].get<double>(),
+                1e-9);
     EXPECT_NEAR(j["budget"][part].get<double>(), b[part].get<double>(), 1e-9);
   }
   EXPECT_NEAR(sum, pour["error_ml"].get<double>(), 1e-6);
@@ -91,8 +93,10 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
               pour["error_ml"].get<double>(), 1e-9);
   EXPECT_EQ(m["bins"], 20);
   // Fitted with 20 bins: a pour with 40 is refused before it starts, with the reason.
-  const auto refused = RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --bins 40 "
-                              "--stop-model " + stop + " --out " + (tmp / "p").string());
+  const auto refused = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --bins 40 "
+      "--stop-model " +
+      stop + " --out " + (tmp / "p").string());
   EXPECT_EQ(refused.status, 3);
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Pours that already used a stop model are no training data for one.

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 
 namespace decant::control {
 namespace {
@@ -18,7 +18,8 @@ StopModel::Entry ReadEntry(const JsonFields& f) {
   e.per_ml = f.Number("per_ml", 0.0);
   e.pours = f.Integer("pours");
   if (!(std::abs(e.per_ml) <= 0.5)) f.Fail(f.Name("per_ml"), "within [-0.5, 0.5] ml per ml");
-  if (!(std::abs(e.offset_ml) <= kMaxOffsetMl)) f.Fail(f.Name("offset_ml"), "within [-100, 100] ml");
+  if (!(std::abs(e.offset_ml) <= kMaxOffsetMl))
+    f.Fail(f.Name("offset_ml"), "within [-100, 100] ml");
   if (e.pours < 1) f.Fail(f.Name("pours"), "at least 1");
   return e;
 }
@@ -65,10 +66,12 @@ void StopModel::CheckFits(const std::string& c, int b) const {
 
 nlohmann::json StopModel::ToJson() const {
   nlohmann::json per = nlohmann::json::object();
-  for (const auto& [id, e] : per_container) per[id] = EntryJson(e);
-  return {{"format", "decant-stop-model"}, {"format_version", 1}, {"controller", controller},
-          {"bins", bins},                  {"all", EntryJson(all)},
-          {"per_container", per},          {"provenance", provenance}};
+  for (const auto& [id, e] : per_container)
+    per[id] = EntryJson(e);
+  return {{"format", "decant-stop-model"}, {"format_version", 1},
+          {"controller", controller},      {"bins", bins},
+          {"all", EntryJson(all)},         {"per_container", per},
+          {"provenance", provenance}};
 }
 
 StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) {
@@ -84,32 +87,18 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");
   const JsonFields pf = f.Object("per_container");
-  for (const auto& [id, e] : per.items()) m.per_container[id] = ReadEntry(pf.Object(id));
+  for (const auto& [id, e] : per.items())
+    m.per_container[id] = ReadEntry(pf.Object(id));
   m.provenance = f.String("provenance", "");
   return m;
 }
 
 void StopModel::Save(const std::filesystem::path& path) const {
-  const auto tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-    out << ToJson().dump(1) << "\n";
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-  }
-  std::filesystem::rename(tmp, path);
+  WriteJsonFile(path, ToJson());
 }
 
 StopModel StopModel::Load(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("stop model '" + path.string() + "': cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError("stop model '" + path.string() + "': not valid JSON: " + e.what());
-  }
-  return FromJson(j, "stop model '" + path.string() + "'");
+  return FromJson(ReadJsonFile(path, "stop model"), "stop model '" + path.string() + "'");
 }
 
 }  // namespace decant::control

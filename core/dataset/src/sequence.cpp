@@ -15,6 +15,7 @@
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
@@ -113,19 +114,7 @@ std::uintmax_t DirectoryBytes(const fs::path& dir) {
 }
 
 void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError("cannot write '" + path.string() + "': " + ec.message());
-  }
+  decant::WriteFileAtomically(path, bytes);
 }
 
 std::string MeshHash(const std::vector<Eigen::Vector3d>& vertices,

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 
 namespace decant::estimation {
 namespace {
@@ -140,25 +140,11 @@ TransitionModel TransitionModel::FromJson(const nlohmann::json& j, const std::st
 }
 
 void TransitionModel::Save(const std::filesystem::path& path) const {
-  const auto tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-    out << ToJson().dump(1) << "\n";
-  }
-  std::filesystem::rename(tmp, path);
+  WriteJsonFile(path, ToJson());
 }
 
 TransitionModel TransitionModel::Load(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("transition '" + path.string() + "': cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError("transition '" + path.string() + "': not valid JSON: " + e.what());
-  }
-  return FromJson(j, "transition '" + path.string() + "'");
+  return FromJson(ReadJsonFile(path, "transition"), "transition '" + path.string() + "'");
 }
 
 Estimate Summarise(const VolumeBins& bins, const std::vector<double>& h) {

@@ -1,12 +1,12 @@
 #include "decant/estimation/model_based.h"
 
 #include <cmath>
-#include <fstream>
 
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 #include "decant/raycast/container_view.h"
 
 namespace decant::estimation {
@@ -52,26 +52,12 @@ ObservationTable ObservationTable::FromJson(const nlohmann::json& j, const std::
 }
 
 void ObservationTable::Save(const std::filesystem::path& path) const {
-  const auto tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-    out << ToJson().dump(1) << "\n";
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-  }
-  std::filesystem::rename(tmp, path);
+  WriteJsonFile(path, ToJson());
 }
 
 ObservationTable ObservationTable::Load(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("observation table '" + path.string() + "': cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError("observation table '" + path.string() + "': not valid JSON: " + e.what());
-  }
-  return FromJson(j, "observation table '" + path.string() + "'");
+  return FromJson(ReadJsonFile(path, "observation table"),
+                  "observation table '" + path.string() + "'");
 }
 
 void LabelRates::Add(const LabelRates& o) {

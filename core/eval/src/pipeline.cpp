@@ -144,8 +144,8 @@ estimation::LabelRates CountLabelRates(SequenceContext& context,
                                        int every) {
   const dataset::SequenceReader& reader = context.reader();
   if (static_cast<int>(reference_ml.size()) != reader.frame_count())
-    throw InputError("sequence '" + reader.dir().string() + "': " +
-                     std::to_string(reference_ml.size()) + " reference volumes for " +
+    throw InputError("sequence '" + reader.dir().string() +
+                     "': " + std::to_string(reference_ml.size()) + " reference volumes for " +
                      std::to_string(reader.frame_count()) + " frames");
   if (!context.located().ok())
     throw InputError("sequence '" + reader.dir().string() + "': " + context.located().message);

@@ -35,7 +35,8 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> cells;
   std::string cell;
   std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
+  while (std::getline(in, cell, ','))
+    cells.push_back(cell);
   if (!line.empty() && line.back() == ',') cells.emplace_back();
   return cells;
 }
@@ -59,7 +60,8 @@ std::vector<ControlRow> ReadControl(const fs::path& path) {
   if (!std::getline(in, line)) throw InputError("'" + path.string() + "': empty");
   const std::vector<std::string> header = SplitCsv(line);
   std::map<std::string, std::size_t> column;
-  for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
+  for (std::size_t i = 0; i < header.size(); ++i)
+    column[header[i]] = i;
   for (const char* needed : {"frame", "time_s", "phase", "target_ml", "estimate_ml"})
     if (!column.count(needed))
       throw InputError("'" + path.string() + "': no column '" + needed + "' in the header");
@@ -102,7 +104,8 @@ nlohmann::json PourBudget::ToJson() const {
                       {"estimate_at_stop_ml", estimate_at_stop_ml},
                       {"truth_at_stop_ml", truth_at_stop_ml},
                       {"stop_reason", stop_reason}};
-  for (const BudgetPart& p : kParts) j[p.key] = this->*p.value;
+  for (const BudgetPart& p : kParts)
+    j[p.key] = this->*p.value;
   return j;
 }
 
@@ -115,10 +118,12 @@ std::optional<PourBudget> ComputePourBudget(const fs::path& sequence) {
     return r.phase != "pre-tilt" && r.phase != "pouring";
   };
   std::size_t stop = 0;
-  while (stop < control.size() && !stopped(control[stop])) ++stop;
+  while (stop < control.size() && !stopped(control[stop]))
+    ++stop;
   if (stop == control.size()) return std::nullopt;
   std::size_t upright = stop;
-  while (upright < control.size() && control[upright].phase != "done") ++upright;
+  while (upright < control.size() && control[upright].phase != "done")
+    ++upright;
 
   const auto truth_at = [&](int frame) -> sensors::FrameTruth {
     if (frame < 0 || frame >= reader.frame_count())

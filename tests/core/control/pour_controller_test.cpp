@@ -173,7 +173,8 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   EXPECT_DOUBLE_EQ(back.OffsetFor("tan_mug", 100.0), 4.0);
   EXPECT_DOUBLE_EQ(back.OffsetFor("a mug it never saw", 100.0), -3.5);
   // The line: least squares, flat through one target's mean.
-  const StopModel::Entry line = StopModel::Fit({{100, -8}, {200, 2}, {300, 12}, {200, 4}, {200, 0}});
+  const StopModel::Entry line =
+      StopModel::Fit({{100, -8}, {200, 2}, {300, 12}, {200, 4}, {200, 0}});
   EXPECT_NEAR(line.per_ml, 0.1, 1e-12);
   EXPECT_NEAR(line.At(200.0), 2.0, 1e-12);
   EXPECT_EQ(line.pours, 5);

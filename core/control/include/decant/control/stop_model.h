@@ -29,7 +29,7 @@ struct StopModel {
   };
   std::string controller = "paper";
   int bins = 20;
-  Entry all;                                 // over every training pour
+  Entry all;                                   // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
 
