@@ -51,9 +51,11 @@ decant_test(perception_test unit core/perception/perception_test.cpp
 decant_test(estimation_test unit
   core/estimation/hmm_test.cpp
   core/estimation/model_based_test.cpp
+  core/estimation/model_free_test.cpp
   LIBS decant::estimation decant::perception decant::sim)
 
 decant_test(learning_test unit core/learning/detector_net_test.cpp
+  core/learning/volume_net_test.cpp
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
 decant_test(control_test unit

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -12,6 +13,8 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "decant/eval/pipeline.h"
+#include "decant/eval/volume.h"
+#include "decant/learning/network_detector.h"
 #include "decant/sensors/regions.h"
 
 #include <opencv2/core.hpp>
@@ -53,11 +56,48 @@ void AddGroundTruth(CLI::App& app) {
   });
 }
 
+// The shipped volume networks, in the paper's order (single-frame, multi-frame, LSTM; detections,
+// with colour, with depth), those that are there.
+std::vector<std::string> ShippedVolumeModels() {
+  std::vector<std::string> names;
+  for (const char* arch : {"cnn", "mf", "lstm"})
+    for (const char* inputs : {"det", "rgb", "depth"}) {
+      const std::string name = std::string(arch) + "-" + inputs;
+      if (fs::is_regular_file(FindResourceDir() / "models" / name / "model.json"))
+        names.push_back(name);
+    }
+  return names;
+}
+
+// An estimator by the CLI's names: `method` is model-based-thermal, model-based-detector,
+// model-free, or a volume network's name ("mf-det", ...: model-free with that network); `model`
+// the method's network (model-free's volume network, model-based-detector's detector);
+// `detector_model` the detector under model-free. Shipped names or directories.
+eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::string& model,
+                                        const std::string& detector_model) {
+  eval::EstimatorOptions o;
+  o.method = method;
+  const fs::path models = FindResourceDir() / "models";
+  if (method == "model-based-thermal") return o;
+  if (method == "model-based-detector") {
+    o.detector_model = learning::ResolveModel(model.empty() ? "detector-lstm" : model, models);
+    return o;
+  }
+  o.method = "model-free";
+  o.volume_model = learning::ResolveModel(method != "model-free" ? method
+                                          : model.empty()        ? "mf-det"
+                                                                 : model,
+                                          models);
+  o.detector_model =
+      learning::ResolveModel(detector_model.empty() ? "detector-lstm" : detector_model, models);
+  return o;
+}
+
 void AddEstimate(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
   struct Args {
-    std::string seq, method = "model-based-thermal", transition;
+    std::string seq, method = "model-based-thermal", transition, model, detector_model;
     int explain = -1;
     int bins = 20;
     double max_ml = 400.0;
@@ -66,8 +106,13 @@ void AddEstimate(CLI::App& app) {
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
   cmd->add_option("--method", a->method, "Estimator")
-      ->check(CLI::IsMember({"model-based-thermal"}))
+      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector", "model-free"}))
       ->capture_default_str();
+  cmd->add_option("--model", a->model,
+                  "The estimator's network, a shipped name or a directory: model-free's volume "
+                  "network (default mf-det, the paper's choice), model-based-detector's detector");
+  cmd->add_option("--detector-model", a->detector_model,
+                  "The colour detector under model-free (default detector-lstm)");
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
@@ -97,8 +142,7 @@ void AddEstimate(CLI::App& app) {
                                      (context.located().regions == sensors::kRegionInner))},
                    {"bins", explained}};
     }
-    eval::EstimatorOptions o;
-    o.method = a->method;
+    eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
     o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
     o.bins.Validate();
     o.table = table;
@@ -112,10 +156,12 @@ void AddEstimate(CLI::App& app) {
                 {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)},
                 {"final_error_vs_truth_ml", OptionalJson(s.final_error_vs_truth_ml)},
                 {"skipped_frames", s.skipped_frames},
-                {"estimates", (fs::path(a->seq) / "estimates" / (a->method + ".csv")).string()}};
+                {"estimates",
+                 (fs::path(a->seq) / "estimates" / (eval::EstimateName(o) + ".csv")).string()}};
+    if (!o.volume_model.empty()) out.json["model"] = o.volume_model.filename().string();
     if (!explained.is_null()) out.json["explain"] = explained;
     std::ostringstream text;
-    text << a->method << " over " << s.median_ml.size() << " frames";
+    text << eval::EstimateName(o) << " over " << s.median_ml.size() << " frames";
     if (s.rmse_ml) text << ": RMSE " << *s.rmse_ml << " ml against the ground truth";
     if (s.rmse_vs_truth_ml)
       text << ", " << *s.rmse_vs_truth_ml << " ml against the simulator's truth";
@@ -129,13 +175,19 @@ void AddEvaluate(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "evaluate", "Ground truth and estimators over a dataset: tables and plots");
   struct Args {
-    std::string dataset, out, methods = "model-based-thermal", detectors;
+    std::string dataset, out, methods = "model-based-thermal", detectors, detector_model;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("DATASET", a->dataset, "A folder of sequences (as `sim dataset` writes)")
       ->required();
-  cmd->add_option("--methods", a->methods, "Comma-separated estimators, or none")
+  cmd->add_option("--methods", a->methods,
+                  "Comma-separated estimators (model-based-thermal, model-based-detector, "
+                  "model-free, or a volume network's name such as mf-det), all (the two "
+                  "model-based and every shipped volume network), or none")
       ->capture_default_str();
+  cmd->add_option("--detector-model", a->detector_model,
+                  "The colour detector under model-based-detector and the volume networks "
+                  "(default detector-lstm)");
   cmd->add_option("--detectors", a->detectors,
                   "Comma-separated colour detectors (shipped names or model directories): "
                   "precision-recall curves, pr.png and pr.json");
@@ -148,7 +200,17 @@ void AddEvaluate(CLI::App& app) {
         if (!m.empty() && m != "none") items.push_back(m);
       return items;
     };
-    const std::vector<std::string> methods = split(a->methods);
+    std::vector<std::string> methods;
+    for (const std::string& m : split(a->methods)) {
+      if (m != "all") {
+        methods.push_back(m);
+        continue;
+      }
+      methods.push_back("model-based-thermal");
+      methods.push_back("model-based-detector");
+      for (const std::string& v : ShippedVolumeModels())
+        methods.push_back(v);
+    }
     const std::vector<std::string> detectors = split(a->detectors);
     if (!fs::is_directory(a->dataset))
       throw InputError("dataset '" + a->dataset + "': not a directory");
@@ -212,8 +274,8 @@ void AddEvaluate(CLI::App& app) {
       }
       std::vector<double> times;
       for (const auto& m : methods) {
-        eval::EstimatorOptions o;
-        o.method = m;
+        const eval::EstimatorOptions o = NetworkEstimator(
+            m, m == "model-based-detector" ? a->detector_model : "", a->detector_model);
         const eval::EstimateSeries s = eval::RunEstimator(context, o);
         times = s.time_s;
         Acc& acc = table[m][container];
@@ -231,7 +293,17 @@ void AddEvaluate(CLI::App& app) {
         row[m] = {{"rmse_ml", OptionalJson(s.rmse_ml)},
                   {"mae_ml", OptionalJson(s.mae_ml)},
                   {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)}};
-        series.push_back({m, s.median_ml, {200, 80, 0}});
+        // The paper's Figure 7: the two model-based estimators and the multi-frame network on
+        // detections, each in its colour (every method when there are only a few).
+        static const std::map<std::string, std::array<int, 3>> kColours = {
+            {"model-based-thermal", {230, 120, 40}},
+            {"model-based-detector", {140, 60, 140}},
+            {"mf-det", {40, 40, 210}},
+            {"model-free", {40, 40, 210}}};
+        const auto colour = kColours.find(m);
+        if (colour != kColours.end() || methods.size() <= 3)
+          series.push_back(
+              {m, s.median_ml, colour != kColours.end() ? colour->second : std::array{200, 80, 0}});
       }
       if (!plotted.count(container) && !times.empty()) {
         eval::WriteVolumePlot(fs::path(a->out) / (container + ".png"),
@@ -279,6 +351,14 @@ void AddEvaluate(CLI::App& app) {
             {"rmse_vs_truth_ml", all.n_truth ? nlohmann::json(std::sqrt(all.sq_truth / all.n_truth))
                                              : nlohmann::json(nullptr)}}}};
     }
+    std::vector<eval::RmseBar> bars;
+    for (const auto& m : methods) {
+      const auto& overall = methods_json[m]["overall"];
+      bars.push_back({m, overall["rmse_ml"].is_number() ? overall["rmse_ml"].get<double>() : NAN});
+    }
+    eval::WriteRmsePlot(
+        fs::path(a->out) / "rmse.png",
+        "RMSE against the ground truth, " + std::to_string(sequences.size()) + " sequences", bars);
     nlohmann::json gt_json = nlohmann::json::object();
     for (const auto& [c, acc] : gt_table) {
       gt_json[c] = {{"rmse_vs_truth_ml", std::sqrt(acc.sq_truth / acc.n_truth)},

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -19,8 +21,10 @@
 #include "decant/dataset/catalog.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/volume.h"
 #include "decant/learning/detector_training.h"
 #include "decant/learning/network_detector.h"
+#include "decant/learning/volume_training.h"
 
 namespace decant::cli {
 namespace {
@@ -225,6 +229,194 @@ void AddTrainDetector(CLI::App* train) {
   });
 }
 
+// The sequences' detections by `detector` and their ground truth, made where missing (the volume
+// networks train on both).
+void PrepareVolumeInputs(const std::vector<dataset::SequenceSummary>& sequences,
+                         const fs::path& detector_dir, const std::string& detector_name,
+                         bool quiet) {
+  std::optional<learning::DetectorNet> detector;
+  ProgressBar bar("detections and ground truth", quiet);
+  int done = 0;
+  for (const auto& s : sequences) {
+    eval::SequenceContext context = Open(s.dir);
+    if (!fs::is_regular_file(s.dir / "groundtruth.csv")) eval::ComputeGroundTruth(context);
+    if (!fs::is_regular_file(s.dir / "detections" / detector_name / "detections.json")) {
+      if (!detector) detector.emplace(learning::DetectorNet::Load(detector_dir));
+      eval::RunDetector(context, *detector, detector_name, true);
+    }
+    bar.Update(++done, static_cast<int>(sequences.size()));
+  }
+  bar.Finish();
+}
+
+void AddTrainVolume(CLI::App* train) {
+  CLI::App* cmd = train->add_subcommand(
+      "volume", "Train a model-free volume network on a dataset's detections and ground truth");
+  struct Args {
+    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm";
+    learning::VolumeTrainOptions o;
+    double val_fraction = 0.25;
+    bool resume = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DATASET", a->dataset, "A folder of sequences")->required();
+  cmd->add_option("--arch", a->arch, "cnn, mf (the paper's choice) or lstm")
+      ->check(CLI::IsMember({"cnn", "mf", "lstm"}))
+      ->capture_default_str();
+  cmd->add_option("--inputs", a->inputs, "det (detections alone), det+rgb or det+depth")
+      ->check(CLI::IsMember({"det", "det+rgb", "det+depth", "rgb", "depth"}))
+      ->capture_default_str();
+  cmd->add_option("--detector", a->detector,
+                  "The colour detector whose detections the network reads (shipped name or "
+                  "directory); run over sequences that lack them")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "The model directory to write")->required();
+  cmd->add_option("--iterations", a->o.iterations, "Iterations in all, pre-training included")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->o.seed, "Seeds the weights, the split and the sampling");
+  cmd->add_flag("--resume", a->resume, "Continue from the checkpoint in --out");
+  cmd->add_option("--val-fraction", a->val_fraction,
+                  "Sequences held out: the network's P(v | v~) is counted on them")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  cmd->add_option("--input-size", a->o.net.input_size_px, "Crop side, px (x8; the paper's 160)")
+      ->capture_default_str();
+  cmd->add_option("--window", a->o.net.window, "Multi-frame window (the paper's 32)")
+      ->capture_default_str();
+  cmd->add_option("--window-stride", a->o.net.window_stride,
+                  "Frames between the window's members (1: consecutive)")
+      ->capture_default_str();
+  cmd->add_option("--batch", a->o.batch,
+                  "Per iteration (0: the paper's 32 frames, 5 windows/clips)");
+  cmd->add_option("--unroll", a->o.unroll, "LSTM clip length (the paper's 32)");
+  cmd->add_option("--learning-rate", a->o.learning_rate, "Adam's (the paper's 1e-4)");
+  cmd->add_option("--pretrain-fraction", a->o.pretrain_fraction,
+                  "Share of iterations on the frames where the volume changes");
+  cmd->add_flag("!--no-augment", a->o.augment, "No mirroring (or colour jitter)");
+  cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");
+  cmd->add_option("--threads", a->o.threads, "libtorch threads (0: all cores)");
+  cmd->add_flag("--quiet", a->quiet, "No progress bar");
+  Bind(cmd, [a]() {
+    a->o.net.arch = learning::VolumeArchFromString(a->arch);
+    a->o.net.inputs = learning::VolumeInputsFromString(a->inputs);
+    a->o.Validate();
+    const auto t0 = std::chrono::steady_clock::now();
+    const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
+    const fs::path detector_dir = learning::ResolveModel(a->detector, ModelsDir());
+    const std::string detector_name = fs::absolute(detector_dir).lexically_normal().filename();
+    std::vector<dataset::SequenceSummary> everything = split.train;
+    everything.insert(everything.end(), split.validation.begin(), split.validation.end());
+    learning::SetThreads(a->o.threads);
+    PrepareVolumeInputs(everything, detector_dir, detector_name, a->quiet);
+    auto load = [&](const std::vector<dataset::SequenceSummary>& which, const char* what) {
+      std::vector<learning::VolumeSequence> data;
+      ProgressBar bar(what, a->quiet);
+      int done = 0;
+      for (const auto& s : which) {
+        data.push_back(eval::LoadVolumeFrames(Open(s.dir), detector_name, a->o.net));
+        bar.Update(++done, static_cast<int>(which.size()));
+      }
+      bar.Finish();
+      return data;
+    };
+    const std::vector<learning::VolumeSequence> data = load(split.train, "loading");
+    const std::vector<learning::VolumeSequence> validation =
+        load(split.validation, "loading validation");
+    const double load_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    learning::VolumeNet net(a->o.net, a->o.seed);
+    g_interrupted = false;
+    auto previous = std::signal(SIGINT, OnInterrupt);
+    ProgressBar bar("training " + a->o.net.Name(), a->quiet);
+    learning::DetectorTrainResult r;
+    try {
+      r = learning::TrainVolume(
+          net, data, a->o, a->out, a->resume,
+          [&](const learning::DetectorTrainProgress& p) {
+            char extra[96];
+            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss, p.iterations_per_s,
+                          p.pretraining ? "  (pre-training)" : "");
+            bar.Update(p.iteration, p.iterations, extra);
+          },
+          &g_interrupted);
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      throw;
+    }
+    std::signal(SIGINT, previous);
+    bar.Finish();
+
+    // P(v | v~) from the held-out sequences (the training ones would make the network look
+    // surer than it is), or from the training ones when nothing was held out.
+    nlohmann::json metrics = nlohmann::json::object();
+    if (!r.cancelled) {
+      ProgressBar vbar("counting P(v | v~)", a->quiet);
+      const auto& counted = validation.empty() ? data : validation;
+      const learning::VolumeRun run = learning::RunVolumeNet(
+          net, counted, [&](int done, int total) { vbar.Update(done, total); });
+      vbar.Finish();
+      net.SetConfusion(run.confusion);
+      metrics = {{"sequences", validation.empty() ? "train" : "validation"},
+                 {"frames", std::accumulate(counted.begin(), counted.end(), 0,
+                                            [](int n, const learning::VolumeSequence& s) {
+                                              return n + static_cast<int>(s.input.size());
+                                            })},
+                 {"rmse_expected_ml", run.rmse_ml},
+                 {"ms_per_frame", run.ms_per_frame}};
+    }
+    nlohmann::json ids = nlohmann::json::array(), val_ids = nlohmann::json::array();
+    for (const auto& s : split.train)
+      ids.push_back(s.name);
+    for (const auto& s : split.validation)
+      val_ids.push_back(s.name);
+    const nlohmann::json info = {
+        {"name", fs::path(a->out).filename().string()},
+        {"software_version", DECANT_VERSION},
+        {"dataset",
+         {{"path", fs::absolute(a->dataset).string()},
+          {"sequences", ids},
+          {"validation_sequences", val_ids},
+          {"data_hash", learning::VolumeDataHash(data)}}},
+        {"detector", detector_name},
+        {"targets", "groundtruth.csv (the paper's Viterbi ground truth), never the simulator's"},
+        {"training", a->o.ToJson()},
+        {"iterations", r.iterations},
+        {"seconds", r.seconds},
+        {"seconds_per_iteration", r.seconds_per_iteration},
+        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
+        {"threads", a->o.threads},
+        {"validation", metrics}};
+    if (!r.cancelled) net.Save(a->out, info);
+    Output out;
+    out.json = {
+        {"model", a->out},
+        {"variant", a->o.net.Name()},
+        {"iterations", r.iterations},
+        {"cancelled", r.cancelled},
+        {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
+        {"seconds", r.seconds},
+        {"seconds_per_iteration", r.seconds_per_iteration},
+        {"seconds_loading", load_s},
+        {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
+        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
+        {"train_sequences", ids.size()},
+        {"validation_sequences", val_ids.size()},
+        {"parameters", net.parameter_count()},
+        {"weights_hash", net.WeightsHash()},
+        {"validation", metrics}};
+    std::ostringstream text;
+    if (r.cancelled)
+      text << "interrupted at iteration " << r.iterations << "; checkpoint in " << a->out
+           << " (run again with --resume)\n";
+    else
+      text << "trained " << a->o.net.Name() << " for " << r.iterations << " iterations ("
+           << r.seconds << " s); model in " << a->out << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
 void AddDetect(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("detect", "Run a colour detector over a sequence; writes detections/");
@@ -378,6 +570,7 @@ void AddLearningCommands(CLI::App& app) {
   CLI::App* train = app.add_subcommand("train", "Train a network");
   train->require_subcommand(1);
   AddTrainDetector(train);
+  AddTrainVolume(train);
   AddDetect(app);
   AddModels(app);
 }

@@ -46,7 +46,10 @@ constexpr double kDeg = M_PI / 180.0;
 struct EstimatorChoice {
   std::string estimator = "model-based-thermal";
   std::string detector;  // default: thermal for model-based-thermal, lstm for model-based-detector
-  std::string model;     // a network detector's model: a shipped name or a directory
+  // The estimator's network, a shipped name or a directory: the detector's under
+  // model-based-detector, the volume network's under model-free.
+  std::string model;
+  std::string detector_model;  // the detector under model-free (default detector-<arch>)
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
@@ -56,17 +59,22 @@ struct EstimatorChoice {
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--estimator", e->estimator,
-                  "Volume estimator: model-based-thermal (thermal labels, model-based HMM) or "
-                  "model-based-detector (a colour network's detections, model-based HMM)")
-      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector"}))
+                  "Volume estimator: model-based-thermal (thermal labels, model-based HMM), "
+                  "model-based-detector (a colour network's detections, model-based HMM) or "
+                  "model-free (a volume network on the detections: no thermal camera, no "
+                  "container model)")
+      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector", "model-free"}))
       ->capture_default_str();
   cmd->add_option("--detector", e->detector,
                   "Liquid detector: thermal, or a colour network lstm, cnn, mf (default: what "
                   "the estimator needs)")
       ->check(CLI::IsMember({"thermal", "lstm", "cnn", "mf"}));
   cmd->add_option("--model", e->model,
-                  "The network detector's model: a shipped name (decant-cli models) or a "
-                  "directory (default: detector-<arch>)");
+                  "The estimator's network, a shipped name (decant-cli models) or a directory: "
+                  "model-based-detector's detector (default detector-<arch>), model-free's "
+                  "volume network (default mf-det, the paper's choice)");
+  cmd->add_option("--detector-model", e->detector_model,
+                  "The colour detector under model-free (default detector-<arch>)");
   cmd->add_option("--controller", e->controller,
                   "paper (PD, stops at the target) or predictive (accounts for what is in flight)")
       ->check(CLI::IsMember({"paper", "predictive"}))
@@ -105,7 +113,9 @@ double ApplyStopModel(const std::optional<control::StopModel>& model,
 engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   engine::EngineOptions o;
   const engine::EstimatorKind estimator = engine::EstimatorKindFromString(e.estimator);
-  const bool network_estimator = estimator == engine::EstimatorKind::kModelBasedDetector;
+  const bool model_free = estimator == engine::EstimatorKind::kModelFree;
+  const bool network_estimator =
+      estimator == engine::EstimatorKind::kModelBasedDetector || model_free;
   o.detector = engine::DetectorKindFromString(!e.detector.empty() ? e.detector
                                               : network_estimator ? "lstm"
                                                                   : "thermal");
@@ -113,11 +123,21 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
     throw InputError("--detector " + std::string(engine::ToString(o.detector)) + ": the " +
                      e.estimator + " estimator needs " +
                      (network_estimator ? "a colour network (lstm, cnn or mf)" : "thermal"));
-  if (engine::IsNetwork(o.detector))
+  const fs::path models = FindResourceDir() / "models";
+  const std::string default_detector = "detector-" + std::string(engine::ToString(o.detector));
+  if (model_free) {
     o.detector_model = learning::ResolveModel(
-        e.model.empty() ? "detector-" + std::string(engine::ToString(o.detector)) : e.model,
-        FindResourceDir() / "models");
-  o.observer = "model-based";
+        e.detector_model.empty() ? default_detector : e.detector_model, models);
+    o.volume_model = learning::ResolveModel(e.model.empty() ? "mf-det" : e.model, models);
+    o.observer = "model-free";
+  } else {
+    if (!e.detector_model.empty())
+      throw InputError("--detector-model: only with --estimator model-free (use --model)");
+    if (engine::IsNetwork(o.detector))
+      o.detector_model =
+          learning::ResolveModel(e.model.empty() ? default_detector : e.model, models);
+    o.observer = "model-based";
+  }
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};

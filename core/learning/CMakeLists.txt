@@ -2,7 +2,8 @@
 # header includes it, and consumers link it through this target only.
 find_package(Torch REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
-decant_module(learning src/detector_net.cpp src/detector_training.cpp src/network_detector.cpp)
+decant_module(learning src/checkpoint.cpp src/detector_net.cpp src/detector_training.cpp
+  src/network_detector.cpp src/volume_net.cpp src/volume_training.cpp)
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
   PRIVATE decant::base decant::dataset opencv_imgproc ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})

@@ -140,5 +140,91 @@ TEST_F(LearningCli, PoursWithTheNetworkDetectorAndRecordsItsEstimates) {
   EXPECT_EQ(meta["producer"]["detector"], "cnn");
 }
 
+TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree) {
+  const fs::path detector = Root() / "tiny-det";
+  ASSERT_EQ(RunCli("train detector " + Data().string() + " --arch cnn --out " + detector.string() +
+                   " --iterations 3 --input-size 32 --batch 1 --unroll 2 --val-fraction 0 "
+                   "--quiet --json")
+                .status,
+            0);
+  // The volume network: its detector's detections and the ground truth are made first, where
+  // missing; P(v | v~) is counted on the held-out pour.
+  const fs::path model = Root() / "tiny-mf";
+  const std::string train = "train volume " + Data().string() + " --arch mf --inputs det " +
+                            "--detector " + detector.string() + " --out " + model.string() +
+                            " --iterations 4 --input-size 32 --window 3 --window-stride 2 "
+                            "--batch 2 --val-fraction 0.5 --seed 4 --threads 2 --quiet --json";
+  const CliResult r = RunCli(train);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json j = Json(r);
+  EXPECT_EQ(j["variant"], "mf-det");
+  EXPECT_EQ(j["iterations"], 4);
+  EXPECT_EQ(j["train_sequences"], 1);
+  for (const char* seq : {"seq_0", "seq_1"}) {
+    EXPECT_TRUE(fs::exists(Data() / seq / "groundtruth.csv"));
+    EXPECT_TRUE(fs::exists(Data() / seq / "detections" / "tiny-det" / "detections.json"));
+  }
+  json info;
+  std::ifstream(model / "model.json") >> info;
+  EXPECT_EQ(info["kind"], "volume");
+  EXPECT_EQ(info["detector"], "tiny-det");
+  EXPECT_EQ(info["window_stride"], 2);
+  EXPECT_EQ(info["validation"]["frames"], 180);
+  ASSERT_EQ(info["confusion"].size(), 100u);
+  double counted = 0.0;
+  for (const auto& row : info["confusion"])
+    for (const auto& v : row)
+      counted += v.get<double>();
+  EXPECT_NEAR(counted, 180.0, 1e-6) << "every held-out frame counted once";
+  // Seeded: the same command from scratch gives the same weights.
+  const fs::path again = Root() / "tiny-mf-again";
+  std::string train_again = train;
+  train_again.replace(train_again.find(model.string()), model.string().size(), again.string());
+  EXPECT_EQ(Json(RunCli(train_again))["weights_hash"], j["weights_hash"]);
+
+  // estimate --method model-free runs the detector and the network over the recording.
+  const fs::path seq = Data() / "seq_1";
+  const CliResult e = RunCli("estimate " + seq.string() + " --method model-free --model " +
+                             model.string() + " --detector-model " + detector.string() + " --json");
+  ASSERT_EQ(e.status, 0) << e.out;
+  const json ej = Json(e);
+  EXPECT_EQ(ej["frames"], 180);
+  EXPECT_TRUE(ej["rmse_ml"].is_number());
+  EXPECT_TRUE(ej["rmse_vs_truth_ml"].is_number());
+  EXPECT_TRUE(fs::exists(seq / "estimates" / "tiny-mf.csv"));
+
+  // evaluate: the RMSE bars beside the model-based estimator's.
+  const fs::path eval_dir = Root() / "eval-volume";
+  const CliResult ev =
+      RunCli("evaluate " + Data().string() + " --methods model-based-thermal," + model.string() +
+             " --detector-model " + detector.string() + " --out " + eval_dir.string() + " --json");
+  ASSERT_EQ(ev.status, 0) << ev.out;
+  const json evj = Json(ev);
+  EXPECT_TRUE(evj["methods"][model.string()]["overall"]["rmse_ml"].is_number()) << evj.dump();
+  EXPECT_TRUE(evj["methods"]["model-based-thermal"]["overall"]["rmse_ml"].is_number());
+  EXPECT_TRUE(fs::exists(eval_dir / "rmse.png"));
+
+  // The closed loop on it: no thermal labels are made, the estimates are the model-free ones.
+  const fs::path pour = Root() / "pour-model-free";
+  const CliResult p = RunCli(
+      "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
+      "--estimator model-free --detector cnn --model " +
+      model.string() + " --detector-model " + detector.string() + " --out " + pour.string() +
+      " --fault-frames-stop-s 3 --json");
+  ASSERT_EQ(p.status, 0) << p.out;
+  const json pj = Json(p);
+  EXPECT_TRUE(pj["error"].get<std::string>().empty()) << pj.dump();
+  EXPECT_TRUE(pj["safety_stop"].get<bool>()) << pj.dump();
+  EXPECT_TRUE(fs::exists(pour / "estimates" / "model-free-live.csv"));
+  EXPECT_FALSE(fs::exists(pour / "labels"));
+  // A detector's directory is not a volume network: refused before the pour, by name.
+  const CliResult bad = RunCli(
+      "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 "
+      "--estimator model-free --detector cnn --model " +
+      detector.string() + " --detector-model " + detector.string() + " --out " +
+      (Root() / "refused-volume").string() + " --json");
+  EXPECT_EQ(bad.status, 3) << bad.out;
+}
+
 }  // namespace
 }  // namespace decant::testing

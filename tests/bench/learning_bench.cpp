@@ -12,6 +12,7 @@
 #include "decant/eval/pipeline.h"
 #include "decant/learning/detector_net.h"
 #include "decant/learning/detector_training.h"
+#include "decant/learning/volume_net.h"
 #include "support/fixtures.h"
 #include "support/test_support.h"
 
@@ -46,6 +47,36 @@ BENCHMARK(BM_DetectorStep)
     ->Args({2, 128})
     ->Args({0, 160})
     ->Args({0, 400})
+    ->Unit(benchmark::kMillisecond);
+
+// One frame through a volume network: (arch, inputs, input px, window). The multi-frame CNN keeps
+// each frame's tower output, so its frame costs one tower and the fuse, not `window` towers.
+void BM_VolumeStep(benchmark::State& state) {
+  SetThreads(2);
+  VolumeNetConfig c;
+  c.arch = static_cast<VolumeArch>(state.range(0));
+  c.inputs = static_cast<VolumeInputs>(state.range(1));
+  c.input_size_px = static_cast<int>(state.range(2));
+  c.window = static_cast<int>(state.range(3));
+  c.window_stride = c.window == 8 ? 4 : 1;
+  VolumeNet net(c, 1);
+  cv::Mat frame(c.input_size_px, c.input_size_px, CV_8UC(Channels(c.inputs)));
+  cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+  for (int i = 0; i < 40; ++i)
+    net.Step(frame);  // fill the window
+  for (auto _ : state)
+    benchmark::DoNotOptimize(net.Step(frame));
+  state.SetLabel(c.Name() + " " + std::to_string(c.input_size_px) + " px" +
+                 (c.arch == VolumeArch::kMultiFrame ? ", window " + std::to_string(c.window) : ""));
+}
+BENCHMARK(BM_VolumeStep)
+    ->Args({0, 0, 96, 8})
+    ->Args({1, 0, 96, 8})
+    ->Args({2, 0, 96, 8})
+    ->Args({1, 1, 96, 8})
+    ->Args({1, 2, 96, 8})
+    ->Args({0, 0, 160, 32})
+    ->Args({1, 0, 160, 32})
     ->Unit(benchmark::kMillisecond);
 
 void BM_DetectorTrainIteration(benchmark::State& state) {

@@ -136,6 +136,19 @@ class PourPanelTest : public QObject {
       QVERIFY(QStringList({"lstm", "cnn", "mf"}).contains(choice.value(0)));
       QVERIFY(QFileInfo::exists(choice.value(1) + QStringLiteral("/model.json")));
     }
+    // The estimator: model-based by default, or a model-free network, which needs a colour
+    // detector: with the thermal one Pour stays disabled and says so.
+    QComboBox* estimator = panel.estimatorChooser();
+    QCOMPARE(estimator->count(), 1 + static_cast<int>(ui::ShippedVolumeModels().size()));
+    QVERIFY(estimator->currentData().toString().isEmpty());
+    QVERIFY2(estimator->count() > 1, "the shipped mf-det is offered");
+    estimator->setCurrentIndex(estimator->findText(QStringLiteral("(mf-det)"), Qt::MatchEndsWith));
+    QVERIFY(estimator->currentIndex() > 0);
+    QVERIFY(!panel.pourButton()->isEnabled());
+    QVERIFY2(panel.missing().contains(QStringLiteral("colour")), qPrintable(panel.missing()));
+    detector->setCurrentIndex(1);
+    QVERIFY(panel.pourButton()->isEnabled());
+    QVERIFY(panel.missing().isEmpty());
   }
 
   void refusesATargetAboveTheSource() {

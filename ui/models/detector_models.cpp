@@ -12,7 +12,8 @@
 namespace decant::ui {
 namespace {
 void AddDetectors(const QDir& root, std::vector<DetectorModel>* out);
-}
+void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out);
+}  // namespace
 
 std::vector<DetectorModel> ShippedDetectors() {
   std::vector<DetectorModel> out;
@@ -25,7 +26,36 @@ std::vector<DetectorModel> ShippedDetectors() {
   return out;
 }
 
+std::vector<VolumeModel> ShippedVolumeModels() {
+  std::vector<VolumeModel> out;
+  try {
+    AddVolumeModels(QDir(QString::fromStdString((FindResourceDir() / "models").string())), &out);
+  } catch (const std::exception&) {
+  }
+  AddVolumeModels(QDir(UserModelsDir()), &out);
+  return out;
+}
+
 namespace {
+void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out) {
+  for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
+    QFile file(root.filePath(name + QStringLiteral("/model.json")));
+    if (!file.open(QIODevice::ReadOnly)) continue;
+    const QJsonObject j = QJsonDocument::fromJson(file.readAll()).object();
+    if (j.value(QStringLiteral("kind")).toString() != QStringLiteral("volume")) continue;
+    const QString arch = j.value(QStringLiteral("arch")).toString();
+    const QString inputs = j.value(QStringLiteral("inputs")).toString();
+    const QString what = arch == QStringLiteral("lstm") ? QStringLiteral("LSTM-CNN")
+                         : arch == QStringLiteral("mf") ? QStringLiteral("multi-frame CNN")
+                                                        : QStringLiteral("single-frame CNN");
+    const QString on = inputs == QStringLiteral("rgb")     ? QStringLiteral("detections + colour")
+                       : inputs == QStringLiteral("depth") ? QStringLiteral("detections + depth")
+                                                           : QStringLiteral("detections");
+    out->push_back({QStringLiteral("model-free: %1 on %2 (%3)").arg(what, on, name),
+                    j.value(QStringLiteral("variant")).toString(), root.filePath(name)});
+  }
+}
+
 void AddDetectors(const QDir& root, std::vector<DetectorModel>* out) {
   for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
     QFile file(root.filePath(name + QStringLiteral("/model.json")));

@@ -16,4 +16,13 @@ struct DetectorModel {
 
 std::vector<DetectorModel> ShippedDetectors();
 
+// The model-free volume networks a user can choose (kind "volume"), shipped and trained, for the
+// Pour tab's estimator chooser.
+struct VolumeModel {
+  QString label;    // "model-free: multi-frame CNN on detections (mf-det)"
+  QString variant;  // "mf-det"
+  QString dir;
+};
+std::vector<VolumeModel> ShippedVolumeModels();
+
 }  // namespace decant::ui

@@ -110,6 +110,7 @@ PourPanel::PourPanel(QWidget* parent)
       seed_(new QSpinBox(this)),
       controller_(new QComboBox(this)),
       detector_(new QComboBox(this)),
+      estimator_(new QComboBox(this)),
       start_(new QPushButton(tr("Pour"), this)),
       stop_(new QPushButton(tr("Stop"), this)),
       estop_(new QPushButton(tr("Emergency stop"), this)),
@@ -145,6 +146,14 @@ PourPanel::PourPanel(QWidget* parent)
   detector_->setToolTip(
       tr("What finds the liquid: the thermal camera, or a network on the colour image alone. "
          "The heatmap shows its P(liquid)."));
+  // The estimator: the model-based HMM, or each model-free volume network.
+  estimator_->addItem(tr("model-based (the container's model)"), QString());
+  for (const VolumeModel& m : ShippedVolumeModels())
+    estimator_->addItem(m.label, m.dir);
+  estimator_->setToolTip(
+      tr("How the volume is read from the detections: the model-based HMM needs the target "
+         "container's 3D model; a model-free network needs neither that nor a thermal camera, "
+         "only a colour detector."));
   estop_->setStyleSheet(QStringLiteral("QPushButton { background: #c62828; color: white; }"));
   estop_->setShortcut(QKeySequence(Qt::Key_Escape));
   estop_->setToolTip(
@@ -202,6 +211,7 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
   form->addRow(tr("Detector"), detector_);
+  form->addRow(tr("Estimator"), estimator_);
   form->addRow(tr("Thermal blend"), blend_);
   form->addRow(QString(), thermal_range_);
   auto* calibration_row = new QHBoxLayout;
@@ -323,6 +333,9 @@ PourPanel::PourPanel(QWidget* parent)
     Prepare();
   });
   connect(initial_, &QDoubleSpinBox::valueChanged, this, [this] { Prepare(); });
+  // What the estimator needs is said at once, and the Pour button follows it.
+  connect(estimator_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
+  connect(detector_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
   connect(backend_, &QComboBox::currentIndexChanged, this, [this] {
     rig_file_->setVisible(backend_->currentData().toString() == QLatin1String("ros"));
     Prepare();
@@ -433,6 +446,7 @@ PourSettings PourPanel::Request() const {
     r.detector = detector[0];
     r.detector_model = detector[1];
   }
+  r.volume_model = estimator_->currentData().toString();
   return r;
 }
 
@@ -460,12 +474,25 @@ bool PourPanel::WaitUntilPrepared() {
 }
 
 bool PourPanel::ready() const {
-  return worker_->readiness().ready() && !worker_->preparing();
+  return worker_->readiness().ready() && !worker_->preparing() && EstimatorNeeds().isEmpty();
 }
 
 QString PourPanel::missing() const {
   if (worker_->preparing()) return tr("preparing the rig");
+  const QString needs = EstimatorNeeds();
+  if (!needs.isEmpty()) return needs;
   return worker_->readiness().missing();
+}
+
+QString PourPanel::EstimatorNeeds() const {
+  const bool model_free = !estimator_->currentData().toString().isEmpty();
+  const bool thermal =
+      detector_->currentData().toStringList().value(0) == QStringLiteral("thermal");
+  if (model_free && thermal)
+    return tr(
+        "a model-free estimator reads a colour detector's detections: choose a colour "
+        "network as the detector");
+  return {};
 }
 
 void PourPanel::UpdateReadiness() {

@@ -63,6 +63,7 @@ class PourPanel : public QWidget {
   QComboBox* backendChooser() const { return backend_; }
   // The thermal threshold first, then every shipped colour network (resources/models).
   QComboBox* detectorChooser() const { return detector_; }
+  QComboBox* estimatorChooser() const { return estimator_; }
   // What the pour still needs ("robot: ...; container: ..."), or empty when it may start.
   QString missing() const;
   bool ready() const;
@@ -89,6 +90,8 @@ class PourPanel : public QWidget {
   void pourFinished(const QString& reason);
 
  private:
+  // Why the chosen estimator cannot run with the chosen detector; empty when it can.
+  QString EstimatorNeeds() const;
   void Refresh();
   void Readout(int x, int y);
   void Prepare();
@@ -106,6 +109,7 @@ class PourPanel : public QWidget {
   QSpinBox* seed_;
   QComboBox* controller_;
   QComboBox* detector_;
+  QComboBox* estimator_;
   QPushButton* start_;
   QPushButton* stop_;
   QPushButton* estop_;

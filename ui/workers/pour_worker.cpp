@@ -203,6 +203,10 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
     options.controller = r.controller.toStdString();
     options.detector = engine::DetectorKindFromString(r.detector.toStdString());
     options.detector_model = r.detector_model.toStdString();
+    if (!r.volume_model.isEmpty()) {
+      options.observer = "model-free";
+      options.volume_model = r.volume_model.toStdString();
+    }
     if (rig_->ros) options.settle_s = 3.0;  // for the scale under the target to settle and read
     engine_ = std::make_unique<engine::Engine>(rig_->Frames(), rig_->Robot(), options);
     auto request = std::make_shared<engine::PourRequest>();

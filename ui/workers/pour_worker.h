@@ -41,6 +41,9 @@ struct PourSettings {
   // directory.
   QString detector = QStringLiteral("thermal");
   QString detector_model;
+  // The estimator: empty for the model-based HMM (the container's model), or a model-free
+  // volume network's directory (reads the colour detector's detections).
+  QString volume_model;
 };
 
 // What a pour needs, each with what the panel shows for it.

@@ -17,7 +17,9 @@
 #include "decant/dataset/async_writer.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
+#include "decant/estimation/model_free.h"
 #include "decant/learning/network_detector.h"
+#include "decant/learning/volume_net.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -73,7 +75,7 @@ class ModelBasedEstimator final : public VolumeEstimator {
       throw InputError("transition '" + s.options->transition.string() +
                        "': its bins differ from the estimator's");
   }
-  estimation::Estimate Update(const cv::Mat& labels) override {
+  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
     if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
     return filter_.Update(observer_.LogLikelihood(labels));
   }
@@ -81,6 +83,53 @@ class ModelBasedEstimator final : public VolumeEstimator {
 
  private:
   estimation::ModelBasedObserver observer_;
+  estimation::HistogramFilter filter_;
+};
+
+// The model-free estimator: the detections (and colour or depth) cropped around the located
+// container into a volume network, its class distribution through P(v | v~) into the filter.
+class ModelFreeEstimator final : public VolumeEstimator {
+ public:
+  explicit ModelFreeEstimator(const PourSetup& s)
+      : net_(learning::VolumeNet::Load(s.options->volume_model)),
+        observer_(Confusion(net_), net_.config().max_ml, s.options->bins),
+        roi_(perception::DetectionRoi(s.located->regions, s.options->roi)),
+        filter_(LoadTransition(s)) {}
+  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
+    const std::size_t bins = static_cast<std::size_t>(observer_.bins().count);
+    if (labels.empty()) return filter_.Update(std::vector<double>(bins, NAN));
+    const learning::VolumeNetConfig& c = net_.config();
+    cv::Mat input;
+    try {
+      input = learning::MakeVolumeInput(c.inputs, c.input_size_px, roi_, labels, frame.rgb,
+                                        frame.depth_mm);
+    } catch (const InputError&) {
+      // A frame without the colour or depth the network needs: no observation this frame.
+      return filter_.Update(std::vector<double>(bins, NAN));
+    }
+    return filter_.Update(observer_.LogLikelihood(net_.Step(input)));
+  }
+  const std::vector<double>& posterior() const override { return filter_.posterior(); }
+
+ private:
+  static std::vector<std::vector<double>> Confusion(const learning::VolumeNet& net) {
+    if (!net.confusion().empty()) return net.confusion();
+    const auto k = static_cast<std::size_t>(net.config().classes);
+    return std::vector<std::vector<double>>(k, std::vector<double>(k, 0.0));
+  }
+  static estimation::TransitionModel LoadTransition(const PourSetup& s) {
+    estimation::TransitionModel t =
+        s.options->transition.empty()
+            ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
+            : estimation::TransitionModel::Load(s.options->transition);
+    if (!(t.bins() == s.options->bins))
+      throw InputError("transition '" + s.options->transition.string() +
+                       "': its bins differ from the estimator's");
+    return t;
+  }
+  learning::VolumeNet net_;
+  estimation::ModelFreeObserver observer_;
+  cv::Rect roi_;
   estimation::HistogramFilter filter_;
 };
 
@@ -127,15 +176,18 @@ const char* ToString(EstimatorKind kind) {
       return "model-based-thermal";
     case EstimatorKind::kModelBasedDetector:
       return "model-based-detector";
+    case EstimatorKind::kModelFree:
+      return "model-free";
   }
   return "?";
 }
 
 EstimatorKind EstimatorKindFromString(const std::string& name) {
-  for (EstimatorKind k : {EstimatorKind::kModelBasedThermal, EstimatorKind::kModelBasedDetector})
+  for (EstimatorKind k : {EstimatorKind::kModelBasedThermal, EstimatorKind::kModelBasedDetector,
+                          EstimatorKind::kModelFree})
     if (name == ToString(k)) return k;
   throw InputError("estimator '" + name +
-                   "': expected model-based-thermal or model-based-detector");
+                   "': expected model-based-thermal, model-based-detector or model-free");
 }
 
 namespace {
@@ -163,8 +215,20 @@ void EngineOptions::Validate() const {
     (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
   }
   roi.Validate();
-  if (observer != "model-based")
-    throw InputError("observer '" + observer + "': expected 'model-based'");
+  if (observer != "model-based" && observer != "model-free")
+    throw InputError("observer '" + observer + "': expected 'model-based' or 'model-free'");
+  if (observer == "model-free") {
+    if (!IsNetwork(detector))
+      throw InputError("observer 'model-free': reads a colour network's detections; detector '" +
+                       std::string(ToString(detector)) + "' is not one (lstm, cnn or mf)");
+    if (volume_model.empty())
+      throw InputError("observer 'model-free': needs a volume network (volume_model)");
+    // Refused here, before a pour starts: a missing or unreadable model, weights that do not fit.
+    const learning::VolumeNet net = learning::VolumeNet::Load(volume_model);
+    if (net.config().max_ml < bins.max_ml - 1e-9)
+      throw InputError("volume_model '" + volume_model.string() + "': covers 0-" +
+                       Num(net.config().max_ml) + " ml, less than the bins' " + Num(bins.max_ml));
+  }
   if (controller != "paper" && controller != "predictive")
     throw InputError("controller '" + controller + "': expected 'paper' or 'predictive'");
   control.Validate();
@@ -200,6 +264,7 @@ std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
       perception::DetectionRoi(setup.located->regions, o.roi));
 }
 std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
+  if (setup.options->observer == "model-free") return std::make_unique<ModelFreeEstimator>(setup);
   return std::make_unique<ModelBasedEstimator>(setup);
 }
 
@@ -423,7 +488,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     const cv::Mat labels = p.detector->Detect(*frame);
     times->detect_ms = MsSince(t);
     t = std::chrono::steady_clock::now();
-    p.estimate = p.estimator->Update(labels);
+    p.estimate = p.estimator->Update(labels, *frame);
     times->observe_ms = MsSince(t);  // the observation and the filter together
     p.skipped_in_row = p.estimate.skipped ? p.skipped_in_row + 1 : 0;
     if (p.estimate.valid && std::isfinite(p.estimate.mean_ml)) p.last_valid_ml = p.estimate.mean_ml;
@@ -538,8 +603,9 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
                 .dump(2) +
             "\n");
   }
-  const std::string method =
-      ToString(thermal ? EstimatorKind::kModelBasedThermal : EstimatorKind::kModelBasedDetector);
+  const std::string method = ToString(options.observer == "model-free" ? EstimatorKind::kModelFree
+                                      : thermal ? EstimatorKind::kModelBasedThermal
+                                                : EstimatorKind::kModelBasedDetector);
   p.estimate_csv =
       std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
   if (!p.control_csv || !p.estimate_csv)

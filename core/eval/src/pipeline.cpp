@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +13,10 @@
 
 #include "decant/base/error.h"
 #include "decant/dataset/label_layer.h"
+#include "decant/estimation/model_free.h"
+#include "decant/eval/detection.h"
+#include "decant/learning/network_detector.h"
+#include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
 #include "png.h"
 
@@ -292,16 +299,61 @@ GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) 
   return gt;
 }
 
+std::string EstimateName(const EstimatorOptions& o) {
+  if (o.method == "model-free" && !o.volume_model.empty())
+    return fs::absolute(o.volume_model).lexically_normal().filename().string();
+  return o.method;
+}
+
 EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
-  if (o.method != "model-based-thermal") {
+  const bool thermal = o.method == "model-based-thermal";
+  const bool model_free = o.method == "model-free";
+  if (!thermal && !model_free && o.method != "model-based-detector")
     throw InputError("estimator '" + o.method +
-                     "': expected 'model-based-thermal' (the only one so far)");
-  }
+                     "': expected model-based-thermal, model-based-detector or model-free");
   if (!c.located().ok()) throw InputError("estimate: " + c.located().message);
-  if (!c.has_labels()) c.WriteThermalLabels();
+  if (thermal && !c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
-  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb,
-                                                o.bins, o.table);
+  // Each frame's log-likelihood over the bins, as the estimator would have had it live.
+  std::function<std::vector<double>(int)> observe;
+  std::optional<estimation::ModelBasedObserver> model_based;
+  if (!model_free)
+    model_based.emplace(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
+  if (thermal) {
+    observe = [&](int i) { return model_based->LogLikelihood(c.Labels(i)); };
+  } else {
+    if (o.detector_model.empty())
+      throw InputError("estimator '" + o.method + "': needs a colour detector (detector_model)");
+    auto detector =
+        std::make_shared<learning::DetectorNet>(learning::DetectorNet::Load(o.detector_model));
+    const cv::Rect roi = SequenceRoi(c, o.roi);
+    if (!model_free) {
+      observe = [&, detector, roi](int i) {
+        const sensors::Frame f = reader.ReadFrame(i, dataset::kRgb);
+        return model_based->LogLikelihood(learning::DetectInRoi(*detector, f.rgb, roi));
+      };
+    } else {
+      if (o.volume_model.empty())
+        throw InputError("estimator 'model-free': needs a volume network (volume_model)");
+      auto net = std::make_shared<learning::VolumeNet>(learning::VolumeNet::Load(o.volume_model));
+      const learning::VolumeNetConfig& vc = net->config();
+      auto observer = std::make_shared<estimation::ModelFreeObserver>(
+          net->confusion().empty()
+              ? std::vector<std::vector<double>>(vc.classes, std::vector<double>(vc.classes, 0.0))
+              : net->confusion(),
+          vc.max_ml, o.bins);
+      const unsigned streams =
+          dataset::kRgb |
+          (vc.inputs == learning::VolumeInputs::kDetectionDepth ? dataset::kDepth : 0u);
+      observe = [&, detector, net, observer, roi, streams](int i) {
+        const sensors::Frame f = reader.ReadFrame(i, streams);
+        const cv::Mat detection = learning::DetectInRoi(*detector, f.rgb, roi);
+        const learning::VolumeNetConfig& vc = net->config();
+        return observer->LogLikelihood(net->Step(learning::MakeVolumeInput(
+            vc.inputs, vc.input_size_px, roi, detection, f.rgb, f.depth_mm)));
+      };
+    }
+  }
   estimation::TransitionModel transition =
       o.transition ? estimation::TransitionModel::Load(*o.transition)
                    : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
@@ -311,7 +363,7 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   EstimateSeries s;
   std::string csv = "index,time_s,estimate_ml,spread_ml,skipped\n";
   for (int i = 0; i < reader.frame_count(); ++i) {
-    const estimation::Estimate e = filter.Update(observer.LogLikelihood(c.Labels(i)));
+    const estimation::Estimate e = filter.Update(observe(i));
     s.time_s.push_back(reader.record(i).time_s);
     s.median_ml.push_back(e.median_ml);
     s.spread_ml.push_back(e.spread_ml);
@@ -320,7 +372,7 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
            Number(e.spread_ml) + "," + (e.skipped ? "1" : "0") + "\n";
   }
   fs::create_directories(reader.dir() / "estimates");
-  WriteText(reader.dir() / "estimates" / (o.method + ".csv"), csv);
+  WriteText(reader.dir() / "estimates" / (EstimateName(o) + ".csv"), csv);
   // Against the ground-truth column, when there is one.
   std::ifstream gt_in(reader.dir() / "groundtruth.csv");
   if (gt_in) {

@@ -12,8 +12,9 @@
 namespace decant::learning {
 
 // Conv 5x5 x4 (pooling after the first three) and a 17x17: 32 channels at 1/8 of the input.
+// The detectors see BGR (3 channels); the volume networks 1, 2 or 4 (see volume_net.h).
 struct TowerImpl : torch::nn::Module {
-  TowerImpl();
+  explicit TowerImpl(int in_channels = 3);
   torch::Tensor forward(torch::Tensor x);
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr}, c5{nullptr};
 };
@@ -51,8 +52,9 @@ struct DetectorNet::Impl {
   nlohmann::json info = nlohmann::json::object();
 };
 
-// 8-bit BGR images (already at the input size) as a normalised float tensor [N, 3, S, S].
-torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size);
+// 8-bit images of `channels` channels (already at the input size) as a normalised float tensor
+// [N, channels, S, S]: (v / 255 - 0.5) / 0.25.
+torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size, int channels = 3);
 
 inline constexpr int kTowerChannels = 32;
 inline constexpr int kLstmChannels = 20;

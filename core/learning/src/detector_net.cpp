@@ -78,8 +78,8 @@ void SetThreads(int threads) {
   torch::set_num_threads(threads);
 }
 
-TowerImpl::TowerImpl() {
-  c1 = register_module("c1", Conv(3, kTowerChannels, 5));
+TowerImpl::TowerImpl(int in_channels) {
+  c1 = register_module("c1", Conv(in_channels, kTowerChannels, 5));
   c2 = register_module("c2", Conv(kTowerChannels, kTowerChannels, 5));
   c3 = register_module("c3", Conv(kTowerChannels, kTowerChannels, 5));
   c4 = register_module("c4", Conv(kTowerChannels, kTowerChannels, 5));
@@ -176,20 +176,20 @@ torch::Tensor DetectorModuleImpl::ForwardStep(const torch::Tensor& frame, State&
       fuse(torch::cat(std::vector<torch::Tensor>(state.window.begin(), state.window.end()), 1))));
 }
 
-torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size) {
-  torch::Tensor out = torch::empty({static_cast<int64_t>(images.size()), 3, size, size});
+torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size, int channels) {
+  torch::Tensor out = torch::empty({static_cast<int64_t>(images.size()), channels, size, size});
   float* dst = out.data_ptr<float>();
   const std::size_t plane = static_cast<std::size_t>(size) * size;
   for (std::size_t n = 0; n < images.size(); ++n) {
     const cv::Mat& m = *images[n];
-    DECANT_DEMAND(m.type() == CV_8UC3 && m.rows == size && m.cols == size);
-    float* base = dst + n * 3 * plane;
+    DECANT_DEMAND(m.type() == CV_8UC(channels) && m.rows == size && m.cols == size);
+    float* base = dst + n * channels * plane;
     for (int y = 0; y < size; ++y) {
-      const cv::Vec3b* row = m.ptr<cv::Vec3b>(y);
+      const unsigned char* row = m.ptr<unsigned char>(y);
       for (int x = 0; x < size; ++x)
-        for (int k = 0; k < 3; ++k)
+        for (int k = 0; k < channels; ++k)
           base[k * plane + static_cast<std::size_t>(y) * size + x] =
-              (row[x][k] / 255.0f - 0.5f) / 0.25f;
+              (row[x * channels + k] / 255.0f - 0.5f) / 0.25f;
     }
   }
   return out;

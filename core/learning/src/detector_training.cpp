@@ -6,15 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include <opencv2/core.hpp>
 
+#include "checkpoint.h"
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
-#include "decant/dataset/sequence.h"
 #include "detector_module.h"
 
 namespace decant::learning {
@@ -170,16 +168,6 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
   return {input, target};
 }
 
-nlohmann::json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("'" + path.string() + "': cannot read");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("'" + path.string() + "': " + e.what());
-  }
-}
-
 }  // namespace
 
 void DetectorTrainOptions::Validate() const {
@@ -243,54 +231,18 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   std::mt19937_64 rng(options.seed);
   DetectorTrainResult result;
 
-  const nlohmann::json options_json = options.ToJson();
-  const std::string data_hash = DetectorDataHash(data);
-  const fs::path ck_json = model_dir / "checkpoint.json";
-  const fs::path ck_weights = model_dir / "checkpoint.pt";
-  const fs::path ck_optimizer = model_dir / "checkpoint_optimizer.pt";
+  const Checkpoint checkpoint_files(model_dir, options.ToJson(), DetectorDataHash(data));
   if (resume) {
-    if (!fs::is_regular_file(ck_json))
-      throw InputError("--resume: '" + ck_json.string() + "' does not exist (nothing to resume)");
-    const nlohmann::json ck = ReadJson(ck_json);
-    nlohmann::json saved = ck.value("options", nlohmann::json::object());
-    nlohmann::json now = options_json;
-    saved.erase("iterations");
-    now.erase("iterations");
-    if (saved != now)
-      throw InputError("--resume: '" + ck_json.string() + "' was made with other options: " +
-                       ck.value("options", nlohmann::json::object()).dump());
-    if (ck.value("data_hash", std::string()) != data_hash)
-      throw InputError("--resume: '" + ck_json.string() +
-                       "' was made on other data (its data hash differs)");
-    try {
-      torch::load(module, ck_weights.string());
-      torch::load(optimizer, ck_optimizer.string());
-    } catch (const c10::Error& e) {
-      throw InputError("--resume: checkpoint in '" + model_dir.string() + "' cannot be read: " +
-                       std::string(e.what_without_backtrace()).substr(0, 300));
-    }
-    std::istringstream(ck.at("rng").get<std::string>()) >> rng;
-    result.iterations = ck.at("iteration").get<int>();
-    result.seconds = ck.at("seconds").get<double>();
-    result.loss = ck.at("loss").get<std::vector<double>>();
+    TrainingProgressState restored = checkpoint_files.Restore(*module, optimizer, rng);
+    result.iterations = restored.iteration;
+    result.seconds = restored.seconds;
+    result.loss = std::move(restored.loss);
     result.resumed = true;
     result.resumed_from = result.iterations;
   }
-
-  fs::create_directories(model_dir);
   auto checkpoint = [&] {
-    std::ostringstream rng_state;
-    rng_state << rng;
-    // Each file whole, then renamed: a run killed mid-save keeps its previous checkpoint.
-    std::ostringstream weights, adam;
-    torch::save(module, weights);
-    torch::save(optimizer, adam);
-    dataset::WriteFileAtomically(ck_weights, weights.str());
-    dataset::WriteFileAtomically(ck_optimizer, adam.str());
-    const nlohmann::json ck = {{"iteration", result.iterations}, {"seconds", result.seconds},
-                               {"rng", rng_state.str()},         {"options", options_json},
-                               {"data_hash", data_hash},         {"loss", result.loss}};
-    dataset::WriteFileAtomically(ck_json, ck.dump() + "\n");
+    checkpoint_files.Save(*module, optimizer, rng,
+                          {result.iterations, result.seconds, result.loss});
   };
 
   const bool recurrent = options.net.arch != DetectorArch::kCnn;

@@ -89,12 +89,13 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   // The stop is the first row that is no longer pouring, and the estimate there had reached the
   // target (the paper's rule); the cup then took under two seconds to come upright.
   std::size_t stop = 1;
-  while (control[stop][3] == "pre-tilt" || control[stop][3] == "pouring") ++stop;
+  while (control[stop][3] == "pre-tilt" || control[stop][3] == "pouring")
+    ++stop;
   EXPECT_NEAR(b->stop_time_s, std::stod(control[stop][1]), 1e-9);
   EXPECT_NEAR(b->estimate_at_stop_ml, std::stod(control[stop][5]), 1e-9);
   EXPECT_GE(b->stop_rule_ml, 0.0);
-  EXPECT_NEAR(b->truth_at_stop_ml,
-              reader.record(std::stoi(control[stop][0])).truth->target_ml, 1e-9);
+  EXPECT_NEAR(b->truth_at_stop_ml, reader.record(std::stoi(control[stop][0])).truth->target_ml,
+              1e-9);
   EXPECT_GT(b->upright_time_s, b->stop_time_s);
   EXPECT_LT(b->upright_time_s - b->stop_time_s, 2.0);
   // Water was falling and running off the lip when it decided; none flows back up.
@@ -133,8 +134,8 @@ TEST(Engine, FramesThatStopMidPourStopItAndTurnTheCupUpright) {
 class NanAfter final : public VolumeEstimator {
  public:
   NanAfter(const PourSetup& s, int from) : inner_(MakeEstimator(s)), from_(from) {}
-  estimation::Estimate Update(const cv::Mat& labels) override {
-    estimation::Estimate e = inner_->Update(labels);
+  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
+    estimation::Estimate e = inner_->Update(labels, frame);
     if (++frames_ > from_) {
       e.median_ml = e.mean_ml = e.spread_ml = std::nan("");
       e.valid = false;

@@ -51,17 +51,22 @@ inline bool IsNetwork(DetectorKind kind) {
 }
 
 // The volume estimator, by the paper's names: the model-based HMM on thermal labels, or on a
-// colour network's soft detections.
-enum class EstimatorKind { kModelBasedThermal, kModelBasedDetector };
-const char* ToString(EstimatorKind kind);  // "model-based-thermal", "model-based-detector"
+// colour network's soft detections; or the model-free volume network on those detections
+// (EngineOptions::volume_model), which needs neither a thermal camera nor the container's model.
+enum class EstimatorKind { kModelBasedThermal, kModelBasedDetector, kModelFree };
+// "model-based-thermal", "model-based-detector", "model-free"
+const char* ToString(EstimatorKind kind);
 EstimatorKind EstimatorKindFromString(const std::string& name);
 
 struct EngineOptions {
   DetectorKind detector = DetectorKind::kThermal;
   std::filesystem::path detector_model;  // a network detector's model directory
   perception::RoiOptions roi;            // where a network detector looks
-  std::string observer = "model-based";  // "model-based" (model-free comes later)
-  std::string controller = "paper";      // "paper" or "predictive"
+  // "model-based" (the container's model, the paper's table) or "model-free" (volume_model, on
+  // a network detector's detections).
+  std::string observer = "model-based";
+  std::filesystem::path volume_model;  // model-free: a volume network's model directory
+  std::string controller = "paper";    // "paper" or "predictive"
   control::ControllerOptions control;
   control::SafetyOptions safety;
   estimation::VolumeBins bins;  // the paper's 0-400 ml in 20 bins
@@ -164,7 +169,8 @@ using Detector = perception::LiquidDetector;
 class VolumeEstimator {
  public:
   virtual ~VolumeEstimator() = default;
-  virtual estimation::Estimate Update(const cv::Mat& labels) = 0;
+  // `labels` are the detector's output for `frame` (empty when it had none).
+  virtual estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) = 0;
   virtual const std::vector<double>& posterior() const = 0;
 };
 // What a pour's stages are built from, once the container has been located.

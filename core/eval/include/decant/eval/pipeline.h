@@ -17,6 +17,7 @@
 #include "decant/estimation/model_based.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
+#include "decant/perception/liquid_detector.h"
 #include "decant/perception/thermal_labels.h"
 
 namespace decant::eval {
@@ -93,9 +94,17 @@ GroundTruth ComputeGroundTruth(SequenceContext& context, const GroundTruthOption
 // applied to each and rewritten into its groundtruth.csv and groundtruth.json.
 void CorrectPerContainer(const std::vector<std::pair<const SequenceContext*, GroundTruth*>>& items);
 
+// The online estimators, by the paper's names:
+//   model-based-thermal   the model-based HMM on the sequence's thermal (or corrected) labels
+//   model-based-detector  the model-based HMM on a colour detector's soft detections
+//   model-free            a volume network on the detector's detections (and colour or depth),
+//                         through estimation::ModelFreeObserver; needs no container model
 struct EstimatorOptions {
   std::string method = "model-based-thermal";
-  estimation::VolumeBins bins;  // the paper's 0-400 ml in 20
+  std::filesystem::path detector_model;  // the colour detector (the last two), a model directory
+  std::filesystem::path volume_model;    // the volume network (model-free), a model directory
+  perception::RoiOptions roi;            // where the networks look
+  estimation::VolumeBins bins;           // the paper's 0-400 ml in 20
   estimation::ObservationTable table;
   std::optional<std::filesystem::path> transition;  // learned; default when absent
 };
@@ -107,8 +116,12 @@ struct EstimateSeries {
   std::optional<double> rmse_ml, mae_ml, final_error_ml, rmse_vs_truth_ml, final_error_vs_truth_ml;
 };
 
+// What an estimator's results are called: the method, or for model-free the volume network's
+// directory name ("mf-det").
+std::string EstimateName(const EstimatorOptions& options);
+
 // Runs the online filter over the recording as it would have run live; writes
-// estimates/<method>.csv (index, time_s, estimate_ml, spread_ml, skipped).
+// estimates/<EstimateName>.csv (index, time_s, estimate_ml, spread_ml, skipped).
 EstimateSeries RunEstimator(SequenceContext& context, const EstimatorOptions& options = {});
 
 // How the sequence's labels (corrected where a person corrected) fall on the model's expected

@@ -1,0 +1,73 @@
+#include "checkpoint.h"
+
+#include <sstream>
+
+#include "decant/base/error.h"
+#include "decant/base/json_file.h"
+
+namespace decant::learning {
+namespace fs = std::filesystem;
+
+Checkpoint::Checkpoint(fs::path model_dir, nlohmann::json options, std::string data_hash)
+    : dir_(std::move(model_dir)), options_(std::move(options)), data_hash_(std::move(data_hash)) {}
+
+void Checkpoint::Save(torch::nn::Module& module, torch::optim::Optimizer& optimizer,
+                      const std::mt19937_64& rng, const TrainingProgressState& state) const {
+  fs::create_directories(dir_);
+  std::ostringstream rng_state, weights, adam;
+  rng_state << rng;
+  torch::serialize::OutputArchive module_archive, optimizer_archive;
+  module.save(module_archive);
+  optimizer.save(optimizer_archive);
+  module_archive.save_to(weights);
+  optimizer_archive.save_to(adam);
+  WriteFileAtomically(dir_ / "checkpoint.pt", weights.str());
+  WriteFileAtomically(dir_ / "checkpoint_optimizer.pt", adam.str());
+  WriteFileAtomically(dir_ / "checkpoint.json", nlohmann::json{{"iteration", state.iteration},
+                                                               {"seconds", state.seconds},
+                                                               {"rng", rng_state.str()},
+                                                               {"options", options_},
+                                                               {"data_hash", data_hash_},
+                                                               {"loss", state.loss}}
+                                                        .dump() +
+                                                    "\n");
+}
+
+TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
+                                          torch::optim::Optimizer& optimizer,
+                                          std::mt19937_64& rng) const {
+  const fs::path json = dir_ / "checkpoint.json";
+  if (!fs::is_regular_file(json))
+    throw InputError("--resume: '" + json.string() + "' does not exist (nothing to resume)");
+  const nlohmann::json ck = ReadJsonFile(json, "checkpoint");
+  nlohmann::json saved = ck.value("options", nlohmann::json::object());
+  nlohmann::json now = options_;
+  saved.erase("iterations");
+  now.erase("iterations");
+  if (saved != now)
+    throw InputError("--resume: '" + json.string() + "' was made with other options: " +
+                     ck.value("options", nlohmann::json::object()).dump());
+  if (ck.value("data_hash", std::string()) != data_hash_)
+    throw InputError("--resume: '" + json.string() +
+                     "' was made on other data (its data hash differs)");
+  TrainingProgressState state;
+  try {
+    torch::serialize::InputArchive module_archive, optimizer_archive;
+    module_archive.load_from((dir_ / "checkpoint.pt").string());
+    optimizer_archive.load_from((dir_ / "checkpoint_optimizer.pt").string());
+    module.load(module_archive);
+    optimizer.load(optimizer_archive);
+    std::istringstream(ck.at("rng").get<std::string>()) >> rng;
+    state.iteration = ck.at("iteration").get<int>();
+    state.seconds = ck.at("seconds").get<double>();
+    state.loss = ck.at("loss").get<std::vector<double>>();
+  } catch (const c10::Error& e) {
+    throw InputError("--resume: checkpoint in '" + dir_.string() +
+                     "' cannot be read: " + std::string(e.what_without_backtrace()).substr(0, 300));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--resume: '" + json.string() + "': " + e.what());
+  }
+  return state;
+}
+
+}  // namespace decant::learning

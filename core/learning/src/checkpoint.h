@@ -1,0 +1,40 @@
+// Inside the learning module only: a training run's checkpoint in its model directory
+// (checkpoint.pt, checkpoint_optimizer.pt, checkpoint.json), shared by the trainers. Each file is
+// written whole and renamed, so a run killed mid-save keeps its previous checkpoint; a resume is
+// refused, with the reason, when the options (other than the iteration count) or the data differ.
+#pragma once
+
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+#include <nlohmann/json.hpp>
+
+namespace decant::learning {
+
+struct TrainingProgressState {
+  int iteration = 0;
+  double seconds = 0.0;
+  std::vector<double> loss;
+};
+
+class Checkpoint {
+ public:
+  Checkpoint(std::filesystem::path model_dir, nlohmann::json options, std::string data_hash);
+
+  void Save(torch::nn::Module& module, torch::optim::Optimizer& optimizer,
+            const std::mt19937_64& rng, const TrainingProgressState& state) const;
+  // Restores the module, optimizer and generator; throws InputError (naming the file) when
+  // there is no checkpoint, it cannot be read, or it was made with other options or data.
+  TrainingProgressState Restore(torch::nn::Module& module, torch::optim::Optimizer& optimizer,
+                                std::mt19937_64& rng) const;
+
+ private:
+  std::filesystem::path dir_;
+  nlohmann::json options_;
+  std::string data_hash_;
+};
+
+}  // namespace decant::learning

@@ -1,0 +1,358 @@
+#include "decant/learning/volume_training.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include <opencv2/core.hpp>
+
+#include "checkpoint.h"
+#include "decant/base/error.h"
+#include "decant/base/hash.h"
+#include "volume_module.h"
+
+namespace decant::learning {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void RangeCheck(const char* name, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi))
+    throw InputError(std::string("VolumeTrainOptions.") + name + " = " + std::to_string(v) +
+                     ": expected [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// Not std::uniform_int_distribution: its draws differ between standard libraries.
+std::size_t Uniform(std::mt19937_64& rng, std::size_t n) {
+  return static_cast<std::size_t>(rng() % n);
+}
+double UniformIn(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * static_cast<double>(rng() >> 40) / static_cast<double>((1 << 24) - 1);
+}
+
+// One training sample: the frames it sees (oldest first) and the frames whose volume it is
+// scored on (the last for a window, every frame for a clip or a single frame).
+struct Sample {
+  int sequence = 0;
+  std::vector<int> frames;
+  bool mirror = false;
+  double gain = 1.0, offset = 0.0;  // the colour channels' jitter
+};
+
+class Sampler {
+ public:
+  Sampler(const std::vector<VolumeSequence>& data, const VolumeNetConfig& net, int unroll)
+      : data_(data), net_(net), unroll_(unroll) {
+    for (int s = 0; s < static_cast<int>(data.size()); ++s) {
+      const FrameRange r = ChangingFrames(data[s].volume_ml);
+      for (int i = r.first; i <= r.last; ++i)
+        changing_.push_back({s, i});
+      for (int i = 0; i < static_cast<int>(data[s].input.size()); ++i)
+        all_.push_back({s, i});
+    }
+  }
+
+  Sample Draw(std::mt19937_64& rng, bool pretraining) const {
+    const auto& pool = pretraining && !changing_.empty() ? changing_ : all_;
+    const auto [s, i] = pool[Uniform(rng, pool.size())];
+    const int n = static_cast<int>(data_[s].input.size());
+    Sample r;
+    r.sequence = s;
+    switch (net_.arch) {
+      case VolumeArch::kCnn:
+        r.frames = {i};
+        break;
+      case VolumeArch::kMultiFrame:
+        for (int w = net_.window - 1; w >= 0; --w)
+          r.frames.push_back(std::max(0, i - w * net_.window_stride));
+        break;
+      case VolumeArch::kLstm: {
+        // A clip that holds the drawn frame, starting where it may.
+        const int start =
+            std::clamp(i - static_cast<int>(Uniform(rng, unroll_)), 0, std::max(0, n - unroll_));
+        for (int t = 0; t < unroll_; ++t)
+          r.frames.push_back(std::min(n - 1, start + t));
+        break;
+      }
+    }
+    return r;
+  }
+
+ private:
+  const std::vector<VolumeSequence>& data_;
+  VolumeNetConfig net_;
+  int unroll_;
+  std::vector<std::pair<int, int>> changing_, all_;
+};
+
+void Augment(std::mt19937_64& rng, Sample& s, bool colour) {
+  s.mirror = (rng() & 1) != 0;
+  if (colour) {
+    s.gain = UniformIn(rng, 0.75, 1.25);
+    s.offset = UniformIn(rng, -24.0, 24.0);
+  }
+}
+
+// Inputs [B, T, C, S, S] and the class targets [B, T'] (T' = 1 for a window).
+std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<VolumeSequence>& data,
+                                                  const std::vector<Sample>& samples,
+                                                  const VolumeNetConfig& net) {
+  const int channels = Channels(net.inputs), size = net.input_size_px;
+  const auto b = static_cast<int64_t>(samples.size());
+  const auto t = static_cast<int64_t>(samples[0].frames.size());
+  const int64_t scored = net.arch == VolumeArch::kMultiFrame ? 1 : t;
+  torch::Tensor target = torch::empty({b, scored}, torch::kLong);
+  auto acc = target.accessor<int64_t, 2>();
+  std::vector<cv::Mat> owned;
+  owned.reserve(samples.size() * t);
+  std::vector<const cv::Mat*> images;
+  for (int64_t k = 0; k < b; ++k) {
+    const Sample& s = samples[k];
+    const VolumeSequence& seq = data[s.sequence];
+    for (int64_t j = 0; j < t; ++j) {
+      const cv::Mat& m = seq.input[s.frames[j]];
+      if (!s.mirror && s.gain == 1.0 && s.offset == 0.0) {
+        images.push_back(&m);
+        continue;
+      }
+      cv::Mat a;
+      if (s.mirror)
+        cv::flip(m, a, 1);
+      else
+        a = m.clone();
+      if (s.gain != 1.0 || s.offset != 0.0) {
+        // Channels 1-3 are the colour image (VolumeInputs::kDetectionRgb); saturating.
+        std::vector<cv::Mat> planes;
+        cv::split(a, planes);
+        for (int c = 1; c < 4; ++c)
+          planes[c].convertTo(planes[c], CV_8UC1, s.gain, s.offset);
+        cv::merge(planes, a);
+      }
+      owned.push_back(a);
+      images.push_back(&owned.back());
+    }
+    for (int64_t j = 0; j < scored; ++j) {
+      const int frame = s.frames[net.arch == VolumeArch::kMultiFrame ? t - 1 : j];
+      acc[k][j] = net.ClassOf(seq.volume_ml[frame]);
+    }
+  }
+  torch::Tensor input = ToInput(images, size, channels).reshape({b, t, channels, size, size});
+  return {input, target};
+}
+
+}  // namespace
+
+FrameRange ChangingFrames(const std::vector<double>& volume_ml, double margin_ml, int pad) {
+  FrameRange r;
+  if (volume_ml.empty()) return r;
+  const int n = static_cast<int>(volume_ml.size());
+  const double v0 = volume_ml.front(), v1 = volume_ml.back();
+  int first = -1, last = -1;
+  for (int i = 0; i < n; ++i)
+    if (volume_ml[i] > v0 + margin_ml) {
+      first = i;
+      break;
+    }
+  for (int i = n - 1; i >= 0; --i)
+    if (volume_ml[i] < v1 - margin_ml) {
+      last = i;
+      break;
+    }
+  if (first < 0 || last < 0 || first > last) return r;
+  r.first = std::max(0, first - pad);
+  r.last = std::min(n - 1, last + pad);
+  return r;
+}
+
+std::string VolumeDataHash(const std::vector<VolumeSequence>& data) {
+  Fnv1a h;
+  for (const VolumeSequence& s : data) {
+    h.Mix(s.id.data(), s.id.size());
+    h.Mix(s.volume_ml.data(), s.volume_ml.size() * sizeof(double));
+    for (const cv::Mat& m : s.input)
+      for (int y = 0; y < m.rows; y += 7)  // every 7th row: cheap, and still catches other data
+        h.Mix(m.ptr(y), m.cols * m.elemSize());
+  }
+  return h.Hex();
+}
+
+int VolumeTrainOptions::EffectiveBatch() const {
+  if (batch > 0) return batch;
+  return net.arch == VolumeArch::kCnn ? 32 : 5;
+}
+
+void VolumeTrainOptions::Validate() const {
+  net.Validate();
+  RangeCheck("iterations", iterations, 1, 1e8);
+  RangeCheck("pretrain_fraction", pretrain_fraction, 0, 1);
+  RangeCheck("batch", batch, 0, 64);
+  RangeCheck("unroll", unroll, 1, 64);
+  RangeCheck("learning_rate", learning_rate, 1e-9, 0.999);
+  RangeCheck("checkpoint_every_s", checkpoint_every_s, 1e-9, 86400);
+  RangeCheck("threads", threads, 0, 256);
+}
+
+nlohmann::json VolumeTrainOptions::ToJson() const {
+  nlohmann::json j = {{"net", net.ToJson()},
+                      {"iterations", iterations},
+                      {"pretrain_fraction", pretrain_fraction},
+                      {"batch", EffectiveBatch()},
+                      {"learning_rate", learning_rate},
+                      {"augment", augment},
+                      {"seed", seed},
+                      {"optimizer", "adam"}};
+  if (net.arch == VolumeArch::kLstm) j["unroll"] = unroll;
+  return j;
+}
+
+DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                                const VolumeTrainOptions& options, const fs::path& model_dir,
+                                bool resume,
+                                const std::function<void(const DetectorTrainProgress&)>& progress,
+                                const std::atomic<bool>* cancel) {
+  options.Validate();
+  if (net.config().ToJson() != options.net.ToJson())
+    throw InputError("training options: the network's configuration differs from options.net");
+  if (data.empty()) throw InputError("training data: no sequences");
+  const int channels = Channels(options.net.inputs), size = options.net.input_size_px;
+  for (const VolumeSequence& s : data) {
+    if (s.input.size() != s.volume_ml.size() || s.input.empty())
+      throw InputError("training data '" + s.id +
+                       "': frames and volumes differ in number or are none");
+    for (std::size_t i = 0; i < s.input.size(); ++i) {
+      if (s.input[i].type() != CV_8UC(channels) || s.input[i].rows != size ||
+          s.input[i].cols != size)
+        throw InputError("training data '" + s.id + "' frame " + std::to_string(i) + ": expected " +
+                         std::to_string(channels) + " 8-bit channels of " + std::to_string(size) +
+                         " px square");
+      if (!std::isfinite(s.volume_ml[i]))
+        throw InputError("training data '" + s.id + "' frame " + std::to_string(i) +
+                         ": the reference volume is not a number");
+    }
+  }
+
+  SetThreads(options.threads);
+  VolumeNet::Impl& impl = net.impl();
+  impl.state = {};
+  VolumeModule& module = impl.module;
+  torch::optim::Adam optimizer(module->parameters(),
+                               torch::optim::AdamOptions(options.learning_rate));
+  std::mt19937_64 rng(options.seed);
+  DetectorTrainResult result;
+  const Checkpoint checkpoint_files(model_dir, options.ToJson(), VolumeDataHash(data));
+  if (resume) {
+    TrainingProgressState restored = checkpoint_files.Restore(*module, optimizer, rng);
+    result.iterations = restored.iteration;
+    result.seconds = restored.seconds;
+    result.loss = std::move(restored.loss);
+    result.resumed = true;
+    result.resumed_from = result.iterations;
+  }
+  auto checkpoint = [&] {
+    checkpoint_files.Save(*module, optimizer, rng,
+                          {result.iterations, result.seconds, result.loss});
+  };
+
+  const Sampler sampler(data, options.net, options.unroll);
+  const bool colour = options.net.inputs == VolumeInputs::kDetectionRgb;
+  const int pretrain_iterations =
+      static_cast<int>(std::lround(options.pretrain_fraction * options.iterations));
+  const int batch = options.EffectiveBatch();
+  module->train();
+  auto last_checkpoint = Clock::now();
+  const auto run_start = Clock::now();
+  const int first = result.iterations;
+  while (result.iterations < options.iterations) {
+    if (cancel && cancel->load()) {
+      result.cancelled = true;
+      break;
+    }
+    const auto t0 = Clock::now();
+    const bool pretraining = result.iterations < pretrain_iterations;
+    // Dropout draws from torch's generator: seeded per iteration, so a resumed run drops the
+    // same units as an uninterrupted one.
+    torch::manual_seed(options.seed * 1000003ull + static_cast<std::uint64_t>(result.iterations));
+    std::vector<Sample> samples;
+    for (int b = 0; b < batch; ++b) {
+      samples.push_back(sampler.Draw(rng, pretraining));
+      if (options.augment) Augment(rng, samples.back(), colour);
+    }
+    auto [input, target] = MakeBatch(data, samples, options.net);
+    optimizer.zero_grad();
+    const torch::Tensor logits = module->ForwardClip(input);  // [B, T', classes]
+    const torch::Tensor loss = torch::nn::functional::cross_entropy(
+        logits.reshape({-1, options.net.classes}), target.reshape({-1}));
+    loss.backward();
+    optimizer.step();
+    result.loss.push_back(loss.item<double>());
+    ++result.iterations;
+    result.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+
+    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+        options.checkpoint_every_s) {
+      checkpoint();
+      last_checkpoint = Clock::now();
+    }
+    if (progress) {
+      DetectorTrainProgress p;
+      p.iteration = result.iterations;
+      p.iterations = options.iterations;
+      const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
+      for (int k = 0; k < n; ++k)
+        p.loss += result.loss[result.loss.size() - 1 - k] / n;
+      const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
+      p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
+      p.eta_s = (options.iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
+      p.pretraining = pretraining;
+      progress(p);
+    }
+  }
+  checkpoint();
+  module->eval();
+  impl.state = {};
+  result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
+  return result;
+}
+
+VolumeRun RunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                       const std::function<void(int, int)>& progress) {
+  const VolumeNetConfig& c = net.config();
+  VolumeRun run;
+  run.confusion.assign(c.classes, std::vector<double>(c.classes, 0.0));
+  double sq = 0.0;
+  long long frames = 0;
+  const auto t0 = Clock::now();
+  int total = 0, done = 0;
+  for (const VolumeSequence& s : data)
+    total += static_cast<int>(s.input.size());
+  for (const VolumeSequence& s : data) {
+    net.Reset();
+    std::vector<double>& expected = run.expected_ml.emplace_back();
+    for (std::size_t i = 0; i < s.input.size(); ++i) {
+      const std::vector<double> p = net.Step(s.input[i]);
+      double e = 0.0;
+      for (int k = 0; k < c.classes; ++k)
+        e += p[k] * c.ClassCentre(k);
+      expected.push_back(e);
+      if (std::isfinite(e)) {
+        const int j = c.ClassOf(s.volume_ml[i]);
+        for (int k = 0; k < c.classes; ++k)
+          run.confusion[k][j] += p[k];
+        sq += (e - s.volume_ml[i]) * (e - s.volume_ml[i]);
+        ++frames;
+      }
+      if (progress) progress(++done, total);
+    }
+  }
+  net.Reset();
+  run.rmse_ml = frames > 0 ? std::sqrt(sq / frames) : 0.0;
+  run.ms_per_frame =
+      total > 0 ? std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / total
+                : 0.0;
+  return run;
+}
+
+}  // namespace decant::learning
