@@ -62,4 +62,40 @@ for arch in $ARCHS; do
   mkdir -p "resources/models/detector-$arch"
   cp "$out/model.json" "$out/weights.pt" "resources/models/detector-$arch/"
 done
+
+# The model-free volume networks (issue 16), on the LSTM-CNN detector's detections and each
+# sequence's ground truth (made where missing). The single-frame CNN first: the multi-frame and
+# LSTM networks start from its tower. VOLUMES lists the variants; 96 px crops, not the paper's
+# 160 (see the README for what each cost).
+VOLUMES=${VOLUMES:-"cnn-det mf-det cnn-rgb"}
+VOLUME_INPUT=${VOLUME_INPUT:-96}
+VOLUME_SEED=${VOLUME_SEED:-2}
+VOLUME_ITERATIONS_cnn=${VOLUME_ITERATIONS:-800}  # cnn-rgb: 600 (VOLUME_ITERATIONS=600 VOLUMES=cnn-rgb)
+VOLUME_ITERATIONS_mf=${VOLUME_ITERATIONS:-900}
+VOLUME_ITERATIONS_lstm=${VOLUME_ITERATIONS:-600}
+for variant in $VOLUMES; do
+  arch=${variant%%-*}
+  inputs=${variant#*-}
+  out="$WORK/$variant"
+  iterations_var="VOLUME_ITERATIONS_$arch"
+  extra=()
+  case "$arch" in
+    mf) extra=(--window 8 --window-stride 4 --batch 8) ;;
+    lstm) extra=(--unroll 8 --batch 5) ;;
+  esac
+  if [ "$arch" != cnn ] && [ -f "$WORK/cnn-$inputs/model.json" ]; then
+    extra+=(--tower-from "$WORK/cnn-$inputs")
+  fi
+  resume=()
+  if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+  if [ ! -f "$out/model.json" ]; then
+    "$CLI" train volume "$DATA" --arch "$arch" --inputs "$inputs" --detector detector-lstm \
+      --out "$out" --iterations "${!iterations_var}" --input-size "$VOLUME_INPUT" \
+      --learning-rate 1e-3 --label-sigma 1.5 --threads 1 --seed "$VOLUME_SEED" "${extra[@]}" \
+      "${resume[@]}" \
+      --json > "$WORK/$variant.json"
+  fi
+  mkdir -p "resources/models/$variant"
+  cp "$out/model.json" "$out/weights.pt" "resources/models/$variant/"
+done
 "$CLI" models

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -76,6 +77,35 @@ nlohmann::json StatsJson(const eval::DetectionStats& s) {
           {"iou_vs_truth", OptionalJson(s.iou_vs_truth)}};
 }
 
+// Runs a trainer with its progress on a bar and Ctrl-C asking it to stop at the next iteration
+// (it then checkpoints; the run resumes with --resume).
+using TrainProgressFn = std::function<void(const learning::DetectorTrainProgress&)>;
+learning::DetectorTrainResult TrainInterruptibly(
+    const std::string& what, bool quiet,
+    const std::function<learning::DetectorTrainResult(const TrainProgressFn&,
+                                                      const std::atomic<bool>*)>& train) {
+  g_interrupted = false;
+  auto previous = std::signal(SIGINT, OnInterrupt);
+  ProgressBar bar("training " + what, quiet);
+  learning::DetectorTrainResult r;
+  try {
+    r = train(
+        [&](const learning::DetectorTrainProgress& p) {
+          char extra[96];
+          std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss, p.iterations_per_s,
+                        p.pretraining ? "  (pre-training)" : "");
+          bar.Update(p.iteration, p.iterations, extra);
+        },
+        &g_interrupted);
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  bar.Finish();
+  return r;
+}
+
 void AddTrainDetector(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "detector", "Train a colour liquid detector on a dataset's thermal (or corrected) labels");
@@ -137,26 +167,10 @@ void AddTrainDetector(CLI::App* train) {
 
     learning::SetThreads(a->o.threads);
     learning::DetectorNet net(a->o.net, a->o.seed);
-    g_interrupted = false;
-    auto previous = std::signal(SIGINT, OnInterrupt);
-    ProgressBar bar("training " + a->arch, a->quiet);
-    learning::DetectorTrainResult r;
-    try {
-      r = learning::TrainDetector(
-          net, data, a->o, a->out, a->resume,
-          [&](const learning::DetectorTrainProgress& p) {
-            char extra[96];
-            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss, p.iterations_per_s,
-                          p.pretraining ? "  (pre-training)" : "");
-            bar.Update(p.iteration, p.iterations, extra);
-          },
-          &g_interrupted);
-    } catch (...) {
-      std::signal(SIGINT, previous);
-      throw;
-    }
-    std::signal(SIGINT, previous);
-    bar.Finish();
+    const learning::DetectorTrainResult r = TrainInterruptibly(
+        a->arch, a->quiet, [&](const TrainProgressFn& progress, const std::atomic<bool>* cancel) {
+          return learning::TrainDetector(net, data, a->o, a->out, a->resume, progress, cancel);
+        });
 
     // Validation on the held-out sequences, against their labels and (simulated) the truth: the
     // mean over sequences of each sequence's average precision.
@@ -253,7 +267,7 @@ void AddTrainVolume(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "volume", "Train a model-free volume network on a dataset's detections and ground truth");
   struct Args {
-    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm";
+    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm", tower_from;
     learning::VolumeTrainOptions o;
     double val_fraction = 0.25;
     bool resume = false, quiet = false;
@@ -293,6 +307,12 @@ void AddTrainVolume(CLI::App* train) {
   cmd->add_option("--pretrain-fraction", a->o.pretrain_fraction,
                   "Share of iterations on the frames where the volume changes");
   cmd->add_flag("!--no-augment", a->o.augment, "No mirroring (or colour jitter)");
+  cmd->add_option("--label-sigma", a->o.label_sigma_classes,
+                  "Softmax loss against a Gaussian of this many classes around the volume's "
+                  "(0: the paper's one class)");
+  cmd->add_option("--tower-from", a->tower_from,
+                  "Start the convolutions from this trained volume network's (same inputs and "
+                  "size)");
   cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");
   cmd->add_option("--threads", a->o.threads, "libtorch threads (0: all cores)");
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
@@ -326,26 +346,14 @@ void AddTrainVolume(CLI::App* train) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     learning::VolumeNet net(a->o.net, a->o.seed);
-    g_interrupted = false;
-    auto previous = std::signal(SIGINT, OnInterrupt);
-    ProgressBar bar("training " + a->o.net.Name(), a->quiet);
-    learning::DetectorTrainResult r;
-    try {
-      r = learning::TrainVolume(
-          net, data, a->o, a->out, a->resume,
-          [&](const learning::DetectorTrainProgress& p) {
-            char extra[96];
-            std::snprintf(extra, sizeof extra, "loss %.4f  %.2f it/s%s", p.loss, p.iterations_per_s,
-                          p.pretraining ? "  (pre-training)" : "");
-            bar.Update(p.iteration, p.iterations, extra);
-          },
-          &g_interrupted);
-    } catch (...) {
-      std::signal(SIGINT, previous);
-      throw;
-    }
-    std::signal(SIGINT, previous);
-    bar.Finish();
+    if (!a->tower_from.empty() && !a->resume)
+      net.CopyTowerFrom(
+          learning::VolumeNet::Load(learning::ResolveModel(a->tower_from, ModelsDir())));
+    const learning::DetectorTrainResult r = TrainInterruptibly(
+        a->o.net.Name(), a->quiet,
+        [&](const TrainProgressFn& progress, const std::atomic<bool>* cancel) {
+          return learning::TrainVolume(net, data, a->o, a->out, a->resume, progress, cancel);
+        });
 
     // P(v | v~) from the held-out sequences (the training ones would make the network look
     // surer than it is), or from the training ones when nothing was held out.
@@ -381,6 +389,10 @@ void AddTrainVolume(CLI::App* train) {
         {"detector", detector_name},
         {"targets", "groundtruth.csv (the paper's Viterbi ground truth), never the simulator's"},
         {"training", a->o.ToJson()},
+        {"tower_from",
+         a->tower_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->tower_from)},
+        {"tower_from",
+         a->tower_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->tower_from)},
         {"iterations", r.iterations},
         {"seconds", r.seconds},
         {"seconds_per_iteration", r.seconds_per_iteration},

@@ -9,9 +9,9 @@
 namespace decant::estimation {
 
 ModelFreeObserver::ModelFreeObserver(const std::vector<std::vector<double>>& confusion,
-                                     double max_ml, const VolumeBins& bins, double self_weight,
-                                     double floor)
-    : bins_(bins) {
+                                     double max_ml, const VolumeBins& bins, Form form,
+                                     double self_weight, double floor)
+    : bins_(bins), form_(form) {
   bins.Validate();
   if (!(max_ml > 0.0) || !std::isfinite(max_ml))
     throw InputError("model-free observation: max_ml must be positive");
@@ -30,18 +30,38 @@ ModelFreeObserver::ModelFreeObserver(const std::vector<std::vector<double>>& con
             "count");
   }
   const double width = max_ml / classes_;
-  p_.assign(static_cast<std::size_t>(classes_) * bins.count, 0.0);
+  // Counts by network class and volume bin, each class given `self_weight` of its own bin.
+  const int n_bins = bins.count;
+  p_.assign(static_cast<std::size_t>(classes_) * n_bins, 0.0);
+  auto at = [&](int k, int b) -> double& { return p_[static_cast<std::size_t>(k) * n_bins + b]; };
   for (int k = 0; k < classes_; ++k) {
-    double* row = &p_[static_cast<std::size_t>(k) * bins.count];
-    double total = 0.0;
-    for (int j = 0; j < classes_; ++j) {
-      const double w = confusion[k][j] + (j == k ? self_weight : 0.0);
-      row[bins.BinOf((j + 0.5) * width)] += w;
-      total += w;
+    for (int j = 0; j < classes_; ++j)
+      at(k, bins.BinOf((j + 0.5) * width)) += confusion[k][j];
+    at(k, bins.BinOf((k + 0.5) * width)) += self_weight;
+  }
+  if (form == Form::kPaper) {
+    for (int k = 0; k < classes_; ++k) {
+      double total = 0.0;
+      for (int b = 0; b < n_bins; ++b)
+        total += at(k, b);
+      for (int b = 0; b < n_bins; ++b) {
+        const double p = total > 0.0 ? at(k, b) / total : (b == bins.BinOf((k + 0.5) * width));
+        at(k, b) = (1.0 - floor) * p + floor / n_bins;
+      }
     }
-    for (int b = 0; b < bins.count; ++b) {
-      const double p = total > 0.0 ? row[b] / total : (b == bins.BinOf((k + 0.5) * width));
-      row[b] = (1.0 - floor) * p + floor / bins.count;
+    return;
+  }
+  for (int b = 0; b < n_bins; ++b) {
+    double total = 0.0;
+    for (int k = 0; k < classes_; ++k)
+      total += at(k, b);
+    for (int k = 0; k < classes_; ++k) {
+      // A bin no class reaches (bins finer than the classes): the classes whose centre is in it,
+      // or failing that the nearest.
+      const double p =
+          total > 0.0 ? at(k, b) / total
+                      : (std::min(classes_ - 1, static_cast<int>(bins.centre_ml(b) / width)) == k);
+      at(k, b) = (1.0 - floor) * p + floor / classes_;
     }
   }
 }

@@ -1,5 +1,7 @@
 #include "checkpoint.h"
 
+#include <algorithm>
+#include <chrono>
 #include <sstream>
 
 #include "decant/base/error.h"
@@ -68,6 +70,58 @@ TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
     throw InputError("--resume: '" + json.string() + "': " + e.what());
   }
   return state;
+}
+
+void Checkpoint::Resume(torch::nn::Module& module, torch::optim::Optimizer& optimizer,
+                        std::mt19937_64& rng, DetectorTrainResult& result) const {
+  TrainingProgressState restored = Restore(module, optimizer, rng);
+  result.iterations = restored.iteration;
+  result.seconds = restored.seconds;
+  result.loss = std::move(restored.loss);
+  result.resumed = true;
+  result.resumed_from = result.iterations;
+}
+
+void RunTraining(int iterations, int pretrain_iterations, double checkpoint_every_s,
+                 const std::function<double(bool pretraining)>& step,
+                 const std::function<void()>& checkpoint,
+                 const std::function<void(const DetectorTrainProgress&)>& progress,
+                 const std::atomic<bool>* cancel, DetectorTrainResult& result) {
+  using Clock = std::chrono::steady_clock;
+  auto last_checkpoint = Clock::now();
+  const auto run_start = Clock::now();
+  const int first = result.iterations;
+  while (result.iterations < iterations) {
+    if (cancel && cancel->load()) {
+      result.cancelled = true;
+      break;
+    }
+    const auto t0 = Clock::now();
+    const bool pretraining = result.iterations < pretrain_iterations;
+    result.loss.push_back(step(pretraining));
+    ++result.iterations;
+    result.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+        checkpoint_every_s) {
+      checkpoint();
+      last_checkpoint = Clock::now();
+    }
+    if (progress) {
+      DetectorTrainProgress p;
+      p.iteration = result.iterations;
+      p.iterations = iterations;
+      const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
+      for (int k = 0; k < n; ++k)
+        p.loss += result.loss[result.loss.size() - 1 - k] / n;
+      const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
+      p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
+      p.eta_s = (iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
+      p.pretraining = pretraining;
+      progress(p);
+    }
+  }
+  checkpoint();
+  result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
 }
 
 }  // namespace decant::learning

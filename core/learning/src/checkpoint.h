@@ -4,13 +4,17 @@
 // refused, with the reason, when the options (other than the iteration count) or the data differ.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <torch/torch.h>
+
 #include <nlohmann/json.hpp>
+#include "decant/learning/detector_training.h"
 
 namespace decant::learning {
 
@@ -30,11 +34,23 @@ class Checkpoint {
   // there is no checkpoint, it cannot be read, or it was made with other options or data.
   TrainingProgressState Restore(torch::nn::Module& module, torch::optim::Optimizer& optimizer,
                                 std::mt19937_64& rng) const;
+  // Restore, into a result: its iterations, seconds and losses, marked resumed.
+  void Resume(torch::nn::Module& module, torch::optim::Optimizer& optimizer, std::mt19937_64& rng,
+              DetectorTrainResult& result) const;
 
  private:
   std::filesystem::path dir_;
   nlohmann::json options_;
   std::string data_hash_;
 };
+
+// The iterations every trainer shares, from result.iterations up to `iterations`: `step` runs one
+// (pre-training while below `pretrain_iterations`) and returns its loss; `checkpoint` is called
+// every `checkpoint_every_s` and once at the end, cancelled or not; progress after each.
+void RunTraining(int iterations, int pretrain_iterations, double checkpoint_every_s,
+                 const std::function<double(bool pretraining)>& step,
+                 const std::function<void()>& checkpoint,
+                 const std::function<void(const DetectorTrainProgress&)>& progress,
+                 const std::atomic<bool>* cancel, DetectorTrainResult& result);
 
 }  // namespace decant::learning

@@ -232,14 +232,7 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   DetectorTrainResult result;
 
   const Checkpoint checkpoint_files(model_dir, options.ToJson(), DetectorDataHash(data));
-  if (resume) {
-    TrainingProgressState restored = checkpoint_files.Restore(*module, optimizer, rng);
-    result.iterations = restored.iteration;
-    result.seconds = restored.seconds;
-    result.loss = std::move(restored.loss);
-    result.resumed = true;
-    result.resumed_from = result.iterations;
-  }
+  if (resume) checkpoint_files.Resume(*module, optimizer, rng, result);
   auto checkpoint = [&] {
     checkpoint_files.Save(*module, optimizer, rng,
                           {result.iterations, result.seconds, result.loss});
@@ -252,59 +245,30 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   const torch::Tensor class_weight =
       torch::tensor({1.0f, static_cast<float>(options.liquid_weight)});
   module->train();
-  auto last_checkpoint = Clock::now();
-  const auto run_start = Clock::now();
-  const int first = result.iterations;
-  while (result.iterations < options.iterations) {
-    if (cancel && cancel->load()) {
-      result.cancelled = true;
-      break;
-    }
-    const auto t0 = Clock::now();
-    const bool pretraining = result.iterations < pretrain_iterations;
-    // The single-frame CNN sees frames, so a batch of them costs what one clip does.
-    const int batch = recurrent ? options.batch : options.batch * options.unroll;
-    std::vector<ClipRef> clips;
-    for (int b = 0; b < batch; ++b) {
-      clips.push_back(sampler.Draw(rng, length, pretraining));
-      if (options.augment) DrawAugmentation(rng, clips.back());
-    }
-    auto [input, target] = MakeBatch(data, clips, length);
-    optimizer.zero_grad();
-    const torch::Tensor logits = module->ForwardClip(input);  // [B, T, 2, h, w]
-    const torch::Tensor flat = logits.reshape({-1, 2, logits.size(3), logits.size(4)});
-    const torch::Tensor loss = torch::nn::functional::cross_entropy(
-        flat, target.reshape({-1, target.size(2), target.size(3)}),
-        torch::nn::functional::CrossEntropyFuncOptions().weight(class_weight));
-    loss.backward();
-    optimizer.step();
-    result.loss.push_back(loss.item<double>());
-    ++result.iterations;
-    result.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-
-    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
-        options.checkpoint_every_s) {
-      checkpoint();
-      last_checkpoint = Clock::now();
-    }
-    if (progress) {
-      DetectorTrainProgress p;
-      p.iteration = result.iterations;
-      p.iterations = options.iterations;
-      const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
-      for (int k = 0; k < n; ++k)
-        p.loss += result.loss[result.loss.size() - 1 - k] / n;
-      const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
-      p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
-      p.eta_s = (options.iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
-      p.pretraining = pretraining;
-      progress(p);
-    }
-  }
-  checkpoint();
+  RunTraining(
+      options.iterations, pretrain_iterations, options.checkpoint_every_s,
+      [&](bool pretraining) {
+        // The single-frame CNN sees frames, so a batch of them costs what one clip does.
+        const int batch = recurrent ? options.batch : options.batch * options.unroll;
+        std::vector<ClipRef> clips;
+        for (int b = 0; b < batch; ++b) {
+          clips.push_back(sampler.Draw(rng, length, pretraining));
+          if (options.augment) DrawAugmentation(rng, clips.back());
+        }
+        auto [input, target] = MakeBatch(data, clips, length);
+        optimizer.zero_grad();
+        const torch::Tensor logits = module->ForwardClip(input);  // [B, T, 2, h, w]
+        const torch::Tensor flat = logits.reshape({-1, 2, logits.size(3), logits.size(4)});
+        const torch::Tensor loss = torch::nn::functional::cross_entropy(
+            flat, target.reshape({-1, target.size(2), target.size(3)}),
+            torch::nn::functional::CrossEntropyFuncOptions().weight(class_weight));
+        loss.backward();
+        optimizer.step();
+        return loss.item<double>();
+      },
+      checkpoint, progress, cancel, result);
   module->eval();
   impl.state = {};
-  result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
   return result;
 }
 

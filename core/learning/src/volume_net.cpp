@@ -377,6 +377,18 @@ std::vector<double> VolumeNet::Step(const cv::Mat& input) {
   return out;
 }
 
+void VolumeNet::CopyTowerFrom(const VolumeNet& other) {
+  const VolumeNetConfig &a = impl_->config, &b = other.impl_->config;
+  if (a.inputs != b.inputs || a.input_size_px != b.input_size_px)
+    throw InputError("tower of '" + b.Name() + "' (" + std::to_string(b.input_size_px) +
+                     " px): another input than this '" + a.Name() + "' (" +
+                     std::to_string(a.input_size_px) + " px)");
+  torch::NoGradGuard no_grad;
+  const auto from = other.impl_->module->tower->named_parameters();
+  for (auto& p : impl_->module->tower->named_parameters())
+    p.value().copy_(from[p.key()]);
+}
+
 void VolumeNet::Reset() {
   impl_->state = {};
 }

@@ -143,6 +143,17 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<VolumeSequen
   return {input, target};
 }
 
+// The softmax loss on the volume's class, or (sigma > 0) against a Gaussian over the classes
+// around it.
+torch::Tensor Loss(const torch::Tensor& logits, const torch::Tensor& classes, double sigma) {
+  if (sigma <= 0.0) return torch::nn::functional::cross_entropy(logits, classes);
+  const torch::Tensor k = torch::arange(logits.size(1), torch::kFloat).unsqueeze(0);
+  const torch::Tensor d = (k - classes.to(torch::kFloat).unsqueeze(1)) / static_cast<float>(sigma);
+  torch::Tensor soft = torch::exp(-0.5f * d * d);
+  soft = soft / soft.sum(1, true);
+  return -(soft * torch::log_softmax(logits, 1)).sum(1).mean();
+}
+
 }  // namespace
 
 FrameRange ChangingFrames(const std::vector<double>& volume_ml, double margin_ml, int pad) {
@@ -191,6 +202,7 @@ void VolumeTrainOptions::Validate() const {
   RangeCheck("batch", batch, 0, 64);
   RangeCheck("unroll", unroll, 1, 64);
   RangeCheck("learning_rate", learning_rate, 1e-9, 0.999);
+  RangeCheck("label_sigma_classes", label_sigma_classes, 0, 10);
   RangeCheck("checkpoint_every_s", checkpoint_every_s, 1e-9, 86400);
   RangeCheck("threads", threads, 0, 256);
 }
@@ -205,6 +217,7 @@ nlohmann::json VolumeTrainOptions::ToJson() const {
                       {"seed", seed},
                       {"optimizer", "adam"}};
   if (net.arch == VolumeArch::kLstm) j["unroll"] = unroll;
+  if (label_sigma_classes > 0.0) j["label_sigma_classes"] = label_sigma_classes;
   return j;
 }
 
@@ -243,14 +256,7 @@ DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence
   std::mt19937_64 rng(options.seed);
   DetectorTrainResult result;
   const Checkpoint checkpoint_files(model_dir, options.ToJson(), VolumeDataHash(data));
-  if (resume) {
-    TrainingProgressState restored = checkpoint_files.Restore(*module, optimizer, rng);
-    result.iterations = restored.iteration;
-    result.seconds = restored.seconds;
-    result.loss = std::move(restored.loss);
-    result.resumed = true;
-    result.resumed_from = result.iterations;
-  }
+  if (resume) checkpoint_files.Resume(*module, optimizer, rng, result);
   auto checkpoint = [&] {
     checkpoint_files.Save(*module, optimizer, rng,
                           {result.iterations, result.seconds, result.loss});
@@ -262,58 +268,30 @@ DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence
       static_cast<int>(std::lround(options.pretrain_fraction * options.iterations));
   const int batch = options.EffectiveBatch();
   module->train();
-  auto last_checkpoint = Clock::now();
-  const auto run_start = Clock::now();
-  const int first = result.iterations;
-  while (result.iterations < options.iterations) {
-    if (cancel && cancel->load()) {
-      result.cancelled = true;
-      break;
-    }
-    const auto t0 = Clock::now();
-    const bool pretraining = result.iterations < pretrain_iterations;
-    // Dropout draws from torch's generator: seeded per iteration, so a resumed run drops the
-    // same units as an uninterrupted one.
-    torch::manual_seed(options.seed * 1000003ull + static_cast<std::uint64_t>(result.iterations));
-    std::vector<Sample> samples;
-    for (int b = 0; b < batch; ++b) {
-      samples.push_back(sampler.Draw(rng, pretraining));
-      if (options.augment) Augment(rng, samples.back(), colour);
-    }
-    auto [input, target] = MakeBatch(data, samples, options.net);
-    optimizer.zero_grad();
-    const torch::Tensor logits = module->ForwardClip(input);  // [B, T', classes]
-    const torch::Tensor loss = torch::nn::functional::cross_entropy(
-        logits.reshape({-1, options.net.classes}), target.reshape({-1}));
-    loss.backward();
-    optimizer.step();
-    result.loss.push_back(loss.item<double>());
-    ++result.iterations;
-    result.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-
-    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
-        options.checkpoint_every_s) {
-      checkpoint();
-      last_checkpoint = Clock::now();
-    }
-    if (progress) {
-      DetectorTrainProgress p;
-      p.iteration = result.iterations;
-      p.iterations = options.iterations;
-      const int n = std::min<int>(20, static_cast<int>(result.loss.size()));
-      for (int k = 0; k < n; ++k)
-        p.loss += result.loss[result.loss.size() - 1 - k] / n;
-      const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
-      p.iterations_per_s = (result.iterations - first) / std::max(1e-9, wall);
-      p.eta_s = (options.iterations - result.iterations) / std::max(1e-9, p.iterations_per_s);
-      p.pretraining = pretraining;
-      progress(p);
-    }
-  }
-  checkpoint();
+  RunTraining(
+      options.iterations, pretrain_iterations, options.checkpoint_every_s,
+      [&](bool pretraining) {
+        // Dropout draws from torch's generator: seeded per iteration, so a resumed run drops
+        // the same units as an uninterrupted one.
+        torch::manual_seed(options.seed * 1000003ull +
+                           static_cast<std::uint64_t>(result.iterations));
+        std::vector<Sample> samples;
+        for (int b = 0; b < batch; ++b) {
+          samples.push_back(sampler.Draw(rng, pretraining));
+          if (options.augment) Augment(rng, samples.back(), colour);
+        }
+        auto [input, target] = MakeBatch(data, samples, options.net);
+        optimizer.zero_grad();
+        const torch::Tensor logits = module->ForwardClip(input);  // [B, T', classes]
+        const torch::Tensor loss = Loss(logits.reshape({-1, options.net.classes}),
+                                        target.reshape({-1}), options.label_sigma_classes);
+        loss.backward();
+        optimizer.step();
+        return loss.item<double>();
+      },
+      checkpoint, progress, cancel, result);
   module->eval();
   impl.state = {};
-  result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
   return result;
 }
 

@@ -37,11 +37,20 @@ TEST(ModelFreeObserver, ANetworkThatIsRightPeaksAtItsOwnBin) {
   const ModelFreeObserver o(Confusion(0), 400.0, bins);
   // Class 37 is 148-152 ml: bin 7 (140-160 ml).
   EXPECT_EQ(Best(o.LogLikelihood(OneHot(37))), 7);
-  // Rows are distributions over the bins.
+  // Columns are distributions over the network's classes: P(v~ | v).
+  for (int b = 0; b < bins.count; ++b) {
+    double sum = 0.0;
+    for (int k = 0; k < kClasses; ++k)
+      sum += o.table()[static_cast<std::size_t>(k) * bins.count + b];
+    ASSERT_NEAR(sum, 1.0, 1e-12) << "bin " << b;
+  }
+  // The paper's form: rows are distributions over the bins, P(v | v~).
+  const ModelFreeObserver paper(Confusion(0), 400.0, bins, ModelFreeObserver::Form::kPaper);
+  EXPECT_EQ(Best(paper.LogLikelihood(OneHot(37))), 7);
   for (int k = 0; k < kClasses; ++k) {
     double sum = 0.0;
     for (int b = 0; b < bins.count; ++b)
-      sum += o.bin_given_class()[static_cast<std::size_t>(k) * bins.count + b];
+      sum += paper.table()[static_cast<std::size_t>(k) * bins.count + b];
     ASSERT_NEAR(sum, 1.0, 1e-12) << "class " << k;
   }
 }
@@ -58,6 +67,25 @@ TEST(ModelFreeObserver, ANetworkThatReadsLowIsCorrectedByItsConfusion) {
   const std::vector<double> ll = o.LogLikelihood(p);
   EXPECT_EQ(Best(ll), 60);
   EXPECT_NEAR(std::exp(ll[40] - ll[60]), 1.0 / 3.0, 0.01);
+}
+
+TEST(ModelFreeObserver, AVolumeTheDataSawOftenDoesNotOutweighWhatTheNetworkReads) {
+  // Held-out pours: the network right 10 times at every volume, and at the empty target (a third
+  // of every pour) saying anything up to class 30.
+  std::vector<std::vector<double>> c(kClasses, std::vector<double>(kClasses, 0.0));
+  for (int k = 0; k < kClasses; ++k)
+    c[k][k] = 10.0;
+  for (int k = 0; k <= 30; ++k)
+    c[k][0] += 200.0;
+  const VolumeBins bins{0.0, 400.0, 100};
+  // The paper's P(v | v~) reads class 25 (100 ml) as empty, its base rate; the likelihood reads
+  // it as 100 ml.
+  const ModelFreeObserver paper(c, 400.0, bins, ModelFreeObserver::Form::kPaper);
+  EXPECT_EQ(Best(paper.LogLikelihood(OneHot(25))), 0);
+  const ModelFreeObserver likelihood(c, 400.0, bins);
+  EXPECT_EQ(Best(likelihood.LogLikelihood(OneHot(25))), 25);
+  // ... and still reads an empty-target class as empty.
+  EXPECT_EQ(Best(likelihood.LogLikelihood(OneHot(0))), 0);
 }
 
 TEST(ModelFreeObserver, NothingIsEverRuledOutAndBadReadingsAreSkipped) {

@@ -180,6 +180,42 @@ TEST(VolumeTraining, TheNetworkLearnsToReadTheVolumeFromTheDetections) {
   EXPECT_GT(diagonal_band, 0.7 * total);
 }
 
+TEST(VolumeTraining, SoftTargetsAndABorrowedTowerLearnTheVolumeToo) {
+  TempDir dir, dir2;
+  std::vector<VolumeSequence> data;
+  for (int k = 0; k < 6; ++k)
+    data.push_back(Filling(10 + k, 40, 20.0 * k, 200 + 30.0 * k));
+  const std::vector<VolumeSequence> test = {Filling(30, 30, 10, 330)};
+  VolumeTrainOptions o = Tiny(VolumeArch::kCnn);
+  o.iterations = 120;
+  o.batch = 16;
+  o.learning_rate = 2e-3;
+  o.label_sigma_classes = 1.5;
+  VolumeNet cnn(o.net, o.seed);
+  TrainVolume(cnn, data, o, dir.path(), false);
+  const double cnn_rmse = RunVolumeNet(cnn, test).rmse_ml;
+  EXPECT_LT(cnn_rmse, 40.0);
+  // The multi-frame network from the single-frame one's tower: its convolutions are the same
+  // numbers, and a short fine-tuning reads the volume.
+  VolumeTrainOptions mf = Tiny(VolumeArch::kMultiFrame);
+  mf.iterations = 60;
+  mf.batch = 8;
+  mf.learning_rate = 2e-3;
+  mf.label_sigma_classes = 1.5;
+  VolumeNet net(mf.net, 9);
+  const VolumeNet fresh(mf.net, 9);
+  net.CopyTowerFrom(cnn);
+  EXPECT_NE(net.WeightsHash(), fresh.WeightsHash());
+  TrainVolume(net, data, mf, dir2.path(), false);
+  EXPECT_LT(RunVolumeNet(net, test).rmse_ml, 50.0);
+  VolumeTrainOptions other = mf;
+  other.net.inputs = VolumeInputs::kDetectionRgb;
+  VolumeNet rgb(other.net, 1);
+  EXPECT_THROW_WITH(rgb.CopyTowerFrom(cnn), InputError, "another input");
+  o.label_sigma_classes = 11;
+  EXPECT_THROW_WITH(o.Validate(), InputError, "label_sigma_classes");
+}
+
 TEST(VolumeTraining, AResumedRunEndsWithTheWeightsOfAnUninterruptedOne) {
   for (VolumeArch arch : {VolumeArch::kMultiFrame, VolumeArch::kLstm}) {
     const std::vector<VolumeSequence> data = {Filling(20, 12, 0, 200), Filling(21, 9, 50, 300)};

@@ -1,7 +1,14 @@
-// The paper's model-free observation (section IV-B): a volume network gives P(v~ = k) over its
-// classes, and the HMM takes P(v~ | v) = sum_k P(v | v~ = k) P(v~ = k) in place of P(z | v), with
-// P(v | v~ = k) inferred from data: counts of the network's class against the reference volume's
-// (learning::VolumeNet::confusion), each row normalised.
+// The model-free observation (the paper's section IV-B): a volume network gives P(v~ = k) over its
+// classes, and the HMM takes P(v~ | v) in place of P(z | v), from counts of the network's class
+// against the reference volume's on held-out data (learning::VolumeNet::confusion).
+//
+// The paper writes P(v~ | v) = sum_k P(v | v~ = k) P(v~ = k), the counts normalised per network
+// class (kPaper). That is a posterior over v, so it carries the data's base rate: about a third
+// of a recorded pour is the empty target before the stream arrives, so every class the network
+// gives an empty target pulls towards 0 ml, and a filter that may only rise a bin or two a frame
+// stays at 0 ml through a whole pour. kLikelihood (the default) normalises per volume instead:
+// P(v~ | v) = sum_k P(v~ = k | v) P(v~ = k), the expected likelihood of the network's reading,
+// which leaves the prior to the filter.
 #pragma once
 
 #include <vector>
@@ -12,6 +19,7 @@ namespace decant::estimation {
 
 class ModelFreeObserver {
  public:
+  enum class Form { kLikelihood, kPaper };
   // `confusion[k][j]`: how often (softly) the network said class k when the reference volume was
   // in class j, both over [0, max_ml) in confusion.size() classes; each row also gets
   // `self_weight` frames' worth of its own class, so a class the data never showed trusts the
@@ -19,7 +27,8 @@ class ModelFreeObserver {
   // posterior. An empty `confusion` trusts the network outright. Throws InputError for a matrix
   // that is not square, negative or not finite.
   ModelFreeObserver(const std::vector<std::vector<double>>& confusion, double max_ml,
-                    const VolumeBins& bins, double self_weight = 1.0, double floor = 1e-3);
+                    const VolumeBins& bins, Form form = Form::kLikelihood, double self_weight = 1.0,
+                    double floor = 1e-3);
 
   // log P(v~ | v = b) per bin from the network's class probabilities. A distribution of the wrong
   // length, or with a NaN, gives NaN throughout (the filter then skips the frame).
@@ -27,11 +36,14 @@ class ModelFreeObserver {
 
   const VolumeBins& bins() const { return bins_; }
   int classes() const { return classes_; }
-  // P(v in bin b | v~ = k), classes() x bins().count, row-major.
-  const std::vector<double>& bin_given_class() const { return p_; }
+  // The table the reading is scored with, classes() x bins().count, row-major: kLikelihood
+  // P(v~ = k | v in bin b) (each column sums to 1), kPaper P(v in bin b | v~ = k) (each row).
+  const std::vector<double>& table() const { return p_; }
+  Form form() const { return form_; }
 
  private:
   VolumeBins bins_;
+  Form form_;
   int classes_ = 0;
   std::vector<double> p_;
 };

@@ -100,6 +100,11 @@ class VolumeNet {
   std::vector<double> Step(const cv::Mat& input);
   void Reset();  // a new sequence: the LSTM's state and the window forgotten
 
+  // Starts the tower (the convolutions every variant shares) from another network's, trained:
+  // the multi-frame and LSTM networks fine-tune a single-frame network's tower rather than learn
+  // their own from nothing. Throws InputError when the inputs or sizes differ.
+  void CopyTowerFrom(const VolumeNet& other);
+
   std::int64_t parameter_count() const;
   std::string WeightsHash() const;
 

@@ -40,6 +40,10 @@ struct VolumeTrainOptions {
   int batch = 0;
   int unroll = 32;  // the LSTM's clip length, the paper's 32; [1, 64]
   double learning_rate = 1e-4;
+  // 0: the paper's softmax loss on the volume's class. > 0: the same loss against a Gaussian of
+  // this many classes around it, so that a class next to the right one costs less than one far
+  // off (the classes are ordered; this learns faster). [0, 10]
+  double label_sigma_classes = 0.0;
   // Every sample mirrored left-right half the time (the colour input also jittered in gain and
   // level, as the detectors' training does).
   bool augment = true;
