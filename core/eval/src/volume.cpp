@@ -207,7 +207,10 @@ void WriteRmsePlot(const fs::path& png, const std::string& title,
       }
       // The name, turned to read upwards below the axis.
       cv::Mat text(20, B - 10, CV_8UC3, cv::Scalar(255, 255, 255));
-      cv::putText(text, b.method.substr(0, 20), {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+      // The left panel's title says "model-based": its bars say which labels.
+      const std::string label =
+          b.method.rfind("model-based-", 0) == 0 ? b.method.substr(12) : b.method.substr(0, 20);
+      cv::putText(text, label, {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                   cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
       cv::Mat turned;
       cv::rotate(text, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
