@@ -210,8 +210,8 @@ void WriteRmsePlot(const fs::path& png, const std::string& title,
       // The left panel's title says "model-based": its bars say which labels.
       const std::string label =
           b.method.rfind("model-based-", 0) == 0 ? b.method.substr(12) : b.method.substr(0, 20);
-      cv::putText(text, label, {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                  cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::putText(text, label, {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                  cv::LINE_AA);
       cv::Mat turned;
       cv::rotate(text, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
       const cv::Rect at(x + slot / 3 - 10, y_of(0) + 5, turned.cols, turned.rows);
