@@ -106,6 +106,33 @@ learning::DetectorTrainResult TrainInterruptibly(
   return r;
 }
 
+// What every training command prints about its run (the command adds its own keys).
+nlohmann::json TrainResultJson(const learning::DetectorTrainResult& r, const std::string& model,
+                               double load_s) {
+  return {{"model", model},
+          {"iterations", r.iterations},
+          {"cancelled", r.cancelled},
+          {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
+          {"seconds", r.seconds},
+          {"seconds_per_iteration", r.seconds_per_iteration},
+          {"seconds_loading", load_s},
+          {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
+          {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()}};
+}
+
+// The run's last line: where the model is, or how to resume.
+std::string TrainResultText(const learning::DetectorTrainResult& r, const std::string& what,
+                            const std::string& model) {
+  std::ostringstream text;
+  if (r.cancelled)
+    text << "interrupted at iteration " << r.iterations << "; checkpoint in " << model
+         << " (run again with --resume)\n";
+  else
+    text << "trained " << what << " for " << r.iterations << " iterations (" << r.seconds
+         << " s); model in " << model << "\n";
+  return text.str();
+}
+
 void AddTrainDetector(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "detector", "Train a colour liquid detector on a dataset's thermal (or corrected) labels");
@@ -216,29 +243,13 @@ void AddTrainDetector(CLI::App* train) {
         {"validation", metrics}};
     if (!r.cancelled) net.Save(a->out, info);
     Output out;
-    out.json = {
-        {"model", a->out},
-        {"arch", a->arch},
-        {"iterations", r.iterations},
-        {"cancelled", r.cancelled},
-        {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
-        {"seconds", r.seconds},
-        {"seconds_per_iteration", r.seconds_per_iteration},
-        {"seconds_loading", load_s},
-        {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
-        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
-        {"train_sequences", ids.size()},
-        {"validation_sequences", val_ids.size()},
-        {"weights_hash", net.WeightsHash()},
-        {"validation", metrics}};
-    std::ostringstream text;
-    if (r.cancelled)
-      text << "interrupted at iteration " << r.iterations << "; checkpoint in " << a->out
-           << " (run again with --resume)\n";
-    else
-      text << "trained " << a->arch << " for " << r.iterations << " iterations (" << r.seconds
-           << " s); model in " << a->out << "\n";
-    out.text = text.str();
+    out.json = TrainResultJson(r, a->out, load_s);
+    out.json["arch"] = a->arch;
+    out.json["train_sequences"] = ids.size();
+    out.json["validation_sequences"] = val_ids.size();
+    out.json["weights_hash"] = net.WeightsHash();
+    out.json["validation"] = metrics;
+    out.text = TrainResultText(r, a->arch, a->out);
     return out;
   });
 }
@@ -401,30 +412,14 @@ void AddTrainVolume(CLI::App* train) {
         {"validation", metrics}};
     if (!r.cancelled) net.Save(a->out, info);
     Output out;
-    out.json = {
-        {"model", a->out},
-        {"variant", a->o.net.Name()},
-        {"iterations", r.iterations},
-        {"cancelled", r.cancelled},
-        {"resumed_from", r.resumed ? nlohmann::json(r.resumed_from) : nlohmann::json(nullptr)},
-        {"seconds", r.seconds},
-        {"seconds_per_iteration", r.seconds_per_iteration},
-        {"seconds_loading", load_s},
-        {"first_loss", r.loss.empty() ? 0.0 : r.loss.front()},
-        {"final_loss", r.loss.empty() ? 0.0 : r.loss.back()},
-        {"train_sequences", ids.size()},
-        {"validation_sequences", val_ids.size()},
-        {"parameters", net.parameter_count()},
-        {"weights_hash", net.WeightsHash()},
-        {"validation", metrics}};
-    std::ostringstream text;
-    if (r.cancelled)
-      text << "interrupted at iteration " << r.iterations << "; checkpoint in " << a->out
-           << " (run again with --resume)\n";
-    else
-      text << "trained " << a->o.net.Name() << " for " << r.iterations << " iterations ("
-           << r.seconds << " s); model in " << a->out << "\n";
-    out.text = text.str();
+    out.json = TrainResultJson(r, a->out, load_s);
+    out.json["variant"] = a->o.net.Name();
+    out.json["train_sequences"] = ids.size();
+    out.json["validation_sequences"] = val_ids.size();
+    out.json["parameters"] = net.parameter_count();
+    out.json["weights_hash"] = net.WeightsHash();
+    out.json["validation"] = metrics;
+    out.text = TrainResultText(r, a->o.net.Name(), a->out);
     return out;
   });
 }
