@@ -424,21 +424,7 @@ std::vector<double> ReferenceSeries(const fs::path& dir, const std::string& sour
       s.push_back(r.truth->target_ml);
     return s;
   }
-  std::ifstream in(dir / "groundtruth.csv");
-  if (!in)
-    throw InputError("'" + (dir / "groundtruth.csv").string() +
-                     "': missing (run `decant-cli groundtruth` first)");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    try {
-      s.push_back(std::stod(line.substr(line.rfind(',') + 1)));
-    } catch (const std::exception&) {
-      throw InputError("'" + (dir / "groundtruth.csv").string() + "': row '" + line +
-                       "': expected a volume in its last column");
-    }
-  }
-  return s;
+  return eval::ReadGroundTruthVolumes(dir);
 }
 
 void AddTrainObservation(CLI::App& app) {

@@ -64,17 +64,24 @@ class ThermalDetector final : public Detector {
   cv::Mat kernel_ = cv::Mat();
 };
 
+// The filter's transition: the learned one in the options, else the pour prior; refused when its
+// bins are not the estimator's.
+estimation::TransitionModel LoadTransition(const PourSetup& s) {
+  estimation::TransitionModel t =
+      s.options->transition.empty()
+          ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
+          : estimation::TransitionModel::Load(s.options->transition);
+  if (!(t.bins() == s.options->bins))
+    throw InputError("transition '" + s.options->transition.string() +
+                     "': its bins differ from the estimator's");
+  return t;
+}
+
 class ModelBasedEstimator final : public VolumeEstimator {
  public:
   explicit ModelBasedEstimator(const PourSetup& s)
       : observer_(*s.container, s.located->X_WR, s.rig->rgb, s.options->bins, s.options->table),
-        filter_(s.options->transition.empty()
-                    ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
-                    : estimation::TransitionModel::Load(s.options->transition)) {
-    if (!(filter_.transition().bins() == s.options->bins))
-      throw InputError("transition '" + s.options->transition.string() +
-                       "': its bins differ from the estimator's");
-  }
+        filter_(LoadTransition(s)) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
     if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
     return filter_.Update(observer_.LogLikelihood(labels));
@@ -92,7 +99,7 @@ class ModelFreeEstimator final : public VolumeEstimator {
  public:
   explicit ModelFreeEstimator(const PourSetup& s)
       : net_(learning::VolumeNet::Load(s.options->volume_model)),
-        observer_(Confusion(net_), net_.config().max_ml, s.options->bins),
+        observer_(learning::ObservationCounts(net_), net_.config().max_ml, s.options->bins),
         roi_(perception::DetectionRoi(s.located->regions, s.options->roi)),
         filter_(LoadTransition(s)) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
@@ -112,21 +119,6 @@ class ModelFreeEstimator final : public VolumeEstimator {
   const std::vector<double>& posterior() const override { return filter_.posterior(); }
 
  private:
-  static std::vector<std::vector<double>> Confusion(const learning::VolumeNet& net) {
-    if (!net.confusion().empty()) return net.confusion();
-    const auto k = static_cast<std::size_t>(net.config().classes);
-    return std::vector<std::vector<double>>(k, std::vector<double>(k, 0.0));
-  }
-  static estimation::TransitionModel LoadTransition(const PourSetup& s) {
-    estimation::TransitionModel t =
-        s.options->transition.empty()
-            ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
-            : estimation::TransitionModel::Load(s.options->transition);
-    if (!(t.bins() == s.options->bins))
-      throw InputError("transition '" + s.options->transition.string() +
-                       "': its bins differ from the estimator's");
-    return t;
-  }
   learning::VolumeNet net_;
   estimation::ModelFreeObserver observer_;
   cv::Rect roi_;

@@ -15,6 +15,7 @@
 #include "decant/dataset/label_layer.h"
 #include "decant/estimation/model_free.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
 #include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
@@ -338,10 +339,7 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
       auto net = std::make_shared<learning::VolumeNet>(learning::VolumeNet::Load(o.volume_model));
       const learning::VolumeNetConfig& vc = net->config();
       auto observer = std::make_shared<estimation::ModelFreeObserver>(
-          net->confusion().empty()
-              ? std::vector<std::vector<double>>(vc.classes, std::vector<double>(vc.classes, 0.0))
-              : net->confusion(),
-          vc.max_ml, o.bins);
+          learning::ObservationCounts(*net), vc.max_ml, o.bins);
       const unsigned streams =
           dataset::kRgb |
           (vc.inputs == learning::VolumeInputs::kDetectionDepth ? dataset::kDepth : 0u);
@@ -374,13 +372,8 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   fs::create_directories(reader.dir() / "estimates");
   WriteText(reader.dir() / "estimates" / (EstimateName(o) + ".csv"), csv);
   // Against the ground-truth column, when there is one.
-  std::ifstream gt_in(reader.dir() / "groundtruth.csv");
-  if (gt_in) {
-    std::vector<double> gt;
-    std::string line;
-    std::getline(gt_in, line);
-    while (std::getline(gt_in, line))
-      gt.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  if (fs::is_regular_file(reader.dir() / "groundtruth.csv")) {
+    const std::vector<double> gt = ReadGroundTruthVolumes(reader.dir());
     if (gt.size() == s.median_ml.size()) {
       s.rmse_ml = Rmse(s.median_ml, gt);
       s.mae_ml = Mae(s.median_ml, gt);

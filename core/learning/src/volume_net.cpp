@@ -377,6 +377,12 @@ std::vector<double> VolumeNet::Step(const cv::Mat& input) {
   return out;
 }
 
+std::vector<std::vector<double>> ObservationCounts(const VolumeNet& net) {
+  if (!net.confusion().empty()) return net.confusion();
+  const auto k = static_cast<std::size_t>(net.config().classes);
+  return std::vector<std::vector<double>>(k, std::vector<double>(k, 0.0));
+}
+
 void VolumeNet::CopyTowerFrom(const VolumeNet& other) {
   const VolumeNetConfig &a = impl_->config, &b = other.impl_->config;
   if (a.inputs != b.inputs || a.input_size_px != b.input_size_px)

@@ -72,6 +72,11 @@ cv::Mat MakeVolumeInput(VolumeInputs inputs, int size_px, const cv::Rect& roi,
                         const cv::Mat& detection, const cv::Mat& bgr = cv::Mat(),
                         const cv::Mat& depth_mm = cv::Mat());
 
+class VolumeNet;
+// The counts the HMM's observation is built from (estimation::ModelFreeObserver): the model's
+// confusion, or all zeros (trust the network's own reading) for a model saved without one.
+std::vector<std::vector<double>> ObservationCounts(const VolumeNet& net);
+
 class VolumeNet {
  public:
   VolumeNet(const VolumeNetConfig& config, std::uint64_t seed);
