@@ -44,3 +44,5 @@ if(DECANT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(cmake/DecantPackaging.cmake)

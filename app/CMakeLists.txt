@@ -20,6 +20,7 @@ if(DECANT_WITH_ROS)
   target_compile_definitions(decant-cli PRIVATE DECANT_HAVE_ROS=1)
   add_executable(decant-sim-node sim_node/main.cpp)
   target_link_libraries(decant-sim-node PRIVATE decant::options decant::sim decant::ros CLI11::CLI11)
+  target_compile_definitions(decant-sim-node PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
 endif()
 
 if(DECANT_BUILD_GUI)

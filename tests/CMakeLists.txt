@@ -91,3 +91,8 @@ add_executable(decant-bench-estimation bench/estimation_bench.cpp)
 target_link_libraries(decant-bench-estimation PRIVATE decant::estimation decant::sim decant::options benchmark::benchmark)
 add_executable(decant-bench-learning bench/learning_bench.cpp)
 target_link_libraries(decant-bench-learning PRIVATE decant::learning decant::eval decant_test_fixtures decant::options benchmark::benchmark opencv_core)
+
+# The Debian package: built, linted, unpacked and run from an empty directory (issue 18).
+add_test(NAME packaging_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/install_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(packaging_install PROPERTIES LABELS integration TIMEOUT 300)

@@ -11,10 +11,13 @@ void AddContainersCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("containers", "List the built-in container definitions");
   Bind(cmd, []() {
     Output out;
+    // Where they were read from: an installed program reads its own share/decant/resources.
+    const auto resources = FindResourceDir();
+    const auto root = resources / "containers";
+    out.json["resources"] = resources.string();
     out.json["containers"] = nlohmann::json::array();
     std::ostringstream text;
     text << "id            capacity_ml  rim_height_m  role    name\n";
-    const auto root = FindResourceDir() / "containers";
     for (auto& definition : geometry::ReadContainerCatalog(root)) {
       const geometry::Container container(definition);
       const auto& cavity = container.cavity();
@@ -30,6 +33,7 @@ void AddContainersCommand(CLI::App& app) {
                     definition.name.c_str());
       text << line;
     }
+    text << "(from " << root.string() << ")\n";
     out.text = text.str();
     return out;
   });

@@ -30,6 +30,7 @@ decant::geometry::Container Builtin(const std::string& id) {
 
 int main(int argc, char** argv) {
   CLI::App app{"decant-sim-node: the simulated rig over Baxter's and the cameras' ROS topics"};
+  app.set_version_flag("--version", std::string("decant-sim-node ") + DECANT_VERSION);
   std::string container = "tan_mug", mesh, config;
   double initial_ml = 350.0, rtf = 1.0, max_seconds = 600.0, frames_stop_s = -1.0;
   std::uint64_t seed = 0;
