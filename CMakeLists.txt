@@ -15,6 +15,9 @@ endif()
 option(DECANT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DECANT_BUILD_GUI "Build the Qt6 application" ON)
 option(DECANT_BUILD_TESTS "Build the tests" ON)
+# The fuzz preset: every Decant target instrumented for libFuzzer (clang), and tests/fuzz/'s
+# targets built as libFuzzer binaries (tests/fuzz/README.md).
+option(DECANT_FUZZ "Build the loaders' libFuzzer targets (clang, ASan + UBSan)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -43,6 +46,9 @@ add_subdirectory(app)
 if(DECANT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(DECANT_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(cmake/DecantPackaging.cmake)

@@ -21,6 +21,7 @@ if(DECANT_WITH_ROS)
   add_executable(decant-sim-node sim_node/main.cpp)
   target_link_libraries(decant-sim-node PRIVATE decant::options decant::sim decant::ros CLI11::CLI11)
   target_compile_definitions(decant-sim-node PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
+  target_include_directories(decant-sim-node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 
 if(DECANT_BUILD_GUI)

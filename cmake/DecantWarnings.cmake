@@ -2,7 +2,16 @@
 add_library(decant_options INTERFACE)
 add_library(decant::options ALIAS decant_options)
 target_compile_options(decant_options INTERFACE -Wall -Wextra -Wpedantic)
-if(DECANT_SANITIZE)
+if(DECANT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DECANT_FUZZ needs clang with libFuzzer: cmake --preset fuzz")
+  endif()
+  # Coverage for libFuzzer everywhere; the fuzz targets add -fsanitize=fuzzer for its main().
+  target_compile_options(decant_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                  -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(decant_options INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(decant_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+elseif(DECANT_SANITIZE)
   target_compile_options(decant_options INTERFACE -fsanitize=address,undefined
                                                   -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(decant_options INTERFACE -fsanitize=address,undefined)

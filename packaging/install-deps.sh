@@ -26,7 +26,7 @@ packages=(
   # the Debian package and its checks (manual pages, dpkg-shlibdeps, lintian, desktop files)
   help2man dpkg-dev fakeroot lintian desktop-file-utils appstream
   # fuzzing the loaders (the fuzz preset): clang with libFuzzer
-  clang-16 libfuzzer-16-dev
+  clang-16 libfuzzer-16-dev libclang-rt-16-dev
 )
 
 if [ "$(id -u)" -eq 0 ]; then

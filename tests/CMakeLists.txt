@@ -30,6 +30,11 @@ decant_test(geometry_test unit
   core/geometry/cavity_test.cpp
   core/geometry/container_test.cpp)
 
+# Every class of bad file the hostile probe found (issue 18), across the loaders.
+decant_test(hostile_input_test unit core/base/hostile_input_test.cpp
+  LIBS decant::dataset decant::geometry decant::sim decant::sensors opencv_imgcodecs
+       nlohmann_json::nlohmann_json)
+
 decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
   LIBS decant::dataset decant_test_fixtures opencv_imgcodecs opencv_imgproc)
 
@@ -80,6 +85,9 @@ endif()
 if(DECANT_BUILD_GUI)
   add_subdirectory(ui)
 endif()
+
+# The loaders' fuzz targets, replaying their seeds and regression files (tests/fuzz/README.md).
+add_subdirectory(fuzz)
 
 # Benchmarks are commands, not tests: `build/bin/decant-bench-geometry`.
 find_package(benchmark REQUIRED)

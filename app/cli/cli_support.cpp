@@ -2,6 +2,7 @@
 
 #include <iostream>
 #include <memory>
+#include <string_view>
 
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
@@ -17,6 +18,28 @@ struct Pending {
 Pending& pending() {
   static Pending p;
   return p;
+}
+
+// With --json, a failure is one JSON object on stdout too, so a script parsing stdout always
+// gets an object: {"error": {"status": 3, "kind": "bad input", "message": "..."}}.
+bool JsonAsked(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--json") return true;
+  return false;
+}
+
+int Fail(bool json, int status, const std::string& message, bool print = true) {
+  if (print) std::cerr << "decant-cli: " << message << std::endl;
+  if (json) {
+    const char* kind = status == kBadInput     ? "bad input"
+                       : status == kUsageError ? "usage"
+                                               : "internal";
+    std::cout << nlohmann::json{{"error",
+                                 {{"status", status}, {"kind", kind}, {"message", message}}}}
+                     .dump()
+              << std::endl;
+  }
+  return status;
 }
 
 }  // namespace
@@ -105,11 +128,11 @@ int Run(CLI::App& app, int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
-    return kUsageError;
+    return Fail(JsonAsked(argc, argv), kUsageError, e.what(), false);
   }
   if (!pending().action) {
     std::cerr << app.help();
-    return kUsageError;
+    return Fail(JsonAsked(argc, argv), kUsageError, "no subcommand", false);
   }
   try {
     const Output out = pending().action();
@@ -120,14 +143,11 @@ int Run(CLI::App& app, int argc, char** argv) {
     }
     return kOk;
   } catch (const InputError& e) {
-    std::cerr << "decant-cli: " << e.what() << std::endl;
-    return kBadInput;
+    return Fail(pending().json, kBadInput, e.what());
   } catch (const CLI::Error& e) {
-    std::cerr << "decant-cli: " << e.what() << std::endl;
-    return kUsageError;
+    return Fail(pending().json, kUsageError, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "decant-cli: internal error: " << e.what() << std::endl;
-    return kInternalError;
+    return Fail(pending().json, kInternalError, std::string("internal error: ") + e.what());
   }
 }
 

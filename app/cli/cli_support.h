@@ -1,6 +1,6 @@
 // What every decant-cli subcommand shares: the --json contract and exit statuses (DESIGN.md):
 // with --json, exactly one JSON object on stdout; 0 ok, 2 usage error, 3 bad input (message on
-// stderr), 1 internal error.
+// stderr; with --json also {"error": {"status", "kind", "message"}} on stdout), 1 internal error.
 #pragma once
 
 #include <functional>

@@ -4,15 +4,18 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "decant/base/error.h"
+#include "decant/base/staged_output.h"
 #include "decant/dataset/catalog.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sensors/thermal_image.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace decant::cli {
+namespace fs = std::filesystem;
 
 void AddDatasetCommand(CLI::App& app) {
   CLI::App* dataset = app.add_subcommand("dataset", "Inspect and validate recorded sequences");
@@ -22,34 +25,43 @@ void AddDatasetCommand(CLI::App& app) {
       "export", "Labels (COCO RLE, index masks) and volumes (CSV) for other tools");
   struct ExportArgs {
     std::string dir, coco, masks, volumes;
+    bool overwrite = false;
   };
   auto ea = std::make_shared<ExportArgs>();
   exp->add_option("DIR", ea->dir, "Sequence directory")->required();
   exp->add_option("--coco", ea->coco, "Write the labels as a COCO file (uncompressed RLE)");
   exp->add_option("--index-masks", ea->masks, "Write index masks (0 background, 1 liquid) here");
   exp->add_option("--volumes", ea->volumes, "Write every volume column as one CSV");
+  exp->add_flag("--overwrite", ea->overwrite, "Replace outputs that already exist");
   Bind(exp, [ea]() {
     if (ea->coco.empty() && ea->masks.empty() && ea->volumes.empty())
       throw CLI::ValidationError("give at least one of --coco, --index-masks, --volumes");
+    // Every output is made under a temporary name beside it and put in place only when all of
+    // them were made, so a refusal half-way (a bad anchors file) leaves nothing behind.
+    StagedOutputs staged(ea->overwrite);
+    const fs::path coco = ea->coco.empty() ? fs::path() : staged.Add(ea->coco);
+    const fs::path masks = ea->masks.empty() ? fs::path() : staged.Add(ea->masks);
+    const fs::path volumes = ea->volumes.empty() ? fs::path() : staged.Add(ea->volumes);
     Output out;
     std::ostringstream text;
     if (!ea->coco.empty()) {
-      const auto r = dataset::ExportCoco(ea->dir, ea->coco);
+      const auto r = dataset::ExportCoco(ea->dir, coco);
       out.json["coco"] = {
           {"file", ea->coco}, {"frames", r.frames}, {"corrected", r.corrected_frames}};
       text << "COCO: " << r.frames << " frames (" << r.corrected_frames << " corrected) to "
            << ea->coco << "\n";
     }
     if (!ea->masks.empty()) {
-      const auto r = dataset::ExportIndexMasks(ea->dir, ea->masks);
+      const auto r = dataset::ExportIndexMasks(ea->dir, masks);
       out.json["index_masks"] = {{"dir", ea->masks}, {"frames", r.frames}};
       text << "index masks: " << r.frames << " frames to " << ea->masks << "\n";
     }
     if (!ea->volumes.empty()) {
       out.json["volumes"] = {{"file", ea->volumes},
-                             {"columns", dataset::ExportVolumesCsv(ea->dir, ea->volumes)}};
+                             {"columns", dataset::ExportVolumesCsv(ea->dir, volumes)}};
       text << "volumes to " << ea->volumes << "\n";
     }
+    staged.Commit();
     out.text = text.str();
     return out;
   });
@@ -60,29 +72,33 @@ void AddDatasetCommand(CLI::App& app) {
   list->add_option("ROOT", *list_root, "Dataset folder")->required();
   Bind(list, [list_root]() {
     Output out;
-    out.json = nlohmann::json::array();
+    // One object, as every --json output: the sequences, and how many could not be read.
+    nlohmann::json rows = nlohmann::json::array();
+    int unreadable = 0;
     std::ostringstream text;
     for (const auto& s : dataset::ScanDataset(*list_root)) {
       if (!s.error.empty()) {
-        out.json.push_back({{"sequence", s.name}, {"error", s.error}});
+        rows.push_back({{"sequence", s.name}, {"error", s.error}});
         text << s.name << ": unreadable: " << s.error << "\n";
+        ++unreadable;
         continue;
       }
-      out.json.push_back({{"sequence", s.name},
-                          {"source", s.source},
-                          {"container", s.container_id},
-                          {"frames", s.frames},
-                          {"seconds", s.duration_s},
-                          {"initial_ml", s.initial_ml},
-                          {"target_ml", s.target_ml},
-                          {"final_ml", s.final_ml ? nlohmann::json(*s.final_ml) : nlohmann::json()},
-                          {"labels", s.LabelStatus()},
-                          {"ground_truth", s.ground_truth},
-                          {"estimates", s.estimates}});
+      rows.push_back({{"sequence", s.name},
+                      {"source", s.source},
+                      {"container", s.container_id},
+                      {"frames", s.frames},
+                      {"seconds", s.duration_s},
+                      {"initial_ml", s.initial_ml},
+                      {"target_ml", s.target_ml},
+                      {"final_ml", s.final_ml ? nlohmann::json(*s.final_ml) : nlohmann::json()},
+                      {"labels", s.LabelStatus()},
+                      {"ground_truth", s.ground_truth},
+                      {"estimates", s.estimates}});
       text << s.name << ": " << s.source << ", " << s.container_id << ", " << s.frames
            << " frames, " << s.initial_ml << " ml in the source, target " << s.target_ml
            << " ml, labels " << s.LabelStatus() << (s.ground_truth ? ", ground truth" : "") << "\n";
     }
+    out.json = {{"root", *list_root}, {"sequences", rows}, {"unreadable", unreadable}};
     out.text = text.str();
     return out;
   });
@@ -134,7 +150,7 @@ void AddDatasetCommand(CLI::App& app) {
     cv::hconcat(f.rgb, thermal, top);
     cv::hconcat(depth, overlay, bottom);
     cv::vconcat(top, bottom, sheet);
-    if (!cv::imwrite(p->out, sheet)) throw InputError("cannot write '" + p->out + "'");
+    sensors::WriteImage(p->out, sheet);
     Output out;
     out.json = {{"frame", p->frame},   {"out", p->out},       {"thermal_min_c", lo},
                 {"thermal_max_c", hi}, {"depth_min_mm", dlo}, {"depth_max_mm", dhi}};

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 
 eval::SequenceContext Open(const std::string& seq) {
   const dataset::SequenceReader probe(seq);
-  return eval::SequenceContext(seq, eval::SequenceContainer(probe.meta(), FindResourceDir()));
+  return eval::SequenceContext(seq, eval::SequenceContainer(probe, FindResourceDir()));
 }
 
 void AddGroundTruth(CLI::App& app) {

@@ -38,7 +38,7 @@ extern "C" void OnInterrupt(int) {
 
 eval::SequenceContext Open(const fs::path& seq) {
   const dataset::SequenceReader probe(seq);
-  return eval::SequenceContext(seq, eval::SequenceContainer(probe.meta(), FindResourceDir()));
+  return eval::SequenceContext(seq, eval::SequenceContainer(probe, FindResourceDir()));
 }
 
 fs::path ModelsDir() {

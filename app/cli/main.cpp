@@ -3,6 +3,7 @@
 
 #include "cli/cli_support.h"
 #include "cli/commands.h"
+#include "cli/unsigned_options.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"decant-cli: pour a chosen amount of liquid from what a robot's cameras see"};
@@ -16,5 +17,6 @@ int main(int argc, char** argv) {
   decant::cli::AddEstimationCommands(app);
   decant::cli::AddPourCommand(app);
   decant::cli::AddLearningCommands(app);
+  decant::cli::CheckUnsignedOptions(app);
   return decant::cli::Run(app, argc, argv);
 }

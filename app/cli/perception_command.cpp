@@ -17,6 +17,7 @@
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/thermal_labels.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sensors/regions.h"
 
 namespace decant::cli {
@@ -24,9 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const std::string& id,
-                                      const std::string& mesh) {
-  return eval::SequenceContainer(meta, FindResourceDir(), id, mesh);
+geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
+                                      const std::string& id, const std::string& mesh) {
+  return eval::SequenceContainer(sequence, FindResourceDir(), id, mesh);
 }
 
 double WrapAngle(double a) {
@@ -201,11 +202,11 @@ void AddLocate(CLI::App& app) {
   cmd->add_option("--container-mesh", a->mesh, "Solid mesh of the container");
   Bind(cmd, [a]() {
     const dataset::SequenceReader reader(a->seq);
-    const geometry::Container container = SequenceContainer(reader.meta(), a->container, a->mesh);
+    const geometry::Container container = SequenceContainer(reader, a->container, a->mesh);
     const Located l = LocateIn(reader, a->frame, container);
     const auto& r = l.result;
     if (r.ok()) {
-      cv::imwrite((fs::path(a->seq) / "regions.png").string(), r.regions);
+      sensors::WriteImage(fs::path(a->seq) / "regions.png", r.regions);
     }
     Output out;
     const Eigen::Vector3d p = r.X_WR.translation();
@@ -254,7 +255,7 @@ void AddLabel(CLI::App& app) {
   Bind(cmd, [a]() {
     const dataset::SequenceReader probe(a->seq);
     eval::SequenceContext context(
-        a->seq, eval::SequenceContainer(probe.meta(), FindResourceDir(), a->container, a->mesh));
+        a->seq, eval::SequenceContainer(probe, FindResourceDir(), a->container, a->mesh));
     perception::ThermalLabelOptions o;
     o.offset_c = a->offset_c;
     const eval::LabelStats stats = context.WriteThermalLabels(a->calibration, o);

@@ -23,6 +23,7 @@
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "decant/base/resources.h"
+#include "decant/base/staged_output.h"
 #include "decant/control/stop_model.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
@@ -30,6 +31,7 @@
 #include "decant/eval/pipeline.h"
 #include "decant/eval/pour_budget.h"
 #include "decant/learning/network_detector.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #ifdef DECANT_HAVE_ROS
@@ -345,7 +347,7 @@ void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::s
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, title, cv::Point(L + 60, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
+  sensors::WriteImage(png, img);
 }
 
 // The error budget per container: a stacked bar of the mean signed parts (positive parts up from
@@ -414,7 +416,7 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, title, {L + 120, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
-  if (!cv::imwrite(png.string(), img)) throw InputError("cannot write " + png.string());
+  sensors::WriteImage(png, img);
 }
 
 // Adds each budget part (and the error) of `budget` into `sums`, for means.
@@ -625,7 +627,7 @@ void AddBenchLatency(CLI::App* bench) {
     engine::Engine engine(playback.frames(), playback.robot(), eo);
     auto request = std::make_shared<engine::PourRequest>();
     request->container = std::make_shared<const geometry::Container>(
-        eval::SequenceContainer(playback.reader().meta(), FindResourceDir()));
+        eval::SequenceContainer(playback.reader(), FindResourceDir()));
     request->target_ml = std::min(request->container->cavity().capacity_ml(), eo.bins.max_ml);
     engine.Post({engine::Command::Type::kStartPour, request, 0.0});
     const auto t0 = std::chrono::steady_clock::now();
@@ -789,9 +791,13 @@ void AddBagCommands(CLI::App& app) {
       app.add_subcommand("export-bag", "Write a sequence to a rosbag on the rig's topics");
   exp->add_option("SEQ", b->in, "The sequence")->required();
   exp->add_option("--out", b->out, "The bag to write")->required();
+  exp->add_flag("--overwrite", b->overwrite, "Replace the bag if it exists");
   Bind(exp, [b]() {
 #ifdef DECANT_HAVE_ROS
-    ros_backend::ExportBag(b->in, b->out);
+    // Written under a temporary name: a failed export leaves no bag for import-bag to accept.
+    StagedOutputs staged(b->overwrite);
+    ros_backend::ExportBag(b->in, staged.Add(b->out));
+    staged.Commit();
     Output out;
     out.json = {{"bag", b->out}};
     out.text = "wrote " + b->out + "\n";

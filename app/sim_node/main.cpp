@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/unsigned_options.h"
+
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "decant/geometry/container.h"
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--fault-frames-stop-s", frames_stop_s,
                  "Simulated fault: stop publishing images at this simulated time");
+  decant::cli::CheckUnsignedOptions(app);
   CLI11_PARSE(app, argc, argv);
   try {
     if (!(rtf >= 0.05 && rtf <= 4.0))

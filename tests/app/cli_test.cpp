@@ -52,7 +52,35 @@ TEST(Cli, FillRoundTripsVolumeAndHeight) {
 TEST(Cli, FillAboveCapacityIsBadInput) {
   const Result r = RunCli("geometry fill --container small_bowl --volume-ml 5000 --json");
   EXPECT_EQ(r.status, 3);
-  EXPECT_TRUE(r.out.empty());
+  // With --json a failure is still one JSON object on stdout, naming what went wrong.
+  const auto j = Json(r);
+  EXPECT_EQ(j["error"]["status"], 3);
+  EXPECT_EQ(j["error"]["kind"], "bad input");
+  EXPECT_NE(j["error"]["message"].get<std::string>().find("5000"), std::string::npos) << j.dump();
+}
+
+TEST(Cli, AUsageErrorWithJsonIsAnObjectToo) {
+  const Result r = RunCli("geometry fill --container tan_mug --volume-ml abc --json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(Json(r)["error"]["kind"], "usage");
+}
+
+TEST(Cli, UnsignedOptionsRefuseNegativeAndOverflowingNumbers) {
+  // strtoull would read both as 2^64 - 1.
+  for (const char* seed : {"-1", "18446744073709551616", "1e3"}) {
+    const Result r = RunCli(std::string("sim record --container tan_mug --initial-ml 300 ") +
+                            "--target-ml 100 --seconds 0.1 --out unused --json --seed " + seed);
+    EXPECT_EQ(r.status, 2) << seed;
+    EXPECT_NE(Json(r)["error"]["message"].get<std::string>().find(
+                  "not an integer in [0, 18446744073709551615]"),
+              std::string::npos)
+        << r.out;
+  }
+}
+
+TEST(Cli, AnImageOutputWithAnUnknownExtensionIsBadInput) {
+  const Result r = RunCli("geometry export --container tan_mug --out solid.xyz");
+  EXPECT_EQ(r.status, 3);
 }
 
 TEST(Cli, UsageErrorsAreStatusTwo) {

@@ -244,6 +244,20 @@ TEST(SimCli, RecordWorksOnAnUnseenContainerMesh) {
       " --initial-ml 350 --target-ml 150 --seconds 0.3 --seed 1 --out " + out.string() + " --json");
   ASSERT_EQ(r.status, 0);
   EXPECT_EQ(RunCli("dataset check " + out.string()).status, 0);
+  // The mesh travels with the recording, named inside it: moved elsewhere, the sequence still
+  // finds its container, and never reads the path the recorder was given.
+  const auto meta = nlohmann::json::parse(std::ifstream(out / "meta.json"));
+  EXPECT_EQ(meta["truth"]["target_mesh"], "target_mesh.obj");
+  EXPECT_TRUE(std::filesystem::is_regular_file(out / "target_mesh.obj"));
+  const auto moved = dir / "moved";
+  std::filesystem::rename(out, moved);
+  EXPECT_EQ(RunCli("locate " + moved.string() + " --json").status, 0);
+  // An image asked for in a format nobody writes is bad input (3), not an internal error.
+  const auto preview = RunCli("dataset preview " + moved.string() + " --out sheet.xyz --json");
+  EXPECT_EQ(preview.status, 3);
+  EXPECT_NE(
+      nlohmann::json::parse(preview.out)["error"]["message"].get<std::string>().find("sheet.xyz"),
+      std::string::npos);
 }
 
 TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {
@@ -287,7 +301,10 @@ TEST(SimCli, DatasetHasThePapersDistribution) {
   // `dataset list` finds the same sequences, each with its container and volumes.
   const auto list = RunCli("dataset list " + (dir / "ds").string() + " --json");
   ASSERT_EQ(list.status, 0) << list.out;
-  const auto rows = nlohmann::json::parse(list.out);
+  const auto listed = nlohmann::json::parse(list.out);
+  ASSERT_TRUE(listed.is_object()) << list.out;  // one object, as every --json output
+  EXPECT_EQ(listed["unreadable"], 0);
+  const auto& rows = listed["sequences"];
   ASSERT_EQ(rows.size(), 3u);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i]["sequence"], index["sequences"][i]["sequence"]);

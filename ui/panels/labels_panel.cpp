@@ -27,12 +27,14 @@
 
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
+#include "decant/base/staged_output.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
 #include "decant/learning/network_detector.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
 #include "ui/models/detector_models.h"
@@ -550,7 +552,7 @@ void LabelsPanel::CarryForward() {
 
 eval::SequenceContext* LabelsPanel::Context() {
   if (!context_ && reader_) {
-    const auto container = eval::SequenceContainer(reader_->meta(), FindResourceDir());
+    const auto container = eval::SequenceContainer(*reader_, FindResourceDir());
     context_ = std::make_unique<eval::SequenceContext>(reader_->dir(), container);
   }
   return context_.get();
@@ -686,9 +688,12 @@ bool LabelsPanel::Export(const QString& directory) {
   try {
     const std::filesystem::path out = directory.toStdString();
     std::filesystem::create_directories(out);
-    const auto coco = dataset::ExportCoco(reader_->dir(), out / "labels_coco.json");
-    dataset::ExportIndexMasks(reader_->dir(), out / "masks");
-    const auto columns = dataset::ExportVolumesCsv(reader_->dir(), out / "volumes.csv");
+    // Whole or not at all: the three outputs are put in place together (StagedOutputs).
+    StagedOutputs staged(/*overwrite=*/true);
+    const auto coco = dataset::ExportCoco(reader_->dir(), staged.Add(out / "labels_coco.json"));
+    dataset::ExportIndexMasks(reader_->dir(), staged.Add(out / "masks"));
+    const auto columns = dataset::ExportVolumesCsv(reader_->dir(), staged.Add(out / "volumes.csv"));
+    staged.Commit();
     status_->setText(tr("Exported %1 labelled frame(s) (%2 corrected) as COCO and index masks, "
                         "and %3 volume column(s), to %4")
                          .arg(coco.frames)
@@ -784,9 +789,9 @@ std::map<int, QString> LabelsPanel::ReviewFrames() {
         for (int f = 0; f < reader_->frame_count(); ++f) {
           const auto png = model.path() / dataset::FrameFileName(f);
           if (review_static_.count(f) || !std::filesystem::exists(png)) continue;
-          const cv::Mat p = cv::imread(png.string(), cv::IMREAD_GRAYSCALE);
-          cv::Mat original;
-          try {
+          cv::Mat p, original;
+          try {  // a detection or label that does not read is not a reason to review a frame
+            p = sensors::ReadImage(png, cv::IMREAD_GRAYSCALE, "detection");
             original = layer_->Original(f);
           } catch (const InputError&) {
           }

@@ -45,7 +45,7 @@ bool ScenePanel::Open(const QString& directory) {
   try {
     auto reader = std::make_unique<dataset::SequenceReader>(directory.toStdString());
     if (reader->frame_count() == 0) throw InputError("no frames");
-    auto container = eval::SequenceContainer(reader->meta(), FindResourceDir());
+    auto container = eval::SequenceContainer(*reader, FindResourceDir());
     context_ = std::make_unique<eval::SequenceContext>(directory.toStdString(), container);
     *series_ = LoadVolumeSeries(directory.toStdString());
     reader_ = std::move(reader);

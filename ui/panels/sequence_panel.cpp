@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/thermal_image.h"
 #include "ui/conversions.h"
@@ -122,7 +123,7 @@ void SequencePanel::ShowFrame(int index) {
     cv::Mat mask = f.truth_mask;
     QString mask_source = tr("true mask");
     if (std::filesystem::exists(labels_path)) {
-      mask = cv::imread(labels_path.string(), cv::IMREAD_GRAYSCALE);
+      mask = dataset::ReadLabel(labels_path, overlay.size());
       mask_source = tr("labels");
     }
     if (!mask.empty() && mask.size() == overlay.size()) {

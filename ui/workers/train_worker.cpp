@@ -46,8 +46,8 @@ bool TrainWorker::Start(const QStringList& sequences, const QString& model_dir,
       for (std::size_t i = 0; i < dirs.size(); ++i) {
         if (cancel_) break;
         const dataset::SequenceReader probe(dirs[i]);
-        const eval::SequenceContext context(
-            dirs[i], eval::SequenceContainer(probe.meta(), FindResourceDir()));
+        const eval::SequenceContext context(dirs[i],
+                                            eval::SequenceContainer(probe, FindResourceDir()));
         if (!context.has_labels())
           throw InputError("sequence '" + dirs[i].string() + "': no labels (label it first)");
         data.push_back(eval::LoadDetectorFrames(context, options.net.input_size_px));

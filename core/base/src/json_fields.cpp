@@ -1,5 +1,10 @@
 #include "decant/base/json_fields.h"
 
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+
 #include "decant/base/error.h"
 
 namespace decant {
@@ -26,22 +31,78 @@ std::string JsonFields::String(const std::string& key, const std::string& fallba
   return Has(key) ? String(key) : fallback;
 }
 
+namespace {
+
+std::string Range(double min, double max) {
+  std::ostringstream s;
+  s << "a number in [" << min << ", " << max << "]";
+  return s.str();
+}
+
+// Whether `v` is an integer JSON number that fits [min, max], read without narrowing.
+bool IntegerIn(const nlohmann::json& v, long long min, long long max) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(max);
+  if (v.is_number_integer()) {
+    const long long n = v.get<long long>();
+    return n >= min && n <= max;
+  }
+  return false;
+}
+
+}  // namespace
+
 double JsonFields::Number(const std::string& key) const {
   if (!Has(key) || !object_[key].is_number()) Fail(Name(key), "a number");
-  return object_[key].get<double>();
+  const double v = object_[key].get<double>();
+  if (!std::isfinite(v)) Fail(Name(key), "a finite number");
+  return v;
 }
 
 double JsonFields::Number(const std::string& key, double fallback) const {
   return Has(key) ? Number(key) : fallback;
 }
 
+double JsonFields::Number(const std::string& key, double min, double max) const {
+  const double v = Number(key);
+  if (v < min || v > max) {
+    std::ostringstream got;
+    got << "; got " << v;
+    Fail(Name(key), Range(min, max) + got.str());
+  }
+  return v;
+}
+
+double JsonFields::Number(const std::string& key, double fallback, double min, double max) const {
+  return Has(key) ? Number(key, min, max) : fallback;
+}
+
 int JsonFields::Integer(const std::string& key) const {
   if (!Has(key) || !object_[key].is_number_integer()) Fail(Name(key), "an integer");
-  return object_[key].get<int>();
+  return CheckedInt(object_[key], what_, Name(key));
 }
 
 int JsonFields::Integer(const std::string& key, int fallback) const {
   return Has(key) ? Integer(key) : fallback;
+}
+
+int JsonFields::Integer(const std::string& key, int fallback, int min, int max) const {
+  return Has(key) ? CheckedInt(object_[key], what_, Name(key), min, max) : fallback;
+}
+
+std::uint64_t JsonFields::Unsigned64(const std::string& key) const {
+  // nlohmann reads 2^64 and above as a float and negative numbers as signed: both refused.
+  if (!Has(key) || !object_[key].is_number_unsigned())
+    Fail(Name(key), "an integer in [0, 18446744073709551615]");
+  return object_[key].get<std::uint64_t>();
+}
+
+int CheckedInt(const nlohmann::json& value, const std::string& where, const std::string& field,
+               int min, int max) {
+  if (!IntegerIn(value, min, max)) {
+    throw InputError(where + ": field '" + field + "': expected an integer in [" +
+                     std::to_string(min) + ", " + std::to_string(max) + "]; got " + value.dump());
+  }
+  return static_cast<int>(value.get<long long>());
 }
 
 bool JsonFields::Boolean(const std::string& key, bool fallback) const {

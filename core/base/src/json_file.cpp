@@ -29,12 +29,17 @@ void WriteJsonFile(const fs::path& path, const nlohmann::json& json) {
 }
 
 nlohmann::json ReadJsonFile(const fs::path& path, const std::string& what) {
+  const std::string where = what + " '" + path.string() + "'";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(where + ": cannot open (no such file)");
+  if (!fs::is_regular_file(path, ec)) throw InputError(where + ": cannot open (not a file)");
   std::ifstream in(path);
-  if (!in) throw InputError(what + " '" + path.string() + "': cannot open");
+  if (!in) throw InputError(where + ": cannot open");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(what + " '" + path.string() + "': not valid JSON: " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number past a double's range (1e999).
+    throw InputError(where + ": not valid JSON: " + e.what());
   }
 }
 

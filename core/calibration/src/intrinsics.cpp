@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::calibration {
 namespace fs = std::filesystem;
@@ -27,9 +28,7 @@ std::vector<NamedImage> LoadImages(const fs::path& dir) {
   if (paths.empty()) throw InputError("images '" + dir.string() + "': no PNG, JPEG or TIFF images");
   std::vector<NamedImage> images;
   for (const auto& p : paths) {
-    cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw InputError("'" + p.string() + "': not a readable image");
-    images.push_back({p.filename().string(), m});
+    images.push_back({p.filename().string(), sensors::ReadImage(p, cv::IMREAD_UNCHANGED, "image")});
   }
   return images;
 }

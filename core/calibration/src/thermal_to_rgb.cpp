@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::calibration {
 namespace fs = std::filesystem;
@@ -187,10 +188,8 @@ std::vector<ImagePair> LoadImagePairs(const fs::path& dir) {
     if (it == thermal.end()) continue;
     ImagePair p;
     p.name = path.stem().string();
-    p.rgb = cv::imread(path.string(), cv::IMREAD_COLOR);
-    p.thermal = cv::imread(it->second.string(), cv::IMREAD_UNCHANGED);
-    if (p.rgb.empty()) throw InputError("'" + path.string() + "': not a readable image");
-    if (p.thermal.empty()) throw InputError("'" + it->second.string() + "': not a readable image");
+    p.rgb = sensors::ReadImage(path, cv::IMREAD_COLOR, "RGB view");
+    p.thermal = sensors::ReadImage(it->second, cv::IMREAD_UNCHANGED, "thermal view");
     pairs.push_back(std::move(p));
   }
   if (pairs.empty())
@@ -326,7 +325,8 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   cv::FileStorage in;
   try {
     in.open(path.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {
+    // cv::Exception, and what OpenCV's parser lets escape from a hostile file (length_error).
     throw InputError(where + ": not a readable YAML file: " + e.what());
   }
   if (!in.isOpened()) throw InputError(where + ": not a readable YAML file");
@@ -365,7 +365,9 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
       node["reason"] >> v.reason;
       cal.views.push_back(v);
     }
-  } catch (const cv::Exception& e) {
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
     throw InputError(where + ": malformed: " + e.what());
   }
   return cal;

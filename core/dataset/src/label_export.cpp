@@ -11,6 +11,7 @@
 #include "decant/base/error.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
@@ -144,8 +145,7 @@ LabelExportResult ExportIndexMasks(const fs::path& sequence, const fs::path& dir
     if (label.empty()) continue;
     cv::Mat index;
     cv::Mat(label != 0).convertTo(index, CV_8UC1, 1.0 / 255.0);
-    if (!cv::imwrite((dir / FrameFileName(i)).string(), index))
-      throw InputError("cannot write '" + (dir / FrameFileName(i)).string() + "'");
+    sensors::WriteImage(dir / FrameFileName(i), index);
     ++r.frames;
     r.corrected_frames += layer.IsEdited(i) ? 1 : 0;
   }

@@ -1,5 +1,6 @@
 #include "decant/dataset/label_layer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -10,18 +11,28 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
 namespace {
 
-cv::Mat ReadMask(const fs::path& file) {
-  if (!fs::exists(file)) return {};
-  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty() || m.type() != CV_8UC1)
-    throw InputError("label '" + file.string() + "': not an 8-bit single-channel PNG");
-  return m;
+// The RGB camera's size from meta.json, or an empty size when it cannot be read (a layer is
+// also opened on broken sequences, to list them).
+// The largest volume a scale anchor may hold: no pour Decant runs comes near it.
+constexpr double kMaxAnchorMl = 10000.0;
+
+cv::Size RgbSize(const fs::path& sequence) {
+  try {
+    const nlohmann::json meta = ReadJsonFile(sequence / "meta.json", "sequence meta");
+    const JsonFields rgb = JsonFields(meta, "sequence meta").Object("cameras").Object("rgb");
+    return {rgb.Integer("width"), rgb.Integer("height")};
+  } catch (const InputError&) {
+    return {};
+  }
 }
 
 void WriteMask(const fs::path& file, const cv::Mat& mask) {
@@ -58,18 +69,36 @@ std::string NowIso() {
 
 }  // namespace
 
+cv::Mat ReadLabel(const fs::path& file, cv::Size expected) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return {};
+  const cv::Mat m = sensors::ReadImage(file, cv::IMREAD_UNCHANGED, "label");
+  if (m.type() != CV_8UC1) {
+    throw InputError("label '" + file.string() + "': " + std::to_string(m.elemSize1() * 8) +
+                     "-bit, " + std::to_string(m.channels()) +
+                     " channel(s); expected an 8-bit single-channel PNG (0 or 255)");
+  }
+  if (!expected.empty() && m.size() != expected) {
+    throw InputError("label '" + file.string() + "': " + std::to_string(m.cols) + "x" +
+                     std::to_string(m.rows) + "; expected " + std::to_string(expected.width) + "x" +
+                     std::to_string(expected.height) + " (the RGB camera's size)");
+  }
+  return m;
+}
+
 LabelLayer::LabelLayer(fs::path sequence)
     : sequence_(std::move(sequence)), dir_(sequence_ / "labels_edited") {
   if (!fs::is_directory(sequence_))
     throw InputError("sequence '" + sequence_.string() + "': not a directory");
+  label_size_ = RgbSize(sequence_);
 }
 
 cv::Mat LabelLayer::Original(int frame) const {
-  return ReadMask(sequence_ / "labels" / FrameFileName(frame));
+  return ReadLabel(sequence_ / "labels" / FrameFileName(frame), label_size_);
 }
 
 cv::Mat LabelLayer::Effective(int frame) const {
-  cv::Mat edited = ReadMask(dir_ / FrameFileName(frame));
+  cv::Mat edited = ReadLabel(dir_ / FrameFileName(frame), label_size_);
   return edited.empty() ? Original(frame) : edited;
 }
 
@@ -98,7 +127,7 @@ std::vector<int> LabelLayer::AutosavedFrames() const {
 }
 
 cv::Mat LabelLayer::Autosaved(int frame) const {
-  return ReadMask(dir_ / "autosave" / FrameFileName(frame));
+  return ReadLabel(dir_ / "autosave" / FrameFileName(frame), label_size_);
 }
 
 void LabelLayer::DropAutosave(int frame) const {
@@ -124,11 +153,13 @@ std::map<int, double> LabelLayer::ScaleAnchors() const {
     try {
       const int f = std::stoi(frame);
       const double v = std::stod(ml);
-      if (f < 0 || !std::isfinite(v) || v < 0.0) throw std::invalid_argument("range");
+      if (f < 0 || !std::isfinite(v) || v < 0.0 || v > kMaxAnchorMl)
+        throw std::invalid_argument("range");
       anchors[f] = v;
     } catch (const std::exception&) {
       throw InputError("'" + file.string() + "' row " + std::to_string(row) + ": expected " +
-                       "index,scale_ml with a frame >= 0 and a volume >= 0, got '" + line + "'");
+                       "index,scale_ml with a frame >= 0 and a volume in [0, 10000] ml, got '" +
+                       line + "'");
     }
   }
   return anchors;
@@ -139,7 +170,7 @@ void LabelLayer::SaveScaleAnchors(const std::map<int, double>& anchors, const st
   csv.precision(10);
   csv << "index,scale_ml\n";
   for (const auto& [frame, ml] : anchors) {
-    if (frame < 0 || !std::isfinite(ml) || ml < 0.0) {
+    if (frame < 0 || !std::isfinite(ml) || ml < 0.0 || ml > kMaxAnchorMl) {
       throw InputError("scale anchor at frame " + std::to_string(frame) + ": " +
                        std::to_string(ml) + " ml is not a volume");
     }

@@ -16,6 +16,7 @@
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
@@ -117,6 +118,41 @@ void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
   decant::WriteFileAtomically(path, bytes);
 }
 
+fs::path TakeTargetMesh(SequenceMeta& meta) {
+  if (!meta.truth.is_object() || !meta.truth.contains("target_mesh") ||
+      !meta.truth["target_mesh"].is_string())
+    return {};
+  const fs::path file = meta.truth["target_mesh"].get<std::string>();
+  meta.truth["target_mesh"] = "target_mesh" + file.extension().string();
+  return file;
+}
+
+bool IsInsideName(const std::string& name) {
+  const fs::path p(name);
+  if (name.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
+  for (const auto& part : p)
+    if (part == "..") return false;
+  return true;
+}
+
+fs::path FileInSequence(const fs::path& sequence, const std::string& name,
+                        const std::string& field) {
+  if (!IsInsideName(name)) {
+    throw InputError("sequence '" + sequence.string() + "': field '" + field + "': '" + name +
+                     "' is outside the sequence; expected a file inside its folder");
+  }
+  return sequence / name;
+}
+
+std::string CopyIntoSequence(const fs::path& sequence, const fs::path& file,
+                             const std::string& name) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError("cannot read '" + file.string() + "' to copy into the sequence");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  WriteFileAtomically(sequence / name, bytes);
+  return name;
+}
+
 std::string MeshHash(const std::vector<Eigen::Vector3d>& vertices,
                      const std::vector<Eigen::Vector3i>& triangles) {
   Fnv1a h;
@@ -148,15 +184,35 @@ void SequenceMeta::Validate() const {
   }
   if (source != "sim" && source != "robot")
     fail("source", "expected \"sim\" or \"robot\", got \"" + source + "\"");
-  if (!(frame_rate_hz > 0.0 && frame_rate_hz <= 1000.0))
-    fail("frame_rate_hz", "expected 0 < rate <= 1000");
-  if (!(initial_volume_ml >= 0.0)) fail("initial_volume_ml", "expected >= 0");
-  if (!(target_ml >= 0.0)) fail("target_ml", "expected >= 0");
-  if (!(depth_unit_m > 0.0)) fail("depth_unit_m", "expected > 0");
-  if (!(thermal_scale.kelvin_per_count > 0.0)) fail("thermal.kelvin_per_count", "expected > 0");
-  rgb.intrinsics.Validate("sequence meta: cameras.rgb");
-  depth.intrinsics.Validate("sequence meta: cameras.depth");
-  thermal.intrinsics.Validate("sequence meta: cameras.thermal");
+  auto within = [&](const char* field, double v, double lo, double hi, bool open_below) {
+    const bool ok = std::isfinite(v) && (open_below ? v > lo : v >= lo) && v <= hi;
+    if (!ok) {
+      std::ostringstream why;
+      why << FormatNumber(v) << "; expected " << (open_below ? "(" : "[") << lo << ", " << hi
+          << "]";
+      fail(field, why.str());
+    }
+  };
+  within("frame_rate_hz", frame_rate_hz, 0.0, 1000.0, true);
+  within("initial_volume_ml", initial_volume_ml, 0.0, 10000.0, false);
+  within("target_ml", target_ml, 0.0, 10000.0, false);
+  within("cameras.depth.depth_unit_m", depth_unit_m, 0.0, 0.1, true);
+  within("cameras.thermal.kelvin_per_count", thermal_scale.kelvin_per_count, 0.0, 10.0, true);
+  within("cameras.thermal.offset_kelvin", thermal_scale.offset_kelvin, -1000.0, 1000.0, false);
+  for (const sensors::Camera* c : {&rgb, &depth, &thermal}) {
+    c->intrinsics.Validate("sequence meta: cameras." + c->name);
+    const std::string why = sensors::RigidTransformProblem(c->X_WC, 100.0);
+    if (!why.empty()) fail("cameras." + c->name + ".X_WC", why);
+  }
+  if (!calibration.empty() && !IsInsideName(calibration)) {
+    fail("calibration",
+         "'" + calibration + "' is outside the sequence; expected a file inside its folder");
+  }
+  if (truth.is_object() && truth.contains("target_mesh") && truth["target_mesh"].is_string() &&
+      !IsInsideName(truth["target_mesh"].get<std::string>())) {
+    fail("truth.target_mesh", "'" + truth["target_mesh"].get<std::string>() +
+                                  "' is outside the sequence; expected a file inside its folder");
+  }
 }
 
 json SequenceMeta::ToJson() const {
@@ -345,19 +401,18 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
   if (!fs::is_directory(dir_))
     throw InputError("sequence '" + dir_.string() + "': not a directory");
   const fs::path meta_path = dir_ / "meta.json";
-  std::ifstream meta_in(meta_path);
-  if (!meta_in) throw InputError("sequence '" + dir_.string() + "': missing meta.json");
-  json j;
-  try {
-    j = json::parse(meta_in);
-  } catch (const json::parse_error& e) {
-    throw InputError("sequence meta '" + meta_path.string() + "': not valid JSON: " + e.what());
-  }
-  meta_ = SequenceMeta::FromJson(j, "sequence meta '" + meta_path.string() + "'");
+  if (!fs::exists(meta_path))
+    throw InputError("sequence '" + dir_.string() + "': missing meta.json");
+  meta_ = SequenceMeta::FromJson(ReadJsonFile(meta_path, "sequence meta"),
+                                 "sequence meta '" + meta_path.string() + "'");
 
   const fs::path csv_path = dir_ / "frames.csv";
+  if (!fs::exists(csv_path))
+    throw InputError("sequence '" + dir_.string() + "': missing frames.csv");
+  if (!fs::is_regular_file(csv_path))
+    throw InputError("sequence '" + dir_.string() + "': frames.csv is not a file");
   std::ifstream csv(csv_path, std::ios::binary);
-  if (!csv) throw InputError("sequence '" + dir_.string() + "': missing frames.csv");
+  if (!csv) throw InputError("sequence '" + dir_.string() + "': cannot open frames.csv");
   std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
   std::size_t pos = text.find('\n');
   if (pos == std::string::npos || text.substr(0, pos) != kCsvHeader) {
@@ -451,10 +506,10 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
     const int flags = channel == "rgb"
                           ? cv::IMREAD_COLOR
                           : (channel == "truth" ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
-    cv::Mat image = cv::imread(path.string(), flags);
-    if (image.empty())
-      throw InputError("'" + path.string() + "': not a readable PNG (corrupt or truncated)");
     const auto& k = CameraFor(meta_, channel).intrinsics;
+    // The header's size is checked before decoding: a bomb is refused before it is allocated.
+    cv::Mat image = sensors::ReadImage(path, flags, channel + " frame " + std::to_string(index),
+                                       std::max(k.width, k.height));
     if (image.cols != k.width || image.rows != k.height) {
       throw InputError("'" + path.string() + "': " + std::to_string(image.cols) + "x" +
                        std::to_string(image.rows) + "; expected " + std::to_string(k.width) + "x" +

@@ -570,7 +570,12 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
   dataset::WriterOptions wo;
   wo.overwrite = p.request->overwrite;
   wo.png_compression = options.png_compression;
+  const fs::path target_mesh = dataset::TakeTargetMesh(m);
   p.writer = std::make_unique<dataset::SequenceWriter>(p.request->sequence, m, wo);
+  if (!target_mesh.empty()) {
+    dataset::CopyIntoSequence(p.request->sequence, target_mesh,
+                              m.truth["target_mesh"].get<std::string>());
+  }
   if (!rig.calibration.empty()) {
     fs::copy_file(rig.calibration, p.request->sequence / "calibration.yaml",
                   fs::copy_options::overwrite_existing);

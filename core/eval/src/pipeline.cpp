@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/staged_output.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/estimation/model_free.h"
 #include "decant/eval/detection.h"
@@ -46,15 +47,20 @@ std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
 
 }  // namespace
 
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta, const fs::path& resources,
-                                      const std::string& id, const std::string& mesh) {
+geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
+                                      const fs::path& resources, const std::string& id,
+                                      const std::string& mesh) {
+  const dataset::SequenceMeta& meta = sequence.meta();
   if (!mesh.empty()) return geometry::Container::FromMeshFile(mesh, {});
   const std::string want = id.empty() ? meta.container_id : id;
   for (auto& d : geometry::ReadContainerCatalog(resources / "containers")) {
     if (d.id == want) return geometry::Container(std::move(d));
   }
   if (meta.truth.contains("target_mesh") && meta.truth["target_mesh"].is_string()) {
-    return geometry::Container::FromMeshFile(meta.truth["target_mesh"].get<std::string>(), {});
+    return geometry::Container::FromMeshFile(
+        dataset::FileInSequence(sequence.dir(), meta.truth["target_mesh"].get<std::string>(),
+                                "truth.target_mesh"),
+        {});
   }
   throw InputError("container '" + want +
                    "' is not built in; give its mesh (--container-mesh FILE)");
@@ -79,9 +85,8 @@ cv::Mat SequenceContext::Labels(int frame) const {
       fs::exists(edited) ? edited : reader_.dir() / "labels" / dataset::FrameFileName(frame);
   if (!fs::exists(p))
     throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw InputError("'" + p.string() + "': not a readable PNG");
-  return m;
+  const auto& k = reader_.meta().rgb.intrinsics;
+  return dataset::ReadLabel(p, {k.width, k.height});
 }
 
 perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibration_file,
@@ -96,7 +101,9 @@ perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibratio
     *region = "whole image (" + located_.message + ")";
   }
   const fs::path meta_cal =
-      meta.calibration.empty() ? fs::path() : reader_.dir() / meta.calibration;
+      meta.calibration.empty()
+          ? fs::path()
+          : dataset::FileInSequence(reader_.dir(), meta.calibration, "calibration");
   std::string cal_file;
   if (!calibration_file.empty()) {
     cal_file = calibration_file.string();
@@ -113,7 +120,10 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   LabelStats stats;
   const perception::ThermalLabeller labeller = Labeller(calibration_file, o, &stats.region);
   stats.calibration = labeller.calibration_description();
-  const fs::path labels = reader_.dir() / "labels";
+  // All frames go to labels.partial/, which replaces labels/ only once it is whole: a run that
+  // fails at frame 40 leaves the old labels (or none), never 40 new ones mixed with old.
+  StagedOutputs staged(/*overwrite=*/true);
+  const fs::path labels = staged.Add(reader_.dir() / "labels");
   fs::create_directories(labels);
   const cv::Mat inner =
       located_.ok() ? cv::Mat(located_.regions == sensors::kRegionInner) : cv::Mat();
@@ -144,6 +154,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
                                      {"region", stats.region},
                                      {"frames", stats.frames}};
   WriteText(labels / "labels.json", provenance.dump(2) + "\n");
+  staged.Commit();
   return stats;
 }
 

@@ -7,15 +7,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::eval {
 
+// The file's extension picks the format (a plot may be asked for as .jpg); see WriteImage.
 inline void WritePng(const std::filesystem::path& path, const cv::Mat& image,
                      const std::vector<int>& params = {}) {
-  std::vector<uchar> png;
-  cv::imencode(".png", image, png, params);
-  dataset::WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  sensors::WriteImage(path, image, params);
 }
 
 }  // namespace decant::eval

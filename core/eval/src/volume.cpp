@@ -15,6 +15,7 @@
 #include "decant/base/hash.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
+#include "decant/sensors/image_file.h"
 #include "png.h"
 
 namespace decant::eval {
@@ -151,9 +152,7 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
   for (int i = 0; i < n; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "%06d.png", i);
-    const cv::Mat det = cv::imread((dir / name).string(), cv::IMREAD_GRAYSCALE);
-    if (det.empty())
-      throw InputError("'" + (dir / name).string() + "': missing or not a readable PNG");
+    const cv::Mat det = sensors::ReadImage(dir / name, cv::IMREAD_GRAYSCALE, "detection");
     sensors::Frame f;
     if (streams != 0) f = reader.ReadFrame(i, streams);
     s.input.push_back(learning::MakeVolumeInput(config.inputs, config.input_size_px, roi, det,

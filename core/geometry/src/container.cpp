@@ -9,6 +9,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 
 namespace decant::geometry {
 namespace {
@@ -255,14 +256,7 @@ std::string ContainerDefinition::MeshDescription() const {
 
 ContainerDefinition ReadContainerDefinition(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "container.json";
-  std::ifstream in(file);
-  if (!in) throw InputError("container definition '" + file.string() + "': cannot open");
-  json root;
-  try {
-    root = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError("container definition '" + file.string() + "': not valid JSON: " + e.what());
-  }
+  const json root = ReadJsonFile(file, "container definition");
   const FieldReader f(root, "container definition '" + file.string() + "'");
   ContainerDefinition d;
   d.directory = dir;

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <system_error>
@@ -45,6 +46,43 @@ std::string ToString(UpAxis up) {
   return up == UpAxis::kZ ? "z" : "y";
 }
 
+namespace {
+
+constexpr std::uintmax_t kMaxMeshFileBytes = 1024ull << 20;
+
+// A PLY header declares how many of each element follow; assimp reserves that many before
+// reading them. Every property of every element takes at least one byte in any of PLY's
+// encodings, so counts that do not fit in the file are a lie, refused before assimp is called.
+void CheckPlyCounts(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not a PLY: assimp's call
+  long double need = 0.0L, count = 0.0L;
+  int lines = 0;
+  while (std::getline(in, line) && ++lines < 10000) {
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") return;
+    if (word == "element") {
+      std::string name;
+      words >> name >> count;
+      if (!words || count < 0) throw InputError(Quoted(path) + ": PLY header: bad element line");
+    } else if (word == "property") {
+      need += count;  // at least a byte per property per element
+      if (need > static_cast<long double>(file_bytes)) {
+        std::ostringstream why;
+        why << Quoted(path) << ": PLY header declares more elements than the file's " << file_bytes
+            << " bytes can hold (" << static_cast<double>(count) << " of one element)";
+        throw InputError(why.str());
+      }
+    }
+  }
+  throw InputError(Quoted(path) + ": PLY header: no end_header");
+}
+
+}  // namespace
+
 void MeshLoadOptions::Validate() const {
   if (!(scale > 0.0 && scale <= 1000.0)) {
     throw InputError("scale = " + std::to_string(scale) + ": expected 0 < scale <= 1000");
@@ -52,6 +90,10 @@ void MeshLoadOptions::Validate() const {
   if (!(max_extent_m > 0.0 && max_extent_m <= 100.0)) {
     throw InputError("max_extent_m = " + std::to_string(max_extent_m) +
                      ": expected 0 < max_extent_m <= 100");
+  }
+  if (max_triangles < 4 || max_triangles > 5000000) {
+    throw InputError("max_triangles = " + std::to_string(max_triangles) +
+                     ": expected 4 <= max_triangles <= 5000000");
   }
   if (!(weld_tolerance_m >= 0.0 && weld_tolerance_m <= 1e-3)) {
     throw InputError("weld_tolerance_m = " + std::to_string(weld_tolerance_m) +
@@ -63,6 +105,12 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
   options.Validate();
   if (!std::filesystem::exists(path)) throw InputError(Quoted(path) + ": no such file");
   if (std::filesystem::is_directory(path)) throw InputError(Quoted(path) + ": is a directory");
+  const std::uintmax_t bytes = std::filesystem::file_size(path);
+  if (bytes > kMaxMeshFileBytes) {
+    throw InputError(Quoted(path) + ": " + std::to_string(bytes >> 20) +
+                     " MB; expected at most 1024 MB (decimate the mesh)");
+  }
+  CheckPlyCounts(path, bytes);
 
   Assimp::Importer importer;
   // Points and lines are not surfaces: have assimp drop them.
@@ -94,6 +142,11 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
   }
   loaded.file_vertices = mesh.vertices.size();
   loaded.file_triangles = mesh.triangles.size();
+  if (loaded.file_triangles > options.max_triangles) {
+    throw InputError(Quoted(path) + ": " + std::to_string(loaded.file_triangles) +
+                     " triangles; expected at most " + std::to_string(options.max_triangles) +
+                     " (decimate the mesh: a container needs a few tens of thousands)");
+  }
   if (mesh.triangles.empty()) {
     throw InputError(Quoted(path) + ": empty: the file holds no triangles");
   }

@@ -9,6 +9,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/base/json_fields.h"
 #include "decant/dataset/sequence.h"
 #include "detector_module.h"
 
@@ -58,8 +59,8 @@ DetectorConfig DetectorConfig::FromJson(const nlohmann::json& j, const std::stri
   DetectorConfig c;
   try {
     c.arch = DetectorArchFromString(j.at("arch").get<std::string>());
-    c.input_size_px = j.at("input_size_px").get<int>();
-    c.window = j.value("window", c.window);
+    c.input_size_px = CheckedInt(j.at("input_size_px"), where, "input_size_px");
+    if (j.contains("window")) c.window = CheckedInt(j["window"], where, "window");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + ": " + e.what());
   } catch (const InputError& e) {

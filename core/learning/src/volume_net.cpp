@@ -8,6 +8,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "volume_module.h"
 
@@ -106,11 +107,12 @@ VolumeNetConfig VolumeNetConfig::FromJson(const nlohmann::json& j, const std::st
   try {
     c.arch = VolumeArchFromString(j.at("arch").get<std::string>());
     c.inputs = VolumeInputsFromString(j.at("inputs").get<std::string>());
-    c.input_size_px = j.at("input_size_px").get<int>();
-    c.classes = j.at("classes").get<int>();
+    c.input_size_px = CheckedInt(j.at("input_size_px"), where, "input_size_px");
+    c.classes = CheckedInt(j.at("classes"), where, "classes");
     c.max_ml = j.at("max_ml").get<double>();
-    c.window = j.value("window", c.window);
-    c.window_stride = j.value("window_stride", c.window_stride);
+    if (j.contains("window")) c.window = CheckedInt(j["window"], where, "window");
+    if (j.contains("window_stride"))
+      c.window_stride = CheckedInt(j["window_stride"], where, "window_stride");
     c.Validate();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + ": " + e.what());

@@ -69,6 +69,23 @@ std::array<double, 16> ToRowMajor(const Eigen::Isometry3d& X) {
   return m;
 }
 
+std::string RigidTransformProblem(const Eigen::Isometry3d& X, double max_translation_m) {
+  const Eigen::Matrix4d& M = X.matrix();
+  if (!M.allFinite()) return "not finite";
+  if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return "last row is not 0 0 0 1";
+  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 ||
+      std::abs(R.determinant() - 1.0) > 1e-3)
+    return "rotation is not orthonormal with determinant +1";
+  if (M.topRightCorner<3, 1>().norm() > max_translation_m) {
+    std::ostringstream why;
+    why << "translation is " << M.topRightCorner<3, 1>().norm() << " m from the origin; expected "
+        << "at most " << max_translation_m << " m";
+    return why.str();
+  }
+  return "";
+}
+
 Eigen::Isometry3d FromRowMajor(const std::array<double, 16>& m) {
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r) {

@@ -13,6 +13,7 @@
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
 #include "decant/raycast/scene.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sim/record.h"
 #include "decant/sim/rig.h"
 
@@ -41,9 +42,7 @@ int BoardMaterial(const CalibrationSceneConfig& c, double x, double y) {
 }
 
 void WritePng(const fs::path& path, const cv::Mat& image) {
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw InputError("cannot encode '" + path.string() + "'");
-  dataset::WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  sensors::WriteImage(path, image);
 }
 
 }  // namespace

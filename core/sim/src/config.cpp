@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
+#include "decant/base/json_file.h"
 
 namespace decant::sim {
 namespace {
@@ -158,14 +160,14 @@ struct Reader {
   }
   void operator()(const char* key, double& v) {
     if (const json* j = Get(key)) {
-      if (!j->is_number()) Fail(key, "a number");
+      if (!j->is_number() || !std::isfinite(j->get<double>())) Fail(key, "a finite number");
       v = j->get<double>();
     }
   }
   void operator()(const char* key, int& v) {
     if (const json* j = Get(key)) {
       if (!j->is_number_integer()) Fail(key, "an integer");
-      v = j->get<int>();
+      v = CheckedInt(*j, what, section_name + "." + key);
     }
   }
   void operator()(const char* key, bool& v) {
@@ -251,6 +253,13 @@ struct Checker {
     if (positive && !(v > 0.0)) Fail(key, Str(v), "> 0");
     if (k == "frame_rate_hz" && v > 240.0) Fail(key, Str(v), "<= 240");
     if (IsFraction(k) && v > 1.0) Fail(key, Str(v), "<= 1");
+    CheckTemperature(key, v, v);
+  }
+  // Liquid water in a room: what the simulated thermal camera can be asked to see.
+  void CheckTemperature(const char* key, double lo, double hi) const {
+    const std::string k = key;
+    if ((k == "room_temperature_c" || k == "water_temperature_c") && (lo < -20.0 || hi > 100.0))
+      Fail(key, Str(lo < -20.0 ? lo : hi), "within [-20, 100] degrees C");
   }
   void operator()(const char* key, int& v) {
     const std::string k = key;
@@ -276,6 +285,7 @@ struct Checker {
         v.min < 0.0) {
       Fail(key, Str(v.min), ">= 0");
     }
+    CheckTemperature(key, v.min, v.max);
   }
   void operator()(const char* key, std::array<double, 3>& v) {
     for (double x : v) {
@@ -290,6 +300,11 @@ struct Checker {
   }
   void operator()(const char* key, sensors::CameraIntrinsics& v) {
     v.Validate(std::string("sim config: ") + section_name + "." + key);
+    // Rendering is per pixel on the CPU: a simulated camera stays within a real rig's sizes.
+    if (v.width > kMaxSimCameraSide || v.height > kMaxSimCameraSide) {
+      Fail(key, std::to_string(v.width) + "x" + std::to_string(v.height),
+           "at most " + std::to_string(kMaxSimCameraSide) + " pixels on each side");
+    }
   }
 };
 
@@ -299,6 +314,16 @@ void SimConfig::Validate() const {
   SimConfig copy = *this;
   Checker checker;
   VisitAll(copy, checker);
+  const Eigen::Vector3d eye(rig.camera_eye_W.data()), at(rig.camera_look_at_W.data());
+  if ((eye - at).norm() < 0.05) {
+    throw InputError("sim config: rig.camera_eye_W and rig.camera_look_at_W are " +
+                     Checker::Str((eye - at).norm()) + " m apart; expected at least 0.05 m");
+  }
+  if (eye.norm() > 10.0 || at.norm() > 10.0) {
+    throw InputError(
+        "sim config: rig.camera_eye_W / camera_look_at_W: expected within 10 m of "
+        "the world origin");
+  }
   if (calibration.square_m * calibration.board_cols > calibration.sheet_m ||
       calibration.square_m * calibration.board_rows > calibration.sheet_m) {
     throw InputError("sim config: calibration: the board pattern does not fit on the sheet");
@@ -327,15 +352,7 @@ SimConfig SimConfig::FromJson(const json& j, const std::string& what) {
 }
 
 SimConfig SimConfig::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("sim config '" + path + "': cannot open");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError("sim config '" + path + "': not valid JSON: " + e.what());
-  }
-  return FromJson(j, "sim config '" + path + "'");
+  return FromJson(ReadJsonFile(path, "sim config"), "sim config '" + path + "'");
 }
 
 }  // namespace decant::sim

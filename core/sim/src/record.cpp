@@ -51,7 +51,12 @@ RecordResult RecordSequence(const RecordOptions& options) {
   dataset::SequenceMeta meta = world.Meta(options.target_ml);
   meta.producer["policy"] = options.policy;
   if (!options.store_noise) meta.sensor_noise = world.noise().noise();
+  // A mesh target travels with the recording: a sequence names only files inside itself.
+  const std::filesystem::path target_mesh = dataset::TakeTargetMesh(meta);
   dataset::SequenceWriter writer(options.out, meta, writer_options);
+  if (!target_mesh.empty())
+    dataset::CopyIntoSequence(options.out, target_mesh,
+                              meta.truth["target_mesh"].get<std::string>());
   // Truth for localisation: which RGB pixels see into the target, see its outside, or neither.
   {
     std::vector<uchar> png;

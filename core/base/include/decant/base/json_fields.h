@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,10 +26,18 @@ class JsonFields {
 
   std::string String(const std::string& key) const;
   std::string String(const std::string& key, const std::string& fallback) const;
+  // A finite number (JSON has no NaN, but 1e999 parses as infinity).
   double Number(const std::string& key) const;
   double Number(const std::string& key, double fallback) const;
+  // A finite number in [min, max]: the plausible range documented beside the field.
+  double Number(const std::string& key, double min, double max) const;
+  double Number(const std::string& key, double fallback, double min, double max) const;
+  // An integer that fits an int: 4294967297 is refused, never read as 1.
   int Integer(const std::string& key) const;
   int Integer(const std::string& key, int fallback) const;
+  int Integer(const std::string& key, int fallback, int min, int max) const;
+  // A non-negative integer up to 2^64 - 1 (seeds): -1 and 2^64 are refused, not wrapped.
+  std::uint64_t Unsigned64(const std::string& key) const;
   bool Boolean(const std::string& key, bool fallback) const;
   // An array of exactly N numbers.
   template <std::size_t N>
@@ -37,7 +47,8 @@ class JsonFields {
       Fail(Name(key), "an array of " + std::to_string(N) + " numbers");
     std::array<double, N> out;
     for (std::size_t i = 0; i < N; ++i) {
-      if (!v[i].is_number()) Fail(Name(key), "an array of " + std::to_string(N) + " numbers");
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+        Fail(Name(key), "an array of " + std::to_string(N) + " finite numbers");
       out[i] = v[i].get<double>();
     }
     return out;
@@ -51,5 +62,10 @@ class JsonFields {
   std::string what_;
   std::string path_;
 };
+
+// `value` as an int, or InputError "<where>: field '<field>': expected an integer in [min, max]"
+// when it is not an integer or does not fit: for JSON read outside JsonFields.
+int CheckedInt(const nlohmann::json& value, const std::string& where, const std::string& field,
+               int min = INT32_MIN, int max = INT32_MAX);
 
 }  // namespace decant

@@ -15,9 +15,16 @@
 
 namespace decant::dataset {
 
+// A label PNG as every reader takes it (the labels panel, groundtruth, estimate, export): 8-bit,
+// one channel, and `expected` pixels when that is given (the RGB camera's size). Throws
+// InputError naming the file, what it is and what was expected; an empty Mat when the file does
+// not exist.
+cv::Mat ReadLabel(const std::filesystem::path& file, cv::Size expected = {});
+
 class LabelLayer {
  public:
-  // Throws InputError when `sequence` is not a directory.
+  // Throws InputError when `sequence` is not a directory. Labels are checked against the RGB
+  // camera's size in the sequence's meta.json (when it can be read).
   explicit LabelLayer(std::filesystem::path sequence);
 
   // The thermal label (empty when the frame has none).
@@ -38,7 +45,8 @@ class LabelLayer {
 
   // Frame -> ml. An anchor on a frame with a recorded scale reading replaces that reading.
   std::map<int, double> ScaleAnchors() const;
-  // Replaces the anchors (atomically) and logs the change. Throws InputError for a negative or
+  // Replaces the anchors (atomically) and logs the change. Throws InputError for a volume above
+  // 10000 ml, a negative or
   // non-finite volume or a negative frame.
   void SaveScaleAnchors(const std::map<int, double>& anchors, const std::string& what);
 
@@ -47,6 +55,7 @@ class LabelLayer {
  private:
   std::filesystem::path sequence_;
   std::filesystem::path dir_;  // labels_edited/
+  cv::Size label_size_;        // the RGB camera's; empty when meta.json cannot say
 };
 
 class SequenceReader;

@@ -42,6 +42,13 @@ namespace decant::dataset {
 inline constexpr int kFormatVersion = 2;
 inline constexpr int kOldestFormatVersion = 1;
 
+// Every number has a plausible range, checked on read and on write (Validate):
+//   frame_rate_hz (0, 1000]; initial_volume_ml and target_ml [0, 10000]; depth_unit_m
+//   (0, 0.1]; thermal kelvin_per_count (0, 10], offset_kelvin [-1000, 1000]; each camera's
+//   intrinsics as sensors::CameraIntrinsics::Validate says and its pose X_WC a rigid transform
+//   (orthonormal rotation, det +1, last row 0 0 0 1) within 100 m of the world origin.
+// `calibration` names a file inside the sequence's folder (no absolute path, no ".."), as does
+// truth.target_mesh: a sequence never points a reader at a file outside itself.
 struct SequenceMeta {
   int format_version = kFormatVersion;
   std::string source = "sim";  // "sim" or "robot"
@@ -160,6 +167,21 @@ CheckReport CheckSequence(const std::filesystem::path& dir);
 
 // "000123.png"
 std::string FrameFileName(int index);
+
+// Whether `name` stays inside the folder it is resolved against: relative, with no ".." part.
+bool IsInsideName(const std::string& name);
+// `sequence / name` for a file a sequence names in `field`; throws InputError naming the field
+// when `name` would leave the sequence's folder.
+std::filesystem::path FileInSequence(const std::filesystem::path& sequence, const std::string& name,
+                                     const std::string& field);
+// Copies `file` into `sequence` as `name` (atomically) and returns `name`: for the files a
+// recording refers to (its calibration, a mesh target), so it stays whole when moved.
+std::string CopyIntoSequence(const std::filesystem::path& sequence,
+                             const std::filesystem::path& file, const std::string& name);
+// For a recorder whose truth.target_mesh is the mesh file it was given (a path of the caller's):
+// renames it in `meta` to the copy's name inside the sequence ("target_mesh.<ext>") and returns
+// the file to copy there (CopyIntoSequence, once the writer exists); empty when there is none.
+std::filesystem::path TakeTargetMesh(SequenceMeta& meta);
 
 // The sizes of the regular files under `dir`, added up.
 std::uintmax_t DirectoryBytes(const std::filesystem::path& dir);

@@ -23,8 +23,8 @@
 namespace decant::eval {
 
 // The container a sequence was recorded with: an explicit mesh, a built-in id, the meta's id,
-// or the simulator's mesh path in the meta.
-geometry::Container SequenceContainer(const dataset::SequenceMeta& meta,
+// or the mesh the simulator copied into the sequence (truth.target_mesh, a name inside it).
+geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
                                       const std::filesystem::path& resources,
                                       const std::string& id = "", const std::string& mesh = "");
 

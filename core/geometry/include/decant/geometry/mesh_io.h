@@ -1,5 +1,9 @@
 // Reading and writing meshes through assimp (OBJ, STL, PLY, and what else assimp reads).
 //
+// Sizes are checked before assimp allocates: a file over 1 GB is refused, and a PLY header's
+// element counts must fit in the file (a 198-byte header claiming 10^9 vertices is refused
+// before a byte of them is reserved).
+//
 // Loading brings a file into Decant's convention: metres, +Z up, the lowest point at z = 0
 // (x and y are kept). It repairs what can be repaired without inventing geometry (see
 // RepairMesh) and refuses, with an InputError that names the file and the reason, a file that
@@ -34,6 +38,9 @@ struct MeshLoadOptions {
   double weld_tolerance_m = 1e-7;
   // Refuse meshes that do not bound a volume (boundary edges). Default true.
   bool require_closed = true;
+  // A mesh with more triangles is refused (decimate it first: a cup needs a few tens of
+  // thousands; the scanned YCB mug has 16384). Range [4, 5000000]. Default 200000.
+  std::size_t max_triangles = 200000;
 
   // Throws InputError naming the field, its value and the violated condition.
   void Validate() const;

@@ -40,6 +40,11 @@ struct Camera {
 // A camera at `eye` looking at `target`, with image "up" as close to world +Z as possible.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
+// Why `X` is not a rigid transform within `max_translation_m` of the origin (a rotation that
+// is not orthonormal with determinant +1 to 1e-3, a last row other than 0 0 0 1, a translation
+// not finite or too far), or "" when it is one. An all-zero pose from a file is refused here.
+std::string RigidTransformProblem(const Eigen::Isometry3d& X, double max_translation_m);
+
 // Pose as a row-major 4x4 and back (for JSON and YAML).
 std::array<double, 16> ToRowMajor(const Eigen::Isometry3d& X);
 Eigen::Isometry3d FromRowMajor(const std::array<double, 16>& m);

@@ -20,6 +20,10 @@ struct Range {
   double mid() const { return 0.5 * (min + max); }
 };
 
+// A simulated camera is at most this many pixels on each side: rendering is per pixel on the
+// CPU (an 8192x8192 camera would take minutes a frame). Real rigs' cameras are well inside it.
+inline constexpr int kMaxSimCameraSide = 2048;
+
 struct RigConfig {
   // The target container stands on the table at the world origin plus a uniform offset.
   double target_position_jitter_m = 0.015;  // [0, 0.1]
@@ -35,6 +39,7 @@ struct RigConfig {
   double wrist_velocity_limit_rad_s = 4.0;
   double wrist_response_s = 0.05;  // first-order lag of the joint's velocity servo
   // Cameras. RGB and depth are the Xtion's, depth registered to RGB (same pose and pixels).
+  // Each within 10 m of the origin, and at least 5 cm apart.
   std::array<double, 3> camera_eye_W{-0.26, 0.0, 0.46};
   std::array<double, 3> camera_look_at_W{0.0, 0.02, 0.04};
   sensors::CameraIntrinsics rgb{640, 480, 570.3422, 570.3422, 319.5, 239.5};
@@ -53,7 +58,7 @@ struct LiquidConfig {
   Range slosh_damping_ratio{0.06, 0.12};
   double stream_speed_factor = 0.9;         // exit speed / sqrt(2 g head)
   int physics_substeps = 4;                 // per frame, [1, 64]
-  double water_temperature_c = 93.0;        // when poured
+  double water_temperature_c = 93.0;        // when poured; [-20, 100]
   double cooling_time_constant_s = 1800.0;  // Newtonian cooling toward the room
 };
 
@@ -80,7 +85,7 @@ struct NoiseConfig {
 };
 
 struct ThermalConfig {
-  double room_temperature_c = 22.0;
+  double room_temperature_c = 22.0;    // [-20, 100]
   double room_variation_c = 0.6;       // slow pattern across the table
   double source_wall_fraction = 0.35;  // source cup wall: room + fraction (water - room)
   double wetted_wall_fraction = 0.45;  // target inner wall once wetted

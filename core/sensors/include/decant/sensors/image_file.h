@@ -1,0 +1,36 @@
+// Image files read and written as a user's files should be: the size in a PNG or JPEG header is
+// checked before anything is decoded (a 20000x20000 PNG is refused in microseconds, not after
+// 1.3 GB), every failure is an InputError that names the file, and writes go through a
+// temporary name and a rename, so a reader never sees half an image.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace decant::sensors {
+
+// The largest image Decant reads or writes, in each dimension: the cameras' limit
+// (CameraIntrinsics::Validate).
+inline constexpr int kMaxImageSide = 8192;
+
+// Width and height from a PNG's IHDR or a JPEG's SOF header; nullopt when the file is neither
+// (or too short to say). Throws InputError when the file cannot be opened.
+std::optional<cv::Size> PeekImageSize(const std::filesystem::path& path);
+
+// cv::imread with `flags`, after the header's size is checked against `max_side`. `what` names
+// the file in errors ("label", "rgb frame 12"). Throws InputError for a missing, corrupt or
+// oversized file; never returns an empty image.
+cv::Mat ReadImage(const std::filesystem::path& path, int flags, const std::string& what,
+                  int max_side = kMaxImageSide);
+
+// Encodes `image` in the format its extension names and writes it atomically. Throws
+// InputError naming the file for an extension OpenCV cannot write, an image it cannot encode
+// in that format, or a write that fails (the temporary is removed).
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image,
+                const std::vector<int>& params = {});
+
+}  // namespace decant::sensors

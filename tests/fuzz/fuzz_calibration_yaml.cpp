@@ -1,0 +1,12 @@
+// The thermal-to-RGB calibration YAML (OpenCV FileStorage) that meta.json and --calibration name.
+#include "decant/calibration/thermal_to_rgb.h"
+#include "fuzz_support.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto& scratch = decant::fuzz::Scratch::Get();
+  scratch.Reset();
+  const auto path = scratch.Write("calibration.yaml", decant::fuzz::Bytes(data, size));
+  decant::fuzz::ExpectOnlyInputErrors(
+      [&] { (void)decant::calibration::ThermalCalibration::Load(path); });
+  return 0;
+}

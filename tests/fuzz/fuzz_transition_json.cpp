@@ -1,0 +1,12 @@
+// The HMM's learned transition (train-transition's JSON), as `--transition` reads it.
+#include "decant/estimation/hmm.h"
+#include "fuzz_support.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto& scratch = decant::fuzz::Scratch::Get();
+  scratch.Reset();
+  const auto path = scratch.Write("transition.json", decant::fuzz::Bytes(data, size));
+  decant::fuzz::ExpectOnlyInputErrors(
+      [&] { (void)decant::estimation::TransitionModel::Load(path); });
+  return 0;
+}
