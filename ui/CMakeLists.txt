@@ -8,6 +8,7 @@ find_package(Qt6 REQUIRED COMPONENTS OpenGL OpenGLWidgets)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonTransforms FiltersSources
   FiltersGeneral RenderingCore RenderingOpenGL2 RenderingUI InteractionStyle)
 add_library(decant_ui STATIC
+  application.cpp
   conversions.cpp
   models/fill_curve.cpp
   models/volume_series.cpp

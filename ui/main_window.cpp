@@ -242,9 +242,13 @@ bool MainWindow::OpenSequence(const QString& directory) {
     AddRecent(directory);
     scene_pending_ = directory;
   }
-  statusBar()->showMessage(ok ? tr("Opened %1").arg(directory)
-                              : tr("Could not open %1").arg(directory));
+  statusBar()->showMessage(ok ? tr("Opened %1").arg(directory) : sequence_->status()->text());
   return ok;
+}
+
+void MainWindow::ReportError(const QString& message) {
+  statusBar()->setStyleSheet(QStringLiteral("color: #b71c1c;"));
+  statusBar()->showMessage(tr("Error: %1").arg(message));
 }
 
 bool MainWindow::ShowPanel(const QString& name) {

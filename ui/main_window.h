@@ -44,6 +44,8 @@ class MainWindow : public QMainWindow {
 
  public Q_SLOTS:
   void ShowShortcuts();
+  // An error no panel caught (Application::errorEscaped): shown in the status bar, in red.
+  void ReportError(const QString& message);
 
  private:
   void LoadContainers();

@@ -20,8 +20,10 @@
 #include <QPixmap>
 #include <QSlider>
 #include <QTimer>
+#include <cmath>
 #include <cstdio>
 
+#include "ui/application.h"
 #include "ui/main_window.h"
 #include "ui/panels/calibration_panel.h"
 #include "ui/panels/dataset_panel.h"
@@ -47,7 +49,7 @@ int main(int argc, char** argv) {
   if (screenshot && !(scene && display) && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
     qputenv("QT_QPA_PLATFORM", "offscreen");
 
-  QApplication app(argc, argv);
+  decant::ui::Application app(argc, argv);
   QApplication::setApplicationName(QStringLiteral("decant"));
   QApplication::setOrganizationName(QStringLiteral("Decant"));
   QApplication::setApplicationVersion(QStringLiteral(DECANT_VERSION));
@@ -111,80 +113,101 @@ int main(int argc, char** argv) {
   parser.addOption(sequence);
   parser.addOption(frame);
   parser.process(app);
-
-  decant::ui::MainWindow window;
-  if (parser.isSet(panel) && !window.ShowPanel(parser.value(panel))) {
-    std::fprintf(stderr, "decant: no panel '%s'; panels: %s\n", qPrintable(parser.value(panel)),
-                 qPrintable(window.panelNames().join(QStringLiteral(", "))));
-    return 2;
-  }
-  window.show();
-  if (parser.isSet(sequence)) {
-    if (!window.OpenSequence(parser.value(sequence))) {
-      std::fprintf(stderr, "decant: cannot open sequence '%s'\n",
-                   qPrintable(parser.value(sequence)));
-      if (parser.isSet(shot)) return 3;
+  // Everything from here runs guarded: an error while opening what the command line names is
+  // a message and exit status 3, never an abort (and the event loop has Application's guard).
+  try {
+    decant::ui::MainWindow window;
+    QObject::connect(&app, &decant::ui::Application::errorEscaped, &window,
+                     &decant::ui::MainWindow::ReportError);
+    if (parser.isSet(panel) && !window.ShowPanel(parser.value(panel))) {
+      std::fprintf(stderr, "decant: no panel '%s'; panels: %s\n", qPrintable(parser.value(panel)),
+                   qPrintable(window.panelNames().join(QStringLiteral(", "))));
+      return 2;
     }
-    window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
-    window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
-    if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
-    window.scenePanel()->ShowFrame(parser.value(frame).toInt());
-  }
-  if (parser.isSet(dataset)) {
-    window.ShowPanel(QStringLiteral("dataset"));
-    if (!window.datasetPanel()->OpenDataset(parser.value(dataset))) {
-      std::fprintf(stderr, "decant: %s\n", qPrintable(window.datasetPanel()->status()->text()));
-      if (parser.isSet(shot)) return 3;
+    window.show();
+    if (parser.isSet(sequence)) {
+      if (!window.OpenSequence(parser.value(sequence))) {
+        std::fprintf(stderr, "decant: %s\n", qPrintable(window.sequencePanel()->status()->text()));
+        if (parser.isSet(shot)) return 3;
+      }
+      window.sequencePanel()->ShowFrame(parser.value(frame).toInt());
+      window.labelsPanel()->ShowFrame(parser.value(frame).toInt());
+      if (parser.isSet(panel)) window.ShowPanel(parser.value(panel));
+      window.scenePanel()->ShowFrame(parser.value(frame).toInt());
     }
-  }
-  if (parser.isSet(views)) {
-    window.ShowPanel(QStringLiteral("calibration"));
-    auto* c = window.calibrationPanel();
-    c->boardEdit()->setText(parser.value(board));
-    if (!c->OpenFolder(parser.value(views)) || !c->Solve()) {
-      std::fprintf(stderr, "decant: %s\n", qPrintable(c->status()->text()));
-      if (parser.isSet(shot)) return 3;
+    if (parser.isSet(dataset)) {
+      window.ShowPanel(QStringLiteral("dataset"));
+      if (!window.datasetPanel()->OpenDataset(parser.value(dataset))) {
+        std::fprintf(stderr, "decant: %s\n", qPrintable(window.datasetPanel()->status()->text()));
+        if (parser.isSet(shot)) return 3;
+      }
     }
-  }
-  // A screenshot of the pour panel is taken mid-pour: with no --pour, the default one.
-  const bool pour_shot = parser.isSet(shot) && parser.value(panel) == QLatin1String("pour");
-  if (parser.isSet(pour) || pour_shot) {
-    window.ShowPanel(QStringLiteral("pour"));
-    auto* p = window.pourPanel();
-    if (!p->SelectContainer(parser.value(container))) {
-      std::fprintf(stderr, "decant: no container '%s'\n", qPrintable(parser.value(container)));
-      return 3;
+    if (parser.isSet(views)) {
+      window.ShowPanel(QStringLiteral("calibration"));
+      auto* c = window.calibrationPanel();
+      c->boardEdit()->setText(parser.value(board));
+      if (!c->OpenFolder(parser.value(views)) || !c->Solve()) {
+        std::fprintf(stderr, "decant: %s\n", qPrintable(c->status()->text()));
+        if (parser.isSet(shot)) return 3;
+      }
     }
-    p->SetInitialMl(parser.value(initial).toDouble());
-    p->SetTargetMl(parser.value(target).toDouble());
-    p->thermalBlend()->setValue(parser.value(blend).toInt());
-    if (!p->StartPour()) {
-      std::fprintf(stderr, "decant: %s\n", qPrintable(p->status()->text()));
-      return 3;
+    // A screenshot of the pour panel is taken mid-pour: with no --pour, the default one.
+    const bool pour_shot = parser.isSet(shot) && parser.value(panel) == QLatin1String("pour");
+    if (parser.isSet(pour) || pour_shot) {
+      window.ShowPanel(QStringLiteral("pour"));
+      auto* p = window.pourPanel();
+      if (!p->SelectContainer(parser.value(container))) {
+        std::fprintf(stderr, "decant: no container '%s'\n", qPrintable(parser.value(container)));
+        return 3;
+      }
+      // Numbers from the command line are checked as the CLI checks them: "nan" pours nothing.
+      bool ok_initial = false, ok_target = false;
+      const double initial_ml = parser.value(initial).toDouble(&ok_initial);
+      const double target_ml = parser.value(target).toDouble(&ok_target);
+      if (!ok_initial || !std::isfinite(initial_ml) || initial_ml <= 0.0 || initial_ml > 10000.0) {
+        std::fprintf(stderr, "decant: --initial-ml '%s': expected a number in (0, 10000]\n",
+                     qPrintable(parser.value(initial)));
+        return 2;
+      }
+      if (!ok_target || !std::isfinite(target_ml) || target_ml <= 0.0 || target_ml > 10000.0) {
+        std::fprintf(stderr, "decant: --target-ml '%s': expected a number in (0, 10000]\n",
+                     qPrintable(parser.value(target)));
+        return 2;
+      }
+      p->SetInitialMl(initial_ml);
+      p->SetTargetMl(target_ml);
+      p->thermalBlend()->setValue(parser.value(blend).toInt());
+      if (!p->StartPour()) {
+        std::fprintf(stderr, "decant: %s\n", qPrintable(p->status()->text()));
+        return 3;
+      }
+      if (parser.isSet(shot)) {
+        // Wait (with the event loop running) for the pour to show enough frames, or to end.
+        const int frames = parser.value(after).toInt();
+        QElapsedTimer clock;
+        clock.start();
+        while (p->pouring() && p->framesShown() < frames && clock.elapsed() < 300000)
+          QApplication::processEvents(QEventLoop::AllEvents, 50);
+      }
     }
     if (parser.isSet(shot)) {
-      // Wait (with the event loop running) for the pour to show enough frames, or to end.
-      const int frames = parser.value(after).toInt();
-      QElapsedTimer clock;
-      clock.start();
-      while (p->pouring() && p->framesShown() < frames && clock.elapsed() < 300000)
-        QApplication::processEvents(QEventLoop::AllEvents, 50);
+      const QString file = parser.value(shot);
+      // Let layouts and charts settle (Qt Charts lays its series out after the first paint).
+      QElapsedTimer settle;
+      settle.start();
+      while (settle.elapsed() < 300)
+        QApplication::processEvents(QEventLoop::AllEvents, 20);
+      const QPixmap pixmap = window.grab();
+      if (pixmap.isNull() || !pixmap.save(file)) {
+        std::fprintf(stderr, "decant: cannot write screenshot '%s'\n", qPrintable(file));
+        return 3;
+      }
+      std::printf("%s\n", qPrintable(file));
+      return 0;
     }
+    return app.exec();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "decant: %s\n", e.what());
+    return 3;
   }
-  if (parser.isSet(shot)) {
-    const QString file = parser.value(shot);
-    // Let layouts and charts settle (Qt Charts lays its series out after the first paint).
-    QElapsedTimer settle;
-    settle.start();
-    while (settle.elapsed() < 300)
-      QApplication::processEvents(QEventLoop::AllEvents, 20);
-    const QPixmap pixmap = window.grab();
-    if (pixmap.isNull() || !pixmap.save(file)) {
-      std::fprintf(stderr, "decant: cannot write screenshot '%s'\n", qPrintable(file));
-      return 3;
-    }
-    std::printf("%s\n", qPrintable(file));
-    return 0;
-  }
-  return app.exec();
 }

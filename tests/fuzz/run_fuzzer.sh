@@ -11,4 +11,6 @@ export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-/usr/lib/llvm-16/bin/llvm-sy
 args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048
       -print_final_stats=1 -artifact_prefix="$work/")
 [ -n "$dict" ] && args+=(-dict="$dict")
+# scripts/fuzz.sh passes -runs=N here to stop at N executions.
+[ -n "${FUZZ_EXTRA:-}" ] && args+=($FUZZ_EXTRA)
 exec "$fuzzer" "${args[@]}" "$work/corpus" "$@"

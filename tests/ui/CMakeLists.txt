@@ -9,6 +9,7 @@ function(decant_gui_test name)
 endfunction()
 
 decant_gui_test(main_window_test main_window_test.cpp)
+decant_gui_test(application_test application_test.cpp)
 decant_gui_test(containers_panel_test containers_panel_test.cpp)
 decant_gui_test(sequence_panel_test sequence_panel_test.cpp)
 target_link_libraries(sequence_panel_test PRIVATE decant::sim)

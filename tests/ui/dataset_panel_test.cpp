@@ -65,13 +65,20 @@ class DatasetPanelTest : public QObject {
     dataset::LabelLayer(tmp_ / "c_bowl").Save(0, cv::Mat::zeros(24, 32, CV_8UC1), "test");
     fs::create_directories(tmp_ / "d_broken");
     decant::testing::WriteText(tmp_ / "d_broken" / "meta.json", "{");
+    // What a hostile probe made: meta.json a folder, frames.csv a folder. Listed, not fatal.
+    MakeSequence(tmp_ / "e_meta_dir", "tan_mug", "sim", 50.0, 98.0);
+    fs::remove(tmp_ / "e_meta_dir" / "meta.json");
+    fs::create_directories(tmp_ / "e_meta_dir" / "meta.json");
+    MakeSequence(tmp_ / "f_frames_dir", "tan_mug", "sim", 50.0, 98.0);
+    fs::remove(tmp_ / "f_frames_dir" / "frames.csv");
+    fs::create_directories(tmp_ / "f_frames_dir" / "frames.csv");
     root_ = QString::fromStdString(tmp_.path().string());
   }
 
   void listsSortsAndFilters() {
     Panel panel;
     QVERIFY(panel.OpenDataset(root_));
-    QCOMPARE(panel.visibleRows(), 4);
+    QCOMPARE(panel.visibleRows(), 6);
     QCOMPARE(panel.textAt(0, Panel::kSequence), QStringLiteral("a_tan"));
     QCOMPARE(panel.textAt(0, Panel::kContainer), QStringLiteral("tan_mug"));
     QCOMPARE(panel.textAt(0, Panel::kFrames), QStringLiteral("2"));
@@ -80,7 +87,10 @@ class DatasetPanelTest : public QObject {
     QCOMPARE(panel.textAt(0, Panel::kLabels), QStringLiteral("thermal 2/2"));
     QCOMPARE(panel.textAt(2, Panel::kLabels), QStringLiteral("thermal 2/2, 1 corrected"));
     QVERIFY(panel.textAt(3, Panel::kLabels).startsWith("unreadable"));
-    QVERIFY(panel.status()->text().contains("1 unreadable"));
+    QVERIFY(panel.textAt(4, Panel::kLabels).startsWith("unreadable"));
+    QVERIFY(panel.textAt(4, Panel::kLabels).contains("not a file"));
+    QVERIFY(panel.textAt(5, Panel::kLabels).contains("frames.csv"));
+    QVERIFY(panel.status()->text().contains("3 unreadable"));
 
     // Numbers sort as numbers (as text, "1000" would come before "300" and "50").
     panel.table()->sortByColumn(Panel::kInitialMl, Qt::DescendingOrder);

@@ -101,7 +101,7 @@ bool SequencePanel::Open(const QString& directory) {
       throw InputError("'" + directory.toStdString() + "': no frames");
     series_ = LoadVolumeSeries(directory.toStdString());
     reader_ = std::move(reader);
-  } catch (const InputError& e) {
+  } catch (const std::exception& e) {
     status_->setText(tr("Cannot open the sequence: %1").arg(QString::fromStdString(e.what())));
     return false;
   }

@@ -11,9 +11,10 @@
 namespace decant::calibration {
 
 void BoardSpec::Validate() const {
-  if (cols < 2 || cols > 50 || rows < 2 || rows > 50) {
+  // OpenCV's corner finder needs more than two inner corners each way (it asserts otherwise).
+  if (cols < 3 || cols > 50 || rows < 3 || rows > 50) {
     throw InputError("board " + std::to_string(cols) + "x" + std::to_string(rows) +
-                     ": expected 2..50 inner corners each way");
+                     ": expected 3..50 inner corners each way");
   }
   if (!(square_m > 0.0 && square_m < 1.0)) {
     throw InputError("square size " + std::to_string(square_m) + " m: expected 0 < square < 1 m");

@@ -322,6 +322,10 @@ void ThermalCalibration::Save(const fs::path& path) const {
 ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   const std::string where = "calibration '" + path.string() + "'";
   if (!fs::exists(path)) throw InputError(where + ": no such file");
+  if (!fs::is_regular_file(path)) throw InputError(where + ": not a file");
+  // A calibration is a few hundred bytes per view; OpenCV's parser holds a file whole.
+  if (fs::file_size(path) > (16u << 20))
+    throw InputError(where + ": larger than 16 MB; expected a calibration YAML");
   cv::FileStorage in;
   try {
     in.open(path.string(), cv::FileStorage::READ);
@@ -336,8 +340,16 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
     in["model"] >> model;
     if (model.empty()) throw InputError(where + ": field 'model': missing");
     cal.model = ParseMappingModel(model);
+    // The matrix's declared size is checked before OpenCV allocates it (a hostile file may
+    // declare rows: 3, cols: 4e9 with three numbers of data; found by fuzz_calibration_yaml).
+    const cv::FileNode node = in["thermal_to_rgb"];
+    if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt() ||
+        static_cast<int>(node["rows"]) != 3 || static_cast<int>(node["cols"]) != 3 ||
+        !node["data"].isSeq() || node["data"].size() != 9) {
+      throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
+    }
     cv::Mat m;
-    in["thermal_to_rgb"] >> m;
+    node >> m;
     if (m.rows != 3 || m.cols != 3 || m.type() != CV_64F) {
       throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
     }

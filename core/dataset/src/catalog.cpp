@@ -52,7 +52,8 @@ SequenceSummary Summarise(const fs::path& dir, const fs::path& root) {
       }
       std::sort(s.estimates.begin(), s.estimates.end());
     }
-  } catch (const InputError& e) {
+  } catch (const std::exception& e) {
+    // InputError, and what the filesystem throws (a folder it may not read): listed, not fatal.
     s.error = e.what();
   }
   return s;

@@ -112,32 +112,56 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
   }
   CheckPlyCounts(path, bytes);
 
+  // No assimp post-processing: Debian's assimp is built with its assertions on, and its
+  // triangulation and vertex-joining steps abort the process on a hostile file's faces (found by
+  // fuzz_mesh_ply). Decant triangulates, checks every index and welds (RepairMesh) itself.
   Assimp::Importer importer;
-  // Points and lines are not surfaces: have assimp drop them.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
-                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (scene == nullptr) {
+  const aiScene* scene = importer.ReadFile(path.string(), 0);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(Quoted(path) + ": cannot read: " + importer.GetErrorString());
   }
 
   LoadedMesh loaded;
   TriangleMesh& mesh = loaded.mesh;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* am = scene->mMeshes[m];
-    const int offset = static_cast<int>(mesh.vertices.size());
-    for (unsigned i = 0; i < am->mNumVertices; ++i) {
-      const aiVector3D& v = am->mVertices[i];
-      mesh.vertices.emplace_back(v.x, v.y, v.z);
-    }
-    for (unsigned f = 0; f < am->mNumFaces; ++f) {
-      const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
-                                  offset + static_cast<int>(face.mIndices[1]),
-                                  offset + static_cast<int>(face.mIndices[2]));
+  // Each node's meshes in world coordinates (the node transforms PreTransformVertices applied).
+  std::vector<std::pair<const aiNode*, aiMatrix4x4>> nodes{{scene->mRootNode, aiMatrix4x4()}};
+  std::size_t visited = 0;
+  while (!nodes.empty()) {
+    const auto [node, parent] = nodes.back();
+    nodes.pop_back();
+    if (++visited > 100000) throw InputError(Quoted(path) + ": more than 100000 nodes");
+    const aiMatrix4x4 X = parent * node->mTransformation;
+    for (unsigned k = 0; k < node->mNumChildren; ++k) nodes.emplace_back(node->mChildren[k], X);
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+      if (node->mMeshes[k] >= scene->mNumMeshes) throw InputError(Quoted(path) + ": bad mesh index");
+      const aiMesh* am = scene->mMeshes[node->mMeshes[k]];
+      const int offset = static_cast<int>(mesh.vertices.size());
+      for (unsigned i = 0; i < am->mNumVertices; ++i) {
+        const aiVector3D v = X * am->mVertices[i];
+        mesh.vertices.emplace_back(v.x, v.y, v.z);
+      }
+      for (unsigned f = 0; f < am->mNumFaces; ++f) {
+        const aiFace& face = am->mFaces[f];
+        // Points and lines are not surfaces; a polygon becomes a fan of triangles.
+        if (face.mNumIndices < 3) continue;
+        for (unsigned i = 0; i < face.mNumIndices; ++i) {
+          if (face.mIndices[i] >= am->mNumVertices) {
+            throw InputError(Quoted(path) + ": face " + std::to_string(f) + " names vertex " +
+                             std::to_string(face.mIndices[i]) + " of " +
+                             std::to_string(am->mNumVertices));
+          }
+        }
+        for (unsigned i = 1; i + 1 < face.mNumIndices; ++i) {
+          mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                                      offset + static_cast<int>(face.mIndices[i]),
+                                      offset + static_cast<int>(face.mIndices[i + 1]));
+        }
+        if (mesh.triangles.size() > options.max_triangles) {
+          throw InputError(Quoted(path) + ": more than " + std::to_string(options.max_triangles) +
+                           " triangles (decimate the mesh: a container needs a few tens of "
+                           "thousands)");
+        }
+      }
     }
   }
   loaded.file_vertices = mesh.vertices.size();

@@ -199,7 +199,7 @@ TEST(HostileInput, ResourceBombsAreRefusedBeforeTheyAreAllocated) {
   geometry::MeshLoadOptions few;
   few.max_triangles = 8;
   EXPECT_THROW_WITH(geometry::LoadMesh(testing::TestDataDir() / "ycb" / "mug.obj", few),
-                    InputError, "16384 triangles", "decimate");
+                    InputError, "more than 8 triangles", "decimate");
 }
 
 TEST(HostileInput, OneLabelCheckForEveryReader) {
