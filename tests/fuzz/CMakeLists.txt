@@ -7,7 +7,7 @@
 #   every other build: each target is linked with replay_main.cpp, and the suite replays its seed
 #     corpus and its regression files (tests/data/fuzz/<target>/), so an input that once broke a
 #     loader is tried again on every build.
-set(DECANT_FUZZ_SECONDS 20 CACHE STRING "Seconds ctest --preset fuzz runs each target")
+set(DECANT_FUZZ_SECONDS 60 CACHE STRING "The most seconds ctest --preset fuzz runs each target")
 
 add_library(decant_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(decant_fuzz_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,9 +18,14 @@ else()
   add_library(decant_fuzz_replay OBJECT replay_main.cpp)
 endif()
 
-# decant_fuzzer(NAME SOURCE [CORPUS dir] [DICT file] [LIBS ...] [DEFINES ...])
+# decant_fuzzer(NAME SOURCE [CORPUS dir] [DICT file] [RUNS n] [LIBS ...] [DEFINES ...])
+# RUNS: the executions ctest --preset fuzz makes, from seed 1, so that CI's short run is the
+# same run every time (about 20 s each on 2 cores; scripts/fuzz.sh runs for as long as asked).
 function(decant_fuzzer name source)
-  cmake_parse_arguments(ARG "" "CORPUS;DICT" "LIBS;DEFINES" ${ARGN})
+  cmake_parse_arguments(ARG "" "CORPUS;DICT;RUNS" "LIBS;DEFINES" ${ARGN})
+  if(NOT ARG_RUNS)
+    set(ARG_RUNS 20000)
+  endif()
   if(NOT ARG_CORPUS)
     set(ARG_CORPUS ${name})
   endif()
@@ -45,8 +50,8 @@ function(decant_fuzzer name source)
     add_test(NAME fuzz_${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:${target}>
                      ${PROJECT_BINARY_DIR}/fuzz/${name} "${dict}" ${DECANT_FUZZ_SECONDS} ${inputs})
-    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz
-                         TIMEOUT ${DECANT_FUZZ_SECONDS}0)
+    set_tests_properties(fuzz_${name} PROPERTIES ENVIRONMENT "FUZZ_EXTRA=-runs=${ARG_RUNS} -seed=1")
+    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 300)
   else()
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:decant_fuzz_replay>)
     add_test(NAME fuzz_replay_${name} COMMAND ${target} ${inputs})
@@ -55,14 +60,18 @@ function(decant_fuzzer name source)
 endfunction()
 
 decant_fuzzer(meta_json fuzz_meta_json.cpp DICT json.dict LIBS decant::dataset)
-decant_fuzzer(frames_csv fuzz_frames_csv.cpp LIBS decant::dataset)
+decant_fuzzer(frames_csv fuzz_frames_csv.cpp RUNS 8000 LIBS decant::dataset)
 decant_fuzzer(container_json fuzz_container_json.cpp DICT json.dict LIBS decant::geometry)
 foreach(format obj stl ply)
-  decant_fuzzer(mesh_${format} fuzz_mesh.cpp LIBS decant::geometry
+  set(runs 1500)
+  if(format STREQUAL obj)
+    set(runs 250)  # assimp's OBJ reader is slow per file
+  endif()
+  decant_fuzzer(mesh_${format} fuzz_mesh.cpp RUNS ${runs} LIBS decant::geometry
                 DEFINES DECANT_FUZZ_MESH_EXTENSION=".${format}")
 endforeach()
 decant_fuzzer(calibration_yaml fuzz_calibration_yaml.cpp LIBS decant::calibration)
-decant_fuzzer(label_png fuzz_label_png.cpp LIBS decant::dataset opencv_core)
-decant_fuzzer(anchors_csv fuzz_anchors_csv.cpp LIBS decant::dataset opencv_core)
+decant_fuzzer(label_png fuzz_label_png.cpp RUNS 5000 LIBS decant::dataset opencv_core)
+decant_fuzzer(anchors_csv fuzz_anchors_csv.cpp RUNS 8000 LIBS decant::dataset opencv_core)
 decant_fuzzer(transition_json fuzz_transition_json.cpp DICT json.dict LIBS decant::estimation)
 decant_fuzzer(stop_model_json fuzz_stop_model_json.cpp DICT json.dict LIBS decant::control)

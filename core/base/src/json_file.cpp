@@ -1,5 +1,11 @@
 #include "decant/base/json_file.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <fstream>
 #include <system_error>
 
@@ -8,13 +14,37 @@
 namespace decant {
 namespace fs = std::filesystem;
 
+std::string WriteErrorText(int error) {
+  // A full disk (or a quota, or a file-size limit) is the one a lab meets: say it plainly.
+  if (error == ENOSPC || error == EDQUOT || error == EFBIG)
+    return std::string("disk full (") + std::strerror(error) + ")";
+  return std::strerror(error);
+}
+
 void WriteFileAtomically(const fs::path& path, const std::string& bytes) {
   const fs::path tmp = path.string() + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw InputError("cannot write '" + tmp.string() + "'");
+  // POSIX calls, not a stream: a stream reports a failed flush at close, when it is too late to
+  // know why, and would leave a short file to be renamed into place.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError("cannot write '" + tmp.string() + "': " + WriteErrorText(errno));
+  auto fail = [&](int error) {
+    ::close(fd);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw InputError("cannot write '" + path.string() + "': " + WriteErrorText(error));
+  };
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const int error = errno;
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw InputError("cannot write '" + path.string() + "': " + WriteErrorText(error));
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <numeric>
 
@@ -326,6 +328,19 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   // A calibration is a few hundred bytes per view; OpenCV's parser holds a file whole.
   if (fs::file_size(path) > (16u << 20))
     throw InputError(where + ": larger than 16 MB; expected a calibration YAML");
+  {
+    // OpenCV's YAML parser loops forever on some binary garbage (found by fuzz_calibration_yaml):
+    // a calibration is text that OpenCV wrote, so anything else is refused before it is parsed.
+    std::ifstream text(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(text)),
+                            std::istreambuf_iterator<char>());
+    if (bytes.rfind("%YAML", 0) != 0)
+      throw InputError(where + ": not a calibration YAML (it does not start with %YAML)");
+    for (const unsigned char c : bytes) {
+      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7F)
+        throw InputError(where + ": not a calibration YAML (it holds binary bytes)");
+    }
+  }
   cv::FileStorage in;
   try {
     in.open(path.string(), cv::FileStorage::READ);

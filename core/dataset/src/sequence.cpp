@@ -392,7 +392,8 @@ void SequenceWriter::Append(const sensors::Frame& frame) {
   }
   row += "\n";
   if (std::fwrite(row.data(), 1, row.size(), csv_) != row.size() || std::fflush(csv_) != 0) {
-    throw InputError("cannot append to '" + (dir_ / "frames.csv").string() + "'");
+    throw InputError("cannot append to '" + (dir_ / "frames.csv").string() +
+                     "': " + WriteErrorText(errno));
   }
   ++frames_;
 }

@@ -273,6 +273,7 @@ struct Pour {
   int skipped_in_row = 0;
   double start_s = 0.0;     // loop clock
   double upright_s = -1.0;  // when it came back upright
+  std::string record_error;  // why recording stopped; nothing more is recorded once set
   double max_tilt_rad = 0.0;
   bool safety_stop = false;
   bool estopped = false;
@@ -526,7 +527,18 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   times->command_ms = MsSince(t);
   times->total_ms = MsSince(arrival);
   t = std::chrono::steady_clock::now();
-  if (p.writer) Record(frame, out, tilt, command, now);
+  if (p.writer && p.record_error.empty()) {
+    try {
+      Record(frame, out, tilt, command, now);
+    } catch (const std::exception& e) {
+      // The recording cannot go on (a full disk, say): stop the pour and turn the cup upright,
+      // and write nothing more, so that what was recorded stays readable as it is.
+      p.record_error = e.what();
+      p.controller->Abort("recording stopped: " + p.record_error);
+      p.safety_stop = true;
+      message = "safety stop: recording stopped: " + p.record_error;
+    }
+  }
   times->record_ms = MsSince(t);
   if (frame) {
     if (frame->truth) p.last_truth = frame->truth;

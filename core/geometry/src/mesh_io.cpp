@@ -58,12 +58,31 @@ void CheckPlyCounts(const std::filesystem::path& path, std::uintmax_t file_bytes
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not a PLY: assimp's call
   long double need = 0.0L, count = 0.0L;
+  bool ascii = false;
   int lines = 0;
   while (std::getline(in, line) && ++lines < 10000) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
     std::string word;
     words >> word;
-    if (word == "end_header") return;
+    if (word == "format") ascii = line.find("ascii") != std::string::npos;
+    if (word == "end_header") {
+      // Exactly the keyword: assimp's reader hangs on "end_header\v..." (found by fuzz_mesh_ply).
+      if (line != "end_header")
+        throw InputError(Quoted(path) + ": PLY header: 'end_header' is not alone on its line");
+      // An ASCII body is numbers and white space; anything else is refused before assimp.
+      if (ascii) {
+        char c;
+        while (in.get(c)) {
+          if (!(std::isdigit(static_cast<unsigned char>(c)) || c == ' ' || c == '\n' ||
+                c == '\r' || c == '\t' || c == '.' || c == '-' || c == '+' || c == 'e' ||
+                c == 'E'))
+            throw InputError(Quoted(path) + ": ASCII PLY body holds a character that is not part "
+                             "of a number");
+        }
+      }
+      return;
+    }
     if (word == "element") {
       std::string name;
       words >> name >> count;

@@ -3,6 +3,8 @@
 // case the cup ends upright and the recording stays readable.
 #include "decant/engine/engine.h"
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <thread>
@@ -159,6 +161,32 @@ TEST(Engine, ANanEstimateStopsThePourAndTurnsTheCupUpright) {
   EXPECT_EQ(r.outcome.stop_reason, "estimate lost");
   EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
+TEST(Engine, ADiskThatFillsMidPourStopsItSafelyAndKeepsWhatWasRecorded) {
+  testing::TempDir tmp;
+  const fs::path seq = tmp / "pour";
+  // The disk "fills" at frame 80: once frame 20 is on disk, frame 80's RGB image is made to go
+  // to /dev/full, which refuses every write with ENOSPC, as a full filesystem does.
+  std::atomic<bool> done{false};
+  std::thread filler([&] {
+    while (!done && !fs::exists(seq / "rgb" / dataset::FrameFileName(20)))
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (!done)
+      fs::create_symlink("/dev/full", seq / "rgb" / (dataset::FrameFileName(80) + ".partial"));
+  });
+  const auto r = sim::RunClosedLoopPour(Options(seq, 250.0));
+  done = true;
+  filler.join();
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("recording stopped"));
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("disk full"));
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);  // the cup is upright
+  // Every frame written before the disk filled reads, and nothing after it was half-written.
+  const auto check = dataset::CheckSequence(seq);
+  EXPECT_TRUE(check.ok()) << (check.problems.empty() ? "" : check.problems.front());
+  EXPECT_EQ(check.frames, 80);
+  EXPECT_FALSE(fs::exists(seq / "rgb" / dataset::FrameFileName(80)));
 }
 
 TEST(Engine, ARobotThatStopsAnsweringStopsThePourAndIsTurnedUprightWhenBack) {

@@ -9,8 +9,12 @@
 namespace decant {
 
 // Writes `bytes` to `path` through a temporary name and a rename; throws InputError naming the
-// file when it cannot be written (the temporary is removed).
+// file and the reason ("disk full" when the disk is) when it cannot be written; the temporary is
+// removed, and `path` keeps what it held.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& bytes);
+
+// What errno `error` means for a write, "disk full (...)" for ENOSPC, EDQUOT and EFBIG.
+std::string WriteErrorText(int error);
 
 // `json`, indented by one, atomically.
 void WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& json);

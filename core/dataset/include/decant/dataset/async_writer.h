@@ -1,6 +1,7 @@
 // A SequenceWriter on its own thread: frames are encoded and written while the next one is
 // made. Push blocks while max_queue frames wait (the producer slows to the disk's pace rather than
-// drop a frame); an error on the writing thread comes back on the next Push or on Finish.
+// drop a frame); an error on the writing thread comes back on the next Push or on Finish, and
+// nothing is written after it.
 #pragma once
 
 #include <condition_variable>
@@ -55,12 +56,21 @@ class AsyncSequenceWriter {
         queue_.pop_front();
         busy_ = true;
       }
-      try {
-        writer_->Append(job.frame);
-        if (job.after) job.after();
-      } catch (...) {
+      // After the first error nothing more is written (the frames after it would only fail
+      // with a misleading "frame index" error), and that first error is the one reported.
+      bool failed;
+      {
         std::lock_guard lock(mutex_);
-        error_ = std::current_exception();
+        failed = error_ != nullptr;
+      }
+      if (!failed) {
+        try {
+          writer_->Append(job.frame);
+          if (job.after) job.after();
+        } catch (...) {
+          std::lock_guard lock(mutex_);
+          error_ = std::current_exception();
+        }
       }
       {
         std::lock_guard lock(mutex_);
