@@ -23,7 +23,9 @@ TEST(Board, ParsesColsByRows) {
   EXPECT_FLOAT_EQ(b.ObjectPoints()[10].y, 0.025f);
   EXPECT_THROW_WITH(ParseBoard("9by6", 0.025), InputError, "'9by6'", "COLSxROWS");
   EXPECT_THROW_WITH(ParseBoard("9x6x2", 0.025), InputError, "COLSxROWS");
-  EXPECT_THROW_WITH(ParseBoard("1x6", 0.025), InputError, "2..50");
+  EXPECT_THROW_WITH(ParseBoard("1x6", 0.025), InputError, "3..50");
+  // OpenCV's corner finder asserts on a board with two corners a side (it aborted the GUI).
+  EXPECT_THROW_WITH(ParseBoard("2x2", 0.025), InputError, "3..50");
   EXPECT_THROW_WITH(ParseBoard("9x6", -1.0), InputError, "square");
 }
 

@@ -1,7 +1,13 @@
 #include "decant/dataset/label_layer.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -118,6 +124,41 @@ TEST(LabelExport, CocoIndexMasksAndVolumesCarryTheCorrections) {
   std::getline(v, row2);
   EXPECT_EQ(header, "index,time_s,scale_ml");
   EXPECT_NE(row2.find("42"), std::string::npos);
+}
+
+TEST(LabelLayer, KillingASaveAtAnyMomentLeavesOnlyWholeFiles) {
+  // A child saves and autosaves labels in a loop; it is killed (SIGKILL, as a crash or a power
+  // cut would stop it) at twenty moments. Each time, every label file there reads whole: the old
+  // one or the new one, never a torn PNG.
+  testing::TempDir tmp;
+  const auto seq = testing::WriteTinySequence(tmp / "seq");
+  std::mt19937 rng(18);
+  for (int round = 0; round < 20; ++round) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      LabelLayer layer(seq);
+      for (int i = 0;; ++i) {
+        cv::Mat mask(24, 32, CV_8UC1, cv::Scalar(0));
+        cv::rectangle(mask, cv::Rect(i % 20, 2, 8, 8), cv::Scalar(255), cv::FILLED);
+        layer.Autosave(i % 3, mask);
+        layer.Save(i % 3, mask, "loop");
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(2000 + rng() % 20000));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    const LabelLayer layer(seq);
+    for (int f = 0; f < 3; ++f) {
+      if (!layer.IsEdited(f)) continue;
+      const cv::Mat m = layer.Effective(f);
+      ASSERT_EQ(m.size(), cv::Size(32, 24)) << "round " << round << " frame " << f;
+      EXPECT_EQ(cv::countNonZero(m), 64) << "round " << round << " frame " << f;
+    }
+    for (int f : layer.AutosavedFrames())
+      EXPECT_EQ(cv::countNonZero(layer.Autosaved(f)), 64);
+  }
 }
 
 TEST(LabelExport, RefusesASequenceWithoutLabels) {
