@@ -6,6 +6,7 @@
 #include <iterator>
 #include <map>
 #include <numeric>
+#include <sstream>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -334,11 +335,21 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
     std::ifstream text(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(text)),
                             std::istreambuf_iterator<char>());
-    if (bytes.rfind("%YAML", 0) != 0)
-      throw InputError(where + ": not a calibration YAML (it does not start with %YAML)");
+    // What Decant writes: "%YAML:1.0", "---", then one document of plain ASCII lines. Other
+    // directives, document markers, carriage returns and non-ASCII bytes are where OpenCV's
+    // parser has been seen to loop (tests/data/fuzz/calibration_yaml), so they are refused.
+    if (bytes.rfind("%YAML:1.0\n---\n", 0) != 0)
+      throw InputError(where +
+                       ": not a calibration YAML (expected it to start with "
+                       "\"%YAML:1.0\" and \"---\", as Decant writes it)");
     for (const unsigned char c : bytes) {
-      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7F)
-        throw InputError(where + ": not a calibration YAML (it holds binary bytes)");
+      if ((c < 0x20 && c != '\n' && c != '\t') || c >= 0x7F)
+        throw InputError(where + ": not a calibration YAML (a byte that is not printable ASCII)");
+    }
+    std::istringstream lines(bytes.substr(14));
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0 || line.rfind("%", 0) == 0)
+        throw InputError(where + ": not a calibration YAML (a second document or directive)");
     }
   }
   cv::FileStorage in;

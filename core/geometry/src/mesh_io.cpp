@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <system_error>
+#include <vector>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -51,53 +53,79 @@ namespace {
 constexpr std::uintmax_t kMaxMeshFileBytes = 1024ull << 20;
 
 // A PLY header declares how many of each element follow; assimp reserves that many before
-// reading them. Every property of every element takes at least one byte in any of PLY's
-// encodings, so counts that do not fit in the file are a lie, refused before assimp is called.
-void CheckPlyCounts(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+// reading them, and its reader crashes or hangs on headers it half understands (a "plY" magic,
+// "end_header\v", a misspelt keyword: tests/data/fuzz/mesh_ply). So a PLY (by extension or by
+// magic) must have a header of exactly the grammar the format defines, counts that fit in the
+// file (every property of every element takes at least a byte), and, in ASCII, a body of numbers.
+void CheckPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not a PLY: assimp's call
+  std::getline(in, line);
+  std::string lower = path.extension().string();
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  std::string magic = line.substr(0, 3);
+  std::transform(magic.begin(), magic.end(), magic.begin(), ::tolower);
+  if (lower != ".ply" && magic != "ply") return;  // not a PLY: assimp's call
+  auto refuse = [&](const std::string& why) {
+    throw InputError(Quoted(path) + ": PLY header: " + why);
+  };
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "ply") refuse("the first line is not 'ply'");
+  static const std::set<std::string> kTypes{
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
   long double need = 0.0L, count = 0.0L;
-  bool ascii = false;
-  int lines = 0;
-  while (std::getline(in, line) && ++lines < 10000) {
+  bool ascii = false, format = false, element = false;
+  for (int lines = 0; std::getline(in, line); ++lines) {
+    if (lines > 10000) refuse("more than 10000 lines");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
-    std::string word;
-    words >> word;
-    if (word == "format") ascii = line.find("ascii") != std::string::npos;
-    if (word == "end_header") {
-      // Exactly the keyword: assimp's reader hangs on "end_header\v..." (found by fuzz_mesh_ply).
-      if (line != "end_header")
-        throw InputError(Quoted(path) + ": PLY header: 'end_header' is not alone on its line");
-      // An ASCII body is numbers and white space; anything else is refused before assimp.
-      if (ascii) {
-        char c;
-        while (in.get(c)) {
-          if (!(std::isdigit(static_cast<unsigned char>(c)) || c == ' ' || c == '\n' ||
-                c == '\r' || c == '\t' || c == '.' || c == '-' || c == '+' || c == 'e' ||
-                c == 'E'))
-            throw InputError(Quoted(path) + ": ASCII PLY body holds a character that is not part "
-                             "of a number");
-        }
-      }
-      return;
-    }
-    if (word == "element") {
-      std::string name;
-      words >> name >> count;
-      if (!words || count < 0) throw InputError(Quoted(path) + ": PLY header: bad element line");
-    } else if (word == "property") {
+    std::vector<std::string> w;
+    for (std::string word; words >> word;)
+      w.push_back(word);
+    if (line.find_first_of("\v\f") != std::string::npos) refuse("a control character");
+    if (w.empty()) refuse("an empty line");
+    if (w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "format") {
+      if (format || w.size() != 3 || w[2] != "1.0" ||
+          (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+        refuse("bad format line '" + line + "'");
+      format = true;
+      ascii = w[1] == "ascii";
+    } else if (w[0] == "element") {
+      if (!format || w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos ||
+          w[2].size() > 12)
+        refuse("bad element line '" + line + "'");
+      count = std::stold(w[2]);
+      element = true;
+    } else if (w[0] == "property") {
+      const bool list = w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3]);
+      const bool scalar = w.size() == 3 && kTypes.count(w[1]);
+      if (!element || !(list || scalar)) refuse("bad property line '" + line + "'");
       need += count;  // at least a byte per property per element
       if (need > static_cast<long double>(file_bytes)) {
         std::ostringstream why;
-        why << Quoted(path) << ": PLY header declares more elements than the file's " << file_bytes
-            << " bytes can hold (" << static_cast<double>(count) << " of one element)";
-        throw InputError(why.str());
+        why << "it declares more elements than the file's " << file_bytes << " bytes can hold ("
+            << static_cast<double>(count) << " of one element)";
+        refuse(why.str());
       }
+    } else if (w[0] == "end_header") {
+      if (line != "end_header") refuse("'end_header' is not alone on its line");
+      if (!format) refuse("no format line");
+      if (ascii) {
+        char c;
+        while (in.get(c)) {
+          if (!(std::isdigit(static_cast<unsigned char>(c)) || c == ' ' || c == '\n' || c == '\r' ||
+                c == '\t' || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
+            refuse("the ASCII body holds a character that is not part of a number");
+        }
+      }
+      return;
+    } else {
+      refuse("unknown keyword '" + w[0] + "'");
     }
   }
-  throw InputError(Quoted(path) + ": PLY header: no end_header");
+  refuse("no end_header");
 }
 
 }  // namespace
@@ -129,7 +157,7 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
     throw InputError(Quoted(path) + ": " + std::to_string(bytes >> 20) +
                      " MB; expected at most 1024 MB (decimate the mesh)");
   }
-  CheckPlyCounts(path, bytes);
+  CheckPlyHeader(path, bytes);
 
   // No assimp post-processing: Debian's assimp is built with its assertions on, and its
   // triangulation and vertex-joining steps abort the process on a hostile file's faces (found by
@@ -150,9 +178,11 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
     nodes.pop_back();
     if (++visited > 100000) throw InputError(Quoted(path) + ": more than 100000 nodes");
     const aiMatrix4x4 X = parent * node->mTransformation;
-    for (unsigned k = 0; k < node->mNumChildren; ++k) nodes.emplace_back(node->mChildren[k], X);
+    for (unsigned k = 0; k < node->mNumChildren; ++k)
+      nodes.emplace_back(node->mChildren[k], X);
     for (unsigned k = 0; k < node->mNumMeshes; ++k) {
-      if (node->mMeshes[k] >= scene->mNumMeshes) throw InputError(Quoted(path) + ": bad mesh index");
+      if (node->mMeshes[k] >= scene->mNumMeshes)
+        throw InputError(Quoted(path) + ": bad mesh index");
       const aiMesh* am = scene->mMeshes[node->mMeshes[k]];
       const int offset = static_cast<int>(mesh.vertices.size());
       for (unsigned i = 0; i < am->mNumVertices; ++i) {
