@@ -4,10 +4,8 @@
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto& scratch = decant::fuzz::Scratch::Get();
-  scratch.Reset();
-  const auto path =
-      scratch.Write(std::string("mesh") + DECANT_FUZZ_MESH_EXTENSION, decant::fuzz::Bytes(data, size));
+  const auto path = decant::fuzz::Scratch::Get().Fresh(
+      std::string("mesh") + DECANT_FUZZ_MESH_EXTENSION, decant::fuzz::Bytes(data, size));
   decant::fuzz::ExpectOnlyInputErrors([&] {
     decant::geometry::MeshLoadOptions options;
     options.require_closed = false;  // reach the repair code too

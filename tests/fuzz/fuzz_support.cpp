@@ -1,7 +1,7 @@
 #include "fuzz_support.h"
 
-#include <fstream>
 #include <unistd.h>
+#include <fstream>
 
 namespace decant::fuzz {
 
@@ -16,12 +16,16 @@ Scratch::Scratch() {
   fs::remove_all(dir_);
   fs::create_directories(dir_);
   // Leave no folder behind when the process ends normally.
-  std::atexit([] { std::error_code ec; fs::remove_all(Get().dir_, ec); });
+  std::atexit([] {
+    std::error_code ec;
+    fs::remove_all(Get().dir_, ec);
+  });
 }
 
 void Scratch::Reset() const {
   namespace fs = std::filesystem;
-  for (const auto& entry : fs::directory_iterator(dir_)) fs::remove_all(entry.path());
+  for (const auto& entry : fs::directory_iterator(dir_))
+    fs::remove_all(entry.path());
 }
 
 std::filesystem::path Scratch::Write(const std::string& name, std::string_view bytes) const {

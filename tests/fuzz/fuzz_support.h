@@ -27,6 +27,11 @@ class Scratch {
   void Reset() const;
   // Writes `bytes` to `dir()/name` (making sub-folders), returns the path.
   std::filesystem::path Write(const std::string& name, std::string_view bytes) const;
+  // Reset(), then Write(): the one file a single-file loader reads.
+  std::filesystem::path Fresh(const std::string& name, std::string_view bytes) const {
+    Reset();
+    return Write(name, bytes);
+  }
 
  private:
   Scratch();

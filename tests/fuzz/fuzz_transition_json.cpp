@@ -3,9 +3,8 @@
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto& scratch = decant::fuzz::Scratch::Get();
-  scratch.Reset();
-  const auto path = scratch.Write("transition.json", decant::fuzz::Bytes(data, size));
+  const auto path =
+      decant::fuzz::Scratch::Get().Fresh("transition.json", decant::fuzz::Bytes(data, size));
   decant::fuzz::ExpectOnlyInputErrors(
       [&] { (void)decant::estimation::TransitionModel::Load(path); });
   return 0;

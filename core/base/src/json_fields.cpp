@@ -3,7 +3,6 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
-#include <sstream>
 
 #include "decant/base/error.h"
 
@@ -33,12 +32,6 @@ std::string JsonFields::String(const std::string& key, const std::string& fallba
 
 namespace {
 
-std::string Range(double min, double max) {
-  std::ostringstream s;
-  s << "a number in [" << min << ", " << max << "]";
-  return s.str();
-}
-
 // Whether `v` is an integer JSON number that fits [min, max], read without narrowing.
 bool IntegerIn(const nlohmann::json& v, long long min, long long max) {
   if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(max);
@@ -62,20 +55,6 @@ double JsonFields::Number(const std::string& key, double fallback) const {
   return Has(key) ? Number(key) : fallback;
 }
 
-double JsonFields::Number(const std::string& key, double min, double max) const {
-  const double v = Number(key);
-  if (v < min || v > max) {
-    std::ostringstream got;
-    got << "; got " << v;
-    Fail(Name(key), Range(min, max) + got.str());
-  }
-  return v;
-}
-
-double JsonFields::Number(const std::string& key, double fallback, double min, double max) const {
-  return Has(key) ? Number(key, min, max) : fallback;
-}
-
 int JsonFields::Integer(const std::string& key) const {
   if (!Has(key) || !object_[key].is_number_integer()) Fail(Name(key), "an integer");
   return CheckedInt(object_[key], what_, Name(key));
@@ -83,10 +62,6 @@ int JsonFields::Integer(const std::string& key) const {
 
 int JsonFields::Integer(const std::string& key, int fallback) const {
   return Has(key) ? Integer(key) : fallback;
-}
-
-int JsonFields::Integer(const std::string& key, int fallback, int min, int max) const {
-  return Has(key) ? CheckedInt(object_[key], what_, Name(key), min, max) : fallback;
 }
 
 std::uint64_t JsonFields::Unsigned64(const std::string& key) const {

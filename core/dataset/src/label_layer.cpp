@@ -38,11 +38,8 @@ cv::Size RgbSize(const fs::path& sequence) {
 void WriteMask(const fs::path& file, const cv::Mat& mask) {
   if (mask.empty() || mask.type() != CV_8UC1)
     throw InputError("label for '" + file.string() + "': expected a CV_8UC1 mask");
-  const cv::Mat binary = mask != 0;  // 0 or 255, whatever came in
-  std::vector<uchar> png;
-  cv::imencode(".png", binary, png);
   fs::create_directories(file.parent_path());
-  WriteFileAtomically(file, std::string(png.begin(), png.end()));
+  sensors::WriteImage(file, mask != 0);  // 0 or 255, whatever came in
 }
 
 std::vector<int> FramesIn(const fs::path& dir) {

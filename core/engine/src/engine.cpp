@@ -20,6 +20,7 @@
 #include "decant/estimation/model_free.h"
 #include "decant/learning/network_detector.h"
 #include "decant/learning/volume_net.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -271,8 +272,8 @@ struct Pour {
   estimation::Estimate estimate;
   double last_valid_ml = 0.0;
   int skipped_in_row = 0;
-  double start_s = 0.0;     // loop clock
-  double upright_s = -1.0;  // when it came back upright
+  double start_s = 0.0;      // loop clock
+  double upright_s = -1.0;   // when it came back upright
   std::string record_error;  // why recording stopped; nothing more is recorded once set
   double max_tilt_rad = 0.0;
   bool safety_stop = false;
@@ -643,9 +644,7 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
     if (!p.last_labels.empty() && p.last_labels.type() == CV_8UC1) {
       write_labels = [labels = p.last_labels,
                       file = p.request->sequence / "labels" / dataset::FrameFileName(p.frames)] {
-        std::vector<uchar> png;
-        cv::imencode(".png", labels, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-        dataset::WriteFileAtomically(file, std::string(png.begin(), png.end()));
+        sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
       };
     }
     p.async->Push(std::move(f), std::move(write_labels));

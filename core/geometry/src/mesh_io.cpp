@@ -215,11 +215,6 @@ LoadedMesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& op
   }
   loaded.file_vertices = mesh.vertices.size();
   loaded.file_triangles = mesh.triangles.size();
-  if (loaded.file_triangles > options.max_triangles) {
-    throw InputError(Quoted(path) + ": " + std::to_string(loaded.file_triangles) +
-                     " triangles; expected at most " + std::to_string(options.max_triangles) +
-                     " (decimate the mesh: a container needs a few tens of thousands)");
-  }
   if (mesh.triangles.empty()) {
     throw InputError(Quoted(path) + ": empty: the file holds no triangles");
   }

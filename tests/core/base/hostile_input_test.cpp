@@ -170,8 +170,8 @@ TEST(HostileInput, ResourceBombsAreRefusedBeforeTheyAreAllocated) {
   // A 20000 x 20000 PNG (1.2 GB decoded), and a JPEG that claims 60000 x 60000.
   Write(tmp / "bomb.png", PngHeader(20000, 20000));
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_THROW_WITH(sensors::ReadImage(tmp / "bomb.png", cv::IMREAD_UNCHANGED, "label"),
-                    InputError, "bomb.png", "20000x20000");
+  EXPECT_THROW_WITH(sensors::ReadImage(tmp / "bomb.png", cv::IMREAD_UNCHANGED, "label"), InputError,
+                    "bomb.png", "20000x20000");
   // SOI, SOF0 (length 17, 8-bit), height 0xEA60, width 0xEA60, 3 components.
   std::string jpeg("\xFF\xD8\xFF\xC0\x00\x11\x08\xEA\x60\xEA\x60\x03", 12);
   jpeg += std::string(16, '\0');
@@ -198,8 +198,8 @@ TEST(HostileInput, ResourceBombsAreRefusedBeforeTheyAreAllocated) {
   // A mesh with more triangles than a container needs is refused with what to do about it.
   geometry::MeshLoadOptions few;
   few.max_triangles = 8;
-  EXPECT_THROW_WITH(geometry::LoadMesh(testing::TestDataDir() / "ycb" / "mug.obj", few),
-                    InputError, "more than 8 triangles", "decimate");
+  EXPECT_THROW_WITH(geometry::LoadMesh(testing::TestDataDir() / "ycb" / "mug.obj", few), InputError,
+                    "more than 8 triangles", "decimate");
 }
 
 TEST(HostileInput, OneLabelCheckForEveryReader) {

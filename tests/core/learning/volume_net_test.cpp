@@ -152,11 +152,17 @@ TEST(VolumeNet, SavedAndLoadedGivesIdenticalOutputsAndKeepsItsConfusion) {
   EXPECT_THROW_WITH(VolumeNet::Load(bad.path()), InputError, "'kind'", "volume");
 }
 
-TEST(VolumeTraining, TheNetworkLearnsToReadTheVolumeFromTheDetections) {
-  TempDir dir;
+// Six pours for training, each filling from 20 k to 200 + 30 k ml.
+std::vector<VolumeSequence> SixFillings() {
   std::vector<VolumeSequence> data;
   for (int k = 0; k < 6; ++k)
     data.push_back(Filling(10 + k, 40, 20.0 * k, 200 + 30.0 * k));
+  return data;
+}
+
+TEST(VolumeTraining, TheNetworkLearnsToReadTheVolumeFromTheDetections) {
+  TempDir dir;
+  const std::vector<VolumeSequence> data = SixFillings();
   const std::vector<VolumeSequence> test = {Filling(30, 30, 10, 330)};
   VolumeTrainOptions o = Tiny(VolumeArch::kCnn);
   o.iterations = 200;
@@ -182,9 +188,7 @@ TEST(VolumeTraining, TheNetworkLearnsToReadTheVolumeFromTheDetections) {
 
 TEST(VolumeTraining, SoftTargetsAndABorrowedTowerLearnTheVolumeToo) {
   TempDir dir, dir2;
-  std::vector<VolumeSequence> data;
-  for (int k = 0; k < 6; ++k)
-    data.push_back(Filling(10 + k, 40, 20.0 * k, 200 + 30.0 * k));
+  const std::vector<VolumeSequence> data = SixFillings();
   const std::vector<VolumeSequence> test = {Filling(30, 30, 10, 330)};
   VolumeTrainOptions o = Tiny(VolumeArch::kCnn);
   o.iterations = 120;

@@ -29,13 +29,9 @@ class JsonFields {
   // A finite number (JSON has no NaN, but 1e999 parses as infinity).
   double Number(const std::string& key) const;
   double Number(const std::string& key, double fallback) const;
-  // A finite number in [min, max]: the plausible range documented beside the field.
-  double Number(const std::string& key, double min, double max) const;
-  double Number(const std::string& key, double fallback, double min, double max) const;
   // An integer that fits an int: 4294967297 is refused, never read as 1.
   int Integer(const std::string& key) const;
   int Integer(const std::string& key, int fallback) const;
-  int Integer(const std::string& key, int fallback, int min, int max) const;
   // A non-negative integer up to 2^64 - 1 (seeds): -1 and 2^64 are refused, not wrapped.
   std::uint64_t Unsigned64(const std::string& key) const;
   bool Boolean(const std::string& key, bool fallback) const;
