@@ -6,20 +6,23 @@
 #   scripts/fuzz.sh            # 30 min each
 #   scripts/fuzz.sh 60         # a minute each
 #   RUNS=1000000 scripts/fuzz.sh 1800   # stop each at 10^6 executions or 30 min
+#   JOBS=1 TARGETS="meta_json mesh_obj" OUT=build-fuzz/long scripts/fuzz.sh 1800
+# JOBS: targets run at once (2); TARGETS: which (all); OUT: where their work goes
+# (build-fuzz/fuzz, which `ctest --preset fuzz` also uses: give a long run its own).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-1800}
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
-out=build-fuzz/fuzz
+out=${OUT:-build-fuzz/fuzz}
 mkdir -p "$out"
-targets=$(ctest --test-dir build-fuzz -N | sed -n 's/.*Test *#[0-9]*: fuzz_\(.*\)$/\1/p')
+targets=${TARGETS:-$(ctest --test-dir build-fuzz -N | sed -n 's/.*Test *#[0-9]*: fuzz_\(.*\)$/\1/p')}
 run_one() {
   local t=$1
   local args
   args=$(ctest --test-dir build-fuzz -N -V -R "^fuzz_${t}\$" | sed -n 's/.*Test command: //p')
   eval set -- "$args"  # ctest quotes each argument
-  local script=$1 fuzzer=$2 work=$3 dict=$4
+  local script=$1 fuzzer=$2 work=$out/$t dict=$4
   shift 5
   local extra=()
   [ -n "${RUNS:-}" ] && extra=(-runs="$RUNS")
@@ -28,7 +31,7 @@ run_one() {
 }
 export -f run_one
 export out seconds
-printf '%s\n' $targets | xargs -P 2 -I{} bash -c 'run_one {}'
+printf '%s\n' $targets | xargs -P "${JOBS:-2}" -I{} bash -c 'run_one {}'
 {
   echo "| target | executions | seconds | exec/s | corpus | result |"
   echo "|---|---|---|---|---|---|"
@@ -41,4 +44,4 @@ printf '%s\n' $targets | xargs -P 2 -I{} bash -c 'run_one {}'
     echo "| \`$t\` | ${execs:-?} | ${time:-?} | ${rate} | $corpus | $(cat "$out/$t.result") |"
   done
 } | tee "$out/table.md"
-! grep -q failed "$out"/*.result
+! (for t in $targets; do cat "$out/$t.result"; done) | grep -q failed

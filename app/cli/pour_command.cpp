@@ -197,6 +197,7 @@ struct PourArgs {
               depth_topic = "/camera/depth_registered/image_raw",
               thermal_topic = "/thermal/image_raw";
   double ros_timeout_s = 120.0;
+  double robot_lost_s = 10.0;
 };
 
 // The ROS backend: Baxter and the rig's cameras over ROS1.
@@ -221,6 +222,10 @@ void AddPour(CLI::App& app) {
                   "Simulated fault: the cameras stop sending at this time (s)");
   cmd->add_option("--fault-robot-silent-s", a->robot_silent_s,
                   "Simulated fault: the robot stops answering for 1 s from this time (s)");
+  cmd->add_option("--robot-lost-s", a->robot_lost_s,
+                  "End the pour when the robot cannot be moved (silent, disabled, faulted) this "
+                  "long; nothing re-enables it (0.5..600)")
+      ->capture_default_str();
   cmd->add_option("--rig", a->rig,
                   "ros: the rig's cameras as a meta.json (default: the /decant/rig parameter)");
   cmd->add_option("--rgb-topic", a->rgb_topic, "ros: sensor_msgs/Image, bgr8 or rgb8")
@@ -243,6 +248,7 @@ void AddPour(CLI::App& app) {
     o.target_ml = a->target_ml;
     o.seed = a->seed;
     o.engine = EngineOptionsFor(a->e);
+    o.engine.robot_lost_s = a->robot_lost_s;
     const double stop_offset =
         ApplyStopModel(LoadStopModel(a->e), o.target->definition().id, a->target_ml, o.engine);
     o.sequence = a->out.empty() ? DefaultPourDir(a->seed) : a->out;
@@ -698,6 +704,7 @@ Output RunRosPour(const PourArgs& a) {
   topics.thermal = a.thermal_topic;
   auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
+  eo.robot_lost_s = a.robot_lost_s;
   ApplyStopModel(LoadStopModel(a.e), target.definition().id, a.target_ml, eo);
   eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
   engine::Engine engine(*frames, *robot, eo);

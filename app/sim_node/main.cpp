@@ -2,9 +2,16 @@
 // use (see decant/ros/ros_backend.h), so that `decant-cli pour --backend ros` runs the whole ROS
 // path against it. Publishes /clock (simulated time, use_sim_time) and paces itself to
 // --real-time-factor of the wall clock. Runs until interrupted.
+//
+// Faults, for tests of the ROS path (--fault KIND, --fault-after-s T: simulated seconds after the
+// first wrist command): thermal-stall (the thermal camera stops; RGB and depth go on),
+// robot-error (the robot reports an error and disables itself), robot-disabled (it disables
+// itself), clock-back (/clock and every stamp jump back 5 s, as a bag's clock does when it loops).
+// A disabled robot ignores commands until the node is restarted.
 #include <chrono>
 #include <csignal>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -47,6 +54,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--fault-frames-stop-s", frames_stop_s,
                  "Simulated fault: stop publishing images at this simulated time");
+  std::string fault = "none";
+  double fault_after_s = 3.0;
+  app.add_option("--fault", fault, "Simulated fault (see --fault-after-s)")
+      ->check(
+          CLI::IsMember({"none", "thermal-stall", "robot-error", "robot-disabled", "clock-back"}))
+      ->capture_default_str();
+  app.add_option("--fault-after-s", fault_after_s,
+                 "The fault begins this many simulated seconds after the first wrist command")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
   decant::cli::CheckUnsignedOptions(app);
   CLI11_PARSE(app, argc, argv);
   try {
@@ -68,22 +85,39 @@ int main(int argc, char** argv) {
     std::cerr << "decant-sim-node: serving " << target.definition().id << " with " << initial_ml
               << " ml in the source, seed " << seed << ", real-time factor " << rtf << "\n";
     bool first = true;
+    std::optional<double> first_command_s;  // world time of the first wrist command
+    constexpr double kClockBackS = 5.0;
+    constexpr double kEpochS = 100.0;  // ROS time at the world's 0: it may go back 5 s and stay > 0
     while (!g_stop && world.time_s() < max_seconds) {
       const double t = world.time_s();
-      rig.PublishClock(t);
+      const bool faulty =
+          fault != "none" && first_command_s && t >= *first_command_s + fault_after_s;
+      const bool robot_down = faulty && (fault == "robot-error" || fault == "robot-disabled");
+      // Every stamp, /clock included, is on this time line: the world's from kEpochS, or 5 s
+      // behind it once the clock has jumped back.
+      auto stamp = [&](double world_s) {
+        return kEpochS + world_s - (faulty && fault == "clock-back" ? kClockBackS : 0.0);
+      };
+      rig.PublishClock(stamp(t));
       double v = 0.0;
-      if (auto c = rig.LatestCommand();
-          c && rig.enable_requested() && t - c->received_s <= timeout) {
+      const auto c = rig.LatestCommand();
+      if (c && !first_command_s) first_command_s = t;
+      // A command stamped after now came before the clock jumped back: stale, as for Baxter.
+      if (const double age = c ? stamp(t) - c->received_s : -1.0;
+          c && rig.enable_requested() && !robot_down && age >= 0.0 && age <= timeout) {
         v = c->mode == 2 ? c->value
                          : std::clamp(5.0 * (c->value - world.wrist_angle_rad()), -4.0, 4.0);
       }
       if (!first) world.Advance(v);
       first = false;
-      rig.PublishClock(world.time_s());
-      rig.PublishJointState(world.wrist_angle_rad(), world.wrist_velocity_rad_s(), world.time_s());
-      if (world.frame_index() % 3 == 0) rig.PublishRobotState(rig.enable_requested());
+      const double now = stamp(world.time_s());
+      rig.PublishClock(now);
+      rig.PublishJointState(world.wrist_angle_rad(), world.wrist_velocity_rad_s(), now);
+      if (world.frame_index() % 3 == 0)
+        rig.PublishRobotState(rig.enable_requested() && !robot_down,
+                              faulty && fault == "robot-error");
       if (frames_stop_s < 0.0 || world.time_s() < frames_stop_s)
-        rig.PublishFrame(world.Capture(), world.time_s());
+        rig.PublishFrame(world.Capture(), now, !(faulty && fault == "thermal-stall"));
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(period / rtf));
       std::this_thread::sleep_until(next);

@@ -1,8 +1,16 @@
 // The ROS path for real: a roscore on a free local port, decant-sim-node serving the simulator on
-// Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them.
+// Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them; and
+// the faults a lab meets on that path: a camera topic that stalls, a robot that faults, a clock
+// that jumps back, a master that dies mid-pour.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <future>
+#include <thread>
 
 #include "decant/dataset/sequence.h"
 #include "decant/ros/ros_backend.h"
@@ -18,30 +26,128 @@ TEST(BaxterMessages, CarryTheMd5TheRobotExpects) {
   EXPECT_EQ(AssemblyStateMd5(), "356d9dd237ce73b2667da9235f541933");
 }
 
-TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
+// decant-sim-node with `node_flags` and one `decant-cli pour --backend ros` against it.
+struct SimNodePour {
   testing::TempDir tmp;
-  const testing::LocalRosMaster master(tmp.path());
-  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
-  testing::Child node(
-      std::string(DECANT_SIM_NODE_PATH) +
-      " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
-      (tmp / "node.log").string() + " 2>&1");
-  const auto r = testing::RunCli(
-      "pour --backend ros --container small_bowl --target-ml 150 "
-      "--initial-ml 350 --out " +
-      (tmp / "pour").string() + " --ros-timeout-s 150 --json");
+  std::optional<testing::LocalRosMaster> master;
+  std::optional<testing::Child> node;
+
+  explicit SimNodePour(const std::string& node_flags) {
+    master.emplace(tmp.path());
+    node.emplace(std::string(DECANT_SIM_NODE_PATH) +
+                 " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 " +
+                 node_flags + " > " + (tmp / "node.log").string() + " 2>&1");
+    // The pour starts once the node has set /use_sim_time, so that it runs on the node's clock.
+    for (int i = 0; i < 150 && std::system("rosparam get /decant/rig > /dev/null 2>&1") != 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::string PourCommand(const std::string& flags = "") const {
+    return "pour --backend ros --container small_bowl --target-ml 150 --initial-ml 350 --out " +
+           (tmp / "pour").string() + " --ros-timeout-s 150 --json " + flags;
+  }
+  // The last recorded tilt of the cup (control.csv's tilt_rad), in degrees.
+  double FinalTiltDeg() const {
+    std::ifstream in(tmp / "pour" / "control.csv");
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    std::stringstream row(last);
+    std::string cell;
+    for (int k = 0; k < 10 && std::getline(row, cell, ','); ++k) {
+    }
+    return std::stod(cell) * 180.0 / M_PI;
+  }
+};
+
+TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
+  SimNodePour rig("");
+  ASSERT_TRUE(rig.master->up()) << "roscore did not come up on " << rig.master->uri();
+  const auto r = testing::RunCli(rig.PourCommand());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["stop_reason"], "target reached");
   ASSERT_TRUE(j["actual_ml"].is_number()) << "no scale reading came over /decant/scale_ml";
   EXPECT_LT(std::abs(j["actual_ml"].get<double>() - 150.0), 25.0) << r.out;
   EXPECT_GT(j["max_tilt_deg"].get<double>(), 74.0);
-  // The pour was recorded from the ROS topics.
-  const auto report = dataset::CheckSequence(tmp / "pour");
+  // The pour was recorded from the ROS topics, on the node's /clock.
+  const auto report = dataset::CheckSequence(rig.tmp / "pour");
   EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems.front());
-  const dataset::SequenceReader reader(tmp / "pour");
+  const dataset::SequenceReader reader(rig.tmp / "pour");
   EXPECT_GT(reader.frame_count(), 100);
   EXPECT_EQ(reader.meta().source, "sim");  // the rig parameter says it is the simulator
+}
+
+TEST(RosFaults, AThermalCameraThatStallsStopsThePourUprightAndNamesTheTopic) {
+  SimNodePour rig("--fault thermal-stall --fault-after-s 3");
+  ASSERT_TRUE(rig.master->up());
+  const auto r = testing::RunCli(rig.PourCommand());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["safety_stop"].get<bool>());
+  const std::string reason = j["stop_reason"];
+  EXPECT_THAT(reason, ::testing::HasSubstr("frames stopped"));
+  EXPECT_THAT(reason, ::testing::HasSubstr("thermal (/thermal/image_raw) silent for"));
+  EXPECT_THAT(reason, ::testing::HasSubstr("rgb, depth arriving"));
+  EXPECT_GT(j["max_tilt_deg"].get<double>(), 20.0);
+  EXPECT_LT(std::abs(rig.FinalTiltDeg()), 2.0);
+  EXPECT_TRUE(dataset::CheckSequence(rig.tmp / "pour").ok());
+}
+
+TEST(RosFaults, ARobotThatFaultsMidPourEndsThePourAndSaysHowTheCupWasLeft) {
+  SimNodePour rig("--fault robot-error --fault-after-s 3");
+  ASSERT_TRUE(rig.master->up());
+  const auto r = testing::RunCli(rig.PourCommand("--robot-lost-s 2"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["safety_stop"].get<bool>());
+  EXPECT_THAT(j["stop_reason"].get<std::string>(),
+              ::testing::HasSubstr("robot fault: robot reports an error"));
+  // Nothing re-enables a robot: the cup stays where the fault left it, and the outcome says so.
+  EXPECT_THAT(j["error"].get<std::string>(), ::testing::HasSubstr("turn it upright by hand"));
+  EXPECT_GT(rig.FinalTiltDeg(), 20.0);
+  EXPECT_TRUE(dataset::CheckSequence(rig.tmp / "pour").ok());
+}
+
+TEST(RosFaults, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrder) {
+  SimNodePour rig("--fault clock-back --fault-after-s 3");
+  ASSERT_TRUE(rig.master->up());
+  const auto r = testing::RunCli(rig.PourCommand());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["safety_stop"].get<bool>());
+  EXPECT_THAT(j["stop_reason"].get<std::string>(), ::testing::HasSubstr("clock jumped back 4."));
+  EXPECT_LT(std::abs(rig.FinalTiltDeg()), 2.0);
+  // Frames before and after the jump, in one increasing time line.
+  const auto report = dataset::CheckSequence(rig.tmp / "pour");
+  ASSERT_TRUE(report.ok()) << report.problems.front();
+  EXPECT_GT(dataset::SequenceReader(rig.tmp / "pour").frame_count(), 4 * 30);
+}
+
+// ROS1's topics run peer to peer once connected: a master that dies mid-pour, and comes back,
+// does not disturb a pour under way.
+TEST(RosFaults, AMasterThatDiesMidPourAndComesBackDoesNotDisturbIt) {
+  SimNodePour rig("");
+  ASSERT_TRUE(rig.master->up());
+  auto pour = std::async(std::launch::async, [&] { return testing::RunCli(rig.PourCommand()); });
+  // Once the pour records (the container is located and the wrist moves), the master goes.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (!std::filesystem::exists(rig.tmp / "pour" / "control.csv") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(std::filesystem::exists(rig.tmp / "pour" / "control.csv"));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  rig.master->Kill();
+  EXPECT_NE(std::system("rosparam list > /dev/null 2>&1"), 0) << "the master is still up";
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_TRUE(rig.master->Start());
+  const auto r = pour.get();
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["stop_reason"], "target reached") << r.out;
+  EXPECT_FALSE(j["safety_stop"].get<bool>());
+  ASSERT_TRUE(j["actual_ml"].is_number());
+  EXPECT_LT(std::abs(j["actual_ml"].get<double>() - 150.0), 25.0) << r.out;
+  EXPECT_TRUE(dataset::CheckSequence(rig.tmp / "pour").ok());
 }
 
 TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {

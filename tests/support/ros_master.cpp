@@ -47,19 +47,29 @@ Child::~Child() {
   waitpid(pid_, nullptr, 0);
 }
 
-LocalRosMaster::LocalRosMaster(const std::filesystem::path& dir) {
-  const int port = FreePort();
-  uri_ = "http://127.0.0.1:" + std::to_string(port);
+LocalRosMaster::LocalRosMaster(const std::filesystem::path& dir) : dir_(dir) {
+  port_ = FreePort();
+  uri_ = "http://127.0.0.1:" + std::to_string(port_);
   setenv("ROS_MASTER_URI", uri_.c_str(), 1);
   setenv("ROS_HOSTNAME", "127.0.0.1", 1);
   setenv("ROS_LOG_DIR", (dir / "roslog").c_str(), 1);
   setenv("ROS_HOME", (dir / "roshome").c_str(), 1);
-  roscore_.emplace("exec roscore -p " + std::to_string(port) + " > " +
-                   (dir / "roscore.log").string() + " 2>&1");
+  Start();
+}
+
+void LocalRosMaster::Kill() {
+  roscore_.reset();
+  up_ = false;
+}
+
+bool LocalRosMaster::Start() {
+  roscore_.emplace("exec roscore -p " + std::to_string(port_) + " >> " +
+                   (dir_ / "roscore.log").string() + " 2>&1");
   for (int i = 0; i < 100 && !up_; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     up_ = std::system("rosparam list > /dev/null 2>&1") == 0;
   }
+  return up_;
 }
 
 }  // namespace decant::testing

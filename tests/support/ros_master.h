@@ -32,8 +32,14 @@ class LocalRosMaster {
   explicit LocalRosMaster(const std::filesystem::path& dir);
   bool up() const { return up_; }
   const std::string& uri() const { return uri_; }
+  // The master dies (with its rosout), as a crashed roscore would; Start brings a new one up on
+  // the same port and says whether it answered.
+  void Kill();
+  bool Start();
 
  private:
+  std::filesystem::path dir_;
+  int port_ = 0;
   std::string uri_;
   std::optional<Child> roscore_;
   bool up_ = false;

@@ -50,6 +50,10 @@ SafetyVerdict SafetySupervisor::Check(const SafetyInput& in) const {
   };
   if (!in.robot_fault.empty()) return stop("robot fault: " + in.robot_fault, true);
   if (!in.robot_enabled) return stop("robot disabled", true);
+  // Under 10 ms back is a clock's jitter; the engine's own time line absorbs it.
+  if (in.clock_back_s > 0.01)
+    return stop("the clock jumped back " + Fixed(in.clock_back_s) +
+                " s (a bag's clock that looped, or a restarted simulator?)");
   if (!in.joint_state_s || in.now_s - *in.joint_state_s > options_.joint_state_timeout_s) {
     return stop(in.joint_state_s ? "robot stopped answering (no joint state for " +
                                        Fixed(in.now_s - *in.joint_state_s) + " s)"

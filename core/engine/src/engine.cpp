@@ -239,6 +239,8 @@ void EngineOptions::Validate() const {
                      ": expected >= 1");
   if (!(settle_s >= 0.0 && settle_s <= 10.0))
     throw InputError("settle_s = " + Num(settle_s) + ": expected [0, 10]");
+  if (!(robot_lost_s >= 0.5 && robot_lost_s <= 600.0))
+    throw InputError("robot_lost_s = " + Num(robot_lost_s) + ": expected [0.5, 600]");
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");
@@ -272,9 +274,10 @@ struct Pour {
   estimation::Estimate estimate;
   double last_valid_ml = 0.0;
   int skipped_in_row = 0;
-  double start_s = 0.0;      // loop clock
-  double upright_s = -1.0;   // when it came back upright
-  std::string record_error;  // why recording stopped; nothing more is recorded once set
+  double start_s = 0.0;              // loop clock
+  double upright_s = -1.0;           // when it came back upright
+  double robot_lost_since_s = -1.0;  // when the robot last became impossible to move
+  std::string record_error;          // why recording stopped; nothing more is recorded once set
   double max_tilt_rad = 0.0;
   bool safety_stop = false;
   bool estopped = false;
@@ -286,6 +289,8 @@ struct Pour {
   std::FILE* estimate_csv = nullptr;
   dataset::SequenceMeta meta;
   int frames = 0;
+  double last_frame_time_s = 0.0;  // the last recorded frame's time_s
+  int retimed_frames = 0;          // frames recorded 1 ms after the one before (see Record)
   std::optional<sensors::FrameTruth> last_truth;
   std::optional<double> last_scale_ml;
   cv::Mat last_labels;
@@ -324,6 +329,13 @@ struct Engine::Impl {
   std::optional<double> last_frame_s;
   std::string message;
   double last_command = 0.0;
+  // The loop's time line. Safety compares the source's clock with itself (`now`, which may jump
+  // back: a bag's or a restarted simulator's clock); the controller, the recording and the
+  // settling run on `loop_now`, which never goes back, so that a recording stays in time order.
+  std::optional<double> last_raw_s;
+  double clock_offset_s = 0.0;
+  double loop_now = 0.0;
+  double clock_back_s = 0.0;  // how far the clock went back at this iteration; 0 mostly
 
   Impl(sensors::FrameSource& f, robot::RobotInterface& r, const EngineOptions& o, EngineParts p)
       : frames(f), robot(r), options(o), parts(std::move(p)), safety(o.safety) {
@@ -337,6 +349,7 @@ struct Engine::Impl {
   void Locate(const sensors::Frame& frame, StageTimes* times);
   void PourStep(const std::optional<sensors::Frame>& frame, double now, SteadyTime arrival,
                 StageTimes* times);
+  void AdvanceClock(double raw);
   void OpenRecording(const sensors::Frame& first);
   void Record(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
               double tilt, double command, double now);
@@ -356,6 +369,7 @@ void Engine::Impl::Run() {
     }
     const SteadyTime arrival = std::chrono::steady_clock::now();
     const double now = frames.clock().Now();
+    AdvanceClock(now);
     if (frame) last_frame_s = now;
     StageTimes times;
     control::ControllerOutput out;
@@ -398,6 +412,17 @@ void Engine::Impl::Run() {
     source_finished = true;
   }
   changed.notify_all();
+}
+
+void Engine::Impl::AdvanceClock(double raw) {
+  clock_back_s = 0.0;
+  if (last_raw_s && raw < *last_raw_s) {
+    clock_back_s = *last_raw_s - raw;
+    // The loop's time goes on one frame period later, as if the clock had not jumped.
+    clock_offset_s += clock_back_s + 1.0 / frames.rig().frame_rate_hz;
+  }
+  last_raw_s = raw;
+  loop_now = raw + clock_offset_s;
 }
 
 void Engine::Impl::HandleCommands() {
@@ -462,7 +487,7 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
   pour->detector = parts.detector(setup);
   pour->estimator = parts.estimator(setup);
   pour->controller = control::MakeController(options.controller, options.control);
-  pour->start_s = frames.clock().Now();
+  pour->start_s = loop_now;
   if (!robot.Enable(1.0)) {
     FinishPour("robot would not enable");
     return;
@@ -502,7 +527,12 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   in.robot_enabled = rs.enabled;
   if (rs.error || rs.stopped)
     in.robot_fault = rs.message.empty() ? (rs.stopped ? "e-stop asserted" : "error") : rs.message;
-  const control::SafetyVerdict verdict = safety.Check(in);
+  in.clock_back_s = clock_back_s;
+  control::SafetyVerdict verdict = safety.Check(in);
+  if (verdict.reason.rfind("frames stopped", 0) == 0) {
+    if (const std::string which = frames.StallReport(); !which.empty())
+      verdict.reason += ": " + which;
+  }
   const control::Phase phase = p.controller->phase();
   if (verdict.stop && (phase == control::Phase::kPreTilt || phase == control::Phase::kPouring)) {
     p.controller->Abort(verdict.reason);
@@ -511,7 +541,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   }
   const double tilt = wrist ? wrist->position_rad - options.wrist_upright_rad : 0.0;
   const control::ControllerOutput out =
-      p.controller->Step({now - p.start_s, tilt, p.last_valid_ml, p.target_ml});
+      p.controller->Step({loop_now - p.start_s, tilt, p.last_valid_ml, p.target_ml});
   times->control_ms = MsSince(t);
   p.max_tilt_rad = std::max(p.max_tilt_rad, tilt);
   // The command, made safe; none when the robot cannot be reached (it holds by itself).
@@ -519,7 +549,19 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   double command = 0.0;
   if (verdict.robot_unreachable || !wrist) {
     robot.SafeStop();
+    if (p.robot_lost_since_s < 0.0) p.robot_lost_since_s = loop_now;
+    if (loop_now - p.robot_lost_since_s >= options.robot_lost_s) {
+      // Nothing can turn the cup upright: end the pour, and say how it was left.
+      if (p.stop_reason.empty()) p.stop_reason = verdict.stop ? verdict.reason : "robot lost";
+      p.safety_stop = true;
+      FinishPour("the robot could not be moved for " + Num(options.robot_lost_s, 1) + " s (" +
+                 (verdict.stop ? verdict.reason : std::string("no joint state")) +
+                 "); the cup was left tilted " + Num(tilt * 180.0 / M_PI, 1) +
+                 " deg: turn it upright by hand");
+      return;  // p is gone
+    }
   } else {
+    p.robot_lost_since_s = -1.0;
     command = safety.Limit(wrist->position_rad, out.tilt_velocity_rad_s,
                            1.0 / frames.rig().frame_rate_hz);
     robot.CommandWristVelocity(command);
@@ -530,7 +572,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   t = std::chrono::steady_clock::now();
   if (p.writer && p.record_error.empty()) {
     try {
-      Record(frame, out, tilt, command, now);
+      Record(frame, out, tilt, command, loop_now);
     } catch (const std::exception& e) {
       // The recording cannot go on (a full disk, say): stop the pour and turn the cup upright,
       // and write nothing more, so that what was recorded stays readable as it is.
@@ -546,16 +588,16 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (frame->scale_ml) p.last_scale_ml = frame->scale_ml;
   }
   // Kept for Publish.
-  p.pour_time_s = now - p.start_s;
+  p.pour_time_s = loop_now - p.start_s;
   p.last_output = out;
   p.last_tilt = tilt;
   if (out.phase == control::Phase::kDone) {
     if (p.upright_s < 0.0) {
-      p.upright_s = now;
+      p.upright_s = loop_now;
       p.stop_reason = out.stop_reason;
       state = EngineState::kSettling;
     }
-    if (now - p.upright_s >= options.settle_s) FinishPour();  // destroys p: nothing after this
+    if (loop_now - p.upright_s >= options.settle_s) FinishPour();  // destroys p: nothing after this
   }
 }
 
@@ -636,7 +678,14 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
   if (frame) {
     sensors::Frame f = *frame;
     f.index = p.frames;
+    // A recording's times always increase. Frames that reached the loop together (queued while
+    // it was busy, or between two ticks of a simulator's /clock) are recorded 1 ms apart.
     f.time_s = now - p.start_s;
+    if (p.frames > 0 && f.time_s <= p.last_frame_time_s) {
+      f.time_s = p.last_frame_time_s + 1e-3;
+      ++p.retimed_frames;
+    }
+    p.last_frame_time_s = f.time_s;
     // What the detector saw becomes the sequence's labels (as `decant-cli label` would write
     // them), so that correcting a pour starts from what the robot acted on. Encoded and written
     // on the recording's thread, not the loop's.
@@ -647,8 +696,9 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
         sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
       };
     }
+    const double time_s = f.time_s;
     p.async->Push(std::move(f), std::move(write_labels));
-    std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(now - p.start_s).c_str(),
+    std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(time_s).c_str(),
                  Num(p.estimate.median_ml).c_str(), Num(p.estimate.spread_ml).c_str(),
                  p.estimate.skipped ? 1 : 0);
     ++p.frames;
@@ -678,7 +728,7 @@ void Engine::Impl::FinishPour(const std::string& error) {
                                          : error;
   if (o.stop_reason.empty()) o.stop_reason = error.empty() ? "engine stopped" : error;
   o.safety_stop = p.safety_stop || !error.empty();
-  o.duration_s = (p.upright_s >= 0.0 ? p.upright_s : frames.clock().Now()) - p.start_s;
+  o.duration_s = (p.upright_s >= 0.0 ? p.upright_s : loop_now) - p.start_s;
   if (!p.controller) o.duration_s = 0.0;
   o.max_tilt_rad = p.max_tilt_rad;
   o.final_estimate_ml = p.last_valid_ml;
@@ -699,7 +749,8 @@ void Engine::Impl::FinishPour(const std::string& error) {
                                     {"duration_s", o.duration_s},
                                     {"max_tilt_deg", o.max_tilt_rad * 180.0 / M_PI},
                                     {"final_estimate_ml", o.final_estimate_ml},
-                                    {"target_ml", o.target_ml}};
+                                    {"target_ml", o.target_ml},
+                                    {"retimed_frames", p.retimed_frames}};
       p.meta.target_ml = o.target_ml;
       p.writer->UpdateMeta(p.meta);
     } catch (const std::exception& e) {

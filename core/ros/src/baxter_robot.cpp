@@ -113,7 +113,10 @@ class BaxterRobot final : public robot::RobotInterface {
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       std::this_thread::sleep_until(next);
       std::lock_guard lock(mutex_);
-      if (!command_ || clock_.Now() - command_->stamp_s > options_.command_timeout_s) continue;
+      if (!command_) continue;
+      // A command from the future is one from before the clock jumped back: stale too.
+      const double age = clock_.Now() - command_->stamp_s;
+      if (age < 0.0 || age > options_.command_timeout_s) continue;
       baxter_core_msgs::JointCommand c;
       c.mode = command_->mode;
       c.names = {options_.joint};

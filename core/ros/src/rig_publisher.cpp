@@ -71,7 +71,7 @@ void RigPublisher::PublishClock(double t) {
   impl_->clock.publish(c);
 }
 
-void RigPublisher::PublishFrame(const sensors::Frame& f, double stamp_s) {
+void RigPublisher::PublishFrame(const sensors::Frame& f, double stamp_s, bool with_thermal) {
   const ros::Time stamp(stamp_s);
   auto publish = [&](ros::Publisher& p, const cv::Mat& m, const char* frame_id,
                      const std::string& enc) {
@@ -82,7 +82,7 @@ void RigPublisher::PublishFrame(const sensors::Frame& f, double stamp_s) {
   };
   publish(impl_->rgb, f.rgb, "camera_rgb_optical_frame", "16UC1");
   publish(impl_->depth, f.depth_mm, "camera_rgb_optical_frame", "16UC1");
-  publish(impl_->thermal, f.thermal, "thermal_optical_frame", "mono16");
+  if (with_thermal) publish(impl_->thermal, f.thermal, "thermal_optical_frame", "mono16");
   if (f.scale_ml) {
     std_msgs::Float64 s;
     s.data = *f.scale_ml;
@@ -100,12 +100,12 @@ void RigPublisher::PublishJointState(double position, double velocity, double st
   impl_->joints.publish(j);
 }
 
-void RigPublisher::PublishRobotState(bool enabled) {
+void RigPublisher::PublishRobotState(bool enabled, bool error) {
   baxter_core_msgs::AssemblyState s;
-  s.ready = enabled;
+  s.ready = enabled && !error;
   s.enabled = enabled;
   s.stopped = false;
-  s.error = false;
+  s.error = error;
   s.estop_button = baxter_core_msgs::AssemblyState::ESTOP_BUTTON_UNPRESSED;
   s.estop_source = baxter_core_msgs::AssemblyState::ESTOP_SOURCE_NONE;
   impl_->state.publish(s);

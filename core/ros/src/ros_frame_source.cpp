@@ -1,7 +1,9 @@
+#include <array>
 #include <condition_variable>
 #include <deque>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include <message_filters/subscriber.h>
@@ -64,6 +66,15 @@ class RosFrameSource final : public sensors::FrameSource {
   RosFrameSource(const Clock& clock, const std::string& rig_file, const RosTopics& t,
                  const std::string& joint)
       : clock_(clock), rig_(LoadRig(rig_file, t.rig_param)), joint_(joint) {
+    bool sim_time = false;
+    if (ros::param::get("/use_sim_time", sim_time) && sim_time && !ros::Time::isSimTime()) {
+      ROS_WARN(
+          "decant: /use_sim_time is set now but was not when this node started: it runs on the "
+          "wall clock, not the rig's /clock (start it after the rig's node to follow /clock)");
+    }
+    // Under simulated time the clock reads 0 until the first /clock: nothing may be timed before.
+    if (ros::Time::isSimTime() && !ros::Time::waitForValid(ros::WallDuration(15.0)))
+      throw InputError("/use_sim_time is set, but no /clock message came within 15 s");
     ros::NodeHandle nh;
     rgb_.subscribe(nh, t.rgb, 3, ros::TransportHints().tcpNoDelay());
     depth_.subscribe(nh, t.depth, 3, ros::TransportHints().tcpNoDelay());
@@ -71,6 +82,12 @@ class RosFrameSource final : public sensors::FrameSource {
     sync_ =
         std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_, thermal_);
     sync_->registerCallback(&RosFrameSource::OnImages, this);
+    // Each stream's own arrivals too, to say which one fell silent when frames stop.
+    streams_ = {Stream{"rgb", t.rgb, {}}, Stream{"depth", t.depth, {}},
+                Stream{"thermal", t.thermal, {}}};
+    rgb_.registerCallback([this](const Image::ConstPtr&) { Arrived(0); });
+    depth_.registerCallback([this](const Image::ConstPtr&) { Arrived(1); });
+    thermal_.registerCallback([this](const Image::ConstPtr&) { Arrived(2); });
     joints_ = nh.subscribe(t.joint_states, 10, &RosFrameSource::OnJoints, this);
     scale_ = nh.subscribe(t.scale, 10, &RosFrameSource::OnScale, this);
   }
@@ -91,6 +108,33 @@ class RosFrameSource final : public sensors::FrameSource {
   const Clock& clock() const override { return clock_; }
   std::string name() const override { return "ros"; }
   int dropped() const { return dropped_; }
+
+  // Which of the three image streams stopped (by wall time, whatever the ROS clock does).
+  std::string StallReport() const override {
+    std::lock_guard lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    std::string silent, arriving;
+    double longest = 0.0;
+    for (const Stream& s : streams_) {
+      const double age = s.last ? std::chrono::duration<double>(now - *s.last).count() : -1.0;
+      if (s.last && age < kSilentS) {
+        arriving += (arriving.empty() ? "" : ", ") + s.name;
+        continue;
+      }
+      silent += (silent.empty() ? "" : ", ") + s.name + " (" + s.topic + ")";
+      longest = std::max(longest, age);
+    }
+    if (silent.empty()) return "";
+    std::ostringstream out;
+    out.precision(2);
+    out << std::fixed << silent;
+    if (longest > 0.0)
+      out << " silent for " << longest << " s";
+    else
+      out << " never received";
+    out << (arriving.empty() ? "; no image stream arriving" : "; " + arriving + " arriving");
+    return out.str();
+  }
 
  protected:
   std::optional<sensors::Frame> DoNext(double timeout_s) override {
@@ -130,6 +174,10 @@ class RosFrameSource final : public sensors::FrameSource {
     }
     ready_.notify_one();
   }
+  void Arrived(int stream) {
+    std::lock_guard lock(mutex_);
+    streams_[stream].last = std::chrono::steady_clock::now();
+  }
   void OnJoints(const sensor_msgs::JointState::ConstPtr& m) {
     for (std::size_t i = 0; i < m->name.size() && i < m->position.size(); ++i) {
       if (m->name[i] != joint_) continue;
@@ -144,13 +192,20 @@ class RosFrameSource final : public sensors::FrameSource {
     scale_stamp_ = clock_.Now();
   }
 
+  struct Stream {
+    std::string name, topic;
+    std::optional<std::chrono::steady_clock::time_point> last;
+  };
+  static constexpr double kSilentS = 0.25;  // a stream quiet this long (wall time) is silent
+
   const Clock& clock_;
   sensors::RigDescription rig_;
   std::string joint_;
+  std::array<Stream, 3> streams_;
   message_filters::Subscriber<Image> rgb_, depth_, thermal_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
   ros::Subscriber joints_, scale_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable ready_;
   std::deque<sensors::Frame> queue_;
   int next_index_ = 0;

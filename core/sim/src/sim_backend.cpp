@@ -22,15 +22,22 @@ sensors::RigDescription DescribeRig(const World& world) {
   return rig;
 }
 
-// Time is the world's, in lock step; the wall clock's since start, in real time.
+// Time is the world's, in lock step; the wall clock's since start, in real time. Either jumps
+// back when the fault says so.
 class SimClock final : public Clock {
  public:
-  SimClock(const World& world, bool real_time) : world_(world), real_time_(real_time) {}
-  double Now() const override { return real_time_ ? steady_.Now() : world_.time_s(); }
+  SimClock(const World& world, const SimBackendOptions& options)
+      : world_(world), options_(options) {}
+  double Now() const override {
+    const auto& f = options_.faults;
+    const double back =
+        f.clock_back_s && world_.time_s() >= *f.clock_back_s ? f.clock_back_by_s : 0;
+    return (options_.real_time ? steady_.Now() : world_.time_s()) - back;
+  }
 
  private:
   const World& world_;
-  bool real_time_;
+  const SimBackendOptions& options_;
   SteadyClock steady_;
 };
 
@@ -48,6 +55,10 @@ class SimBackend::Robot final : public robot::RobotInterface {
   }
   robot::RobotState State() const override {
     std::lock_guard lock(mutex_);
+    if (Disabled()) {
+      const bool error = options_.faults.robot_disabled_with_error;
+      return {false, false, error, error ? "robot reports an error (simulated fault)" : ""};
+    }
     return {enabled_, false, false, ""};
   }
   void SafeStop() override {
@@ -60,7 +71,7 @@ class SimBackend::Robot final : public robot::RobotInterface {
   // The velocity the wrist servos to over the next frame period.
   double ActiveCommand() {
     std::lock_guard lock(mutex_);
-    if (!enabled_ || !command_) return 0.0;
+    if (!enabled_ || !command_ || Disabled()) return 0.0;
     if (world_.time_s() - command_->second > options_.command_timeout_s + 1e-9) return 0.0;
     return command_->first;
   }
@@ -69,6 +80,9 @@ class SimBackend::Robot final : public robot::RobotInterface {
   bool DoEnable(double) override {
     std::lock_guard lock(mutex_);
     enabled_ = true;
+    // Enabling again after the fault clears it, as an operator's enable does on Baxter.
+    const auto& at = options_.faults.robot_disabled_s;
+    if (at && world_.time_s() >= *at) re_enabled_ = true;
     return true;
   }
   void DoCommandWristVelocity(double v) override {
@@ -91,9 +105,15 @@ class SimBackend::Robot final : public robot::RobotInterface {
            t < *f.robot_silent_s + f.robot_silent_for_s;
   }
 
+  bool Disabled() const {
+    const auto& at = options_.faults.robot_disabled_s;
+    return at && world_.time_s() >= *at && !re_enabled_;
+  }
+
   World& world_;
   const SimBackendOptions& options_;
   const Clock& clock_;
+  bool re_enabled_ = false;
   mutable std::mutex mutex_;
   mutable std::optional<robot::JointState> last_state_;
   std::optional<std::pair<double, double>> command_;  // velocity, when (world time)
@@ -106,7 +126,7 @@ class SimBackend::Source final : public sensors::FrameSource {
       : world_(world),
         options_(options),
         robot_(robot),
-        clock_(world, options.real_time),
+        clock_(world, options),
         rig_(DescribeRig(world)) {
     if (!options.calibration.empty()) rig_.calibration = options.calibration;
   }

@@ -71,6 +71,18 @@ TEST(Safety, ARobotThatStopsAnsweringCannotBeTurned) {
   EXPECT_EQ(s.Check(in).reason, "robot disabled");
 }
 
+TEST(Safety, AClockThatJumpsBackStopsThePourButLeavesTheRobotToTurnIt) {
+  const SafetySupervisor s({});
+  auto in = Healthy();
+  in.clock_back_s = 0.005;  // jitter
+  EXPECT_FALSE(s.Check(in).stop);
+  in.clock_back_s = 5.0;
+  const auto v = s.Check(in);
+  EXPECT_TRUE(v.stop);
+  EXPECT_FALSE(v.robot_unreachable);
+  EXPECT_THAT(v.reason, ::testing::HasSubstr("clock jumped back 5.00 s"));
+}
+
 TEST(Safety, LimitsVelocityAndStaysInsideTheJointRange) {
   SafetyOptions o;
   const SafetySupervisor s(o);

@@ -201,6 +201,43 @@ TEST(Engine, ARobotThatStopsAnsweringStopsThePourAndIsTurnedUprightWhenBack) {
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
 }
 
+TEST(Engine, ARobotThatDisablesItselfMidPourEndsThePourAndSaysHowTheCupWasLeft) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.backend.faults.robot_disabled_s = 6.0;
+  o.backend.faults.robot_disabled_with_error = true;
+  o.engine.robot_lost_s = 2.0;
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("robot fault: robot reports an error"));
+  // Nothing re-enables the robot, so nothing turned the cup: the outcome says how it was left.
+  EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("could not be moved for 2.0 s"));
+  EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("turn it upright by hand"));
+  EXPECT_GT(r.final_tilt_rad, 20.0 * kDeg);
+  EXPECT_LT(r.outcome.duration_s, 6.0 + 2.0 + 1.0);
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
+TEST(Engine, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrder) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.backend.faults.clock_back_s = 6.0;
+  o.backend.faults.clock_back_by_s = 5.0;
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("clock jumped back 4.9"));
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  // The frames after the jump were recorded too, on a time line that never went back.
+  const auto report = dataset::CheckSequence(tmp / "pour");
+  ASSERT_TRUE(report.ok()) << report.problems.front();
+  const dataset::SequenceReader reader(tmp / "pour");
+  EXPECT_GT(reader.frame_count(), 7 * 30);
+  EXPECT_GT(r.outcome.duration_s, 6.0);
+  const auto control = ReadCsv(tmp / "pour" / "control.csv");
+  for (std::size_t i = 2; i < control.size(); ++i)
+    ASSERT_GE(std::stod(control[i][1]), std::stod(control[i - 1][1])) << "row " << i;
+}
+
 TEST(Engine, RefusesAPourItCannotMake) {
   auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
                                             BuiltinContainer("source_cup"), 350.0, 1);

@@ -1,6 +1,7 @@
 // The safety supervisor: always on, whatever the controller. Each control period it checks what
 // the loop knows (when the last frame came, whether the estimate is usable, whether the robot's
-// joint state is fresh and the robot is enabled) and says whether the pour must stop, and why;
+// joint state is fresh and the robot is enabled, whether the clock went back) and says whether
+// the pour must stop, and why;
 // and it limits every wrist command to the joint's position and velocity limits.
 //
 // Stopping means: stop pouring and turn the cup upright (the controller's Abort). When the robot
@@ -33,6 +34,9 @@ struct SafetyInput {
   std::optional<double> joint_state_s;  // when the robot last reported its joint state
   bool robot_enabled = true;
   std::string robot_fault;  // non-empty when the robot reports an error or an e-stop
+  // How far the loop's clock went back since the last check (a bag's clock that loops, a
+  // simulator restarted): the times the loop has compared no longer mean what they did.
+  double clock_back_s = 0.0;
 };
 
 struct SafetyVerdict {

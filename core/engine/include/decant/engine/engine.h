@@ -82,6 +82,9 @@ struct EngineOptions {
   double frame_wait_s = 0.1;          // one iteration waits this long for a frame; (0, 1]
   int max_skipped_frames = 15;        // unusable observations in a row that lose the estimate; >= 1
   double settle_s = 1.5;              // recording goes on this long after upright; [0, 10]
+  // A robot that cannot be moved (silent, disabled or faulted) for this long ends the pour, with
+  // the tilt it was left at in the outcome's error: nothing here re-enables a robot. [0.5, 600]
+  double robot_lost_s = 10.0;
   int png_compression = -1;           // for recordings, 0..9; -1 the fast default
   std::size_t max_record_queue = 90;  // frames waiting for the disk before the loop waits
 

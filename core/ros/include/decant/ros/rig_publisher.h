@@ -30,10 +30,11 @@ class RigPublisher {
   RigPublisher& operator=(const RigPublisher&) = delete;
 
   void PublishClock(double t_s);
-  // The frame's three images with one stamp, and its scale reading when it has one.
-  void PublishFrame(const sensors::Frame& frame, double stamp_s);
+  // The frame's three images with one stamp (the thermal image left out when !with_thermal, as a
+  // stalled thermal camera would), and its scale reading when it has one.
+  void PublishFrame(const sensors::Frame& frame, double stamp_s, bool with_thermal = true);
   void PublishJointState(double position_rad, double velocity_rad_s, double stamp_s);
-  void PublishRobotState(bool enabled);
+  void PublishRobotState(bool enabled, bool error = false);
   // The latest joint command for the joint, stamped with the time last given to PublishClock.
   std::optional<WristCommand> LatestCommand() const;
   bool enable_requested() const;

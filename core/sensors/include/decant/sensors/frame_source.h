@@ -43,6 +43,9 @@ class FrameSource {
   // True once no frame will ever come again (a playback at its end).
   virtual bool finished() const { return false; }
   virtual std::string name() const = 0;
+  // When frames stop coming: what the source knows of why ("thermal (/thermal/image_raw) silent
+  // for 0.62 s; rgb and depth arriving"), for the stop reason; "" when it knows nothing more.
+  virtual std::string StallReport() const { return ""; }
 
  protected:
   virtual std::optional<Frame> DoNext(double timeout_s) = 0;

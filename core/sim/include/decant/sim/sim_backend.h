@@ -8,7 +8,8 @@
 // timeout.
 //
 // Faults, for tests and demonstrations: the cameras stop sending from some time on; the robot
-// stops answering for a while (no joint states, commands ignored).
+// stops answering for a while (no joint states, commands ignored); the robot disables itself,
+// with or without reporting an error, and stays so until enabled again; the clock jumps back.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +27,10 @@ struct SimFaults {
   std::optional<double> frames_stop_s;   // no frames from this time on
   std::optional<double> robot_silent_s;  // the robot stops answering at this time ...
   double robot_silent_for_s = 1.0;       // ... for this long
+  std::optional<double> robot_disabled_s;  // the robot disables itself at this time ...
+  bool robot_disabled_with_error = false;  // ... reporting an error, as a fault would
+  std::optional<double> clock_back_s;      // the clock jumps back at this time ...
+  double clock_back_by_s = 5.0;            // ... by this much
 };
 
 struct SimBackendOptions {
