@@ -34,6 +34,8 @@
 #include "decant/sensors/image_file.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
+#include "decant/sim/sim_backend.h"
+#include "decant/sim/world.h"
 #ifdef DECANT_HAVE_ROS
 #include "decant/ros/bag_io.h"
 #include "decant/ros/ros_backend.h"
@@ -590,6 +592,127 @@ double Percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// The process's resident memory (MB) and open file descriptors, from /proc.
+std::pair<double, int> ProcessUse() {
+  double rss_mb = std::nan("");
+  std::ifstream statm("/proc/self/statm");
+  long pages_total = 0, pages_resident = 0;
+  if (statm >> pages_total >> pages_resident)
+    rss_mb = static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
+             (1024.0 * 1024.0);
+  int fds = 0;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator("/proc/self/fd", ec); !ec && it != fs::directory_iterator();
+       it.increment(ec))
+    ++fds;
+  return {rss_mb, fds};
+}
+
+// Many pours back to back in one engine on one simulated scene, the source refilled between
+// them: what a lab's day does to memory and file descriptors.
+void AddBenchSoak(CLI::App* bench) {
+  CLI::App* cmd = bench->add_subcommand(
+      "soak", "Pours back to back in one engine: resident memory and open files after each");
+  struct Args {
+    int pours = 100;
+    std::string container = "tan_mug", out = "bench-soak";
+    double initial_ml = 350.0, target_ml = 150.0;
+    std::uint64_t seed = 0;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--pours", a->pours, "Pours, 1..1000")->capture_default_str();
+  cmd->add_option("--container", a->container, "Built-in target container")->capture_default_str();
+  cmd->add_option("--initial-ml", a->initial_ml, "Liquid in the source before each pour")
+      ->capture_default_str();
+  cmd->add_option("--target-ml", a->target_ml, "Target of each pour")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the scene")->capture_default_str();
+  cmd->add_option("--out", a->out,
+                  "Directory for the pours' records (images dropped) and soak.json")
+      ->capture_default_str();
+  Bind(cmd, [a]() {
+    if (a->pours < 1 || a->pours > 1000) throw InputError("--pours: expected 1..1000");
+    if (!(a->target_ml > 0.0 && a->target_ml < a->initial_ml && a->initial_ml <= 2000.0))
+      throw InputError("--target-ml, --initial-ml: expected 0 < target < initial <= 2000");
+    const geometry::Container target = BuiltinContainer(a->container);
+    auto world = std::make_unique<sim::World>(
+        sim::SimConfig{}, target, BuiltinContainer("source_cup"), a->initial_ml, a->seed);
+    sim::SimBackend backend(std::move(world));
+    engine::EngineOptions eo;
+    engine::Engine engine(backend.frames(), backend.robot(), eo);
+    fs::create_directories(a->out);
+    engine.Start();
+    nlohmann::json pours = nlohmann::json::array();
+    ProgressBar bar("soak");
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < a->pours; ++i) {
+      backend.Refill(a->initial_ml);
+      auto request = std::make_shared<engine::PourRequest>();
+      request->container = std::make_shared<const geometry::Container>(target);
+      request->target_ml = a->target_ml;
+      request->initial_ml = a->initial_ml;
+      request->source_container_id = "source_cup";
+      char dir[32];
+      std::snprintf(dir, sizeof dir, "pour_%03d", i);
+      request->sequence = fs::path(a->out) / dir;
+      request->overwrite = true;
+      request->seed = a->seed;
+      engine.Post({engine::Command::Type::kStartPour, request, 0.0});
+      const auto outcome = engine.WaitForPours(i + 1, 600.0);
+      if (!outcome)
+        throw InputError("soak: pour " + std::to_string(i) + " did not finish in 600 s");
+      DropImages(request->sequence);
+      const auto [rss_mb, fds] = ProcessUse();
+      pours.push_back(
+          {{"pour", i},
+           {"stop_reason", outcome->stop_reason},
+           {"error_ml", outcome->recorded_target_ml
+                            ? nlohmann::json(*outcome->recorded_target_ml - a->target_ml)
+                            : nlohmann::json(nullptr)},
+           {"rss_mb", rss_mb},
+           {"open_fds", fds}});
+      bar.Update(i + 1, a->pours);
+    }
+    bar.Finish();
+    engine.Stop();
+    const auto& first = pours.front();
+    const auto& last = pours.back();
+    double max_rss = 0.0, abs_error = 0.0;
+    int reached = 0, with_error = 0;
+    for (const auto& p : pours) {
+      max_rss = std::max(max_rss, p["rss_mb"].get<double>());
+      if (p["stop_reason"] == "target reached") ++reached;
+      if (p["error_ml"].is_number()) {
+        abs_error += std::abs(p["error_ml"].get<double>());
+        ++with_error;
+      }
+    }
+    Output out;
+    out.json = {{"pours", a->pours},
+                {"target_reached", reached},
+                {"mean_abs_error_ml", with_error ? abs_error / with_error : std::nan("")},
+                {"rss_mb_first", first["rss_mb"]},
+                {"rss_mb_last", last["rss_mb"]},
+                {"rss_mb_max", max_rss},
+                {"open_fds_first", first["open_fds"]},
+                {"open_fds_last", last["open_fds"]},
+                {"seconds_wall",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+                {"per_pour", pours}};
+    dataset::WriteFileAtomically(fs::path(a->out) / "soak.json", out.json.dump(2) + "\n");
+    std::ostringstream text;
+    text.precision(4);
+    text << a->pours << " pours in one engine (" << reached << " reached the target)\n"
+         << "resident memory after the first " << first["rss_mb"].get<double>()
+         << " MB, after the last " << last["rss_mb"].get<double>() << " MB, most " << max_rss
+         << " MB\n"
+         << "open files after the first " << first["open_fds"].get<int>() << ", after the last "
+         << last["open_fds"].get<int>() << "\nwritten to "
+         << (fs::path(a->out) / "soak.json").string() << "\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
 void AddBenchLatency(CLI::App* bench) {
   CLI::App* cmd = bench->add_subcommand(
       "latency", "The engine's own time per frame, on a recorded pour played back from memory");
@@ -906,6 +1029,7 @@ void AddPourCommand(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "Closed-loop accuracy and engine latency");
   bench->require_subcommand(1);
   AddBenchPours(bench);
+  AddBenchSoak(bench);
   AddBenchLatency(bench);
 }
 

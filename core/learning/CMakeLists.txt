@@ -4,8 +4,18 @@ find_package(Torch REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 decant_module(learning src/checkpoint.cpp src/detector_net.cpp src/detector_training.cpp
   src/network_detector.cpp src/volume_net.cpp src/volume_training.cpp)
+# model.json and the configurations, without libtorch: what the fuzz targets can link (Debian's
+# libtorch headers do not compile with clang-16, which libFuzzer needs).
+add_library(decant_learning_config STATIC src/model_file.cpp)
+target_include_directories(decant_learning_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                  INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(decant_learning_config
+  PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
+  PRIVATE decant::base decant::options)
+set_target_properties(decant_learning_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant::base decant::dataset opencv_imgproc ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+  PRIVATE decant_learning_config decant::base decant::dataset opencv_imgproc ${TORCH_LIBRARIES}
+          ${CMAKE_DL_LIBS})
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
 target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -55,6 +55,31 @@ TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   EXPECT_GT(b["upright_time_s"].get<double>(), b["stop_time_s"].get<double>());
 }
 
+// Pours back to back in one engine, the source refilled between them: every pour reaches its
+// target, and the open files after the last are those after the first (bench soak --pours 100
+// is the long run; README).
+TEST(BenchCli, SoakPoursInOneEngineAndLeavesNoFileOpen) {
+  testing::TempDir tmp;
+  const auto r = RunCli(
+      "bench soak --pours 2 --container tan_mug --initial-ml 350 --target-ml 120 "
+      "--seed 4 --out " +
+      (tmp / "soak").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["pours"], 2);
+  EXPECT_EQ(j["target_reached"], 2) << j.dump(1);
+  EXPECT_EQ(j["open_fds_last"], j["open_fds_first"]) << j.dump(1);
+  EXPECT_LT(j["mean_abs_error_ml"].get<double>(), 30.0) << j.dump(1);
+  EXPECT_GT(j["rss_mb_first"].get<double>(), 10.0);
+  ASSERT_EQ(j["per_pour"].size(), 2u);
+  for (const auto& p : j["per_pour"])
+    EXPECT_TRUE(p["error_ml"].is_number()) << p.dump();
+  EXPECT_TRUE(fs::exists(tmp / "soak" / "soak.json"));
+  // Each pour was recorded on its own, starting from an empty target.
+  for (const char* pour : {"pour_000", "pour_001"})
+    EXPECT_TRUE(fs::exists(tmp / "soak" / pour / "control.csv")) << pour;
+}
+
 // One pour of the paper's protocol: its budget in the JSON, per container and in budget.png; a
 // stop model trained on it; and that model refused for a configuration it was not fitted for.
 TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {

@@ -128,6 +128,28 @@ class LabelsPanelTest : public QObject {
                  cv::imread((seq_ / "labels/000001.png").string(), cv::IMREAD_UNCHANGED)));
   }
 
+  void aSequenceDeletedWhileOpenRefusesTheSaveAndKeepsTheWork() {
+    const fs::path copy = tmp_ / "doomed";
+    fs::copy(seq_, copy, fs::copy_options::recursive);
+    fs::remove_all(copy / "labels_edited");
+    ui::LabelsPanel panel;
+    panel.resize(900, 700);
+    panel.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&panel));
+    QVERIFY(panel.Open(QString::fromStdString(copy.string())));
+    Drag(panel.canvas(), {100, 100}, {160, 100});
+    QVERIFY(panel.hasUnsavedChanges());
+    fs::remove_all(copy);
+    QVERIFY(!panel.Save());
+    QVERIFY(panel.status()->text().contains(QStringLiteral("is gone (deleted or moved")));
+    QVERIFY(panel.hasUnsavedChanges());  // the work is still in the window
+    QVERIFY(!fs::exists(copy));          // and no half sequence of corrections was made
+    // Once the folder is back, the same work saves.
+    fs::copy(seq_, copy, fs::copy_options::recursive);
+    QVERIFY(panel.Save());
+    QVERIFY(fs::exists(copy / "labels_edited" / "000000.png"));
+  }
+
   void unsavedWorkSurvivesACrash() {
     cv::Mat unsaved;
     {

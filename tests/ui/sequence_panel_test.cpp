@@ -33,6 +33,28 @@ class SequencePanelTest : public QObject {
     sim::RecordSequence(r);
     seq_ = QString::fromStdString(r.out.string());
   }
+  void aSequenceDeletedWhileOpenIsReportedNotCrashedOn() {
+    decant::testing::TempDir tmp;
+    std::filesystem::copy(seq_.toStdString(), tmp / "copy",
+                          std::filesystem::copy_options::recursive);
+    ui::SequencePanel panel;
+    panel.resize(1000, 700);
+    panel.show();
+    QVERIFY(panel.Open(QString::fromStdString((tmp / "copy").string())));
+    panel.TogglePlay();
+    std::filesystem::remove_all(tmp / "copy");
+    panel.slider()->setValue(9);  // as playback or the operator would
+    QVERIFY(panel.status()->text().contains(QStringLiteral("is gone (deleted or moved")));
+    QVERIFY(!panel.slider()->isEnabled());
+    QTest::qWait(200);  // playback stopped: no timer asks for frames of a missing folder
+    QVERIFY(panel.status()->text().contains(QStringLiteral("is gone")));
+    QVERIFY(!std::filesystem::exists(tmp / "copy"));
+    // It opens again once it is back.
+    std::filesystem::copy(seq_.toStdString(), tmp / "copy",
+                          std::filesystem::copy_options::recursive);
+    QVERIFY(panel.Open(QString::fromStdString((tmp / "copy").string())));
+    QVERIFY(panel.slider()->isEnabled());
+  }
   void cleanupTestCase() { delete dir_; }
 
   void seriesComeFromTheRecording() {

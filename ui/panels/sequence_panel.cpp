@@ -107,6 +107,7 @@ bool SequencePanel::Open(const QString& directory) {
   }
   chart_->SetSeries(series_);
   slider_->setEnabled(true);
+  play_->setEnabled(true);
   slider_->setRange(0, reader_->frame_count() - 1);
   slider_->setValue(0);
   ShowFrame(0);
@@ -154,6 +155,17 @@ void SequencePanel::ShowFrame(int index) {
     if (f.truth) text += tr("; truth %1").arg(FormatMl(f.truth->target_ml));
     status_->setText(text);
   } catch (const InputError& e) {
+    if (!std::filesystem::is_regular_file(reader_->dir() / "meta.json")) {
+      // Deleted or moved while open: say so once, and stop asking for its frames.
+      timer_->stop();
+      play_->setText(tr("Play"));
+      play_->setEnabled(false);
+      slider_->setEnabled(false);
+      status_->setText(tr("The sequence '%1' is gone (deleted or moved while open); open it "
+                          "again from where it is now")
+                           .arg(QString::fromStdString(reader_->dir().string())));
+      return;
+    }
     status_->setText(tr("Frame %1: %2").arg(index).arg(QString::fromStdString(e.what())));
   }
   if (slider_->value() != index) slider_->setValue(index);

@@ -107,7 +107,15 @@ std::vector<int> LabelLayer::EditedFrames() const {
   return FramesIn(dir_);
 }
 
+void LabelLayer::RequireSequence() const {
+  // A sequence deleted or moved while it is open gets no ghost folder of corrections.
+  if (!fs::is_regular_file(sequence_ / "meta.json"))
+    throw InputError("sequence '" + sequence_.string() +
+                     "' is gone (deleted or moved while open): nothing was written");
+}
+
 void LabelLayer::Save(int frame, const cv::Mat& mask, const std::string& what) {
+  RequireSequence();
   WriteMask(dir_ / FrameFileName(frame), mask);
   std::ofstream log(dir_ / "edits.jsonl", std::ios::app);
   log << nlohmann::json{{"when", NowIso()}, {"frame", frame}, {"what", what}}.dump() << "\n";
@@ -116,6 +124,7 @@ void LabelLayer::Save(int frame, const cv::Mat& mask, const std::string& what) {
 }
 
 void LabelLayer::Autosave(int frame, const cv::Mat& mask) const {
+  RequireSequence();
   WriteMask(dir_ / "autosave" / FrameFileName(frame), mask);
 }
 
@@ -173,6 +182,7 @@ void LabelLayer::SaveScaleAnchors(const std::map<int, double>& anchors, const st
     }
     csv << frame << "," << ml << "\n";
   }
+  RequireSequence();
   fs::create_directories(dir_);
   WriteFileAtomically(dir_ / "scale_anchors.csv", csv.str());
   std::ofstream log(dir_ / "edits.jsonl", std::ios::app);

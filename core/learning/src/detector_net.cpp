@@ -12,6 +12,7 @@
 #include "decant/base/json_fields.h"
 #include "decant/dataset/sequence.h"
 #include "detector_module.h"
+#include "model_file.h"
 
 namespace decant::learning {
 namespace fs = std::filesystem;
@@ -24,55 +25,6 @@ nn::Conv2d Conv(int in, int out, int kernel) {
 }
 
 }  // namespace
-
-const char* ToString(DetectorArch arch) {
-  switch (arch) {
-    case DetectorArch::kLstm:
-      return "lstm";
-    case DetectorArch::kCnn:
-      return "cnn";
-    case DetectorArch::kMultiFrame:
-      return "mf";
-  }
-  return "?";
-}
-
-DetectorArch DetectorArchFromString(const std::string& name) {
-  for (DetectorArch a : {DetectorArch::kLstm, DetectorArch::kCnn, DetectorArch::kMultiFrame})
-    if (name == ToString(a)) return a;
-  throw InputError("detector architecture '" + name + "': expected lstm, cnn or mf");
-}
-
-void DetectorConfig::Validate() const {
-  if (input_size_px < 32 || input_size_px > 512 || input_size_px % 8 != 0)
-    throw InputError("input_size_px = " + std::to_string(input_size_px) +
-                     ": expected a multiple of 8 in [32, 512]");
-  if (window < 2 || window > 32)
-    throw InputError("window = " + std::to_string(window) + ": expected [2, 32]");
-}
-
-nlohmann::json DetectorConfig::ToJson() const {
-  return {{"arch", ToString(arch)}, {"input_size_px", input_size_px}, {"window", window}};
-}
-
-DetectorConfig DetectorConfig::FromJson(const nlohmann::json& j, const std::string& where) {
-  DetectorConfig c;
-  try {
-    c.arch = DetectorArchFromString(j.at("arch").get<std::string>());
-    c.input_size_px = CheckedInt(j.at("input_size_px"), where, "input_size_px");
-    if (j.contains("window")) c.window = CheckedInt(j["window"], where, "window");
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": " + e.what());
-  } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
-  }
-  try {
-    c.Validate();
-  } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
-  }
-  return c;
-}
 
 void SetThreads(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -214,21 +166,7 @@ DetectorNet& DetectorNet::operator=(DetectorNet&&) noexcept = default;
 DetectorNet DetectorNet::Load(const fs::path& dir) {
   const fs::path meta = dir / "model.json";
   const fs::path weights = dir / "weights.pt";
-  if (!fs::is_regular_file(meta))
-    throw InputError("model '" + dir.string() + "': no model.json (not a model directory)");
-  nlohmann::json j;
-  try {
-    std::ifstream in(meta);
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("'" + meta.string() + "': " + e.what());
-  }
-  if (!j.is_object() || j.value("kind", std::string()) != "detector")
-    throw InputError("'" + meta.string() + "': field 'kind' is not \"detector\"");
-  const int version = j.value("format_version", 0);
-  if (version != kModelFormatVersion)
-    throw InputError("'" + meta.string() + "': format_version " + std::to_string(version) +
-                     "; this Decant reads version " + std::to_string(kModelFormatVersion));
+  nlohmann::json j = ReadModelJson(dir, "detector");
   const DetectorConfig config = DetectorConfig::FromJson(j, "'" + meta.string() + "'");
   auto impl = std::make_unique<Impl>();
   impl->config = config;

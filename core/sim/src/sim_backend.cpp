@@ -134,9 +134,18 @@ class SimBackend::Source final : public sensors::FrameSource {
   const sensors::RigDescription& rig() const override { return rig_; }
   const Clock& clock() const override { return clock_; }
   std::string name() const override { return "sim"; }
+  void Refill(double initial_ml) {
+    std::lock_guard lock(refill_mutex_);
+    refill_ = initial_ml;
+  }
 
  protected:
   std::optional<sensors::Frame> DoNext(double timeout_s) override {
+    {
+      std::lock_guard lock(refill_mutex_);
+      if (refill_) world_.Refill(*refill_);
+      refill_.reset();
+    }
     const auto& stop = options_.faults.frames_stop_s;
     if (started_) {
       if (stop && world_.time_s() >= *stop) {
@@ -169,6 +178,8 @@ class SimBackend::Source final : public sensors::FrameSource {
   SimClock clock_;
   sensors::RigDescription rig_;
   bool started_ = false;
+  std::mutex refill_mutex_;
+  std::optional<double> refill_;
   std::chrono::steady_clock::time_point next_wall_ = std::chrono::steady_clock::now();
 };
 
@@ -190,6 +201,9 @@ sensors::FrameSource& SimBackend::frames() {
 }
 robot::RobotInterface& SimBackend::robot() {
   return *robot_;
+}
+void SimBackend::Refill(double initial_ml) {
+  source_->Refill(initial_ml);
 }
 
 }  // namespace decant::sim

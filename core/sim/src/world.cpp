@@ -54,6 +54,7 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
   p.water_temperature_c = config_.liquid.water_temperature_c;
   p.room_temperature_c = config_.thermal.room_temperature_c;
   p.cooling_time_constant_s = config_.liquid.cooling_time_constant_s;
+  physics_parameters_ = p;
   physics_ =
       std::make_unique<PourPhysics>(source_.cavity(), target_.cavity(), rig_.X_WR(), initial_ml, p);
   renderer_ = std::make_unique<Renderer>(config_, rig_, sample_, target_, source_, seed);
@@ -62,6 +63,11 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
 }
 
 World::~World() = default;
+
+void World::Refill(double initial_ml) {
+  physics_ = std::make_unique<PourPhysics>(source_.cavity(), target_.cavity(), rig_.X_WR(),
+                                           initial_ml, physics_parameters_);
+}
 
 bool World::TargetAtRest() const {
   const PourState& s = physics_->state();

@@ -35,6 +35,7 @@ class LabelLayer {
   std::vector<int> EditedFrames() const;
   // Writes the corrected label atomically and logs the edit. The mask must be CV_8UC1; any
   // non-zero value is stored as 255, so labels stay binary. Throws InputError otherwise.
+  // Save, Autosave and SaveScaleAnchors refuse (InputError) a sequence deleted or moved since.
   void Save(int frame, const cv::Mat& mask, const std::string& what);
 
   // Crash insurance for unsaved work: written on a timer, read back on open, dropped on save.
@@ -53,6 +54,8 @@ class LabelLayer {
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  // Throws InputError when the sequence's meta.json is gone (deleted or moved while open).
+  void RequireSequence() const;
   std::filesystem::path sequence_;
   std::filesystem::path dir_;  // labels_edited/
   cv::Size label_size_;        // the RGB camera's; empty when meta.json cannot say

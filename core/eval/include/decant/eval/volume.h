@@ -9,15 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "decant/eval/ground_truth_file.h"
 #include "decant/eval/pipeline.h"
 #include "decant/learning/volume_training.h"
 #include "decant/perception/liquid_detector.h"
 
 namespace decant::eval {
-
-// groundtruth.csv's volume_ml column, one per frame; throws InputError naming the file when it
-// is missing or a row has no volume.
-std::vector<double> ReadGroundTruthVolumes(const std::filesystem::path& sequence);
 
 // Every frame's network input (learning::MakeVolumeInput) from detections/<detections>/ and its
 // ground-truth volume. Throws InputError naming what to run first when the detections or the

@@ -52,6 +52,9 @@ class SimBackend {
 
   sensors::FrameSource& frames();
   robot::RobotInterface& robot();
+  // World::Refill, done by the loop's thread at its next frame (the world is the loop's alone).
+  // Thread-safe; for soak runs of many pours in one engine.
+  void Refill(double initial_ml);
   // The world, for what only a simulator has (recording truth, the scene); never the estimator's.
   const World& world() const { return *world_; }
 

@@ -47,6 +47,9 @@ class World {
   // Advances one frame period with the wrist joint servoing to this velocity (rad/s), clamped to
   // the joint's velocity and position limits.
   void Advance(double wrist_velocity_command_rad_s);
+  // The next pour on the same scene: the source cup refilled to `initial_ml`, the target emptied,
+  // nothing in flight. Time goes on. For soak runs of many pours in one engine.
+  void Refill(double initial_ml);
 
   int frame_index() const { return frame_index_; }
   double time_s() const { return frame_index_ / config_.rig.frame_rate_hz; }
@@ -79,6 +82,7 @@ class World {
   SceneSample sample_;
   Rig rig_;
   std::unique_ptr<PourPhysics> physics_;
+  PourParameters physics_parameters_;
   std::unique_ptr<Renderer> renderer_;
   std::shared_ptr<const sensors::SensorNoiseModel> noise_;
   double joint_rad_ = 0.0;

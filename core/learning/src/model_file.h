@@ -1,0 +1,23 @@
+// model.json of a model directory, as every network's Load reads it before its weights; with the
+// configurations' JSON, this is the part of the learning module that does not need libtorch
+// (decant_learning_config: the fuzz targets link it alone).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace decant::learning {
+
+// DIR/model.json: a JSON object whose 'kind' is the string `kind` and whose integer
+// 'format_version' is the one this Decant reads. Throws InputError naming the file and the
+// field otherwise (and "not a model directory" when there is no model.json).
+nlohmann::json ReadModelJson(const std::filesystem::path& dir, const std::string& kind);
+
+// A volume model's 'confusion' counts (classes x classes, finite, >= 0); empty when it has none.
+std::vector<std::vector<double>> ReadConfusion(const nlohmann::json& model, int classes,
+                                               const std::string& where);
+
+}  // namespace decant::learning
