@@ -608,6 +608,38 @@ std::pair<double, int> ProcessUse() {
   return {rss_mb, fds};
 }
 
+// soak.json: the summary of the pours so far (first, last and most memory, open files) and each.
+nlohmann::json WriteSoak(const fs::path& file, int planned, const nlohmann::json& pours,
+                         std::chrono::steady_clock::time_point start) {
+  double max_rss = 0.0, abs_error = 0.0;
+  int reached = 0, with_error = 0;
+  for (const auto& p : pours) {
+    max_rss = std::max(max_rss, p["rss_mb"].get<double>());
+    if (p["stop_reason"] == "target reached") ++reached;
+    if (p["error_ml"].is_number()) {
+      abs_error += std::abs(p["error_ml"].get<double>());
+      ++with_error;
+    }
+  }
+  const auto& first = pours.front();
+  const auto& last = pours.back();
+  const nlohmann::json j = {
+      {"pours", pours.size()},
+      {"planned", planned},
+      {"target_reached", reached},
+      {"mean_abs_error_ml", with_error ? abs_error / with_error : std::nan("")},
+      {"rss_mb_first", first["rss_mb"]},
+      {"rss_mb_last", last["rss_mb"]},
+      {"rss_mb_max", max_rss},
+      {"open_fds_first", first["open_fds"]},
+      {"open_fds_last", last["open_fds"]},
+      {"seconds_wall",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+      {"per_pour", pours}};
+  dataset::WriteFileAtomically(file, j.dump(2) + "\n");
+  return j;
+}
+
 // Many pours back to back in one engine on one simulated scene, the source refilled between
 // them: what a lab's day does to memory and file descriptors.
 void AddBenchSoak(CLI::App* bench) {
@@ -670,35 +702,18 @@ void AddBenchSoak(CLI::App* bench) {
                             : nlohmann::json(nullptr)},
            {"rss_mb", rss_mb},
            {"open_fds", fds}});
+      // Written after every pour, so that a soak stopped early keeps what it measured.
+      WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
       bar.Update(i + 1, a->pours);
     }
     bar.Finish();
     engine.Stop();
+    Output out;
+    out.json = WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
     const auto& first = pours.front();
     const auto& last = pours.back();
-    double max_rss = 0.0, abs_error = 0.0;
-    int reached = 0, with_error = 0;
-    for (const auto& p : pours) {
-      max_rss = std::max(max_rss, p["rss_mb"].get<double>());
-      if (p["stop_reason"] == "target reached") ++reached;
-      if (p["error_ml"].is_number()) {
-        abs_error += std::abs(p["error_ml"].get<double>());
-        ++with_error;
-      }
-    }
-    Output out;
-    out.json = {{"pours", a->pours},
-                {"target_reached", reached},
-                {"mean_abs_error_ml", with_error ? abs_error / with_error : std::nan("")},
-                {"rss_mb_first", first["rss_mb"]},
-                {"rss_mb_last", last["rss_mb"]},
-                {"rss_mb_max", max_rss},
-                {"open_fds_first", first["open_fds"]},
-                {"open_fds_last", last["open_fds"]},
-                {"seconds_wall",
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
-                {"per_pour", pours}};
-    dataset::WriteFileAtomically(fs::path(a->out) / "soak.json", out.json.dump(2) + "\n");
+    const int reached = out.json["target_reached"];
+    const double max_rss = out.json["rss_mb_max"];
     std::ostringstream text;
     text.precision(4);
     text << a->pours << " pours in one engine (" << reached << " reached the target)\n"

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -57,6 +59,47 @@ constexpr std::uintmax_t kMaxMeshFileBytes = 1024ull << 20;
 // "end_header\v", a misspelt keyword: tests/data/fuzz/mesh_ply). So a PLY (by extension or by
 // magic) must have a header of exactly the grammar the format defines, counts that fit in the
 // file (every property of every element takes at least a byte), and, in ASCII, a body of numbers.
+// An ASCII PLY body as the header declares it, row by row: each scalar a finite number, each list
+// a count of at most kMaxPlyList then that many numbers. assimp's reader allocates whatever a
+// list count says (a 447-byte file asked it for gigabytes: fuzz_mesh_ply).
+constexpr long kMaxPlyList = 64;
+
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<bool> lists;  // per property: a list (true) or a scalar
+};
+
+void CheckPlyAsciiBody(std::istream& in, const std::vector<PlyElement>& elements,
+                       const std::function<void(const std::string&)>& refuse) {
+  std::string token;
+  auto number = [&](const std::string& where) {
+    if (!(in >> token)) refuse("the ASCII body ends inside " + where);
+    char* end = nullptr;
+    const double v = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size() || !std::isfinite(v) || std::abs(v) > 1e30)
+      refuse("the ASCII body's '" + token.substr(0, 40) + "' in " + where + " is not a number");
+    return v;
+  };
+  for (const PlyElement& e : elements) {
+    for (long long row = 0; row < e.count; ++row) {
+      const std::string where = "element '" + e.name + "' row " + std::to_string(row + 1);
+      for (const bool list : e.lists) {
+        if (!list) {
+          number(where);
+          continue;
+        }
+        const double n = number(where);
+        if (n != std::floor(n) || n < 0 || n > kMaxPlyList)
+          refuse("a list in " + where + " holds " + token.substr(0, 40) + " items; expected 0.." +
+                 std::to_string(kMaxPlyList));
+        for (int k = 0; k < static_cast<int>(n); ++k)
+          number(where);
+      }
+    }
+  }
+}
+
 void CheckPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -76,6 +119,7 @@ void CheckPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
   long double need = 0.0L, count = 0.0L;
   bool ascii = false, format = false, element = false;
+  std::vector<PlyElement> elements;
   for (int lines = 0; std::getline(in, line); ++lines) {
     if (lines > 10000) refuse("more than 10000 lines");
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -97,11 +141,13 @@ void CheckPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
           w[2].size() > 12)
         refuse("bad element line '" + line + "'");
       count = std::stold(w[2]);
+      elements.push_back({w[1], std::stoll(w[2]), {}});
       element = true;
     } else if (w[0] == "property") {
       const bool list = w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3]);
       const bool scalar = w.size() == 3 && kTypes.count(w[1]);
       if (!element || !(list || scalar)) refuse("bad property line '" + line + "'");
+      elements.back().lists.push_back(list);
       need += count;  // at least a byte per property per element
       if (need > static_cast<long double>(file_bytes)) {
         std::ostringstream why;
@@ -113,12 +159,16 @@ void CheckPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
       if (line != "end_header") refuse("'end_header' is not alone on its line");
       if (!format) refuse("no format line");
       if (ascii) {
+        const auto body = in.tellg();
         char c;
         while (in.get(c)) {
           if (!(std::isdigit(static_cast<unsigned char>(c)) || c == ' ' || c == '\n' || c == '\r' ||
                 c == '\t' || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
             refuse("the ASCII body holds a character that is not part of a number");
         }
+        in.clear();
+        in.seekg(body);
+        CheckPlyAsciiBody(in, elements, refuse);
       }
       return;
     } else {
