@@ -438,7 +438,12 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
     const auto index = ParseCell(cells[0], where, "index");
     const auto time = ParseCell(cells[1], where, "time_s");
     if (!index || !time) throw InputError(where + ": index and time_s are required");
-    r.index = static_cast<int>(*index);
+    // Compared as read, before any narrowing: an index of 4.7e13 is out of order, not undefined.
+    if (*index != static_cast<double>(records_.size())) {
+      throw InputError(where + ": frame index " + cells[0] + " out of order; expected " +
+                       std::to_string(records_.size()));
+    }
+    r.index = static_cast<int>(records_.size());
     r.time_s = *time;
     r.wrist_angle_rad = ParseCell(cells[2], where, "wrist_angle_rad").value_or(0.0);
     r.wrist_velocity_rad_s = ParseCell(cells[3], where, "wrist_velocity_rad_s").value_or(0.0);
@@ -451,11 +456,6 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
       t.target_ml = ParseCell(cells[7], where, "true_target_ml").value_or(0.0);
       t.spilled_ml = ParseCell(cells[8], where, "true_spilled_ml").value_or(0.0);
       r.truth = t;
-    }
-    const int expected = static_cast<int>(records_.size());
-    if (r.index != expected) {
-      throw InputError(where + ": frame index " + std::to_string(r.index) +
-                       " out of order; expected " + std::to_string(expected));
     }
     if (!records_.empty() && !(r.time_s > records_.back().time_s)) {
       throw InputError(where + ": time_s " + FormatNumber(r.time_s) + " does not increase");

@@ -1,5 +1,6 @@
 #include "decant/eval/pour_budget.h"
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -77,7 +78,12 @@ std::vector<ControlRow> ReadControl(const fs::path& path) {
                        std::to_string(header.size()));
     }
     ControlRow r;
-    r.frame = static_cast<int>(Number(cells[column["frame"]], path, number, "frame"));
+    const double frame = Number(cells[column["frame"]], path, number, "frame");
+    // Checked before narrowing: frames are whole numbers that fit an int.
+    if (!(frame == std::floor(frame) && frame >= -1.0 && frame <= 1e9))
+      throw InputError("'" + path.string() + "' line " + std::to_string(number) + ", frame '" +
+                       cells[column["frame"]] + "': expected a frame index");
+    r.frame = static_cast<int>(frame);
     r.time_s = Number(cells[column["time_s"]], path, number, "time_s");
     r.phase = cells[column["phase"]];
     r.target_ml = Number(cells[column["target_ml"]], path, number, "target_ml");
