@@ -64,12 +64,35 @@ std::optional<cv::Size> PeekImageSize(const fs::path& path) {
   return std::nullopt;
 }
 
+namespace {
+
+// Only the formats Decant reads, by their first bytes: PNG, JPEG, BMP, TIFF, PNM. OpenCV would
+// hand anything else to whichever decoder claims it, and Debian builds some with assertions on:
+// GDCM aborted the process on a truncated DICOM file (fuzz_label_png).
+bool KnownImageFormat(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<unsigned char, 8> h{};
+  in.read(reinterpret_cast<char*>(h.data()), h.size());
+  if (in.gcount() < 2) return false;
+  const bool png = in.gcount() >= 8 && h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G';
+  const bool jpeg = h[0] == 0xFF && h[1] == 0xD8;
+  const bool bmp = h[0] == 'B' && h[1] == 'M';
+  const bool tiff = in.gcount() >= 4 && ((h[0] == 'I' && h[1] == 'I' && h[2] == 42 && h[3] == 0) ||
+                                         (h[0] == 'M' && h[1] == 'M' && h[2] == 0 && h[3] == 42));
+  const bool pnm = h[0] == 'P' && h[1] >= '1' && h[1] <= '6';
+  return png || jpeg || bmp || tiff || pnm;
+}
+
+}  // namespace
+
 cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int max_side) {
   const std::string where = what + " '" + path.string() + "'";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
     throw InputError(where + (fs::exists(path, ec) ? ": not a file" : ": no such file"));
   }
+  if (!KnownImageFormat(path))
+    throw InputError(where + ": not a PNG, JPEG, BMP, TIFF or PNM image");
   const auto size = PeekImageSize(path);
   if (size && (size->width > max_side || size->height > max_side)) {
     throw InputError(where + ": " + std::to_string(size->width) + "x" +
