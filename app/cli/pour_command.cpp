@@ -673,7 +673,7 @@ void AddBenchSoak(CLI::App* bench) {
     engine::Engine engine(backend.frames(), backend.robot(), eo);
     fs::create_directories(a->out);
     engine.Start();
-    nlohmann::json pours = nlohmann::json::array();
+    nlohmann::json pours = nlohmann::json::array(), summary;
     ProgressBar bar("soak");
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < a->pours; ++i) {
@@ -703,13 +703,13 @@ void AddBenchSoak(CLI::App* bench) {
            {"rss_mb", rss_mb},
            {"open_fds", fds}});
       // Written after every pour, so that a soak stopped early keeps what it measured.
-      WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
+      summary = WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
       bar.Update(i + 1, a->pours);
     }
     bar.Finish();
     engine.Stop();
     Output out;
-    out.json = WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
+    out.json = summary;
     const auto& first = pours.front();
     const auto& last = pours.back();
     const int reached = out.json["target_reached"];

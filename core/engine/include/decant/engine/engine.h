@@ -78,10 +78,10 @@ struct EngineOptions {
   // taken for surface it makes the model-based estimate run ahead. 0 keeps everything; [0, 101].
   int stream_filter_px = 0;
   perception::LocatorOptions locator;
-  double wrist_upright_rad = 0.0;     // the wrist joint angle at which the source cup is upright
-  double frame_wait_s = 0.1;          // one iteration waits this long for a frame; (0, 1]
-  int max_skipped_frames = 15;        // unusable observations in a row that lose the estimate; >= 1
-  double settle_s = 1.5;              // recording goes on this long after upright; [0, 10]
+  double wrist_upright_rad = 0.0;  // the wrist joint angle at which the source cup is upright
+  double frame_wait_s = 0.1;       // one iteration waits this long for a frame; (0, 1]
+  int max_skipped_frames = 15;     // unusable observations in a row that lose the estimate; >= 1
+  double settle_s = 1.5;           // recording goes on this long after upright; [0, 10]
   // A robot that cannot be moved (silent, disabled or faulted) for this long ends the pour, with
   // the tilt it was left at in the outcome's error: nothing here re-enables a robot. [0.5, 600]
   double robot_lost_s = 10.0;
