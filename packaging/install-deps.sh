@@ -19,6 +19,8 @@ packages=(
   libvtk9-dev
   # ROS1 for Baxter (roscpp, rosbag, message generation) and a roscore for integration tests
   libroscpp-dev librosbag-dev libsensor-msgs-dev libstd-msgs-dev libmessage-filters-dev
+  # rosbag's compressions, which import-bag decompresses to check a bag before rosbag reads it
+  libroslz4-dev libbz2-dev
   ros-message-generation
   python3-gencpp ros-core
   # tests and benchmarks

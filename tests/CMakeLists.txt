@@ -80,6 +80,7 @@ if(DECANT_WITH_ROS)
   target_compile_definitions(ros_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
                                               DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
   add_dependencies(ros_test decant-cli decant-sim-node)
+  decant_test(bag_check_test unit ros/bag_check_test.cpp LIBS decant::ros decant::dataset)
 endif()
 
 if(DECANT_BUILD_GUI)

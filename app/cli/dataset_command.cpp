@@ -139,9 +139,13 @@ void AddDatasetCommand(CLI::App& app) {
     const sensors::Frame f = reader.ReadFrame(p->frame);
     const auto& scale = reader.meta().thermal_scale;
     // Thermal: auto-ranged over valid pixels, inferno colour map, scaled to the RGB size.
+    // A colour-only rig's sheet has a black panel where the thermal image would be.
     double lo = 0, hi = 0;
-    cv::Mat thermal = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
-    cv::resize(thermal, thermal, f.rgb.size());
+    cv::Mat thermal = cv::Mat::zeros(f.rgb.size(), CV_8UC3);
+    if (!f.thermal.empty()) {
+      thermal = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
+      cv::resize(thermal, thermal, f.rgb.size());
+    }
     double dlo = 0, dhi = 0;
     const cv::Mat depth = sensors::ColouriseDepth(f.depth_mm, &dlo, &dhi);
     cv::Mat overlay = f.rgb.clone();
@@ -154,6 +158,7 @@ void AddDatasetCommand(CLI::App& app) {
     Output out;
     out.json = {{"frame", p->frame},   {"out", p->out},       {"thermal_min_c", lo},
                 {"thermal_max_c", hi}, {"depth_min_mm", dlo}, {"depth_max_mm", dhi}};
+    if (f.thermal.empty()) out.json["thermal_min_c"] = out.json["thermal_max_c"] = nullptr;
     out.text = "wrote " + p->out + "\n";
     return out;
   });

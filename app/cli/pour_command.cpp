@@ -58,8 +58,15 @@ struct EstimatorChoice {
   int stream_filter_px = 0;
   int bins = 20;
   ObservationChoice observation;
-  std::string stop_model;  // a StopModel JSON; empty: stop at the target
+  std::string stop_model;   // a StopModel JSON; empty: stop at the target
+  bool no_thermal = false;  // sim: a rig with no thermal camera
 };
+
+// --no-thermal, into a simulator's configuration.
+sim::SimConfig WithRig(sim::SimConfig config, const EstimatorChoice& e) {
+  if (e.no_thermal) config.rig.has_thermal = false;
+  return config;
+}
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--estimator", e->estimator,
@@ -94,6 +101,10 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
                   "of the target to stop");
+  cmd->add_flag("--no-thermal", e->no_thermal,
+                "A rig with no thermal camera (sim: none is rendered or recorded; ros: no thermal "
+                "topic is subscribed). Needs a colour detector: --estimator model-free or "
+                "model-based-detector");
 }
 
 // The --stop-model, read once; refused when fitted for another controller or bins.
@@ -243,7 +254,8 @@ void AddPour(CLI::App& app) {
   Bind(cmd, [a]() {
     if (a->backend == "ros") return RunRosPour(*a);
     sim::ClosedLoopOptions o;
-    o.config = a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config);
+    o.config =
+        WithRig(a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config), a->e);
     o.target = a->target.Load();
     o.source = BuiltinContainer("source_cup");
     o.initial_ml = a->initial_ml;
@@ -494,7 +506,7 @@ void AddBenchPours(CLI::App* bench) {
     fs::create_directories(a->out);
     const geometry::Container source = BuiltinContainer("source_cup");
     const sim::SimConfig config =
-        a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config);
+        WithRig(a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config), a->e);
     nlohmann::json pours = nlohmann::json::array();
     std::map<std::string, std::pair<double, int>> per_container;
     std::map<std::string, nlohmann::json> budget_sums;
@@ -758,6 +770,7 @@ void AddBenchLatency(CLI::App* bench) {
       r.seed = 1;
       r.out = *temporary;
       r.overwrite = true;
+      r.config = WithRig(r.config, a->e);
       sim::RecordSequence(r);
       seq = *temporary;
     }
@@ -839,7 +852,7 @@ Output RunRosPour(const PourArgs& a) {
   ros_backend::RosTopics topics;
   topics.rgb = a.rgb_topic;
   topics.depth = a.depth_topic;
-  topics.thermal = a.thermal_topic;
+  topics.thermal = a.e.no_thermal ? "" : a.thermal_topic;
   auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
   eo.robot_lost_s = a.robot_lost_s;

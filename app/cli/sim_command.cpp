@@ -25,7 +25,7 @@ void AddRecord(CLI::App* sim) {
     std::string policy = "scripted", out, config;
     double initial_ml = 350.0, target_ml = 150.0, seconds = 25.0;
     std::uint64_t seed = 0;
-    bool overwrite = false, store_noise = false;
+    bool overwrite = false, store_noise = false, no_thermal = false;
   };
   auto a = std::make_shared<Args>();
   AddTargetOptions(cmd, &a->target);
@@ -45,9 +45,12 @@ void AddRecord(CLI::App* sim) {
                 "Store the images with their sensor noise, as a real rig's are (default: "
                 "noise-free, the noise named in meta.json and added back on read; both read the "
                 "same, bit for bit)");
+  cmd->add_flag("--no-thermal", a->no_thermal,
+                "A rig with no thermal camera: no thermal images are rendered or recorded");
   Bind(cmd, [a]() {
     sim::RecordOptions r;
     r.config = LoadConfig(a->config);
+    if (a->no_thermal) r.config.rig.has_thermal = false;
     r.target = a->target.Load();
     r.source = BuiltinContainer("source_cup");
     r.initial_ml = a->initial_ml;
@@ -91,7 +94,7 @@ void AddDataset(CLI::App* sim) {
     std::optional<double> seconds;
     int jobs = 2;
     std::string out, config;
-    bool overwrite = false;
+    bool overwrite = false, no_thermal = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--preset", a->preset,
@@ -108,9 +111,13 @@ void AddDataset(CLI::App* sim) {
       ->capture_default_str();
   cmd->add_flag("--overwrite", a->overwrite,
                 "Make the dataset again (default: resume one of the same recipe)");
+  cmd->add_flag("--no-thermal", a->no_thermal,
+                "Rigs with no thermal camera (colour only: such pours cannot be thermally "
+                "labelled)");
   Bind(cmd, [a]() {
     sim::DatasetOptions d;
     d.config = LoadConfig(a->config);
+    if (a->no_thermal) d.config.rig.has_thermal = false;
     d.preset = a->preset;
     d.sequences = a->sequences.value_or(a->preset == "paper" ? 279 : 6);
     d.seed = a->seed;

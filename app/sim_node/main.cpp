@@ -64,13 +64,17 @@ int main(int argc, char** argv) {
                  "The fault begins this many simulated seconds after the first wrist command")
       ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
+  bool no_thermal = false;
+  app.add_flag("--no-thermal", no_thermal,
+               "A rig with no thermal camera: no thermal topic, and /decant/rig names none");
   decant::cli::CheckUnsignedOptions(app);
   CLI11_PARSE(app, argc, argv);
   try {
     if (!(rtf >= 0.05 && rtf <= 4.0))
       throw decant::InputError("--real-time-factor: expected 0.05..4");
-    const decant::sim::SimConfig cfg =
+    decant::sim::SimConfig cfg =
         config.empty() ? decant::sim::SimConfig{} : decant::sim::SimConfig::Load(config);
+    if (no_thermal) cfg.rig.has_thermal = false;
     decant::geometry::Container target =
         mesh.empty() ? Builtin(container) : decant::geometry::Container::FromMeshFile(mesh, {});
     decant::sim::World world(cfg, target, Builtin("source_cup"), initial_ml, seed);
@@ -117,7 +121,8 @@ int main(int argc, char** argv) {
         rig.PublishRobotState(rig.enable_requested() && !robot_down,
                               faulty && fault == "robot-error");
       if (frames_stop_s < 0.0 || world.time_s() < frames_stop_s)
-        rig.PublishFrame(world.Capture(), now, !(faulty && fault == "thermal-stall"));
+        rig.PublishFrame(world.Capture(), now,
+                         !no_thermal && !(faulty && fault == "thermal-stall"));
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(period / rtf));
       std::this_thread::sleep_until(next);

@@ -19,3 +19,9 @@ target_link_libraries(decant_learning
           ${CMAKE_DL_LIBS})
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
 target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+# Debian's libtorch headers do not compile with clang-16 in C++20 (c10::IValue is incomplete where
+# c10/List.h needs it) but do in C++17; the module's public headers include no torch header, so
+# the fuzz build (clang) compiles this module alone as C++17 (tests/fuzz/README.md).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set_target_properties(decant_learning PROPERTIES CXX_STANDARD 17)
+endif()

@@ -1,8 +1,11 @@
 // decant-cli train detector, detect, evaluate --detectors and pour --estimator
 // model-based-detector, end to end on a short simulated pour: CI's smoke training.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
+#include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
 
 #include "support/cli_runner.h"
@@ -206,17 +209,42 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
 
   // The closed loop on it: no thermal labels are made, the estimates are the model-free ones.
   const fs::path pour = Root() / "pour-model-free";
-  const CliResult p = RunCli(
+  const std::string model_free_pour =
       "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --seed 2 "
       "--estimator model-free --detector cnn --model " +
-      model.string() + " --detector-model " + detector.string() + " --out " + pour.string() +
-      " --fault-frames-stop-s 3 --json");
+      model.string() + " --detector-model " + detector.string() + " --fault-frames-stop-s 3 --json";
+  const CliResult p = RunCli(model_free_pour + " --out " + pour.string());
   ASSERT_EQ(p.status, 0) << p.out;
   const json pj = Json(p);
   EXPECT_TRUE(pj["error"].get<std::string>().empty()) << pj.dump();
   EXPECT_TRUE(pj["safety_stop"].get<bool>()) << pj.dump();
   EXPECT_TRUE(fs::exists(pour / "estimates" / "model-free-live.csv"));
   EXPECT_FALSE(fs::exists(pour / "labels"));
+  // The same pour on a colour-only rig (--no-thermal): no thermal camera is rendered or recorded,
+  // and the estimates are the same frame for frame, since the detector and the network see the
+  // same colour and depth.
+  const fs::path colour = Root() / "pour-model-free-no-thermal";
+  const CliResult c = RunCli(model_free_pour + " --no-thermal --out " + colour.string());
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_TRUE(Json(c)["safety_stop"].get<bool>());
+  EXPECT_FALSE(fs::exists(colour / "thermal"));
+  std::ifstream meta_in(colour / "meta.json");
+  EXPECT_FALSE(json::parse(meta_in)["cameras"].contains("thermal"));
+  auto text = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string live = text(pour / "estimates" / "model-free-live.csv");
+  EXPECT_GT(std::count(live.begin(), live.end(), '\n'), 30);
+  EXPECT_EQ(text(colour / "estimates" / "model-free-live.csv"), live);
+  EXPECT_EQ(RunCli("dataset check " + colour.string()).status, 0);
+  // The thermal estimator cannot pour on it: refused before the pour, saying why.
+  const CliResult thermal = RunCli(
+      "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 --no-thermal "
+      "--out " +
+      (Root() / "refused-thermal").string() + " --json");
+  EXPECT_EQ(thermal.status, 3) << thermal.out;
+  EXPECT_THAT(thermal.out, ::testing::HasSubstr("has no thermal camera"));
   // A detector's directory is not a volume network: refused before the pour, by name.
   const CliResult bad = RunCli(
       "pour --backend sim --container tan_mug --target-ml 100 --initial-ml 350 "

@@ -18,7 +18,7 @@ else()
   add_library(decant_fuzz_replay OBJECT replay_main.cpp)
 endif()
 
-# decant_fuzzer(NAME SOURCE [CORPUS dir] [DICT file] [RUNS n] [LIBS ...] [DEFINES ...])
+# decant_fuzzer(NAME SOURCE [CORPUS dir: under corpus/, or absolute] [DICT file] [RUNS n] [LIBS ...] [DEFINES ...])
 # RUNS: the executions ctest --preset fuzz makes, from seed 1, so that CI's short run is the
 # same run every time (about 20 s each on 2 cores; scripts/fuzz.sh runs for as long as asked).
 function(decant_fuzzer name source)
@@ -35,6 +35,9 @@ function(decant_fuzzer name source)
   target_compile_definitions(${target} PRIVATE
     DECANT_FUZZ_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" ${ARG_DEFINES})
   set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_CORPUS})
+  if(IS_ABSOLUTE ${ARG_CORPUS})
+    set(seeds ${ARG_CORPUS})
+  endif()
   set(regressions ${PROJECT_SOURCE_DIR}/tests/data/fuzz/${name})
   set(inputs ${seeds})
   if(EXISTS ${regressions})
@@ -79,3 +82,11 @@ decant_fuzzer(groundtruth_csv fuzz_groundtruth_csv.cpp RUNS 8000 LIBS decant_eva
 decant_fuzzer(control_csv fuzz_control_csv.cpp RUNS 3000 LIBS decant_eval_files)
 # The model's JSON only: libtorch (the weights) does not build with clang-16 (tests/fuzz/README.md).
 decant_fuzzer(model_json fuzz_model_json.cpp DICT json.dict LIBS decant_learning_config)
+# The weights, through libtorch: the learning module is C++17 under clang (core/learning).
+set(model_dir ${PROJECT_SOURCE_DIR}/resources/models/detector-cnn)
+decant_fuzzer(weights fuzz_weights.cpp CORPUS ${model_dir} RUNS 300 LIBS decant::learning
+              DEFINES DECANT_FUZZ_MODEL_DIR="${model_dir}")
+# rosbag import, where the ROS backends are built (DECANT_WITH_ROS; the fuzz preset turns it on).
+if(TARGET decant_ros)
+  decant_fuzzer(rosbag fuzz_rosbag.cpp RUNS 3000 LIBS decant::ros)
+endif()

@@ -77,6 +77,29 @@ TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
   EXPECT_EQ(reader.meta().source, "sim");  // the rig parameter says it is the simulator
 }
 
+// A colour-only rig (decant-sim-node --no-thermal: /decant/rig names no thermal camera, nothing is
+// published on the thermal topic) pours with the model-free estimator over the RGB and depth
+// topics alone; when its images stop, the stop reason names those two streams and no other.
+TEST(RosBackend, AColourOnlyRigPoursModelFreeOverTheColourTopicsAlone) {
+  SimNodePour rig("--no-thermal --fault-frames-stop-s 6");
+  ASSERT_TRUE(rig.master->up());
+  const auto r = testing::RunCli(rig.PourCommand("--estimator model-free"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["error"].get<std::string>().empty()) << r.out;
+  EXPECT_TRUE(j["safety_stop"].get<bool>()) << r.out;
+  const std::string reason = j["stop_reason"];
+  EXPECT_THAT(reason, ::testing::HasSubstr("frames stopped"));
+  EXPECT_THAT(reason, ::testing::HasSubstr("rgb (/camera/rgb/image_raw), depth ("));
+  EXPECT_THAT(reason, ::testing::Not(::testing::HasSubstr("thermal")));
+  EXPECT_LT(std::abs(rig.FinalTiltDeg()), 2.0);
+  const dataset::SequenceReader reader(rig.tmp / "pour");
+  EXPECT_FALSE(reader.meta().has_thermal);
+  EXPECT_GT(reader.frame_count(), 30);
+  EXPECT_FALSE(std::filesystem::exists(rig.tmp / "pour" / "thermal"));
+  EXPECT_TRUE(dataset::CheckSequence(rig.tmp / "pour").ok());
+}
+
 TEST(RosFaults, AThermalCameraThatStallsStopsThePourUprightAndNamesTheTopic) {
   SimNodePour rig("--fault thermal-stall --fault-after-s 3");
   ASSERT_TRUE(rig.master->up());

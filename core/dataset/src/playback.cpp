@@ -11,6 +11,7 @@ sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path
   sensors::RigDescription rig;
   rig.rgb = m.rgb;
   rig.depth = m.depth;
+  rig.has_thermal = m.has_thermal;
   rig.thermal = m.thermal;
   rig.thermal_scale = m.thermal_scale;
   rig.frame_rate_hz = m.frame_rate_hz;
@@ -25,6 +26,7 @@ sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path
 void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* m) {
   m->rgb = rig.rgb;
   m->depth = rig.depth;
+  m->has_thermal = rig.has_thermal;
   m->thermal = rig.thermal;
   m->thermal_scale = rig.thermal_scale;
   m->frame_rate_hz = rig.frame_rate_hz;

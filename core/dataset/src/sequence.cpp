@@ -197,9 +197,13 @@ void SequenceMeta::Validate() const {
   within("initial_volume_ml", initial_volume_ml, 0.0, 10000.0, false);
   within("target_ml", target_ml, 0.0, 10000.0, false);
   within("cameras.depth.depth_unit_m", depth_unit_m, 0.0, 0.1, true);
-  within("cameras.thermal.kelvin_per_count", thermal_scale.kelvin_per_count, 0.0, 10.0, true);
-  within("cameras.thermal.offset_kelvin", thermal_scale.offset_kelvin, -1000.0, 1000.0, false);
-  for (const sensors::Camera* c : {&rgb, &depth, &thermal}) {
+  std::vector<const sensors::Camera*> cameras{&rgb, &depth};
+  if (has_thermal) {
+    within("cameras.thermal.kelvin_per_count", thermal_scale.kelvin_per_count, 0.0, 10.0, true);
+    within("cameras.thermal.offset_kelvin", thermal_scale.offset_kelvin, -1000.0, 1000.0, false);
+    cameras.push_back(&thermal);
+  }
+  for (const sensors::Camera* c : cameras) {
     c->intrinsics.Validate("sequence meta: cameras." + c->name);
     const std::string why = sensors::RigidTransformProblem(c->X_WC, 100.0);
     if (!why.empty()) fail("cameras." + c->name + ".X_WC", why);
@@ -224,13 +228,14 @@ json SequenceMeta::ToJson() const {
       {"id", container_id}, {"name", container_name}, {"mesh_hash", container_mesh_hash}};
   j["source_container"] = {{"id", source_container_id}};
   j["frame_rate_hz"] = frame_rate_hz;
-  j["cameras"] = {{"rgb", CameraToJson(rgb)},
-                  {"depth", CameraToJson(depth)},
-                  {"thermal", CameraToJson(thermal)}};
+  j["cameras"] = {{"rgb", CameraToJson(rgb)}, {"depth", CameraToJson(depth)}};
   j["cameras"]["depth"]["depth_unit_m"] = depth_unit_m;
-  j["cameras"]["thermal"]["kelvin_per_count"] = thermal_scale.kelvin_per_count;
-  j["cameras"]["thermal"]["offset_kelvin"] = thermal_scale.offset_kelvin;
-  j["cameras"]["thermal"]["celsius"] = "raw * kelvin_per_count + offset_kelvin - 273.15";
+  if (has_thermal) {
+    j["cameras"]["thermal"] = CameraToJson(thermal);
+    j["cameras"]["thermal"]["kelvin_per_count"] = thermal_scale.kelvin_per_count;
+    j["cameras"]["thermal"]["offset_kelvin"] = thermal_scale.offset_kelvin;
+    j["cameras"]["thermal"]["celsius"] = "raw * kelvin_per_count + offset_kelvin - 273.15";
+  }
   j["initial_volume_ml"] = initial_volume_ml;
   j["target_ml"] = target_ml;
   j["calibration"] = calibration;
@@ -266,10 +271,13 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
   const JsonFields depth = cameras.Object("depth");
   m.depth = CameraFromJson(depth, "depth");
   m.depth_unit_m = depth.Number("depth_unit_m", 0.001);
-  const JsonFields thermal = cameras.Object("thermal");
-  m.thermal = CameraFromJson(thermal, "thermal");
-  m.thermal_scale.kelvin_per_count = thermal.Number("kelvin_per_count");
-  m.thermal_scale.offset_kelvin = thermal.Number("offset_kelvin", 0.0);
+  m.has_thermal = cameras.Has("thermal");  // absent: a rig with no thermal camera
+  if (m.has_thermal) {
+    const JsonFields thermal = cameras.Object("thermal");
+    m.thermal = CameraFromJson(thermal, "thermal");
+    m.thermal_scale.kelvin_per_count = thermal.Number("kelvin_per_count");
+    m.thermal_scale.offset_kelvin = thermal.Number("offset_kelvin", 0.0);
+  }
   m.initial_volume_ml = f.Number("initial_volume_ml");
   m.target_ml = f.Number("target_ml");
   m.calibration = f.String("calibration", "");
@@ -310,7 +318,8 @@ SequenceWriter::SequenceWriter(fs::path dir, const SequenceMeta& meta, WriterOpt
   }
   std::error_code ec;
   for (const char* sub : {"rgb", "depth", "thermal"})
-    fs::create_directories(dir_ / sub, ec);
+    if (meta_.has_thermal || std::string_view(sub) != "thermal")
+      fs::create_directories(dir_ / sub, ec);
   if (ec) throw InputError("cannot create sequence '" + dir_.string() + "': " + ec.message());
   UpdateMeta(meta_);
   csv_ = std::fopen((dir_ / "frames.csv").c_str(), "wb");
@@ -342,8 +351,13 @@ void SequenceWriter::Append(const sensors::Frame& frame) {
     const cv::Mat* image;
     std::vector<uchar> png;
   };
-  std::vector<Job> jobs{
-      {"rgb", &frame.rgb, {}}, {"depth", &frame.depth_mm, {}}, {"thermal", &frame.thermal, {}}};
+  std::vector<Job> jobs{{"rgb", &frame.rgb, {}}, {"depth", &frame.depth_mm, {}}};
+  if (meta_.has_thermal) {
+    jobs.push_back({"thermal", &frame.thermal, {}});
+  } else if (!frame.thermal.empty()) {
+    throw InputError("frame " + std::to_string(frame.index) + ": a thermal image, but sequence '" +
+                     dir_.string() + "' has no thermal camera");
+  }
   if (!frame.truth_mask.empty()) jobs.push_back({"truth", &frame.truth_mask, {}});
   for (const Job& job : jobs) {
     const cv::Mat& image = *job.image;
@@ -525,7 +539,7 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   };
   if (channels & kRgb) frame.rgb = load("rgb");
   if (channels & kDepth) frame.depth_mm = load("depth");
-  if (channels & kThermal) frame.thermal = load("thermal");
+  if ((channels & kThermal) && meta_.has_thermal) frame.thermal = load("thermal");
   if (meta_.sensor_noise && (channels & (kRgb | kDepth | kThermal))) {
     sensors::SensorNoiseModel::Shared(*meta_.sensor_noise)
         ->Apply(frame.index, &frame.rgb, &frame.depth_mm, &frame.thermal);

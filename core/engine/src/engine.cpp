@@ -813,6 +813,12 @@ void Engine::Impl::Publish(const std::optional<sensors::Frame>& frame,
 Engine::Engine(sensors::FrameSource& frames, robot::RobotInterface& robot,
                const EngineOptions& options, EngineParts parts) {
   options.Validate();
+  if (!frames.rig().has_thermal && !IsNetwork(options.detector)) {
+    throw InputError("the rig (" + frames.name() +
+                     ") has no thermal camera, and the thermal detector reads one: choose a colour "
+                     "detector (--detector cnn, lstm or mf) with --estimator model-free or "
+                     "model-based-detector");
+  }
   impl_ = std::make_unique<Impl>(frames, robot, options, std::move(parts));
 }
 

@@ -110,6 +110,10 @@ perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibratio
   } else if (!meta_cal.empty() && fs::exists(meta_cal)) {
     cal_file = meta_cal.string();
   }
+  if (!meta.has_thermal)
+    throw InputError("sequence '" + reader_.dir().string() +
+                     "': no thermal camera (a colour-only rig), so nothing to label thermally; "
+                     "use a colour detector (decant-cli detect) or label by hand in the GUI");
   const double table_z = located_.ok() ? located_.X_WR.translation().z() : 0.0;
   return perception::ThermalLabeller(meta.rgb, meta.thermal, meta.thermal_scale, cal_file, table_z,
                                      container_.cavity().rim_height_m(), regions, o);

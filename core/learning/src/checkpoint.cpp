@@ -63,13 +63,29 @@ TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
     state.iteration = ck.at("iteration").get<int>();
     state.seconds = ck.at("seconds").get<double>();
     state.loss = ck.at("loss").get<std::vector<double>>();
-  } catch (const c10::Error& e) {
-    throw InputError("--resume: checkpoint in '" + dir_.string() +
-                     "' cannot be read: " + std::string(e.what_without_backtrace()).substr(0, 300));
   } catch (const nlohmann::json::exception& e) {
     throw InputError("--resume: '" + json.string() + "': " + e.what());
+  } catch (const std::exception& e) {  // c10::Error, or the archive reader's runtime_error
+    throw InputError("--resume: checkpoint in '" + dir_.string() +
+                     "' cannot be read: " + TorchMessage(e));
   }
   return state;
+}
+
+std::string TorchMessage(const std::exception& e) {
+  const auto* c10 = dynamic_cast<const c10::Error*>(&e);
+  return std::string(c10 ? c10->what_without_backtrace() : e.what()).substr(0, 300);
+}
+
+void LoadWeights(torch::nn::Module& module, const fs::path& file, const std::string& expected) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(file.string());
+    module.load(archive);
+  } catch (const std::exception& e) {
+    throw InputError("'" + file.string() + "': weights do not fit " + expected + ": " +
+                     TorchMessage(e));
+  }
 }
 
 void Checkpoint::Resume(torch::nn::Module& module, torch::optim::Optimizer& optimizer,

@@ -44,6 +44,16 @@ class Checkpoint {
   std::string data_hash_;
 };
 
+// Reads `file` (torch::save's format) into `module`. Any failure inside libtorch becomes an
+// InputError naming the file and saying what the weights should fit (`expected`): its c10::Error
+// (weights of another shape), and the std::runtime_error its type parser throws for a corrupt
+// archive (found by fuzzing: tests/fuzz/fuzz_weights.cpp).
+void LoadWeights(torch::nn::Module& module, const std::filesystem::path& file,
+                 const std::string& expected);
+
+// What libtorch says went wrong, without its C++ backtrace, at most 300 characters.
+std::string TorchMessage(const std::exception& e);
+
 // The iterations every trainer shares, from result.iterations up to `iterations`: `step` runs one
 // (pre-training while below `pretrain_iterations`) and returns its loss; `checkpoint` is called
 // every `checkpoint_every_s` and once at the end, cancelled or not; progress after each.

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "checkpoint.h"
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
@@ -173,14 +174,9 @@ DetectorNet DetectorNet::Load(const fs::path& dir) {
   impl->module = DetectorModule(config);
   if (!fs::is_regular_file(weights))
     throw InputError("model '" + dir.string() + "': no weights.pt");
-  try {
-    torch::load(impl->module, weights.string());
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    throw InputError("'" + weights.string() + "': weights do not fit a '" + ToString(config.arch) +
-                     "' detector of input " + std::to_string(config.input_size_px) + ": " +
-                     what.substr(0, 300));
-  }
+  LoadWeights(*impl->module, weights,
+              std::string("a '") + ToString(config.arch) + "' detector of input " +
+                  std::to_string(config.input_size_px));
   impl->module->eval();
   impl->info = std::move(j);
   return DetectorNet(std::move(impl));

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "checkpoint.h"
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
@@ -183,14 +184,9 @@ VolumeNet VolumeNet::Load(const fs::path& dir) {
   impl->confusion = ReadConfusion(j, impl->config.classes, "'" + meta.string() + "'");
   if (!fs::is_regular_file(weights))
     throw InputError("model '" + dir.string() + "': no weights.pt");
-  try {
-    torch::load(impl->module, weights.string());
-  } catch (const c10::Error& e) {
-    const std::string what = e.what_without_backtrace();
-    throw InputError("'" + weights.string() + "': weights do not fit a '" + impl->config.Name() +
-                     "' volume network of input " + std::to_string(impl->config.input_size_px) +
-                     ": " + what.substr(0, 300));
-  }
+  LoadWeights(*impl->module, weights,
+              "a '" + impl->config.Name() + "' volume network of input " +
+                  std::to_string(impl->config.input_size_px));
   impl->module->eval();
   impl->info = std::move(j);
   return VolumeNet(std::move(impl));

@@ -9,6 +9,7 @@
 #include <std_msgs/Float64.h>
 #include <std_msgs/String.h>
 
+#include "bag_check.h"
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
 #include "decant/ros/bag_io.h"
@@ -51,6 +52,7 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
                           const BagImportOptions& o) {
   o.Validate();
   if (!fs::exists(bag_path)) throw InputError("bag '" + bag_path.string() + "': no such file");
+  CheckBagStructure(bag_path);  // before rosbag, which trusts the lengths it reads
   rosbag::Bag bag;
   try {
     bag.open(bag_path.string(), rosbag::bagmode::Read);
@@ -58,32 +60,52 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
     throw InputError("bag '" + bag_path.string() + "': " + e.what());
   }
   const RosTopics& t = o.topics;
+  // ROS's deserialiser resizes an array to the length a message states before it checks the
+  // bytes: check a message of a type read here first.
+  std::vector<std::uint8_t> raw;
+  auto check = [&](const rosbag::MessageInstance& m) {
+    raw.resize(m.size());
+    ros::serialization::OStream stream(raw.data(), static_cast<std::uint32_t>(raw.size()));
+    m.write(stream);
+    CheckSerialisedMessage(m.getDataType(),
+                           std::string_view(reinterpret_cast<const char*>(raw.data()), raw.size()),
+                           "bag '" + bag_path.string() + "', topic " + m.getTopic());
+  };
   Images rgb, depth, thermal;
   std::vector<std::pair<double, std::pair<double, double>>> joints;  // stamp, (angle, velocity)
   std::vector<std::pair<double, double>> scale;                      // receive time, ml
   std::string rig_text;
-  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{
-                             t.rgb, t.depth, t.thermal, t.joint_states, t.scale, kRigTopic}));
-  for (const rosbag::MessageInstance& m : view) {
-    const std::string& topic = m.getTopic();
-    if (topic == kRigTopic) {
-      if (auto s = m.instantiate<std_msgs::String>()) rig_text = s->data;
-    } else if (topic == t.joint_states) {
-      if (auto j = m.instantiate<sensor_msgs::JointState>()) {
-        for (std::size_t i = 0; i < j->name.size() && i < j->position.size(); ++i) {
-          if (j->name[i] == kJoint) {
-            joints.push_back({j->header.stamp.toSec(),
-                              {j->position[i], i < j->velocity.size() ? j->velocity[i] : 0.0}});
+  // What rosbag and ROS's deserialiser throw for what the checks above do not cover (a field
+  // missing from a record, a message shorter than its type) is a refusal of the bag.
+  try {
+    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{
+                               t.rgb, t.depth, t.thermal, t.joint_states, t.scale, kRigTopic}));
+    for (const rosbag::MessageInstance& m : view) {
+      const std::string& topic = m.getTopic();
+      check(m);
+      if (topic == kRigTopic) {
+        if (auto s = m.instantiate<std_msgs::String>()) rig_text = s->data;
+      } else if (topic == t.joint_states) {
+        if (auto j = m.instantiate<sensor_msgs::JointState>()) {
+          for (std::size_t i = 0; i < j->name.size() && i < j->position.size(); ++i) {
+            if (j->name[i] == kJoint) {
+              joints.push_back({j->header.stamp.toSec(),
+                                {j->position[i], i < j->velocity.size() ? j->velocity[i] : 0.0}});
+            }
           }
         }
+      } else if (topic == t.scale) {
+        if (auto s = m.instantiate<std_msgs::Float64>())
+          scale.push_back({m.getTime().toSec(), s->data});
+      } else if (auto image = m.instantiate<sensor_msgs::Image>()) {
+        Images& dest = topic == t.rgb ? rgb : topic == t.depth ? depth : thermal;
+        dest.push_back({image->header.stamp.toSec(), image});
       }
-    } else if (topic == t.scale) {
-      if (auto s = m.instantiate<std_msgs::Float64>())
-        scale.push_back({m.getTime().toSec(), s->data});
-    } else if (auto image = m.instantiate<sensor_msgs::Image>()) {
-      Images& dest = topic == t.rgb ? rgb : topic == t.depth ? depth : thermal;
-      dest.push_back({image->header.stamp.toSec(), image});
     }
+  } catch (const rosbag::BagException& e) {
+    throw InputError("bag '" + bag_path.string() + "': " + e.what());
+  } catch (const ros::Exception& e) {
+    throw InputError("bag '" + bag_path.string() + "': " + e.what());
   }
   for (Images* v : {&rgb, &depth, &thermal})
     std::sort(v->begin(), v->end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -118,8 +140,8 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
   for (std::size_t k = 0; k < rgb.size(); ++k) {
     const double stamp = rgb[k].first;
     const auto d = Nearest(depth, stamp, o.sync_tolerance_s);
-    const auto h = Nearest(thermal, stamp, o.sync_tolerance_s);
-    if (!d || !h) {
+    const auto h = meta.has_thermal ? Nearest(thermal, stamp, o.sync_tolerance_s) : nullptr;
+    if (!d || (meta.has_thermal && !h)) {
       ++r.unmatched;
       continue;
     }
@@ -128,7 +150,7 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
     f.time_s = stamp - t0;
     f.rgb = ToMat(*rgb[k].second);
     f.depth_mm = ToMat(*d);
-    f.thermal = ToMat(*h);
+    if (h) f.thermal = ToMat(*h);
     auto j = std::upper_bound(joints.begin(), joints.end(),
                               std::make_pair(stamp + 1e-6, std::make_pair(1e300, 1e300)));
     if (j != joints.begin()) {
@@ -180,7 +202,7 @@ void ExportBag(const fs::path& sequence, const fs::path& bag_path, const RosTopi
     };
     write(t.rgb, f.rgb, "16UC1", "camera_rgb_optical_frame");
     write(t.depth, f.depth_mm, "16UC1", "camera_rgb_optical_frame");
-    write(t.thermal, f.thermal, "mono16", "thermal_optical_frame");
+    if (!f.thermal.empty()) write(t.thermal, f.thermal, "mono16", "thermal_optical_frame");
     sensor_msgs::JointState j;
     j.header.stamp = stamp;
     j.name = {kJoint};

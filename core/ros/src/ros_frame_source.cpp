@@ -5,6 +5,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
@@ -25,6 +26,7 @@ namespace {
 
 using sensor_msgs::Image;
 using Policy = message_filters::sync_policies::ApproximateTime<Image, Image, Image>;
+using ColourPolicy = message_filters::sync_policies::ApproximateTime<Image, Image>;
 
 // The rig's node may come up after us: wait a while for its parameter.
 bool WaitForParam(const std::string& name, double timeout_s, std::string* value) {
@@ -75,19 +77,27 @@ class RosFrameSource final : public sensors::FrameSource {
     // Under simulated time the clock reads 0 until the first /clock: nothing may be timed before.
     if (ros::Time::isSimTime() && !ros::Time::waitForValid(ros::WallDuration(15.0)))
       throw InputError("/use_sim_time is set, but no /clock message came within 15 s");
+    // A colour-only rig: no thermal topic (none given, or a rig with no thermal camera).
+    if (t.thermal.empty()) rig_.has_thermal = false;
     ros::NodeHandle nh;
     rgb_.subscribe(nh, t.rgb, 3, ros::TransportHints().tcpNoDelay());
     depth_.subscribe(nh, t.depth, 3, ros::TransportHints().tcpNoDelay());
-    thermal_.subscribe(nh, t.thermal, 3, ros::TransportHints().tcpNoDelay());
-    sync_ =
-        std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_, thermal_);
-    sync_->registerCallback(&RosFrameSource::OnImages, this);
     // Each stream's own arrivals too, to say which one fell silent when frames stop.
-    streams_ = {Stream{"rgb", t.rgb, {}}, Stream{"depth", t.depth, {}},
-                Stream{"thermal", t.thermal, {}}};
+    streams_ = {Stream{"rgb", t.rgb, {}}, Stream{"depth", t.depth, {}}};
     rgb_.registerCallback([this](const Image::ConstPtr&) { Arrived(0); });
     depth_.registerCallback([this](const Image::ConstPtr&) { Arrived(1); });
-    thermal_.registerCallback([this](const Image::ConstPtr&) { Arrived(2); });
+    if (rig_.has_thermal) {
+      thermal_.subscribe(nh, t.thermal, 3, ros::TransportHints().tcpNoDelay());
+      sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_,
+                                                                      thermal_);
+      sync_->registerCallback(&RosFrameSource::OnImages, this);
+      streams_.push_back(Stream{"thermal", t.thermal, {}});
+      thermal_.registerCallback([this](const Image::ConstPtr&) { Arrived(2); });
+    } else {
+      colour_sync_ = std::make_unique<message_filters::Synchronizer<ColourPolicy>>(ColourPolicy(10),
+                                                                                   rgb_, depth_);
+      colour_sync_->registerCallback(&RosFrameSource::OnColourImages, this);
+    }
     joints_ = nh.subscribe(t.joint_states, 10, &RosFrameSource::OnJoints, this);
     scale_ = nh.subscribe(t.scale, 10, &RosFrameSource::OnScale, this);
   }
@@ -102,6 +112,7 @@ class RosFrameSource final : public sensors::FrameSource {
     depth_.unsubscribe();
     thermal_.unsubscribe();
     sync_.reset();
+    colour_sync_.reset();
   }
 
   const sensors::RigDescription& rig() const override { return rig_; }
@@ -109,7 +120,7 @@ class RosFrameSource final : public sensors::FrameSource {
   std::string name() const override { return "ros"; }
   int dropped() const { return dropped_; }
 
-  // Which of the three image streams stopped (by wall time, whatever the ROS clock does).
+  // Which of the image streams stopped (by wall time, whatever the ROS clock does).
   std::string StallReport() const override {
     std::lock_guard lock(mutex_);
     const auto now = std::chrono::steady_clock::now();
@@ -148,13 +159,16 @@ class RosFrameSource final : public sensors::FrameSource {
   }
 
  private:
+  void OnColourImages(const Image::ConstPtr& rgb, const Image::ConstPtr& depth) {
+    OnImages(rgb, depth, nullptr);
+  }
   void OnImages(const Image::ConstPtr& rgb, const Image::ConstPtr& depth,
                 const Image::ConstPtr& thermal) {
     sensors::Frame f;
     try {
       f.rgb = ToMat(*rgb);
       f.depth_mm = ToMat(*depth);
-      f.thermal = ToMat(*thermal);
+      if (thermal) f.thermal = ToMat(*thermal);
     } catch (const std::exception& e) {
       ROS_WARN_THROTTLE(5.0, "decant: dropped a frame: %s", e.what());
       return;
@@ -201,9 +215,10 @@ class RosFrameSource final : public sensors::FrameSource {
   const Clock& clock_;
   sensors::RigDescription rig_;
   std::string joint_;
-  std::array<Stream, 3> streams_;
+  std::vector<Stream> streams_;  // rgb, depth, and thermal when the rig has one
   message_filters::Subscriber<Image> rgb_, depth_, thermal_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
+  std::unique_ptr<message_filters::Synchronizer<ColourPolicy>> colour_sync_;
   ros::Subscriber joints_, scale_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <fstream>
 
@@ -66,20 +67,24 @@ std::optional<cv::Size> PeekImageSize(const fs::path& path) {
 
 namespace {
 
-// Only the formats Decant reads, by their first bytes: PNG, JPEG, BMP, TIFF, PNM. OpenCV would
-// hand anything else to whichever decoder claims it, and Debian builds some with assertions on:
-// GDCM aborted the process on a truncated DICOM file (fuzz_label_png).
+// Only the formats Decant reads, by their whole signatures, as OpenCV's own decoders check them:
+// OpenCV gives a file to the first decoder whose signature matches, and one that no wanted decoder
+// claims goes on to GDAL and GDCM, which Debian builds with assertions on. GDCM aborted the
+// process on a truncated DICOM file, and again on one whose PNG signature was cut after 6 bytes
+// (fuzz_label_png: a check of 4 bytes passed it; OpenCV's PNG decoder, which checks 8, did not).
 bool KnownImageFormat(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::array<unsigned char, 8> h{};
   in.read(reinterpret_cast<char*>(h.data()), h.size());
-  if (in.gcount() < 2) return false;
-  const bool png = in.gcount() >= 8 && h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G';
-  const bool jpeg = h[0] == 0xFF && h[1] == 0xD8;
-  const bool bmp = h[0] == 'B' && h[1] == 'M';
-  const bool tiff = in.gcount() >= 4 && ((h[0] == 'I' && h[1] == 'I' && h[2] == 42 && h[3] == 0) ||
-                                         (h[0] == 'M' && h[1] == 'M' && h[2] == 0 && h[3] == 42));
-  const bool pnm = h[0] == 'P' && h[1] >= '1' && h[1] <= '6';
+  const auto n = static_cast<std::size_t>(in.gcount());
+  auto starts = [&](std::initializer_list<unsigned char> sign) {
+    return n >= sign.size() && std::equal(sign.begin(), sign.end(), h.begin());
+  };
+  const bool png = starts({0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'});
+  const bool jpeg = starts({0xFF, 0xD8, 0xFF});
+  const bool bmp = starts({'B', 'M'});
+  const bool tiff = starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42});
+  const bool pnm = n >= 3 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6' && std::isspace(h[2]);
   return png || jpeg || bmp || tiff || pnm;
 }
 

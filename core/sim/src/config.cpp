@@ -32,6 +32,7 @@ void Visit(RigConfig& c, V& v) {
   v("thermal_offset_C", c.thermal_offset_C);
   v("thermal_rotation_deg", c.thermal_rotation_deg);
   v("thermal", c.thermal);
+  v("has_thermal", c.has_thermal);
   v("camera_jitter_px", c.camera_jitter_px);
   v("frame_rate_hz", c.frame_rate_hz);
 }

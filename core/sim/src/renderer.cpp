@@ -464,9 +464,11 @@ struct Renderer::Impl {
     std::normal_distribution<double> jitter(0.0, config.rig.camera_jitter_px);
     const double dx = jitter(rng), dy = jitter(rng);
     const double thermal_dx = jitter(rng), thermal_dy = jitter(rng);
-    // The two cameras share nothing that changes: each renders on its own core.
+    // The two cameras share nothing that changes: each renders on its own core. A colour-only
+    // rig renders no thermal image (the jitter above is drawn all the same, so its RGB and depth
+    // images are those of the same world with a thermal camera).
     RenderedImages out;
-    cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
+    cv::parallel_for_(cv::Range(0, config.rig.has_thermal ? 2 : 1), [&](const cv::Range& range) {
       for (int camera = range.start; camera < range.end; ++camera) {
         if (camera == 0) {
           RenderRgb(s, stream_scene, stream_mesh, &out);

@@ -178,6 +178,7 @@ dataset::SequenceMeta World::Meta(double target_ml) const {
   m.rgb = rig_.rgb_camera();
   m.depth = rig_.depth_camera();
   m.depth.name = "depth";
+  m.has_thermal = config_.rig.has_thermal;
   m.thermal = rig_.thermal_camera();
   m.thermal_scale.kelvin_per_count = kThermalKelvinPerCount;
   m.initial_volume_ml = physics_->initial_ml();

@@ -82,6 +82,42 @@ TEST(Sequence, RoundTripIsLossless) {
   EXPECT_TRUE(CheckSequence(dir / "seq").ok());
 }
 
+// A colour-only rig (`--no-thermal`): meta.json names no thermal camera, there is no thermal
+// folder, frames read with no thermal image, and a frame that brings one is refused by name.
+TEST(Sequence, ARigWithNoThermalCameraRecordsAndReadsWithoutOne) {
+  TempDir dir;
+  SequenceMeta meta = SmallMeta();
+  meta.has_thermal = false;
+  meta.thermal_scale.kelvin_per_count = 0.0;  // unused, so not checked
+  {
+    SequenceWriter w(dir / "seq", meta);
+    for (int i = 0; i < 3; ++i) {
+      sensors::Frame f = SmallFrame(i);
+      f.thermal.release();
+      w.Append(f);
+    }
+    EXPECT_THROW_WITH(w.Append(SmallFrame(3)), InputError, "frame 3", "a thermal image",
+                      "no thermal camera");
+  }
+  std::ifstream in(dir / "seq" / "meta.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["cameras"].contains("thermal")) << j["cameras"].dump();
+  EXPECT_TRUE(j["cameras"].contains("rgb"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "seq" / "thermal"));
+  const SequenceReader r(dir / "seq");
+  EXPECT_FALSE(r.meta().has_thermal);
+  EXPECT_EQ(r.frame_count(), 3);
+  const sensors::Frame got = r.ReadFrame(2);
+  EXPECT_TRUE(got.thermal.empty());
+  EXPECT_EQ(cv::norm(got.rgb, SmallFrame(2).rgb, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(CheckSequence(dir / "seq").ok());
+  // A sequence with a thermal camera still refuses a frame without its thermal image.
+  SequenceWriter w(dir / "with", SmallMeta());
+  sensors::Frame f = SmallFrame(0);
+  f.thermal.release();
+  EXPECT_THROW_WITH(w.Append(f), InputError, "no thermal image");
+}
+
 // A sequence stored noise-free with its noise named reads with the noise added: what
 // SensorNoiseModel::Apply gives on the frame, and never the stored bytes.
 TEST(Sequence, NoiseNamedInMetaIsAddedOnRead) {

@@ -59,6 +59,27 @@ TEST(World, SameSeedSameBytesOtherSeedOtherBytes) {
   EXPECT_FALSE(SameBytes(fa.rgb, fc.rgb));
 }
 
+// A colour-only rig (--no-thermal) renders no thermal image, and its RGB, depth and truth are
+// those of the same world with a thermal camera, byte for byte: what a colour method sees does
+// not depend on whether a thermal camera was there.
+TEST(World, ARigWithNoThermalCameraSeesTheSameColourWithoutThermal) {
+  SimConfig colour_only;
+  colour_only.rig.has_thermal = false;
+  auto with = MakeWorld(11), without = MakeWorld(11, colour_only);
+  for (int k = 0; k < 40; ++k) {
+    for (World* w : {with.get(), without.get()})
+      w->Advance(k < 30 ? 2.5 : 0.3);
+  }
+  const sensors::Frame a = with->Capture(), b = without->Capture();
+  EXPECT_FALSE(a.thermal.empty());
+  EXPECT_TRUE(b.thermal.empty());
+  EXPECT_TRUE(SameBytes(a.rgb, b.rgb));
+  EXPECT_TRUE(SameBytes(a.depth_mm, b.depth_mm));
+  EXPECT_TRUE(SameBytes(a.truth_mask, b.truth_mask));
+  EXPECT_TRUE(with->Meta(150.0).has_thermal);
+  EXPECT_FALSE(without->Meta(150.0).has_thermal);
+}
+
 // Pours into the target until it holds something, then returns the world.
 std::unique_ptr<World> PouredWorld(std::uint64_t seed, const SimConfig& config = {}) {
   auto w = MakeWorld(seed, config);

@@ -9,7 +9,8 @@
 //                scale_ml (empty when no reading), and true_source_ml, true_in_flight_ml,
 //                true_target_ml, true_spilled_ml (empty unless simulated).
 //   rgb/NNNNNN.png      8-bit colour          depth/NNNNNN.png  16-bit millimetres, 0 = none
-//   thermal/NNNNNN.png  16-bit raw counts (scale in meta.json)
+//   thermal/NNNNNN.png  16-bit raw counts (scale in meta.json); absent, with meta.json's
+//                       cameras.thermal, for a rig with no thermal camera (a colour-only pour)
 //   truth/NNNNNN.png    8-bit liquid mask in RGB pixels, 255 = liquid (simulated only)
 // A simulated sequence may store its rgb, depth and thermal images noise-free and name their
 // noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
@@ -60,6 +61,9 @@ struct SequenceMeta {
   double frame_rate_hz = 30.0;
   sensors::Camera rgb;
   sensors::Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
+  // false: the rig has no thermal camera (`--no-thermal`, a colour-only rig): meta.json has no
+  // cameras.thermal, the sequence no thermal/ folder, and `thermal`, `thermal_scale` are unused.
+  bool has_thermal = true;
   sensors::Camera thermal;
   double depth_unit_m = 0.001;
   sensors::ThermalScale thermal_scale;
@@ -112,7 +116,8 @@ class SequenceWriter {
   SequenceWriter& operator=(const SequenceWriter&) = delete;
 
   // Writes the frame's images, then its row. frame.index must be the next index (0, 1, ...);
-  // image sizes must match the cameras in meta.
+  // image sizes must match the cameras in meta; a frame carries a thermal image exactly when
+  // the sequence has a thermal camera.
   void Append(const sensors::Frame& frame);
   // Rewrites meta.json atomically (e.g. to record the outcome at the end).
   void UpdateMeta(const SequenceMeta& meta);

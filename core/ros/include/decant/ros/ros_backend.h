@@ -39,6 +39,8 @@ void ShutdownRos();
 struct RosTopics {
   std::string rgb = "/camera/rgb/image_raw";
   std::string depth = "/camera/depth_registered/image_raw";
+  // Empty: a colour-only rig, no thermal topic subscribed (`--no-thermal`); a rig whose cameras
+  // name no thermal camera subscribes none either.
   std::string thermal = "/thermal/image_raw";
   std::string joint_states = "/robot/joint_states";
   std::string scale = "/decant/scale_ml";  // std_msgs/Float64; optional

@@ -22,6 +22,9 @@ namespace decant::sensors {
 struct RigDescription {
   Camera rgb;
   Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
+  // false: no thermal camera (a colour-only rig): frames carry no thermal image, and `thermal`
+  // and `thermal_scale` are unused.
+  bool has_thermal = true;
   Camera thermal;
   ThermalScale thermal_scale;
   double frame_rate_hz = 30.0;

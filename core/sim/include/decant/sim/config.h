@@ -48,6 +48,9 @@ struct RigConfig {
   std::array<double, 3> thermal_offset_C{0.0, -0.025, 0.0};
   std::array<double, 3> thermal_rotation_deg{0.3, -0.4, 0.6};
   sensors::CameraIntrinsics thermal{640, 512, 600.0, 600.0, 319.5, 255.5};
+  // false: a colour-only rig (`--no-thermal`): no thermal images are rendered or recorded, and
+  // the sequence's meta.json has no thermal camera. The RGB and depth images are the same.
+  bool has_thermal = true;
   double camera_jitter_px = 0.25;  // per-frame image shake, standard deviation
   double frame_rate_hz = 30.0;
 };
