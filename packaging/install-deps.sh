@@ -14,6 +14,8 @@ packages=(
   libtorch-dev
   # the BLAS libtorch multiplies with: the reference BLAS is 50x slower (DESIGN.md, traps)
   libopenblas0-openmp
+  # CRC-32 of a network's weights archive before libtorch reads it
+  zlib1g-dev
   # Qt6 GUI, charts and the VTK 3D view
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
   libvtk9-dev

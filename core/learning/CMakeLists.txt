@@ -2,6 +2,7 @@
 # header includes it, and consumers link it through this target only.
 find_package(Torch REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(ZLIB REQUIRED)  # CRC-32 of the weights archive's entries (model_file.h)
 decant_module(learning src/checkpoint.cpp src/detector_net.cpp src/detector_training.cpp
   src/network_detector.cpp src/volume_net.cpp src/volume_training.cpp)
 # model.json and the configurations, without libtorch: what the fuzz targets can link (Debian's
@@ -11,7 +12,7 @@ target_include_directories(decant_learning_config PUBLIC ${CMAKE_CURRENT_SOURCE_
                                                   INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(decant_learning_config
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant::base decant::options)
+  PRIVATE decant::base decant::options ZLIB::ZLIB)
 set_target_properties(decant_learning_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core

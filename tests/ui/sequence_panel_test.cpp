@@ -57,6 +57,30 @@ class SequencePanelTest : public QObject {
   }
   void cleanupTestCase() { delete dir_; }
 
+  // A colour-only rig's recording (sim record --no-thermal) plays with its thermal view saying
+  // there is no thermal camera, not crashing on the image that is not there.
+  void aSequenceWithNoThermalCameraPlaysAndSaysSo() {
+    sim::RecordOptions r;
+    r.target = decant::testing::BuiltinContainer("tan_mug");
+    r.source = decant::testing::BuiltinContainer("source_cup");
+    r.initial_ml = 380;
+    r.target_ml = 150;
+    r.seconds = 0.3;
+    r.seed = 3;
+    r.config.rig.has_thermal = false;
+    r.out = dir_->path() / "colour-only";
+    sim::RecordSequence(r);
+    ui::SequencePanel panel;
+    panel.resize(1000, 700);
+    panel.show();
+    QVERIFY(panel.Open(QString::fromStdString(r.out.string())));
+    panel.slider()->setValue(3);
+    QCOMPARE(panel.currentFrame(), 3);
+    QVERIFY(panel.status()->text().contains(QStringLiteral("frame 4 of")));
+    QVERIFY(panel.status()->text().contains(QStringLiteral("no thermal camera")));
+    QVERIFY(!panel.rgbView()->pixmap().isNull());
+  }
+
   void seriesComeFromTheRecording() {
     const ui::VolumeSeries s = ui::LoadVolumeSeries(seq_.toStdString());
     QCOMPARE(static_cast<int>(s.time_s.size()), 15);

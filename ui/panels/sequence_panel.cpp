@@ -136,22 +136,30 @@ void SequencePanel::ShowFrame(int index) {
     rgb_->setPixmap(QPixmap::fromImage(ToQImage(overlay))
                         .scaled(rgb_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
     // Thermal: auto-ranged over the valid pixels, in Celsius.
+    // A colour-only rig's sequence has no thermal image: the view says so.
     const auto& scale = reader_->meta().thermal_scale;
     double lo = 0, hi = 0;
     const cv::Mat coloured = sensors::ColouriseThermal(f.thermal, scale, &lo, &hi);
-    thermal_->setPixmap(
-        QPixmap::fromImage(ToQImage(coloured))
-            .scaled(thermal_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
-    thermal_->setToolTip(tr("thermal, %1 to %2 °C").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1));
+    const QString thermal_range =
+        coloured.empty() ? tr("no thermal camera")
+                         : tr("thermal %1 to %2 °C").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1);
+    if (coloured.empty()) {
+      thermal_->setPixmap({});
+      thermal_->setText(thermal_range);
+    } else {
+      thermal_->setPixmap(
+          QPixmap::fromImage(ToQImage(coloured))
+              .scaled(thermal_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    }
+    thermal_->setToolTip(thermal_range);
     const double t = f.time_s;
     chart_->SetCursor(t);
-    QString text = tr("frame %1 of %2, %3 s; overlay: %4; thermal %5 to %6 °C")
+    QString text = tr("frame %1 of %2, %3 s; overlay: %4; %5")
                        .arg(index + 1)
                        .arg(reader_->frame_count())
                        .arg(t, 0, 'f', 2)
                        .arg(mask_source)
-                       .arg(lo, 0, 'f', 1)
-                       .arg(hi, 0, 'f', 1);
+                       .arg(thermal_range);
     if (f.truth) text += tr("; truth %1").arg(FormatMl(f.truth->target_ml));
     status_->setText(text);
   } catch (const InputError& e) {

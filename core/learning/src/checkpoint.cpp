@@ -6,6 +6,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "model_file.h"
 
 namespace decant::learning {
 namespace fs = std::filesystem;
@@ -53,6 +54,8 @@ TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
     throw InputError("--resume: '" + json.string() +
                      "' was made on other data (its data hash differs)");
   TrainingProgressState state;
+  for (const char* name : {"checkpoint.pt", "checkpoint_optimizer.pt"})
+    CheckWeightsArchive(dir_ / name);
   try {
     torch::serialize::InputArchive module_archive, optimizer_archive;
     module_archive.load_from((dir_ / "checkpoint.pt").string());
@@ -78,6 +81,7 @@ std::string TorchMessage(const std::exception& e) {
 }
 
 void LoadWeights(torch::nn::Module& module, const fs::path& file, const std::string& expected) {
+  CheckWeightsArchive(file);  // libtorch's reader trusts the archive's structure
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(file.string());

@@ -15,6 +15,11 @@ cv::Mat ThermalToCelsius(const cv::Mat& raw, const ThermalScale& scale) {
 
 cv::Mat ColouriseThermal(const cv::Mat& raw, const ThermalScale& scale, double* lo_c,
                          double* hi_c) {
+  if (raw.empty()) {
+    if (lo_c != nullptr) *lo_c = 0.0;
+    if (hi_c != nullptr) *hi_c = 0.0;
+    return {};
+  }
   const cv::Mat celsius = ThermalToCelsius(raw, scale);
   double lo = 0.0, hi = 0.0;
   cv::minMaxLoc(celsius, &lo, &hi, nullptr, nullptr, raw > 0);

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -130,6 +131,25 @@ TEST(DetectorNet, SavedAndLoadedGivesIdenticalOutputsAndRefusesTheWrongFile) {
   j["format_version"] = 99;
   decant::testing::WriteText(dir / "model.json", j.dump());
   EXPECT_THROW_WITH(DetectorNet::Load(dir.path()), InputError, "format_version 99", "version 1");
+  j["format_version"] = kModelFormatVersion;
+  decant::testing::WriteText(dir / "model.json", j.dump());
+  // Damaged weights (one bit flipped anywhere in a tensor, or the file cut short) are refused by
+  // their CRC or their zip structure before libtorch reads them: its reader checks neither, and
+  // crashed on a flipped bit (tests/data/fuzz/weights/).
+  std::string bytes;
+  {
+    std::ifstream in(dir / "weights.pt", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string whole = bytes;
+  bytes[bytes.size() / 2] ^= 0x10;  // inside the largest tensor
+  decant::testing::WriteText(dir / "weights.pt", bytes);
+  EXPECT_THROW_WITH(DetectorNet::Load(dir.path()), InputError, "weights.pt",
+                    "not a whole weights archive", "CRC-32");
+  decant::testing::WriteText(dir / "weights.pt", whole.substr(0, whole.size() - 100));
+  EXPECT_THROW_WITH(DetectorNet::Load(dir.path()), InputError, "weights.pt", "end record");
+  decant::testing::WriteText(dir / "weights.pt", whole);
+  EXPECT_EQ(DetectorNet::Load(dir.path()).WeightsHash(), net.WeightsHash());
   // Weights of another architecture do not fit.
   j["format_version"] = kModelFormatVersion;
   j["arch"] = "lstm";

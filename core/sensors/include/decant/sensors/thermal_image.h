@@ -12,6 +12,7 @@ namespace decant::sensors {
 cv::Mat ThermalToCelsius(const cv::Mat& raw, const ThermalScale& scale);
 
 // CV_8UC3 (BGR, inferno) spanning the valid pixels' range, which is reported in lo_c and hi_c.
+// An empty `raw` (a rig with no thermal camera) gives an empty image and a range of 0 to 0.
 cv::Mat ColouriseThermal(const cv::Mat& raw, const ThermalScale& scale, double* lo_c = nullptr,
                          double* hi_c = nullptr);
 
