@@ -1,6 +1,7 @@
 // The live pour view drives a real closed-loop pour in the simulator: the posterior histogram
 // fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
 // request the engine refuses is reported instead of started.
+#include <QCheckBox>
 #include <QComboBox>
 #include <QFileInfo>
 #include <QLabel>
@@ -148,6 +149,19 @@ class PourPanelTest : public QObject {
     QVERIFY2(panel.missing().contains(QStringLiteral("colour")), qPrintable(panel.missing()));
     detector->setCurrentIndex(1);
     QVERIFY(panel.pourButton()->isEnabled());
+    QVERIFY(panel.missing().isEmpty());
+    // A colour-only simulated rig: the model-free pour is ready on it; the thermal detector is
+    // not, and Pour says why.
+    panel.thermalCamera()->setChecked(false);
+    QVERIFY(panel.WaitUntilPrepared());
+    QVERIFY(panel.pourButton()->isEnabled());
+    estimator->setCurrentIndex(0);
+    detector->setCurrentIndex(0);
+    QVERIFY(!panel.pourButton()->isEnabled());
+    QVERIFY2(panel.missing().contains(QStringLiteral("no thermal camera")),
+             qPrintable(panel.missing()));
+    panel.thermalCamera()->setChecked(true);
+    QVERIFY(panel.WaitUntilPrepared());
     QVERIFY(panel.missing().isEmpty());
   }
 

@@ -3,6 +3,7 @@
 #include <QAreaSeries>
 #include <QChart>
 #include <QChartView>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDateTime>
 #include <QDoubleSpinBox>
@@ -111,6 +112,7 @@ PourPanel::PourPanel(QWidget* parent)
       controller_(new QComboBox(this)),
       detector_(new QComboBox(this)),
       estimator_(new QComboBox(this)),
+      thermal_camera_(new QCheckBox(tr("thermal camera"), this)),
       start_(new QPushButton(tr("Pour"), this)),
       stop_(new QPushButton(tr("Stop"), this)),
       estop_(new QPushButton(tr("Emergency stop"), this)),
@@ -154,6 +156,10 @@ PourPanel::PourPanel(QWidget* parent)
       tr("How the volume is read from the detections: the model-based HMM needs the target "
          "container's 3D model; a model-free network needs neither that nor a thermal camera, "
          "only a colour detector."));
+  thermal_camera_->setChecked(true);
+  thermal_camera_->setToolTip(
+      tr("The simulated rig has a thermal camera. Unchecked, a colour-only rig: no thermal "
+         "image is rendered or recorded, and only a colour detector can pour."));
   estop_->setStyleSheet(QStringLiteral("QPushButton { background: #c62828; color: white; }"));
   estop_->setShortcut(QKeySequence(Qt::Key_Escape));
   estop_->setToolTip(
@@ -212,6 +218,7 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(tr("Controller"), controller_);
   form->addRow(tr("Detector"), detector_);
   form->addRow(tr("Estimator"), estimator_);
+  form->addRow(tr("Rig"), thermal_camera_);
   form->addRow(tr("Thermal blend"), blend_);
   form->addRow(QString(), thermal_range_);
   auto* calibration_row = new QHBoxLayout;
@@ -337,9 +344,12 @@ PourPanel::PourPanel(QWidget* parent)
   connect(estimator_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
   connect(detector_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
   connect(backend_, &QComboBox::currentIndexChanged, this, [this] {
-    rig_file_->setVisible(backend_->currentData().toString() == QLatin1String("ros"));
+    const bool ros = backend_->currentData().toString() == QLatin1String("ros");
+    rig_file_->setVisible(ros);
+    thermal_camera_->setEnabled(!ros);  // a ROS rig says itself whether it has one
     Prepare();
   });
+  connect(thermal_camera_, &QCheckBox::toggled, this, [this] { Prepare(); });
   connect(rig_file_, &QLineEdit::editingFinished, this, [this] { Prepare(); });
   connect(seed_, &QSpinBox::valueChanged, this, [this] { Prepare(); });
   connect(presets_, &QComboBox::activated, this, [this](int index) {
@@ -447,6 +457,7 @@ PourSettings PourPanel::Request() const {
     r.detector_model = detector[1];
   }
   r.volume_model = estimator_->currentData().toString();
+  r.thermal_camera = thermal_camera_->isChecked();
   return r;
 }
 
@@ -491,6 +502,11 @@ QString PourPanel::EstimatorNeeds() const {
   if (model_free && thermal)
     return tr(
         "a model-free estimator reads a colour detector's detections: choose a colour "
+        "network as the detector");
+  const bool sim = backend_->currentData().toString() == QLatin1String("sim");
+  if (thermal && sim && !thermal_camera_->isChecked())
+    return tr(
+        "the rig has no thermal camera, which the thermal detector reads: choose a colour "
         "network as the detector");
   return {};
 }

@@ -17,6 +17,7 @@ struct Snapshot;
 }
 
 class QChartView;
+class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -64,6 +65,8 @@ class PourPanel : public QWidget {
   // The thermal threshold first, then every shipped colour network (resources/models).
   QComboBox* detectorChooser() const { return detector_; }
   QComboBox* estimatorChooser() const { return estimator_; }
+  // sim: whether the simulated rig has a thermal camera (unchecked: a colour-only rig).
+  QCheckBox* thermalCamera() const { return thermal_camera_; }
   // What the pour still needs ("robot: ...; container: ..."), or empty when it may start.
   QString missing() const;
   bool ready() const;
@@ -110,6 +113,7 @@ class PourPanel : public QWidget {
   QComboBox* controller_;
   QComboBox* detector_;
   QComboBox* estimator_;
+  QCheckBox* thermal_camera_;
   QPushButton* start_;
   QPushButton* stop_;
   QPushButton* estop_;

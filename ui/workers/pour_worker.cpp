@@ -139,7 +139,9 @@ void PourWorker::Prepare(const PourSettings& request) {
       } else {
         const geometry::Container source =
             geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
-        auto world = std::make_unique<sim::World>(sim::SimConfig{}, request.target, source,
+        sim::SimConfig config;
+        config.rig.has_thermal = request.thermal_camera;
+        auto world = std::make_unique<sim::World>(config, request.target, source,
                                                   request.initial_ml, request.seed);
         sim::SimBackendOptions options;  // lock step: the simulation runs as fast as the loop
         options.calibration = request.calibration.toStdString();

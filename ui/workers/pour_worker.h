@@ -44,6 +44,8 @@ struct PourSettings {
   // The estimator: empty for the model-based HMM (the container's model), or a model-free
   // volume network's directory (reads the colour detector's detections).
   QString volume_model;
+  // sim: the simulated rig has a thermal camera; false: a colour-only rig (`--no-thermal`).
+  bool thermal_camera = true;
 };
 
 // What a pour needs, each with what the panel shows for it.
