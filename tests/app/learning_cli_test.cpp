@@ -220,6 +220,11 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_TRUE(pj["safety_stop"].get<bool>()) << pj.dump();
   EXPECT_TRUE(fs::exists(pour / "estimates" / "model-free-live.csv"));
   EXPECT_FALSE(fs::exists(pour / "labels"));
+  {  // found without the target's mesh: the model-free estimator reads only where it is
+    std::ifstream in(pour / "meta.json");
+    EXPECT_THAT(json::parse(in)["producer"]["located"].get<std::string>(),
+                ::testing::HasSubstr("without a mesh"));
+  }
   // The same pour on a colour-only rig (--no-thermal): no thermal camera is rendered or recorded,
   // and the estimates are the same frame for frame, since the detector and the network see the
   // same colour and depth.

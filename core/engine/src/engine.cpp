@@ -476,8 +476,13 @@ void Engine::Impl::BeginPour(std::shared_ptr<const PourRequest> request) {
 void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
   const auto t0 = std::chrono::steady_clock::now();
   const sensors::RigDescription& rig = frames.rig();
-  pour->located = perception::LocateContainer(frame.depth_mm, rig.depth, *pour->request->container,
-                                              rig.rgb, options.locator);
+  // The model-free estimator reads only where the container is (its crop), so it is found
+  // without its mesh: the pour needs no model of the target. The others fit the mesh.
+  pour->located =
+      options.observer == "model-free"
+          ? perception::LocateWithoutMesh(frame.depth_mm, rig.depth, rig.rgb, options.locator)
+          : perception::LocateContainer(frame.depth_mm, rig.depth, *pour->request->container,
+                                        rig.rgb, options.locator);
   times->locate_ms = MsSince(t0);
   if (!pour->located.ok()) {
     FinishPour("container not found: " + pour->located.message);
@@ -621,7 +626,8 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
                 {"observer", options.observer},
-                {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)}};
+                {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
+                {"located", p.located.message}};
   dataset::WriterOptions wo;
   wo.overwrite = p.request->overwrite;
   wo.png_compression = options.png_compression;

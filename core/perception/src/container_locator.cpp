@@ -17,6 +17,8 @@
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "decant/base/error.h"
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
@@ -132,9 +134,66 @@ cv::Mat LabelRegions(const geometry::Container& container, const Eigen::Isometry
   return regions;
 }
 
+namespace {
+
+// The RGB pixels that see the target's cluster: every depth pixel above the table within the
+// clustering tolerance of one of its points, carried into the RGB camera, the gaps closed.
+// 128 ("outer") where the container is; a mesh-free locate cannot tell its inside.
+cv::Mat ClusterRegions(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
+                       const sensors::Camera& rgb_camera, const Cloud::Ptr& cluster_C,
+                       const Eigen::Vector4d& plane, const LocatorOptions& o) {
+  const auto& k = depth_camera.intrinsics;
+  const auto& kr = rgb_camera.intrinsics;
+  pcl::search::KdTree<pcl::PointXYZ> tree;
+  tree.setInputCloud(cluster_C);
+  const Eigen::Isometry3d X_RgbD = rgb_camera.X_WC.inverse() * depth_camera.X_WC;
+  cv::Mat mask(kr.height, kr.width, CV_8UC1, cv::Scalar(0));
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  const float reach2 = float(o.cluster_tolerance_m * o.cluster_tolerance_m);
+  for (int v = 0; v < k.height; ++v) {
+    const auto* row = depth_mm.ptr<std::uint16_t>(v);
+    for (int u = 0; u < k.width; ++u) {
+      const double z = row[u] * 0.001;
+      if (z <= 0.0 || z > o.max_range_m) continue;
+      const Eigen::Vector3d p((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+      if (plane.head<3>().dot(p) + plane[3] <= o.plane_distance_m * 1.5) continue;
+      const pcl::PointXYZ q(float(p.x()), float(p.y()), float(p.z()));
+      if (tree.nearestKSearch(q, 1, idx, d2) < 1 || d2[0] > reach2) continue;
+      const Eigen::Vector3d r = X_RgbD * p;
+      if (r.z() <= 0.0) continue;
+      const int x = static_cast<int>(std::lround(kr.fx * r.x() / r.z() + kr.cx));
+      const int y = static_cast<int>(std::lround(kr.fy * r.y() / r.z() + kr.cy));
+      if (x >= 0 && y >= 0 && x < kr.width && y < kr.height) mask.at<std::uint8_t>(y, x) = 128;
+    }
+  }
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  return mask;
+}
+
+LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
+                    const geometry::Container* mesh, const sensors::Camera& rgb_camera,
+                    const LocatorOptions& o);
+
+}  // namespace
+
 LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
                              const geometry::Container& container,
                              const sensors::Camera& rgb_camera, const LocatorOptions& o) {
+  return Locate(depth_mm, depth_camera, &container, rgb_camera, o);
+}
+
+LocateResult LocateWithoutMesh(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
+                               const sensors::Camera& rgb_camera, const LocatorOptions& o) {
+  return Locate(depth_mm, depth_camera, nullptr, rgb_camera, o);
+}
+
+namespace {
+
+LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
+                    const geometry::Container* mesh, const sensors::Camera& rgb_camera,
+                    const LocatorOptions& o) {
   o.Validate();
   const auto start = std::chrono::steady_clock::now();
   const auto& k = depth_camera.intrinsics;
@@ -258,8 +317,9 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
   X_CT.translation() = -plane[3] * n;  // foot of the camera on the plane
   const Eigen::Isometry3d X_TC = X_CT.inverse();
 
-  const double height = container.solid().Bounds().sizes().z();
-  const double width = container.solid().Bounds().sizes().head<2>().maxCoeff();
+  // With a mesh, the cluster most like it in height and width; without, the largest standing.
+  const double height = mesh ? mesh->solid().Bounds().sizes().z() : 0.0;
+  const double width = mesh ? mesh->solid().Bounds().sizes().head<2>().maxCoeff() : 0.0;
   int best_cluster = -1;
   double best_score = std::numeric_limits<double>::infinity();
   std::string rejected;
@@ -278,8 +338,11 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
       continue;
     }
     const double extent = (mx - mn).maxCoeff();
-    // How unlike the container it is: height and width, relative.
-    const double score = std::abs(hi - height) / height + std::abs(extent - width) / width;
+    // How unlike the container it is: height and width, relative (without a mesh, smaller is
+    // less like: minus its share of the points above the table).
+    const double score = mesh ? std::abs(hi - height) / height + std::abs(extent - width) / width
+                              : -static_cast<double>(clusters[c].indices.size()) /
+                                    static_cast<double>(above->size());
     if (score < best_score) {
       best_score = score;
       best_cluster = static_cast<int>(c);
@@ -301,6 +364,29 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
   for (const auto& p : *target_T)
     centroid += Eigen::Vector2d(p.x, p.y);
   centroid /= static_cast<double>(target_T->size());
+  if (!mesh) {
+    // Where it stands (its points' centroid on the table, the table's axes) and what the RGB
+    // camera sees of it: all a model-free estimator's crop needs.
+    Cloud::Ptr cluster_C(new Cloud);
+    for (int i : clusters[best_cluster].indices)
+      cluster_C->push_back((*above)[i]);
+    Eigen::Isometry3d X_TR = Eigen::Isometry3d::Identity();
+    X_TR.translation() = Eigen::Vector3d(centroid.x(), centroid.y(), 0.0);
+    result.X_CR = X_CT * X_TR;
+    result.X_WR = depth_camera.X_WC * result.X_CR;
+    result.regions = ClusterRegions(depth_mm, depth_camera, rgb_camera, cluster_C, plane, o);
+    const double t_regions =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.stage_seconds = {{"cloud", t_cloud},
+                            {"plane_clusters_and_regions", t_regions - t_cloud}};
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "found without a mesh: the largest cluster standing on the table, %d points, "
+                  "%d RGB pixels",
+                  result.cluster_points, cv::countNonZero(result.regions));
+    return finish(LocateStatus::kOk, msg);
+  }
+  const geometry::Container& container = *mesh;
   // The visible points lie on the near side: start the container's axis behind them.
   const Eigen::Vector2d away = (centroid - (X_TC * Eigen::Vector3d::Zero()).head<2>()).normalized();
 
@@ -473,5 +559,7 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
                 result.cluster_points, result.fit_rmse_m * 1000.0);
   return finish(LocateStatus::kOk, msg);
 }
+
+}  // namespace
 
 }  // namespace decant::perception

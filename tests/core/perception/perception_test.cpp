@@ -9,6 +9,7 @@
 
 #include "decant/base/error.h"
 #include "decant/perception/container_locator.h"
+#include "decant/perception/liquid_detector.h"
 #include "decant/perception/thermal_labels.h"
 #include "decant/sim/policy.h"
 #include "decant/sim/world.h"
@@ -54,6 +55,32 @@ TEST_P(LocateSimulated, FindsThePoseAndRegions) {
   const cv::Mat truth = world->TargetRegions();
   EXPECT_GE(MaskIoU(truth == 255, r.regions == 255), 0.9);
   EXPECT_GE(MaskIoU(truth > 0, r.regions > 0), 0.9);
+}
+
+// Without the mesh: the largest cluster standing on the table. Its pixels are the container's
+// (against the renderer's truth), its centroid lies within the container's radius of the true
+// axis, and the crop a model-free network reads (DetectionRoi) is nearly the mesh locator's.
+TEST_P(LocateSimulated, FindsTheContainerWithoutItsMesh) {
+  const auto world = MakeWorld(GetParam().container, GetParam().seed);
+  const sensors::Frame f = world->Capture();
+  const LocateResult r =
+      LocateWithoutMesh(f.depth_mm, world->rig().depth_camera(), world->rig().rgb_camera());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.regions.size(), f.rgb.size());
+  EXPECT_EQ(cv::countNonZero(r.regions == 255), 0);  // the inside is not told apart
+  const cv::Mat truth = world->TargetRegions();
+  // Its lowest 12 mm fall in the table's band (1.5 plane widths), which costs the shallow bowl
+  // most: 0.79 there.
+  EXPECT_GE(MaskIoU(truth > 0, r.regions > 0), 0.75) << r.message;
+  const double radius = 0.5 * world->target().solid().Bounds().sizes().head<2>().maxCoeff();
+  const Eigen::Vector3d off = r.X_WR.translation() - world->rig().X_WR().translation();
+  EXPECT_LE(off.head<2>().norm(), radius) << off.transpose();
+  EXPECT_NEAR(off.z(), 0.0, 0.01);  // on the table
+  const LocateResult fitted = LocateContainer(f.depth_mm, world->rig().depth_camera(),
+                                              world->target(), world->rig().rgb_camera());
+  ASSERT_TRUE(fitted.ok());
+  const cv::Rect a = DetectionRoi(r.regions), b = DetectionRoi(fitted.regions);
+  EXPECT_GE(double((a & b).area()) / double((a | b).area()), 0.85) << a << " vs " << b;
 }
 
 INSTANTIATE_TEST_SUITE_P(Containers, LocateSimulated,

@@ -69,6 +69,15 @@ LocateResult LocateContainer(const cv::Mat& depth_mm, const sensors::Camera& dep
                              const geometry::Container& container,
                              const sensors::Camera& rgb_camera, const LocatorOptions& options = {});
 
+// The target without its mesh, for estimators that need only where it is (the model-free
+// networks' crop): the table, then the largest cluster standing on it. X_WR is its centroid on
+// the table (axes the table's, yaw 0), `regions` the RGB pixels that see it, all 128 (outer: the
+// inside cannot be told without a model); fit_rmse_m is 0. Fails as LocateContainer does (no
+// plane, no standing cluster).
+LocateResult LocateWithoutMesh(const cv::Mat& depth_mm, const sensors::Camera& depth_camera,
+                               const sensors::Camera& rgb_camera,
+                               const LocatorOptions& options = {});
+
 // The region labels (as LocateResult::regions) for a container posed at X_WR.
 cv::Mat LabelRegions(const geometry::Container& container, const Eigen::Isometry3d& X_WR,
                      const sensors::Camera& rgb);
