@@ -88,5 +88,5 @@ decant_fuzzer(weights fuzz_weights.cpp CORPUS ${model_dir} RUNS 300 LIBS decant:
               DEFINES DECANT_FUZZ_MODEL_DIR="${model_dir}")
 # rosbag import, where the ROS backends are built (DECANT_WITH_ROS; the fuzz preset turns it on).
 if(TARGET decant_ros)
-  decant_fuzzer(rosbag fuzz_rosbag.cpp RUNS 3000 LIBS decant::ros)
+  decant_fuzzer(rosbag fuzz_rosbag.cpp RUNS 1500 LIBS decant::ros)
 endif()

@@ -469,6 +469,13 @@ void Engine::Impl::BeginPour(std::shared_ptr<const PourRequest> request) {
   pour = std::make_unique<Pour>();
   pour->request = std::move(request);
   pour->target_ml = pour->request->target_ml;
+  {
+    // Each pour's own stage times: an engine that pours for months keeps one pour's, not every
+    // frame it ever timed (64 bytes a frame grew a 100-pour soak by about 6 MB).
+    std::lock_guard lock(mutex);
+    timings.clear();
+    timings.shrink_to_fit();
+  }
   state = EngineState::kLocating;
   message = "locating " + pour->request->container->definition().id;
 }

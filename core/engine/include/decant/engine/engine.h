@@ -210,7 +210,8 @@ class Engine {
   // Blocks until the loop has handled `frames` more frames or the timeout passes.
   void WaitForFrames(int frames, double timeout_s) const;
   void Stop();  // ends the loop; idempotent
-  // The stage times of every iteration that handled a frame during a pour (the latest 100000).
+  // The stage times of every iteration that handled a frame during the latest pour (at most its
+  // latest 100000); a new pour starts them afresh.
   std::vector<StageTimes> Timings() const;
 
  private:
