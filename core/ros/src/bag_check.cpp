@@ -35,7 +35,8 @@ enum Op : std::uint8_t {
 // Bounded little-endian reads from bytes that start at `base` in the file (or the chunk).
 class Cursor {
  public:
-  Cursor(std::string_view bytes, std::string where) : bytes_(bytes), where_(std::move(where)) {}
+  Cursor(std::string_view bytes, std::string where, std::uint64_t base = 0)
+      : bytes_(bytes), where_(std::move(where)), base_(base) {}
 
   bool done() const { return pos_ >= bytes_.size(); }
   std::size_t pos() const { return pos_; }
@@ -57,12 +58,13 @@ class Cursor {
   std::uint8_t U8(const char* what) { return static_cast<std::uint8_t>(Take(1, what)[0]); }
 
   [[noreturn]] void Fail(const std::string& message) const {
-    throw InputError(where_ + " at byte " + std::to_string(pos_) + ": " + message);
+    throw InputError(where_ + " at byte " + std::to_string(base_ + pos_) + ": " + message);
   }
 
  private:
   std::string_view bytes_;
   std::string where_;
+  std::uint64_t base_ = 0;  // where `bytes_` starts in the file (or the chunk)
   std::size_t pos_ = 0;
 };
 
@@ -170,8 +172,8 @@ void CheckBagStructure(const fs::path& path) {
   const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (std::string_view(bytes).substr(0, kMagic.size()) != kMagic)
     throw InputError(where + ": not a rosbag 2.0 file (its first line is not '#ROSBAG V2.0')");
-  Cursor c(std::string_view(bytes).substr(kMagic.size()), where);
   const std::uint64_t base = kMagic.size();
+  Cursor c(std::string_view(bytes).substr(kMagic.size()), where, base);
   std::vector<Record> records;
   std::map<std::uint64_t, std::size_t> index_after_chunk;  // chunk start -> index records after it
   std::set<std::uint32_t> chunk_messages;                  // of the chunk before
