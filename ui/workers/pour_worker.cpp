@@ -90,11 +90,12 @@ PourWorker::~PourWorker() {
 }
 
 QString PourWorker::SceneKey(const PourSettings& r) {
-  return QStringLiteral("%1|%2|%3|%4|%5|%6")
+  return QStringLiteral("%1|%2|%3|%4|%5|%6|%7")
       .arg(QString::fromStdString(r.target.definition().id))
       .arg(r.initial_ml)
       .arg(r.seed)
-      .arg(r.calibration, r.backend, r.rig_file);
+      .arg(r.calibration, r.backend, r.rig_file)
+      .arg(r.thermal_camera ? 1 : 0);
 }
 
 void PourWorker::Prepare(const PourSettings& request) {

@@ -54,8 +54,12 @@ TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
     throw InputError("--resume: '" + json.string() +
                      "' was made on other data (its data hash differs)");
   TrainingProgressState state;
-  for (const char* name : {"checkpoint.pt", "checkpoint_optimizer.pt"})
-    CheckWeightsArchive(dir_ / name);
+  try {
+    for (const char* name : {"checkpoint.pt", "checkpoint_optimizer.pt"})
+      CheckWeightsArchive(dir_ / name);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--resume: ") + e.what());
+  }
   try {
     torch::serialize::InputArchive module_archive, optimizer_archive;
     module_archive.load_from((dir_ / "checkpoint.pt").string());

@@ -311,9 +311,15 @@ void CheckWeightsArchive(const std::filesystem::path& path) {
     const auto extra_len = z.Get(at + 30, 2, "central entry");
     const auto comment_len = z.Get(at + 32, 2, "central entry");
     const auto local = z.Get(at + 42, 4, "central entry");
-    // deflate inflates at most 1032-fold: a larger size is a damaged field, not a big entry.
-    z.Expect((method == 0 && csize == usize) || (method == 8 && usize <= csize * 1032 + 64),
-             "central entry", at, "an entry neither stored nor deflated");
+    // Stored: its two sizes agree. Deflated (torch::save's code files, a few KB): deflate grows
+    // at most 1032-fold, and such an entry is never near 256 MiB; a larger size is a damaged field.
+    z.Expect(
+        method == 0 || method == 8, "central entry", at,
+        "compression method " + std::to_string(method) + "; expected stored (0) or deflate (8)");
+    z.Expect(method == 8 ? usize <= std::min<std::uint64_t>(csize * 1032 + 64, 256u << 20)
+                         : csize == usize,
+             "central entry", at,
+             "sizes " + std::to_string(csize) + " and " + std::to_string(usize) + " do not agree");
     const std::uint64_t name_at = at + 46;
     z.Expect(name_at + name_len <= cd_offset + cd_size, "central entry", at,
              "its name runs past the directory");

@@ -21,11 +21,12 @@ std::vector<std::vector<double>> ReadConfusion(const nlohmann::json& model, int 
                                                const std::string& where);
 
 // Throws InputError naming the file unless `weights` is a whole archive as torch::save writes it:
-// a zip of stored (uncompressed) entries, each where the central directory says and with the
-// CRC-32 it records. libtorch's reader checks none of this and crashed (SIGSEGV) on a weights
-// file with one bit flipped (fuzz_weights), so a truncated download or a flipped bit on disk is
-// refused here first. The file is then as trusted as the program: a crafted one whose CRCs agree
-// is libtorch's to read (PyTorch says the same of torch.load).
+// a zip whose entries are stored or deflated, each where the central directory says and with the
+// CRC-32 it records (deflated ones are inflated to check it). libtorch's reader checks none of this
+// and crashed (SIGSEGV) on a weights file with one bit flipped (fuzz_weights), so a truncated
+// download or a flipped bit on disk is refused here first. The file is then as trusted as the
+// program: a crafted one whose CRCs agree is libtorch's to read (PyTorch says the same of
+// torch.load).
 void CheckWeightsArchive(const std::filesystem::path& weights);
 
 }  // namespace decant::learning

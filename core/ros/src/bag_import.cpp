@@ -63,11 +63,22 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
   // ROS's deserialiser resizes an array to the length a message states before it checks the
   // bytes: check a message of a type read here first.
   std::vector<std::uint8_t> raw;
+  // The type is told by its md5sum, as instantiate<T>() tells it, not by the connection's type
+  // name, which a bag may give as anything.
+  auto type_of = [](const rosbag::MessageInstance& m) -> std::string {
+    const std::string& md5 = m.getMD5Sum();
+    if (md5 == ros::message_traits::MD5Sum<sensor_msgs::Image>::value()) return "sensor_msgs/Image";
+    if (md5 == ros::message_traits::MD5Sum<sensor_msgs::JointState>::value())
+      return "sensor_msgs/JointState";
+    if (md5 == ros::message_traits::MD5Sum<std_msgs::Float64>::value()) return "std_msgs/Float64";
+    if (md5 == ros::message_traits::MD5Sum<std_msgs::String>::value()) return "std_msgs/String";
+    return m.getDataType();
+  };
   auto check = [&](const rosbag::MessageInstance& m) {
     raw.resize(m.size());
     ros::serialization::OStream stream(raw.data(), static_cast<std::uint32_t>(raw.size()));
     m.write(stream);
-    CheckSerialisedMessage(m.getDataType(),
+    CheckSerialisedMessage(type_of(m),
                            std::string_view(reinterpret_cast<const char*>(raw.data()), raw.size()),
                            "bag '" + bag_path.string() + "', topic " + m.getTopic());
   };
@@ -106,6 +117,10 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
     throw InputError("bag '" + bag_path.string() + "': " + e.what());
   } catch (const ros::Exception& e) {
     throw InputError("bag '" + bag_path.string() + "': " + e.what());
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // what the checks above missed: still a refusal of the bag
+    throw InputError("bag '" + bag_path.string() + "': cannot be read: " + e.what());
   }
   for (Images* v : {&rgb, &depth, &thermal})
     std::sort(v->begin(), v->end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -167,8 +182,8 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
   }
   if (r.frames == 0)
     throw InputError("bag '" + bag_path.string() +
-                     "': no RGB image had a depth and a thermal "
-                     "image within " +
+                     (meta.has_thermal ? "': no RGB image had a depth and a thermal image within "
+                                       : "': no RGB image had a depth image within ") +
                      std::to_string(o.sync_tolerance_s) + " s");
   return r;
 }

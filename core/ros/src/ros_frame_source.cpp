@@ -79,11 +79,13 @@ class RosFrameSource final : public sensors::FrameSource {
       throw InputError("/use_sim_time is set, but no /clock message came within 15 s");
     // A colour-only rig: no thermal topic (none given, or a rig with no thermal camera).
     if (t.thermal.empty()) rig_.has_thermal = false;
+    // Each stream's own arrivals too, to say which one fell silent when frames stop. Filled
+    // whole before any callback can run (the spinner's threads are already going).
+    streams_ = {Stream{"rgb", t.rgb, {}}, Stream{"depth", t.depth, {}}};
+    if (rig_.has_thermal) streams_.push_back(Stream{"thermal", t.thermal, {}});
     ros::NodeHandle nh;
     rgb_.subscribe(nh, t.rgb, 3, ros::TransportHints().tcpNoDelay());
     depth_.subscribe(nh, t.depth, 3, ros::TransportHints().tcpNoDelay());
-    // Each stream's own arrivals too, to say which one fell silent when frames stop.
-    streams_ = {Stream{"rgb", t.rgb, {}}, Stream{"depth", t.depth, {}}};
     rgb_.registerCallback([this](const Image::ConstPtr&) { Arrived(0); });
     depth_.registerCallback([this](const Image::ConstPtr&) { Arrived(1); });
     if (rig_.has_thermal) {
@@ -91,7 +93,6 @@ class RosFrameSource final : public sensors::FrameSource {
       sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(Policy(10), rgb_, depth_,
                                                                       thermal_);
       sync_->registerCallback(&RosFrameSource::OnImages, this);
-      streams_.push_back(Stream{"thermal", t.thermal, {}});
       thermal_.registerCallback([this](const Image::ConstPtr&) { Arrived(2); });
     } else {
       colour_sync_ = std::make_unique<message_filters::Synchronizer<ColourPolicy>>(ColourPolicy(10),

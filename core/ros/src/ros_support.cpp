@@ -1,5 +1,7 @@
 #include <chrono>
+#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -68,7 +70,11 @@ cv::Mat ToMat(const sensor_msgs::Image& m) {
   } else {
     throw InputError("image: encoding '" + m.encoding + "'; expected bgr8, rgb8, 16UC1 or mono16");
   }
-  if (m.step < m.width * bytes || m.data.size() < static_cast<std::size_t>(m.step) * m.height)
+  // In 64 bits: a width near 2^32 must not wrap its row's size, nor a side past INT_MAX reach
+  // cv::Mat as a negative number.
+  constexpr std::uint64_t kMaxSide = std::numeric_limits<int>::max();
+  if (m.width == 0 || m.height == 0 || m.width > kMaxSide || m.height > kMaxSide ||
+      m.step < std::uint64_t{m.width} * bytes || m.data.size() < std::uint64_t{m.step} * m.height)
     throw InputError("image: " + std::to_string(m.data.size()) + " bytes for " +
                      std::to_string(m.width) + "x" + std::to_string(m.height) + " " + m.encoding);
   if (m.is_bigendian && bytes == 2) throw InputError("image: big-endian 16-bit data");
