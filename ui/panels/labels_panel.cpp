@@ -488,10 +488,9 @@ void LabelsPanel::ShowFrame(int index) {
       thermal_view_->SetImage(
           ToQImage(sensors::ColouriseThermal(f.thermal, reader_->meta().thermal_scale, &lo, &hi)));
     }
-    thermal_view_->setToolTip(f.thermal.empty() ? tr("no thermal camera (a colour-only rig)")
-                                                : tr("thermal, %1 to %2 °C")
-                                                      .arg(lo, 0, 'f', 1)
-                                                      .arg(hi, 0, 'f', 1));
+    thermal_view_->setToolTip(
+        f.thermal.empty() ? tr("no thermal camera (a colour-only rig)")
+                          : tr("thermal, %1 to %2 °C").arg(lo, 0, 'f', 1).arg(hi, 0, 'f', 1));
     double dlo = 0, dhi = 0;
     depth_view_->SetImage(ToQImage(sensors::ColouriseDepth(f.depth_mm, &dlo, &dhi)));
     depth_view_->setToolTip(tr("depth, %1 to %2 mm").arg(dlo, 0, 'f', 0).arg(dhi, 0, 'f', 0));

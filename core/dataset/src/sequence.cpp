@@ -317,9 +317,9 @@ SequenceWriter::SequenceWriter(fs::path dir, const SequenceMeta& meta, WriterOpt
     fs::remove(dir_ / "meta.json");
   }
   std::error_code ec;
-  for (const char* sub : {"rgb", "depth", "thermal"})
-    if (meta_.has_thermal || std::string_view(sub) != "thermal")
-      fs::create_directories(dir_ / sub, ec);
+  fs::create_directories(dir_ / "rgb", ec);
+  if (!ec) fs::create_directories(dir_ / "depth", ec);
+  if (!ec && meta_.has_thermal) fs::create_directories(dir_ / "thermal", ec);
   if (ec) throw InputError("cannot create sequence '" + dir_.string() + "': " + ec.message());
   UpdateMeta(meta_);
   csv_ = std::fopen((dir_ / "frames.csv").c_str(), "wb");

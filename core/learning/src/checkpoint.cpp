@@ -54,16 +54,17 @@ TrainingProgressState Checkpoint::Restore(torch::nn::Module& module,
     throw InputError("--resume: '" + json.string() +
                      "' was made on other data (its data hash differs)");
   TrainingProgressState state;
+  std::string module_bytes, optimizer_bytes;
   try {
-    for (const char* name : {"checkpoint.pt", "checkpoint_optimizer.pt"})
-      CheckWeightsArchive(dir_ / name);
+    module_bytes = ReadWeightsArchive(dir_ / "checkpoint.pt");
+    optimizer_bytes = ReadWeightsArchive(dir_ / "checkpoint_optimizer.pt");
   } catch (const InputError& e) {
     throw InputError(std::string("--resume: ") + e.what());
   }
   try {
     torch::serialize::InputArchive module_archive, optimizer_archive;
-    module_archive.load_from((dir_ / "checkpoint.pt").string());
-    optimizer_archive.load_from((dir_ / "checkpoint_optimizer.pt").string());
+    module_archive.load_from(module_bytes.data(), module_bytes.size());
+    optimizer_archive.load_from(optimizer_bytes.data(), optimizer_bytes.size());
     module.load(module_archive);
     optimizer.load(optimizer_archive);
     std::istringstream(ck.at("rng").get<std::string>()) >> rng;
@@ -85,10 +86,11 @@ std::string TorchMessage(const std::exception& e) {
 }
 
 void LoadWeights(torch::nn::Module& module, const fs::path& file, const std::string& expected) {
-  CheckWeightsArchive(file);  // libtorch's reader trusts the archive's structure
+  // Read and checked once: libtorch's reader trusts the archive's structure.
+  const std::string bytes = ReadWeightsArchive(file);
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(file.string());
+    archive.load_from(bytes.data(), bytes.size());
     module.load(archive);
   } catch (const std::exception& e) {
     throw InputError("'" + file.string() + "': weights do not fit " + expected + ": " +

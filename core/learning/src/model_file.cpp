@@ -264,7 +264,7 @@ std::uint64_t InflatedCrc(const ZipBytes& z, std::uint64_t data, std::uint64_t c
 
 }  // namespace
 
-void CheckWeightsArchive(const std::filesystem::path& path) {
+std::string ReadWeightsArchive(const std::filesystem::path& path) {
   const std::string where = "'" + path.string() + "'";
   std::error_code ec;
   const auto file_size = std::filesystem::file_size(path, ec);
@@ -272,7 +272,7 @@ void CheckWeightsArchive(const std::filesystem::path& path) {
   if (file_size > kMaxWeightsBytes)
     throw InputError(where + ": " + std::to_string(file_size) + " bytes; at most 2 GiB");
   std::ifstream in(path, std::ios::binary);
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (bytes.size() != file_size) throw InputError(where + ": cannot read it whole");
   const ZipBytes z(bytes, where);
   // The end-of-central-directory record: the last 22 bytes, with no comment (torch::save).
@@ -341,6 +341,7 @@ void CheckWeightsArchive(const std::filesystem::path& path) {
     at = name_at + name_len + extra_len + comment_len;
   }
   z.Expect(at == cd_offset + cd_size, "central directory", at, "holds more than its entries");
+  return bytes;
 }
 
 }  // namespace decant::learning

@@ -20,13 +20,14 @@ nlohmann::json ReadModelJson(const std::filesystem::path& dir, const std::string
 std::vector<std::vector<double>> ReadConfusion(const nlohmann::json& model, int classes,
                                                const std::string& where);
 
-// Throws InputError naming the file unless `weights` is a whole archive as torch::save writes it:
+// The bytes of `weights`, read once, for libtorch to load from memory. Throws InputError naming
+// the file unless it is a whole archive as torch::save writes it:
 // a zip whose entries are stored or deflated, each where the central directory says and with the
 // CRC-32 it records (deflated ones are inflated to check it). libtorch's reader checks none of this
 // and crashed (SIGSEGV) on a weights file with one bit flipped (fuzz_weights), so a truncated
 // download or a flipped bit on disk is refused here first. The file is then as trusted as the
 // program: a crafted one whose CRCs agree is libtorch's to read (PyTorch says the same of
 // torch.load).
-void CheckWeightsArchive(const std::filesystem::path& weights);
+std::string ReadWeightsArchive(const std::filesystem::path& weights);
 
 }  // namespace decant::learning
