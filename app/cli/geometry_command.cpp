@@ -21,8 +21,10 @@ struct ContainerChoice {
   std::string up = "z";
 
   void AddTo(CLI::App* cmd) {
-    auto* c =
-        cmd->add_option("--container", id, "Built-in container id (see `decant-cli containers`)");
+    auto* c = cmd->add_option(
+        "--container", id,
+        "Built-in container id (see `decant-cli containers`), or a path to a folder "
+        "holding a container.json of your own (./my_cup)");
     auto* m = cmd->add_option("--mesh", mesh, "A closed solid container mesh (OBJ, STL, PLY)");
     c->excludes(m);
     cmd->add_option("--scale", scale, "Multiply the mesh's coordinates (0.001 for millimetres)")
@@ -41,6 +43,10 @@ struct ContainerChoice {
       load.up = geometry::ParseUpAxis(up);
       return geometry::Container::FromMeshFile(mesh, load);
     }
+    // A definition of one's own (a profile to export as a mesh, say): a folder, as in the
+    // catalogue. An id never holds a '/', so a path does ("./cylinder").
+    if (id.find('/') != std::string::npos)
+      return geometry::Container(geometry::ReadContainerDefinition(id));
     return BuiltinContainer(id);
   }
 };

@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -295,26 +296,37 @@ void AddPour(CLI::App& app) {
 }
 
 // The paper's protocol: per container, pours with a target from 100..300 ml in 50s and an initial
-// volume from 300/350/400 ml, at least 100 ml more in the source than the target.
+// volume from 300/350/400 ml, at least 100 ml more in the source than the target. A container
+// that holds less than 300 ml with 15 % to spare (the YCB mug holds 286 ml) draws only targets it
+// holds so; the built-in containers hold them all, so their draws are the paper's.
 struct ProtocolPour {
   std::string container;
   double initial_ml, target_ml;
   std::uint64_t seed;
 };
 
-std::vector<ProtocolPour> PaperProtocol(const std::vector<std::string>& containers, int per,
+constexpr double kProtocolHeadroom = 1.15;
+
+std::vector<ProtocolPour> PaperProtocol(const std::vector<std::string>& containers,
+                                        const std::map<std::string, double>& capacity_ml, int per,
                                         std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   const double targets[] = {100, 150, 200, 250, 300};
   const double initials[] = {300, 350, 400};
   std::vector<ProtocolPour> pours;
   for (const auto& c : containers) {
+    const double capacity = capacity_ml.at(c);
+    if (targets[0] * kProtocolHeadroom > capacity) {
+      throw InputError("container '" + c + "' holds " + std::to_string(std::lround(capacity)) +
+                       " ml: the protocol's smallest target, 100 ml, needs " +
+                       std::to_string(std::lround(targets[0] * kProtocolHeadroom)));
+    }
     for (int k = 0; k < per; ++k) {
       double initial = 0, target = 0;
       do {
         initial = initials[std::uniform_int_distribution<int>(0, 2)(rng)];
         target = targets[std::uniform_int_distribution<int>(0, 4)(rng)];
-      } while (initial - target < 100.0);
+      } while (initial - target < 100.0 || target * kProtocolHeadroom > capacity);
       pours.push_back({c, initial, target, rng() % 1000000});
     }
   }
@@ -502,7 +514,10 @@ void AddBenchPours(CLI::App* bench) {
     for (const auto& n : names) {
       containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n) : TargetChoice{"", n}.Load());
     }
-    const auto protocol = PaperProtocol(names, a->per, a->seed);
+    std::map<std::string, double> capacity_ml;
+    for (const auto& [n, c] : containers)
+      capacity_ml[n] = c.cavity().capacity_ml();
+    const auto protocol = PaperProtocol(names, capacity_ml, a->per, a->seed);
     fs::create_directories(a->out);
     const geometry::Container source = BuiltinContainer("source_cup");
     const sim::SimConfig config =
@@ -604,6 +619,13 @@ double Percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// What the allocator has handed out and not had back (MB), over every arena: unlike the resident
+// memory, this does not count what glibc keeps after it is freed, so a leak shows here.
+double HeapInUseMb() {
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks + m.hblkhd) / (1024.0 * 1024.0);
+}
+
 // The process's resident memory (MB) and open file descriptors, from /proc.
 std::pair<double, int> ProcessUse() {
   double rss_mb = std::nan("");
@@ -643,6 +665,8 @@ nlohmann::json WriteSoak(const fs::path& file, int planned, const nlohmann::json
       {"rss_mb_first", first["rss_mb"]},
       {"rss_mb_last", last["rss_mb"]},
       {"rss_mb_max", max_rss},
+      {"heap_in_use_mb_first", first["heap_in_use_mb"]},
+      {"heap_in_use_mb_last", last["heap_in_use_mb"]},
       {"open_fds_first", first["open_fds"]},
       {"open_fds_last", last["open_fds"]},
       {"seconds_wall",
@@ -713,6 +737,7 @@ void AddBenchSoak(CLI::App* bench) {
                             ? nlohmann::json(*outcome->recorded_target_ml - a->target_ml)
                             : nlohmann::json(nullptr)},
            {"rss_mb", rss_mb},
+           {"heap_in_use_mb", HeapInUseMb()},
            {"open_fds", fds}});
       // Written after every pour, so that a soak stopped early keeps what it measured.
       summary = WriteSoak(fs::path(a->out) / "soak.json", a->pours, pours, start);
@@ -732,6 +757,8 @@ void AddBenchSoak(CLI::App* bench) {
          << "resident memory after the first " << first["rss_mb"].get<double>()
          << " MB, after the last " << last["rss_mb"].get<double>() << " MB, most " << max_rss
          << " MB\n"
+         << "heap in use after the first " << first["heap_in_use_mb"].get<double>()
+         << " MB, after the last " << last["heap_in_use_mb"].get<double>() << " MB\n"
          << "open files after the first " << first["open_fds"].get<int>() << ", after the last "
          << last["open_fds"].get<int>() << "\nwritten to "
          << (fs::path(a->out) / "soak.json").string() << "\n";

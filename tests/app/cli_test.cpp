@@ -137,5 +137,44 @@ TEST(Cli, ExportWritesAMeshThatFillReadsBack) {
   EXPECT_NEAR(exported["height_m"].get<double>(), container["height_m"].get<double>(), 1e-4);
 }
 
+// A shape of one's own: a folder with a container.json is a container for `geometry`, and its
+// mesh holds what its profile says (the straight cylinder of tests/data/shapes: r 41 mm, 92 mm of
+// inside height, 96 sides); a missing output folder is named.
+TEST(Cli, AShapeOfOnesOwnExportsToAMeshThatHoldsWhatItsProfileSays) {
+  testing::TempDir dir;
+  const std::string shape = (testing::TestDataDir() / "shapes" / "cylinder").string() + "/";
+  const auto out = (dir / "cylinder.stl").string();
+  const auto exported =
+      Json(RunCli("geometry export --container " + shape + " --out " + out + " --json"));
+  EXPECT_EQ(exported["container"], "cylinder");
+  const double capacity_ml = testing::PolygonArea(96, 0.041) * 0.092 * 1e6;
+  EXPECT_NEAR(exported["capacity_ml"].get<double>(), capacity_ml, 1e-3 * capacity_ml);
+  const auto filled = Json(RunCli("geometry fill --mesh " + out + " --volume-ml 300 --json"));
+  EXPECT_NEAR(filled["capacity_ml"].get<double>(), capacity_ml, 1e-3 * capacity_ml);
+  EXPECT_NEAR(filled["height_m"].get<double>(), 0.006 + 300e-6 / testing::PolygonArea(96, 0.041),
+              1e-4);
+  // A built-in id is never read as a folder, and a folder without a definition is named.
+  const Result none =
+      RunCli("geometry fill --container " + dir.path().string() + "/ --volume-ml 10 --json");
+  EXPECT_EQ(none.status, 3);
+  EXPECT_NE(none.out.find("container.json"), std::string::npos) << none.out;
+  const Result nowhere = RunCli("geometry export --container " + shape + " --out " +
+                                (dir / "no" / "such" / "c.stl").string() + " --json");
+  EXPECT_EQ(nowhere.status, 3);
+  EXPECT_NE(nowhere.out.find("does not exist"), std::string::npos) << nowhere.out;
+}
+
+// The paper's protocol refuses a container too small for its smallest target, before pouring.
+TEST(Cli, TheProtocolRefusesAContainerTooSmallForItsTargets) {
+  testing::TempDir dir;
+  geometry::SaveMesh(dir / "thimble.stl", testing::SolidCup(32, 0.02, 0.024, 0.004, 0.05));
+  const Result r = RunCli(
+      "bench pours --protocol paper --seed 7 --pours-per-container 1 "
+      "--container-mesh " +
+      (dir / "thimble.stl").string() + " --out " + (dir / "out").string() + " --json");
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.out.find("needs 115"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace decant

@@ -360,6 +360,10 @@ void SaveMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
       face.mIndices[k] = static_cast<unsigned>(mesh.triangles[f][k]);
   }
 
+  const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+  if (!std::filesystem::is_directory(folder))
+    throw InputError(Quoted(path) + ": cannot write: its folder '" + folder.string() +
+                     "' does not exist");
   const std::filesystem::path tmp = path.string() + ".partial";
   Assimp::Exporter exporter;
   if (exporter.Export(&scene, format, tmp.string()) != AI_SUCCESS) {
