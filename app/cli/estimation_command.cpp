@@ -4,6 +4,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -15,9 +16,11 @@
 #include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sensors/regions.h"
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace decant::cli {
 namespace {
@@ -93,12 +96,34 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
   return o;
 }
 
+// One frame's evidence, over its RGB image dimmed: the pixels the best bin expects liquid at,
+// green where labelled and blue where not; labels it does not expect, red (they speak for a
+// higher bin); and, when the truth is known, the true bin's expected liquid outlined in yellow.
+void WriteExplanation(const fs::path& png, const cv::Mat& rgb, const cv::Mat& labels,
+                      const estimation::ModelBasedObserver& observer, int best,
+                      std::optional<int> truth_bin) {
+  cv::Mat out = rgb * 0.5;
+  const cv::Mat expected = observer.ExpectedMask(best);
+  const cv::Mat labelled = labels > 0;
+  out.setTo(cv::Scalar(0, 200, 0), expected & labelled);
+  out.setTo(cv::Scalar(255, 80, 0), expected & ~labelled);
+  out.setTo(cv::Scalar(0, 0, 255), ~expected & labelled);
+  if (truth_bin) {
+    std::vector<std::vector<cv::Point>> outline;
+    cv::findContours(observer.ExpectedMask(*truth_bin), outline, cv::RETR_EXTERNAL,
+                     cv::CHAIN_APPROX_NONE);
+    cv::drawContours(out, outline, -1, cv::Scalar(0, 255, 255), 1);
+  }
+  sensors::WriteImage(png, out);
+}
+
 void AddEstimate(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
   struct Args {
     std::string seq, method = "model-based-thermal", transition, model, detector_model;
     int explain = -1;
+    std::string explain_image;
     int bins = 20;
     double max_ml = 400.0;
     ObservationChoice observation;
@@ -116,7 +141,11 @@ void AddEstimate(CLI::App& app) {
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
-  cmd->add_option("--explain-frame", a->explain, "Also report that frame's log-likelihood per bin");
+  auto* explain = cmd->add_option("--explain-frame", a->explain,
+                                  "Also report that frame's log-likelihood per bin");
+  cmd->add_option("--explain-image", a->explain_image,
+                  "With --explain-frame: draw which pixels speak for which bin (PNG)")
+      ->needs(explain);
   AddObservationOptions(cmd, &a->observation);
   Bind(cmd, [a]() {
     const estimation::ObservationTable table = a->observation.Resolve();
@@ -125,9 +154,9 @@ void AddEstimate(CLI::App& app) {
     if (a->explain >= 0) {
       if (!context.located().ok()) throw InputError("estimate: " + context.located().message);
       const estimation::VolumeBins bins;
-      const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
-                                                    context.reader().meta().rgb, bins, table);
       if (!context.has_labels()) context.WriteThermalLabels();
+      const eval::SequenceObserver labels_observer(context, bins, table);
+      const estimation::ModelBasedObserver& observer = labels_observer.For(a->explain);
       const auto ll = observer.LogLikelihood(context.Labels(a->explain));
       const double top = *std::max_element(ll.begin(), ll.end());
       for (int b = 0; b < bins.count; ++b) {
@@ -141,6 +170,17 @@ void AddEstimate(CLI::App& app) {
                     cv::countNonZero(context.Labels(a->explain) &
                                      (context.located().regions == sensors::kRegionInner))},
                    {"bins", explained}};
+      if (!a->explain_image.empty()) {
+        const int best = static_cast<int>(std::max_element(ll.begin(), ll.end()) - ll.begin());
+        const sensors::Frame frame = context.reader().ReadFrame(a->explain, dataset::kRgb);
+        std::optional<int> truth_bin;
+        if (frame.truth) truth_bin = bins.BinOf(frame.truth->target_ml);
+        WriteExplanation(a->explain_image, frame.rgb, context.Labels(a->explain), observer, best,
+                         truth_bin);
+        explained["best_bin_centre_ml"] = bins.centre_ml(best);
+        if (truth_bin) explained["truth_bin_centre_ml"] = bins.centre_ml(*truth_bin);
+        explained["image"] = a->explain_image;
+      }
     }
     eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
     o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
@@ -78,10 +79,25 @@ estimation::TransitionModel LoadTransition(const PourSetup& s) {
   return t;
 }
 
+// The camera that saw the labels when it is not the RGB one: thermal labels registered from the
+// cameras' geometry (with a calibration file, the thermal camera's pose may be only nominal, and
+// the labels are taken as seen from the RGB camera, as the paper does).
+std::optional<estimation::LabelCamera> LabelledBy(const PourSetup& s) {
+  if (IsNetwork(s.options->detector) || !s.rig->has_thermal || !s.rig->calibration.empty())
+    return std::nullopt;
+  const double plane = perception::SurfacePlaneHeight(s.located->X_WR.translation().z(),
+                                                      s.container->cavity().rim_height_m());
+  return estimation::LabelCamera{
+      s.rig->thermal,
+      perception::RegistrationFromCameras(s.rig->rgb, s.rig->thermal, plane).thermal_to_rgb};
+}
+
 class ModelBasedEstimator final : public VolumeEstimator {
  public:
-  explicit ModelBasedEstimator(const PourSetup& s)
-      : observer_(*s.container, s.located->X_WR, s.rig->rgb, s.options->bins, s.options->table),
+  explicit ModelBasedEstimator(const PourSetup& s) : ModelBasedEstimator(s, LabelledBy(s)) {}
+  ModelBasedEstimator(const PourSetup& s, const std::optional<estimation::LabelCamera>& by)
+      : observer_(*s.container, s.located->X_WR, s.rig->rgb, s.options->bins, s.options->table,
+                  by ? &*by : nullptr),
         filter_(LoadTransition(s)) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
     if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
@@ -659,12 +675,15 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
     fs::create_directories(p.request->sequence / "labels");
     dataset::WriteFileAtomically(
         p.request->sequence / "labels" / "labels.json",
-        nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
-                       {"fraction", options.labels.fraction},
-                       {"offset_c", options.labels.offset_c},
-                       {"min_contrast_c", options.labels.min_contrast_c},
-                       {"stream_filter_px", options.stream_filter_px},
-                       {"region", "located container"}}
+        nlohmann::json{
+            {"method", "thermal adaptive threshold, live (the engine's detector)"},
+            {"fraction", options.labels.fraction},
+            {"offset_c", options.labels.offset_c},
+            {"min_contrast_c", options.labels.min_contrast_c},
+            {"stream_filter_px", options.stream_filter_px},
+            {"calibration",
+             rig.calibration.empty() ? "camera geometry (the rig's cameras)" : rig.calibration},
+            {"region", "located container"}}
                 .dump(2) +
             "\n");
   }

@@ -90,7 +90,8 @@ ObservationTable LabelRates::Table(int edge_px, const std::string& provenance) c
 
 ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
                                        const Eigen::Isometry3d& X_WR, const sensors::Camera& rgb,
-                                       const VolumeBins& bins, const ObservationTable& table)
+                                       const VolumeBins& bins, const ObservationTable& table,
+                                       const LabelCamera* labelled_by)
     : bins_(bins), table_(table), size_(rgb.intrinsics.width, rgb.intrinsics.height) {
   bins.Validate();
   table.Validate();
@@ -102,25 +103,56 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
     surface_z[b] =
         X_WR.translation().z() + (v <= 0.0 ? cavity.floor_height_m() : cavity.HeightForVolumeM(v));
   }
+  auto looks_down_inside = [](const raycast::Ray& r, const raycast::Hit& solid,
+                              const raycast::Hit& cavity_hit) {
+    return raycast::LooksInside(r, solid, cavity_hit) && r.direction.z() < 0.0f;
+  };
+  // The first bin whose surface the ray meets between entering the cavity and meeting the mesh.
+  auto first_bin = [&](const raycast::Ray& r, const raycast::Hit& solid,
+                       const raycast::Hit& cavity_hit) {
+    const double z_hit = r.origin.z() + solid.t * r.direction.z();
+    const double z_enter = r.origin.z() + cavity_hit.t * r.direction.z();
+    for (int b = 0; b < bins.count; ++b) {
+      if (surface_z[b] >= z_hit && surface_z[b] <= z_enter + 1e-6) return b;
+    }
+    return bins.count;
+  };
   const std::vector<raycast::Ray> rays = raycast::CameraRays(rgb);
   const raycast::ContainerHits hits = raycast::CastAtContainer(container, X_WR, rays);
-  const auto& hs = hits.solid;
-  const auto& hc = hits.cavity;
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    if (!raycast::LooksInside(rays[i], hs[i], hc[i]) || rays[i].direction.z() >= 0.0f) continue;
-    // Liquid is seen where the plane is crossed between entering the cavity and meeting the
-    // mesh: surface above the mesh hit, below the entry.
-    const double z_hit = rays[i].origin.z() + hs[i].t * rays[i].direction.z();
-    const double z_enter = rays[i].origin.z() + hc[i].t * rays[i].direction.z();
-    int first = bins.count;
-    for (int b = 0; b < bins.count; ++b) {
-      if (surface_z[b] >= z_hit && surface_z[b] <= z_enter + 1e-6) {
-        first = b;
-        break;
-      }
+    if (looks_down_inside(rays[i], hits.solid[i], hits.cavity[i]))
+      pixel_.push_back(static_cast<int>(i));
+  }
+  if (labelled_by == nullptr) {
+    for (int i : pixel_)
+      first_bin_.push_back(first_bin(rays[i], hits.solid[i], hits.cavity[i]));
+  } else {
+    // Each inner pixel's label came from the labelling camera's ray through to_rgb^-1 of it; a
+    // pixel that ray leaves the camera's image for, or that sees no inside, is never liquid.
+    const sensors::Camera& camera = labelled_by->camera;
+    const cv::Matx33d from_rgb = labelled_by->to_rgb.inv();
+    const Eigen::Vector3f origin = camera.Origin_W().cast<float>();
+    std::vector<raycast::Ray> seen(pixel_.size());
+    std::vector<bool> in_view(pixel_.size(), false);
+    for (std::size_t j = 0; j < pixel_.size(); ++j) {
+      const int u = pixel_[j] % size_.width, v = pixel_[j] / size_.width;
+      const cv::Vec3d q = from_rgb * cv::Vec3d(u, v, 1.0);
+      if (!(q[2] > 0.0)) continue;
+      const double x = q[0] / q[2], y = q[1] / q[2];
+      if (!(x >= -0.5 && y >= -0.5 && x < camera.intrinsics.width - 0.5 &&
+            y < camera.intrinsics.height - 0.5))
+        continue;
+      seen[j].origin = origin;
+      seen[j].direction = camera.RayDirection_W(x, y).cast<float>();
+      in_view[j] = true;
     }
-    pixel_.push_back(static_cast<int>(i));
-    first_bin_.push_back(first);
+    const raycast::ContainerHits seen_hits = raycast::CastAtContainer(container, X_WR, seen);
+    for (std::size_t j = 0; j < pixel_.size(); ++j) {
+      const bool inside =
+          in_view[j] && looks_down_inside(seen[j], seen_hits.solid[j], seen_hits.cavity[j]);
+      first_bin_.push_back(inside ? first_bin(seen[j], seen_hits.solid[j], seen_hits.cavity[j])
+                                  : bins.count);
+    }
   }
   edge_bin_ = first_bin_;
   if (table.edge_px > 0) {

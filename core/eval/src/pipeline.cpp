@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_file.h"
 #include "decant/base/staged_output.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/estimation/model_free.h"
@@ -87,6 +88,49 @@ cv::Mat SequenceContext::Labels(int frame) const {
     throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
   const auto& k = reader_.meta().rgb.intrinsics;
   return dataset::ReadLabel(p, {k.width, k.height});
+}
+
+bool SequenceContext::LabelEdited(int frame) const {
+  return fs::exists(reader_.dir() / "labels_edited" / dataset::FrameFileName(frame));
+}
+
+std::optional<estimation::LabelCamera> SequenceContext::ThermalLabelCamera() const {
+  const auto& meta = reader_.meta();
+  if (!meta.has_thermal || !located_.ok()) return std::nullopt;
+  // Offline labels say how they were registered; a live pour's were registered as its rig said.
+  // (A live pour's labels.json before it named its registration names none.)
+  const fs::path provenance = reader_.dir() / "labels" / "labels.json";
+  const nlohmann::json j =
+      fs::exists(provenance) ? ReadJsonFile(provenance, "labels provenance") : nlohmann::json();
+  if (j.is_object() && j.contains("calibration") && j["calibration"].is_string()) {
+    if (j["calibration"].get<std::string>().rfind("camera geometry", 0) != 0) return std::nullopt;
+  } else if (!meta.calibration.empty()) {
+    return std::nullopt;
+  }
+  const double plane = perception::SurfacePlaneHeight(located_.X_WR.translation().z(),
+                                                      container_.cavity().rim_height_m());
+  return estimation::LabelCamera{
+      meta.thermal,
+      perception::RegistrationFromCameras(meta.rgb, meta.thermal, plane).thermal_to_rgb};
+}
+
+SequenceObserver::SequenceObserver(const SequenceContext& context,
+                                   const estimation::VolumeBins& bins,
+                                   const estimation::ObservationTable& table)
+    : context_(context),
+      rgb_(context.container(), context.located().X_WR, context.reader().meta().rgb, bins, table) {
+  if (const auto camera = context.ThermalLabelCamera()) {
+    thermal_.emplace(context.container(), context.located().X_WR, context.reader().meta().rgb, bins,
+                     table, &*camera);
+  }
+}
+
+const estimation::ModelBasedObserver& SequenceObserver::For(int frame) const {
+  return thermal_ && !context_.LabelEdited(frame) ? *thermal_ : rgb_;
+}
+
+std::vector<double> SequenceObserver::LogLikelihood(int frame) const {
+  return For(frame).LogLikelihood(context_.Labels(frame));
 }
 
 perception::ThermalLabeller SequenceContext::Labeller(const fs::path& calibration_file,
@@ -177,11 +221,10 @@ estimation::LabelRates CountLabelRates(SequenceContext& context,
   estimation::ObservationTable table;
   table.edge_px = edge_px;
   const estimation::VolumeBins fine{0.0, 400.0, 400};
-  const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
-                                                reader.meta().rgb, fine, table);
+  const SequenceObserver observer(context, fine, table);
   estimation::LabelRates rates;
   for (int i = 0; i < reader.frame_count(); i += every)
-    observer.CountLabels(context.Labels(i), fine.BinOf(reference_ml[i]), rates);
+    observer.For(i).CountLabels(context.Labels(i), fine.BinOf(reference_ml[i]), rates);
   return rates;
 }
 
@@ -284,13 +327,12 @@ GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) 
   if (!c.located().ok()) throw InputError("ground truth: " + c.located().message);
   if (!c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
-  const estimation::ModelBasedObserver observer(c.container(), c.located().X_WR, reader.meta().rgb,
-                                                o.bins, o.table);
+  const SequenceObserver observer(c, o.bins, o.table);
   std::vector<std::vector<double>> lls;
   lls.reserve(reader.frame_count());
   for (int i = 0; i < reader.frame_count(); ++i) {
     if (o.progress) o.progress(i, reader.frame_count());
-    lls.push_back(observer.LogLikelihood(c.Labels(i)));
+    lls.push_back(observer.LogLikelihood(i));
   }
   if (o.progress) o.progress(reader.frame_count(), reader.frame_count());
   const auto transition = estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
@@ -333,11 +375,13 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   // Each frame's log-likelihood over the bins, as the estimator would have had it live.
   std::function<std::vector<double>(int)> observe;
   std::optional<estimation::ModelBasedObserver> model_based;
-  if (!model_free)
-    model_based.emplace(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
+  std::optional<SequenceObserver> labels_observer;
   if (thermal) {
-    observe = [&](int i) { return model_based->LogLikelihood(c.Labels(i)); };
+    labels_observer.emplace(c, o.bins, o.table);
+    observe = [&](int i) { return labels_observer->LogLikelihood(i); };
   } else {
+    if (!model_free)
+      model_based.emplace(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
     if (o.detector_model.empty())
       throw InputError("estimator '" + o.method + "': needs a colour detector (detector_model)");
     auto detector =

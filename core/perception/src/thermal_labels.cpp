@@ -204,12 +204,17 @@ calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
     return calibration::ThermalCalibration::Load(file);
   }
   char text[96];
-  std::snprintf(text, sizeof text, "camera geometry at z = %.4f m", table_z + 0.5 * rim);
+  std::snprintf(text, sizeof text, "camera geometry at z = %.4f m",
+                SurfacePlaneHeight(table_z, rim));
   *description = text;
-  return RegistrationFromCameras(rgb, thermal, table_z + 0.5 * rim);
+  return RegistrationFromCameras(rgb, thermal, SurfacePlaneHeight(table_z, rim));
 }
 
 }  // namespace
+
+double SurfacePlaneHeight(double table_z_m, double rim_height_m) {
+  return table_z_m + 0.5 * rim_height_m;
+}
 
 // Where the falling stream is registered: outside the container well above its rim, over its
 // inside (where it comes down toward the surface) a little above it. Chosen over simulated pours

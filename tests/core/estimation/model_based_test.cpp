@@ -56,6 +56,70 @@ TEST(ModelBasedObserver, PeaksAtTheTrueVolumeOnTrueLabels) {
   }
 }
 
+// As PourInto, tilting slowly and turning back as soon as the first of `until_ml` is in: low
+// fills.
+Poured PourGentlyInto(const std::string& target, double until_ml) {
+  Poured p;
+  p.world = std::make_unique<sim::World>(sim::SimConfig{}, testing::BuiltinContainer(target),
+                                         testing::BuiltinContainer("source_cup"), 380.0, 21);
+  while (p.world->truth().target_ml + p.world->truth().in_flight_ml < 0.6 * until_ml &&
+         p.world->frame_index() < 3000) {
+    p.world->Advance(p.world->tilt_rad() < 1.2 ? 0.6 : 0.05);
+  }
+  for (int k = 0; k < 150; ++k)
+    p.world->Advance(-std::clamp(5.0 * p.world->tilt_rad(), 0.0, 2.0));
+  p.frame = p.world->Capture();
+  return p;
+}
+
+// Thermal labels are registered for one plane, half way up the mug: a surface below it lands a
+// few pixels up the back wall (parallax), which an observer of the RGB camera's rays reads as a
+// bin more. Told the thermal camera that saw them, the observer expects the labels where they
+// fall, and its best bin is within 10 ml of the truth at every fill; the RGB camera's observer
+// leads. (Measured over 21 to 129 ml in the tan mug, 4 ml bins: a lead of 15.5 ml as the RGB
+// camera sees it, 4.2 ml as the thermal camera did; the rest is the blur.)
+TEST(ModelBasedObserver, ThermalLabelsAreExpectedWhereTheThermalCameraSawThem) {
+  const VolumeBins bins{0.0, 400.0, 100};  // 4 ml: the lead in ml, not in 20 ml steps
+  double thermal_lead_ml = 0.0, rgb_lead_ml = 0.0;
+  for (double fill : {30.0, 50.0, 70.0, 90.0, 130.0, 200.0}) {
+    SCOPED_TRACE(fill);
+    const Poured p = PourGentlyInto("tan_mug", fill);
+    const double truth = p.world->truth().target_ml;
+    const sim::Rig& rig = p.world->rig();
+    const double table_z = rig.X_WR().translation().z();
+    const double rim = p.world->target().cavity().rim_height_m();
+    const perception::ThermalLabeller labeller(rig.rgb_camera(), rig.thermal_camera(), {0.01, 0.0},
+                                               "", table_z, rim, p.world->TargetRegions());
+    const cv::Mat labels = labeller.Label(p.frame.thermal).mask;
+    const LabelCamera thermal{rig.thermal_camera(), labeller.thermal_to_rgb()};
+    const ModelBasedObserver by_thermal(p.world->target(), rig.X_WR(), rig.rgb_camera(), bins, {},
+                                        &thermal);
+    const ModelBasedObserver by_rgb(p.world->target(), rig.X_WR(), rig.rgb_camera(), bins);
+    EXPECT_EQ(by_thermal.inner_pixels(), by_rgb.inner_pixels());
+    auto best = [&](const ModelBasedObserver& o) {
+      const auto ll = o.LogLikelihood(labels);
+      return static_cast<int>(std::max_element(ll.begin(), ll.end()) - ll.begin());
+    };
+    const double thermal_ml = bins.centre_ml(best(by_thermal)) - truth;
+    const double rgb_ml = bins.centre_ml(best(by_rgb)) - truth;
+    std::printf(
+        "[ parallax ] %.1f ml: led by %+.1f ml as the thermal camera saw it, %+.1f ml as "
+        "the RGB camera\n",
+        truth, thermal_ml, rgb_ml);
+    EXPECT_LT(std::abs(thermal_ml), 10.0) << "truth " << truth << " ml";
+    thermal_lead_ml += thermal_ml / 6.0;
+    rgb_lead_ml += rgb_ml / 6.0;
+    // Where the thermal observer expects liquid at the true bin is where the labels are.
+    EXPECT_GE(perception::MaskIoU(by_thermal.ExpectedMask(bins.BinOf(truth)),
+                                  labels & (p.world->TargetRegions() == 255)),
+              0.85);
+  }
+  std::printf("[ parallax ] mean lead %+.1f ml (thermal camera), %+.1f ml (RGB camera)\n",
+              thermal_lead_ml, rgb_lead_ml);
+  EXPECT_LT(std::abs(thermal_lead_ml), 6.0);
+  EXPECT_GT(rgb_lead_ml, thermal_lead_ml + 8.0);
+}
+
 TEST(ModelBasedObserver, ExpectedMasksGrowWithVolumeAndBadLabelsAreRefused) {
   const Poured p = PourInto("redgray_mug", 10.0);
   const VolumeBins bins;

@@ -58,12 +58,24 @@ struct LabelRates {
   ObservationTable Table(int edge_px, const std::string& provenance) const;
 };
 
+// Labels that another camera saw (the thermal one), mapped into RGB pixels by a homography for
+// one plane (the labeller's registration, half way up the container): the label at an RGB pixel
+// p is what that camera saw along its ray through to_rgb^-1 p. A surface below or above the plane
+// lands a few pixels off where the RGB camera sees it; at the back of a mug holding 30 ml here,
+// 2 to 3 pixels above it, which the paper's table reads as a bin more. Given the labelling
+// camera, a bin's expected liquid is where that camera's rays meet its surface.
+struct LabelCamera {
+  sensors::Camera camera;
+  cv::Matx33d to_rgb = cv::Matx33d::eye();
+};
+
 class ModelBasedObserver {
  public:
-  // `X_WR`: the located container; `rgb`: the camera whose pixels the labels are in.
+  // `X_WR`: the located container; `rgb`: the camera whose pixels the labels are in; `labelled_by`
+  // (optional): the camera that saw them, when it is not `rgb` (thermal labels).
   ModelBasedObserver(const geometry::Container& container, const Eigen::Isometry3d& X_WR,
                      const sensors::Camera& rgb, const VolumeBins& bins,
-                     const ObservationTable& table = {});
+                     const ObservationTable& table = {}, const LabelCamera* labelled_by = nullptr);
 
   // `labels` in RGB pixels: CV_8UC1 (non-zero = liquid) or CV_32FC1 soft labels in [0, 1] (a
   // detection heatmap). Returns log P(labels | v = b) for every bin b, up to a constant. Throws

@@ -60,11 +60,35 @@ class SequenceContext {
   // labels_edited/NNNNNN.png when a person corrected the frame (see dataset::LabelLayer), else
   // labels/NNNNNN.png (CV_8UC1); throws InputError when missing or corrupt.
   cv::Mat Labels(int frame) const;
+  // Whether a person corrected the frame's label (labels_edited/).
+  bool LabelEdited(int frame) const;
+  // The camera that saw the thermal labels, when they were registered from the cameras'
+  // geometry (labels/labels.json, or for a live pour's labels the sequence's calibration, says
+  // which): the thermal camera and the registration for the labeller's plane. Empty for labels
+  // registered by a calibration file, and for a rig without a thermal camera.
+  std::optional<estimation::LabelCamera> ThermalLabelCamera() const;
 
  private:
   dataset::SequenceReader reader_;
   geometry::Container container_;
   perception::LocateResult located_;
+};
+
+// The model-based observation of a sequence's labels: a thermal label as the thermal camera saw
+// it (estimation::LabelCamera), a person's correction as drawn over the RGB image. Needs the
+// container located.
+class SequenceObserver {
+ public:
+  SequenceObserver(const SequenceContext& context, const estimation::VolumeBins& bins,
+                   const estimation::ObservationTable& table);
+  // The observer for `frame`'s label.
+  const estimation::ModelBasedObserver& For(int frame) const;
+  std::vector<double> LogLikelihood(int frame) const;
+
+ private:
+  const SequenceContext& context_;
+  estimation::ModelBasedObserver rgb_;
+  std::optional<estimation::ModelBasedObserver> thermal_;
 };
 
 struct GroundTruthOptions {
