@@ -430,8 +430,14 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
       const int ye = y_of(c["budget"]["error_ml"].get<double>());
       cv::line(img, {x0 - 8, ye}, {x1 + 8, ye}, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
     }
-    cv::putText(img, name, {x0 - 10, H - B + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    // Centred under its bar, as large as its slot allows; long names alternate between two rows.
+    int baseline = 0;
+    const cv::Size text = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
+    const double scale = std::clamp(0.45 * (slot - 6) / std::max(text.width, 1), 0.36, 0.45);
+    const int width = static_cast<int>(text.width * scale / 0.45);
+    const bool second_row = text.width * scale / 0.45 > slot - 6 && i % 2 == 1;
+    cv::putText(img, name, {(x0 + x1) / 2 - width / 2, H - B + 22 + (second_row ? 16 : 0)},
+                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     ++i;
   }
   for (int k = 0; k < part_count; ++k) {

@@ -1,5 +1,7 @@
 #include "decant/engine/engine.h"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -791,6 +793,10 @@ void Engine::Impl::FinishPour(const std::string& error) {
   }
   message = "pour finished: " + o.stop_reason;
   pour.reset();
+  // The pour's stages and the recorder's queue are freed; hand back to the system what glibc
+  // would keep of them, so that a lab's day of pours does not hold on to the longest queue the
+  // disk ever let build (bench soak: the heap in use is flat, the resident memory was not).
+  malloc_trim(0);
   state = EngineState::kIdle;
   std::lock_guard lock(mutex);
   ++pours_finished;
