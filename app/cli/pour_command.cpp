@@ -628,8 +628,12 @@ double Percentile(std::vector<double> v, double q) {
 // What the allocator has handed out and not had back (MB), over every arena: unlike the resident
 // memory, this does not count what glibc keeps after it is freed, so a leak shows here.
 double HeapInUseMb() {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
   const struct mallinfo2 m = mallinfo2();
   return static_cast<double>(m.uordblks + m.hblkhd) / (1024.0 * 1024.0);
+#else
+  return std::nan("");  // not glibc: unknown
+#endif
 }
 
 // The process's resident memory (MB) and open file descriptors, from /proc.

@@ -153,7 +153,7 @@ TEST(Cli, AShapeOfOnesOwnExportsToAMeshThatHoldsWhatItsProfileSays) {
   EXPECT_NEAR(filled["capacity_ml"].get<double>(), capacity_ml, 1e-3 * capacity_ml);
   EXPECT_NEAR(filled["height_m"].get<double>(), 0.006 + 300e-6 / testing::PolygonArea(96, 0.041),
               1e-4);
-  // A built-in id is never read as a folder, and a folder without a definition is named.
+  // A folder without a definition is named.
   const Result none =
       RunCli("geometry fill --container " + dir.path().string() + "/ --volume-ml 10 --json");
   EXPECT_EQ(none.status, 3);

@@ -796,7 +796,9 @@ void Engine::Impl::FinishPour(const std::string& error) {
   // The pour's stages and the recorder's queue are freed; hand back to the system what glibc
   // would keep of them, so that a lab's day of pours does not hold on to the longest queue the
   // disk ever let build (bench soak: the heap in use is flat, the resident memory was not).
+#ifdef __GLIBC__
   malloc_trim(0);
+#endif
   state = EngineState::kIdle;
   std::lock_guard lock(mutex);
   ++pours_finished;

@@ -130,7 +130,10 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
     // Each inner pixel's label came from the labelling camera's ray through to_rgb^-1 of it; a
     // pixel that ray leaves the camera's image for, or that sees no inside, is never liquid.
     const sensors::Camera& camera = labelled_by->camera;
-    const cv::Matx33d from_rgb = labelled_by->to_rgb.inv();
+    // A homography is defined up to scale: take the sign that puts the image in front.
+    cv::Matx33d from_rgb = labelled_by->to_rgb.inv();
+    if ((from_rgb * cv::Vec3d(0.5 * size_.width, 0.5 * size_.height, 1.0))[2] < 0.0)
+      from_rgb = -from_rgb;
     const Eigen::Vector3f origin = camera.Origin_W().cast<float>();
     std::vector<raycast::Ray> seen(pixel_.size());
     std::vector<bool> in_view(pixel_.size(), false);

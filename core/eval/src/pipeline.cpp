@@ -99,9 +99,14 @@ std::optional<estimation::LabelCamera> SequenceContext::ThermalLabelCamera() con
   if (!meta.has_thermal || !located_.ok()) return std::nullopt;
   // Offline labels say how they were registered; a live pour's were registered as its rig said.
   // (A live pour's labels.json before it named its registration names none.)
+  // A provenance file that does not read says nothing: the sequence's calibration decides.
   const fs::path provenance = reader_.dir() / "labels" / "labels.json";
-  const nlohmann::json j =
-      fs::exists(provenance) ? ReadJsonFile(provenance, "labels provenance") : nlohmann::json();
+  nlohmann::json j;
+  try {
+    if (fs::exists(provenance)) j = ReadJsonFile(provenance, "labels provenance");
+  } catch (const InputError&) {
+    j = nlohmann::json();
+  }
   if (j.is_object() && j.contains("calibration") && j["calibration"].is_string()) {
     if (j["calibration"].get<std::string>().rfind("camera geometry", 0) != 0) return std::nullopt;
   } else if (!meta.calibration.empty()) {

@@ -95,7 +95,10 @@ TEST(ModelBasedObserver, ThermalLabelsAreExpectedWhereTheThermalCameraSawThem) {
     const ModelBasedObserver by_thermal(p.world->target(), rig.X_WR(), rig.rgb_camera(), bins, {},
                                         &thermal);
     const ModelBasedObserver by_rgb(p.world->target(), rig.X_WR(), rig.rgb_camera(), bins);
-    EXPECT_EQ(by_thermal.inner_pixels(), by_rgb.inner_pixels());
+    // Every fill here is below the labeller's plane, so the thermal camera's view of a bin's
+    // surface lands further up the back wall: more expected pixels than along the RGB rays.
+    EXPECT_GT(cv::countNonZero(by_thermal.ExpectedMask(bins.BinOf(truth))),
+              cv::countNonZero(by_rgb.ExpectedMask(bins.BinOf(truth))));
     auto best = [&](const ModelBasedObserver& o) {
       const auto ll = o.LogLikelihood(labels);
       return static_cast<int>(std::max_element(ll.begin(), ll.end()) - ll.begin());

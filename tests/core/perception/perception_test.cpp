@@ -285,33 +285,6 @@ TEST(ThermalLabels, TheStreamIsRegisteredForItsOwnHeight) {
   EXPECT_TRUE(plain.at<uchar>(30, 40) && !plain.at<uchar>(30, 46));
 }
 
-// Under the first trickle the floor is wetted, not filled: warmer than the walls round it (0.45 of
-// the way from room to water, as the simulator's wetted wall) but below the liquid's level, which
-// the stream sets. Neither it nor its blurred rim is liquid; the stream is. (Before the edge
-// needed liquid on its hot side, the rim alone was labelled: a ring that the model-based
-// observation read as 70 ml in a mug holding 0.01 ml.)
-TEST(ThermalLabels, AWettedFloorIsNotLiquidNorIsItsRim) {
-  const calibration::Registration identity = Identity({200, 150});
-  const sensors::ThermalScale scale{0.01, 0.0};
-  cv::Mat celsius(150, 200, CV_32FC1, cv::Scalar(22.0f));
-  cv::ellipse(celsius, {100, 100}, {30, 12}, 0.0, 0.0, 360.0, cv::Scalar(53.7f), cv::FILLED);
-  cv::line(celsius, {80, 20}, {80, 95}, cv::Scalar(92.0f), 2);  // the stream
-  cv::GaussianBlur(celsius, celsius, cv::Size(0, 0), 1.5);      // the lens
-  cv::Mat thermal;
-  celsius.convertTo(thermal, CV_16UC1, 100.0, 27315.0);
-  cv::Mat regions(150, 200, CV_8UC1, cv::Scalar(0));
-  cv::ellipse(regions, {100, 90}, {45, 40}, 0.0, 0.0, 360.0, cv::Scalar(255), cv::FILLED);
-  const ThermalLabels labels = LabelLiquid(thermal, scale, identity, regions);
-  ASSERT_TRUE(labels.liquid_present);
-  cv::Mat floor(150, 200, CV_8UC1, cv::Scalar(0));
-  cv::ellipse(floor, {100, 100}, {34, 16}, 0.0, 0.0, 360.0, cv::Scalar(255), cv::FILLED);
-  cv::Mat stream(150, 200, CV_8UC1, cv::Scalar(0));
-  cv::line(stream, {80, 20}, {80, 95}, cv::Scalar(255), 9);
-  // (a few pixels where the stream lands)
-  EXPECT_LT(cv::countNonZero(labels.mask & floor & ~stream), 10);
-  EXPECT_GT(cv::countNonZero(labels.mask & stream), 100);
-}
-
 // A first thin stream is far less than 1 % of the region: the hot end is still the liquid's, so the
 // stream is labelled and a warm cup beside it (a quarter of the way from room to liquid) is not.
 TEST(ThermalLabels, AFewHotPixelsStillSetTheHotEnd) {

@@ -76,11 +76,13 @@ class SequenceContext {
 
 // The model-based observation of a sequence's labels: a thermal label as the thermal camera saw
 // it (estimation::LabelCamera), a person's correction as drawn over the RGB image. Needs the
-// container located.
+// container located. It reads `context`'s labels, so `context` must outlive it.
 class SequenceObserver {
  public:
   SequenceObserver(const SequenceContext& context, const estimation::VolumeBins& bins,
                    const estimation::ObservationTable& table);
+  SequenceObserver(const SequenceObserver&) = delete;
+  SequenceObserver& operator=(const SequenceObserver&) = delete;
   // The observer for `frame`'s label.
   const estimation::ModelBasedObserver& For(int frame) const;
   std::vector<double> LogLikelihood(int frame) const;
