@@ -157,7 +157,8 @@ void AddEstimate(CLI::App& app) {
       if (!context.has_labels()) context.WriteThermalLabels();
       const eval::SequenceObserver labels_observer(context, bins, table);
       const estimation::ModelBasedObserver& observer = labels_observer.For(a->explain);
-      const auto ll = observer.LogLikelihood(context.Labels(a->explain));
+      const cv::Mat labels = context.Labels(a->explain);
+      const auto ll = observer.LogLikelihood(labels);
       const double top = *std::max_element(ll.begin(), ll.end());
       for (int b = 0; b < bins.count; ++b) {
         explained.push_back(
@@ -165,18 +166,17 @@ void AddEstimate(CLI::App& app) {
              {"log_likelihood", ll[b] - top},
              {"expected_liquid_pixels", cv::countNonZero(observer.ExpectedMask(b))}});
       }
-      explained = {{"frame", a->explain},
-                   {"labelled_liquid_pixels",
-                    cv::countNonZero(context.Labels(a->explain) &
-                                     (context.located().regions == sensors::kRegionInner))},
-                   {"bins", explained}};
+      explained = {
+          {"frame", a->explain},
+          {"labelled_liquid_pixels",
+           cv::countNonZero(labels & (context.located().regions == sensors::kRegionInner))},
+          {"bins", explained}};
       if (!a->explain_image.empty()) {
         const int best = static_cast<int>(std::max_element(ll.begin(), ll.end()) - ll.begin());
         const sensors::Frame frame = context.reader().ReadFrame(a->explain, dataset::kRgb);
         std::optional<int> truth_bin;
         if (frame.truth) truth_bin = bins.BinOf(frame.truth->target_ml);
-        WriteExplanation(a->explain_image, frame.rgb, context.Labels(a->explain), observer, best,
-                         truth_bin);
+        WriteExplanation(a->explain_image, frame.rgb, labels, observer, best, truth_bin);
         explained["best_bin_centre_ml"] = bins.centre_ml(best);
         if (truth_bin) explained["truth_bin_centre_ml"] = bins.centre_ml(*truth_bin);
         explained["image"] = a->explain_image;

@@ -307,15 +307,15 @@ struct ProtocolPour {
 
 constexpr double kProtocolHeadroom = 1.15;
 
-std::vector<ProtocolPour> PaperProtocol(const std::vector<std::string>& containers,
-                                        const std::map<std::string, double>& capacity_ml, int per,
-                                        std::uint64_t seed) {
+std::vector<ProtocolPour> PaperProtocol(
+    const std::vector<std::string>& names,
+    const std::map<std::string, geometry::Container>& containers, int per, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   const double targets[] = {100, 150, 200, 250, 300};
   const double initials[] = {300, 350, 400};
   std::vector<ProtocolPour> pours;
-  for (const auto& c : containers) {
-    const double capacity = capacity_ml.at(c);
+  for (const auto& c : names) {
+    const double capacity = containers.at(c).cavity().capacity_ml();
     if (targets[0] * kProtocolHeadroom > capacity) {
       throw InputError("container '" + c + "' holds " + std::to_string(std::lround(capacity)) +
                        " ml: the protocol's smallest target, 100 ml, needs " +
@@ -435,7 +435,7 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
     const cv::Size text = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
     const double scale = std::clamp(0.45 * (slot - 6) / std::max(text.width, 1), 0.36, 0.45);
     const int width = static_cast<int>(text.width * scale / 0.45);
-    const bool second_row = text.width * scale / 0.45 > slot - 6 && i % 2 == 1;
+    const bool second_row = width > slot - 6 && i % 2 == 1;
     cv::putText(img, name, {(x0 + x1) / 2 - width / 2, H - B + 22 + (second_row ? 16 : 0)},
                 cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     ++i;
@@ -520,10 +520,7 @@ void AddBenchPours(CLI::App* bench) {
     for (const auto& n : names) {
       containers.emplace(n, a->meshes.empty() ? BuiltinContainer(n) : TargetChoice{"", n}.Load());
     }
-    std::map<std::string, double> capacity_ml;
-    for (const auto& [n, c] : containers)
-      capacity_ml[n] = c.cavity().capacity_ml();
-    const auto protocol = PaperProtocol(names, capacity_ml, a->per, a->seed);
+    const auto protocol = PaperProtocol(names, containers, a->per, a->seed);
     fs::create_directories(a->out);
     const geometry::Container source = BuiltinContainer("source_cup");
     const sim::SimConfig config =

@@ -87,11 +87,11 @@ estimation::TransitionModel LoadTransition(const PourSetup& s) {
 std::optional<estimation::LabelCamera> LabelledBy(const PourSetup& s) {
   if (IsNetwork(s.options->detector) || !s.rig->has_thermal || !s.rig->calibration.empty())
     return std::nullopt;
-  const double plane = perception::SurfacePlaneHeight(s.located->X_WR.translation().z(),
-                                                      s.container->cavity().rim_height_m());
   return estimation::LabelCamera{
       s.rig->thermal,
-      perception::RegistrationFromCameras(s.rig->rgb, s.rig->thermal, plane).thermal_to_rgb};
+      perception::SurfaceRegistration(s.rig->rgb, s.rig->thermal, s.located->X_WR.translation().z(),
+                                      s.container->cavity().rim_height_m())
+          .thermal_to_rgb};
 }
 
 class ModelBasedEstimator final : public VolumeEstimator {
@@ -677,15 +677,16 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
     fs::create_directories(p.request->sequence / "labels");
     dataset::WriteFileAtomically(
         p.request->sequence / "labels" / "labels.json",
-        nlohmann::json{
-            {"method", "thermal adaptive threshold, live (the engine's detector)"},
-            {"fraction", options.labels.fraction},
-            {"offset_c", options.labels.offset_c},
-            {"min_contrast_c", options.labels.min_contrast_c},
-            {"stream_filter_px", options.stream_filter_px},
-            {"calibration",
-             rig.calibration.empty() ? "camera geometry (the rig's cameras)" : rig.calibration},
-            {"region", "located container"}}
+        nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
+                       {"fraction", options.labels.fraction},
+                       {"offset_c", options.labels.offset_c},
+                       {"min_contrast_c", options.labels.min_contrast_c},
+                       {"stream_filter_px", options.stream_filter_px},
+                       {"calibration", rig.calibration.empty()
+                                           ? std::string(perception::kCameraGeometryRegistration) +
+                                                 " (the rig's cameras)"
+                                           : rig.calibration},
+                       {"region", "located container"}}
                 .dump(2) +
             "\n");
   }

@@ -108,15 +108,16 @@ std::optional<estimation::LabelCamera> SequenceContext::ThermalLabelCamera() con
     j = nlohmann::json();
   }
   if (j.is_object() && j.contains("calibration") && j["calibration"].is_string()) {
-    if (j["calibration"].get<std::string>().rfind("camera geometry", 0) != 0) return std::nullopt;
+    if (j["calibration"].get<std::string>().rfind(perception::kCameraGeometryRegistration, 0) != 0)
+      return std::nullopt;
   } else if (!meta.calibration.empty()) {
     return std::nullopt;
   }
-  const double plane = perception::SurfacePlaneHeight(located_.X_WR.translation().z(),
-                                                      container_.cavity().rim_height_m());
   return estimation::LabelCamera{
       meta.thermal,
-      perception::RegistrationFromCameras(meta.rgb, meta.thermal, plane).thermal_to_rgb};
+      perception::SurfaceRegistration(meta.rgb, meta.thermal, located_.X_WR.translation().z(),
+                                      container_.cavity().rim_height_m())
+          .thermal_to_rgb};
 }
 
 SequenceObserver::SequenceObserver(const SequenceContext& context,

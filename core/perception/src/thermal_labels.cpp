@@ -195,6 +195,10 @@ double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
 
 namespace {
 
+double SurfacePlaneHeight(double table_z_m, double rim_height_m) {
+  return table_z_m + 0.5 * rim_height_m;
+}
+
 calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
                                                 const sensors::Camera& thermal,
                                                 const std::string& file, double table_z, double rim,
@@ -204,16 +208,18 @@ calibration::ThermalCalibration PickCalibration(const sensors::Camera& rgb,
     return calibration::ThermalCalibration::Load(file);
   }
   char text[96];
-  std::snprintf(text, sizeof text, "camera geometry at z = %.4f m",
+  std::snprintf(text, sizeof text, "%s at z = %.4f m", kCameraGeometryRegistration.data(),
                 SurfacePlaneHeight(table_z, rim));
   *description = text;
-  return RegistrationFromCameras(rgb, thermal, SurfacePlaneHeight(table_z, rim));
+  return SurfaceRegistration(rgb, thermal, table_z, rim);
 }
 
 }  // namespace
 
-double SurfacePlaneHeight(double table_z_m, double rim_height_m) {
-  return table_z_m + 0.5 * rim_height_m;
+calibration::ThermalCalibration SurfaceRegistration(const sensors::Camera& rgb,
+                                                    const sensors::Camera& thermal,
+                                                    double table_z_m, double rim_height_m) {
+  return RegistrationFromCameras(rgb, thermal, SurfacePlaneHeight(table_z_m, rim_height_m));
 }
 
 // Where the falling stream is registered: outside the container well above its rim, over its

@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include <opencv2/core/mat.hpp>
 
@@ -71,11 +72,17 @@ calibration::ThermalCalibration RegistrationFromCameras(const sensors::Camera& r
                                                         const sensors::Camera& thermal,
                                                         double plane_height_m);
 
-// The plane for which the labeller registers the liquid's surface when no calibration file is
-// given: half way up the container (`table_z_m` + half `rim_height_m`). Liquid above or below it
-// is drawn a few pixels off where the RGB camera sees it (parallax), which a model-based observer
-// told the labelling camera (estimation::LabelCamera) expects.
-double SurfacePlaneHeight(double table_z_m, double rim_height_m);
+// The registration the labeller uses for the liquid's surface when no calibration file is given:
+// the cameras' geometry for the plane half way up the container (`table_z_m` + half
+// `rim_height_m`). Liquid above or below it is drawn a few pixels off where the RGB camera sees it
+// (parallax), which a model-based observer told the labelling camera (estimation::LabelCamera)
+// expects.
+calibration::ThermalCalibration SurfaceRegistration(const sensors::Camera& rgb,
+                                                    const sensors::Camera& thermal,
+                                                    double table_z_m, double rim_height_m);
+// How a registration from the cameras' geometry is described (ThermalLabeller's
+// calibration_description() and labels.json's "calibration" begin with it).
+inline constexpr std::string_view kCameraGeometryRegistration = "camera geometry";
 
 // Intersection over union of two masks (non-zero = set); 1 when both are empty.
 double MaskIoU(const cv::Mat& a, const cv::Mat& b);
