@@ -57,6 +57,7 @@ decant_test(estimation_test unit
   core/estimation/hmm_test.cpp
   core/estimation/model_based_test.cpp
   core/estimation/model_free_test.cpp
+  core/estimation/step_interpolator_test.cpp
   LIBS decant::estimation decant::perception decant::sim)
 
 decant_test(learning_test unit core/learning/detector_net_test.cpp

@@ -58,6 +58,7 @@ struct EstimatorChoice {
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
+  bool interpolate_steps = false;  // the controller reads the estimate between the bin steps
   ObservationChoice observation;
   std::string stop_model;   // a StopModel JSON; empty: stop at the target
   bool no_thermal = false;  // sim: a rig with no thermal camera
@@ -98,6 +99,10 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "Drop detections narrower than this (the falling stream) before observing; 0 off")
       ->check(CLI::Range(0, 101))
       ->capture_default_str();
+  cmd->add_flag("--interpolate-steps", e->interpolate_steps,
+                "The controller reads the volume between the filter's bin steps: the bin edge the "
+                "estimate last crossed plus the flow since (the rate at which it crosses edges), "
+                "rather than the bin-stepped estimate itself");
   AddObservationOptions(cmd, &e->observation);
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
@@ -112,7 +117,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
 std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e) {
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
-  model.CheckFits(e.controller, e.bins);
+  model.CheckFits(e.controller, e.bins, e.interpolate_steps);
   return model;
 }
 
@@ -157,6 +162,7 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
+  o.interpolate_steps = e.interpolate_steps;
   o.table = e.observation.Resolve();
   return o;
 }
@@ -575,6 +581,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["controller"] = a->e.controller;
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
+    out.json["interpolate_steps"] = a->e.interpolate_steps;
     out.json["observation"] = engine_options.table.ToJson();
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
@@ -1027,16 +1034,19 @@ void AddTrainStop(CLI::App& app) {
       const JsonFields f(j, "'" + file.string() + "'");
       const std::string controller = f.String("controller");
       const int bins = f.Integer("bins");
+      const bool steps = f.Boolean("interpolate_steps", false);
       const std::string stop_model = f.String("stop_model", "");
       if (!stop_model.empty())
         throw InputError("'" + file.string() + "': its pours already used a stop model (" +
                          stop_model + "); train on pours without one");
-      const std::string config = controller + ", " + std::to_string(bins) + " bins, " +
+      const std::string config = controller + ", " + std::to_string(bins) + " bins" +
+                                 (steps ? " read between steps" : "") + ", " +
                                  f.Raw("observation").dump() + ", " + f.String("estimator");
       if (first.empty()) {
         first = config;
         model.controller = controller;
         model.bins = bins;
+        model.interpolate_steps = steps;
       } else if (config != first) {
         throw InputError("'" + file.string() + "': pours of another configuration (" + config +
                          ") than the first folder's (" + first + ")");

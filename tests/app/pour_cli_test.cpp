@@ -6,8 +6,12 @@
 
 #include <chrono>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -127,11 +131,65 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
       stop + " --out " + (tmp / "p").string());
   EXPECT_EQ(refused.status, 3);
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
+  // Fitted on the bin-stepped estimate: refused for a pour that reads between the steps.
+  EXPECT_EQ(m["interpolate_steps"], false);
+  const auto stepped = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --interpolate-steps "
+      "--stop-model " +
+      stop + " --out " + (tmp / "p").string());
+  EXPECT_EQ(stepped.status, 3);
+  EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Pours that already used a stop model are no training data for one.
   nlohmann::json used = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
   used["stop_model"] = stop;
   std::ofstream(fs::path(dir) / "bench.json") << used.dump();
   EXPECT_EQ(RunCli("train-stop " + dir + " --out " + stop).status, 3);
+}
+
+// With 20 bins a target half way through a bin (150 ml: the bin 140-160) is where the stepped
+// estimate stops short: it reads 150 as soon as the filter steps onto the bin, with about 140 ml
+// poured. Read between the steps, the same pour goes on for the bin's second half.
+TEST(PourCli, ReadBetweenTheStepsAMidBinTargetIsNotCutShort) {
+  testing::TempDir tmp;
+  const auto pour = [&](const std::string& name, const std::string& options) {
+    const auto r = RunCli("pour --container tan_mug --target-ml 150 --initial-ml 350 --seed 4 " +
+                          options + " --out " + (tmp / name).string() + " --json");
+    EXPECT_EQ(r.status, 0) << r.out;
+    return r.status == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  };
+  const nlohmann::json stepped = pour("stepped", "");
+  const nlohmann::json between = pour("between", "--interpolate-steps");
+  ASSERT_FALSE(stepped.is_null() || between.is_null());
+  EXPECT_EQ(stepped["stop_reason"], "target reached");
+  EXPECT_EQ(between["stop_reason"], "target reached");
+  // Measured: 137.3 and 143.9 ml; the estimate's lead at the stop -15.1 and -7.8 ml.
+  EXPECT_GT(between["actual_ml"].get<double>(), stepped["actual_ml"].get<double>() + 3.0);
+  EXPECT_LT(std::abs(between["budget"]["estimate_bias_ml"].get<double>()),
+            std::abs(stepped["budget"]["estimate_bias_ml"].get<double>()) - 4.0);
+  const dataset::SequenceReader reader(tmp / "between");
+  EXPECT_EQ(reader.meta().producer["interpolate_steps"], true);
+  // control.csv: what the controller was given (estimate_ml) beside the filter's mean
+  // (filter_ml). On the filter's plateaus the first moves on; it never passes the next bin edge.
+  std::ifstream control(tmp / "between" / "control.csv");
+  std::string line;
+  std::getline(control, line);
+  EXPECT_NE(line.find(",estimate_ml,"), std::string::npos);
+  EXPECT_NE(line.find(",filter_ml"), std::string::npos);
+  int moved_on = 0, rows = 0;
+  while (std::getline(control, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');)
+      cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 16u) << line;
+    if (cells[3] != "pouring") continue;
+    const double given = std::stod(cells[5]), filter = std::stod(cells[15]);
+    ++rows;
+    if (std::abs(given - filter) > 2.0) ++moved_on;
+    EXPECT_LT(given, 20.0 * std::floor(filter / 20.0) + 20.0) << line;  // the next edge up
+  }
+  EXPECT_GT(rows, 100);
+  EXPECT_GT(moved_on, rows / 4);
 }
 
 TEST(PourCli, RefusesImpossiblePours) {

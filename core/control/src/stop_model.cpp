@@ -57,11 +57,15 @@ StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy
   return e;
 }
 
-void StopModel::CheckFits(const std::string& c, int b) const {
-  if (c != controller || b != bins)
+void StopModel::CheckFits(const std::string& c, int b, bool steps) const {
+  const auto reading = [](bool between) {
+    return between ? std::string(" read between steps") : std::string();
+  };
+  if (c != controller || b != bins || steps != interpolate_steps)
     throw InputError("stop model: fitted for the " + controller + " controller with " +
-                     std::to_string(bins) + " bins; this pour uses the " + c + " controller with " +
-                     std::to_string(b) + " bins (fit one for it with decant-cli train-stop)");
+                     std::to_string(bins) + " bins" + reading(interpolate_steps) +
+                     "; this pour uses the " + c + " controller with " + std::to_string(b) +
+                     " bins" + reading(steps) + " (fit one for it with decant-cli train-stop)");
 }
 
 nlohmann::json StopModel::ToJson() const {
@@ -70,6 +74,7 @@ nlohmann::json StopModel::ToJson() const {
     per[id] = EntryJson(e);
   return {{"format", "decant-stop-model"}, {"format_version", 1},
           {"controller", controller},      {"bins", bins},
+          {"interpolate_steps", interpolate_steps},
           {"all", EntryJson(all)},         {"per_container", per},
           {"provenance", provenance}};
 }
@@ -83,6 +88,7 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   m.controller = f.String("controller");
   m.bins = f.Integer("bins");
   if (m.bins < 4 || m.bins > 400) f.Fail("bins", "4..400");
+  m.interpolate_steps = f.Boolean("interpolate_steps", false);
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

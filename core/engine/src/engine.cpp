@@ -267,6 +267,7 @@ void EngineOptions::Validate() const {
                      ": expected 0..9, or -1 for the fast default");
   }
   if (max_record_queue < 1) throw InputError("max_record_queue: expected >= 1");
+  interpolation.Validate();
 }
 
 std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
@@ -291,6 +292,8 @@ struct Pour {
   std::unique_ptr<control::PourController> controller;
   estimation::Estimate estimate;
   double last_valid_ml = 0.0;
+  std::optional<estimation::StepInterpolator> between_steps;  // EngineOptions::interpolate_steps
+  double controlled_ml = 0.0;  // what the controller was given: the filter's, or between steps
   int skipped_in_row = 0;
   double start_s = 0.0;              // loop clock
   double upright_s = -1.0;           // when it came back upright
@@ -517,6 +520,7 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
   pour->detector = parts.detector(setup);
   pour->estimator = parts.estimator(setup);
   pour->controller = control::MakeController(options.controller, options.control);
+  if (options.interpolate_steps) pour->between_steps.emplace(options.bins, options.interpolation);
   pour->start_s = loop_now;
   if (!robot.Enable(1.0)) {
     FinishPour("robot would not enable");
@@ -541,6 +545,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     times->observe_ms = MsSince(t);  // the observation and the filter together
     p.skipped_in_row = p.estimate.skipped ? p.skipped_in_row + 1 : 0;
     if (p.estimate.valid && std::isfinite(p.estimate.mean_ml)) p.last_valid_ml = p.estimate.mean_ml;
+    if (p.between_steps) p.between_steps->Observe(loop_now - p.start_s, p.estimate);
     p.last_labels = labels;
   }
   // Safety, then control.
@@ -570,8 +575,10 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     message = "safety stop: " + verdict.reason;
   }
   const double tilt = wrist ? wrist->position_rad - options.wrist_upright_rad : 0.0;
+  p.controlled_ml = p.between_steps ? p.between_steps->At(loop_now - p.start_s, p.last_valid_ml)
+                                    : p.last_valid_ml;
   const control::ControllerOutput out =
-      p.controller->Step({loop_now - p.start_s, tilt, p.last_valid_ml, p.target_ml});
+      p.controller->Step({loop_now - p.start_s, tilt, p.controlled_ml, p.target_ml});
   times->control_ms = MsSince(t);
   p.max_tilt_rad = std::max(p.max_tilt_rad, tilt);
   // The command, made safe; none when the robot cannot be reached (it holds by itself).
@@ -651,6 +658,8 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
                 {"observer", options.observer},
+                {"bins", options.bins.count},
+                {"interpolate_steps", options.interpolate_steps},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::WriterOptions wo;
@@ -699,7 +708,7 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
     throw InputError("recording '" + p.request->sequence.string() + "': cannot write control.csv");
   std::fputs(
       "frame,time_s,has_frame,phase,target_ml,estimate_ml,spread_ml,valid,skipped,tilt_rad,"
-      "command_rad_s,error_ml,estimate_rate_ml_s,predicted_ml,stop_reason\n",
+      "command_rad_s,error_ml,estimate_rate_ml_s,predicted_ml,stop_reason,filter_ml\n",
       p.control_csv);
   std::fputs("index,time_s,estimate_ml,spread_ml,skipped\n", p.estimate_csv);
   (void)first;
@@ -742,13 +751,13 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
   for (char& ch : reason) {
     if (ch == ',' || ch == '\n') ch = ';';
   }
-  std::fprintf(p.control_csv, "%d,%s,%d,%s,%s,%s,%s,%d,%d,%s,%s,%s,%s,%s,%s\n", index,
+  std::fprintf(p.control_csv, "%d,%s,%d,%s,%s,%s,%s,%d,%d,%s,%s,%s,%s,%s,%s,%s\n", index,
                Num(now - p.start_s).c_str(), frame ? 1 : 0, control::ToString(out.phase),
-               Num(p.target_ml, 2).c_str(), Num(p.estimate.mean_ml, 2).c_str(),
+               Num(p.target_ml, 2).c_str(), Num(p.controlled_ml, 2).c_str(),
                Num(p.estimate.spread_ml, 2).c_str(), p.estimate.valid ? 1 : 0,
                p.estimate.skipped ? 1 : 0, Num(tilt, 5).c_str(), Num(command, 5).c_str(),
                Num(out.error_ml, 2).c_str(), Num(out.estimate_rate_ml_s, 3).c_str(),
-               Num(out.predicted_ml, 2).c_str(), reason.c_str());
+               Num(out.predicted_ml, 2).c_str(), reason.c_str(), Num(p.estimate.mean_ml, 2).c_str());
   std::fflush(p.control_csv);
   std::fflush(p.estimate_csv);
 }

@@ -186,6 +186,20 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   EXPECT_NO_THROW(back.CheckFits("paper", 100));
   EXPECT_THROW_WITH(back.CheckFits("paper", 20), InputError, "100 bins", "20 bins");
   EXPECT_THROW_WITH(back.CheckFits("predictive", 100), InputError, "paper controller");
+  // A model fitted on the bin-stepped estimate is refused for one read between the steps, and
+  // the other way round; a model from before the field existed was fitted on the steps.
+  EXPECT_THROW_WITH(back.CheckFits("paper", 100, true), InputError, "100 bins;",
+                    "100 bins read between steps");
+  StopModel between = m;
+  between.interpolate_steps = true;
+  between.Save(tmp / "between.json");
+  EXPECT_NO_THROW(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, true));
+  EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100), InputError,
+                    "fitted for the paper controller with 100 bins read between steps");
+  nlohmann::json old = m.ToJson();
+  old.erase("interpolate_steps");
+  std::ofstream(tmp / "old.json") << old.dump();
+  EXPECT_FALSE(StopModel::Load(tmp / "old.json").interpolate_steps);
   auto write = [&](const nlohmann::json& j) {
     std::ofstream(tmp / "bad.json") << j.dump();
     return tmp / "bad.json";

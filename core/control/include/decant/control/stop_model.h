@@ -29,6 +29,7 @@ struct StopModel {
   };
   std::string controller = "paper";
   int bins = 20;
+  bool interpolate_steps = false;  // fitted with the estimate read between the filter's steps
   Entry all;                                   // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
@@ -38,8 +39,9 @@ struct StopModel {
   double OffsetFor(const std::string& container_id, double target_ml) const;
   // Least squares through (target, signed error) pairs; a flat line when they share one target.
   static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
-  // Throws InputError when the model was fitted for another controller or number of bins.
-  void CheckFits(const std::string& controller, int bins) const;
+  // Throws InputError when the model was fitted for another controller, number of bins, or
+  // reading of the estimate (between steps or not).
+  void CheckFits(const std::string& controller, int bins, bool interpolate_steps = false) const;
 
   nlohmann::json ToJson() const;
   // Throws InputError naming `what` and the field for a malformed model or an offset outside

@@ -8,7 +8,8 @@
 // thread-safe queue (Post); the latest state goes out through a mailbox (Latest) that the loop
 // fills and never waits on, so a slow consumer misses snapshots but never slows the loop. Every
 // pour is recorded as a sequence (the dataset format) with control.csv beside it: per frame, the
-// estimate, the controller's state and the command.
+// estimate the controller was given (estimate_ml) and the filter's own (filter_ml), the
+// controller's state and the command.
 //
 // When no frame comes within frame_wait_s, the loop still runs its checks and keeps commanding the
 // robot from its joint state, so a pour whose cameras fall silent stops and turns upright. The
@@ -31,6 +32,7 @@
 #include "decant/control/safety.h"
 #include "decant/estimation/hmm.h"
 #include "decant/estimation/model_based.h"
+#include "decant/estimation/step_interpolator.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/liquid_detector.h"
@@ -70,6 +72,10 @@ struct EngineOptions {
   control::ControllerOptions control;
   control::SafetyOptions safety;
   estimation::VolumeBins bins;  // the paper's 0-400 ml in 20 bins
+  // The controller reads the volume between the filter's bin steps (estimation::StepInterpolator:
+  // the edge last crossed plus the flow since); off, the filter's mean, as the paper did.
+  bool interpolate_steps = false;
+  estimation::StepInterpolatorOptions interpolation;
   estimation::ObservationTable table;
   std::filesystem::path transition;  // a learned transition model; empty: the default
   perception::ThermalLabelOptions labels;
