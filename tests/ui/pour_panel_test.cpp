@@ -11,6 +11,7 @@
 #include <QtTest>
 #include <filesystem>
 
+#include "decant/dataset/sequence.h"
 #include "decant/geometry/container.h"
 #include "support/test_support.h"
 #include "ui/models/detector_models.h"
@@ -39,6 +40,7 @@ class PourPanelTest : public QObject {
     QVERIFY(!panel.SelectContainer(QStringLiteral("source_cup")));  // not a target
     panel.SetInitialMl(350);
     panel.SetTargetMl(250);
+    panel.betweenSteps()->setChecked(true);
     QSignalSpy finished(&panel, &ui::PourPanel::pourFinished);
     QVERIFY(panel.StartPour());
     QVERIFY(panel.pouring());
@@ -71,8 +73,12 @@ class PourPanelTest : public QObject {
     QVERIFY(!panel.pouring());
     // The pour was recorded.
     bool recorded = false;
-    for (const auto& e : std::filesystem::directory_iterator(tmp.path() / "pours"))
-      recorded = recorded || std::filesystem::exists(e.path() / "control.csv");
+    for (const auto& e : std::filesystem::directory_iterator(tmp.path() / "pours")) {
+      if (!std::filesystem::exists(e.path() / "control.csv")) continue;
+      recorded = true;
+      // With the estimate read between the bin steps, as the panel asked.
+      QVERIFY(dataset::SequenceReader(e.path()).meta().producer["interpolate_steps"] == true);
+    }
     QVERIFY(recorded);
     std::filesystem::current_path(cwd);
   }

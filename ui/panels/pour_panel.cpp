@@ -110,6 +110,7 @@ PourPanel::PourPanel(QWidget* parent)
       target_label_(new QLabel(this)),
       seed_(new QSpinBox(this)),
       controller_(new QComboBox(this)),
+      between_steps_(new QCheckBox(tr("read between the bin steps"), this)),
       detector_(new QComboBox(this)),
       estimator_(new QComboBox(this)),
       thermal_camera_(new QCheckBox(tr("thermal camera"), this)),
@@ -156,6 +157,10 @@ PourPanel::PourPanel(QWidget* parent)
       tr("How the volume is read from the detections: the model-based HMM needs the target "
          "container's 3D model; a model-free network needs neither that nor a thermal camera, "
          "only a colour detector."));
+  between_steps_->setToolTip(
+      tr("The controller reads the volume as the bin edge the estimate last crossed plus the "
+         "flow since, rather than the bin-stepped estimate: with 20 bins of 20 ml, a target "
+         "half way through a bin is otherwise reached about 10 ml early."));
   thermal_camera_->setChecked(true);
   thermal_camera_->setToolTip(
       tr("The simulated rig has a thermal camera. Unchecked, a colour-only rig: no thermal "
@@ -216,6 +221,7 @@ PourPanel::PourPanel(QWidget* parent)
   form->addRow(QString(), presets_);
   form->addRow(tr("Scene seed"), seed_);
   form->addRow(tr("Controller"), controller_);
+  form->addRow(QString(), between_steps_);
   form->addRow(tr("Detector"), detector_);
   form->addRow(tr("Estimator"), estimator_);
   form->addRow(tr("Rig"), thermal_camera_);
@@ -458,6 +464,7 @@ PourSettings PourPanel::Request() const {
   }
   r.volume_model = estimator_->currentData().toString();
   r.thermal_camera = thermal_camera_->isChecked();
+  r.interpolate_steps = between_steps_->isChecked();
   return r;
 }
 

@@ -67,6 +67,8 @@ class PourPanel : public QWidget {
   QComboBox* estimatorChooser() const { return estimator_; }
   // sim: whether the simulated rig has a thermal camera (unchecked: a colour-only rig).
   QCheckBox* thermalCamera() const { return thermal_camera_; }
+  // The controller reads the volume between the filter's bin steps.
+  QCheckBox* betweenSteps() const { return between_steps_; }
   // What the pour still needs ("robot: ...; container: ..."), or empty when it may start.
   QString missing() const;
   bool ready() const;
@@ -111,6 +113,7 @@ class PourPanel : public QWidget {
   QLabel* target_label_;
   QSpinBox* seed_;
   QComboBox* controller_;
+  QCheckBox* between_steps_;
   QComboBox* detector_;
   QComboBox* estimator_;
   QCheckBox* thermal_camera_;

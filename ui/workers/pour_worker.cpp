@@ -204,6 +204,7 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
     if (!readiness_.ready()) throw InputError(readiness_.missing().toStdString());
     engine::EngineOptions options;
     options.controller = r.controller.toStdString();
+    options.interpolate_steps = r.interpolate_steps;
     options.detector = engine::DetectorKindFromString(r.detector.toStdString());
     options.detector_model = r.detector_model.toStdString();
     if (!r.volume_model.isEmpty()) {

@@ -46,6 +46,8 @@ struct PourSettings {
   QString volume_model;
   // sim: the simulated rig has a thermal camera; false: a colour-only rig (`--no-thermal`).
   bool thermal_camera = true;
+  // The controller reads the volume between the filter's bin steps (EngineOptions).
+  bool interpolate_steps = false;
 };
 
 // What a pour needs, each with what the panel shows for it.
