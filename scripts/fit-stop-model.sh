@@ -3,10 +3,11 @@
 # paper's protocol with other seeds. What is learned is each container's mean signed error on the
 # training pours (decant-cli train-stop); the test pours never feed it.
 #
-#   scripts/fit-stop-model.sh                       # 100 bins, labels' edge scored apart
-#   OPTIONS="--bins 20" scripts/fit-stop-model.sh   # another configuration
+#   scripts/fit-stop-model.sh                       # 20 bins read between the steps, the
+#                                                   # labels' edge scored apart (2.0 ml, README)
+#   OPTIONS="--bins 20 --interpolate-steps" scripts/fit-stop-model.sh   # another configuration
 #
-# About 15 minutes per 30 pours on 2 cores; build first (scripts/run-main.sh or cmake --build).
+# About 8 to 15 minutes per 30 pours on 2 cores; build first (scripts/run-main.sh or cmake --build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,7 +15,7 @@ CLI=${CLI:-build/bin/decant-cli}
 WORK=${WORK:-build/accuracy}
 TRAIN_SEED=${TRAIN_SEED:-101}
 TEST_SEED=${TEST_SEED:-7}
-read -r -a OPTIONS <<< "${OPTIONS:---bins 100 --label-edge-px 1 --liquid-given-edge 0.8}"
+read -r -a OPTIONS <<< "${OPTIONS:---bins 20 --label-edge-px 1 --liquid-given-edge 0.8 --interpolate-steps}"
 
 mkdir -p "$WORK"
 if [ ! -f "$WORK/train/bench.json" ]; then
