@@ -18,6 +18,12 @@ TEST_SEED=${TEST_SEED:-7}
 read -r -a OPTIONS <<< "${OPTIONS:---bins 20 --label-edge-px 1 --liquid-given-edge 0.8 --interpolate-steps}"
 
 mkdir -p "$WORK"
+# Training pours are reused only for the options they were made with.
+if [ -f "$WORK/train/bench.json" ] && [ "$(cat "$WORK/options" 2>/dev/null)" != "${OPTIONS[*]}" ]; then
+  echo "fit-stop-model.sh: $WORK/train was made with other options ($(cat "$WORK/options" 2>/dev/null || echo unknown)); use another WORK or remove it" >&2
+  exit 2
+fi
+printf '%s' "${OPTIONS[*]}" > "$WORK/options"
 if [ ! -f "$WORK/train/bench.json" ]; then
   "$CLI" bench pours --protocol paper --seed "$TRAIN_SEED" --out "$WORK/train" "${OPTIONS[@]}" \
     --json > "$WORK/train.json"

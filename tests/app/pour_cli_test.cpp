@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <cstddef>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -133,11 +135,12 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Fitted on the bin-stepped estimate: refused for a pour that reads between the steps.
   EXPECT_EQ(m["interpolate_steps"], false);
-  const auto stepped = RunCli(
+  const auto between = RunCli(
       "pour --container tan_mug --target-ml 100 --initial-ml 300 --interpolate-steps "
       "--stop-model " +
-      stop + " --out " + (tmp / "p").string());
-  EXPECT_EQ(stepped.status, 3);
+      stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");  // the refusal is on stderr
+  EXPECT_THAT(between.out, ::testing::HasSubstr("with 20 bins; this pour uses"));
+  EXPECT_THAT(between.out, ::testing::HasSubstr("20 bins read between steps"));
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Pours that already used a stop model are no training data for one.
   nlohmann::json used = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
@@ -167,23 +170,33 @@ TEST(PourCli, ReadBetweenTheStepsAMidBinTargetIsNotCutShort) {
   EXPECT_LT(std::abs(between["budget"]["estimate_bias_ml"].get<double>()),
             std::abs(stepped["budget"]["estimate_bias_ml"].get<double>()) - 4.0);
   const dataset::SequenceReader reader(tmp / "between");
-  EXPECT_EQ(reader.meta().producer["interpolate_steps"], true);
+  EXPECT_EQ(reader.meta().producer.value("interpolate_steps", false), true);
   // control.csv: what the controller was given (estimate_ml) beside the filter's mean
   // (filter_ml). On the filter's plateaus the first moves on; it never passes the next bin edge.
   std::ifstream control(tmp / "between" / "control.csv");
   std::string line;
-  std::getline(control, line);
-  EXPECT_NE(line.find(",estimate_ml,"), std::string::npos);
-  EXPECT_NE(line.find(",filter_ml"), std::string::npos);
-  int moved_on = 0, rows = 0;
-  while (std::getline(control, line)) {
+  const auto split = [](const std::string& text) {
     std::vector<std::string> cells;
-    std::stringstream ss(line);
+    std::stringstream ss(text);
     for (std::string cell; std::getline(ss, cell, ',');)
       cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 16u) << line;
-    if (cells[3] != "pouring") continue;
-    const double given = std::stod(cells[5]), filter = std::stod(cells[15]);
+    return cells;
+  };
+  std::getline(control, line);
+  const std::vector<std::string> header = split(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t phase = column("phase"), given_at = column("estimate_ml"),
+                    filter_at = column("filter_ml");
+  ASSERT_LT(given_at, header.size());
+  ASSERT_LT(filter_at, header.size());
+  int moved_on = 0, rows = 0;
+  while (std::getline(control, line)) {
+    const std::vector<std::string> cells = split(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    if (cells[phase] != "pouring") continue;
+    const double given = std::stod(cells[given_at]), filter = std::stod(cells[filter_at]);
     ++rows;
     if (std::abs(given - filter) > 2.0) ++moved_on;
     EXPECT_LT(given, 20.0 * std::floor(filter / 20.0) + 20.0) << line;  // the next edge up

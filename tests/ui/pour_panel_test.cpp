@@ -77,7 +77,7 @@ class PourPanelTest : public QObject {
       if (!std::filesystem::exists(e.path() / "control.csv")) continue;
       recorded = true;
       // With the estimate read between the bin steps, as the panel asked.
-      QVERIFY(dataset::SequenceReader(e.path()).meta().producer["interpolate_steps"] == true);
+      QVERIFY(dataset::SequenceReader(e.path()).meta().producer.value("interpolate_steps", false));
     }
     QVERIFY(recorded);
     std::filesystem::current_path(cwd);

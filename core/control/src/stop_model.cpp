@@ -72,10 +72,15 @@ nlohmann::json StopModel::ToJson() const {
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [id, e] : per_container)
     per[id] = EntryJson(e);
-  return {{"format", "decant-stop-model"}, {"format_version", 1},
-          {"controller", controller},      {"bins", bins},
+  // Version 2 for a model read between the steps, so that a build that knows only version 1
+  // refuses it rather than applying it to a stepped estimate.
+  return {{"format", "decant-stop-model"},
+          {"format_version", interpolate_steps ? 2 : 1},
+          {"controller", controller},
+          {"bins", bins},
           {"interpolate_steps", interpolate_steps},
-          {"all", EntryJson(all)},         {"per_container", per},
+          {"all", EntryJson(all)},
+          {"per_container", per},
           {"provenance", provenance}};
 }
 
@@ -83,12 +88,15 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   if (!j.is_object()) throw InputError(what + ": expected a JSON object");
   const JsonFields f(j, what);
   if (f.String("format", "") != "decant-stop-model") f.Fail("format", "\"decant-stop-model\"");
-  if (f.Integer("format_version") != 1) f.Fail("format_version", "1");
+  const int version = f.Integer("format_version");
+  if (version != 1 && version != 2) f.Fail("format_version", "1 or 2");
   StopModel m;
   m.controller = f.String("controller");
   m.bins = f.Integer("bins");
   if (m.bins < 4 || m.bins > 400) f.Fail("bins", "4..400");
   m.interpolate_steps = f.Boolean("interpolate_steps", false);
+  if (m.interpolate_steps != (version == 2))
+    f.Fail("format_version", m.interpolate_steps ? "2 for a model read between steps" : "1");
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

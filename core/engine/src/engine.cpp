@@ -757,7 +757,8 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
                Num(p.estimate.spread_ml, 2).c_str(), p.estimate.valid ? 1 : 0,
                p.estimate.skipped ? 1 : 0, Num(tilt, 5).c_str(), Num(command, 5).c_str(),
                Num(out.error_ml, 2).c_str(), Num(out.estimate_rate_ml_s, 3).c_str(),
-               Num(out.predicted_ml, 2).c_str(), reason.c_str(), Num(p.estimate.mean_ml, 2).c_str());
+               Num(out.predicted_ml, 2).c_str(), reason.c_str(),
+               Num(p.estimate.mean_ml, 2).c_str());
   std::fflush(p.control_csv);
   std::fflush(p.estimate_csv);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "decant/base/error.h"
@@ -14,7 +15,9 @@ void StepInterpolatorOptions::Validate() const {
       throw InputError(std::string("step interpolation ") + field + " = " + std::to_string(value) +
                        ": expected " + expected);
   };
-  require(flow_crossings >= 2 && flow_crossings <= 20, "flow_crossings", flow_crossings, "[2, 20]");
+  if (flow_crossings < 2 || flow_crossings > 20)
+    throw InputError("step interpolation flow_crossings = " + std::to_string(flow_crossings) +
+                     ": expected [2, 20]");
   require(cap >= 0.0 && cap <= 1.0, "cap", cap, "[0, 1]");
   require(max_flow_ml_s > 0.0 && std::isfinite(max_flow_ml_s), "max_flow_ml_s", max_flow_ml_s,
           "> 0");
@@ -27,7 +30,10 @@ StepInterpolator::StepInterpolator(VolumeBins bins, StepInterpolatorOptions opti
 }
 
 void StepInterpolator::Observe(double time_s, const Estimate& estimate) {
-  if (!estimate.valid || !std::isfinite(estimate.mean_ml) || !std::isfinite(time_s)) return;
+  if (!estimate.valid || estimate.skipped || !std::isfinite(estimate.mean_ml) ||
+      !std::isfinite(time_s))
+    return;
+  if (has_last_) time_s = std::max(time_s, last_time_s_);
   const double x = estimate.mean_ml;
   if (!has_last_) {
     has_last_ = true;
@@ -51,7 +57,7 @@ void StepInterpolator::Observe(double time_s, const Estimate& estimate) {
       crossings_.pop_back();
     Refit();
   }
-  last_time_s_ = std::max(last_time_s_, time_s);
+  last_time_s_ = time_s;
   last_ml_ = x;
 }
 
@@ -65,17 +71,24 @@ void StepInterpolator::Recross(double time_s, double edge_ml) {
 void StepInterpolator::Refit() {
   flow_ml_s_ = 0.0;
   if (crossings_.size() < 2) return;
-  double st = 0, sv = 0, stt = 0, stv = 0;
+  // About the mean time, so that crossings at (nearly) the same time give no slope rather than
+  // the rounding of two large sums.
+  double mean_t = 0.0, mean_v = 0.0;
   for (const auto& [t, v] : crossings_) {
-    st += t;
-    sv += v;
-    stt += t * t;
-    stv += t * v;
+    mean_t += t;
+    mean_v += v;
   }
   const double n = static_cast<double>(crossings_.size());
-  const double denominator = n * stt - st * st;
-  if (denominator <= 1e-12) return;
-  flow_ml_s_ = std::clamp((n * stv - st * sv) / denominator, 0.0, options_.max_flow_ml_s);
+  mean_t /= n;
+  mean_v /= n;
+  double stt = 0.0, stv = 0.0;
+  for (const auto& [t, v] : crossings_) {
+    stt += (t - mean_t) * (t - mean_t);
+    stv += (t - mean_t) * (v - mean_v);
+  }
+  constexpr double kMinSpreadS2 = 1e-9;  // s^2: crossings within tens of microseconds
+  if (stt <= kMinSpreadS2) return;
+  flow_ml_s_ = std::clamp(stv / stt, 0.0, options_.max_flow_ml_s);
 }
 
 double StepInterpolator::At(double time_s, double fallback_ml) const {

@@ -183,9 +183,9 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   EXPECT_DOUBLE_EQ(flat.At(999.0), 4.0);
   EXPECT_EQ(back.all.pours, 30);
   EXPECT_EQ(back.provenance, "test");
-  EXPECT_NO_THROW(back.CheckFits("paper", 100));
-  EXPECT_THROW_WITH(back.CheckFits("paper", 20), InputError, "100 bins", "20 bins");
-  EXPECT_THROW_WITH(back.CheckFits("predictive", 100), InputError, "paper controller");
+  EXPECT_NO_THROW(back.CheckFits("paper", 100, false));
+  EXPECT_THROW_WITH(back.CheckFits("paper", 20, false), InputError, "100 bins", "20 bins");
+  EXPECT_THROW_WITH(back.CheckFits("predictive", 100, false), InputError, "paper controller");
   // A model fitted on the bin-stepped estimate is refused for one read between the steps, and
   // the other way round; a model from before the field existed was fitted on the steps.
   EXPECT_THROW_WITH(back.CheckFits("paper", 100, true), InputError, "100 bins;",
@@ -194,12 +194,20 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   between.interpolate_steps = true;
   between.Save(tmp / "between.json");
   EXPECT_NO_THROW(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, true));
-  EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100), InputError,
+  EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, false), InputError,
                     "fitted for the paper controller with 100 bins read between steps");
   nlohmann::json old = m.ToJson();
   old.erase("interpolate_steps");
   std::ofstream(tmp / "old.json") << old.dump();
   EXPECT_FALSE(StopModel::Load(tmp / "old.json").interpolate_steps);
+  // Read between steps, the model is format version 2, so a build that knows only version 1
+  // refuses it; the version and the field must agree.
+  EXPECT_EQ(between.ToJson()["format_version"], 2);
+  EXPECT_EQ(m.ToJson()["format_version"], 1);
+  nlohmann::json mixed = between.ToJson();
+  mixed["format_version"] = 1;
+  std::ofstream(tmp / "mixed.json") << mixed.dump();
+  EXPECT_THROW_WITH(StopModel::Load(tmp / "mixed.json"), InputError, "format_version");
   auto write = [&](const nlohmann::json& j) {
     std::ofstream(tmp / "bad.json") << j.dump();
     return tmp / "bad.json";

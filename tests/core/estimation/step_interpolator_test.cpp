@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -135,13 +137,55 @@ TEST(StepInterpolator, AnEstimateThatFallsBackUndoesItsCrossings) {
   EXPECT_NEAR(steps.flow_ml_s(), 20.0 / (3.5 + 0.5 * 5.0 / 10.0 - 0.5), 1e-9);
 }
 
+TEST(StepInterpolator, TimesEveryEdgeCrossedInOneFrameAndClampsTheFlow) {
+  StepInterpolatorOptions o;
+  o.max_flow_ml_s = 50.0;
+  StepInterpolator steps(kBins, o);
+  Estimate e;
+  e.valid = true;
+  e.mean_ml = 10.0;
+  steps.Observe(0.0, e);
+  e.mean_ml = 70.0;  // 20, 40 and 60 in one step of 1 s: at 1/6, 1/2 and 5/6 s
+  steps.Observe(1.0, e);
+  EXPECT_NEAR(steps.flow_ml_s(), 50.0, 1e-9);  // 60 ml/s, clamped
+  EXPECT_NEAR(steps.At(1.0), 60.0 + 50.0 / 6.0, 1e-9);
+  // A skipped frame (the filter's transition alone) is no evidence: it moves nothing.
+  Estimate skipped = e;
+  skipped.skipped = true;
+  skipped.mean_ml = 95.0;
+  steps.Observe(1.1, skipped);
+  EXPECT_NEAR(steps.At(1.3), 60.0 + 18.0, 1e-9);  // at the cap, not past 80
+}
+
+TEST(StepInterpolator, CrossingsAtOneTimeGiveNoFlow) {
+  StepInterpolator steps(kBins);
+  Estimate e;
+  e.valid = true;
+  e.mean_ml = 10.0;
+  steps.Observe(1000.0, e);
+  e.mean_ml = 50.0;
+  steps.Observe(1000.0, e);  // the same time: 20 and 40 crossed at once
+  EXPECT_EQ(steps.flow_ml_s(), 0.0);
+  EXPECT_EQ(steps.At(1000.5), 50.0);  // the filter's
+  // An earlier time is taken as the last one.
+  e.mean_ml = 70.0;
+  steps.Observe(999.0, e);
+  EXPECT_EQ(steps.flow_ml_s(), 0.0);
+}
+
 TEST(StepInterpolator, RefusesBadOptions) {
   StepInterpolatorOptions o;
   o.cap = 1.5;
   EXPECT_THROW_WITH(StepInterpolator(kBins, o), InputError, "cap");
   o = {};
   o.flow_crossings = 1;
-  EXPECT_THROW_WITH(StepInterpolator(kBins, o), InputError, "flow_crossings");
+  EXPECT_THROW_WITH(StepInterpolator(kBins, o), InputError, "flow_crossings = 1:");
+  o = {};
+  for (const double bad : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    o.max_flow_ml_s = bad;
+    EXPECT_THROW_WITH(StepInterpolator(kBins, o), InputError, "max_flow_ml_s");
+  }
+  EXPECT_THROW_WITH(StepInterpolator(VolumeBins{0.0, 400.0, 0}), InputError, "count = 0");
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ struct StopModel {
   static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
   // Throws InputError when the model was fitted for another controller, number of bins, or
   // reading of the estimate (between steps or not).
-  void CheckFits(const std::string& controller, int bins, bool interpolate_steps = false) const;
+  void CheckFits(const std::string& controller, int bins, bool interpolate_steps) const;
 
   nlohmann::json ToJson() const;
   // Throws InputError naming `what` and the field for a malformed model or an offset outside

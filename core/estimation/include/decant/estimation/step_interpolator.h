@@ -12,8 +12,15 @@
 // where (t_e, e) is the latest upward crossing of an edge and the flow is the least-squares
 // slope of the latest flow_crossings crossings (at least two). It never goes past cap of the way
 // to the next edge, so an overestimated flow cannot run on beyond the evidence; the next
-// crossing re-anchors it. Without two crossings yet, after the estimate fell back below the edge,
-// or when the estimate is invalid, it returns the filter's mean as it is.
+// crossing re-anchors it. An estimate that falls back below edges undoes those crossings: it is
+// then read from the highest edge still below it (by then usually at the cap), and once fewer
+// than two crossings are left, or before two were made, it is the filter's mean as it is.
+// Invalid estimates, and those of frames the filter skipped (only its transition applied, no
+// observation behind them), are not observed: the reading goes on from the evidence before them
+// (a lost estimate is the safety supervisor's to act on, not this).
+//
+// The flow is clamped to max_flow_ml_s: two edges crossed in one frame (the filter moving up two
+// bins at once) read as that much, not as the slope of two crossings a fraction of a frame apart.
 //
 // Times are the caller's clock (seconds); it reads only the filter's estimates.
 #pragma once
@@ -28,7 +35,7 @@ namespace decant::estimation {
 struct StepInterpolatorOptions {
   int flow_crossings = 3;        // the flow is fitted to this many of the latest crossings; [2, 20]
   double cap = 0.9;              // of the way from the edge crossed to the next; [0, 1]
-  double max_flow_ml_s = 100.0;  // a faster slope is a burst of evidence, not a flow; > 0
+  double max_flow_ml_s = 100.0;  // the flow is clamped to this; > 0
 
   void Validate() const;  // throws InputError naming the field
 };
@@ -37,7 +44,8 @@ class StepInterpolator {
  public:
   explicit StepInterpolator(VolumeBins bins, StepInterpolatorOptions options = {});
 
-  // A new estimate from the filter at `time_s` (non-decreasing); invalid ones are ignored.
+  // A new estimate from the filter at `time_s` (non-decreasing; an earlier time is taken as the
+  // last one); invalid and skipped ones are ignored.
   void Observe(double time_s, const Estimate& estimate);
   // The volume at `time_s` (at or after the last Observe), ml; `fallback_ml` before any valid
   // estimate.
