@@ -6,6 +6,7 @@
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
+#include "decant/base/line_fit.h"
 
 namespace decant::control {
 namespace {
@@ -40,20 +41,9 @@ StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy
   Entry e;
   e.pours = static_cast<int>(xy.size());
   if (xy.empty()) return e;
-  double mx = 0, my = 0;
-  for (const auto& [x, y] : xy) {
-    mx += x;
-    my += y;
-  }
-  mx /= xy.size();
-  my /= xy.size();
-  double sxx = 0, sxy = 0;
-  for (const auto& [x, y] : xy) {
-    sxx += (x - mx) * (x - mx);
-    sxy += (x - mx) * (y - my);
-  }
-  e.per_ml = sxx > 1e-9 ? std::clamp(sxy / sxx, -0.5, 0.5) : 0.0;
-  e.offset_ml = my - e.per_ml * mx;
+  const LineFit line = LineFit::Of(xy);
+  e.per_ml = line.sxx > 1e-9 ? std::clamp(line.slope(), -0.5, 0.5) : 0.0;
+  e.offset_ml = line.mean_y - e.per_ml * line.mean_x;
   return e;
 }
 

@@ -6,21 +6,22 @@
 #include <string>
 
 #include "decant/base/error.h"
+#include "decant/base/line_fit.h"
 
 namespace decant::estimation {
 
 void StepInterpolatorOptions::Validate() const {
-  const auto require = [](bool ok, const char* field, double value, const char* expected) {
+  const auto require = [](bool ok, const char* field, const std::string& value,
+                          const char* expected) {
     if (!ok)
-      throw InputError(std::string("step interpolation ") + field + " = " + std::to_string(value) +
-                       ": expected " + expected);
+      throw InputError(std::string("step interpolation ") + field + " = " + value + ": expected " +
+                       expected);
   };
-  if (flow_crossings < 2 || flow_crossings > 20)
-    throw InputError("step interpolation flow_crossings = " + std::to_string(flow_crossings) +
-                     ": expected [2, 20]");
-  require(cap >= 0.0 && cap <= 1.0, "cap", cap, "[0, 1]");
-  require(max_flow_ml_s > 0.0 && std::isfinite(max_flow_ml_s), "max_flow_ml_s", max_flow_ml_s,
-          "> 0");
+  require(flow_crossings >= 2 && flow_crossings <= 20, "flow_crossings",
+          std::to_string(flow_crossings), "[2, 20]");
+  require(cap >= 0.0 && cap <= 1.0, "cap", std::to_string(cap), "[0, 1]");
+  require(max_flow_ml_s > 0.0 && std::isfinite(max_flow_ml_s), "max_flow_ml_s",
+          std::to_string(max_flow_ml_s), "> 0");
 }
 
 StepInterpolator::StepInterpolator(VolumeBins bins, StepInterpolatorOptions options)
@@ -33,62 +34,48 @@ void StepInterpolator::Observe(double time_s, const Estimate& estimate) {
   if (!estimate.valid || estimate.skipped || !std::isfinite(estimate.mean_ml) ||
       !std::isfinite(time_s))
     return;
-  if (has_last_) time_s = std::max(time_s, last_time_s_);
   const double x = estimate.mean_ml;
-  if (!has_last_) {
-    has_last_ = true;
-    last_time_s_ = time_s;
-    last_ml_ = x;
-    return;
+  if (has_last_) {
+    time_s = std::max(time_s, last_time_s_);
+    if (x > last_ml_)
+      Cross(time_s, x);
+    else if (x < last_ml_)
+      FallBack(x);
   }
-  const double w = bins_.width_ml();
-  if (x > last_ml_) {
-    // Every inner edge passed since the last estimate, at the time the mean passed it (linearly
-    // between the two estimates).
-    const int first = static_cast<int>(std::floor((last_ml_ - bins_.min_ml) / w)) + 1;
-    for (int k = std::max(first, 1); k < bins_.count; ++k) {
-      const double edge = bins_.min_ml + k * w;
-      if (edge > x) break;
-      Recross(last_time_s_ + (time_s - last_time_s_) * (edge - last_ml_) / (x - last_ml_), edge);
-    }
-  } else if (x < last_ml_) {
-    // Fell back: the crossings above it are undone.
-    while (!crossings_.empty() && crossings_.back().second > x)
-      crossings_.pop_back();
-    Refit();
-  }
+  has_last_ = true;
   last_time_s_ = time_s;
   last_ml_ = x;
 }
 
-void StepInterpolator::Recross(double time_s, double edge_ml) {
-  crossings_.emplace_back(time_s, edge_ml);
+void StepInterpolator::Cross(double time_s, double x) {
+  // Every inner edge passed since the last estimate, at the time the mean passed it (linearly
+  // between the two estimates).
+  const double w = bins_.width_ml();
+  const int first = static_cast<int>(std::floor((last_ml_ - bins_.min_ml) / w)) + 1;
+  for (int k = std::max(first, 1); k < bins_.count; ++k) {
+    const double edge = bins_.min_ml + k * w;
+    if (edge > x) break;
+    crossings_.emplace_back(
+        last_time_s_ + (time_s - last_time_s_) * (edge - last_ml_) / (x - last_ml_), edge);
+  }
   while (crossings_.size() > static_cast<std::size_t>(options_.flow_crossings))
     crossings_.pop_front();
+  Refit();
+}
+
+void StepInterpolator::FallBack(double x) {
+  while (!crossings_.empty() && crossings_.back().second > x)
+    crossings_.pop_back();
   Refit();
 }
 
 void StepInterpolator::Refit() {
   flow_ml_s_ = 0.0;
   if (crossings_.size() < 2) return;
-  // About the mean time, so that crossings at (nearly) the same time give no slope rather than
-  // the rounding of two large sums.
-  double mean_t = 0.0, mean_v = 0.0;
-  for (const auto& [t, v] : crossings_) {
-    mean_t += t;
-    mean_v += v;
-  }
-  const double n = static_cast<double>(crossings_.size());
-  mean_t /= n;
-  mean_v /= n;
-  double stt = 0.0, stv = 0.0;
-  for (const auto& [t, v] : crossings_) {
-    stt += (t - mean_t) * (t - mean_t);
-    stv += (t - mean_t) * (v - mean_v);
-  }
+  const LineFit line = LineFit::Of(crossings_);
   constexpr double kMinSpreadS2 = 1e-9;  // s^2: crossings within tens of microseconds
-  if (stt <= kMinSpreadS2) return;
-  flow_ml_s_ = std::clamp(stv / stt, 0.0, options_.max_flow_ml_s);
+  if (line.sxx <= kMinSpreadS2) return;
+  flow_ml_s_ = std::clamp(line.slope(), 0.0, options_.max_flow_ml_s);
 }
 
 double StepInterpolator::At(double time_s, double fallback_ml) const {

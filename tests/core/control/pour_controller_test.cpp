@@ -194,8 +194,8 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   between.interpolate_steps = true;
   between.Save(tmp / "between.json");
   EXPECT_NO_THROW(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, true));
-  EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, false), InputError,
-                    "fitted for the paper controller with 100 bins read between steps");
+  EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, false),
+                    InputError, "fitted for the paper controller with 100 bins read between steps");
   nlohmann::json old = m.ToJson();
   old.erase("interpolate_steps");
   std::ofstream(tmp / "old.json") << old.dump();

@@ -30,7 +30,7 @@ struct StopModel {
   std::string controller = "paper";
   int bins = 20;
   bool interpolate_steps = false;  // fitted with the estimate read between the filter's steps
-  Entry all;                                   // over every training pour
+  Entry all;                       // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
 

@@ -54,8 +54,9 @@ class StepInterpolator {
   double flow_ml_s() const { return flow_ml_s_; }
 
  private:
-  void Recross(double time_s, double edge_ml);
-  void Refit();  // the flow, from the crossings kept
+  void Cross(double time_s, double x);  // up to x: the edges passed since the last estimate
+  void FallBack(double x);              // down to x: the crossings above it are undone
+  void Refit();                         // the flow, from the crossings kept
   VolumeBins bins_;
   StepInterpolatorOptions options_;
   bool has_last_ = false;
