@@ -338,14 +338,19 @@ void SequenceWriter::UpdateMeta(const SequenceMeta& meta) {
   WriteFileAtomically(dir_ / "meta.json", meta_.ToJson().dump(2) + "\n");
 }
 
-void SequenceWriter::Append(const sensors::Frame& frame) {
-  if (frame.index != frames_) {
-    throw InputError("sequence '" + dir_.string() + "': frame index " +
-                     std::to_string(frame.index) + " appended; expected " +
-                     std::to_string(frames_));
+namespace {
+bool IsZeroOr255(const cv::Mat& mask) {
+  for (int r = 0; r < mask.rows; ++r) {
+    const uchar* row = mask.ptr<uchar>(r);
+    for (int c = 0; c < mask.cols; ++c)
+      if (row[c] != 0 && row[c] != 255) return false;
   }
-  // Check everything first, then encode the images in parallel (most of a frame's cost), then
-  // put each in place.
+  return true;
+}
+}  // namespace
+
+SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame) const {
+  // Check everything first, then encode the images in parallel (most of a frame's cost).
   struct Job {
     std::string channel;
     const cv::Mat* image;
@@ -384,28 +389,46 @@ void SequenceWriter::Append(const sensors::Frame& frame) {
         params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression, cv::IMWRITE_PNG_STRATEGY,
                   cv::IMWRITE_PNG_STRATEGY_RLE};
       }
+      // A truth mask of 0 and 255 alone (every simulated one) is stored at one bit a pixel: it
+      // reads back as the same 8-bit mask, and encodes in half the time.
+      if (jobs[j].channel == "truth" && IsZeroOr255(*jobs[j].image))
+        params.insert(params.end(), {cv::IMWRITE_PNG_BILEVEL, 1});
       encoded[j] = cv::imencode(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
     }
   });
+  EncodedFrame out;
+  out.index = frame.index;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     if (!encoded[j]) throw InputError("cannot encode " + jobs[j].channel + " PNG");
-    fs::create_directories(dir_ / jobs[j].channel);
-    WriteFileAtomically(dir_ / jobs[j].channel / FrameFileName(frame.index),
-                        std::string(jobs[j].png.begin(), jobs[j].png.end()));
+    out.pngs.emplace_back(jobs[j].channel, std::move(jobs[j].png));
   }
-
-  std::string row = std::to_string(frame.index) + "," + FormatNumber(frame.time_s) + "," +
-                    FormatNumber(frame.wrist_angle_rad) + "," +
-                    FormatNumber(frame.wrist_velocity_rad_s) + "," + Optional(frame.scale_ml);
+  out.row = std::to_string(frame.index) + "," + FormatNumber(frame.time_s) + "," +
+            FormatNumber(frame.wrist_angle_rad) + "," + FormatNumber(frame.wrist_velocity_rad_s) +
+            "," + Optional(frame.scale_ml);
   if (frame.truth) {
     const auto& t = *frame.truth;
-    row += "," + FormatNumber(t.source_ml) + "," + FormatNumber(t.in_flight_ml) + "," +
-           FormatNumber(t.target_ml) + "," + FormatNumber(t.spilled_ml);
+    out.row += "," + FormatNumber(t.source_ml) + "," + FormatNumber(t.in_flight_ml) + "," +
+               FormatNumber(t.target_ml) + "," + FormatNumber(t.spilled_ml);
   } else {
-    row += ",,,,";
+    out.row += ",,,,";
   }
-  row += "\n";
-  if (std::fwrite(row.data(), 1, row.size(), csv_) != row.size() || std::fflush(csv_) != 0) {
+  out.row += "\n";
+  return out;
+}
+
+void SequenceWriter::Commit(const EncodedFrame& frame) {
+  if (frame.index != frames_) {
+    throw InputError("sequence '" + dir_.string() + "': frame index " +
+                     std::to_string(frame.index) + " appended; expected " +
+                     std::to_string(frames_));
+  }
+  for (const auto& [channel, png] : frame.pngs) {
+    fs::create_directories(dir_ / channel);
+    WriteFileAtomically(dir_ / channel / FrameFileName(frame.index),
+                        std::string(png.begin(), png.end()));
+  }
+  if (std::fwrite(frame.row.data(), 1, frame.row.size(), csv_) != frame.row.size() ||
+      std::fflush(csv_) != 0) {
     throw InputError("cannot append to '" + (dir_ / "frames.csv").string() +
                      "': " + WriteErrorText(errno));
   }

@@ -24,7 +24,10 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
 
 RTCDevice Device() {
   static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice("threads=1");
+    // No "threads=N": with TBB, Embree caps the whole process's TBB at N (tbb::global_control),
+    // and OpenCV's parallel_for_ runs on TBB here, so "threads=1" made every OpenCV parallel loop
+    // in Decant serial (the renderer's two cameras, the recorder's four PNGs among them).
+    RTCDevice d = rtcNewDevice(nullptr);
     DECANT_DEMAND(d != nullptr);
     rtcSetDeviceErrorFunction(d, OnEmbreeError, nullptr);
     return d;

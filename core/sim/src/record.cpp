@@ -70,7 +70,7 @@ RecordResult RecordSequence(const RecordOptions& options) {
   double render_s = 0.0;
   {
     // Frames are encoded and written on the writer's threads while the next one is made.
-    dataset::AsyncSequenceWriter async(&writer);
+    dataset::AsyncSequenceWriter async(&writer, /*max_queue=*/4, /*encoders=*/2);
     for (int k = 0; k < frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       sensors::Frame frame = options.store_noise ? world.Capture() : world.CaptureNoiseFree();

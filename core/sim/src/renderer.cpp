@@ -121,12 +121,21 @@ struct CameraCache {
 };
 
 // Per camera, what a frame changed, to be undone at the next: Render is not reentrant.
+// What a moving object's rays hit, over its box in the image.
+struct Moving {
+  cv::Rect box;
+  std::vector<raycast::Hit> hits;
+};
+
 struct Scratch {
   std::vector<cv::Vec3f> colour;  // linear RGB, the static colour where untouched
   std::vector<float> visible_t;   // distance to what the pixel sees
   std::vector<int> touched;
   cv::Mat temperature;  // Celsius (thermal camera): the static temperature outside `dirty`
   cv::Rect dirty;
+  // The source cup's hits and the pose they were traced at, kept while it stands still.
+  std::optional<Eigen::Matrix4d> source_pose;
+  Moving source;
 };
 
 }  // namespace
@@ -161,8 +170,14 @@ struct Renderer::Impl {
     source_scene.AddMesh(source.solid());
     source_scene.Commit();
     source_box_S = source.solid().Bounds();
-    Prepare(rig.rgb_camera(), &rgb);
-    Prepare(rig.thermal_camera(), &thermal);
+    // The two cameras' rays are set up side by side: a recording's start-up is mostly this and
+    // the physics' volume tables (World builds the two side by side too).
+    cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
+      for (int k = range.start; k < range.end; ++k) {
+        if (k == 0) Prepare(rig.rgb_camera(), &rgb);
+        if (k == 1) Prepare(rig.thermal_camera(), &thermal);
+      }
+    });
     ShadeStatic();
     for (auto [c, w] : {std::pair{&rgb, &rgb_scratch}, std::pair{&thermal, &thermal_scratch}}) {
       w->visible_t = c->t;
@@ -312,10 +327,15 @@ struct Renderer::Impl {
   // What moves in one frame, as each camera sees it: the source cup (traced in its own frame,
   // against a scene built once) and the stream (a small scene built per frame), each over its own
   // screen box. hits[i] answers pixel i of the box, row by row.
-  struct Moving {
-    cv::Rect box;
-    std::vector<raycast::Hit> hits;
-  };
+  // The source cup's hits. The same pose traces the same hits, so they are kept from the frame
+  // before while the cup stands still (in a scripted pour, more than half the frames).
+  const Moving& SourceHits(const CameraCache& c, const RenderState& s, Scratch& w) const {
+    if (!w.source_pose || *w.source_pose != s.X_WS.matrix()) {
+      w.source = TraceSource(c, s);
+      w.source_pose = s.X_WS.matrix();
+    }
+    return w.source;
+  }
 
   Moving TraceSource(const CameraCache& c, const RenderState& s) const {
     std::vector<Eigen::Vector3d> points;
@@ -542,7 +562,7 @@ struct Renderer::Impl {
 
     // Depth: what the structured light sees (water is invisible to it).
     out->depth_mm = c.static_depth_mm.clone();
-    const Moving source_hits = TraceSource(c, s);
+    const Moving& source_hits = SourceHits(c, s, w);
     ForEach(c, source_hits, [&](int i, const raycast::Hit& h) {
       if (h.t < c.t[i]) out->depth_mm.at<std::uint16_t>(i) = DepthMm(c, i, h.t, h.normal);
       if (!(h.t < w.visible_t[i])) return;
@@ -628,7 +648,7 @@ struct Renderer::Impl {
     }
     const float source_wall =
         room + float(th.source_wall_fraction) * (float(s.source_temperature_c) - room);
-    const Moving source_hits = TraceSource(c, s);
+    const Moving& source_hits = SourceHits(c, s, w);
     ForEach(c, source_hits, [&](int i, const raycast::Hit& h) {
       if (!(h.t < w.visible_t[i])) return;
       temperature.at<float>(i) = source_wall;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "decant/base/error.h"
 #include "decant/base/version.h"
@@ -55,10 +56,15 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
   p.room_temperature_c = config_.thermal.room_temperature_c;
   p.cooling_time_constant_s = config_.liquid.cooling_time_constant_s;
   physics_parameters_ = p;
+  // The renderer is built beside the physics: each is about half of a world's start-up, and both
+  // only read the containers and the scene.
+  auto renderer = std::async(std::launch::async, [&] {
+    return std::make_unique<Renderer>(config_, rig_, sample_, target_, source_, seed);
+  });
   physics_ =
       std::make_unique<PourPhysics>(source_.cavity(), target_.cavity(), rig_.X_WR(), initial_ml, p);
-  renderer_ = std::make_unique<Renderer>(config_, rig_, sample_, target_, source_, seed);
   noise_ = std::make_shared<const sensors::SensorNoiseModel>(SensorNoiseOf(sample_, seed));
+  renderer_ = renderer.get();
   joint_rad_ = config_.rig.wrist_upright_rad;
 }
 

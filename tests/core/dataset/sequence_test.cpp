@@ -8,12 +8,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/async_writer.h"
 #include "support/test_support.h"
 
 namespace decant::dataset {
 namespace {
 
 using testing::TempDir;
+
+std::string Bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 
 SequenceMeta SmallMeta() {
   SequenceMeta m;
@@ -273,6 +279,59 @@ TEST(Sequence, WriterRefusesWrongSizesAndOrder) {
   f.thermal = cv::Mat(24, 32, CV_16UC1, cv::Scalar(0));
   EXPECT_THROW_WITH(w.Append(f), InputError, "thermal image is 32x24");
   EXPECT_EQ(w.frames_written(), 0);
+}
+
+// Two encoders write the same files as one: frames are encoded side by side and put in place in
+// the order they came. A frame that cannot be written ends the writing there: the frames before
+// it are whole, none after it is written, and its error (not a later frame's) comes back.
+TEST(Sequence, TwoEncodersWriteTheSameFilesAndStopAtTheFirstBadFrame) {
+  TempDir dir;
+  auto record = [&](const std::string& name, int encoders, int bad_frame) {
+    SequenceWriter w(dir / name, SmallMeta());
+    AsyncSequenceWriter async(&w, 4, encoders);
+    int afters = 0;
+    for (int i = 0; i < 12; ++i) {
+      sensors::Frame f = SmallFrame(i, /*truth=*/i % 3 != 0);
+      if (i == bad_frame) f.depth_mm = cv::Mat(3, 3, CV_16UC1, cv::Scalar(0));
+      if (i > 2 && i % 4 == 0) f.truth_mask.at<uchar>(1, 1) = 128;  // not 0/255: stored 8-bit
+      try {
+        async.Push(std::move(f), [&afters, i] { afters = i + 1; });
+      } catch (const InputError&) {
+        break;  // Push reports an earlier frame's error
+      }
+    }
+    std::string error;
+    try {
+      async.Finish();
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+    EXPECT_EQ(afters, w.frames_written());  // every written frame ran its `after`, in order
+    return error;
+  };
+  EXPECT_EQ(record("one", 1, -1), "");
+  EXPECT_EQ(record("two", 2, -1), "");
+  for (const char* channel : {"rgb", "depth", "thermal", "truth"}) {
+    for (const auto& e : std::filesystem::directory_iterator(dir / "one" / channel)) {
+      const auto other = dir / "two" / channel / e.path().filename();
+      ASSERT_TRUE(std::filesystem::exists(other)) << other;
+      EXPECT_EQ(Bytes(e.path()), Bytes(other)) << other;
+    }
+  }
+  EXPECT_EQ(Bytes(dir / "one" / "frames.csv"), Bytes(dir / "two" / "frames.csv"));
+  const SequenceReader two(dir / "two");
+  ASSERT_EQ(two.frame_count(), 12);
+  for (int i : {1, 8}) {  // a 0/255 mask (one bit a pixel) and one with a 128 (8-bit)
+    sensors::Frame expected = SmallFrame(i);
+    if (i == 8) expected.truth_mask.at<uchar>(1, 1) = 128;
+    EXPECT_EQ(cv::norm(two.ReadFrame(i).truth_mask, expected.truth_mask, cv::NORM_INF), 0.0) << i;
+  }
+
+  const std::string error = record("bad", 2, 5);
+  EXPECT_NE(error.find("frame 5: depth image is 3x3"), std::string::npos) << error;
+  const SequenceReader bad(dir / "bad");
+  EXPECT_EQ(bad.frame_count(), 5);
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad" / "rgb" / "000006.png"));
 }
 
 class Malformed : public ::testing::Test {

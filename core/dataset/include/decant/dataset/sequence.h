@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -118,7 +119,18 @@ class SequenceWriter {
   // Writes the frame's images, then its row. frame.index must be the next index (0, 1, ...);
   // image sizes must match the cameras in meta; a frame carries a thermal image exactly when
   // the sequence has a thermal camera.
-  void Append(const sensors::Frame& frame);
+  void Append(const sensors::Frame& frame) { Commit(Encode(frame)); }
+
+  // Append in two steps, for writers that encode several frames at once: Encode checks a frame
+  // and encodes its images (it changes nothing, and may run on any thread, in any order); Commit
+  // puts them in place with the frame's row, in index order, one call at a time.
+  struct EncodedFrame {
+    int index = 0;
+    std::vector<std::pair<std::string, std::vector<unsigned char>>> pngs;  // by channel folder
+    std::string row;                                                       // of frames.csv
+  };
+  EncodedFrame Encode(const sensors::Frame& frame) const;
+  void Commit(const EncodedFrame& frame);
   // Rewrites meta.json atomically (e.g. to record the outcome at the end).
   void UpdateMeta(const SequenceMeta& meta);
   int frames_written() const { return frames_; }
