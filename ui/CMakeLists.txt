@@ -28,6 +28,7 @@ add_library(decant_ui STATIC
   panels/dataset_panel.cpp
   workers/pour_worker.cpp
   workers/train_worker.cpp
+  workers/job_runner.cpp
   main_window.cpp)
 add_library(decant::ui ALIAS decant_ui)
 target_include_directories(decant_ui PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,8 @@ decant_gui_test(labels_panel_test labels_panel_test.cpp)
 target_link_libraries(labels_panel_test PRIVATE decant::sim opencv_imgcodecs opencv_imgproc)
 decant_gui_test(labels_tools_test labels_tools_test.cpp)
 target_link_libraries(labels_tools_test PRIVATE decant_test_fixtures decant::eval decant::learning opencv_imgcodecs)
+decant_gui_test(labels_jobs_test labels_jobs_test.cpp)
+target_link_libraries(labels_jobs_test PRIVATE decant_test_fixtures decant::eval)
 decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
 if(DECANT_WITH_ROS)
   # Pouring on Baxter over ROS1 from the Pour tab, against decant-sim-node.

@@ -2,12 +2,15 @@
 // OpenCV's own checkerboard sample: the boards are found (or the panel says why not), a solve
 // meets the paper's accuracy, excluding a view by its checkbox solves again without it, the
 // residual bars and coverage bars follow, the overlay changes with its blend slider, and what is
-// saved is what the core reads back.
+// saved is what the core reads back. Finding the boards and solving run in the background: the
+// solve returns at once and fits what the core fits, and a cancelled open changes nothing.
 #include <QBarSet>
 #include <QCheckBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QProgressBar>
+#include <QPushButton>
+#include <QSignalSpy>
 #include <QSlider>
 #include <QTableWidget>
 #include <QtTest>
@@ -16,9 +19,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "decant/calibration/board.h"
 #include "decant/calibration/thermal_to_rgb.h"
 #include "support/test_support.h"
 #include "ui/panels/calibration_panel.h"
+#include "ui/workers/job_runner.h"
 
 using namespace decant;
 namespace fs = std::filesystem;
@@ -75,6 +80,7 @@ class CalibrationPanelTest : public QObject {
 
     // Untick the first used view: it is solved again without it, and its bar turns grey.
     panel.viewTable()->item(first, Panel::kUse)->setCheckState(Qt::Unchecked);
+    QVERIFY(panel.jobs()->Wait());  // solved again in the background
     QVERIFY(panel.isExcluded(first));
     QVERIFY(!panel.usedInFit(first));
     QVERIFY(panel.rmsPx() != rms_before);
@@ -100,6 +106,7 @@ class CalibrationPanelTest : public QObject {
     QCOMPARE(saved.rms_px, panel.rmsPx());
     QCOMPARE(saved.views_used(), used - 1);
     panel.SetExcluded(first, false);  // solves again with it
+    QVERIFY(panel.jobs()->Wait());
     QVERIFY(panel.usedInFit(first));
     QVERIFY(panel.LoadYaml(yaml));
     QCOMPARE(panel.rmsPx(), saved.rms_px);
@@ -126,6 +133,48 @@ class CalibrationPanelTest : public QObject {
     const std::string text((std::istreambuf_iterator<char>(in)), {});
     QVERIFY(text.find("distortion_model: plumb_bob") != std::string::npos);
     QVERIFY(text.find("camera_name: opencv_stereo_left") != std::string::npos);
+  }
+
+  void findingAndSolvingRunInTheBackgroundAndCancelChangesNothing() {
+    Panel panel;
+    panel.resize(1280, 720);
+    panel.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&panel));
+    const fs::path views = tmp_ / "views-jobs";
+    QVERIFY2(panel.CaptureSimulated(QString::fromStdString(views.string()), 4, 2),
+             qPrintable(panel.status()->text()));
+    // The solve returns at once, the table waits for it, and its fit is the core's.
+    QVERIFY(panel.StartSolve());
+    QVERIFY(panel.jobs()->running());
+    QVERIFY(!panel.viewTable()->isEnabled());
+    QVERIFY(panel.jobProgress()->isVisible());
+    QVERIFY2(panel.jobs()->Wait(), qPrintable(panel.status()->text()));
+    QVERIFY(panel.viewTable()->isEnabled());
+    calibration::ThermalCalibrationOptions o;
+    o.board = calibration::ParseBoard("8x6", 0.03);
+    const auto expected = calibration::Resolve(
+        calibration::DetectBoards(calibration::LoadImagePairs(views), o), {}, o);
+    QCOMPARE(panel.rmsPx(), expected.rms_px);
+
+    // Opening another folder, cancelled: the views and the fit stay as they were.
+    const double rms = panel.rmsPx();
+    const QString caption = panel.viewCaption()->text();
+    panel.boardEdit()->setText(QStringLiteral("9x6"));
+    QSignalSpy finished(panel.jobs(), &ui::JobRunner::finished);
+    QVERIFY(panel.StartOpenFolder(
+        QString::fromStdString((decant::testing::TestDataDir() / "opencv_stereo_left").string())));
+    QVERIFY(!panel.boardEdit()->isEnabled());
+    QTest::mouseClick(panel.cancelButton(), Qt::LeftButton);
+    QVERIFY(!panel.jobs()->Wait());
+    QCOMPARE(finished.count(), 1);
+    QCOMPARE(finished.at(0).at(1).toBool(), true);  // cancelled
+    QVERIFY(panel.status()->text().contains("cancelled"));
+    QCOMPARE(panel.mode(), Panel::Mode::kThermalToRgb);
+    QCOMPARE(panel.viewCount(), 4);
+    QVERIFY(panel.solved());
+    QCOMPARE(panel.rmsPx(), rms);
+    QCOMPARE(panel.viewCaption()->text(), caption);
+    QVERIFY(panel.boardEdit()->isEnabled());
   }
 
   void badInputIsReportedNotCrashed() {

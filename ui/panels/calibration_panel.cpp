@@ -1,6 +1,5 @@
 #include "ui/panels/calibration_panel.h"
 
-#include <QApplication>
 #include <QBarCategoryAxis>
 #include <QBarSet>
 #include <QChart>
@@ -17,7 +16,6 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QProgressBar>
-#include <QProgressDialog>
 #include <QPushButton>
 #include <QSlider>
 #include <QSplitter>
@@ -113,7 +111,12 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
                             "thermal-to-RGB registration, or one camera's images for its "
                             "intrinsics), or capture views from the simulator."),
                          this)),
-      caption_(new QLabel(this)) {
+      caption_(new QLabel(this)),
+      jobs_(new JobRunner(this)),
+      job_row_(new QWidget(this)),
+      job_text_(new QLabel(this)),
+      job_bar_(new QProgressBar(this)),
+      job_cancel_(new QPushButton(tr("Cancel"), this)) {
   board_->setMaximumWidth(60);
   board_->setToolTip(tr("Inner corners, columns x rows"));
   square_->setRange(0.001, 1.0);
@@ -217,18 +220,26 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
   auto* layout = new QVBoxLayout(this);
   layout->addLayout(bar);
   layout->addWidget(split, 1);
+  auto* job_layout = new QHBoxLayout(job_row_);
+  job_layout->setContentsMargins(0, 0, 0, 0);
+  job_layout->addWidget(job_text_);
+  job_layout->addWidget(job_bar_, 1);
+  job_layout->addWidget(job_cancel_);
+  job_cancel_->setToolTip(tr("Stop the job; the panel stays as it was"));
+  job_row_->hide();
+  layout->addWidget(job_row_);
   layout->addWidget(status_);
 
   connect(open, &QPushButton::clicked, this, [this] {
     const QString dir = QFileDialog::getExistingDirectory(this, tr("Open checkerboard views"));
-    if (!dir.isEmpty()) OpenFolder(dir);
+    if (!dir.isEmpty()) StartOpenFolder(dir);
   });
   connect(capture, &QPushButton::clicked, this, [this] {
     const QString dir =
         QFileDialog::getExistingDirectory(this, tr("Folder for the simulated views"));
-    if (!dir.isEmpty()) CaptureSimulated(dir, 12, 1);
+    if (!dir.isEmpty()) StartCaptureSimulated(dir, 12, 1);
   });
-  connect(solve_, &QPushButton::clicked, this, &CalibrationPanel::Solve);
+  connect(solve_, &QPushButton::clicked, this, &CalibrationPanel::StartSolve);
   connect(save_, &QPushButton::clicked, this, [this] {
     const bool thermal = mode_ == Mode::kThermalToRgb;
     const QString file = QFileDialog::getSaveFileName(
@@ -249,10 +260,48 @@ CalibrationPanel::CalibrationPanel(QWidget* parent)
     SetExcluded(item->row(), item->checkState() != Qt::Checked);
   });
   connect(blend_, &QSlider::valueChanged, this, [this] { UpdateOverlay(); });
+  // While a job runs, nothing may change the views, the board or the exclusions it read.
+  job_conflicts_ = {open, capture, load, board_, square_, table_, chart_view_};
+  connect(job_cancel_, &QPushButton::clicked, jobs_, &JobRunner::Cancel);
+  connect(jobs_, &JobRunner::started, this, [this](const QString& title) {
+    job_text_->setText(title);
+    job_bar_->setRange(0, 0);  // busy until the first report
+    UpdateControls();
+  });
+  connect(jobs_, &JobRunner::progress, this, [this](int done, int total, const QString&) {
+    job_bar_->setRange(0, total);
+    job_bar_->setValue(done);
+  });
+  connect(jobs_, &JobRunner::finished, this, [this](bool, bool cancelled, const QString&) {
+    UpdateControls();
+    if (!cancelled) return;
+    UpdateRows();  // an exclusion made for a cancelled solve shows beside the last fit
+    status_->setText(tr("%1: cancelled, the panel is as it was.").arg(jobs_->title()));
+  });
   UpdateChart();
 }
 
-CalibrationPanel::~CalibrationPanel() = default;
+CalibrationPanel::~CalibrationPanel() {
+  const QSignalBlocker quiet(jobs_);
+  jobs_->Stop();
+}
+
+void CalibrationPanel::UpdateControls() {
+  const bool busy = jobs_->running();
+  job_row_->setVisible(busy);
+  for (QWidget* w : job_conflicts_)
+    w->setEnabled(!busy);
+  solve_->setEnabled(!busy && mode_ != Mode::kNone);
+  save_->setEnabled(!busy && solved());
+  model_->setEnabled(!busy && mode_ != Mode::kIntrinsics);
+  fix_aspect_->setEnabled(!busy && mode_ != Mode::kThermalToRgb);
+}
+
+bool CalibrationPanel::RefuseWhileBusy() {
+  if (!jobs_->running()) return false;
+  status_->setText(tr("%1 is running: wait for it, or cancel it.").arg(jobs_->title()));
+  return true;
+}
 
 bool CalibrationPanel::Fail(const QString& why) {
   status_->setText(why);
@@ -267,48 +316,66 @@ void CalibrationPanel::Reset() {
 }
 
 bool CalibrationPanel::OpenFolder(const QString& directory) {
-  const fs::path dir = directory.toStdString();
+  return StartOpenFolder(directory) && jobs_->Wait();
+}
+
+bool CalibrationPanel::StartOpenFolder(const QString& directory) {
+  return StartFinding(directory, {});
+}
+
+bool CalibrationPanel::StartFinding(const QString& directory, std::function<void()> then) {
+  if (RefuseWhileBusy()) return false;
   calibration::BoardSpec board;
   try {
     board = calibration::ParseBoard(board_->text().toStdString(), square_->value());
   } catch (const InputError& e) {
     return Fail(tr("Board: %1").arg(ToQString(e.what())));
   }
-  Reset();
-  QProgressDialog progress(tr("Finding the checkerboard in each view..."), QString(), 0, 1, this);
-  progress.setWindowModality(Qt::WindowModal);
-  progress.setMinimumDuration(300);
-  auto report = [&progress](int done, int total) {
-    progress.setMaximum(total);
-    progress.setValue(done);
-    QApplication::processEvents();
-  };
-  try {
-    if (fs::is_directory(dir / "rgb") && fs::is_directory(dir / "thermal")) {
-      state_->pairs = calibration::LoadImagePairs(dir);
-      calibration::ThermalCalibrationOptions o;
-      o.board = board;
-      state_->detected = calibration::DetectBoards(state_->pairs, o, report);
-      mode_ = Mode::kThermalToRgb;
-    } else {
-      state_->images = calibration::LoadImages(dir);
-      calibration::IntrinsicsOptions o;
-      o.board = board;
-      state_->views = calibration::DetectIntrinsicsViews(state_->images, o, report);
-      mode_ = Mode::kIntrinsics;
-    }
-  } catch (const InputError& e) {
-    Reset();
-    FillTable();
-    solve_->setEnabled(false);
-    return Fail(ToQString(e.what()));
-  }
-  state_->folder = dir;
-  state_->detected_with = board_->text().toStdString();
-  model_->setEnabled(mode_ == Mode::kThermalToRgb);
-  fix_aspect_->setEnabled(mode_ == Mode::kIntrinsics);
-  solve_->setEnabled(true);
-  save_->setEnabled(false);
+  // `panel` is used only by the step applied on the GUI thread.
+  return jobs_->Start(
+      tr("Finding the checkerboard in each view"),
+      [panel = this, dir = fs::path(directory.toStdString()), board,
+       board_text = board_->text().toStdString(), directory,
+       then = std::move(then)](const JobControl& control) -> JobRunner::Apply {
+        auto found = std::make_shared<State>();
+        found->folder = dir;
+        found->detected_with = board_text;
+        const auto report = [&control](int done, int total) {
+          control.ThrowIfCancelled();
+          control.Progress(done, total);
+        };
+        Mode mode;
+        if (fs::is_directory(dir / "rgb") && fs::is_directory(dir / "thermal")) {
+          found->pairs = calibration::LoadImagePairs(dir);
+          calibration::ThermalCalibrationOptions o;
+          o.board = board;
+          found->detected = calibration::DetectBoards(found->pairs, o, report);
+          mode = Mode::kThermalToRgb;
+        } else {
+          found->images = calibration::LoadImages(dir);
+          calibration::IntrinsicsOptions o;
+          o.board = board;
+          found->views = calibration::DetectIntrinsicsViews(found->images, o, report);
+          mode = Mode::kIntrinsics;
+        }
+        return [panel, found, mode, directory, then] {
+          panel->Reset();
+          *panel->state_ = std::move(*found);
+          panel->mode_ = mode;
+          panel->Opened(directory);
+          if (then) then();
+        };
+      },
+      [this](const QString& error) {
+        Reset();
+        FillTable();
+        UpdateControls();
+        Fail(error);
+      });
+}
+
+void CalibrationPanel::Opened(const QString& directory) {
+  UpdateControls();
   FillTable();
   int found = 0;
   for (int i = 0; i < viewCount(); ++i)
@@ -319,20 +386,31 @@ bool CalibrationPanel::OpenFolder(const QString& directory) {
                        .arg(found)
                        .arg(mode_ == Mode::kThermalToRgb ? tr("both images") : tr("the image")));
   if (viewCount() > 0) SelectView(0);
-  return true;
 }
 
 bool CalibrationPanel::CaptureSimulated(const QString& directory, int views, int seed) {
-  try {
-    sim::CalibrationOptions o;
-    o.views = views;
-    o.seed = static_cast<std::uint64_t>(seed);
-    o.out = directory.toStdString();
-    sim::RenderCalibrationViews(o);
-  } catch (const std::exception& e) {
-    return Fail(tr("Capture: %1").arg(ToQString(e.what())));
+  return StartCaptureSimulated(directory, views, seed) && jobs_->Wait();
+}
+
+bool CalibrationPanel::StartCaptureSimulated(const QString& directory, int views, int seed) {
+  if (RefuseWhileBusy()) return false;
+  try {  // the views are opened with it: a board that does not parse is said before rendering
+    calibration::ParseBoard(board_->text().toStdString(), square_->value());
+  } catch (const InputError& e) {
+    return Fail(tr("Board: %1").arg(ToQString(e.what())));
   }
-  return OpenFolder(directory);
+  sim::CalibrationOptions o;
+  o.views = views;
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.out = directory.toStdString();
+  // Rendered, then opened as a second job (which the first one's result starts).
+  return jobs_->Start(
+      tr("Rendering %1 simulated views").arg(views),
+      [panel = this, o, directory](const JobControl&) -> JobRunner::Apply {
+        sim::RenderCalibrationViews(o);
+        return [panel, directory] { panel->StartOpenFolder(directory); };
+      },
+      [this](const QString& error) { Fail(tr("Capture: %1").arg(error)); });
 }
 
 int CalibrationPanel::viewCount() const {
@@ -380,7 +458,7 @@ bool CalibrationPanel::isExcluded(int view) const {
 }
 
 void CalibrationPanel::SetExcluded(int view, bool excluded) {
-  if (view < 0 || view >= viewCount() || isExcluded(view) == excluded) return;
+  if (view < 0 || view >= viewCount() || isExcluded(view) == excluded || RefuseWhileBusy()) return;
   if (excluded) {
     state_->excluded.insert(state_->Name(view));
   } else {
@@ -388,59 +466,93 @@ void CalibrationPanel::SetExcluded(int view, bool excluded) {
   }
   // Exclude and solve again, as MATLAB's calibrator does; before a first solve only mark it.
   if (solved()) {
-    Solve();
+    StartSolve();
   } else {
     UpdateRows();
   }
 }
 
 bool CalibrationPanel::Solve() {
+  return StartSolve() && jobs_->Wait();
+}
+
+bool CalibrationPanel::StartSolve() {
   if (mode_ == Mode::kNone) return Fail(tr("Open a folder of views first."));
+  if (RefuseWhileBusy()) return false;
   if (board_->text().toStdString() != state_->detected_with) {
-    // A different board: the corners found so far are for the old one.
-    const auto excluded = state_->excluded;
-    if (!OpenFolder(QString::fromStdString(state_->folder.string()))) return false;
-    state_->excluded = excluded;
+    // A different board: the corners found so far are for the old one. Find them again, then
+    // solve with the same views excluded.
+    return StartFinding(QString::fromStdString(state_->folder.string()),
+                        [this, excluded = state_->excluded] {
+                          state_->excluded = excluded;
+                          StartSolve();
+                        });
   }
   const std::vector<std::string> excluded(state_->excluded.begin(), state_->excluded.end());
+  const QString model = model_->currentData().toString();
+  calibration::ThermalCalibrationOptions thermal;
+  calibration::IntrinsicsOptions intrinsics;
   try {
     const auto board = calibration::ParseBoard(board_->text().toStdString(), square_->value());
-    if (mode_ == Mode::kThermalToRgb) {
-      calibration::ThermalCalibrationOptions o;
-      o.board = board;
-      o.model = calibration::ParseMappingModel(model_->currentData().toString().toStdString());
-      state_->solved = calibration::Resolve(state_->detected, excluded, o);
-      status_->setText(tr("Thermal to RGB (%1): RMS %2 px over %3 view(s); %4 not used.")
-                           .arg(model_->currentData().toString())
-                           .arg(state_->solved->rms_px, 0, 'f', 2)
-                           .arg(state_->solved->views_used())
-                           .arg(state_->solved->views_rejected()));
-      Q_EMIT calibrationChanged(QString());
-    } else {
-      calibration::IntrinsicsOptions o;
-      o.board = board;
-      o.fix_aspect = fix_aspect_->isChecked();
-      state_->intrinsics = calibration::SolveIntrinsics(state_->views, excluded, o);
-      const auto& r = *state_->intrinsics;
-      status_->setText(tr("Intrinsics: RMS %1 px over %2 view(s); fx %3, fy %4, cx %5, cy %6.")
-                           .arg(r.rms_px, 0, 'f', 3)
-                           .arg(r.used.size())
-                           .arg(r.K(0, 0), 0, 'f', 2)
-                           .arg(r.K(1, 1), 0, 'f', 2)
-                           .arg(r.K(0, 2), 0, 'f', 2)
-                           .arg(r.K(1, 2), 0, 'f', 2));
-    }
+    thermal.board = intrinsics.board = board;
+    thermal.model = calibration::ParseMappingModel(model.toStdString());
+    intrinsics.fix_aspect = fix_aspect_->isChecked();
   } catch (const InputError& e) {
-    state_->solved.reset();
-    state_->intrinsics.reset();
-    UpdateRows();
-    save_->setEnabled(false);
-    return Fail(tr("Cannot solve: %1").arg(ToQString(e.what())));
+    SolveFailed(ToQString(e.what()));
+    return false;
   }
-  save_->setEnabled(true);
+  // The fit reads copies of the corners found (not the images); `panel` is used only by the step
+  // applied on the GUI thread.
+  JobRunner::Job job;
+  if (mode_ == Mode::kThermalToRgb) {
+    job = [panel = this, detected = state_->detected, excluded, thermal,
+           model](const JobControl&) -> JobRunner::Apply {
+      auto solved = calibration::Resolve(detected, excluded, thermal);
+      return [panel, solved = std::move(solved), model] {
+        panel->state_->solved = solved;
+        panel->status_->setText(tr("Thermal to RGB (%1): RMS %2 px over %3 view(s); %4 not used.")
+                                    .arg(model)
+                                    .arg(solved.rms_px, 0, 'f', 2)
+                                    .arg(solved.views_used())
+                                    .arg(solved.views_rejected()));
+        Q_EMIT panel->calibrationChanged(QString());
+        panel->Solved();
+      };
+    };
+  } else {
+    job = [panel = this, views = state_->views, excluded,
+           intrinsics](const JobControl&) -> JobRunner::Apply {
+      auto r = calibration::SolveIntrinsics(views, excluded, intrinsics);
+      return [panel, r = std::move(r)] {
+        panel->state_->intrinsics = r;
+        panel->status_->setText(
+            tr("Intrinsics: RMS %1 px over %2 view(s); fx %3, fy %4, cx %5, cy %6.")
+                .arg(r.rms_px, 0, 'f', 3)
+                .arg(r.used.size())
+                .arg(r.K(0, 0), 0, 'f', 2)
+                .arg(r.K(1, 1), 0, 'f', 2)
+                .arg(r.K(0, 2), 0, 'f', 2)
+                .arg(r.K(1, 2), 0, 'f', 2));
+        panel->Solved();
+      };
+    };
+  }
+  return jobs_->Start(tr("Solving"), std::move(job),
+                      [this](const QString& error) { SolveFailed(error); });
+}
+
+void CalibrationPanel::Solved() {
+  UpdateControls();
   UpdateRows();
   ShowView(selected_);
-  return true;
+}
+
+void CalibrationPanel::SolveFailed(const QString& why) {
+  state_->solved.reset();
+  state_->intrinsics.reset();
+  UpdateRows();
+  UpdateControls();
+  Fail(tr("Cannot solve: %1").arg(why));
 }
 
 bool CalibrationPanel::SaveYaml(const QString& file) {
@@ -462,6 +574,7 @@ bool CalibrationPanel::SaveYaml(const QString& file) {
 }
 
 bool CalibrationPanel::LoadYaml(const QString& file) {
+  if (RefuseWhileBusy()) return false;
   try {
     auto loaded = calibration::ThermalCalibration::Load(file.toStdString());
     if (mode_ == Mode::kThermalToRgb) {
@@ -481,7 +594,7 @@ bool CalibrationPanel::LoadYaml(const QString& file) {
   } catch (const InputError& e) {
     return Fail(ToQString(e.what()));
   }
-  save_->setEnabled(true);
+  UpdateControls();
   UpdateRows();
   ShowView(selected_);
   status_->setText(tr("Loaded %1: %2, RMS %3 px when it was solved.")

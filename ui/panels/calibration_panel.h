@@ -6,13 +6,19 @@
 //
 // A folder with rgb/ and thermal/ is a set of pairs for the thermal-to-RGB registration; any other
 // folder of images is one camera's views, solved for its intrinsics and saved as ROS camera_info.
-// Boards are found once, when the folder is opened (with a progress dialog); solving again after
-// an exclusion reuses them.
+// Boards are found once, when the folder is opened; solving again after an exclusion reuses them.
+// Finding the boards, capturing and solving run in the background (JobRunner) with a progress bar
+// and Cancel; the controls that would change what they read wait until they end, and a cancelled
+// job leaves the panel as it was.
 #pragma once
 
 #include <QImage>
 #include <QWidget>
+#include <functional>
 #include <memory>
+#include <vector>
+
+#include "ui/workers/job_runner.h"
 
 class QBarSet;
 class QCheckBox;
@@ -46,6 +52,14 @@ class CalibrationPanel : public QWidget {
   bool CaptureSimulated(const QString& directory, int views, int seed);
   // Fits with the views not excluded; false (reason in the status line) if too few are usable.
   bool Solve();
+  // The three above start their job and wait for it (the event loop turning: for scripts and
+  // tests); these, the buttons' way, start it and return at once: false (reason in the status
+  // line) if it cannot start.
+  bool StartOpenFolder(const QString& directory);
+  bool StartCaptureSimulated(const QString& directory, int views, int seed);
+  bool StartSolve();
+  // Marks the view and, after a first solve, starts solving again without it (jobs()->Wait()
+  // waits for that). Refused while a job runs.
   void SetExcluded(int view, bool excluded);
   bool isExcluded(int view) const;
   bool SaveYaml(const QString& file);
@@ -76,6 +90,10 @@ class CalibrationPanel : public QWidget {
   QImage overlayImage() const { return overlay_image_; }
   QImage rgbImage() const { return rgb_image_; }
   QImage thermalImage() const { return thermal_image_; }
+  // The background jobs, one at a time.
+  JobRunner* jobs() const { return jobs_; }
+  QProgressBar* jobProgress() const { return job_bar_; }
+  QPushButton* cancelButton() const { return job_cancel_; }
 
  Q_SIGNALS:
   // A thermal-to-RGB calibration was solved or loaded (the YAML path once saved or loaded).
@@ -91,6 +109,15 @@ class CalibrationPanel : public QWidget {
   void ShowView(int view);
   void UpdateOverlay();
   bool Fail(const QString& why);
+  // Finds the boards in `directory`, then runs `then` (on the GUI thread, after the result).
+  bool StartFinding(const QString& directory, std::function<void()> then);
+  void Opened(const QString& directory);
+  void Solved();
+  void SolveFailed(const QString& why);
+  // True, with what is running in the status line, while a job runs.
+  bool RefuseWhileBusy();
+  // Enables what the mode and the fit allow, and nothing that would conflict with a job.
+  void UpdateControls();
 
   std::unique_ptr<State> state_;
   Mode mode_ = Mode::kNone;
@@ -113,6 +140,13 @@ class CalibrationPanel : public QWidget {
   QProgressBar* coverage_[4];
   QLabel* status_;
   QLabel* caption_;  // what was found in the selected view, or why not
+  // Disabled while a job runs.
+  std::vector<QWidget*> job_conflicts_;
+  JobRunner* jobs_;
+  QWidget* job_row_;
+  QLabel* job_text_;
+  QProgressBar* job_bar_;
+  QPushButton* job_cancel_;
   QImage rgb_image_, thermal_image_, overlay_image_;
 };
 

@@ -1,7 +1,6 @@
 #include "ui/panels/labels_panel.h"
 
 #include <QAction>
-#include <QApplication>
 #include <QButtonGroup>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -9,7 +8,7 @@
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
-#include <QProgressDialog>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSlider>
 #include <QSpinBox>
@@ -103,6 +102,38 @@ QToolButton* Tool(QWidget* parent, const QString& text, Qt::Key key, const QStri
 
 constexpr double kDisagreeMl = 25.0;  // ground truth vs estimate, for review
 
+// What a job reads in place of the panel: the sequence as opened, the located container once a
+// job has made it, and deep copies of the unsaved labels of the frames it covers. Editing waits
+// while a job runs, so these are what the panel has when the job's result is applied.
+struct Snapshot {
+  dataset::SequenceReader reader;
+  std::shared_ptr<const eval::SequenceContext> context;
+  std::map<int, cv::Mat> dirty;
+
+  // Made on the worker thread by the first job that needs it (it locates the container).
+  std::shared_ptr<const eval::SequenceContext> Context() {
+    if (!context)
+      context = std::make_shared<const eval::SequenceContext>(
+          reader.dir(), eval::SequenceContainer(reader, FindResourceDir()));
+    return context;
+  }
+  // The frame's label as LabelsPanel::WorkingLabel had it; zeros of `size` where it has none.
+  cv::Mat Before(const dataset::LabelLayer& layer, int frame, cv::Size size) const {
+    const auto it = dirty.find(frame);
+    cv::Mat label = it != dirty.end() ? it->second.clone() : layer.Effective(frame);
+    return label.empty() ? cv::Mat::zeros(size, CV_8UC1) : label;
+  }
+};
+
+Snapshot Take(const dataset::SequenceReader& reader,
+              std::shared_ptr<const eval::SequenceContext> context,
+              const std::map<int, cv::Mat>& dirty, int first, int last) {
+  Snapshot s{reader, std::move(context), {}};
+  for (auto it = dirty.lower_bound(first); it != dirty.end() && it->first <= last; ++it)
+    s.dirty[it->first] = it->second.clone();
+  return s;
+}
+
 }  // namespace
 
 LabelsPanel::LabelsPanel(QWidget* parent)
@@ -132,7 +163,12 @@ LabelsPanel::LabelsPanel(QWidget* parent)
       timer_(new QTimer(this)),
       status_(new QLabel(this)),
       readout_(new QLabel(this)),
-      undo_(new QUndoStack(this)) {
+      undo_(new QUndoStack(this)),
+      jobs_(new JobRunner(this)),
+      job_row_(new QWidget(this)),
+      job_text_(new QLabel(this)),
+      job_bar_(new QProgressBar(this)),
+      job_cancel_(new QPushButton(tr("Cancel"), this)) {
   undo_->setUndoLimit(0);  // a deep history: every edit since the sequence was opened
   brush_->setChecked(true);
   auto* tools = new QButtonGroup(this);
@@ -194,7 +230,7 @@ LabelsPanel::LabelsPanel(QWidget* parent)
       tr("Next frame to review (N): edited, no thermal label, the label's area jumps, or ground "
          "truth and estimate differ by more than %1 ml")
           .arg(kDisagreeMl));
-  auto* propose = new QPushButton(tr("Propose from detector"), this);
+  auto* propose = propose_ = new QPushButton(tr("Propose from detector"), this);
   propose->setToolTip(
       tr("Labels from a colour network over the frames from here to \"to frame\" (one undo "
          "step)"));
@@ -262,13 +298,21 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   layout->addWidget(vertical, 1);
   layout->addLayout(transport);
   layout->addWidget(readout_);
+  auto* job_layout = new QHBoxLayout(job_row_);
+  job_layout->setContentsMargins(0, 0, 0, 0);
+  job_layout->addWidget(job_text_);
+  job_layout->addWidget(job_bar_, 1);
+  job_layout->addWidget(job_cancel_);
+  job_cancel_->setToolTip(tr("Stop the job; nothing it did is applied"));
+  job_row_->hide();
+  layout->addWidget(job_row_);
   layout->addWidget(status_);
 
-  auto* undo_action = undo_->createUndoAction(this);
+  auto* undo_action = undo_action_ = undo_->createUndoAction(this);
   undo_action->setShortcut(QKeySequence::Undo);
-  auto* redo_action = undo_->createRedoAction(this);
+  auto* redo_action = redo_action_ = undo_->createRedoAction(this);
   redo_action->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence::Redo});
-  auto* save_action = new QAction(tr("Save labels"), this);
+  auto* save_action = save_action_ = new QAction(tr("Save labels"), this);
   save_action->setShortcut(QKeySequence::Save);
   auto* bigger = new QAction(this);
   bigger->setShortcut(Qt::Key_BracketRight);
@@ -302,11 +346,11 @@ LabelsPanel::LabelsPanel(QWidget* parent)
   connect(save, &QPushButton::clicked, this, &LabelsPanel::Save);
   connect(copy, &QPushButton::clicked, this, &LabelsPanel::CopyPrevious);
   connect(carry, &QPushButton::clicked, this, &LabelsPanel::CarryForward);
-  connect(rethreshold, &QPushButton::clicked, this, &LabelsPanel::Rethreshold);
-  connect(propose, &QPushButton::clicked, this, [this] { ProposeFromDetector(); });
+  connect(rethreshold, &QPushButton::clicked, this, &LabelsPanel::StartRethreshold);
+  connect(propose, &QPushButton::clicked, this, [this] { StartProposeFromDetector(); });
   connect(set_anchor, &QPushButton::clicked, this, &LabelsPanel::SetAnchor);
   connect(remove_anchor, &QPushButton::clicked, this, &LabelsPanel::RemoveAnchor);
-  connect(rerun, &QPushButton::clicked, this, &LabelsPanel::RerunGroundTruth);
+  connect(rerun, &QPushButton::clicked, this, &LabelsPanel::StartRerunGroundTruth);
   connect(export_button, &QPushButton::clicked, this, [this] {
     const QString dir = QFileDialog::getExistingDirectory(this, tr("Export labels and volumes to"));
     if (!dir.isEmpty()) Export(dir);
@@ -365,6 +409,28 @@ LabelsPanel::LabelsPanel(QWidget* parent)
                           .arg(thermal_.at<std::uint16_t>(y, x))
                           .arg(c, 0, 'f', 2));
   });
+  // While a job runs, nothing may edit the labels or the anchors it read.
+  editing_ = {canvas_,    copy,       carry,         rethreshold, offset_,     range_end_,
+              propose,    detector_,  save,          undo_button, redo_button, export_button,
+              anchor_ml_, set_anchor, remove_anchor, rerun};
+  connect(job_cancel_, &QPushButton::clicked, jobs_, &JobRunner::Cancel);
+  connect(jobs_, &JobRunner::started, this, [this](const QString& title) {
+    job_text_->setText(title);
+    job_bar_->setRange(0, 0);  // busy until the first report
+    SetBusy(true);
+  });
+  connect(jobs_, &JobRunner::progress, this, [this](int done, int total, const QString& message) {
+    job_bar_->setRange(0, total);
+    job_bar_->setValue(done);
+    if (!message.isEmpty()) job_text_->setText(message);
+  });
+  connect(jobs_, &JobRunner::finished, this, [this](bool, bool cancelled, const QString&) {
+    SetBusy(jobs_->running());
+    if (!cancelled) return;
+    // A ground truth cancelled after it was written is shown; the other jobs write nothing.
+    UpdateChart();
+    status_->setText(tr("%1: cancelled, nothing applied.").arg(jobs_->title()));
+  });
   auto* autosave = new QTimer(this);
   autosave->setInterval(20000);
   connect(autosave, &QTimer::timeout, this, &LabelsPanel::Autosave);
@@ -374,7 +440,39 @@ LabelsPanel::LabelsPanel(QWidget* parent)
          "correct its labels."));
 }
 
-LabelsPanel::~LabelsPanel() = default;
+LabelsPanel::~LabelsPanel() {
+  const QSignalBlocker quiet(jobs_);
+  jobs_->Stop();
+}
+
+void LabelsPanel::SetBusy(bool busy) {
+  job_row_->setVisible(busy);
+  for (QWidget* w : editing_)
+    w->setEnabled(!busy);
+  propose_->setEnabled(!busy && detector_->count() > 0);
+  undo_action_->setEnabled(!busy && undo_->canUndo());
+  redo_action_->setEnabled(!busy && undo_->canRedo());
+  save_action_->setEnabled(!busy);
+}
+
+bool LabelsPanel::RefuseWhileBusy() {
+  if (!jobs_->running()) return false;
+  status_->setText(tr("%1 is running: wait for it, or cancel it.").arg(jobs_->title()));
+  return true;
+}
+
+bool LabelsPanel::StartJob(const QString& title, JobRunner::Job job, JobRunner::Failed failed) {
+  return !RefuseWhileBusy() && jobs_->Start(title, std::move(job), std::move(failed));
+}
+
+void LabelsPanel::ApplyFrames(std::map<int, cv::Mat> before, std::map<int, cv::Mat> after,
+                              const QString& log, const QString& step) {
+  for (const auto& [frame, mask] : after) {
+    ++strokes_[frame];
+    what_[frame] = log;
+  }
+  undo_->push(new FramesCommand(this, std::move(before), std::move(after), step));
+}
 
 int LabelsPanel::frameCount() const {
   return reader_ ? reader_->frame_count() : 0;
@@ -385,16 +483,21 @@ bool LabelsPanel::playing() const {
 }
 
 bool LabelsPanel::Open(const QString& directory) {
+  std::unique_ptr<dataset::SequenceReader> reader;
+  std::unique_ptr<dataset::LabelLayer> layer;
+  std::map<int, double> anchors;
   try {
-    auto reader = std::make_unique<dataset::SequenceReader>(directory.toStdString());
-    auto layer = std::make_unique<dataset::LabelLayer>(directory.toStdString());
-    anchors_ = layer->ScaleAnchors();
-    reader_ = std::move(reader);
-    layer_ = std::move(layer);
+    reader = std::make_unique<dataset::SequenceReader>(directory.toStdString());
+    layer = std::make_unique<dataset::LabelLayer>(directory.toStdString());
+    anchors = layer->ScaleAnchors();
   } catch (const std::exception& e) {
     status_->setText(tr("Cannot open %1: %2").arg(directory, QString::fromStdString(e.what())));
     return false;
   }
+  jobs_->Stop();  // a job on the sequence open until now: nothing of it is applied
+  anchors_ = std::move(anchors);
+  reader_ = std::move(reader);
+  layer_ = std::move(layer);
   context_.reset();
   dirty_.clear();
   strokes_.clear();
@@ -556,51 +659,46 @@ void LabelsPanel::CarryForward() {
                                     .arg(range_end_->value())));
 }
 
-eval::SequenceContext* LabelsPanel::Context() {
-  if (!context_ && reader_) {
-    const auto container = eval::SequenceContainer(*reader_, FindResourceDir());
-    context_ = std::make_unique<eval::SequenceContext>(reader_->dir(), container);
-  }
-  return context_.get();
+bool LabelsPanel::StartRethreshold() {
+  if (!reader_ || frame_ < 0) return false;
+  const int first = frame_, last = std::max(frame_, range_end_->value());
+  const double offset = offset_->value();
+  // `panel` is used only by the step applied on the GUI thread.
+  return StartJob(
+      tr("Re-threshold frames %1-%2 at %3 °C").arg(first).arg(last).arg(offset, 0, 'f', 1),
+      [panel = this, in = Take(*reader_, context_, dirty_, first, last), first, last,
+       offset](const JobControl& control) mutable -> JobRunner::Apply {
+        perception::ThermalLabelOptions options;
+        options.offset_c = offset;
+        const auto context = in.Context();
+        const perception::ThermalLabeller labeller = context->Labeller({}, options);
+        const dataset::LabelLayer layer(in.reader.dir());
+        std::map<int, cv::Mat> before, after;
+        for (int f = first; f <= last; ++f) {
+          control.ThrowIfCancelled();
+          control.Progress(f - first, last - first + 1);
+          cv::Mat mask = labeller.Label(in.reader.ReadFrame(f, dataset::kThermal).thermal).mask;
+          before[f] = in.Before(layer, f, mask.size());
+          after[f] = std::move(mask);
+        }
+        control.Progress(last - first + 1, last - first + 1);
+        return [panel, context, before = std::move(before), after = std::move(after), first, last,
+                offset]() mutable {
+          panel->context_ = context;
+          panel->ApplyFrames(
+              std::move(before), std::move(after),
+              tr("thermal threshold re-run with offset %1 °C").arg(offset),
+              tr("re-threshold frames %1-%2 at %3 °C").arg(first).arg(last).arg(offset, 0, 'f', 1));
+        };
+      },
+      [this](const QString& error) { status_->setText(tr("Re-threshold: %1").arg(error)); });
 }
 
 bool LabelsPanel::Rethreshold() {
-  if (!reader_ || frame_ < 0) return false;
-  const int first = frame_, last = std::max(frame_, range_end_->value());
-  QProgressDialog progress(tr("Labelling from the thermal camera..."), tr("Cancel"), 0,
-                           last - first + 1, this);
-  progress.setWindowModality(Qt::WindowModal);
-  progress.setMinimumDuration(500);
-  std::map<int, cv::Mat> before, after;
-  try {
-    perception::ThermalLabelOptions options;
-    options.offset_c = offset_->value();
-    const perception::ThermalLabeller labeller = Context()->Labeller({}, options);
-    for (int f = first; f <= last; ++f) {
-      progress.setValue(f - first);
-      QApplication::processEvents();
-      if (progress.wasCanceled()) return false;
-      const cv::Mat mask = labeller.Label(reader_->ReadFrame(f, dataset::kThermal).thermal).mask;
-      before[f] = WorkingLabel(f).clone();
-      if (before[f].empty()) before[f] = cv::Mat::zeros(mask.size(), CV_8UC1);
-      after[f] = mask;
-      ++strokes_[f];
-      what_[f] = tr("thermal threshold re-run with offset %1 °C").arg(offset_->value());
-    }
-  } catch (const std::exception& e) {
-    status_->setText(tr("Re-threshold: %1").arg(ToQString(e.what())));
-    return false;
-  }
-  progress.setValue(last - first + 1);
-  undo_->push(new FramesCommand(this, std::move(before), std::move(after),
-                                tr("re-threshold frames %1-%2 at %3 °C")
-                                    .arg(first)
-                                    .arg(last)
-                                    .arg(offset_->value(), 0, 'f', 1)));
-  return true;
+  return StartRethreshold() && jobs_->Wait();
 }
 
-bool LabelsPanel::ProposeFromDetector(const QString& model_dir) {
+bool LabelsPanel::StartProposeFromDetector(const QString& model_dir) {
   if (!reader_ || frame_ < 0) return false;
   const QString dir = !model_dir.isEmpty() ? model_dir : detector_->currentData().toString();
   if (dir.isEmpty()) {
@@ -608,37 +706,40 @@ bool LabelsPanel::ProposeFromDetector(const QString& model_dir) {
     return false;
   }
   const int first = frame_, last = std::max(frame_, range_end_->value());
-  QProgressDialog progress(tr("Proposing labels from the colour detector..."), tr("Cancel"), 0,
-                           last - first + 1, this);
-  progress.setWindowModality(Qt::WindowModal);
-  progress.setMinimumDuration(500);
-  std::map<int, cv::Mat> before, after;
-  QString name;
-  try {
-    learning::DetectorNet net = learning::DetectorNet::Load(dir.toStdString());
-    name = ToQString(std::filesystem::path(dir.toStdString()).filename().string());
-    const cv::Rect roi = eval::SequenceRoi(*Context());
-    // The recurrent state starts at the range's first frame, as it does at a sequence's start.
-    for (int f = first; f <= last; ++f) {
-      progress.setValue(f - first);
-      QApplication::processEvents();
-      if (progress.wasCanceled()) return false;
-      const cv::Mat p = learning::DetectInRoi(net, reader_->ReadFrame(f, dataset::kRgb).rgb, roi);
-      cv::Mat mask = p >= 0.5f;
-      before[f] = WorkingLabel(f).clone();
-      if (before[f].empty()) before[f] = cv::Mat::zeros(mask.size(), CV_8UC1);
-      after[f] = mask;
-      ++strokes_[f];
-      what_[f] = tr("proposed by the colour detector %1 (P >= 0.5)").arg(name);
-    }
-  } catch (const std::exception& e) {
-    status_->setText(tr("Propose: %1").arg(ToQString(e.what())));
-    return false;
-  }
-  progress.setValue(last - first + 1);
-  undo_->push(new FramesCommand(this, std::move(before), std::move(after),
-                                tr("propose frames %1-%2 from %3").arg(first).arg(last).arg(name)));
-  return true;
+  return StartJob(
+      tr("Proposing frames %1-%2 from the colour detector").arg(first).arg(last),
+      [panel = this, in = Take(*reader_, context_, dirty_, first, last), dir = dir.toStdString(),
+       first, last](const JobControl& control) mutable -> JobRunner::Apply {
+        learning::DetectorNet net = learning::DetectorNet::Load(dir);
+        const QString name = ToQString(std::filesystem::path(dir).filename().string());
+        const auto context = in.Context();
+        const cv::Rect roi = eval::SequenceRoi(*context);
+        const dataset::LabelLayer layer(in.reader.dir());
+        std::map<int, cv::Mat> before, after;
+        // The recurrent state starts at the range's first frame, as it does at a sequence's start.
+        for (int f = first; f <= last; ++f) {
+          control.ThrowIfCancelled();
+          control.Progress(f - first, last - first + 1);
+          const cv::Mat p =
+              learning::DetectInRoi(net, in.reader.ReadFrame(f, dataset::kRgb).rgb, roi);
+          cv::Mat mask = p >= 0.5f;
+          before[f] = in.Before(layer, f, mask.size());
+          after[f] = std::move(mask);
+        }
+        control.Progress(last - first + 1, last - first + 1);
+        return [panel, context, before = std::move(before), after = std::move(after), first, last,
+                name]() mutable {
+          panel->context_ = context;
+          panel->ApplyFrames(std::move(before), std::move(after),
+                             tr("proposed by the colour detector %1 (P >= 0.5)").arg(name),
+                             tr("propose frames %1-%2 from %3").arg(first).arg(last).arg(name));
+        };
+      },
+      [this](const QString& error) { status_->setText(tr("Propose: %1").arg(error)); });
+}
+
+bool LabelsPanel::ProposeFromDetector(const QString& model_dir) {
+  return StartProposeFromDetector(model_dir) && jobs_->Wait();
 }
 
 void LabelsPanel::SetAnchor() {
@@ -658,34 +759,42 @@ void LabelsPanel::RemoveAnchor() {
                                  tr("remove the scale anchor at frame %1").arg(frame_)));
 }
 
+bool LabelsPanel::StartRerunGroundTruth() {
+  if (!reader_ || RefuseWhileBusy() || !Save()) return false;
+  return StartJob(
+      tr("Ground truth: observing every frame, then Viterbi"),
+      [panel = this, in = Take(*reader_, context_, {}, 0, -1)](
+          const JobControl& control) mutable -> JobRunner::Apply {
+        const auto context = in.Context();
+        // Its own copy: the ground truth writes the thermal labels first when there are none.
+        eval::SequenceContext own = *context;
+        eval::GroundTruthOptions options;
+        options.progress = [&control](int done, int total) {
+          control.ThrowIfCancelled();
+          control.Progress(done, total);
+        };
+        const eval::GroundTruth gt = eval::ComputeGroundTruth(own, options);
+        return [panel, context, readings = gt.scale_readings, slope = gt.slope,
+                intercept = gt.intercept,
+                final_ml = gt.volume_ml.empty() ? 0.0 : gt.volume_ml.back()] {
+          panel->context_ = context;
+          panel->UpdateChart();
+          panel->review_ready_ = false;  // the disagreement with the estimates may have changed
+          panel->status_->setText(
+              tr("Ground truth re-run with %1 scale reading(s) (%2 yours): slope %3, "
+                 "intercept %4 ml; the final volume is %5.")
+                  .arg(readings)
+                  .arg(panel->anchors_.size())
+                  .arg(slope, 0, 'f', 3)
+                  .arg(intercept, 0, 'f', 1)
+                  .arg(FormatMl(final_ml)));
+        };
+      },
+      [this](const QString& error) { status_->setText(tr("Ground truth: %1").arg(error)); });
+}
+
 bool LabelsPanel::RerunGroundTruth() {
-  if (!reader_ || !Save()) return false;
-  QProgressDialog progress(tr("Ground truth: observing every frame, then Viterbi..."), QString(), 0,
-                           reader_->frame_count(), this);
-  progress.setWindowModality(Qt::WindowModal);
-  progress.setMinimumDuration(500);
-  try {
-    eval::GroundTruthOptions options;
-    options.progress = [&progress](int done, int total) {
-      progress.setMaximum(total);
-      progress.setValue(done);
-      QApplication::processEvents();
-    };
-    const eval::GroundTruth gt = eval::ComputeGroundTruth(*Context(), options);
-    UpdateChart();
-    review_ready_ = false;  // the disagreement with the estimates may have changed
-    status_->setText(tr("Ground truth re-run with %1 scale reading(s) (%2 yours): slope %3, "
-                        "intercept %4 ml; the final volume is %5.")
-                         .arg(gt.scale_readings)
-                         .arg(anchors_.size())
-                         .arg(gt.slope, 0, 'f', 3)
-                         .arg(gt.intercept, 0, 'f', 1)
-                         .arg(FormatMl(gt.volume_ml.empty() ? 0.0 : gt.volume_ml.back())));
-  } catch (const std::exception& e) {
-    status_->setText(tr("Ground truth: %1").arg(ToQString(e.what())));
-    return false;
-  }
-  return true;
+  return StartRerunGroundTruth() && jobs_->Wait();
 }
 
 bool LabelsPanel::Export(const QString& directory) {
@@ -751,80 +860,97 @@ void LabelsPanel::Autosave() {
   }
 }
 
-std::map<int, QString> LabelsPanel::ReviewFrames() {
-  std::map<int, QString> review;
-  if (!reader_) return review;
-  if (!review_ready_) {
-    // What does not change with edits, found once: frames without a thermal label, jumps in the
-    // label's area, and disagreement between ground truth and an estimate.
-    review_static_.clear();
-    QProgressDialog progress(tr("Finding the frames to review..."), QString(), 0,
-                             reader_->frame_count(), this);
-    progress.setWindowModality(Qt::WindowModal);
-    progress.setMinimumDuration(500);
-    int previous_area = -1;
-    for (int f = 0; f < reader_->frame_count(); ++f) {
-      if (f % 25 == 0) {
-        progress.setValue(f);
-        QApplication::processEvents();
-      }
-      cv::Mat original;
-      try {
-        original = layer_->Original(f);
-      } catch (const InputError&) {
-      }
-      if (original.empty()) {
-        review_static_[f] = tr("no thermal label");
-        previous_area = -1;
-        continue;
-      }
-      const int area = cv::countNonZero(original);
-      if (previous_area >= 0) {
-        const int jump = std::abs(area - previous_area);
-        if (jump > std::max(200, static_cast<int>(0.3 * previous_area)))
-          review_static_[f] = tr("label area jumps by %1 px").arg(jump);
-      }
-      previous_area = area;
-    }
-    // Where a colour detector's saved detections (decant-cli detect) and the thermal label
-    // disagree most: more than half of their union, and at least 150 px.
-    const std::filesystem::path detections = reader_->dir() / "detections";
-    if (std::filesystem::is_directory(detections)) {
-      for (const auto& model : std::filesystem::directory_iterator(detections)) {
-        if (!model.is_directory()) continue;
-        for (int f = 0; f < reader_->frame_count(); ++f) {
-          const auto png = model.path() / dataset::FrameFileName(f);
-          if (review_static_.count(f) || !std::filesystem::exists(png)) continue;
-          cv::Mat p, original;
-          try {  // a detection or label that does not read is not a reason to review a frame
-            p = sensors::ReadImage(png, cv::IMREAD_GRAYSCALE, "detection");
-            original = layer_->Original(f);
+bool LabelsPanel::StartReviewScan(int direction) {
+  if (!reader_) return false;
+  // What does not change with edits, found once: frames without a thermal label, jumps in the
+  // label's area, and disagreement between ground truth and an estimate.
+  return StartJob(
+      tr("Finding the frames to review"),
+      [panel = this, in = Take(*reader_, context_, {}, 0, -1), series = *series_,
+       direction](const JobControl& control) -> JobRunner::Apply {
+        const dataset::LabelLayer layer(in.reader.dir());
+        const int frames = in.reader.frame_count();
+        std::map<int, QString> found;
+        int previous_area = -1;
+        for (int f = 0; f < frames; ++f) {
+          control.ThrowIfCancelled();
+          control.Progress(f, frames);
+          cv::Mat original;
+          try {
+            original = layer.Original(f);
           } catch (const InputError&) {
           }
-          if (p.empty() || original.empty() || p.size() != original.size()) continue;
-          const cv::Mat detected = p >= 128, thermal = original > 0;
-          const int differ = cv::countNonZero(detected != thermal);
-          const int either = cv::countNonZero(detected | thermal);
-          if (differ >= 150 && differ > either / 2)
-            review_static_[f] = tr("%1 and the thermal label disagree on %2 px")
-                                    .arg(ToQString(model.path().filename().string()))
-                                    .arg(differ);
+          if (original.empty()) {
+            found[f] = tr("no thermal label");
+            previous_area = -1;
+            continue;
+          }
+          const int area = cv::countNonZero(original);
+          if (previous_area >= 0) {
+            const int jump = std::abs(area - previous_area);
+            if (jump > std::max(200, static_cast<int>(0.3 * previous_area)))
+              found[f] = tr("label area jumps by %1 px").arg(jump);
+          }
+          previous_area = area;
         }
-      }
-    }
-    if (!series_->groundtruth_ml.empty()) {
-      for (const auto& [method, values] : series_->estimates_ml) {
-        for (std::size_t f = 0; f < std::min(values.size(), series_->groundtruth_ml.size()); ++f) {
-          const double d = values[f] - series_->groundtruth_ml[f];
-          if (std::isfinite(d) && std::abs(d) > kDisagreeMl && !review_static_.count(int(f)))
-            review_static_[int(f)] = tr("ground truth and %1 differ by %2")
-                                         .arg(ToQString(method), FormatMl(std::abs(d), 0));
+        // Where a colour detector's saved detections (decant-cli detect) and the thermal label
+        // disagree most: more than half of their union, and at least 150 px.
+        const std::filesystem::path detections = in.reader.dir() / "detections";
+        if (std::filesystem::is_directory(detections)) {
+          for (const auto& model : std::filesystem::directory_iterator(detections)) {
+            if (!model.is_directory()) continue;
+            for (int f = 0; f < frames; ++f) {
+              control.ThrowIfCancelled();
+              const auto png = model.path() / dataset::FrameFileName(f);
+              if (found.count(f) || !std::filesystem::exists(png)) continue;
+              cv::Mat p, original;
+              try {  // a detection or label that does not read is not a reason to review a frame
+                p = sensors::ReadImage(png, cv::IMREAD_GRAYSCALE, "detection");
+                original = layer.Original(f);
+              } catch (const InputError&) {
+              }
+              if (p.empty() || original.empty() || p.size() != original.size()) continue;
+              const cv::Mat detected = p >= 128, thermal = original > 0;
+              const int differ = cv::countNonZero(detected != thermal);
+              const int either = cv::countNonZero(detected | thermal);
+              if (differ >= 150 && differ > either / 2)
+                found[f] = tr("%1 and the thermal label disagree on %2 px")
+                               .arg(ToQString(model.path().filename().string()))
+                               .arg(differ);
+            }
+          }
         }
-      }
-    }
-    review_ready_ = true;
-  }
-  review = review_static_;
+        if (!series.groundtruth_ml.empty()) {
+          for (const auto& [method, values] : series.estimates_ml) {
+            for (std::size_t f = 0; f < std::min(values.size(), series.groundtruth_ml.size());
+                 ++f) {
+              const double d = values[f] - series.groundtruth_ml[f];
+              if (std::isfinite(d) && std::abs(d) > kDisagreeMl && !found.count(int(f)))
+                found[int(f)] = tr("ground truth and %1 differ by %2")
+                                    .arg(ToQString(method), FormatMl(std::abs(d), 0));
+            }
+          }
+        }
+        control.Progress(frames, frames);
+        return [panel, found = std::move(found), direction] {
+          panel->review_static_ = found;
+          panel->review_ready_ = true;
+          if (direction != 0) panel->JumpToReview(direction);
+        };
+      },
+      [this](const QString& error) { status_->setText(tr("Review: %1").arg(error)); });
+}
+
+std::map<int, QString> LabelsPanel::ReviewFrames() {
+  if (!reader_) return {};
+  if (!review_ready_ && jobs_->running()) jobs_->Wait();
+  if (!review_ready_ && StartReviewScan(0)) jobs_->Wait();
+  return CurrentReview();
+}
+
+std::map<int, QString> LabelsPanel::CurrentReview() const {
+  std::map<int, QString> review = review_static_;
+  if (!layer_) return review;
   for (int f : layer_->EditedFrames())
     review[f] = tr("corrected");
   for (const auto& [f, mask] : dirty_)
@@ -833,7 +959,11 @@ std::map<int, QString> LabelsPanel::ReviewFrames() {
 }
 
 void LabelsPanel::JumpToReview(int direction) {
-  const auto review = ReviewFrames();
+  if (reader_ && !review_ready_) {
+    StartReviewScan(direction);  // jumps when it has found them
+    return;
+  }
+  const auto review = CurrentReview();
   int target = -1;
   if (direction > 0) {
     const auto it = review.upper_bound(frame_);

@@ -17,6 +17,11 @@
 // Corrections go to the sequence's label layer (labels_edited/), never over the thermal
 // originals; Ctrl+S saves; unsaved work is autosaved every 20 s and offered back when the sequence
 // is opened again. Export writes COCO, index masks and a volumes CSV for other tools.
+//
+// The long jobs (re-threshold, propose, the ground truth, finding the frames to review) run in
+// the background, one at a time (JobRunner), with a progress bar and Cancel; editing waits until
+// they end. A job reads copies (the sequence, the unsaved labels of its frames) and its result is
+// applied in one step, one undo step for labels; a cancelled job changes nothing.
 #pragma once
 
 #include <QWidget>
@@ -25,9 +30,13 @@
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
+#include "ui/workers/job_runner.h"
+
+class QAction;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QProgressBar;
 class QPushButton;
 class QSlider;
 class QSpinBox;
@@ -81,8 +90,20 @@ class LabelsPanel : public QWidget {
   cv::Mat WorkingLabel(int frame) const;
   // Scale anchors as they stand (unsaved ones included), frame -> ml.
   const std::map<int, double>& anchors() const { return anchors_; }
-  // Why frames need review: frame -> reason (edited frames included as they are now).
+  // Why frames need review: frame -> reason (edited frames included as they are now). Finds the
+  // reasons that do not change with edits first, if need be, and waits for that (see jobs()).
   std::map<int, QString> ReviewFrames();
+
+  // The background jobs, one at a time; its Wait() runs the event loop until they end.
+  JobRunner* jobs() const { return jobs_; }
+  QProgressBar* jobProgress() const { return job_bar_; }
+  QPushButton* cancelButton() const { return job_cancel_; }
+  // The buttons' way: start the job and return at once; false (reason in the status) if it
+  // cannot start. The slots of the same names below start it and wait for its end (for scripts
+  // and tests), returning whether it ended applied.
+  bool StartRethreshold();
+  bool StartProposeFromDetector(const QString& model_dir = QString());
+  bool StartRerunGroundTruth();
 
  public Q_SLOTS:
   void ShowFrame(int index);
@@ -91,11 +112,12 @@ class LabelsPanel : public QWidget {
   // Copies the current frame's label to every frame after it up to rangeEnd().
   void CarryForward();
   // Relabels the frames from the cursor to rangeEnd() from the thermal camera, with the
-  // threshold moved by thresholdOffset() degrees; false (reason in the status) if it cannot.
+  // threshold moved by thresholdOffset() degrees, as one undo step; false (reason in the status)
+  // if it cannot, or was cancelled.
   bool Rethreshold();
   // Proposes labels from the chosen colour detector (detectorChoice()) over the frames from the
   // cursor to rangeEnd(), P(liquid) >= 0.5, as one undo step; false (reason in the status) if it
-  // cannot. `model_dir` (optional) overrides the chooser.
+  // cannot, or was cancelled. `model_dir` (optional) overrides the chooser.
   bool ProposeFromDetector(const QString& model_dir = QString());
   // Adds (or changes) the scale anchor at the cursor to anchorMl(); removes it.
   void SetAnchor();
@@ -104,6 +126,8 @@ class LabelsPanel : public QWidget {
   bool RerunGroundTruth();
   // Writes DIR/labels_coco.json, DIR/masks/ and DIR/volumes.csv.
   bool Export(const QString& directory);
+  // Jump to the next (previous) frame to review; the first time, once the reasons are found in
+  // the background.
   void NextReview();
   void PreviousReview();
   void TogglePlay();
@@ -122,11 +146,23 @@ class LabelsPanel : public QWidget {
   void UpdateChart();
   void Readout(int x, int y);
   void JumpToReview(int direction);
-  eval::SequenceContext* Context();
+  std::map<int, QString> CurrentReview() const;
+  // Finds the reasons to review that do not change with edits, then jumps (direction +1 or -1;
+  // 0: no jump).
+  bool StartReviewScan(int direction);
+  // True, with what is running in the status, while a job runs.
+  bool RefuseWhileBusy();
+  bool StartJob(const QString& title, JobRunner::Job job, JobRunner::Failed failed);
+  void SetBusy(bool busy);
+  // Applies a job's labels over many frames as one undo step.
+  void ApplyFrames(std::map<int, cv::Mat> before, std::map<int, cv::Mat> after, const QString& log,
+                   const QString& step);
 
   std::unique_ptr<dataset::SequenceReader> reader_;
   std::unique_ptr<dataset::LabelLayer> layer_;
-  std::unique_ptr<eval::SequenceContext> context_;  // made on first need (locates the container)
+  // Made by the first job that needs it (locating the container), then shared, read-only, with
+  // the jobs that follow.
+  std::shared_ptr<const eval::SequenceContext> context_;
   std::unique_ptr<VolumeSeries> series_;
   std::map<int, cv::Mat> dirty_;  // frame -> unsaved label
   std::map<int, int> strokes_;    // frame -> edits since the last save
@@ -158,6 +194,16 @@ class LabelsPanel : public QWidget {
   QLabel* status_;
   QLabel* readout_;
   QUndoStack* undo_;
+  QAction* undo_action_ = nullptr;
+  QAction* redo_action_ = nullptr;
+  QAction* save_action_ = nullptr;
+  QPushButton* propose_ = nullptr;
+  std::vector<QWidget*> editing_;  // disabled while a job runs
+  JobRunner* jobs_;
+  QWidget* job_row_;
+  QLabel* job_text_;
+  QProgressBar* job_bar_;
+  QPushButton* job_cancel_;
   int frame_ = -1;
 };
 
