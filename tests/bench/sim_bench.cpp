@@ -40,6 +40,21 @@ void BM_RenderFrameAllCameras(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderFrameAllCameras)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The frame above is rendered with the source cup standing still, so its trace is the one kept
+// from the frame before. Here the cup turns a little every frame (back and forth about the pour's
+// tilt) and is traced anew each time; the physics' step (BM_PhysicsOneFramePeriod) is included.
+void BM_RenderFrameCupTurning(benchmark::State& state) {
+  const auto w = MidPour();
+  int k = 0;
+  for (auto _ : state) {
+    w->Advance((k++ % 2 == 0) ? 0.3 : -0.3);
+    benchmark::DoNotOptimize(w->Capture());
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderFrameCupTurning)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 void BM_PhysicsOneFramePeriod(benchmark::State& state) {
   auto w = MidPour();
   for (auto _ : state)

@@ -11,7 +11,8 @@
 //   rgb/NNNNNN.png      8-bit colour          depth/NNNNNN.png  16-bit millimetres, 0 = none
 //   thermal/NNNNNN.png  16-bit raw counts (scale in meta.json); absent, with meta.json's
 //                       cameras.thermal, for a rig with no thermal camera (a colour-only pour)
-//   truth/NNNNNN.png    8-bit liquid mask in RGB pixels, 255 = liquid (simulated only)
+//   truth/NNNNNN.png    liquid mask in RGB pixels, 255 = liquid (simulated only); read as 8 bits
+//                       (a mask of 0 and 255 alone is stored as a 1-bit PNG, which reads the same)
 // A simulated sequence may store its rgb, depth and thermal images noise-free and name their
 // noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
 // frame with the noise added, the same bytes as if the noisy images had been stored.
