@@ -90,10 +90,37 @@ PourController::PourController(const ControllerOptions& options) : options_(opti
   options_.Validate();
 }
 
-void PourController::Abort(const std::string& reason) {
+const char* ToString(StopCause cause) {
+  switch (cause) {
+    case StopCause::kNone:
+      return "none";
+    case StopCause::kTargetReached:
+      return "target reached";
+    case StopCause::kTimeLimit:
+      return "time limit";
+    case StopCause::kOperator:
+      return "operator stop";
+    case StopCause::kEmergencyStop:
+      return "emergency stop";
+    case StopCause::kSafety:
+      return "safety";
+    case StopCause::kRobotLost:
+      return "robot lost";
+    case StopCause::kRecording:
+      return "recording";
+    case StopCause::kFault:
+      return "fault";
+    case StopCause::kEngineStopped:
+      return "engine stopped";
+  }
+  return "?";
+}
+
+void PourController::Abort(StopCause cause, const std::string& reason) {
   if (phase_ == Phase::kReturning || phase_ == Phase::kDone) return;
   phase_ = Phase::kReturning;
   stop_reason_ = reason;
+  stop_cause_ = cause;
 }
 
 ControllerOutput PourController::Step(const ControllerInput& in) {
@@ -138,9 +165,9 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
   out.error_ml = in.target_ml - o.stop_offset_ml - out.predicted_ml;
   if (phase_ == Phase::kPreTilt || phase_ == Phase::kPouring) {
     if (out.error_ml <= 0.0) {
-      Abort("target reached");
+      Abort(StopCause::kTargetReached, ToString(StopCause::kTargetReached));
     } else if (in.time_s >= o.max_duration_s) {
-      Abort("time limit");
+      Abort(StopCause::kTimeLimit, ToString(StopCause::kTimeLimit));
     }
   }
   if (phase_ == Phase::kPreTilt) {
@@ -163,6 +190,7 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
   if (phase_ == Phase::kDone) out.tilt_velocity_rad_s = 0.0;
   out.phase = phase_;
   out.stop_reason = stop_reason_;
+  out.stop_cause = stop_cause_;
   return out;
 }
 

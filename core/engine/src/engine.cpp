@@ -303,6 +303,7 @@ struct Pour {
   bool safety_stop = false;
   bool estopped = false;
   std::string stop_reason;
+  control::StopCause stop_cause = control::StopCause::kNone;
   // Recording.
   std::unique_ptr<dataset::SequenceWriter> writer;
   std::unique_ptr<dataset::AsyncSequenceWriter> async;
@@ -374,7 +375,10 @@ struct Engine::Impl {
   void OpenRecording(const sensors::Frame& first);
   void Record(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
               double tilt, double command, double now);
-  void FinishPour(const std::string& error = "");
+  // Ends the pour and publishes its outcome. `error` says why it could not go on, and `cause`
+  // classifies it, when the controller did not end it.
+  void FinishPour(const std::string& error = "",
+                  control::StopCause cause = control::StopCause::kFault);
   void Publish(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
                double tilt, const StageTimes& times);
 };
@@ -405,7 +409,7 @@ void Engine::Impl::Run() {
       // Nothing may escape the loop: whatever went wrong stops the pour safely.
       message = std::string("pour stopped: ") + e.what();
       if (pour && pour->controller) {
-        pour->controller->Abort(message);
+        pour->controller->Abort(control::StopCause::kFault, message);
         pour->safety_stop = true;
       } else if (pour) {
         FinishPour(message);
@@ -426,7 +430,7 @@ void Engine::Impl::Run() {
   }
   if (pour) {
     robot.SafeStop();
-    FinishPour("engine stopped");
+    FinishPour("engine stopped", control::StopCause::kEngineStopped);
   }
   {
     std::lock_guard lock(mutex);
@@ -468,8 +472,10 @@ void Engine::Impl::HandleCommands() {
         }
         break;
       case Command::Type::kStop:
-        if (pour && pour->controller) pour->controller->Abort("operator stop");
-        if (pour && !pour->controller) FinishPour("operator stop before the pour began");
+        if (pour && pour->controller)
+          pour->controller->Abort(control::StopCause::kOperator, "operator stop");
+        if (pour && !pour->controller)
+          FinishPour("operator stop before the pour began", control::StopCause::kOperator);
         break;
       case Command::Type::kEmergencyStop:
         robot.SafeStop();
@@ -478,7 +484,9 @@ void Engine::Impl::HandleCommands() {
           pour->estopped = true;
           pour->safety_stop = true;
           pour->stop_reason = "emergency stop";
-          if (pour->controller) pour->controller->Abort("emergency stop");
+          pour->stop_cause = control::StopCause::kEmergencyStop;
+          if (pour->controller)
+            pour->controller->Abort(control::StopCause::kEmergencyStop, "emergency stop");
           FinishPour();
         }
         break;
@@ -570,7 +578,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   }
   const control::Phase phase = p.controller->phase();
   if (verdict.stop && (phase == control::Phase::kPreTilt || phase == control::Phase::kPouring)) {
-    p.controller->Abort(verdict.reason);
+    p.controller->Abort(control::StopCause::kSafety, verdict.reason);
     p.safety_stop = true;
     message = "safety stop: " + verdict.reason;
   }
@@ -590,6 +598,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (loop_now - p.robot_lost_since_s >= options.robot_lost_s) {
       // Nothing can turn the cup upright: end the pour, and say how it was left.
       if (p.stop_reason.empty()) p.stop_reason = verdict.stop ? verdict.reason : "robot lost";
+      p.stop_cause = control::StopCause::kRobotLost;
       p.safety_stop = true;
       FinishPour("the robot could not be moved for " + Num(options.robot_lost_s, 1) + " s (" +
                  (verdict.stop ? verdict.reason : std::string("no joint state")) +
@@ -614,7 +623,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
       // The recording cannot go on (a full disk, say): stop the pour and turn the cup upright,
       // and write nothing more, so that what was recorded stays readable as it is.
       p.record_error = e.what();
-      p.controller->Abort("recording stopped: " + p.record_error);
+      p.controller->Abort(control::StopCause::kRecording, "recording stopped: " + p.record_error);
       p.safety_stop = true;
       message = "safety stop: recording stopped: " + p.record_error;
     }
@@ -632,6 +641,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (p.upright_s < 0.0) {
       p.upright_s = loop_now;
       p.stop_reason = out.stop_reason;
+      p.stop_cause = out.stop_cause;
       state = EngineState::kSettling;
     }
     if (loop_now - p.upright_s >= options.settle_s) FinishPour();  // destroys p: nothing after this
@@ -763,7 +773,7 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
   std::fflush(p.estimate_csv);
 }
 
-void Engine::Impl::FinishPour(const std::string& error) {
+void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause) {
   if (!pour) return;
   Pour& p = *pour;
   PourOutcome o;
@@ -772,6 +782,12 @@ void Engine::Impl::FinishPour(const std::string& error) {
                   : p.controller         ? p.last_output.stop_reason
                                          : error;
   if (o.stop_reason.empty()) o.stop_reason = error.empty() ? "engine stopped" : error;
+  // The cause goes with the reason: the engine's own, else the controller's, else the caller's.
+  o.stop_cause = p.stop_cause;
+  if (o.stop_cause == control::StopCause::kNone && p.controller)
+    o.stop_cause = p.last_output.stop_cause;
+  if (o.stop_cause == control::StopCause::kNone)
+    o.stop_cause = error.empty() ? control::StopCause::kEngineStopped : cause;
   o.safety_stop = p.safety_stop || !error.empty();
   o.duration_s = (p.upright_s >= 0.0 ? p.upright_s : loop_now) - p.start_s;
   if (!p.controller) o.duration_s = 0.0;
@@ -790,6 +806,7 @@ void Engine::Impl::FinishPour(const std::string& error) {
       p.async->Finish();
       p.async.reset();
       p.meta.producer["outcome"] = {{"stop_reason", o.stop_reason},
+                                    {"stop_cause", control::ToString(o.stop_cause)},
                                     {"safety_stop", o.safety_stop},
                                     {"duration_s", o.duration_s},
                                     {"max_tilt_deg", o.max_tilt_rad * 180.0 / M_PI},

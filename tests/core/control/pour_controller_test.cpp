@@ -42,6 +42,7 @@ TEST(PourController, GoesThroughThePapersPhasesAndStopsAtTheTarget) {
   EXPECT_EQ(phases, (std::vector<Phase>{Phase::kPreTilt, Phase::kPouring, Phase::kReturning,
                                         Phase::kDone}));
   EXPECT_EQ(out.stop_reason, "target reached");
+  EXPECT_EQ(out.stop_cause, StopCause::kTargetReached);
   EXPECT_GE(plant.seen, 150.0 - 1.0);
   EXPECT_LT(std::abs(plant.tilt), 1.5 * kDeg);
   EXPECT_EQ(out.tilt_velocity_rad_s, 0.0);
@@ -93,6 +94,7 @@ TEST(PourController, TimeLimitTurnsUpright) {
     tilt += out.tilt_velocity_rad_s * kDt;
   }
   EXPECT_EQ(out.stop_reason, "time limit");
+  EXPECT_EQ(out.stop_cause, StopCause::kTimeLimit);
   EXPECT_EQ(out.phase, Phase::kReturning);
   EXPECT_LT(out.tilt_velocity_rad_s, 0.0);
 }
@@ -100,14 +102,17 @@ TEST(PourController, TimeLimitTurnsUpright) {
 TEST(PourController, AbortReturnsUprightWithTheReason) {
   auto c = MakeController("predictive");
   c->Step({0.0, 75.0 * kDeg, 0.0, 100.0});
-  c->Abort("frames stopped");
+  c->Abort(StopCause::kSafety, "frames stopped");
   const auto out = c->Step({kDt, 80.0 * kDeg, 0.0, 100.0});
   EXPECT_EQ(out.phase, Phase::kReturning);
   EXPECT_EQ(out.stop_reason, "frames stopped");
+  EXPECT_EQ(out.stop_cause, StopCause::kSafety);
   EXPECT_LT(out.tilt_velocity_rad_s, 0.0);
-  // A later abort does not replace the first reason.
-  c->Abort("something else");
-  EXPECT_EQ(c->Step({2 * kDt, 70.0 * kDeg, 0.0, 100.0}).stop_reason, "frames stopped");
+  // A later abort does not replace the first reason, nor its cause.
+  c->Abort(StopCause::kFault, "something else");
+  const auto later = c->Step({2 * kDt, 70.0 * kDeg, 0.0, 100.0});
+  EXPECT_EQ(later.stop_reason, "frames stopped");
+  EXPECT_EQ(later.stop_cause, StopCause::kSafety);
 }
 
 TEST(PourController, PredictiveStopsEarlierByWhatIsStillToCome) {

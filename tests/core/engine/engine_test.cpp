@@ -58,6 +58,7 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   const auto r = sim::RunClosedLoopPour(Options(tmp / "pour"));
   EXPECT_EQ(r.outcome.error, "");
   EXPECT_EQ(r.outcome.stop_reason, "target reached");
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kTargetReached);
   EXPECT_FALSE(r.outcome.safety_stop);
   EXPECT_LT(std::abs(r.error_ml), 20.0) << "poured " << r.actual_ml << " ml";
   EXPECT_LT(r.spilled_ml, 5.0);
@@ -70,6 +71,7 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   const dataset::SequenceReader reader(tmp / "pour");
   EXPECT_EQ(reader.meta().producer["controller"], "paper");
   EXPECT_EQ(reader.meta().producer["outcome"]["stop_reason"], "target reached");
+  EXPECT_EQ(reader.meta().producer["outcome"]["stop_cause"], "target reached");
   EXPECT_EQ(reader.frame_count(), r.outcome.frames);
   const auto control = ReadCsv(tmp / "pour" / "control.csv");
   ASSERT_GE(control.size(), static_cast<std::size_t>(reader.frame_count()));
@@ -123,6 +125,7 @@ TEST(Engine, FramesThatStopMidPourStopItAndTurnTheCupUpright) {
   const auto r = sim::RunClosedLoopPour(o);
   EXPECT_TRUE(r.outcome.safety_stop);
   EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("frames stopped"));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kSafety);
   EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
   EXPECT_LT(r.actual_ml, 250.0 - 50.0);  // it did stop early
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
@@ -159,6 +162,7 @@ TEST(Engine, ANanEstimateStopsThePourAndTurnsTheCupUpright) {
   const auto r = sim::RunClosedLoopPour(o);
   EXPECT_TRUE(r.outcome.safety_stop);
   EXPECT_EQ(r.outcome.stop_reason, "estimate lost");
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kSafety);
   EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
 }
@@ -181,6 +185,7 @@ TEST(Engine, ADiskThatFillsMidPourStopsItSafelyAndKeepsWhatWasRecorded) {
   EXPECT_TRUE(r.outcome.safety_stop);
   EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("recording stopped"));
   EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("disk full"));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kRecording);
   EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);  // the cup is upright
   // Every frame written before the disk filled reads, and nothing after it was half-written.
   const auto check = dataset::CheckSequence(seq);
@@ -210,6 +215,7 @@ TEST(Engine, ARobotThatDisablesItselfMidPourEndsThePourAndSaysHowTheCupWasLeft) 
   const auto r = sim::RunClosedLoopPour(o);
   EXPECT_TRUE(r.outcome.safety_stop);
   EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("robot fault: robot reports an error"));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kRobotLost);
   // Nothing re-enables the robot, so nothing turned the cup: the outcome says how it was left.
   EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("could not be moved for 2.0 s"));
   EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("turn it upright by hand"));
@@ -226,6 +232,7 @@ TEST(Engine, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrd
   const auto r = sim::RunClosedLoopPour(o);
   EXPECT_TRUE(r.outcome.safety_stop);
   EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("clock jumped back 4.9"));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kSafety);
   EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
   // The frames after the jump were recorded too, on a time line that never went back.
   const auto report = dataset::CheckSequence(tmp / "pour");
@@ -281,6 +288,7 @@ TEST(Engine, TakesCommandsWhilePouringAndPublishesSnapshots) {
   const auto outcome = engine.WaitForPours(1, 60.0);
   ASSERT_TRUE(outcome.has_value());
   EXPECT_EQ(outcome->stop_reason, "operator stop");
+  EXPECT_EQ(outcome->stop_cause, control::StopCause::kOperator);
   EXPECT_DOUBLE_EQ(outcome->target_ml, 200.0);
   EXPECT_LT(std::abs(backend.world().tilt_rad()), 2.0 * kDeg);
   EXPECT_EQ(engine.Latest()->state, EngineState::kIdle);

@@ -54,6 +54,24 @@ struct ControllerOptions {
   void Validate() const;  // throws InputError naming the field
 };
 
+// Why a pour stopped, for code to branch on (ControllerOutput::stop_reason says it in words): the
+// controller's own two reasons, or the cause it was aborted with.
+enum class StopCause {
+  kNone,           // still pouring
+  kTargetReached,  // the controller's stop rule
+  kTimeLimit,      // the controller's max_duration_s
+  kOperator,       // a stop command
+  kEmergencyStop,  // an emergency stop command
+  kSafety,         // the safety supervisor (estimate lost, a camera or the robot silent, ...)
+  kRobotLost,      // the robot could not be moved for EngineOptions::robot_lost_s
+  kRecording,      // the recording could not go on (a full disk, say)
+  kFault,          // anything else that went wrong in the loop, or the pour could not start
+  kEngineStopped,  // the engine was stopped with a pour under way
+};
+// "none", "target reached", "time limit", "operator stop", "emergency stop", "safety",
+// "robot lost", "recording", "fault", "engine stopped"
+const char* ToString(StopCause cause);
+
 struct ControllerInput {
   double time_s = 0.0;       // since the pour started
   double tilt_rad = 0.0;     // the cup's, from the joint encoder
@@ -64,11 +82,12 @@ struct ControllerInput {
 struct ControllerOutput {
   double tilt_velocity_rad_s = 0.0;  // the command
   Phase phase = Phase::kPreTilt;
-  double error_ml = 0.0;            // what the PD law saw
-  double estimate_rate_ml_s = 0.0;  // filtered d(estimate)/dt
-  double flow_ml_s = 0.0;           // the estimate's slope over flow_window_s
-  double predicted_ml = 0.0;        // what the target will hold if the pour stopped now
-  std::string stop_reason;          // set from the moment it starts returning
+  double error_ml = 0.0;                    // what the PD law saw
+  double estimate_rate_ml_s = 0.0;          // filtered d(estimate)/dt
+  double flow_ml_s = 0.0;                   // the estimate's slope over flow_window_s
+  double predicted_ml = 0.0;                // what the target will hold if the pour stopped now
+  std::string stop_reason;                  // set from the moment it starts returning
+  StopCause stop_cause = StopCause::kNone;  // likewise
 };
 
 class PourController {
@@ -81,8 +100,9 @@ class PourController {
   // One control period. Inputs must be finite (a lost estimate goes to the safety supervisor,
   // which calls Abort instead).
   ControllerOutput Step(const ControllerInput& input);
-  // Stops pouring and turns upright from the next Step on; `reason` becomes stop_reason.
-  void Abort(const std::string& reason);
+  // Stops pouring and turns upright from the next Step on; `reason` and `cause` become
+  // stop_reason and stop_cause.
+  void Abort(StopCause cause, const std::string& reason);
   Phase phase() const { return phase_; }
   const ControllerOptions& options() const { return options_; }
   virtual std::string name() const = 0;
@@ -95,6 +115,7 @@ class PourController {
   ControllerOptions options_;
   Phase phase_ = Phase::kPreTilt;
   std::string stop_reason_;
+  StopCause stop_cause_ = StopCause::kNone;
   double last_time_s_ = 0.0;
   double last_estimate_ml_ = 0.0;
   double rate_ml_s_ = 0.0;
