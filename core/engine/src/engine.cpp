@@ -372,7 +372,7 @@ struct Engine::Impl {
   void PourStep(const std::optional<sensors::Frame>& frame, double now, SteadyTime arrival,
                 StageTimes* times);
   void AdvanceClock(double raw);
-  void OpenRecording(const sensors::Frame& first);
+  void OpenRecording();
   void Record(const std::optional<sensors::Frame>& frame, const control::ControllerOutput& out,
               double tilt, double command, double now);
   // Ends the pour and publishes its outcome. `error` says why it could not go on, and `cause`
@@ -534,7 +534,7 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
     FinishPour("robot would not enable");
     return;
   }
-  if (!pour->request->sequence.empty()) OpenRecording(frame);
+  if (!pour->request->sequence.empty()) OpenRecording();
   state = EngineState::kPouring;
   message = "pouring " + Num(pour->target_ml, 0) + " ml into " +
             pour->request->container->definition().id;
@@ -648,7 +648,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   }
 }
 
-void Engine::Impl::OpenRecording(const sensors::Frame& first) {
+void Engine::Impl::OpenRecording() {
   Pour& p = *pour;
   const sensors::RigDescription& rig = frames.rig();
   const geometry::Container& c = *p.request->container;
@@ -712,16 +712,18 @@ void Engine::Impl::OpenRecording(const sensors::Frame& first) {
   const std::string method = ToString(options.observer == "model-free" ? EstimatorKind::kModelFree
                                       : thermal ? EstimatorKind::kModelBasedThermal
                                                 : EstimatorKind::kModelBasedDetector);
-  p.estimate_csv =
-      std::fopen((p.request->sequence / "estimates" / (method + "-live.csv")).c_str(), "w");
-  if (!p.control_csv || !p.estimate_csv)
+  const fs::path estimates = p.request->sequence / "estimates" / (method + "-live.csv");
+  p.estimate_csv = std::fopen(estimates.c_str(), "w");
+  if (!p.control_csv)
     throw InputError("recording '" + p.request->sequence.string() + "': cannot write control.csv");
+  if (!p.estimate_csv)
+    throw InputError("recording '" + p.request->sequence.string() + "': cannot write '" +
+                     estimates.string() + "'");
   std::fputs(
       "frame,time_s,has_frame,phase,target_ml,estimate_ml,spread_ml,valid,skipped,tilt_rad,"
       "command_rad_s,error_ml,estimate_rate_ml_s,predicted_ml,stop_reason,filter_ml\n",
       p.control_csv);
   std::fputs("index,time_s,estimate_ml,spread_ml,skipped\n", p.estimate_csv);
-  (void)first;
 }
 
 void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,

@@ -2,6 +2,9 @@
 // joint state's and the engine's own checks are on one time line; the simulator run in lock step
 // gives its own simulated time instead, so a pour simulated slower than real time is not mistaken
 // for a stalled camera.
+//
+// Ownership: a clock is shared by reference (FrameSource::clock(), the robot backends), never
+// copied through this interface; Now() may be called from any thread.
 #pragma once
 
 #include <chrono>
@@ -10,7 +13,10 @@ namespace decant {
 
 class Clock {
  public:
+  Clock() = default;
   virtual ~Clock() = default;
+  Clock(const Clock&) = delete;
+  Clock& operator=(const Clock&) = delete;
   virtual double Now() const = 0;
 };
 

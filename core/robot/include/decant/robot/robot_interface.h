@@ -1,6 +1,10 @@
 // The robot as the engine sees it: the wrist roll joint that pours (Baxter's right_w2), whether
 // the robot is enabled and healthy, and a safe stop. Backends: the simulated robot (core/sim) and
-// Baxter over ROS1 (decant::robot_ros).
+// Baxter over ROS1 (ros::BaxterRobot, core/ros).
+//
+// Ownership: a robot is neither copied nor moved. Its owner (app/, a test) keeps it, and the
+// engine holds a reference for its whole life; implementations own threads and subscriptions
+// whose callbacks point back at them. States come back by value, copies of the latest.
 //
 // Commands are fire-and-forget: a backend forwards the latest one to the robot, which holds
 // position when commands stop coming for longer than its command timeout (Baxter: 0.2 s). The
@@ -28,7 +32,10 @@ struct RobotState {
 
 class RobotInterface {
  public:
+  RobotInterface() = default;
   virtual ~RobotInterface() = default;
+  RobotInterface(const RobotInterface&) = delete;
+  RobotInterface& operator=(const RobotInterface&) = delete;
 
   // Asks the robot to enable its motors and waits up to timeout_s; true when enabled.
   bool Enable(double timeout_s);

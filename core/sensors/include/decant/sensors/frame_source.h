@@ -4,6 +4,10 @@
 // Next waits for the next frame for at most `timeout_s` and returns nothing when none came (a
 // camera that stopped sending, or the end of a playback); the engine decides what a silence
 // means. Frame stamps (Frame::time_s) are on the source's clock(), which robot backends share.
+//
+// Ownership: a source is neither copied nor moved (its owner keeps it; the engine holds a
+// reference). Each frame is handed over by value and moved out: the source keeps no share of its
+// images. rig() and clock() are references into the source, valid for its life.
 #pragma once
 
 #include <optional>
@@ -37,7 +41,10 @@ struct RigDescription {
 
 class FrameSource {
  public:
+  FrameSource() = default;
   virtual ~FrameSource() = default;
+  FrameSource(const FrameSource&) = delete;
+  FrameSource& operator=(const FrameSource&) = delete;
 
   // Throws InputError for a negative or non-finite timeout.
   std::optional<Frame> Next(double timeout_s);
