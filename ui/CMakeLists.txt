@@ -36,15 +36,11 @@ target_compile_definitions(decant_ui PUBLIC QT_NO_KEYWORDS)
 target_link_libraries(decant_ui
   PUBLIC Qt6::Widgets Qt6::Charts Qt6::OpenGLWidgets decant::geometry decant::dataset decant::engine
          decant::learning opencv_core
-  PRIVATE decant::sim decant::eval
+  PRIVATE decant::eval
   PRIVATE decant::calibration opencv_imgproc opencv_imgcodecs opencv_calib3d
   decant::options)
 target_link_libraries(decant_ui PRIVATE ${VTK_LIBRARIES})
 # VTK's object factories (the OpenGL renderer behind vtkRenderer, ...) are registered at start-up.
 vtk_module_autoinit(TARGETS decant_ui MODULES ${VTK_LIBRARIES})
-# Baxter over ROS1 from the Pour tab, when this build has ROS (the ros module's headers include no
-# ROS header, so the GUI stays C++20).
-if(DECANT_WITH_ROS)
-  target_link_libraries(decant_ui PRIVATE decant::ros)
-  target_compile_definitions(decant_ui PRIVATE DECANT_HAVE_ROS=1)
-endif()
+# No simulator or ROS here: the robot and camera backends are built in app/ (app/backends) and
+# injected through ui/backends.h.

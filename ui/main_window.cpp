@@ -28,14 +28,14 @@
 
 namespace decant::ui {
 
-MainWindow::MainWindow(QWidget* parent)
+MainWindow::MainWindow(const Backends& backends, QWidget* parent)
     : QMainWindow(parent),
       tabs_(new QTabWidget(this)),
-      pour_(new PourPanel(this)),
+      pour_(new PourPanel(backends, this)),
       containers_(new ContainersPanel(this)),
       sequence_(new SequencePanel(this)),
       labels_(new LabelsPanel(this)),
-      calibration_(new CalibrationPanel(this)),
+      calibration_(new CalibrationPanel(backends, this)),
       dataset_(new DatasetPanel(this)),
       scene_(new ScenePanel(this)) {
   setWindowTitle(tr("Decant"));

@@ -3,6 +3,8 @@
 
 #include <QMainWindow>
 
+#include "ui/backends.h"
+
 class QAction;
 class QMenu;
 class QTabWidget;
@@ -21,7 +23,8 @@ class MainWindow : public QMainWindow {
   Q_OBJECT
 
  public:
-  explicit MainWindow(QWidget* parent = nullptr);
+  // `backends` (built in app/) go to the panels that reach a robot or the simulator.
+  explicit MainWindow(const Backends& backends, QWidget* parent = nullptr);
 
   // Shows the panel with this name ("containers"); false if there is none.
   bool ShowPanel(const QString& name);

@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "app/backends/backends.h"
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -39,7 +40,6 @@
 #include "decant/sim/world.h"
 #ifdef DECANT_HAVE_ROS
 #include "decant/ros/bag_io.h"
-#include "decant/ros/ros_backend.h"
 #endif
 
 namespace decant::cli {
@@ -66,8 +66,7 @@ struct EstimatorChoice {
 
 // --no-thermal, into a simulator's configuration.
 sim::SimConfig WithRig(sim::SimConfig config, const EstimatorChoice& e) {
-  if (e.no_thermal) config.rig.has_thermal = false;
-  return config;
+  return app::WithThermalCamera(std::move(config), !e.no_thermal);
 }
 
 void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
@@ -212,10 +211,8 @@ struct PourArgs {
   bool overwrite = false;
   EstimatorChoice e;
   double frames_stop_s = -1.0, robot_silent_s = -1.0;
-  std::string rig;  // ros: the rig's cameras (a meta.json); default: the /decant/rig parameter
-  std::string rgb_topic = "/camera/rgb/image_raw",
-              depth_topic = "/camera/depth_registered/image_raw",
-              thermal_topic = "/thermal/image_raw";
+  // ros: the rig's cameras (rig_file, a meta.json; default: the /decant/rig parameter) and topics.
+  app::RosRigOptions ros;
   double ros_timeout_s = 120.0;
   double robot_lost_s = 10.0;
 };
@@ -246,13 +243,13 @@ void AddPour(CLI::App& app) {
                   "End the pour when the robot cannot be moved (silent, disabled, faulted) this "
                   "long; nothing re-enables it (0.5..600)")
       ->capture_default_str();
-  cmd->add_option("--rig", a->rig,
+  cmd->add_option("--rig", a->ros.rig_file,
                   "ros: the rig's cameras as a meta.json (default: the /decant/rig parameter)");
-  cmd->add_option("--rgb-topic", a->rgb_topic, "ros: sensor_msgs/Image, bgr8 or rgb8")
+  cmd->add_option("--rgb-topic", a->ros.rgb_topic, "ros: sensor_msgs/Image, bgr8 or rgb8")
       ->capture_default_str();
-  cmd->add_option("--depth-topic", a->depth_topic, "ros: sensor_msgs/Image, 16UC1 millimetres")
+  cmd->add_option("--depth-topic", a->ros.depth_topic, "ros: sensor_msgs/Image, 16UC1 millimetres")
       ->capture_default_str();
-  cmd->add_option("--thermal-topic", a->thermal_topic, "ros: sensor_msgs/Image, mono16 counts")
+  cmd->add_option("--thermal-topic", a->ros.thermal_topic, "ros: sensor_msgs/Image, mono16 counts")
       ->capture_default_str();
   cmd->add_option("--ros-timeout-s", a->ros_timeout_s,
                   "ros: give up (and stop safely) after this many wall seconds")
@@ -887,19 +884,15 @@ Output RunRosPour(const PourArgs& a) {
   const geometry::Container target = a.target.Load();
   if (!(a.target_ml > 0.0 && a.target_ml < a.initial_ml))
     throw InputError("--target-ml: expected 0 < target < --initial-ml");
-  ros_backend::InitRos("decant_pour");
-  const ros_backend::RosClock clock;
-  auto robot = ros_backend::MakeBaxterRobot(clock);
-  ros_backend::RosTopics topics;
-  topics.rgb = a.rgb_topic;
-  topics.depth = a.depth_topic;
-  topics.thermal = a.e.no_thermal ? "" : a.thermal_topic;
-  auto frames = ros_backend::MakeRosFrameSource(clock, a.rig, topics);
+  app::RosRigOptions ros = a.ros;
+  ros.node_name = "decant_pour";
+  if (a.e.no_thermal) ros.thermal_topic.clear();
+  std::unique_ptr<ui::Rig> rig = app::MakeRosRig(ros);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
   eo.robot_lost_s = a.robot_lost_s;
   ApplyStopModel(LoadStopModel(a.e), target.definition().id, a.target_ml, eo);
-  eo.settle_s = 3.0;  // long enough for the scale under the target to settle and read
-  engine::Engine engine(*frames, *robot, eo);
+  if (const auto settle_s = rig->settle_s()) eo.settle_s = *settle_s;
+  engine::Engine engine(rig->frames(), rig->robot(), eo);
   auto request = std::make_shared<engine::PourRequest>();
   request->container = std::make_shared<const geometry::Container>(target);
   request->target_ml = a.target_ml;
@@ -916,9 +909,8 @@ Output RunRosPour(const PourArgs& a) {
     outcome = engine.WaitForPours(1, 10.0);
   }
   engine.Stop();
-  robot.reset();
-  frames.reset();
-  ros_backend::ShutdownRos();
+  rig.reset();
+  app::ShutdownRos();
   if (!outcome) throw InputError("ros: the pour did not finish within --ros-timeout-s");
   sim::ClosedLoopResult r;
   r.outcome = *outcome;

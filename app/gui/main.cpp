@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "app/backends/backends.h"
 #include "ui/application.h"
 #include "ui/main_window.h"
 #include "ui/panels/calibration_panel.h"
@@ -116,7 +117,9 @@ int main(int argc, char** argv) {
   // Everything from here runs guarded: an error while opening what the command line names is
   // a message and exit status 3, never an abort (and the event loop has Application's guard).
   try {
-    decant::ui::MainWindow window;
+    // The backends (the simulator; Baxter and the cameras over ROS1) are built here, in app/, and
+    // injected: ui/ never builds one itself.
+    decant::ui::MainWindow window(decant::app::MakeBackends("decant_gui"));
     QObject::connect(&app, &decant::ui::Application::errorEscaped, &window,
                      &decant::ui::MainWindow::ReportError);
     if (parser.isSet(panel) && !window.ShowPanel(parser.value(panel))) {

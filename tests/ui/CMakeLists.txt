@@ -2,7 +2,9 @@
 set(CMAKE_AUTOMOC ON)
 function(decant_gui_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE decant::ui decant_test_support decant::options Qt6::Test)
+  # The backends app/ builds and injects (the simulator; ROS when built), as decant does.
+  target_link_libraries(${name} PRIVATE decant::ui decant::app_backends decant_test_support
+                                        decant::options Qt6::Test)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS gui
     ENVIRONMENT "QT_QPA_PLATFORM=offscreen;QTEST_DISABLE_STACK_DUMP=1;DECANT_TEST_OUTPUT_DIR=${PROJECT_BINARY_DIR}/test-output")

@@ -6,6 +6,7 @@
 #include <QtTest>
 #include <stdexcept>
 
+#include "app/backends/backends.h"
 #include "ui/application.h"
 #include "ui/main_window.h"
 
@@ -31,7 +32,7 @@ class ApplicationTest : public QObject {
   void anEscapedExceptionIsReportedAndTheApplicationGoesOn() {
     auto* app = qobject_cast<decant::ui::Application*>(QCoreApplication::instance());
     QVERIFY(app != nullptr);
-    decant::ui::MainWindow window;
+    decant::ui::MainWindow window(decant::app::MakeBackends("decant_ui_test"));
     QObject::connect(app, &decant::ui::Application::errorEscaped, &window,
                      &decant::ui::MainWindow::ReportError);
     QSignalSpy spy(app, &decant::ui::Application::errorEscaped);
@@ -49,7 +50,7 @@ class ApplicationTest : public QObject {
   }
 
   void aSequenceThatCannotBeOpenedSaysWhy() {
-    decant::ui::MainWindow window;
+    decant::ui::MainWindow window(decant::app::MakeBackends("decant_ui_test"));
     QVERIFY(!window.OpenSequence(QStringLiteral("/nonexistent/seq")));
     QVERIFY(window.statusBar()->currentMessage().contains("not a directory"));
   }

@@ -3,7 +3,8 @@
 // meets the paper's accuracy, excluding a view by its checkbox solves again without it, the
 // residual bars and coverage bars follow, the overlay changes with its blend slider, and what is
 // saved is what the core reads back. Finding the boards and solving run in the background: the
-// solve returns at once and fits what the core fits, and a cancelled open changes nothing.
+// solve returns at once and fits what the core fits, and a cancelled open changes nothing. The
+// simulated views come from the injected backends (app/ builds them).
 #include <QBarSet>
 #include <QCheckBox>
 #include <QLabel>
@@ -19,6 +20,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "app/backends/backends.h"
 #include "decant/calibration/board.h"
 #include "decant/calibration/thermal_to_rgb.h"
 #include "support/test_support.h"
@@ -37,7 +39,7 @@ class CalibrationPanelTest : public QObject {
 
  private Q_SLOTS:
   void solvesSimulatedViewsThenExcludesOneAndSolvesAgain() {
-    Panel panel;
+    Panel panel(app::MakeBackends("decant_ui_test"));
     panel.resize(1280, 720);
     panel.show();
     const QString views = QString::fromStdString((tmp_ / "views").string());
@@ -113,7 +115,7 @@ class CalibrationPanelTest : public QObject {
   }
 
   void solvesOneCamerasIntrinsicsAndSavesCameraInfo() {
-    Panel panel;
+    Panel panel(app::MakeBackends("decant_ui_test"));
     panel.boardEdit()->setText(QStringLiteral("9x6"));
     panel.fixAspect()->setChecked(true);
     const QString dir =
@@ -136,7 +138,7 @@ class CalibrationPanelTest : public QObject {
   }
 
   void findingAndSolvingRunInTheBackgroundAndCancelChangesNothing() {
-    Panel panel;
+    Panel panel(app::MakeBackends("decant_ui_test"));
     panel.resize(1280, 720);
     panel.show();
     QVERIFY(QTest::qWaitForWindowExposed(&panel));
@@ -178,7 +180,7 @@ class CalibrationPanelTest : public QObject {
   }
 
   void badInputIsReportedNotCrashed() {
-    Panel panel;
+    Panel panel(app::MakeBackends("decant_ui_test"));
     QVERIFY(!panel.OpenFolder(QStringLiteral("/nonexistent/views")));
     QVERIFY(panel.status()->text().contains("not a directory"));
     QVERIFY(!panel.Solve());
@@ -195,6 +197,11 @@ class CalibrationPanelTest : public QObject {
     QVERIFY(!panel.Solve());
     QVERIFY(panel.status()->text().contains("found in 0 image(s)"));
     QVERIFY(!panel.LoadYaml(QString::fromStdString((blank / "a.png").string())));
+    // A panel given no simulator (the backends are injected) says so instead of capturing.
+    Panel bare{ui::Backends{}};
+    QVERIFY(!bare.CaptureSimulated(QString::fromStdString((tmp_ / "none").string()), 2, 1));
+    QVERIFY2(bare.status()->text().contains("no simulator"), qPrintable(bare.status()->text()));
+    QVERIFY(!fs::exists(tmp_ / "none"));
   }
 };
 

@@ -19,6 +19,7 @@
 #include <QStandardPaths>
 #include <QTimer>
 
+#include "app/backends/backends.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/pipeline.h"
@@ -114,7 +115,7 @@ class DatasetPanelTest : public QObject {
   }
 
   void doubleClickOpensTheSequenceInLabels() {
-    ui::MainWindow window;
+    ui::MainWindow window(app::MakeBackends("decant_ui_test"));
     auto* panel = window.datasetPanel();
     QVERIFY(panel->OpenDataset(root_));
     panel->table()->sortByColumn(Panel::kSequence, Qt::AscendingOrder);

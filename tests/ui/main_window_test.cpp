@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "app/backends/backends.h"
 #include "support/test_support.h"
 #include "ui/main_window.h"
 #include "ui/panels/containers_panel.h"
@@ -20,7 +21,7 @@ class MainWindowTest : public QObject {
 
  private Q_SLOTS:
   void opensGrabsAndCloses() {
-    decant::ui::MainWindow window;
+    decant::ui::MainWindow window(decant::app::MakeBackends("decant_ui_test"));
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     QCOMPARE(window.containersPanel()->containerCount(), 4);
@@ -54,7 +55,7 @@ class MainWindowTest : public QObject {
     decant::testing::TempDir tmp;
     const auto cwd = std::filesystem::current_path();
     std::filesystem::current_path(tmp.path());
-    decant::ui::MainWindow window;
+    decant::ui::MainWindow window(decant::app::MakeBackends("decant_ui_test"));
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     auto* pour = window.pourPanel();

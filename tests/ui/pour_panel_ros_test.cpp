@@ -9,6 +9,7 @@
 #include <QtTest>
 #include <filesystem>
 
+#include "app/backends/backends.h"
 #include "decant/geometry/container.h"
 #include "support/ros_master.h"
 #include "support/test_support.h"
@@ -30,7 +31,7 @@ class PourPanelRosTest : public QObject {
         (tmp / "node.log").string() + " 2>&1");
     const auto cwd = std::filesystem::current_path();
     std::filesystem::current_path(tmp.path());
-    ui::PourPanel panel;
+    ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.SetContainers(decant::testing::BuiltinContainers());
     QVERIFY(panel.SelectContainer(QStringLiteral("small_bowl")));
     panel.SetInitialMl(350);

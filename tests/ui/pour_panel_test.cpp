@@ -1,6 +1,7 @@
 // The live pour view drives a real closed-loop pour in the simulator: the posterior histogram
 // fills, the target slider reaches the engine mid-pour, Stop turns the cup upright, and a
-// request the engine refuses is reported instead of started.
+// request the engine refuses is reported instead of started. The rig comes from the injected
+// backends (app/ builds them), and a panel given none says so.
 #include <QCheckBox>
 #include <QComboBox>
 #include <QFileInfo>
@@ -8,9 +9,13 @@
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
+#include <QStandardItemModel>
 #include <QtTest>
 #include <filesystem>
+#include <memory>
+#include <vector>
 
+#include "app/backends/backends.h"
 #include "decant/dataset/sequence.h"
 #include "decant/geometry/container.h"
 #include "support/test_support.h"
@@ -32,7 +37,7 @@ class PourPanelTest : public QObject {
     decant::testing::TempDir tmp;
     const auto cwd = std::filesystem::current_path();
     std::filesystem::current_path(tmp.path());  // the panel records under ./pours
-    ui::PourPanel panel;
+    ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.resize(1200, 700);
     panel.show();
     panel.SetContainers(Load());
@@ -87,7 +92,7 @@ class PourPanelTest : public QObject {
     decant::testing::TempDir tmp;
     const auto cwd = std::filesystem::current_path();
     std::filesystem::current_path(tmp.path());
-    ui::PourPanel panel;
+    ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.show();
     panel.SetContainers(Load());
     QVERIFY(panel.SelectContainer(QStringLiteral("tan_mug")));
@@ -109,7 +114,7 @@ class PourPanelTest : public QObject {
   }
 
   void pourWaitsForRobotContainerAndCalibrationAndSaysWhichIsMissing() {
-    ui::PourPanel panel;
+    ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.SetContainers(Load());
     QVERIFY(panel.SelectContainer(QStringLiteral("redgray_mug")));
     QVERIFY(panel.WaitUntilPrepared());
@@ -171,8 +176,39 @@ class PourPanelTest : public QObject {
     QVERIFY(panel.missing().isEmpty());
   }
 
+  void buildsItsRigOnlyThroughTheInjectedBackends() {
+    // Given no backends, the panel says so and pours nothing; ROS is not offered.
+    ui::PourPanel bare{ui::Backends{}};
+    bare.SetContainers(Load());
+    QVERIFY(bare.SelectContainer(QStringLiteral("tan_mug")));
+    QVERIFY(!bare.WaitUntilPrepared());
+    QVERIFY2(bare.missing().contains(QStringLiteral("no robot and camera backends")),
+             qPrintable(bare.missing()));
+    QVERIFY(!bare.StartPour());
+    auto* model = qobject_cast<QStandardItemModel*>(bare.backendChooser()->model());
+    QVERIFY(model && !model->item(1)->isEnabled());
+    // The rig is what the injected factory builds, for the panel's scene. (Read after the prepare
+    // has been collected: the factory ran on another thread, and the future orders it before.)
+    auto asked = std::make_shared<std::vector<ui::RigRequest>>();
+    ui::Backends backends = app::MakeBackends("decant_ui_test");
+    backends.make_rig = [asked](const ui::RigRequest& r) {
+      asked->push_back(r);
+      return app::MakeSimRig(r);
+    };
+    ui::PourPanel panel(backends);
+    panel.SetContainers(Load());
+    QVERIFY(panel.SelectContainer(QStringLiteral("redgray_mug")));
+    panel.SetInitialMl(300);
+    QVERIFY2(panel.WaitUntilPrepared(), qPrintable(panel.missing()));
+    QVERIFY(!asked->empty());
+    QCOMPARE(asked->back().backend, std::string("sim"));
+    QCOMPARE(asked->back().target->definition().id, std::string("redgray_mug"));
+    QCOMPARE(asked->back().initial_ml, 300.0);
+    QVERIFY(asked->back().thermal_camera);
+  }
+
   void refusesATargetAboveTheSource() {
-    ui::PourPanel panel;
+    ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.SetContainers(Load());
     QVERIFY(panel.SelectContainer(QStringLiteral("tan_mug")));
     panel.SetInitialMl(100);

@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <optional>
 #include <set>
+#include <utility>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -34,7 +35,6 @@
 #include "decant/calibration/coverage.h"
 #include "decant/calibration/intrinsics.h"
 #include "decant/calibration/thermal_to_rgb.h"
-#include "decant/sim/record.h"
 #include "ui/conversions.h"
 #include "ui/widgets/image_view.h"
 
@@ -92,8 +92,9 @@ QString Found(bool found, std::size_t corners) {
 
 }  // namespace
 
-CalibrationPanel::CalibrationPanel(QWidget* parent)
+CalibrationPanel::CalibrationPanel(Backends backends, QWidget* parent)
     : QWidget(parent),
+      backends_(std::move(backends)),
       state_(std::make_unique<State>()),
       board_(new QLineEdit(QStringLiteral("8x6"), this)),
       square_(new QDoubleSpinBox(this)),
@@ -399,15 +400,18 @@ bool CalibrationPanel::StartCaptureSimulated(const QString& directory, int views
   } catch (const InputError& e) {
     return Fail(tr("Board: %1").arg(ToQString(e.what())));
   }
-  sim::CalibrationOptions o;
-  o.views = views;
-  o.seed = static_cast<std::uint64_t>(seed);
-  o.out = directory.toStdString();
+  if (!backends_.render_calibration_views)
+    return Fail(tr("Capture: no simulator was given to this window"));
+  CalibrationCapture capture;
+  capture.views = views;
+  capture.seed = static_cast<std::uint64_t>(seed);
+  capture.out = directory.toStdString();
   // Rendered, then opened as a second job (which the first one's result starts).
   return jobs_->Start(
       tr("Rendering %1 simulated views").arg(views),
-      [panel = this, o, directory](const JobControl&) -> JobRunner::Apply {
-        sim::RenderCalibrationViews(o);
+      [panel = this, render = backends_.render_calibration_views, capture,
+       directory](const JobControl&) -> JobRunner::Apply {
+        render(capture);
         return [panel, directory] { panel->StartOpenFolder(directory); };
       },
       [this](const QString& error) { Fail(tr("Capture: %1").arg(error)); });

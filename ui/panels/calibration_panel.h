@@ -18,6 +18,7 @@
 #include <memory>
 #include <vector>
 
+#include "ui/backends.h"
 #include "ui/workers/job_runner.h"
 
 class QBarSet;
@@ -43,12 +44,14 @@ class CalibrationPanel : public QWidget {
   enum class Mode { kNone, kThermalToRgb, kIntrinsics };
   enum Column { kUse, kName, kRgb, kThermal, kResidual, kReason, kColumns };
 
-  explicit CalibrationPanel(QWidget* parent = nullptr);
+  // `backends` render the simulated views ("Capture from simulator"; app/ injects them).
+  explicit CalibrationPanel(Backends backends, QWidget* parent = nullptr);
   ~CalibrationPanel() override;
 
   // Finds the boards in every view of `directory`; false with the reason in the status line.
   bool OpenFolder(const QString& directory);
-  // Renders `views` heated-board pairs with the simulator into `directory` and opens them.
+  // Renders `views` heated-board pairs with the simulator into `directory` and opens them (false,
+  // with the reason, when the backends have no simulator).
   bool CaptureSimulated(const QString& directory, int views, int seed);
   // Fits with the views not excluded; false (reason in the status line) if too few are usable.
   bool Solve();
@@ -119,6 +122,7 @@ class CalibrationPanel : public QWidget {
   // Enables what the mode and the fit allow, and nothing that would conflict with a job.
   void UpdateControls();
 
+  Backends backends_;
   std::unique_ptr<State> state_;
   Mode mode_ = Mode::kNone;
   int selected_ = -1;

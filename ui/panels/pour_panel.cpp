@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "decant/sensors/regions.h"
 #include "decant/sensors/thermal_image.h"
@@ -101,9 +102,9 @@ QChartView* MakeChart(QChart* chart, QWidget* parent) {
 
 }  // namespace
 
-PourPanel::PourPanel(QWidget* parent)
+PourPanel::PourPanel(Backends backends, QWidget* parent)
     : QWidget(parent),
-      worker_(new PourWorker(this)),
+      worker_(new PourWorker(std::move(backends), this)),
       container_(new QComboBox(this)),
       initial_(new QDoubleSpinBox(this)),
       target_(new QSlider(Qt::Horizontal, this)),
@@ -197,7 +198,7 @@ PourPanel::PourPanel(QWidget* parent)
                         tr("Baxter's right wrist and the rig's cameras on their ROS topics (a "
                            "real robot, or decant-sim-node); ROS_MASTER_URI says where"),
                         Qt::ToolTipRole);
-  if (!PourWorker::HasRos()) {
+  if (!worker_->hasRos()) {
     if (auto* model = qobject_cast<QStandardItemModel*>(backend_->model()))
       model->item(1)->setEnabled(false);
     backend_->setItemData(1,

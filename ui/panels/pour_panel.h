@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "decant/geometry/container.h"
+#include "ui/backends.h"
 
 namespace decant::engine {
 struct Snapshot;
@@ -39,7 +40,8 @@ class PourPanel : public QWidget {
   Q_OBJECT
 
  public:
-  explicit PourPanel(QWidget* parent = nullptr);
+  // `backends` build the rig each pour runs on (app/ injects them).
+  explicit PourPanel(Backends backends, QWidget* parent = nullptr);
   ~PourPanel() override;
 
   void SetContainers(std::vector<geometry::Container> containers);

@@ -3,39 +3,23 @@
 #include <QCoreApplication>
 #include <QFileInfo>
 #include <chrono>
+#include <utility>
 
 #include "decant/base/error.h"
-#include "decant/base/resources.h"
 #include "decant/perception/container_locator.h"
-#include "decant/sim/sim_backend.h"
-#include "decant/sim/world.h"
-#ifdef DECANT_HAVE_ROS
-#include "decant/ros/ros_backend.h"
-#endif
 
 namespace decant::ui {
 
-struct PourWorker::Rig {
+struct PourWorker::Prepared {
   QString key;
-  std::unique_ptr<sim::SimBackend> sim;          // the simulator, in process
-  std::unique_ptr<Clock> clock;                  // ROS time (outlives what reads it)
-  std::unique_ptr<robot::RobotInterface> robot;  // Baxter over ROS
-  std::unique_ptr<sensors::FrameSource> frames;  // the cameras over ROS
+  std::unique_ptr<Rig> rig;  // from the backends; null when building it failed
   bool ros = false;
   Readiness readiness;
 
-  bool ok() const { return sim != nullptr || (robot && frames); }
-  sensors::FrameSource& Frames() { return sim ? sim->frames() : *frames; }
-  robot::RobotInterface& Robot() { return sim ? sim->robot() : *robot; }
+  bool ok() const { return rig != nullptr; }
+  sensors::FrameSource& Frames() { return rig->frames(); }
+  robot::RobotInterface& Robot() { return rig->robot(); }
 };
-
-bool PourWorker::HasRos() {
-#ifdef DECANT_HAVE_ROS
-  return true;
-#else
-  return false;
-#endif
-}
 
 namespace {
 
@@ -74,7 +58,8 @@ QString Readiness::missing() const {
   return parts.join(QStringLiteral("; "));
 }
 
-PourWorker::PourWorker(QObject* parent) : QObject(parent) {
+PourWorker::PourWorker(Backends backends, QObject* parent)
+    : QObject(parent), backends_(std::move(backends)) {
   timer_.setInterval(66);
   connect(&timer_, &QTimer::timeout, this, &PourWorker::Poll);
   prepare_timer_.setInterval(50);
@@ -110,54 +95,39 @@ void PourWorker::Prepare(const PourSettings& request) {
   readiness_.calibration_text = tr("loading...");
   Q_EMIT prepared();
   // Building the world (ray-tracing the scene) and locating the container take about a second.
-  preparing_ = std::async(std::launch::async, [request, key] {
-    auto rig = std::make_unique<Rig>();
+  preparing_ = std::async(std::launch::async, [request, key, make_rig = backends_.make_rig] {
+    auto rig = std::make_unique<Prepared>();
     rig->key = key;
+    rig->ros = request.backend == QLatin1String("ros");
     Readiness& r = rig->readiness;
     try {
-      if (request.backend == QLatin1String("ros")) {
-        rig->ros = true;
-#ifdef DECANT_HAVE_ROS
-        static bool ros_up = false;  // roscpp is initialised once per process
-        if (!ros_up) {
-          ros_backend::InitRos("decant_gui");
-          ros_up = true;
-        }
-        rig->clock = std::make_unique<ros_backend::RosClock>();
-        rig->robot = ros_backend::MakeBaxterRobot(*rig->clock);
-        rig->frames = ros_backend::MakeRosFrameSource(*rig->clock, request.rig_file.toStdString());
-        const std::string calibration = rig->frames->rig().calibration;
+      if (!make_rig) throw InputError("no robot and camera backends were given to this window");
+      RigRequest build;
+      build.backend = request.backend.toStdString();
+      build.target = std::make_shared<const geometry::Container>(request.target);
+      build.initial_ml = request.initial_ml;
+      build.seed = request.seed;
+      build.calibration = request.calibration.toStdString();
+      // The thermal checkbox is the simulator's: a ROS rig's cameras say whether it has one.
+      build.thermal_camera = rig->ros || request.thermal_camera;
+      build.rig_file = request.rig_file.toStdString();
+      rig->rig = make_rig(build);
+      if (rig->ros) {
+        const std::string calibration = rig->Frames().rig().calibration;
         r.calibration =
             calibration.empty() || QFileInfo::exists(QString::fromStdString(calibration));
         r.calibration_text = calibration.empty()
                                  ? QObject::tr("the rig's camera geometry (no YAML in the rig)")
                                  : QString::fromStdString(calibration);
-        CheckRig(request.target, *rig->robot, *rig->frames, 5.0, &r);
-#else
-        throw InputError("this build has no ROS (install ROS with packaging/install-deps.sh and "
-                         "rebuild)");
-#endif
+      } else if (request.calibration.isEmpty()) {
+        r.calibration = true;
+        r.calibration_text = QObject::tr("the simulated cameras' geometry");
       } else {
-        const geometry::Container source =
-            geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
-        sim::SimConfig config;
-        config.rig.has_thermal = request.thermal_camera;
-        auto world = std::make_unique<sim::World>(config, request.target, source,
-                                                  request.initial_ml, request.seed);
-        sim::SimBackendOptions options;  // lock step: the simulation runs as fast as the loop
-        options.calibration = request.calibration.toStdString();
-        rig->sim = std::make_unique<sim::SimBackend>(std::move(world), options);
-        if (request.calibration.isEmpty()) {
-          r.calibration = true;
-          r.calibration_text = QObject::tr("the simulated cameras' geometry");
-        } else {
-          r.calibration = QFileInfo::exists(request.calibration);
-          r.calibration_text = r.calibration
-                                   ? QFileInfo(request.calibration).fileName()
-                                   : QObject::tr("%1 is missing").arg(request.calibration);
-        }
-        CheckRig(request.target, rig->sim->robot(), rig->sim->frames(), 1.0, &r);
+        r.calibration = QFileInfo::exists(request.calibration);
+        r.calibration_text = r.calibration ? QFileInfo(request.calibration).fileName()
+                                           : QObject::tr("%1 is missing").arg(request.calibration);
       }
+      CheckRig(request.target, rig->Robot(), rig->Frames(), rig->ros ? 5.0 : 1.0, &r);
     } catch (const std::exception& e) {
       r.robot = r.located = r.calibration = false;
       r.robot_text = r.located_text = r.calibration_text = QString::fromStdString(e.what());
@@ -211,7 +181,7 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
       options.observer = "model-free";
       options.volume_model = r.volume_model.toStdString();
     }
-    if (rig_->ros) options.settle_s = 3.0;  // for the scale under the target to settle and read
+    if (const auto settle_s = rig_->rig->settle_s()) options.settle_s = *settle_s;
     engine_ = std::make_unique<engine::Engine>(rig_->Frames(), rig_->Robot(), options);
     auto request = std::make_shared<engine::PourRequest>();
     request->container = std::make_shared<const geometry::Container>(r.target);

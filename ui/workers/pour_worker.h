@@ -4,6 +4,9 @@
 // `latest()` on a timer: the mailbox never makes the loop wait, so a busy GUI only misses
 // snapshots.
 //
+// The rig comes from the injected backends (ui/backends.h: app/ builds the simulator or Baxter over
+// ROS1); the worker never builds one itself.
+//
 // Before a pour the rig is prepared: the robot is connected and enabled, the target container is
 // located in the first depth frame, and the calibration is known (a YAML, or the cameras' own
 // geometry). The panel lets the operator pour only when all three are there, and says which is
@@ -19,10 +22,7 @@
 
 #include "decant/engine/engine.h"
 #include "decant/geometry/container.h"
-
-namespace decant::sim {
-class SimBackend;
-}
+#include "ui/backends.h"
 
 namespace decant::ui {
 
@@ -63,11 +63,11 @@ class PourWorker : public QObject {
   Q_OBJECT
 
  public:
-  explicit PourWorker(QObject* parent = nullptr);
+  explicit PourWorker(Backends backends, QObject* parent = nullptr);
   ~PourWorker() override;
 
-  // Whether this build can pour over ROS1.
-  static bool HasRos();
+  // Whether the backends can pour over ROS1.
+  bool hasRos() const { return backends_.has_ros; }
 
   // Builds the rig for `request` (its scene: container, source volume, seed, calibration) and
   // checks it in the background; `prepared()` follows. Ignored while pouring.
@@ -85,7 +85,7 @@ class PourWorker : public QObject {
   void EmergencyStop();
   bool running() const { return engine_ != nullptr && timer_.isActive(); }
   std::shared_ptr<const engine::Snapshot> latest() const;
-  // The simulated wrist as the robot backend reports it (after a pour too, until the next).
+  // The wrist as the robot backend reports it (after a pour too, until the next).
   std::optional<double> wristVelocity() const;
   std::optional<double> wristAngle() const;
   // The robot's state as its backend reports it ("enabled", "disabled", "e-stop", "error: ...").
@@ -97,13 +97,14 @@ class PourWorker : public QObject {
   void finished(const QString& reason);  // the pour ended
 
  private:
-  struct Rig;
+  struct Prepared;
   void Poll();
   void CollectPrepared();
   static QString SceneKey(const PourSettings& r);
 
-  std::unique_ptr<Rig> rig_;  // the prepared (or pouring) rig
-  std::future<std::unique_ptr<Rig>> preparing_;
+  Backends backends_;
+  std::unique_ptr<Prepared> rig_;  // the prepared (or pouring) rig
+  std::future<std::unique_ptr<Prepared>> preparing_;
   QString preparing_key_;
   Readiness readiness_;
   std::unique_ptr<engine::Engine> engine_;
