@@ -13,6 +13,7 @@
 #include "cli/progress.h"
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
+#include "decant/estimation/estimator.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
@@ -78,18 +79,22 @@ std::vector<std::string> ShippedVolumeModels() {
 // `detector_model` the detector under model-free. Shipped names or directories.
 eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::string& model,
                                         const std::string& detector_model) {
+  using estimation::EstimatorKind;
   eval::EstimatorOptions o;
-  o.method = method;
   const fs::path models = FindResourceDir() / "models";
-  if (method == "model-based-thermal") return o;
-  if (method == "model-based-detector") {
+  const auto names = estimation::EstimatorKindNames();
+  // A volume network's name is model-free with that network.
+  o.kind = std::find(names.begin(), names.end(), method) != names.end()
+               ? estimation::EstimatorKindFromString(method)
+               : EstimatorKind::kModelFree;
+  if (o.kind == EstimatorKind::kModelBasedThermal) return o;
+  if (o.kind == EstimatorKind::kModelBasedDetector) {
     o.detector_model = learning::ResolveModel(model.empty() ? "detector-lstm" : model, models);
     return o;
   }
-  o.method = "model-free";
-  o.volume_model = learning::ResolveModel(method != "model-free" ? method
-                                          : model.empty()        ? "mf-det"
-                                                                 : model,
+  o.volume_model = learning::ResolveModel(method != ToString(EstimatorKind::kModelFree) ? method
+                                          : model.empty()                               ? "mf-det"
+                                                                                        : model,
                                           models);
   o.detector_model =
       learning::ResolveModel(detector_model.empty() ? "detector-lstm" : detector_model, models);
@@ -121,7 +126,8 @@ void AddEstimate(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
   struct Args {
-    std::string seq, method = "model-based-thermal", transition, model, detector_model;
+    std::string seq, method = estimation::ToString(estimation::EstimatorKind::kModelBasedThermal),
+                     transition, model, detector_model;
     int explain = -1;
     std::string explain_image;
     int bins = 20;
@@ -131,7 +137,7 @@ void AddEstimate(CLI::App& app) {
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
   cmd->add_option("--method", a->method, "Estimator")
-      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector", "model-free"}))
+      ->check(CLI::IsMember(estimation::EstimatorKindNames()))
       ->capture_default_str();
   cmd->add_option("--model", a->model,
                   "The estimator's network, a shipped name or a directory: model-free's volume "
@@ -215,7 +221,9 @@ void AddEvaluate(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "evaluate", "Ground truth and estimators over a dataset: tables and plots");
   struct Args {
-    std::string dataset, out, methods = "model-based-thermal", detectors, detector_model;
+    std::string dataset, out,
+        methods = estimation::ToString(estimation::EstimatorKind::kModelBasedThermal), detectors,
+        detector_model;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("DATASET", a->dataset, "A folder of sequences (as `sim dataset` writes)")
@@ -246,8 +254,8 @@ void AddEvaluate(CLI::App& app) {
         methods.push_back(m);
         continue;
       }
-      methods.push_back("model-based-thermal");
-      methods.push_back("model-based-detector");
+      methods.push_back(ToString(estimation::EstimatorKind::kModelBasedThermal));
+      methods.push_back(ToString(estimation::EstimatorKind::kModelBasedDetector));
       for (const std::string& v : ShippedVolumeModels())
         methods.push_back(v);
     }
@@ -315,7 +323,9 @@ void AddEvaluate(CLI::App& app) {
       std::vector<double> times;
       for (const auto& m : methods) {
         const eval::EstimatorOptions o = NetworkEstimator(
-            m, m == "model-based-detector" ? a->detector_model : "", a->detector_model);
+            m,
+            m == ToString(estimation::EstimatorKind::kModelBasedDetector) ? a->detector_model : "",
+            a->detector_model);
         const eval::EstimateSeries s = eval::RunEstimator(context, o);
         times = s.time_s;
         Acc& acc = table[m][container];
@@ -336,10 +346,10 @@ void AddEvaluate(CLI::App& app) {
         // The paper's Figure 7: the two model-based estimators and the multi-frame network on
         // detections, each in its colour (every method when there are only a few).
         static const std::map<std::string, std::array<int, 3>> kColours = {
-            {"model-based-thermal", {230, 120, 40}},
-            {"model-based-detector", {140, 60, 140}},
+            {ToString(estimation::EstimatorKind::kModelBasedThermal), {230, 120, 40}},
+            {ToString(estimation::EstimatorKind::kModelBasedDetector), {140, 60, 140}},
             {"mf-det", {40, 40, 210}},
-            {"model-free", {40, 40, 210}}};
+            {ToString(estimation::EstimatorKind::kModelFree), {40, 40, 210}}};
         const auto colour = kColours.find(m);
         if (colour != kColours.end() || methods.size() <= 3)
           series.push_back(

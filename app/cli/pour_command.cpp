@@ -174,6 +174,7 @@ nlohmann::json PourJson(const sim::ClosedLoopResult& r, double target_ml) {
           {"duration_s", r.outcome.duration_s},
           {"max_tilt_deg", r.outcome.max_tilt_rad / kDeg},
           {"stop_reason", r.outcome.stop_reason},
+          {"stop_cause", control::ToString(r.outcome.stop_cause)},
           {"safety_stop", r.outcome.safety_stop},
           {"final_estimate_ml", r.outcome.final_estimate_ml},
           {"error", r.outcome.error},
@@ -660,7 +661,7 @@ nlohmann::json WriteSoak(const fs::path& file, int planned, const nlohmann::json
   int reached = 0, with_error = 0;
   for (const auto& p : pours) {
     max_rss = std::max(max_rss, p["rss_mb"].get<double>());
-    if (p["stop_reason"] == "target reached") ++reached;
+    if (p["stop_cause"] == control::ToString(control::StopCause::kTargetReached)) ++reached;
     if (p["error_ml"].is_number()) {
       abs_error += std::abs(p["error_ml"].get<double>());
       ++with_error;
@@ -744,6 +745,7 @@ void AddBenchSoak(CLI::App* bench) {
       pours.push_back(
           {{"pour", i},
            {"stop_reason", outcome->stop_reason},
+           {"stop_cause", control::ToString(outcome->stop_cause)},
            {"error_ml", outcome->recorded_target_ml
                             ? nlohmann::json(*outcome->recorded_target_ml - a->target_ml)
                             : nlohmann::json(nullptr)},

@@ -37,10 +37,11 @@ TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"target_ml", "actual_ml", "error_ml", "spilled_ml", "duration_s",
-                          "max_tilt_deg", "stop_reason", "sequence"}) {
+                          "max_tilt_deg", "stop_reason", "stop_cause", "sequence"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_THAT(j["stop_reason"].get<std::string>(), ::testing::HasSubstr("frames stopped"));
+  EXPECT_EQ(j["stop_cause"], "safety");
   EXPECT_TRUE(j["safety_stop"].get<bool>());
   EXPECT_NEAR(j["error_ml"].get<double>(), j["actual_ml"].get<double>() - 250.0, 1e-9);
   EXPECT_LT(j["actual_ml"].get<double>(), 200.0);

@@ -181,26 +181,6 @@ DetectorKind DetectorKindFromString(const std::string& name) {
   throw InputError("detector '" + name + "': expected thermal, lstm, cnn or mf");
 }
 
-const char* ToString(EstimatorKind kind) {
-  switch (kind) {
-    case EstimatorKind::kModelBasedThermal:
-      return "model-based-thermal";
-    case EstimatorKind::kModelBasedDetector:
-      return "model-based-detector";
-    case EstimatorKind::kModelFree:
-      return "model-free";
-  }
-  return "?";
-}
-
-EstimatorKind EstimatorKindFromString(const std::string& name) {
-  for (EstimatorKind k : {EstimatorKind::kModelBasedThermal, EstimatorKind::kModelBasedDetector,
-                          EstimatorKind::kModelFree})
-    if (name == ToString(k)) return k;
-  throw InputError("estimator '" + name +
-                   "': expected model-based-thermal, model-based-detector or model-free");
-}
-
 namespace {
 learning::DetectorArch ArchOf(DetectorKind kind) {
   switch (kind) {
@@ -886,8 +866,9 @@ Engine::Engine(sensors::FrameSource& frames, robot::RobotInterface& robot,
   if (!frames.rig().has_thermal && !IsNetwork(options.detector)) {
     throw InputError("the rig (" + frames.name() +
                      ") has no thermal camera, and the thermal detector reads one: choose a colour "
-                     "detector (--detector cnn, lstm or mf) with --estimator model-free or "
-                     "model-based-detector");
+                     "detector (--detector cnn, lstm or mf) with --estimator " +
+                     ToString(EstimatorKind::kModelFree) + " or " +
+                     ToString(EstimatorKind::kModelBasedDetector));
   }
   impl_ = std::make_unique<Impl>(frames, robot, options, std::move(parts));
 }

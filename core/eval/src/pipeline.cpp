@@ -364,17 +364,14 @@ GroundTruth ComputeGroundTruth(SequenceContext& c, const GroundTruthOptions& o) 
 }
 
 std::string EstimateName(const EstimatorOptions& o) {
-  if (o.method == "model-free" && !o.volume_model.empty())
+  if (o.kind == estimation::EstimatorKind::kModelFree && !o.volume_model.empty())
     return fs::absolute(o.volume_model).lexically_normal().filename().string();
-  return o.method;
+  return estimation::ToString(o.kind);
 }
 
 EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
-  const bool thermal = o.method == "model-based-thermal";
-  const bool model_free = o.method == "model-free";
-  if (!thermal && !model_free && o.method != "model-based-detector")
-    throw InputError("estimator '" + o.method +
-                     "': expected model-based-thermal, model-based-detector or model-free");
+  const bool thermal = o.kind == estimation::EstimatorKind::kModelBasedThermal;
+  const bool model_free = o.kind == estimation::EstimatorKind::kModelFree;
   if (!c.located().ok()) throw InputError("estimate: " + c.located().message);
   if (thermal && !c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
@@ -389,7 +386,8 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     if (!model_free)
       model_based.emplace(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
     if (o.detector_model.empty())
-      throw InputError("estimator '" + o.method + "': needs a colour detector (detector_model)");
+      throw InputError(std::string("estimator '") + estimation::ToString(o.kind) +
+                       "': needs a colour detector (detector_model)");
     auto detector =
         std::make_shared<learning::DetectorNet>(learning::DetectorNet::Load(o.detector_model));
     const cv::Rect roi = SequenceRoi(c, o.roi);

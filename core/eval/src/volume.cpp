@@ -14,6 +14,7 @@
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/dataset/sequence.h"
+#include "decant/estimation/estimator.h"
 #include "decant/eval/detection.h"
 #include "decant/sensors/image_file.h"
 #include "png.h"
@@ -172,8 +173,10 @@ void WriteRmsePlot(const fs::path& png, const std::string& title,
       if (b.method.find("-det") != std::string::npos) colour = cv::Scalar(60, 60, 210);
       if (b.method.find("-rgb") != std::string::npos) colour = cv::Scalar(60, 170, 60);
       if (b.method.find("-depth") != std::string::npos) colour = cv::Scalar(200, 110, 40);
-      if (b.method == "model-based-thermal") colour = cv::Scalar(40, 120, 230);
-      if (b.method == "model-based-detector") colour = cv::Scalar(140, 60, 140);
+      if (b.method == ToString(estimation::EstimatorKind::kModelBasedThermal))
+        colour = cv::Scalar(40, 120, 230);
+      if (b.method == ToString(estimation::EstimatorKind::kModelBasedDetector))
+        colour = cv::Scalar(140, 60, 140);
       const int x = x0 + static_cast<int>(i) * slot + slot / 6;
       if (std::isfinite(b.rmse_ml)) {
         cv::rectangle(img, {x, y_of(b.rmse_ml)}, {x + slot * 2 / 3, y_of(0)}, colour, cv::FILLED);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "decant/base/error.h"
+#include "decant/estimation/estimator.h"
 #include "support/test_support.h"
 
 namespace decant::estimation {
@@ -21,6 +22,19 @@ TEST(VolumeBins, CentresAndLookup) {
   EXPECT_EQ(kBins.BinOf(1000.0), 19);
   EXPECT_EQ(kBins.BinOf(-5.0), 0);
   EXPECT_THROW_WITH((VolumeBins{10, 5, 20}.Validate()), InputError, "min < max");
+}
+
+// The estimators' names are spelled in one place, and read back to the same choice.
+TEST(EstimatorKind, NamesRoundTripAndAnUnknownOneIsRefusedWithTheChoices) {
+  const std::vector<std::string> names = EstimatorKindNames();
+  ASSERT_EQ(names, (std::vector<std::string>{"model-based-thermal", "model-based-detector",
+                                             "model-free"}));
+  for (const std::string& n : names)
+    EXPECT_EQ(ToString(EstimatorKindFromString(n)), n);
+  EXPECT_TRUE(IsModelBased(EstimatorKind::kModelBasedDetector));
+  EXPECT_FALSE(IsModelBased(EstimatorKind::kModelFree));
+  EXPECT_THROW_WITH(EstimatorKindFromString("model-based"), InputError, "estimator 'model-based'",
+                    "model-based-thermal, model-based-detector or model-free");
 }
 
 TEST(Summarise, MedianOfKnownHistograms) {

@@ -30,6 +30,7 @@
 
 #include "decant/control/pour_controller.h"
 #include "decant/control/safety.h"
+#include "decant/estimation/estimator.h"
 #include "decant/estimation/hmm.h"
 #include "decant/estimation/model_based.h"
 #include "decant/estimation/step_interpolator.h"
@@ -52,13 +53,9 @@ inline bool IsNetwork(DetectorKind kind) {
   return kind != DetectorKind::kThermal;
 }
 
-// The volume estimator, by the paper's names: the model-based HMM on thermal labels, or on a
-// colour network's soft detections; or the model-free volume network on those detections
-// (EngineOptions::volume_model), which needs neither a thermal camera nor the container's model.
-enum class EstimatorKind { kModelBasedThermal, kModelBasedDetector, kModelFree };
-// "model-based-thermal", "model-based-detector", "model-free"
-const char* ToString(EstimatorKind kind);
-EstimatorKind EstimatorKindFromString(const std::string& name);
+// The volume estimator, by the paper's names; its family (estimation/estimator.h) defines it.
+using estimation::EstimatorKind;
+using estimation::EstimatorKindFromString;
 
 struct EngineOptions {
   DetectorKind detector = DetectorKind::kThermal;
@@ -173,16 +170,10 @@ struct Snapshot {
   std::optional<PourOutcome> last_outcome;
 };
 
-// The stages, for injecting other implementations (tests). The detector's interface lives with
-// its family, in perception.
+// The stages, for injecting other implementations (tests). Their interfaces live with their
+// families: the detector's in perception, the estimator's in estimation.
 using Detector = perception::LiquidDetector;
-class VolumeEstimator {
- public:
-  virtual ~VolumeEstimator() = default;
-  // `labels` are the detector's output for `frame` (empty when it had none).
-  virtual estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) = 0;
-  virtual const std::vector<double>& posterior() const = 0;
-};
+using VolumeEstimator = estimation::VolumeEstimator;
 // What a pour's stages are built from, once the container has been located.
 struct PourSetup {
   const sensors::RigDescription* rig = nullptr;

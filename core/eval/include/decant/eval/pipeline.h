@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "decant/dataset/sequence.h"
+#include "decant/estimation/estimator.h"
 #include "decant/estimation/hmm.h"
 #include "decant/estimation/model_based.h"
 #include "decant/geometry/container.h"
@@ -126,7 +127,7 @@ void CorrectPerContainer(const std::vector<std::pair<const SequenceContext*, Gro
 //   model-free            a volume network on the detector's detections (and colour or depth),
 //                         through estimation::ModelFreeObserver; needs no container model
 struct EstimatorOptions {
-  std::string method = "model-based-thermal";
+  estimation::EstimatorKind kind = estimation::EstimatorKind::kModelBasedThermal;
   std::filesystem::path detector_model;  // the colour detector (the last two), a model directory
   std::filesystem::path volume_model;    // the volume network (model-free), a model directory
   perception::RoiOptions roi;            // where the networks look
