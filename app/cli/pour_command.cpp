@@ -49,7 +49,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 struct EstimatorChoice {
-  std::string estimator = "model-based-thermal";
+  std::string estimator = ToString(estimation::EstimatorKind::kModelBasedThermal);
   std::string detector;  // default: thermal for model-based-thermal, lstm for model-based-detector
   // The estimator's network, a shipped name or a directory: the detector's under
   // model-based-detector, the volume network's under model-free.
@@ -75,7 +75,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "model-based-detector (a colour network's detections, model-based HMM) or "
                   "model-free (a volume network on the detections: no thermal camera, no "
                   "container model)")
-      ->check(CLI::IsMember({"model-based-thermal", "model-based-detector", "model-free"}))
+      ->check(CLI::IsMember(estimation::EstimatorKindNames()))
       ->capture_default_str();
   cmd->add_option("--detector", e->detector,
                   "Liquid detector: thermal, or a colour network lstm, cnn, mf (default: what "
@@ -133,6 +133,7 @@ double ApplyStopModel(const std::optional<control::StopModel>& model,
 engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   engine::EngineOptions o;
   const engine::EstimatorKind estimator = engine::EstimatorKindFromString(e.estimator);
+  o.estimator = estimator;
   const bool model_free = estimator == engine::EstimatorKind::kModelFree;
   const bool network_estimator =
       estimator == engine::EstimatorKind::kModelBasedDetector || model_free;
@@ -149,14 +150,12 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
     o.detector_model = learning::ResolveModel(
         e.detector_model.empty() ? default_detector : e.detector_model, models);
     o.volume_model = learning::ResolveModel(e.model.empty() ? "mf-det" : e.model, models);
-    o.observer = "model-free";
   } else {
     if (!e.detector_model.empty())
       throw InputError("--detector-model: only with --estimator model-free (use --model)");
     if (engine::IsNetwork(o.detector))
       o.detector_model =
           learning::ResolveModel(e.model.empty() ? default_detector : e.model, models);
-    o.observer = "model-based";
   }
   o.controller = e.controller;
   o.stream_filter_px = e.stream_filter_px;

@@ -177,10 +177,11 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
     options.interpolate_steps = r.interpolate_steps;
     options.detector = engine::DetectorKindFromString(r.detector.toStdString());
     options.detector_model = r.detector_model.toStdString();
-    if (!r.volume_model.isEmpty()) {
-      options.observer = "model-free";
-      options.volume_model = r.volume_model.toStdString();
-    }
+    options.estimator = !r.volume_model.isEmpty() ? engine::EstimatorKind::kModelFree
+                        : engine::IsNetwork(options.detector)
+                            ? engine::EstimatorKind::kModelBasedDetector
+                            : engine::EstimatorKind::kModelBasedThermal;
+    options.volume_model = r.volume_model.toStdString();
     if (const auto settle_s = rig_->rig->settle_s()) options.settle_s = *settle_s;
     engine_ = std::make_unique<engine::Engine>(rig_->Frames(), rig_->Robot(), options);
     auto request = std::make_shared<engine::PourRequest>();

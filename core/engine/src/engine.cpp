@@ -206,14 +206,21 @@ void EngineOptions::Validate() const {
     (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
   }
   roi.Validate();
-  if (observer != "model-based" && observer != "model-free")
-    throw InputError("observer '" + observer + "': expected 'model-based' or 'model-free'");
-  if (observer == "model-free") {
-    if (!IsNetwork(detector))
-      throw InputError("observer 'model-free': reads a colour network's detections; detector '" +
-                       std::string(ToString(detector)) + "' is not one (lstm, cnn or mf)");
+  const bool reads_network = estimator != EstimatorKind::kModelBasedThermal;
+  if (reads_network && !IsNetwork(detector))
+    throw InputError(std::string("estimator '") + ToString(estimator) +
+                     "': reads a colour network's detections; detector '" + ToString(detector) +
+                     "' is not one (lstm, cnn or mf)");
+  if (!reads_network && IsNetwork(detector))
+    throw InputError(
+        std::string("estimator '") + ToString(estimator) + "': reads thermal labels; detector '" +
+        ToString(detector) +
+        "' is a colour network (its estimator: " + ToString(EstimatorKind::kModelBasedDetector) +
+        " or " + ToString(EstimatorKind::kModelFree) + ")");
+  if (estimator == EstimatorKind::kModelFree) {
     if (volume_model.empty())
-      throw InputError("observer 'model-free': needs a volume network (volume_model)");
+      throw InputError(std::string("estimator '") + ToString(estimator) +
+                       "': needs a volume network (volume_model)");
     // Refused here, before a pour starts: a missing or unreadable model, weights that do not fit.
     const learning::VolumeNet net = learning::VolumeNet::Load(volume_model);
     if (net.config().max_ml < bins.max_ml - 1e-9)
@@ -258,7 +265,8 @@ std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
       perception::DetectionRoi(setup.located->regions, o.roi));
 }
 std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
-  if (setup.options->observer == "model-free") return std::make_unique<ModelFreeEstimator>(setup);
+  if (setup.options->estimator == EstimatorKind::kModelFree)
+    return std::make_unique<ModelFreeEstimator>(setup);
   return std::make_unique<ModelBasedEstimator>(setup);
 }
 
@@ -495,7 +503,7 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
   // The model-free estimator reads only where the container is (its crop), so it is found
   // without its mesh: the pour needs no model of the target. The others fit the mesh.
   pour->located =
-      options.observer == "model-free"
+      options.estimator == EstimatorKind::kModelFree
           ? perception::LocateWithoutMesh(frame.depth_mm, rig.depth, rig.rgb, options.locator)
           : perception::LocateContainer(frame.depth_mm, rig.depth, *pour->request->container,
                                         rig.rgb, options.locator);
@@ -647,7 +655,7 @@ void Engine::Impl::OpenRecording() {
                 {"controller", options.controller},
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
-                {"observer", options.observer},
+                {"estimator", ToString(options.estimator)},
                 {"bins", options.bins.count},
                 {"interpolate_steps", options.interpolate_steps},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
@@ -689,9 +697,7 @@ void Engine::Impl::OpenRecording() {
                 .dump(2) +
             "\n");
   }
-  const std::string method = ToString(options.observer == "model-free" ? EstimatorKind::kModelFree
-                                      : thermal ? EstimatorKind::kModelBasedThermal
-                                                : EstimatorKind::kModelBasedDetector);
+  const std::string method = ToString(options.estimator);
   const fs::path estimates = p.request->sequence / "estimates" / (method + "-live.csv");
   p.estimate_csv = std::fopen(estimates.c_str(), "w");
   if (!p.control_csv)

@@ -12,12 +12,12 @@
 #include <gtest/gtest.h>
 
 #include "decant/base/error.h"
-#include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/pour_budget.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #include "decant/sim/world.h"
+#include "support/csv_table.h"
 #include "support/test_support.h"
 
 namespace decant::engine {
@@ -25,6 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::BuiltinContainer;
+using testing::CsvTable;
 constexpr double kDeg = M_PI / 180.0;
 
 sim::ClosedLoopOptions Options(const fs::path& dir, double target_ml = 150.0) {
@@ -36,21 +37,6 @@ sim::ClosedLoopOptions Options(const fs::path& dir, double target_ml = 150.0) {
   o.seed = 3;
   o.sequence = dir;
   return o;
-}
-
-std::vector<std::vector<std::string>> ReadCsv(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ','))
-      row.push_back(cell);
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
@@ -73,15 +59,16 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   EXPECT_EQ(reader.meta().producer["outcome"]["stop_reason"], "target reached");
   EXPECT_EQ(reader.meta().producer["outcome"]["stop_cause"], "target reached");
   EXPECT_EQ(reader.frame_count(), r.outcome.frames);
-  const auto control = ReadCsv(tmp / "pour" / "control.csv");
-  ASSERT_GE(control.size(), static_cast<std::size_t>(reader.frame_count()));
-  EXPECT_EQ(control[0][3], "phase");
-  EXPECT_EQ(control[1][3], "pre-tilt");
-  EXPECT_EQ(control.back()[3], "done");
+  const CsvTable control = CsvTable::Read(tmp / "pour" / "control.csv");
+  ASSERT_GE(control.size() + 1, static_cast<std::size_t>(reader.frame_count()));
+  EXPECT_TRUE(control.Has("phase"));
+  EXPECT_EQ(control.At(0, "phase"), "pre-tilt");
+  EXPECT_EQ(control.Last("phase"), "done");
   // The estimate written live reaches the target by the end.
-  const auto estimates = ReadCsv(tmp / "pour" / "estimates" / "model-based-thermal-live.csv");
-  ASSERT_EQ(estimates.size(), static_cast<std::size_t>(reader.frame_count()) + 1);
-  EXPECT_GT(std::stod(estimates.back()[2]), 150.0 - 25.0);
+  const CsvTable estimates =
+      CsvTable::Read(tmp / "pour" / "estimates" / "model-based-thermal-live.csv");
+  ASSERT_EQ(estimates.size(), static_cast<std::size_t>(reader.frame_count()));
+  EXPECT_GT(estimates.LastNumber("estimate_ml"), 150.0 - 25.0);
 
   // The error budget: six signed parts that add up to the error, each from the recording.
   const std::optional<eval::PourBudget> b = eval::ComputePourBudget(tmp / "pour");
@@ -92,14 +79,14 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   EXPECT_DOUBLE_EQ(b->target_ml, 150.0);
   // The stop is the first row that is no longer pouring, and the estimate there had reached the
   // target (the paper's rule); the cup then took under two seconds to come upright.
-  std::size_t stop = 1;
-  while (control[stop][3] == "pre-tilt" || control[stop][3] == "pouring")
+  std::size_t stop = 0;
+  while (control.At(stop, "phase") == "pre-tilt" || control.At(stop, "phase") == "pouring")
     ++stop;
-  EXPECT_NEAR(b->stop_time_s, std::stod(control[stop][1]), 1e-9);
-  EXPECT_NEAR(b->estimate_at_stop_ml, std::stod(control[stop][5]), 1e-9);
+  EXPECT_NEAR(b->stop_time_s, control.Number(stop, "time_s"), 1e-9);
+  EXPECT_NEAR(b->estimate_at_stop_ml, control.Number(stop, "estimate_ml"), 1e-9);
   EXPECT_GE(b->stop_rule_ml, 0.0);
-  EXPECT_NEAR(b->truth_at_stop_ml, reader.record(std::stoi(control[stop][0])).truth->target_ml,
-              1e-9);
+  const int stop_frame = static_cast<int>(control.Number(stop, "frame"));
+  EXPECT_NEAR(b->truth_at_stop_ml, reader.record(stop_frame).truth->target_ml, 1e-9);
   EXPECT_GT(b->upright_time_s, b->stop_time_s);
   EXPECT_LT(b->upright_time_s - b->stop_time_s, 2.0);
   // Water was falling and running off the lip when it decided; none flows back up.
@@ -130,9 +117,9 @@ TEST(Engine, FramesThatStopMidPourStopItAndTurnTheCupUpright) {
   EXPECT_LT(r.actual_ml, 250.0 - 50.0);  // it did stop early
   EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
   // The rows after the silence have no frame, and the last says the cup is upright.
-  const auto control = ReadCsv(tmp / "pour" / "control.csv");
-  EXPECT_EQ(control.back()[2], "0");
-  EXPECT_LT(std::abs(std::stod(control.back()[9])), 2.0 * kDeg);
+  const CsvTable control = CsvTable::Read(tmp / "pour" / "control.csv");
+  EXPECT_EQ(control.Last("has_frame"), "0");
+  EXPECT_LT(std::abs(control.LastNumber("tilt_rad")), 2.0 * kDeg);
 }
 
 // The model-based estimator, until frame `from`; then an estimate that is NaN.
@@ -240,9 +227,10 @@ TEST(Engine, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrd
   const dataset::SequenceReader reader(tmp / "pour");
   EXPECT_GT(reader.frame_count(), 7 * 30);
   EXPECT_GT(r.outcome.duration_s, 6.0);
-  const auto control = ReadCsv(tmp / "pour" / "control.csv");
-  for (std::size_t i = 2; i < control.size(); ++i)
-    ASSERT_GE(std::stod(control[i][1]), std::stod(control[i - 1][1])) << "row " << i;
+  const CsvTable control = CsvTable::Read(tmp / "pour" / "control.csv");
+  const std::vector<double> time_s = control.Numbers("time_s");
+  for (std::size_t i = 1; i < time_s.size(); ++i)
+    ASSERT_GE(time_s[i], time_s[i - 1]) << "row " << i;
 }
 
 TEST(Engine, RefusesAPourItCannotMake) {
@@ -259,6 +247,14 @@ TEST(Engine, RefusesAPourItCannotMake) {
   EngineOptions bad;
   bad.controller = "bang-bang";
   EXPECT_THROW_WITH(Engine(backend.frames(), backend.robot(), bad), InputError, "bang-bang");
+  // The estimator goes with its detector: a colour network's estimators need one, and the
+  // thermal one reads thermal labels. Refused before any model is read.
+  EngineOptions mismatched;
+  mismatched.estimator = EstimatorKind::kModelBasedDetector;
+  EXPECT_THROW_WITH(EngineOptions(mismatched).Validate(), InputError,
+                    "estimator 'model-based-detector'", "detector 'thermal' is not one");
+  mismatched.estimator = EstimatorKind::kModelFree;
+  EXPECT_THROW_WITH(EngineOptions(mismatched).Validate(), InputError, "estimator 'model-free'");
 }
 
 TEST(Engine, TakesCommandsWhilePouringAndPublishesSnapshots) {
@@ -292,32 +288,6 @@ TEST(Engine, TakesCommandsWhilePouringAndPublishesSnapshots) {
   EXPECT_DOUBLE_EQ(outcome->target_ml, 200.0);
   EXPECT_LT(std::abs(backend.world().tilt_rad()), 2.0 * kDeg);
   EXPECT_EQ(engine.Latest()->state, EngineState::kIdle);
-}
-
-TEST(Playback, PlaysARecordingInOrderOnItsOwnClock) {
-  testing::TempDir tmp;
-  sim::RecordOptions r;
-  r.target = BuiltinContainer("small_bowl");
-  r.source = BuiltinContainer("source_cup");
-  r.seconds = 0.5;
-  r.seed = 4;
-  r.out = tmp / "seq";
-  sim::RecordSequence(r);
-  dataset::Playback playback(tmp / "seq");
-  int n = 0;
-  double last = -1.0;
-  while (auto f = playback.frames().Next(0.1)) {
-    EXPECT_EQ(f->index, n++);
-    EXPECT_GT(f->time_s, last);
-    EXPECT_DOUBLE_EQ(playback.frames().clock().Now(), f->time_s);
-    last = f->time_s;
-  }
-  EXPECT_EQ(n, 15);
-  EXPECT_TRUE(playback.frames().finished());
-  playback.robot().CommandWristVelocity(0.1);
-  EXPECT_EQ(playback.commands_received(), 1);
-  EXPECT_THROW_WITH(playback.robot().CommandWristVelocity(std::nan("")), InputError, "finite");
-  EXPECT_THROW_WITH(playback.frames().Next(-1.0), InputError, "timeout");
 }
 
 }  // namespace

@@ -61,9 +61,10 @@ struct EngineOptions {
   DetectorKind detector = DetectorKind::kThermal;
   std::filesystem::path detector_model;  // a network detector's model directory
   perception::RoiOptions roi;            // where a network detector looks
-  // "model-based" (the container's model, the paper's table) or "model-free" (volume_model, on
-  // a network detector's detections).
-  std::string observer = "model-based";
+  // The estimator: model-based-thermal reads the thermal detector's labels; model-based-detector
+  // (the container's model, the paper's table) and model-free (volume_model) a colour network's
+  // detections, so they go with a network detector, and model-based-thermal with the thermal one.
+  EstimatorKind estimator = EstimatorKind::kModelBasedThermal;
   std::filesystem::path volume_model;  // model-free: a volume network's model directory
   std::string controller = "paper";    // "paper" or "predictive"
   control::ControllerOptions control;
