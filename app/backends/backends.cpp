@@ -69,7 +69,7 @@ sim::SimConfig WithThermalCamera(sim::SimConfig config, bool thermal_camera) {
 std::unique_ptr<ui::Rig> MakeSimRig(const ui::RigRequest& request) {
   if (!request.target) throw InputError("sim rig: no target container");
   const geometry::Container source =
-      geometry::ReadCatalogContainer(FindResourceDir() / "containers", "source_cup");
+      geometry::ReadCatalogContainer(FindResourceDir() / "containers", geometry::kSourceCupId);
   auto world =
       std::make_unique<sim::World>(WithThermalCamera({}, request.thermal_camera), *request.target,
                                    source, request.initial_ml, request.seed);

@@ -261,7 +261,7 @@ void AddPour(CLI::App& app) {
     o.config =
         WithRig(a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config), a->e);
     o.target = a->target.Load();
-    o.source = BuiltinContainer("source_cup");
+    o.source = BuiltinContainer(geometry::kSourceCupId);
     o.initial_ml = a->initial_ml;
     o.target_ml = a->target_ml;
     o.seed = a->seed;
@@ -525,7 +525,7 @@ void AddBenchPours(CLI::App* bench) {
     }
     const auto protocol = PaperProtocol(names, containers, a->per, a->seed);
     fs::create_directories(a->out);
-    const geometry::Container source = BuiltinContainer("source_cup");
+    const geometry::Container source = BuiltinContainer(geometry::kSourceCupId);
     const sim::SimConfig config =
         WithRig(a->config.empty() ? sim::SimConfig{} : sim::SimConfig::Load(a->config), a->e);
     nlohmann::json pours = nlohmann::json::array();
@@ -714,7 +714,7 @@ void AddBenchSoak(CLI::App* bench) {
       throw InputError("--target-ml, --initial-ml: expected 0 < target < initial <= 2000");
     const geometry::Container target = BuiltinContainer(a->container);
     auto world = std::make_unique<sim::World>(
-        sim::SimConfig{}, target, BuiltinContainer("source_cup"), a->initial_ml, a->seed);
+        sim::SimConfig{}, target, BuiltinContainer(geometry::kSourceCupId), a->initial_ml, a->seed);
     sim::SimBackend backend(std::move(world));
     engine::EngineOptions eo;
     engine::Engine engine(backend.frames(), backend.robot(), eo);
@@ -729,7 +729,7 @@ void AddBenchSoak(CLI::App* bench) {
       request->container = std::make_shared<const geometry::Container>(target);
       request->target_ml = a->target_ml;
       request->initial_ml = a->initial_ml;
-      request->source_container_id = "source_cup";
+      request->source_container_id = geometry::kSourceCupId;
       char dir[32];
       std::snprintf(dir, sizeof dir, "pour_%03d", i);
       request->sequence = fs::path(a->out) / dir;
@@ -802,7 +802,7 @@ void AddBenchLatency(CLI::App* bench) {
       temporary = fs::temp_directory_path() / ("decant-latency-" + std::to_string(::getpid()));
       sim::RecordOptions r;
       r.target = BuiltinContainer("tan_mug");
-      r.source = BuiltinContainer("source_cup");
+      r.source = BuiltinContainer(geometry::kSourceCupId);
       r.initial_ml = 350;
       r.target_ml = 200;
       r.seconds = 10;
@@ -898,7 +898,7 @@ Output RunRosPour(const PourArgs& a) {
   request->container = std::make_shared<const geometry::Container>(target);
   request->target_ml = a.target_ml;
   request->initial_ml = a.initial_ml;
-  request->source_container_id = "source_cup";
+  request->source_container_id = geometry::kSourceCupId;
   request->sequence = a.out.empty() ? DefaultPourDir(a.seed) : a.out;
   request->overwrite = a.overwrite;
   const auto start = std::chrono::steady_clock::now();

@@ -52,7 +52,7 @@ void AddRecord(CLI::App* sim) {
     r.config = LoadConfig(a->config);
     if (a->no_thermal) r.config.rig.has_thermal = false;
     r.target = a->target.Load();
-    r.source = BuiltinContainer("source_cup");
+    r.source = BuiltinContainer(geometry::kSourceCupId);
     r.initial_ml = a->initial_ml;
     r.target_ml = a->target_ml;
     r.seconds = a->seconds;

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
     if (no_thermal) cfg.rig.has_thermal = false;
     decant::geometry::Container target =
         mesh.empty() ? Builtin(container) : decant::geometry::Container::FromMeshFile(mesh, {});
-    decant::sim::World world(cfg, target, Builtin("source_cup"), initial_ml, seed);
+    decant::sim::World world(cfg, target, Builtin(decant::geometry::kSourceCupId), initial_ml,
+                             seed);
     decant::ros_backend::InitRos("decant_sim_node", 10.0);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

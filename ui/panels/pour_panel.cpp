@@ -398,7 +398,7 @@ void PourPanel::SetContainers(std::vector<geometry::Container> containers) {
   containers_.clear();
   container_->clear();
   for (auto& c : containers) {
-    if (c.definition().id == "source_cup") continue;  // the source, not a target
+    if (c.definition().id == geometry::kSourceCupId) continue;  // the source, not a target
     container_->addItem(ToQString(c.definition().name), ToQString(c.definition().id));
     containers_.push_back(std::move(c));
   }

@@ -188,7 +188,7 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
     request->container = std::make_shared<const geometry::Container>(r.target);
     request->target_ml = r.target_ml;
     request->initial_ml = r.initial_ml;
-    request->source_container_id = "source_cup";
+    request->source_container_id = geometry::kSourceCupId;
     request->sequence = r.sequence.toStdString();
     request->overwrite = true;
     request->seed = r.seed;

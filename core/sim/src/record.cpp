@@ -129,7 +129,7 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
   std::optional<geometry::Container> source;
   for (const auto& d : catalog) {
     if (d.id == "small_bowl" || d.id == "tan_mug" || d.id == "redgray_mug") targets.push_back(d);
-    if (d.id == "source_cup") source.emplace(d);
+    if (d.id == geometry::kSourceCupId) source.emplace(d);
   }
   if (targets.size() != 3 || !source)
     throw InputError("dataset: the built-in containers are missing");
@@ -147,7 +147,7 @@ DatasetResult MakeDataset(const DatasetOptions& options) {
       {"seconds", options.seconds},
       {"frame_rate_hz", options.config.rig.frame_rate_hz},
       {"targets_in_turn", container_ids},
-      {"source", "source_cup"},
+      {"source", geometry::kSourceCupId},
       {"initial_ml", {300.0, 350.0, 400.0}},
       {"target_ml", paper ? nlohmann::json(250.0)
                           : nlohmann::json("100..300 in steps of 50, at least 100 below initial")},

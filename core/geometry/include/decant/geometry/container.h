@@ -112,4 +112,7 @@ class Container {
 // catalogue has none.
 Container ReadCatalogContainer(const std::filesystem::path& root, const std::string& id);
 
+// The built-in catalogue's source cup, the one the robot pours from (resources/containers/).
+inline constexpr const char* kSourceCupId = "source_cup";
+
 }  // namespace decant::geometry
