@@ -80,7 +80,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--detector", e->detector,
                   "Liquid detector: thermal, or a colour network lstm, cnn, mf (default: what "
                   "the estimator needs)")
-      ->check(CLI::IsMember({"thermal", "lstm", "cnn", "mf"}));
+      ->check(CLI::IsMember(perception::DetectorKindNames()));
   cmd->add_option("--model", e->model,
                   "The estimator's network, a shipped name (decant-cli models) or a directory: "
                   "model-based-detector's detector (default detector-<arch>), model-free's "

@@ -160,27 +160,6 @@ const char* ToString(EngineState state) {
   return "?";
 }
 
-const char* ToString(DetectorKind kind) {
-  switch (kind) {
-    case DetectorKind::kThermal:
-      return "thermal";
-    case DetectorKind::kLstm:
-      return "lstm";
-    case DetectorKind::kCnn:
-      return "cnn";
-    case DetectorKind::kMultiFrame:
-      return "mf";
-  }
-  return "?";
-}
-
-DetectorKind DetectorKindFromString(const std::string& name) {
-  for (DetectorKind k :
-       {DetectorKind::kThermal, DetectorKind::kLstm, DetectorKind::kCnn, DetectorKind::kMultiFrame})
-    if (name == ToString(k)) return k;
-  throw InputError("detector '" + name + "': expected thermal, lstm, cnn or mf");
-}
-
 namespace {
 learning::DetectorArch ArchOf(DetectorKind kind) {
   switch (kind) {

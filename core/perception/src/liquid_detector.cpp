@@ -9,6 +9,38 @@
 
 namespace decant::perception {
 
+namespace {
+constexpr DetectorKind kAllDetectors[] = {DetectorKind::kThermal, DetectorKind::kLstm,
+                                          DetectorKind::kCnn, DetectorKind::kMultiFrame};
+}  // namespace
+
+const char* ToString(DetectorKind kind) {
+  switch (kind) {
+    case DetectorKind::kThermal:
+      return "thermal";
+    case DetectorKind::kLstm:
+      return "lstm";
+    case DetectorKind::kCnn:
+      return "cnn";
+    case DetectorKind::kMultiFrame:
+      return "mf";
+  }
+  return "?";
+}
+
+std::vector<std::string> DetectorKindNames() {
+  std::vector<std::string> names;
+  for (DetectorKind k : kAllDetectors)
+    names.emplace_back(ToString(k));
+  return names;
+}
+
+DetectorKind DetectorKindFromString(const std::string& name) {
+  for (DetectorKind k : kAllDetectors)
+    if (name == ToString(k)) return k;
+  throw InputError("detector '" + name + "': expected thermal, lstm, cnn or mf");
+}
+
 void RoiOptions::Validate() const {
   auto in = [](const char* name, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))

@@ -44,18 +44,17 @@
 namespace decant::engine {
 
 // The detector stage: the thermal labeller, or one of the paper's colour networks (a model
-// directory in EngineOptions::detector_model).
-enum class DetectorKind { kThermal, kLstm, kCnn, kMultiFrame };
-const char* ToString(DetectorKind kind);  // "thermal", "lstm", "cnn", "mf"
-// Throws InputError naming the spelling and the choices.
-DetectorKind DetectorKindFromString(const std::string& name);
-inline bool IsNetwork(DetectorKind kind) {
-  return kind != DetectorKind::kThermal;
-}
+// directory in EngineOptions::detector_model). Its family (perception/liquid_detector.h) defines
+// the choice.
+using perception::DetectorKind;
+using perception::DetectorKindFromString;
+using perception::IsNetwork;
+using perception::ToString;
 
 // The volume estimator, by the paper's names; its family (estimation/estimator.h) defines it.
 using estimation::EstimatorKind;
 using estimation::EstimatorKindFromString;
+using estimation::ToString;
 
 struct EngineOptions {
   DetectorKind detector = DetectorKind::kThermal;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
@@ -20,6 +21,17 @@
 #include "decant/sensors/regions.h"
 
 namespace decant::perception {
+
+// The detector stage's choices: the thermal labeller, or one of the paper's colour networks
+// (learning::DetectorNet's architectures), each read from a model directory.
+enum class DetectorKind { kThermal, kLstm, kCnn, kMultiFrame };
+const char* ToString(DetectorKind kind);  // "thermal", "lstm", "cnn", "mf": the one place
+// Throws InputError naming the spelling and the choices.
+DetectorKind DetectorKindFromString(const std::string& name);
+std::vector<std::string> DetectorKindNames();
+inline bool IsNetwork(DetectorKind kind) {
+  return kind != DetectorKind::kThermal;
+}
 
 class LiquidDetector {
  public:
