@@ -676,13 +676,12 @@ void PourPanel::Refresh() {
                      .arg(FormatMl(s->estimate.mean_ml, 0), FormatMl(s->estimate.spread_ml, 0),
                           FormatMl(s->target_ml, 0));
   text += QLatin1Char('\n') +
-          tr("%1 fps shown · loop %2 ms (detect %3, observe %4, filter %5, control %6, "
-             "record %7)")
+          tr("%1 fps shown · loop %2 ms (detect %3, observe and filter %4, control %5, "
+             "record %6)")
               .arg(fps_, 0, 'f', 1)
               .arg(s->stages.total_ms, 0, 'f', 1)
               .arg(s->stages.detect_ms, 0, 'f', 1)
               .arg(s->stages.observe_ms, 0, 'f', 2)
-              .arg(s->stages.filter_ms, 0, 'f', 2)
               .arg(s->stages.control_ms, 0, 'f', 3)
               .arg(s->stages.record_ms, 0, 'f', 1);
   if (s->last_outcome) {

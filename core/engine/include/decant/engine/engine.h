@@ -118,8 +118,8 @@ const char* ToString(EngineState state);
 struct StageTimes {
   double locate_ms = 0.0;  // once per pour
   double detect_ms = 0.0;
+  // The observation and the filter together: an estimator (VolumeEstimator::Update) is one step.
   double observe_ms = 0.0;
-  double filter_ms = 0.0;
   double control_ms = 0.0;
   double command_ms = 0.0;
   double record_ms = 0.0;
