@@ -47,6 +47,22 @@ class PlaybackClock final : public Clock {
   std::atomic<double> virtual_s_{0.0};
 };
 
+namespace {
+
+// A preloaded frame handed over as a frame of its own: its images are copies, so that a caller
+// who draws on them leaves the next lap's frame as recorded (FrameSource: the source keeps no
+// share of a frame's images).
+sensors::Frame Copy(const sensors::Frame& f) {
+  sensors::Frame c = f;
+  c.rgb = f.rgb.clone();
+  c.depth_mm = f.depth_mm.clone();
+  c.thermal = f.thermal.clone();
+  c.truth_mask = f.truth_mask.clone();
+  return c;
+}
+
+}  // namespace
+
 class Playback::Source final : public sensors::FrameSource {
  public:
   Source(const std::filesystem::path& dir, const PlaybackOptions& options)
@@ -74,9 +90,13 @@ class Playback::Source final : public sensors::FrameSource {
     }
     const int i = next_ % n;
     const int lap = next_ / n;
-    sensors::Frame f = options_.preload ? frames_[i] : reader_.ReadFrame(i);
+    sensors::Frame f = options_.preload ? Copy(frames_[i]) : reader_.ReadFrame(i);
     f.index = next_;
-    f.time_s += lap * (reader_.duration_s() + 1.0 / rig_.frame_rate_hz);
+    // A lap is the recording's span plus one frame period: the next lap's first frame comes one
+    // period after this lap's last, as the frames within a lap do.
+    const double lap_s =
+        reader_.record(n - 1).time_s - reader_.record(0).time_s + 1.0 / rig_.frame_rate_hz;
+    f.time_s += lap * lap_s;
     if (options_.real_time) {
       const double wait = f.time_s - clock_.Now();
       if (wait > timeout_s) {
