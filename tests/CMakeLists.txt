@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 include(GoogleTest)
 
 add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp
-  support/ros_master.cpp)
+  support/ros_master.cpp support/csv_table.cpp)
 target_include_directories(decant_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_test_support PUBLIC decant::geometry GTest::gtest GTest::gmock
                                             PRIVATE decant::options)
@@ -11,9 +11,19 @@ target_compile_definitions(decant_test_support PRIVATE
   DECANT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   DECANT_TEST_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 
+# fixtures.h: WriteTinySequence needs the dataset module alone (decant_test_tiny); RecordPour the
+# simulator (decant_test_fixtures, which has both).
+add_library(decant_test_tiny STATIC support/tiny_sequence.cpp)
+target_link_libraries(decant_test_tiny PUBLIC decant_test_support decant::sensors
+  PRIVATE decant::dataset opencv_imgcodecs opencv_imgproc)
 add_library(decant_test_fixtures STATIC support/fixtures.cpp)
-target_link_libraries(decant_test_fixtures PUBLIC decant_test_support
-  PRIVATE decant::sim decant::dataset opencv_imgcodecs opencv_imgproc)
+target_link_libraries(decant_test_fixtures PUBLIC decant_test_tiny
+  PRIVATE decant::sim decant::dataset)
+
+# Test doubles of the robot and the cameras, and the conformance suites every backend passes.
+add_library(decant_test_backends STATIC support/backend_doubles.cpp support/backend_conformance.cpp)
+target_link_libraries(decant_test_backends PUBLIC decant_test_support decant::robot decant::sensors
+                                             PRIVATE decant::options opencv_core)
 
 # decant_test(NAME LABEL SOURCES... [LIBS ...]) is a GoogleTest executable whose tests ctest
 # discovers with the label.
@@ -23,6 +33,42 @@ function(decant_test name label)
   target_link_libraries(${name} PRIVATE decant_test_support decant::options GTest::gtest_main ${ARG_LIBS})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# The helpers themselves.
+decant_test(support_test unit support/support_test.cpp)
+
+decant_test(base_test unit
+  core/base/clock_test.cpp
+  core/base/error_test.cpp
+  core/base/hash_test.cpp
+  core/base/json_fields_test.cpp
+  core/base/json_file_test.cpp
+  core/base/line_fit_test.cpp
+  core/base/resources_test.cpp
+  core/base/staged_output_test.cpp
+  core/base/version_test.cpp
+  LIBS decant::base nlohmann_json::nlohmann_json)
+target_compile_definitions(base_test PRIVATE DECANT_EXPECTED_VERSION="${PROJECT_VERSION}")
+
+decant_test(sensors_test unit
+  core/sensors/camera_test.cpp
+  core/sensors/frame_source_test.cpp
+  core/sensors/image_file_test.cpp
+  core/sensors/noise_test.cpp
+  core/sensors/regions_test.cpp
+  core/sensors/thermal_image_test.cpp
+  LIBS decant::sensors decant_test_backends opencv_imgcodecs nlohmann_json::nlohmann_json)
+
+decant_test(raycast_test unit
+  core/raycast/scene_test.cpp
+  core/raycast/container_view_test.cpp
+  LIBS decant::raycast)
+
+# The robot interface's own checks, and the test doubles through both conformance suites.
+decant_test(robot_test unit
+  core/robot/robot_interface_test.cpp
+  core/robot/backend_doubles_test.cpp
+  LIBS decant::robot decant_test_backends)
 
 decant_test(geometry_test unit
   core/geometry/mesh_test.cpp
@@ -36,13 +82,16 @@ decant_test(hostile_input_test unit core/base/hostile_input_test.cpp
        nlohmann_json::nlohmann_json)
 
 decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
-  LIBS decant::dataset decant_test_fixtures opencv_imgcodecs opencv_imgproc)
+  core/dataset/playback_test.cpp
+  LIBS decant::dataset decant::sim decant_test_fixtures decant_test_backends opencv_imgcodecs
+       opencv_imgproc)
 
 decant_test(sim_test unit
   core/sim/config_test.cpp
   core/sim/pour_physics_test.cpp
+  core/sim/sim_backend_test.cpp
   core/sim/world_test.cpp
-  LIBS decant::sim opencv_imgproc)
+  LIBS decant::sim decant_test_backends opencv_imgproc)
 
 decant_test(calibration_test unit
   core/calibration/board_test.cpp
@@ -64,6 +113,17 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
   core/learning/volume_net_test.cpp
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
+# Evaluation's metrics against values worked by hand on inputs of a few pixels and frames; the
+# recorded files' readers in a test of their own, without the networks (as the fuzz targets).
+decant_test(eval_test unit
+  core/eval/detection_test.cpp
+  core/eval/pipeline_test.cpp
+  LIBS decant::eval opencv_core)
+decant_test(eval_files_test unit
+  core/eval/ground_truth_file_test.cpp
+  core/eval/pour_budget_test.cpp
+  LIBS decant_eval_files decant::dataset decant_test_tiny)
+
 decant_test(control_test unit
   core/control/pour_controller_test.cpp
   core/control/safety_test.cpp
@@ -77,7 +137,9 @@ target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decan
 add_dependencies(cli_test decant-cli)
 
 if(DECANT_WITH_ROS)
-  decant_test(ros_test integration ros/ros_test.cpp LIBS decant::ros decant::dataset nlohmann_json::nlohmann_json)
+  decant_test(ros_test integration ros/ros_test.cpp
+    LIBS decant::ros decant::dataset decant_test_backends decant_test_tiny
+         nlohmann_json::nlohmann_json)
   target_compile_definitions(ros_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
                                               DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
   add_dependencies(ros_test decant-cli decant-sim-node)

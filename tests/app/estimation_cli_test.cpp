@@ -9,6 +9,7 @@
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "support/cli_runner.h"
+#include "support/csv_table.h"
 #include "support/test_support.h"
 
 namespace decant {
@@ -74,11 +75,7 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
   // reading after the pour is said to be 30 ml more than the scale recorded.
   {
     auto last_volume = [&] {
-      std::ifstream in(ds / "a" / "groundtruth.csv");
-      std::string line, last;
-      while (std::getline(in, line))
-        if (!line.empty()) last = line;
-      return std::stod(last.substr(last.rfind(',') + 1));
+      return testing::CsvTable::Read(ds / "a" / "groundtruth.csv").LastNumber("volume_ml");
     };
     const double before = last_volume();
     std::map<int, double> anchors;

@@ -20,6 +20,7 @@
 
 #include "decant/dataset/sequence.h"
 #include "support/cli_runner.h"
+#include "support/csv_table.h"
 #include "support/test_support.h"
 
 namespace decant {
@@ -174,33 +175,16 @@ TEST(PourCli, ReadBetweenTheStepsAMidBinTargetIsNotCutShort) {
   EXPECT_EQ(reader.meta().producer.value("interpolate_steps", false), true);
   // control.csv: what the controller was given (estimate_ml) beside the filter's mean
   // (filter_ml). On the filter's plateaus the first moves on; it never passes the next bin edge.
-  std::ifstream control(tmp / "between" / "control.csv");
-  std::string line;
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> cells;
-    std::stringstream ss(text);
-    for (std::string cell; std::getline(ss, cell, ',');)
-      cells.push_back(cell);
-    return cells;
-  };
-  std::getline(control, line);
-  const std::vector<std::string> header = split(line);
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t phase = column("phase"), given_at = column("estimate_ml"),
-                    filter_at = column("filter_ml");
-  ASSERT_LT(given_at, header.size());
-  ASSERT_LT(filter_at, header.size());
+  const testing::CsvTable control = testing::CsvTable::Read(tmp / "between" / "control.csv");
+  ASSERT_TRUE(control.Has("estimate_ml"));
+  ASSERT_TRUE(control.Has("filter_ml"));
   int moved_on = 0, rows = 0;
-  while (std::getline(control, line)) {
-    const std::vector<std::string> cells = split(line);
-    ASSERT_EQ(cells.size(), header.size()) << line;
-    if (cells[phase] != "pouring") continue;
-    const double given = std::stod(cells[given_at]), filter = std::stod(cells[filter_at]);
+  for (std::size_t r = 0; r < control.size(); ++r) {
+    if (control.At(r, "phase") != "pouring") continue;
+    const double given = control.Number(r, "estimate_ml"), filter = control.Number(r, "filter_ml");
     ++rows;
     if (std::abs(given - filter) > 2.0) ++moved_on;
-    EXPECT_LT(given, 20.0 * std::floor(filter / 20.0) + 20.0) << line;  // the next edge up
+    EXPECT_LT(given, 20.0 * std::floor(filter / 20.0) + 20.0) << "row " << r;  // the next edge up
   }
   EXPECT_GT(rows, 100);
   EXPECT_GT(moved_on, rows / 4);

@@ -14,7 +14,10 @@
 
 #include "decant/dataset/sequence.h"
 #include "decant/ros/ros_backend.h"
+#include "support/backend_conformance.h"
 #include "support/cli_runner.h"
+#include "support/csv_table.h"
+#include "support/fixtures.h"
 #include "support/ros_master.h"
 #include "support/test_support.h"
 
@@ -24,6 +27,38 @@ namespace {
 TEST(BaxterMessages, CarryTheMd5TheRobotExpects) {
   EXPECT_EQ(JointCommandMd5(), "19bfec8434dd568ab3c633d187c36f2e");
   EXPECT_EQ(AssemblyStateMd5(), "356d9dd237ce73b2667da9235f541933");
+}
+
+// Baxter and the camera topics in this process, against a master with nothing behind the topics:
+// both keep their interfaces' contracts (backend_conformance.h) with no robot and no camera, as a
+// rig switched off does: Enable fails within its timeout, Next is silence within its timeout.
+TEST(RosConformance, BaxterAndTheCameraTopicsKeepTheContractsWithNothingBehindThem) {
+  testing::TempDir tmp;
+  testing::LocalRosMaster master(tmp.path());
+  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  InitRos("decant_conformance_test", 10.0);
+  const RosClock clock;
+  {
+    const auto robot = MakeBaxterRobot(clock);
+    testing::RobotConformance r;
+    r.clock = &clock;
+    r.enables = false;  // no robot answers /robot/state
+    testing::ExpectRobotInterfaceConforms(*robot, r);
+    EXPECT_FALSE(robot->Wrist().has_value()) << "a joint state with no robot";
+  }
+  testing::TinySequence rig;
+  rig.source = "robot";
+  rig.frames = 0;
+  const std::filesystem::path dir = testing::WriteTinySequence(tmp / "rig", rig);
+  {
+    const auto frames = MakeRosFrameSource(clock, (dir / "meta.json").string());
+    testing::FrameSourceConformance f;
+    f.frames = 2;
+    f.timeout_s = 0.2;
+    f.sends = false;  // no camera publishes
+    testing::ExpectFrameSourceConforms(*frames, f);
+  }
+  ShutdownRos();
 }
 
 // decant-sim-node with `node_flags` and one `decant-cli pour --backend ros` against it.
@@ -47,15 +82,8 @@ struct SimNodePour {
   }
   // The last recorded tilt of the cup (control.csv's tilt_rad), in degrees.
   double FinalTiltDeg() const {
-    std::ifstream in(tmp / "pour" / "control.csv");
-    std::string line, last;
-    while (std::getline(in, line))
-      if (!line.empty()) last = line;
-    std::stringstream row(last);
-    std::string cell;
-    for (int k = 0; k < 10 && std::getline(row, cell, ','); ++k) {
-    }
-    return std::stod(cell) * 180.0 / M_PI;
+    return testing::CsvTable::Read(tmp / "pour" / "control.csv").LastNumber("tilt_rad") * 180.0 /
+           M_PI;
   }
 };
 

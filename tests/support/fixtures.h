@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "decant/sensors/frame.h"
 
 namespace decant::testing {
 
@@ -20,6 +23,9 @@ struct TinySequence {
   double target_ml = 0.0;
   int frames = 3;
   std::optional<double> last_scale_ml;  // a scale reading on the last frame
+  double wrist_rad_per_frame = 0.0;     // frame i's wrist angle is i times this
+  // Frame i's simulated truth, when given (it then needs one for every frame).
+  std::vector<sensors::FrameTruth> truth;
 };
 
 // Black 32 x 24 frames, and labels/ with a (4 + i) x 3 px rectangle at (5, 5) on frame i.

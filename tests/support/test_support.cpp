@@ -1,7 +1,9 @@
 #include "support/test_support.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <random>
+#include <system_error>
 
 namespace decant::testing {
 
@@ -33,6 +35,31 @@ TempDir::~TempDir() {
 void WriteText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+ScopedCurrentPath::ScopedCurrentPath(const std::filesystem::path& dir)
+    : previous_(std::filesystem::current_path()) {
+  std::filesystem::current_path(dir);
+}
+
+ScopedCurrentPath::~ScopedCurrentPath() {
+  std::error_code ec;
+  std::filesystem::current_path(previous_, ec);
+}
+
+ScopedEnv::ScopedEnv(std::string name, const char* value) : name_(std::move(name)) {
+  if (const char* old = std::getenv(name_.c_str()); old != nullptr) previous_ = old;
+  if (value != nullptr)
+    setenv(name_.c_str(), value, 1);
+  else
+    unsetenv(name_.c_str());
+}
+
+ScopedEnv::~ScopedEnv() {
+  if (previous_)
+    setenv(name_.c_str(), previous_->c_str(), 1);
+  else
+    unsetenv(name_.c_str());
 }
 
 }  // namespace decant::testing

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,33 @@ class TempDir {
 
 // Writes `text` to `path`.
 void WriteText(const std::filesystem::path& path, const std::string& text);
+
+// Makes `dir` the working directory and restores the one before when it goes, however the test
+// leaves its scope (a failed ASSERT or QVERIFY returns early; an exception unwinds).
+class ScopedCurrentPath {
+ public:
+  explicit ScopedCurrentPath(const std::filesystem::path& dir);
+  ~ScopedCurrentPath();
+  ScopedCurrentPath(const ScopedCurrentPath&) = delete;
+  ScopedCurrentPath& operator=(const ScopedCurrentPath&) = delete;
+
+ private:
+  std::filesystem::path previous_;
+};
+
+// Sets (or, with nullptr, unsets) the environment variable `name` and restores what it was when
+// it goes.
+class ScopedEnv {
+ public:
+  ScopedEnv(std::string name, const char* value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  std::optional<std::string> previous_;
+};
 
 }  // namespace decant::testing
 

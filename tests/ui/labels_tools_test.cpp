@@ -19,6 +19,7 @@
 #include "decant/eval/detection.h"
 #include "decant/eval/pipeline.h"
 #include "decant/learning/network_detector.h"
+#include "support/csv_table.h"
 #include "support/fixtures.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
@@ -40,11 +41,7 @@ void Click(QWidget* w, QPoint at, Qt::KeyboardModifiers modifiers = Qt::NoModifi
 }
 
 double LastGroundTruth(const fs::path& seq) {
-  std::ifstream in(seq / "groundtruth.csv");
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return std::stod(last.substr(last.rfind(',') + 1));
+  return decant::testing::CsvTable::Read(seq / "groundtruth.csv").LastNumber("volume_ml");
 }
 
 }  // namespace

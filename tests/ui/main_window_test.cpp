@@ -53,8 +53,7 @@ class MainWindowTest : public QObject {
   // The emergency stop is in the window's toolbar, on Esc from any panel, and reaches the robot.
   void escapeFromAnyPanelStopsThePour() {
     decant::testing::TempDir tmp;
-    const auto cwd = std::filesystem::current_path();
-    std::filesystem::current_path(tmp.path());
+    const decant::testing::ScopedCurrentPath in_tmp(tmp.path());
     decant::ui::MainWindow window(decant::app::MakeBackends("decant_ui_test"));
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
@@ -72,7 +71,6 @@ class MainWindowTest : public QObject {
     QCOMPARE(pour->lastStopReason(), QStringLiteral("emergency stop"));
     QTRY_VERIFY_WITH_TIMEOUT(pour->wristVelocity() && std::abs(*pour->wristVelocity()) < 1e-3,
                              5000);
-    std::filesystem::current_path(cwd);
   }
 };
 

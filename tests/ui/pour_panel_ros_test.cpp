@@ -29,8 +29,7 @@ class PourPanelRosTest : public QObject {
         std::string(DECANT_SIM_NODE_PATH) +
         " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
         (tmp / "node.log").string() + " 2>&1");
-    const auto cwd = std::filesystem::current_path();
-    std::filesystem::current_path(tmp.path());
+    const decant::testing::ScopedCurrentPath in_tmp(tmp.path());
     ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.SetContainers(decant::testing::BuiltinContainers());
     QVERIFY(panel.SelectContainer(QStringLiteral("small_bowl")));
@@ -53,7 +52,6 @@ class PourPanelRosTest : public QObject {
     QVERIFY(panel.status()->text().contains(QStringLiteral("Baxter")));
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 200000);
     QCOMPARE(panel.lastStopReason(), QStringLiteral("target reached"));
-    std::filesystem::current_path(cwd);
   }
 };
 

@@ -35,8 +35,7 @@ class PourPanelTest : public QObject {
  private Q_SLOTS:
   void pourShowsThePosteriorTakesATargetChangeAndStops() {
     decant::testing::TempDir tmp;
-    const auto cwd = std::filesystem::current_path();
-    std::filesystem::current_path(tmp.path());  // the panel records under ./pours
+    const decant::testing::ScopedCurrentPath in_tmp(tmp.path());  // the panel records under ./pours
     ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.resize(1200, 700);
     panel.show();
@@ -85,13 +84,11 @@ class PourPanelTest : public QObject {
       QVERIFY(dataset::SequenceReader(e.path()).meta().producer.value("interpolate_steps", false));
     }
     QVERIFY(recorded);
-    std::filesystem::current_path(cwd);
   }
 
   void escapeIsAnEmergencyStopThatReachesTheRobot() {
     decant::testing::TempDir tmp;
-    const auto cwd = std::filesystem::current_path();
-    std::filesystem::current_path(tmp.path());
+    const decant::testing::ScopedCurrentPath in_tmp(tmp.path());
     ui::PourPanel panel(app::MakeBackends("decant_ui_test"));
     panel.show();
     panel.SetContainers(Load());
@@ -110,7 +107,6 @@ class PourPanelTest : public QObject {
     // The simulated robot got the safe stop: its wrist comes to rest (within its servo lag).
     QTRY_VERIFY_WITH_TIMEOUT(panel.wristVelocity() && std::abs(*panel.wristVelocity()) < 1e-3,
                              5000);
-    std::filesystem::current_path(cwd);
   }
 
   void pourWaitsForRobotContainerAndCalibrationAndSaysWhichIsMissing() {

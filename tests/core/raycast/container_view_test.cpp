@@ -1,0 +1,82 @@
+// What a camera sees of a posed container: one ray per pixel through its centre, and a ray looks
+// inside when it enters the cavity no later than it meets the solid.
+#include "decant/raycast/container_view.h"
+
+#include <gtest/gtest.h>
+
+#include "support/test_support.h"
+
+namespace decant::raycast {
+namespace {
+
+sensors::Camera Above(const Eigen::Vector3d& target, double height_m) {
+  sensors::Camera c;
+  c.intrinsics = {32, 24, 40.0, 40.0, 15.5, 11.5};
+  c.X_WC = sensors::LookAt(target + Eigen::Vector3d(0, 0, height_m), target);
+  return c;
+}
+
+TEST(CameraRays, OnePerPixelRowMajorThroughThePixelCentres) {
+  const sensors::Camera c = Above({0, 0, 0}, 1.0);
+  const std::vector<Ray> rays = CameraRays(c);
+  ASSERT_EQ(rays.size(), 32u * 24u);
+  for (const std::size_t i : {0ul, 31ul, 32ul * 11 + 15, rays.size() - 1}) {
+    const int u = static_cast<int>(i % 32), v = static_cast<int>(i / 32);
+    EXPECT_TRUE(rays[i].origin.isApprox(Eigen::Vector3f(0, 0, 1)));
+    EXPECT_TRUE(rays[i].direction.isApprox(c.RayDirection_W(u, v).cast<float>(), 1e-6f)) << i;
+    EXPECT_NEAR(rays[i].direction.norm(), 1.0f, 1e-6f);
+  }
+  // Pixel (15.5, 11.5) is the principal point: the four pixels round it look down symmetrically.
+  const Eigen::Vector3f a = rays[32 * 11 + 15].direction, b = rays[32 * 12 + 16].direction;
+  EXPECT_NEAR(a.z(), b.z(), 1e-6f);
+  EXPECT_NEAR(a.x(), -b.x(), 1e-6f);
+  EXPECT_LT(a.z(), -0.99f);
+}
+
+TEST(LooksInside, WhenTheCavityComesNoLaterThanTheSolidAndIsEntered) {
+  Ray r;
+  r.direction = {0, 0, -1};
+  Hit solid, cavity;
+  solid.mesh = cavity.mesh = 0;
+  solid.t = 0.5f;
+  cavity.t = 0.4f;
+  cavity.normal = {0, 0, 1};  // facing the ray: entering
+  EXPECT_TRUE(LooksInside(r, solid, cavity));
+  cavity.t = 0.5f + 5e-5f;  // within the tolerance of the rim
+  EXPECT_TRUE(LooksInside(r, solid, cavity));
+  cavity.t = 0.6f;  // the wall is in the way
+  EXPECT_FALSE(LooksInside(r, solid, cavity));
+  cavity.t = 0.4f;
+  cavity.normal = {0, 0, -1};  // leaving the cavity: seen from inside the wall
+  EXPECT_FALSE(LooksInside(r, solid, cavity));
+  cavity.normal = {0, 0, 1};
+  EXPECT_FALSE(LooksInside(r, Hit{}, cavity));
+  EXPECT_FALSE(LooksInside(r, solid, Hit{}));
+}
+
+TEST(CastAtContainer, LooksIntoABowlFromAboveAndPastItFromTheSide) {
+  const geometry::Container& bowl = testing::BuiltinContainer("small_bowl");
+  const Eigen::AlignedBox3d box = bowl.solid().Bounds();
+  const Eigen::Vector3d centre = box.center();
+  const sensors::Camera c = Above({centre.x(), centre.y(), box.min().z()}, 0.6);
+  const std::vector<Ray> rays = CameraRays(c);
+  // The bowl placed 1 m off along +Y: every ray misses it.
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.translation() = Eigen::Vector3d(0, 1.0, 0);
+  const ContainerHits none = CastAtContainer(bowl, away, rays);
+  ASSERT_EQ(none.solid.size(), rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    ASSERT_FALSE(none.solid[i].hit() || none.cavity[i].hit()) << i;
+  // Where it stands: the centre pixel looks into it, onto its bottom; a corner sees past it.
+  const ContainerHits hits = CastAtContainer(bowl, Eigen::Isometry3d::Identity(), rays);
+  const std::size_t centre_px = 32 * 11 + 15, corner_px = 0;
+  EXPECT_TRUE(LooksInside(rays[centre_px], hits.solid[centre_px], hits.cavity[centre_px]));
+  EXPECT_TRUE(hits.solid[centre_px].hit());
+  EXPECT_LT(hits.solid[centre_px].t, 0.6f);  // the bowl's floor is above its foot
+  EXPECT_GT(hits.solid[centre_px].t, 0.6f - static_cast<float>(box.sizes().z()));
+  EXPECT_FALSE(hits.solid[corner_px].hit());
+  EXPECT_FALSE(LooksInside(rays[corner_px], hits.solid[corner_px], hits.cavity[corner_px]));
+}
+
+}  // namespace
+}  // namespace decant::raycast
