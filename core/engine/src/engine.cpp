@@ -501,7 +501,16 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
     FinishPour("robot would not enable");
     return;
   }
-  if (!pour->request->sequence.empty()) OpenRecording();
+  if (!pour->request->sequence.empty()) {
+    try {
+      OpenRecording();
+    } catch (const std::exception& e) {
+      // Nothing has moved yet: the pour ends here, naming why (a sequence that already exists,
+      // say), rather than locating again on the next frame.
+      FinishPour(std::string("recording: ") + e.what(), control::StopCause::kRecording);
+      return;
+    }
+  }
   state = EngineState::kPouring;
   message = "pouring " + Num(pour->target_ml, 0) + " ml into " +
             pour->request->container->definition().id;
@@ -564,8 +573,10 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
     if (p.robot_lost_since_s < 0.0) p.robot_lost_since_s = loop_now;
     if (loop_now - p.robot_lost_since_s >= options.robot_lost_s) {
       // Nothing can turn the cup upright: end the pour, and say how it was left.
-      if (p.stop_reason.empty()) p.stop_reason = verdict.stop ? verdict.reason : "robot lost";
-      p.stop_cause = control::StopCause::kRobotLost;
+      if (p.stop_reason.empty()) {  // a pour already ended (settling, say) keeps its reason
+        p.stop_reason = verdict.stop ? verdict.reason : "robot lost";
+        p.stop_cause = control::StopCause::kRobotLost;
+      }
       p.safety_stop = true;
       FinishPour("the robot could not be moved for " + Num(options.robot_lost_s, 1) + " s (" +
                  (verdict.stop ? verdict.reason : std::string("no joint state")) +
@@ -767,7 +778,7 @@ void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause
     o.recorded_spilled_ml = p.last_truth->spilled_ml;
   }
   o.last_scale_ml = p.last_scale_ml;
-  if (p.writer) {
+  if (p.writer && p.async) {  // a recording that failed to open has no queue to finish
     o.sequence = p.request->sequence;
     try {
       p.async->Finish();

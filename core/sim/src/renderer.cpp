@@ -120,13 +120,15 @@ struct CameraCache {
   cv::Rect target_box;         // the pixels that see the target (inner or outer)
 };
 
-// Per camera, what a frame changed, to be undone at the next: Render is not reentrant.
-// What a moving object's rays hit, over its box in the image.
+// What moves in one frame, as each camera sees it: the source cup (traced in its own frame,
+// against a scene built once) and the stream (a small scene built per frame), each over its own
+// screen box. hits[i] answers pixel i of the box, row by row.
 struct Moving {
   cv::Rect box;
   std::vector<raycast::Hit> hits;
 };
 
+// Per camera, what a frame changed, to be undone at the next: Render is not reentrant.
 struct Scratch {
   std::vector<cv::Vec3f> colour;  // linear RGB, the static colour where untouched
   std::vector<float> visible_t;   // distance to what the pixel sees
@@ -324,9 +326,6 @@ struct Renderer::Impl {
     return box & image;
   }
 
-  // What moves in one frame, as each camera sees it: the source cup (traced in its own frame,
-  // against a scene built once) and the stream (a small scene built per frame), each over its own
-  // screen box. hits[i] answers pixel i of the box, row by row.
   // The source cup's hits. The same pose traces the same hits, so they are kept from the frame
   // before while the cup stands still (in a scripted pour, more than half the frames).
   const Moving& SourceHits(const CameraCache& c, const RenderState& s, Scratch& w) const {

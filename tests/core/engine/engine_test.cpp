@@ -233,6 +233,23 @@ TEST(Engine, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrd
     ASSERT_GE(time_s[i], time_s[i - 1]) << "row " << i;
 }
 
+// A recording that cannot be opened (a sequence already there, no overwrite) ends the pour before
+// anything moves, saying why; before, the engine located again on every frame and the pour ran
+// until its watchdog's emergency stop.
+TEST(Engine, ARecordingThatCannotOpenEndsThePourAtOnceAndSaysWhy) {
+  testing::TempDir tmp;
+  fs::create_directories(tmp / "pour");
+  testing::WriteText(tmp / "pour" / "meta.json", "{}");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = sim::RunClosedLoopPour(Options(tmp / "pour", 150.0));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kRecording);
+  EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("already exists"));
+  EXPECT_LT(r.final_tilt_rad, 1.0 * kDeg);  // nothing moved
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
+  std::ifstream kept(tmp / "pour" / "meta.json");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "{}");  // what was there stays
+}
+
 TEST(Engine, RefusesAPourItCannotMake) {
   auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
                                             BuiltinContainer("source_cup"), 350.0, 1);

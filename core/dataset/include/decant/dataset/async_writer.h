@@ -47,7 +47,8 @@ class AsyncSequenceWriter {
     std::unique_lock lock(mutex_);
     room_.wait(lock, [this] { return queue_.size() < max_queue_ || error_; });
     if (error_) std::rethrow_exception(error_);
-    queue_.push_back({pushed_++, std::move(frame), std::move(after)});
+    queue_.push_back({pushed_, std::move(frame), std::move(after)});
+    ++pushed_;  // only once it is queued: Finish waits for every pushed frame
     ready_.notify_one();
   }
 

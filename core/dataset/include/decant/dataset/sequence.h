@@ -123,7 +123,8 @@ class SequenceWriter {
   void Append(const sensors::Frame& frame) { Commit(Encode(frame)); }
 
   // Append in two steps, for writers that encode several frames at once: Encode checks a frame
-  // and encodes its images (it changes nothing, and may run on any thread, in any order); Commit
+  // and encodes its images (it changes nothing, and may run on several threads at once and in
+  // any order, though not beside UpdateMeta, whose meta it reads); Commit
   // puts them in place with the frame's row, in index order, one call at a time.
   struct EncodedFrame {
     int index = 0;

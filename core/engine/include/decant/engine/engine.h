@@ -4,7 +4,8 @@
 //         -> HMM filter -> safety supervisor -> pour controller -> robot command -> recording
 //
 // Stages are chosen in EngineOptions (the detector: the thermal labeller or a colour network; the
-// observer "model-based"), and tests may inject their own (EngineParts). Commands come in through a
+// estimator: model-based on either, or model-free on a network's), and tests may inject their own
+// (EngineParts). Commands come in through a
 // thread-safe queue (Post); the latest state goes out through a mailbox (Latest) that the loop
 // fills and never waits on, so a slow consumer misses snapshots but never slows the loop. Every
 // pour is recorded as a sequence (the dataset format) with control.csv beside it: per frame, the
