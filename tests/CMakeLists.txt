@@ -42,6 +42,7 @@ decant_test(base_test unit
   core/base/error_test.cpp
   core/base/hash_test.cpp
   core/base/json_fields_test.cpp
+  core/base/number_format_test.cpp
   core/base/json_file_test.cpp
   core/base/line_fit_test.cpp
   core/base/resources_test.cpp

@@ -6,6 +6,7 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
 #include "decant/base/resources.h"
 #include "decant/geometry/container.h"
 #include "decant/geometry/mesh_io.h"
@@ -50,14 +51,6 @@ struct ContainerChoice {
     return BuiltinContainer(id);
   }
 };
-
-std::string Fixed(double v, int precision) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(precision);
-  out << v;
-  return out.str();
-}
 
 void AddFill(CLI::App* geometry) {
   CLI::App* cmd = geometry->add_subcommand(

@@ -4,14 +4,13 @@
 #include <cmath>
 
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
 
 namespace decant::control {
 namespace {
 
 std::string Fixed(double v, int digits = 2) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
+  return decant::Fixed(v, digits);
 }
 
 void Require(bool ok, const std::string& field, double value, const std::string& expected) {

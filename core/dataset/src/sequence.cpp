@@ -16,6 +16,7 @@
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
+#include "decant/base/number_format.h"
 #include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
@@ -55,9 +56,7 @@ sensors::Camera CameraFromJson(const JsonFields& f, const std::string& name) {
 }
 
 std::string FormatNumber(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
+  return Shortest(v);
 }
 
 std::string Optional(const std::optional<double>& v) {

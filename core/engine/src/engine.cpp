@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
 #include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
 #include "decant/dataset/playback.h"
@@ -37,10 +38,7 @@ double MsSince(SteadyTime t0) {
 }
 
 std::string Num(double v, int digits = 4) {
-  if (!std::isfinite(v)) return "nan";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
+  return Fixed(v, digits);
 }
 
 class ThermalDetector final : public Detector {

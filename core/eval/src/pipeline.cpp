@@ -13,6 +13,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "decant/base/number_format.h"
 #include "decant/base/staged_output.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/estimation/model_free.h"
@@ -33,10 +34,7 @@ void WriteText(const fs::path& path, const std::string& text) {
 }
 
 std::string Number(double v) {
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
+  return Shortest(v);
 }
 
 std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
