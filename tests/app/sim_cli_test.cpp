@@ -24,11 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
 
-std::string Bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 TEST(SimCli, RecordWritesAValidSequenceWithTruth) {
   testing::TempDir dir;
   const auto out = dir / "pour";
@@ -70,11 +65,12 @@ TEST(SimCli, SameSeedSameBytes) {
   for (const auto& entry : fs::recursive_directory_iterator(dir / "a")) {
     if (!entry.is_regular_file()) continue;
     const auto rel = fs::relative(entry.path(), dir / "a");
-    ASSERT_EQ(Bytes(entry.path()), Bytes(dir / "b" / rel)) << rel;
+    ASSERT_EQ(testing::ReadBytes(entry.path()), testing::ReadBytes(dir / "b" / rel)) << rel;
     ++compared;
   }
   EXPECT_GT(compared, 60);
-  EXPECT_NE(Bytes(dir / "a" / "rgb" / "000010.png"), Bytes(dir / "c" / "rgb" / "000010.png"));
+  EXPECT_NE(testing::ReadBytes(dir / "a" / "rgb" / "000010.png"),
+            testing::ReadBytes(dir / "c" / "rgb" / "000010.png"));
 }
 
 TEST(SimCli, KilledRecordingStaysReadable) {
@@ -207,7 +203,8 @@ TEST(SimCli, PaperDatasetResumesAfterAKill) {
     EXPECT_EQ(s["target_ml"].get<double>(), 250.0);
     const std::string name = s["sequence"];
     for (const char* f : {"frames.csv", "rgb/000044.png", "thermal/000020.png"})
-      EXPECT_EQ(Bytes(killed / name / f), Bytes(whole / name / f)) << name << "/" << f;
+      EXPECT_EQ(testing::ReadBytes(killed / name / f), testing::ReadBytes(whole / name / f))
+          << name << "/" << f;
   }
   // Another recipe in the same directory is refused, naming why.
   EXPECT_EQ(RunCli("sim dataset --preset paper --sequences 5 --seconds 1.5 --seed 3 --out " +

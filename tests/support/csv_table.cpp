@@ -4,20 +4,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "decant/base/csv.h"
+
 namespace decant::testing {
-namespace {
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ','))
-    cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-}  // namespace
 
 CsvTable CsvTable::Read(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -37,10 +26,10 @@ CsvTable CsvTable::Parse(const std::string& text, const std::string& what) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     if (header) {
-      t.header_ = Split(line);
+      t.header_ = SplitCsvRow(line);
       header = false;
     } else {
-      t.rows_.push_back(Split(line));
+      t.rows_.push_back(SplitCsvRow(line));
     }
   }
   if (header) throw std::runtime_error(what + ": no header");

@@ -33,6 +33,8 @@ class TempDir {
 
 // Writes `text` to `path`.
 void WriteText(const std::filesystem::path& path, const std::string& text);
+// The file's bytes ("" when it cannot be read).
+std::string ReadBytes(const std::filesystem::path& path);
 
 // Makes `dir` the working directory and restores the one before when it goes, however the test
 // leaves its scope (a failed ASSERT or QVERIFY returns early; an exception unwinds).

@@ -12,6 +12,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "decant/base/csv.h"
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
@@ -55,22 +56,8 @@ sensors::Camera CameraFromJson(const JsonFields& f, const std::string& name) {
   return c;
 }
 
-std::string FormatNumber(double v) {
-  return Shortest(v);
-}
-
 std::string Optional(const std::optional<double>& v) {
-  return v ? FormatNumber(*v) : std::string();
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ','))
-    cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
+  return v ? Shortest(*v) : std::string();
 }
 
 std::optional<double> ParseCell(const std::string& cell, const std::string& where,
@@ -187,8 +174,7 @@ void SequenceMeta::Validate() const {
     const bool ok = std::isfinite(v) && (open_below ? v > lo : v >= lo) && v <= hi;
     if (!ok) {
       std::ostringstream why;
-      why << FormatNumber(v) << "; expected " << (open_below ? "(" : "[") << lo << ", " << hi
-          << "]";
+      why << Shortest(v) << "; expected " << (open_below ? "(" : "[") << lo << ", " << hi << "]";
       fail(field, why.str());
     }
   };
@@ -401,13 +387,13 @@ SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame)
     if (!encoded[j]) throw InputError("cannot encode " + jobs[j].channel + " PNG");
     out.pngs.emplace_back(jobs[j].channel, std::move(jobs[j].png));
   }
-  out.row = std::to_string(frame.index) + "," + FormatNumber(frame.time_s) + "," +
-            FormatNumber(frame.wrist_angle_rad) + "," + FormatNumber(frame.wrist_velocity_rad_s) +
-            "," + Optional(frame.scale_ml);
+  out.row = std::to_string(frame.index) + "," + Shortest(frame.time_s) + "," +
+            Shortest(frame.wrist_angle_rad) + "," + Shortest(frame.wrist_velocity_rad_s) + "," +
+            Optional(frame.scale_ml);
   if (frame.truth) {
     const auto& t = *frame.truth;
-    out.row += "," + FormatNumber(t.source_ml) + "," + FormatNumber(t.in_flight_ml) + "," +
-               FormatNumber(t.target_ml) + "," + FormatNumber(t.spilled_ml);
+    out.row += "," + Shortest(t.source_ml) + "," + Shortest(t.in_flight_ml) + "," +
+               Shortest(t.target_ml) + "," + Shortest(t.spilled_ml);
   } else {
     out.row += ",,,,";
   }
@@ -465,7 +451,7 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
     ++line_no;
     std::string where = "'";
     where.append(csv_path.string()).append("' line ").append(std::to_string(line_no));
-    const auto cells = SplitCsv(line);
+    const auto cells = SplitCsvRow(line);
     if (static_cast<int>(cells.size()) != kCsvColumns) {
       throw InputError(where + ": " + std::to_string(cells.size()) + " columns; expected " +
                        std::to_string(kCsvColumns));
@@ -494,7 +480,7 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
       r.truth = t;
     }
     if (!records_.empty() && !(r.time_s > records_.back().time_s)) {
-      throw InputError(where + ": time_s " + FormatNumber(r.time_s) + " does not increase");
+      throw InputError(where + ": time_s " + Shortest(r.time_s) + " does not increase");
     }
     records_.push_back(r);
   }

@@ -33,10 +33,6 @@ void WriteText(const fs::path& path, const std::string& text) {
   dataset::WriteFileAtomically(path, text);
 }
 
-std::string Number(double v) {
-  return Shortest(v);
-}
-
 std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
   std::vector<double> v;
   for (const auto& rec : r.records())
@@ -295,8 +291,8 @@ void Apply(const dataset::SequenceReader& reader, GroundTruth* gt) {
   if (reader.has_truth()) gt->rmse_vs_truth_ml = Rmse(gt->volume_ml, TrueTarget(reader));
   std::string csv = "index,time_s,viterbi_ml,volume_ml\n";
   for (int i = 0; i < reader.frame_count(); ++i) {
-    csv += std::to_string(i) + "," + Number(reader.record(i).time_s) + "," +
-           Number(gt->viterbi_ml[i]) + "," + Number(gt->volume_ml[i]) + "\n";
+    csv += std::to_string(i) + "," + Shortest(reader.record(i).time_s) + "," +
+           Shortest(gt->viterbi_ml[i]) + "," + Shortest(gt->volume_ml[i]) + "\n";
   }
   WriteText(reader.dir() / "groundtruth.csv", csv);
   nlohmann::json provenance = gt->provenance;
@@ -427,8 +423,8 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     s.median_ml.push_back(e.median_ml);
     s.spread_ml.push_back(e.spread_ml);
     s.skipped_frames += e.skipped ? 1 : 0;
-    csv += std::to_string(i) + "," + Number(s.time_s.back()) + "," + Number(e.median_ml) + "," +
-           Number(e.spread_ml) + "," + (e.skipped ? "1" : "0") + "\n";
+    csv += std::to_string(i) + "," + Shortest(s.time_s.back()) + "," + Shortest(e.median_ml) + "," +
+           Shortest(e.spread_ml) + "," + (e.skipped ? "1" : "0") + "\n";
   }
   fs::create_directories(reader.dir() / "estimates");
   WriteText(reader.dir() / "estimates" / (EstimateName(o) + ".csv"), csv);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "decant/base/csv.h"
 #include "decant/base/error.h"
 #include "decant/dataset/sequence.h"
 
@@ -32,16 +33,6 @@ struct ControlRow {
   std::string stop_reason;
 };
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ','))
-    cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
 double Number(const std::string& text, const fs::path& path, int line, const char* field) {
   try {
     std::size_t used = 0;
@@ -59,7 +50,7 @@ std::vector<ControlRow> ReadControl(const fs::path& path) {
   if (!in) throw InputError("'" + path.string() + "': cannot read (not a pour recording?)");
   std::string line;
   if (!std::getline(in, line)) throw InputError("'" + path.string() + "': empty");
-  const std::vector<std::string> header = SplitCsv(line);
+  const std::vector<std::string> header = SplitCsvRow(line);
   std::map<std::string, std::size_t> column;
   for (std::size_t i = 0; i < header.size(); ++i)
     column[header[i]] = i;
@@ -70,7 +61,7 @@ std::vector<ControlRow> ReadControl(const fs::path& path) {
   int number = 1;
   while (std::getline(in, line)) {
     ++number;
-    const std::vector<std::string> cells = SplitCsv(line);
+    const std::vector<std::string> cells = SplitCsvRow(line);
     if (cells.size() < header.size()) {
       if (in.peek() == EOF) break;
       throw InputError("'" + path.string() + "' line " + std::to_string(number) + ": " +

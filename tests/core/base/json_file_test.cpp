@@ -19,13 +19,6 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
-std::string Bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int Entries(const fs::path& dir) {
   return static_cast<int>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
@@ -34,9 +27,9 @@ TEST(WriteFileAtomically, WritesAndReplacesWholeAndLeavesNoTemporary) {
   TempDir tmp;
   const std::string binary("a\0b\xff\n", 5);
   WriteFileAtomically(tmp / "f.bin", binary);
-  EXPECT_EQ(Bytes(tmp / "f.bin"), binary);
+  EXPECT_EQ(testing::ReadBytes(tmp / "f.bin"), binary);
   WriteFileAtomically(tmp / "f.bin", "second");
-  EXPECT_EQ(Bytes(tmp / "f.bin"), "second");
+  EXPECT_EQ(testing::ReadBytes(tmp / "f.bin"), "second");
   WriteFileAtomically(tmp / "empty", "");
   EXPECT_TRUE(fs::exists(tmp / "empty"));
   EXPECT_EQ(fs::file_size(tmp / "empty"), 0u);
@@ -55,7 +48,7 @@ TEST(WriteFileAtomically, AFailedWriteNamesTheFileAndKeepsWhatItHeld) {
   WriteFileAtomically(keep, "old");
   fs::create_directories(tmp / "keep.json.partial");
   EXPECT_THROW_WITH(WriteFileAtomically(keep, "new"), InputError, "cannot write", keep.c_str());
-  EXPECT_EQ(Bytes(tmp / "keep.json"), "old");
+  EXPECT_EQ(testing::ReadBytes(tmp / "keep.json"), "old");
   fs::remove(tmp / "keep.json.partial");
   // The rename fails (a folder with something in it is where the file should go): the
   // temporary is removed.
@@ -78,8 +71,8 @@ TEST(JsonFile, WritesIndentedByOneAndReadsBack) {
   TempDir tmp;
   const nlohmann::json j = {{"a", 1}, {"b", {true, nullptr, "x"}}};
   WriteJsonFile(tmp / "j.json", j);
-  EXPECT_EQ(Bytes(tmp / "j.json"), j.dump(1) + "\n");
-  EXPECT_EQ(Bytes(tmp / "j.json").substr(0, 3), "{\n ");
+  EXPECT_EQ(testing::ReadBytes(tmp / "j.json"), j.dump(1) + "\n");
+  EXPECT_EQ(testing::ReadBytes(tmp / "j.json").substr(0, 3), "{\n ");
   EXPECT_EQ(ReadJsonFile(tmp / "j.json", "test"), j);
 }
 

@@ -16,11 +16,6 @@ namespace {
 
 using testing::TempDir;
 
-std::string Bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 SequenceMeta SmallMeta() {
   SequenceMeta m;
   m.source = "sim";
@@ -315,10 +310,11 @@ TEST(Sequence, TwoEncodersWriteTheSameFilesAndStopAtTheFirstBadFrame) {
     for (const auto& e : std::filesystem::directory_iterator(dir / "one" / channel)) {
       const auto other = dir / "two" / channel / e.path().filename();
       ASSERT_TRUE(std::filesystem::exists(other)) << other;
-      EXPECT_EQ(Bytes(e.path()), Bytes(other)) << other;
+      EXPECT_EQ(testing::ReadBytes(e.path()), testing::ReadBytes(other)) << other;
     }
   }
-  EXPECT_EQ(Bytes(dir / "one" / "frames.csv"), Bytes(dir / "two" / "frames.csv"));
+  EXPECT_EQ(testing::ReadBytes(dir / "one" / "frames.csv"),
+            testing::ReadBytes(dir / "two" / "frames.csv"));
   const SequenceReader two(dir / "two");
   ASSERT_EQ(two.frame_count(), 12);
   for (int i : {1, 8}) {  // a 0/255 mask (one bit a pixel) and one with a 128 (8-bit)

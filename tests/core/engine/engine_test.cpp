@@ -246,8 +246,7 @@ TEST(Engine, ARecordingThatCannotOpenEndsThePourAtOnceAndSaysWhy) {
   EXPECT_THAT(r.outcome.error, ::testing::HasSubstr("already exists"));
   EXPECT_LT(r.final_tilt_rad, 1.0 * kDeg);  // nothing moved
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
-  std::ifstream kept(tmp / "pour" / "meta.json");
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "{}");  // what was there stays
+  EXPECT_EQ(testing::ReadBytes(tmp / "pour" / "meta.json"), "{}");  // what was there stays
 }
 
 TEST(Engine, RefusesAPourItCannotMake) {

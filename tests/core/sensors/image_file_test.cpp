@@ -20,13 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
-std::string Bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 cv::Mat Gradient16(int w, int h) {
   cv::Mat m(h, w, CV_16UC1);
   for (int y = 0; y < h; ++y)
@@ -80,7 +73,7 @@ TEST(ReadImage, AMissingOrCorruptFileIsAnInputErrorNamingIt) {
   refused(tmp / "empty.png", "not a PNG");
   // A real PNG cut short: its header is fine, its pixels are not there.
   ASSERT_TRUE(cv::imwrite((tmp / "whole.png").string(), Gradient16(64, 48)));
-  const std::string whole = Bytes(tmp / "whole.png");
+  const std::string whole = testing::ReadBytes(tmp / "whole.png");
   testing::WriteText(tmp / "cut.png", whole.substr(0, whole.size() / 3));
   refused(tmp / "cut.png", "corrupt or truncated");
   // Its pixels damaged (the compressed stream overwritten) is no better.
