@@ -119,7 +119,8 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
 decant_test(eval_test unit
   core/eval/detection_test.cpp
   core/eval/pipeline_test.cpp
-  LIBS decant::eval opencv_core)
+  core/eval/plot_test.cpp
+  LIBS decant::eval opencv_core opencv_imgcodecs)
 decant_test(eval_files_test unit
   core/eval/ground_truth_file_test.cpp
   core/eval/pour_budget_test.cpp

@@ -14,9 +14,6 @@
 #include <malloc.h>
 #include <unistd.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "app/backends/backends.h"
 #include "cli/cli_support.h"
 #include "cli/commands.h"
@@ -31,9 +28,9 @@
 #include "decant/dataset/sequence.h"
 #include "decant/engine/engine.h"
 #include "decant/eval/pipeline.h"
+#include "decant/eval/plot.h"
 #include "decant/eval/pour_budget.h"
 #include "decant/learning/network_detector.h"
-#include "decant/sensors/image_file.h"
 #include "decant/sim/closed_loop.h"
 #include "decant/sim/record.h"
 #include "decant/sim/sim_backend.h"
@@ -339,50 +336,37 @@ std::vector<ProtocolPour> PaperProtocol(
 // The paper's figure: actual against target, one colour per container, the diagonal for a
 // perfect pour.
 void WriteScatter(const fs::path& png, const nlohmann::json& pours, const std::string& title) {
-  const int W = 640, H = 640, L = 70, R = 160, T = 50, B = 60;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const double lo = 50, hi = 350;
-  auto px = [&](double x, double y) {
-    return cv::Point(L + static_cast<int>((W - L - R) * (x - lo) / (hi - lo)),
-                     H - B - static_cast<int>((H - T - B) * (y - lo) / (hi - lo)));
-  };
-  for (double v = lo; v <= hi + 1e-9; v += 50) {
-    cv::line(img, px(lo, v), px(hi, v), cv::Scalar(230, 230, 230), 1);
-    cv::line(img, px(v, lo), px(v, hi), cv::Scalar(230, 230, 230), 1);
-    cv::putText(img, std::to_string(static_cast<int>(v)), px(lo, v) + cv::Point(-40, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    cv::putText(img, std::to_string(static_cast<int>(v)), px(v, lo) + cv::Point(-12, 20),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  cv::line(img, px(lo, lo), px(hi, hi), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
-  cv::rectangle(img, px(lo, hi), px(hi, lo), cv::Scalar(120, 120, 120), 1);
-  const cv::Scalar colours[] = {
-      {200, 90, 30}, {40, 40, 210}, {40, 160, 40}, {160, 40, 160}, {20, 140, 200}};
   std::vector<std::string> names;
+  std::vector<std::vector<double>> targets, actuals;
   for (const auto& p : pours) {
     const std::string c = p["container"];
-    auto it = std::find(names.begin(), names.end(), c);
-    if (it == names.end()) names.push_back(c);
-    const int k = static_cast<int>(std::find(names.begin(), names.end(), c) - names.begin()) % 5;
+    const auto k =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), c) - names.begin());
+    if (k == names.size()) {
+      names.push_back(c);
+      targets.emplace_back();
+      actuals.emplace_back();
+    }
     // A small horizontal jitter so that pours with one target do not hide each other.
     const double jitter = (static_cast<int>(p["seed"].get<std::uint64_t>() % 9) - 4) * 1.5;
-    const double actual = std::clamp(p["actual_ml"].get<double>(), lo, hi);
-    cv::circle(img, px(p["target_ml"].get<double>() + jitter, actual), 5, colours[k], cv::FILLED,
-               cv::LINE_AA);
+    targets[k].push_back(p["target_ml"].get<double>() + jitter);
+    // Clamped, so that a pour far off still shows, at the edge.
+    actuals[k].push_back(std::clamp(p["actual_ml"].get<double>(), lo, hi));
   }
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    const cv::Point at(W - R + 15, T + 20 + 22 * static_cast<int>(k));
-    cv::circle(img, at, 5, colours[k % 5], cv::FILLED, cv::LINE_AA);
-    cv::putText(img, names[k], at + cv::Point(10, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(img, "target (ml)", cv::Point(L + 150, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "actual (ml)", cv::Point(5, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(L + 60, T - 15), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  sensors::WriteImage(png, img);
+  eval::PlotOptions options;
+  options.width_px = 640;
+  options.height_px = 640;
+  options.right_px = 160;
+  options.legend = eval::LegendPlace::kRight;
+  eval::Plot plot(title, options);
+  plot.SetXAxis({"target (ml)", lo, hi, 50, 0});
+  plot.SetYAxis({"actual (ml)", lo, hi, 50, 0});
+  plot.AddDiagonal();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    plot.AddPoints(names[k], std::move(targets[k]), std::move(actuals[k]),
+                   eval::PaletteColour(static_cast<int>(k)));
+  plot.Write(png);
 }
 
 // The error budget per container: a stacked bar of the mean signed parts (positive parts up from
@@ -391,73 +375,39 @@ void WriteBudgetPlot(const fs::path& png, const nlohmann::json& per_container,
                      const std::string& title) {
   int part_count = 0;
   const eval::BudgetPart* parts = eval::BudgetParts(&part_count);
-  const int W = 720, H = 520, L = 70, R = 190, T = 50, B = 60;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   double lo = -10, hi = 10;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> values(part_count);
+  std::vector<double> errors;
   for (const auto& [name, c] : per_container.items()) {
-    if (!c.contains("budget")) continue;
+    names.push_back(name);
+    const bool has = c.contains("budget");
     double up = 0, down = 0;
     for (int k = 0; k < part_count; ++k) {
-      const double v = c["budget"][parts[k].key].get<double>();
-      (v > 0 ? up : down) += v;
+      const double v = has ? c["budget"][parts[k].key].get<double>() : std::nan("");
+      values[k].push_back(v);
+      if (has) (v > 0 ? up : down) += v;
     }
+    errors.push_back(has ? c["budget"]["error_ml"].get<double>() : std::nan(""));
     hi = std::max(hi, up + 2);
     lo = std::min(lo, down - 2);
   }
   const double step = hi - lo > 60 ? 10 : 5;
   lo = std::floor(lo / step) * step;
   hi = std::ceil(hi / step) * step;
-  auto y_of = [&](double v) { return T + static_cast<int>((H - T - B) * (hi - v) / (hi - lo)); };
-  for (double v = lo; v <= hi + 1e-9; v += step) {
-    cv::line(img, {L, y_of(v)}, {W - R, y_of(v)},
-             std::abs(v) < 1e-9 ? cv::Scalar(90, 90, 90) : cv::Scalar(230, 230, 230), 1);
-    cv::putText(img, std::to_string(static_cast<int>(v)), {L - 40, y_of(v) + 5},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  const cv::Scalar colours[] = {{200, 90, 30},  {20, 140, 200}, {40, 160, 40},
-                                {160, 40, 160}, {40, 40, 210},  {120, 120, 120}};
-  const int n = static_cast<int>(per_container.size());
-  const int slot = (W - L - R) / std::max(n, 1);
-  int i = 0;
-  for (const auto& [name, c] : per_container.items()) {
-    const int x0 = L + i * slot + slot / 4, x1 = L + (i + 1) * slot - slot / 4;
-    if (c.contains("budget")) {
-      double up = 0, down = 0;
-      for (int k = 0; k < part_count; ++k) {
-        const double v = c["budget"][parts[k].key].get<double>();
-        double& base = v > 0 ? up : down;
-        cv::rectangle(img, cv::Point(x0, y_of(base)), cv::Point(x1, y_of(base + v)), colours[k % 6],
-                      cv::FILLED);
-        base += v;
-      }
-      const int ye = y_of(c["budget"]["error_ml"].get<double>());
-      cv::line(img, {x0 - 8, ye}, {x1 + 8, ye}, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
-    }
-    // Centred under its bar, as large as its slot allows; long names alternate between two rows.
-    int baseline = 0;
-    const cv::Size text = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
-    const double scale = std::clamp(0.45 * (slot - 6) / std::max(text.width, 1), 0.36, 0.45);
-    const int width = static_cast<int>(text.width * scale / 0.45);
-    const bool second_row = width > slot - 6 && i % 2 == 1;
-    cv::putText(img, name, {(x0 + x1) / 2 - width / 2, H - B + 22 + (second_row ? 16 : 0)},
-                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    ++i;
-  }
-  for (int k = 0; k < part_count; ++k) {
-    const cv::Point at(W - R + 15, T + 20 + 22 * k);
-    cv::rectangle(img, at + cv::Point(-5, -5), at + cv::Point(5, 5), colours[k % 6], cv::FILLED);
-    cv::putText(img, parts[k].label, at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  const cv::Point at(W - R + 15, T + 20 + 22 * part_count);
-  cv::line(img, at + cv::Point(-8, 0), at + cv::Point(8, 0), cv::Scalar(0, 0, 0), 2);
-  cv::putText(img, "mean error", at + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "ml (signed mean)", {5, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, {L + 120, T - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  sensors::WriteImage(png, img);
+  eval::PlotOptions options;
+  options.width_px = 720;
+  options.height_px = 520;
+  options.right_px = 190;
+  options.legend = eval::LegendPlace::kRight;
+  options.bars = eval::BarLayout::kStacked;
+  eval::Plot plot(title, options);
+  plot.SetCategories(names);
+  plot.SetYAxis({"ml (signed mean)", lo, hi, step, 0});
+  for (int k = 0; k < part_count; ++k)
+    plot.AddBars(parts[k].label, std::move(values[k]), eval::PaletteColour(k));
+  plot.AddMarks("mean error", std::move(errors), cv::Scalar(0, 0, 0));
+  plot.Write(png);
 }
 
 // Adds each budget part (and the error) of `budget` into `sums`, for means.

@@ -14,7 +14,9 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/base/number_format.h"
 #include "decant/dataset/sequence.h"
+#include "decant/eval/plot.h"
 #include "decant/learning/network_detector.h"
 #include "png.h"
 
@@ -285,55 +287,33 @@ PrecisionRecall ThermalAgainstTruth(const SequenceContext& context) {
 void WritePrecisionRecallPlot(
     const fs::path& png, const std::string& title,
     const std::vector<std::pair<std::string, const PrecisionRecall*>>& curves) {
-  const int W = 600, H = 560, L = 70, R = 20, T = 40, B = 60;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](double recall, double precision) {
-    return cv::Point(L + static_cast<int>((W - L - R) * recall),
-                     H - B - static_cast<int>((H - T - B) * precision));
-  };
-  for (int k = 0; k <= 10; ++k) {
-    const double v = k / 10.0;
-    cv::line(img, px(0, v), px(1, v), cv::Scalar(230, 230, 230), 1);
-    cv::line(img, px(v, 0), px(v, 1), cv::Scalar(230, 230, 230), 1);
-    char label[8];
-    std::snprintf(label, sizeof label, "%.1f", v);
-    cv::putText(img, label, px(0, v) + cv::Point(-35, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    cv::putText(img, label, px(v, 0) + cv::Point(-10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, px(0, 1), px(1, 0), cv::Scalar(120, 120, 120), 1);
-  cv::putText(img, "recall", cv::Point(W / 2 - 20, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "precision", cv::Point(5, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(L + 110, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  const cv::Scalar palette[] = {{200, 80, 0},  {0, 140, 255},  {60, 160, 60},
-                                {40, 40, 200}, {160, 60, 160}, {90, 90, 90}};
-  int legend_y = H - B - 20 * static_cast<int>(curves.size()) - 5;
+  PlotOptions options;
+  options.width_px = 600;
+  options.height_px = 560;
+  options.right_px = 20;
+  options.legend = LegendPlace::kBottomLeft;
+  Plot plot(title, options);
+  plot.SetXAxis({"recall", 0.0, 1.0, 0.1, 1});
+  plot.SetYAxis({"precision", 0.0, 1.0, 0.1, 1});
   for (std::size_t k = 0; k < curves.size(); ++k) {
-    const cv::Scalar colour = palette[k % 6];
     // The threshold-0 point (everything called liquid) is the same trivial corner for every
     // curve; without it a binary detector (the thermal labels) is the single point it is.
     auto curve = curves[k].second->Curve();
     if (curve.size() > 1 && curve.back().threshold == 0.0) curve.pop_back();
-    if (curve.size() == 1) {
-      cv::circle(img, px(curve[0].recall, curve[0].precision), 5, colour, cv::FILLED, cv::LINE_AA);
+    std::vector<double> recall, precision;
+    for (const PrecisionRecall::Point& p : curve) {
+      recall.push_back(p.recall);
+      precision.push_back(p.precision);
     }
-    for (std::size_t i = 1; i < curve.size(); ++i)
-      cv::line(img, px(curve[i - 1].recall, curve[i - 1].precision),
-               px(curve[i].recall, curve[i].precision), colour, 2, cv::LINE_AA);
     const auto ap = curves[k].second->AveragePrecision();
-    char text[96];
-    std::snprintf(text, sizeof text, "%s (AP %.3f)", curves[k].first.c_str(), ap ? *ap : 0.0);
-    cv::line(img, cv::Point(L + 15, legend_y - 5), cv::Point(L + 45, legend_y - 5), colour, 2,
-             cv::LINE_AA);
-    cv::putText(img, text, cv::Point(L + 52, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    legend_y += 20;
+    const std::string name = curves[k].first + " (AP " + Fixed(ap ? *ap : 0.0, 3) + ")";
+    const cv::Scalar colour = PaletteColour(static_cast<int>(k));
+    if (curve.size() == 1)
+      plot.AddPoints(name, std::move(recall), std::move(precision), colour);
+    else
+      plot.AddLine(name, std::move(recall), std::move(precision), colour);
   }
-  WritePng(png, img);
+  plot.Write(png);
 }
 
 }  // namespace decant::eval

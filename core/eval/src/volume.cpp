@@ -9,15 +9,14 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/dataset/sequence.h"
 #include "decant/estimation/estimator.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/plot.h"
 #include "decant/sensors/image_file.h"
-#include "png.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -144,31 +143,24 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
 
 void WriteRmsePlot(const fs::path& png, const std::string& title,
                    const std::vector<RmseBar>& bars) {
-  const int W = 1000, H = 460, T = 50, B = 110, L = 60, gap = 40;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   std::vector<RmseBar> left, right;
   for (const RmseBar& b : bars)
     (b.method.rfind("model-based", 0) == 0 ? left : right).push_back(b);
+  // The model-based panel is drawn even when empty, so that the figure keeps the paper's shape.
+  if (left.empty()) left.push_back({"", std::nan("")});
   double vmax = 10.0;
   for (const RmseBar& b : bars)
     if (std::isfinite(b.rmse_ml)) vmax = std::max(vmax, b.rmse_ml);
   vmax = std::ceil(vmax / 10.0) * 10.0;
-  const int plot_w = W - L - 20 - gap;
-  const int n = static_cast<int>(std::max<std::size_t>(1, left.size()) + right.size());
-  const int slot = plot_w / std::max(1, n);
-  const int left_w = slot * static_cast<int>(std::max<std::size_t>(1, left.size()));
-  auto y_of = [&](double v) { return H - B - static_cast<int>((H - T - B) * v / vmax); };
-  auto panel = [&](int x0, int width, const std::vector<RmseBar>& group, const char* label) {
-    for (double v = 0; v <= vmax + 1e-9; v += vmax / 5) {
-      cv::line(img, {x0, y_of(v)}, {x0 + width, y_of(v)}, cv::Scalar(225, 225, 225), 1);
-      cv::putText(img, std::to_string(static_cast<int>(std::lround(v))), {x0 - 35, y_of(v) + 5},
-                  cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    }
-    cv::rectangle(img, {x0, y_of(vmax)}, {x0 + width, y_of(0)}, cv::Scalar(120, 120, 120), 1);
-    cv::putText(img, label, {x0 + 5, T - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
-    for (std::size_t i = 0; i < group.size(); ++i) {
-      const RmseBar& b = group[i];
+  std::vector<std::string> names;
+  std::vector<double> values;
+  std::vector<cv::Scalar> colours;
+  for (const auto* group : {&left, &right}) {
+    for (const RmseBar& b : *group) {
+      // The left panel's heading says "model-based": its bars say which labels.
+      names.push_back(b.method.rfind("model-based-", 0) == 0 ? b.method.substr(12)
+                                                             : b.method.substr(0, 20));
+      values.push_back(b.rmse_ml);
       cv::Scalar colour(90, 90, 90);
       if (b.method.find("-det") != std::string::npos) colour = cv::Scalar(60, 60, 210);
       if (b.method.find("-rgb") != std::string::npos) colour = cv::Scalar(60, 170, 60);
@@ -177,34 +169,26 @@ void WriteRmsePlot(const fs::path& png, const std::string& title,
         colour = cv::Scalar(40, 120, 230);
       if (b.method == ToString(estimation::EstimatorKind::kModelBasedDetector))
         colour = cv::Scalar(140, 60, 140);
-      const int x = x0 + static_cast<int>(i) * slot + slot / 6;
-      if (std::isfinite(b.rmse_ml)) {
-        cv::rectangle(img, {x, y_of(b.rmse_ml)}, {x + slot * 2 / 3, y_of(0)}, colour, cv::FILLED);
-        char v[32];
-        std::snprintf(v, sizeof v, "%.1f", b.rmse_ml);
-        cv::putText(img, v, {x, y_of(b.rmse_ml) - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
-                    cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-      }
-      // The name, turned to read upwards below the axis.
-      cv::Mat text(20, B - 10, CV_8UC3, cv::Scalar(255, 255, 255));
-      // The left panel's title says "model-based": its bars say which labels.
-      const std::string label =
-          b.method.rfind("model-based-", 0) == 0 ? b.method.substr(12) : b.method.substr(0, 20);
-      cv::putText(text, label, {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-                  cv::LINE_AA);
-      cv::Mat turned;
-      cv::rotate(text, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
-      const cv::Rect at(x + slot / 3 - 10, y_of(0) + 5, turned.cols, turned.rows);
-      if ((at & cv::Rect(0, 0, W, H)) == at) turned.copyTo(img(at));
+      colours.push_back(colour);
     }
-  };
-  panel(L, left_w, left, "model-based");
-  panel(L + left_w + gap, plot_w - left_w, right, "model-free");
-  cv::putText(img, title, {L, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  cv::putText(img, "RMSE (ml)", {5, T + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  WritePng(png, img);
+  }
+  PlotOptions options;
+  options.width_px = 1000;
+  options.height_px = 460;
+  options.left_px = 60;
+  options.bottom_px = 110;
+  options.legend = LegendPlace::kNone;
+  options.bar_width = 2.0 / 3.0;
+  options.bar_value_decimals = 1;
+  options.category_labels = CategoryLabels::kUpward;
+  Plot plot(title, options);
+  plot.SetCategories(names);
+  plot.SetYAxis({"RMSE (ml)", 0.0, vmax, vmax / 5, 0});
+  const int n_left = static_cast<int>(left.size());
+  plot.AddCategoryGroup("model-based", 0, n_left);
+  if (!right.empty()) plot.AddCategoryGroup("model-free", n_left, static_cast<int>(right.size()));
+  plot.AddBars(std::move(values), std::move(colours));
+  plot.Write(png);
 }
 
 }  // namespace decant::eval
