@@ -84,6 +84,7 @@ decant_test(hostile_input_test unit core/base/hostile_input_test.cpp
 
 decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
   core/dataset/playback_test.cpp
+  core/dataset/derived_files_test.cpp
   LIBS decant::dataset decant::sim decant_test_fixtures decant_test_backends opencv_imgcodecs
        opencv_imgproc)
 
@@ -115,14 +116,13 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames; the
-# recorded files' readers in a test of their own, without the networks (as the fuzz targets).
+# pour budget from recorded files in a test of its own, without the networks (as the fuzz targets).
 decant_test(eval_test unit
   core/eval/detection_test.cpp
   core/eval/pipeline_test.cpp
   core/eval/plot_test.cpp
   LIBS decant::eval opencv_core opencv_imgcodecs)
 decant_test(eval_files_test unit
-  core/eval/ground_truth_file_test.cpp
   core/eval/pour_budget_test.cpp
   LIBS decant_eval_files decant::dataset decant_test_tiny)
 

@@ -474,7 +474,7 @@ std::vector<double> ReferenceSeries(const fs::path& dir, const std::string& sour
       s.push_back(r.truth->target_ml);
     return s;
   }
-  return eval::ReadGroundTruthVolumes(dir);
+  return dataset::ReadGroundTruthVolumes(dir);
 }
 
 void AddTrainObservation(CLI::App& app) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "decant/base/error.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 
@@ -42,16 +43,10 @@ SequenceSummary Summarise(const fs::path& dir, const fs::path& root) {
     }
     if (!s.final_ml && !reader.records().empty() && reader.records().back().truth)
       s.final_ml = reader.records().back().truth->target_ml;
-    s.thermal_labels = CountPngs(dir / "labels");
+    s.thermal_labels = CountPngs(LabelsDir(dir));
     s.edited_labels = static_cast<int>(LabelLayer(dir).EditedFrames().size());
-    s.ground_truth = fs::exists(dir / "groundtruth.csv");
-    std::error_code ec;
-    if (fs::is_directory(dir / "estimates", ec)) {
-      for (const auto& e : fs::directory_iterator(dir / "estimates", ec)) {
-        if (e.path().extension() == ".csv") s.estimates.push_back(e.path().stem().string());
-      }
-      std::sort(s.estimates.begin(), s.estimates.end());
-    }
+    s.ground_truth = fs::exists(GroundTruthPath(dir));
+    s.estimates = EstimateNames(dir);
   } catch (const std::exception& e) {
     // InputError, and what the filesystem throws (a folder it may not read): listed, not fatal.
     s.error = e.what();

@@ -9,50 +9,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
-namespace {
-
-// A CSV's columns by name, as text (only what is needed here).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int Column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    return -1;
-  }
-};
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ','))
-    cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-std::optional<Csv> ReadCsv(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return std::nullopt;
-  Csv csv;
-  std::string line;
-  if (!std::getline(in, line)) return std::nullopt;
-  csv.header = Split(line);
-  while (std::getline(in, line)) {
-    if (!line.empty()) csv.rows.push_back(Split(line));
-  }
-  return csv;
-}
-
-}  // namespace
 
 nlohmann::json EncodeCocoRle(const cv::Mat& mask) {
   if (mask.empty() || mask.type() != CV_8UC1) throw InputError("COCO RLE: expected a CV_8UC1 mask");
@@ -179,28 +143,19 @@ std::vector<std::string> ExportVolumesCsv(const fs::path& sequence, const fs::pa
     for (int i = 0; i < reader.frame_count(); ++i)
       columns[i].push_back(std::to_string(reader.record(i).truth->target_ml));
   }
-  auto add = [&](const fs::path& file, const std::string& column, const std::string& name) {
-    const auto csv = ReadCsv(file);
-    if (!csv) return;
-    const int c = csv->Column(column), idx = csv->Column("index");
-    if (c < 0 || idx < 0) return;
-    std::map<int, std::string> by_index;
-    for (const auto& row : csv->rows) {
-      if (static_cast<int>(row.size()) > std::max(c, idx)) by_index[std::stoi(row[idx])] = row[c];
-    }
+  // One more column, from a file of one row per frame (frames past its end are left empty).
+  const auto add = [&](const std::string& name, const std::vector<double>& values) {
     names.push_back(name);
     for (int i = 0; i < reader.frame_count(); ++i)
-      columns[i].push_back(by_index.count(i) ? by_index[i] : "");
+      columns[i].push_back(i < static_cast<int>(values.size()) ? Shortest(values[i]) : "");
   };
-  add(sequence / "groundtruth.csv", "volume_ml", "groundtruth_ml");
-  if (fs::is_directory(sequence / "estimates")) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(sequence / "estimates")) {
-      if (e.path().extension() == ".csv") files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files)
-      add(f, "estimate_ml", "estimate_" + f.stem().string() + "_ml");
+  if (fs::exists(GroundTruthPath(sequence)))
+    add("groundtruth_ml", ReadGroundTruthVolumes(sequence));
+  for (const std::string& estimates : EstimateNames(sequence)) {
+    std::vector<double> ml;
+    for (const EstimateRow& r : ReadEstimates(EstimatesPath(sequence, estimates)))
+      ml.push_back(r.estimate_ml);
+    add("estimate_" + estimates + "_ml", ml);
   }
   std::string text;
   for (std::size_t k = 0; k < names.size(); ++k)

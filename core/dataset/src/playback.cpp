@@ -9,13 +9,7 @@ namespace decant::dataset {
 
 sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path& dir) {
   sensors::RigDescription rig;
-  rig.rgb = m.rgb;
-  rig.depth = m.depth;
-  rig.has_thermal = m.has_thermal;
-  rig.thermal = m.thermal;
-  rig.thermal_scale = m.thermal_scale;
-  rig.frame_rate_hz = m.frame_rate_hz;
-  rig.depth_unit_m = m.depth_unit_m;
+  static_cast<sensors::RigCameras&>(rig) = m;
   rig.source = m.source;
   if (!m.calibration.empty() && std::filesystem::exists(dir / m.calibration))
     rig.calibration = (dir / m.calibration).string();
@@ -24,13 +18,7 @@ sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path
 }
 
 void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* m) {
-  m->rgb = rig.rgb;
-  m->depth = rig.depth;
-  m->has_thermal = rig.has_thermal;
-  m->thermal = rig.thermal;
-  m->thermal_scale = rig.thermal_scale;
-  m->frame_rate_hz = rig.frame_rate_hz;
-  m->depth_unit_m = rig.depth_unit_m;
+  static_cast<sensors::RigCameras&>(*m) = rig;
   m->source = rig.source;
 }
 

@@ -19,12 +19,11 @@
 #include "decant/base/number_format.h"
 #include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
-#include "decant/estimation/model_free.h"
-#include "decant/learning/network_detector.h"
-#include "decant/learning/volume_net.h"
 #include "decant/sensors/image_file.h"
+#include "decant/stages/stages.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -40,107 +39,6 @@ double MsSince(SteadyTime t0) {
 std::string Num(double v, int digits = 4) {
   return Fixed(v, digits);
 }
-
-class ThermalDetector final : public Detector {
- public:
-  explicit ThermalDetector(const PourSetup& s)
-      : labeller_(s.rig->rgb, s.rig->thermal, s.rig->thermal_scale, s.rig->calibration,
-                  s.located->X_WR.translation().z(), s.container->cavity().rim_height_m(),
-                  s.located->regions, s.options->labels) {
-    if (s.options->stream_filter_px > 1)
-      kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s.options->stream_filter_px, 1});
-  }
-  cv::Matx33d ThermalToRgb() const override { return labeller_.thermal_to_rgb(); }
-  unsigned channels() const override { return 4u; }
-  cv::Mat Detect(const sensors::Frame& frame) override {
-    if (frame.thermal.empty()) return {};
-    cv::Mat mask = labeller_.Label(frame.thermal).mask;
-    if (kernel_.empty()) return mask;
-    cv::Mat opened;
-    cv::morphologyEx(mask, opened, cv::MORPH_OPEN, kernel_);
-    return opened;
-  }
-
- private:
-  perception::ThermalLabeller labeller_;
-  cv::Mat kernel_ = cv::Mat();
-};
-
-// The filter's transition: the learned one in the options, else the pour prior; refused when its
-// bins are not the estimator's.
-estimation::TransitionModel LoadTransition(const PourSetup& s) {
-  estimation::TransitionModel t =
-      s.options->transition.empty()
-          ? estimation::TransitionModel::Default(s.options->bins, s.rig->frame_rate_hz)
-          : estimation::TransitionModel::Load(s.options->transition);
-  if (!(t.bins() == s.options->bins))
-    throw InputError("transition '" + s.options->transition.string() +
-                     "': its bins differ from the estimator's");
-  return t;
-}
-
-// The camera that saw the labels when it is not the RGB one: thermal labels registered from the
-// cameras' geometry (with a calibration file, the thermal camera's pose may be only nominal, and
-// the labels are taken as seen from the RGB camera, as the paper does).
-std::optional<estimation::LabelCamera> LabelledBy(const PourSetup& s) {
-  if (IsNetwork(s.options->detector) || !s.rig->has_thermal || !s.rig->calibration.empty())
-    return std::nullopt;
-  return estimation::LabelCamera{
-      s.rig->thermal,
-      perception::SurfaceRegistration(s.rig->rgb, s.rig->thermal, s.located->X_WR.translation().z(),
-                                      s.container->cavity().rim_height_m())
-          .thermal_to_rgb};
-}
-
-class ModelBasedEstimator final : public VolumeEstimator {
- public:
-  explicit ModelBasedEstimator(const PourSetup& s) : ModelBasedEstimator(s, LabelledBy(s)) {}
-  ModelBasedEstimator(const PourSetup& s, const std::optional<estimation::LabelCamera>& by)
-      : observer_(*s.container, s.located->X_WR, s.rig->rgb, s.options->bins, s.options->table,
-                  by ? &*by : nullptr),
-        filter_(LoadTransition(s)) {}
-  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
-    if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
-    return filter_.Update(observer_.LogLikelihood(labels));
-  }
-  const std::vector<double>& posterior() const override { return filter_.posterior(); }
-
- private:
-  estimation::ModelBasedObserver observer_;
-  estimation::HistogramFilter filter_;
-};
-
-// The model-free estimator: the detections (and colour or depth) cropped around the located
-// container into a volume network, its class distribution through P(v | v~) into the filter.
-class ModelFreeEstimator final : public VolumeEstimator {
- public:
-  explicit ModelFreeEstimator(const PourSetup& s)
-      : net_(learning::VolumeNet::Load(s.options->volume_model)),
-        observer_(learning::ObservationCounts(net_), net_.config().max_ml, s.options->bins),
-        roi_(perception::DetectionRoi(s.located->regions, s.options->roi)),
-        filter_(LoadTransition(s)) {}
-  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
-    const std::size_t bins = static_cast<std::size_t>(observer_.bins().count);
-    if (labels.empty()) return filter_.Update(std::vector<double>(bins, NAN));
-    const learning::VolumeNetConfig& c = net_.config();
-    cv::Mat input;
-    try {
-      input = learning::MakeVolumeInput(c.inputs, c.input_size_px, roi_, labels, frame.rgb,
-                                        frame.depth_mm);
-    } catch (const InputError&) {
-      // A frame without the colour or depth the network needs: no observation this frame.
-      return filter_.Update(std::vector<double>(bins, NAN));
-    }
-    return filter_.Update(observer_.LogLikelihood(net_.Step(input)));
-  }
-  const std::vector<double>& posterior() const override { return filter_.posterior(); }
-
- private:
-  learning::VolumeNet net_;
-  estimation::ModelFreeObserver observer_;
-  cv::Rect roi_;
-  estimation::HistogramFilter filter_;
-};
 
 }  // namespace
 
@@ -159,61 +57,31 @@ const char* ToString(EngineState state) {
 }
 
 namespace {
-learning::DetectorArch ArchOf(DetectorKind kind) {
-  switch (kind) {
-    case DetectorKind::kCnn:
-      return learning::DetectorArch::kCnn;
-    case DetectorKind::kMultiFrame:
-      return learning::DetectorArch::kMultiFrame;
-    default:
-      return learning::DetectorArch::kLstm;
-  }
+stages::StageOptions StageOptionsOf(const EngineOptions& o) {
+  stages::StageOptions s;
+  s.detector = o.detector;
+  s.detector_model = o.detector_model;
+  s.roi = o.roi;
+  s.estimator = o.estimator;
+  s.volume_model = o.volume_model;
+  s.bins = o.bins;
+  s.table = o.table;
+  s.transition = o.transition;
+  s.labels = o.labels;
+  s.stream_filter_px = o.stream_filter_px;
+  return s;
 }
 }  // namespace
 
 void EngineOptions::Validate() const {
-  if (IsNetwork(detector)) {
-    if (detector_model.empty())
-      throw InputError(std::string("detector '") + ToString(detector) +
-                       "': needs a model directory (detector_model)");
-    if (!fs::exists(detector_model / "model.json"))
-      throw InputError("detector_model '" + detector_model.string() + "': no model.json there");
-    // Refused here, before a pour starts, rather than on the loop's thread: another architecture
-    // than the one chosen, another format, weights that do not fit.
-    (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
-  }
-  roi.Validate();
-  const bool reads_network = estimator != EstimatorKind::kModelBasedThermal;
-  if (reads_network && !IsNetwork(detector))
-    throw InputError(std::string("estimator '") + ToString(estimator) +
-                     "': reads a colour network's detections; detector '" + ToString(detector) +
-                     "' is not one (lstm, cnn or mf)");
-  if (!reads_network && IsNetwork(detector))
-    throw InputError(
-        std::string("estimator '") + ToString(estimator) + "': reads thermal labels; detector '" +
-        ToString(detector) +
-        "' is a colour network (its estimator: " + ToString(EstimatorKind::kModelBasedDetector) +
-        " or " + ToString(EstimatorKind::kModelFree) + ")");
-  if (estimator == EstimatorKind::kModelFree) {
-    if (volume_model.empty())
-      throw InputError(std::string("estimator '") + ToString(estimator) +
-                       "': needs a volume network (volume_model)");
-    // Refused here, before a pour starts: a missing or unreadable model, weights that do not fit.
-    const learning::VolumeNet net = learning::VolumeNet::Load(volume_model);
-    if (net.config().max_ml < bins.max_ml - 1e-9)
-      throw InputError("volume_model '" + volume_model.string() + "': covers 0-" +
-                       Num(net.config().max_ml) + " ml, less than the bins' " + Num(bins.max_ml));
-  }
+  // The detector and estimator, their models and the observation's settings (bins, table,
+  // labels, transition, stream filter): refused here, before a pour starts.
+  StageOptionsOf(*this).Validate();
   if (controller != "paper" && controller != "predictive")
     throw InputError("controller '" + controller + "': expected 'paper' or 'predictive'");
   control.Validate();
   safety.Validate();
-  bins.Validate();
-  table.Validate();
-  labels.Validate();
   locator.Validate();
-  if (!transition.empty() && !fs::exists(transition))
-    throw InputError("transition '" + transition.string() + "': no such file");
   if (!(frame_wait_s > 0.0 && frame_wait_s <= 1.0))
     throw InputError("frame_wait_s = " + Num(frame_wait_s) + ": expected (0, 1]");
   if (max_skipped_frames < 1)
@@ -223,9 +91,6 @@ void EngineOptions::Validate() const {
     throw InputError("settle_s = " + Num(settle_s) + ": expected [0, 10]");
   if (!(robot_lost_s >= 0.5 && robot_lost_s <= 600.0))
     throw InputError("robot_lost_s = " + Num(robot_lost_s) + ": expected [0.5, 600]");
-  if (stream_filter_px < 0 || stream_filter_px > 101)
-    throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
-                     ": expected 0..101");
   if (png_compression < -1 || png_compression > 9) {
     throw InputError("png_compression = " + std::to_string(png_compression) +
                      ": expected 0..9, or -1 for the fast default");
@@ -234,17 +99,21 @@ void EngineOptions::Validate() const {
   interpolation.Validate();
 }
 
+namespace {
+// The registry's setup for a pour; the stage options are copied into `options`.
+stages::StageSetup StageSetupOf(const PourSetup& s, stages::StageOptions* options) {
+  *options = StageOptionsOf(*s.options);
+  return {s.rig, s.rig->calibration, s.container, s.located, options};
+}
+}  // namespace
+
 std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
-  const EngineOptions& o = *setup.options;
-  if (!IsNetwork(o.detector)) return std::make_unique<ThermalDetector>(setup);
-  return std::make_unique<learning::NetworkDetector>(
-      learning::DetectorNet::Load(o.detector_model, ArchOf(o.detector)),
-      perception::DetectionRoi(setup.located->regions, o.roi));
+  stages::StageOptions options;
+  return stages::MakeDetector(StageSetupOf(setup, &options));
 }
 std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
-  if (setup.options->estimator == EstimatorKind::kModelFree)
-    return std::make_unique<ModelFreeEstimator>(setup);
-  return std::make_unique<ModelBasedEstimator>(setup);
+  stages::StageOptions options;
+  return stages::MakeEstimator(StageSetupOf(setup, &options));
 }
 
 // One pour in progress: its stages, controller and recording.
@@ -272,8 +141,8 @@ struct Pour {
   // Recording.
   std::unique_ptr<dataset::SequenceWriter> writer;
   std::unique_ptr<dataset::AsyncSequenceWriter> async;
-  std::FILE* control_csv = nullptr;
-  std::FILE* estimate_csv = nullptr;
+  std::unique_ptr<dataset::ControlLogWriter> control_log;
+  std::unique_ptr<dataset::EstimatesWriter> live_estimates;
   dataset::SequenceMeta meta;
   int frames = 0;
   double last_frame_time_s = 0.0;  // the last recorded frame's time_s
@@ -284,11 +153,6 @@ struct Pour {
   control::ControllerOutput last_output;
   double last_tilt = 0.0;
   double pour_time_s = 0.0;
-
-  ~Pour() {
-    if (control_csv) std::fclose(control_csv);
-    if (estimate_csv) std::fclose(estimate_csv);
-  }
 };
 
 struct Engine::Impl {
@@ -665,39 +529,23 @@ void Engine::Impl::OpenRecording() {
   }
   p.async =
       std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
-  p.control_csv = std::fopen((p.request->sequence / "control.csv").c_str(), "w");
-  fs::create_directories(p.request->sequence / "estimates");
-  const bool thermal = !IsNetwork(options.detector);
-  if (thermal) {
-    fs::create_directories(p.request->sequence / "labels");
-    dataset::WriteFileAtomically(
-        p.request->sequence / "labels" / "labels.json",
-        nlohmann::json{{"method", "thermal adaptive threshold, live (the engine's detector)"},
-                       {"fraction", options.labels.fraction},
-                       {"offset_c", options.labels.offset_c},
-                       {"min_contrast_c", options.labels.min_contrast_c},
-                       {"stream_filter_px", options.stream_filter_px},
-                       {"calibration", rig.calibration.empty()
-                                           ? std::string(perception::kCameraGeometryRegistration) +
-                                                 " (the rig's cameras)"
-                                           : rig.calibration},
-                       {"region", "located container"}}
-                .dump(2) +
-            "\n");
+  p.control_log = std::make_unique<dataset::ControlLogWriter>(p.request->sequence);
+  if (!IsNetwork(options.detector)) {
+    dataset::LabelsProvenance labels;
+    labels.method = "thermal adaptive threshold, live (the engine's detector)";
+    labels.fraction = options.labels.fraction;
+    labels.offset_c = options.labels.offset_c;
+    labels.min_contrast_c = options.labels.min_contrast_c;
+    labels.stream_filter_px = options.stream_filter_px;
+    labels.calibration =
+        rig.calibration.empty()
+            ? std::string(perception::kCameraGeometryRegistration) + " (the rig's cameras)"
+            : rig.calibration;
+    labels.region = "located container";
+    dataset::WriteLabelsProvenance(dataset::LabelsDir(p.request->sequence), labels);
   }
-  const std::string method = ToString(options.estimator);
-  const fs::path estimates = p.request->sequence / "estimates" / (method + "-live.csv");
-  p.estimate_csv = std::fopen(estimates.c_str(), "w");
-  if (!p.control_csv)
-    throw InputError("recording '" + p.request->sequence.string() + "': cannot write control.csv");
-  if (!p.estimate_csv)
-    throw InputError("recording '" + p.request->sequence.string() + "': cannot write '" +
-                     estimates.string() + "'");
-  std::fputs(
-      "frame,time_s,has_frame,phase,target_ml,estimate_ml,spread_ml,valid,skipped,tilt_rad,"
-      "command_rad_s,error_ml,estimate_rate_ml_s,predicted_ml,stop_reason,filter_ml\n",
-      p.control_csv);
-  std::fputs("index,time_s,estimate_ml,spread_ml,skipped\n", p.estimate_csv);
+  p.live_estimates = std::make_unique<dataset::EstimatesWriter>(
+      p.request->sequence, std::string(ToString(options.estimator)) + "-live");
 }
 
 void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
@@ -721,32 +569,35 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
     // on the recording's thread, not the loop's.
     std::function<void()> write_labels;
     if (!p.last_labels.empty() && p.last_labels.type() == CV_8UC1) {
-      write_labels = [labels = p.last_labels,
-                      file = p.request->sequence / "labels" / dataset::FrameFileName(p.frames)] {
+      write_labels = [labels = p.last_labels, file = dataset::LabelsDir(p.request->sequence) /
+                                                     dataset::FrameFileName(p.frames)] {
         sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
       };
     }
     const double time_s = f.time_s;
     p.async->Push(std::move(f), std::move(write_labels));
-    std::fprintf(p.estimate_csv, "%d,%s,%s,%s,%d\n", p.frames, Num(time_s).c_str(),
-                 Num(p.estimate.median_ml).c_str(), Num(p.estimate.spread_ml).c_str(),
-                 p.estimate.skipped ? 1 : 0);
+    p.live_estimates->Append(
+        {p.frames, time_s, p.estimate.median_ml, p.estimate.spread_ml, p.estimate.skipped});
     ++p.frames;
   }
-  std::string reason = out.stop_reason;
-  for (char& ch : reason) {
-    if (ch == ',' || ch == '\n') ch = ';';
-  }
-  std::fprintf(p.control_csv, "%d,%s,%d,%s,%s,%s,%s,%d,%d,%s,%s,%s,%s,%s,%s,%s\n", index,
-               Num(now - p.start_s).c_str(), frame ? 1 : 0, control::ToString(out.phase),
-               Num(p.target_ml, 2).c_str(), Num(p.controlled_ml, 2).c_str(),
-               Num(p.estimate.spread_ml, 2).c_str(), p.estimate.valid ? 1 : 0,
-               p.estimate.skipped ? 1 : 0, Num(tilt, 5).c_str(), Num(command, 5).c_str(),
-               Num(out.error_ml, 2).c_str(), Num(out.estimate_rate_ml_s, 3).c_str(),
-               Num(out.predicted_ml, 2).c_str(), reason.c_str(),
-               Num(p.estimate.mean_ml, 2).c_str());
-  std::fflush(p.control_csv);
-  std::fflush(p.estimate_csv);
+  dataset::ControlRow row;
+  row.frame = index;
+  row.time_s = now - p.start_s;
+  row.has_frame = frame.has_value();
+  row.phase = control::ToString(out.phase);
+  row.target_ml = p.target_ml;
+  row.estimate_ml = p.controlled_ml;
+  row.spread_ml = p.estimate.spread_ml;
+  row.valid = p.estimate.valid;
+  row.skipped = p.estimate.skipped;
+  row.tilt_rad = tilt;
+  row.command_rad_s = command;
+  row.error_ml = out.error_ml;
+  row.estimate_rate_ml_s = out.estimate_rate_ml_s;
+  row.predicted_ml = out.predicted_ml;
+  row.stop_reason = out.stop_reason;
+  row.filter_ml = p.estimate.mean_ml;
+  p.control_log->Append(row);
 }
 
 void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause) {

@@ -15,13 +15,16 @@
 #include "decant/base/json_file.h"
 #include "decant/base/number_format.h"
 #include "decant/base/staged_output.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/estimation/model_free.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/plot.h"
 #include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
 #include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
+#include "decant/stages/stages.h"
 #include "png.h"
 
 namespace decant::eval {
@@ -69,15 +72,16 @@ SequenceContext::SequenceContext(const fs::path& dir, geometry::Container contai
 }
 
 bool SequenceContext::has_labels() const {
-  return reader_.frame_count() > 0 &&
-         fs::exists(reader_.dir() / "labels" / dataset::FrameFileName(reader_.frame_count() - 1));
+  return reader_.frame_count() > 0 && fs::exists(dataset::LabelsDir(reader_.dir()) /
+                                                 dataset::FrameFileName(reader_.frame_count() - 1));
 }
 
 cv::Mat SequenceContext::Labels(int frame) const {
   // A person's correction (the label layer) wins over the thermal label.
   const fs::path edited = reader_.dir() / "labels_edited" / dataset::FrameFileName(frame);
-  const fs::path p =
-      fs::exists(edited) ? edited : reader_.dir() / "labels" / dataset::FrameFileName(frame);
+  const fs::path p = fs::exists(edited)
+                         ? edited
+                         : dataset::LabelsDir(reader_.dir()) / dataset::FrameFileName(frame);
   if (!fs::exists(p))
     throw InputError("'" + p.string() + "': missing (run `decant-cli label` first)");
   const auto& k = reader_.meta().rgb.intrinsics;
@@ -94,15 +98,13 @@ std::optional<estimation::LabelCamera> SequenceContext::ThermalLabelCamera() con
   // Offline labels say how they were registered; a live pour's were registered as its rig said.
   // (A live pour's labels.json before it named its registration names none.)
   // A provenance file that does not read says nothing: the sequence's calibration decides.
-  const fs::path provenance = reader_.dir() / "labels" / "labels.json";
-  nlohmann::json j;
+  std::optional<dataset::LabelsProvenance> provenance;
   try {
-    if (fs::exists(provenance)) j = ReadJsonFile(provenance, "labels provenance");
+    provenance = dataset::ReadLabelsProvenance(reader_.dir());
   } catch (const InputError&) {
-    j = nlohmann::json();
   }
-  if (j.is_object() && j.contains("calibration") && j["calibration"].is_string()) {
-    if (j["calibration"].get<std::string>().rfind(perception::kCameraGeometryRegistration, 0) != 0)
+  if (provenance && !provenance->calibration.empty()) {
+    if (provenance->calibration.rfind(perception::kCameraGeometryRegistration, 0) != 0)
       return std::nullopt;
   } else if (!meta.calibration.empty()) {
     return std::nullopt;
@@ -171,7 +173,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   // All frames go to labels.partial/, which replaces labels/ only once it is whole: a run that
   // fails at frame 40 leaves the old labels (or none), never 40 new ones mixed with old.
   StagedOutputs staged(/*overwrite=*/true);
-  const fs::path labels = staged.Add(reader_.dir() / "labels");
+  const fs::path labels = staged.Add(dataset::LabelsDir(reader_.dir()));
   fs::create_directories(labels);
   const cv::Mat inner =
       located_.ok() ? cv::Mat(located_.regions == sensors::kRegionInner) : cv::Mat();
@@ -194,14 +196,15 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   }
   if (stats.frames_with_liquid > 0) stats.mean_iou = iou / stats.frames_with_liquid;
   if (inner_frames > 0) stats.mean_iou_in_container = iou_inner / inner_frames;
-  const nlohmann::json provenance = {{"method", "thermal adaptive threshold"},
-                                     {"fraction", o.fraction},
-                                     {"offset_c", o.offset_c},
-                                     {"min_contrast_c", o.min_contrast_c},
-                                     {"calibration", stats.calibration},
-                                     {"region", stats.region},
-                                     {"frames", stats.frames}};
-  WriteText(labels / "labels.json", provenance.dump(2) + "\n");
+  dataset::LabelsProvenance provenance;
+  provenance.method = "thermal adaptive threshold";
+  provenance.fraction = o.fraction;
+  provenance.offset_c = o.offset_c;
+  provenance.min_contrast_c = o.min_contrast_c;
+  provenance.calibration = stats.calibration;
+  provenance.region = stats.region;
+  provenance.frames = stats.frames;
+  dataset::WriteLabelsProvenance(labels, provenance);
   staged.Commit();
   return stats;
 }
@@ -289,12 +292,10 @@ void Apply(const dataset::SequenceReader& reader, GroundTruth* gt) {
   for (double v : gt->viterbi_ml)
     gt->volume_ml.push_back(std::max(0.0, gt->slope * v + gt->intercept));
   if (reader.has_truth()) gt->rmse_vs_truth_ml = Rmse(gt->volume_ml, TrueTarget(reader));
-  std::string csv = "index,time_s,viterbi_ml,volume_ml\n";
-  for (int i = 0; i < reader.frame_count(); ++i) {
-    csv += std::to_string(i) + "," + Shortest(reader.record(i).time_s) + "," +
-           Shortest(gt->viterbi_ml[i]) + "," + Shortest(gt->volume_ml[i]) + "\n";
-  }
-  WriteText(reader.dir() / "groundtruth.csv", csv);
+  std::vector<dataset::GroundTruthRow> rows;
+  for (int i = 0; i < reader.frame_count(); ++i)
+    rows.push_back({i, reader.record(i).time_s, gt->viterbi_ml[i], gt->volume_ml[i]});
+  dataset::WriteGroundTruth(reader.dir(), rows);
   nlohmann::json provenance = gt->provenance;
   provenance["scale_readings"] = gt->scale_readings;
   provenance["slope"] = gt->slope;
@@ -365,72 +366,65 @@ std::string EstimateName(const EstimatorOptions& o) {
 
 EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   const bool thermal = o.kind == estimation::EstimatorKind::kModelBasedThermal;
-  const bool model_free = o.kind == estimation::EstimatorKind::kModelFree;
   if (!c.located().ok()) throw InputError("estimate: " + c.located().message);
   if (thermal && !c.has_labels()) c.WriteThermalLabels();
   const auto& reader = c.reader();
-  // Each frame's log-likelihood over the bins, as the estimator would have had it live.
-  std::function<std::vector<double>(int)> observe;
-  std::optional<estimation::ModelBasedObserver> model_based;
+  // One frame in, the filter's estimate after it out, as the estimator would have had it live.
+  std::function<estimation::Estimate(int)> step;
   std::optional<SequenceObserver> labels_observer;
+  std::optional<estimation::HistogramFilter> filter;
+  std::unique_ptr<perception::LiquidDetector> detector;
+  std::unique_ptr<estimation::VolumeEstimator> estimator;
+  stages::StageOptions stage_options;
   if (thermal) {
+    // The recorded labels, corrected where a person corrected them, rather than the thermal
+    // images labelled again: each frame observed from the camera that saw its label.
+    estimation::TransitionModel transition =
+        o.transition ? estimation::TransitionModel::Load(*o.transition)
+                     : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
+    if (!(transition.bins() == o.bins))
+      throw InputError("transition: its bins differ from the estimator's");
     labels_observer.emplace(c, o.bins, o.table);
-    observe = [&](int i) { return labels_observer->LogLikelihood(i); };
+    filter.emplace(transition);
+    step = [&](int i) { return filter->Update(labels_observer->LogLikelihood(i)); };
   } else {
-    if (!model_free)
-      model_based.emplace(c.container(), c.located().X_WR, reader.meta().rgb, o.bins, o.table);
+    // A pour's own stages (stages.h), over the recorded frames.
     if (o.detector_model.empty())
       throw InputError(std::string("estimator '") + estimation::ToString(o.kind) +
                        "': needs a colour detector (detector_model)");
-    auto detector =
-        std::make_shared<learning::DetectorNet>(learning::DetectorNet::Load(o.detector_model));
-    const cv::Rect roi = SequenceRoi(c, o.roi);
-    if (!model_free) {
-      observe = [&, detector, roi](int i) {
-        const sensors::Frame f = reader.ReadFrame(i, dataset::kRgb);
-        return model_based->LogLikelihood(learning::DetectInRoi(*detector, f.rgb, roi));
-      };
-    } else {
-      if (o.volume_model.empty())
-        throw InputError("estimator 'model-free': needs a volume network (volume_model)");
-      auto net = std::make_shared<learning::VolumeNet>(learning::VolumeNet::Load(o.volume_model));
-      const learning::VolumeNetConfig& vc = net->config();
-      auto observer = std::make_shared<estimation::ModelFreeObserver>(
-          learning::ObservationCounts(*net), vc.max_ml, o.bins);
-      const unsigned streams =
-          dataset::kRgb |
-          (vc.inputs == learning::VolumeInputs::kDetectionDepth ? dataset::kDepth : 0u);
-      observe = [&, detector, net, observer, roi, streams](int i) {
-        const sensors::Frame f = reader.ReadFrame(i, streams);
-        const cv::Mat detection = learning::DetectInRoi(*detector, f.rgb, roi);
-        const learning::VolumeNetConfig& vc = net->config();
-        return observer->LogLikelihood(net->Step(learning::MakeVolumeInput(
-            vc.inputs, vc.input_size_px, roi, detection, f.rgb, f.depth_mm)));
-      };
-    }
+    stage_options.detector = stages::DetectorKindOfModel(o.detector_model);
+    stage_options.detector_model = o.detector_model;
+    stage_options.roi = o.roi;
+    stage_options.estimator = o.kind;
+    stage_options.volume_model = o.volume_model;
+    stage_options.bins = o.bins;
+    stage_options.table = o.table;
+    stage_options.transition = o.transition.value_or(fs::path());
+    stage_options.Validate();
+    const stages::StageSetup setup{&reader.meta(), "", &c.container(), &c.located(),
+                                   &stage_options};
+    detector = stages::MakeDetector(setup);
+    estimator = stages::MakeEstimator(setup);
+    const unsigned streams = detector->channels() | estimator->channels();
+    step = [&, streams](int i) {
+      const sensors::Frame f = reader.ReadFrame(i, streams);
+      return estimator->Update(detector->Detect(f), f);
+    };
   }
-  estimation::TransitionModel transition =
-      o.transition ? estimation::TransitionModel::Load(*o.transition)
-                   : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
-  if (!(transition.bins() == o.bins))
-    throw InputError("transition: its bins differ from the estimator's");
-  estimation::HistogramFilter filter(transition);
   EstimateSeries s;
-  std::string csv = "index,time_s,estimate_ml,spread_ml,skipped\n";
+  std::vector<dataset::EstimateRow> rows;
   for (int i = 0; i < reader.frame_count(); ++i) {
-    const estimation::Estimate e = filter.Update(observe(i));
+    const estimation::Estimate e = step(i);
     s.time_s.push_back(reader.record(i).time_s);
     s.median_ml.push_back(e.median_ml);
     s.spread_ml.push_back(e.spread_ml);
     s.skipped_frames += e.skipped ? 1 : 0;
-    csv += std::to_string(i) + "," + Shortest(s.time_s.back()) + "," + Shortest(e.median_ml) + "," +
-           Shortest(e.spread_ml) + "," + (e.skipped ? "1" : "0") + "\n";
+    rows.push_back({i, s.time_s.back(), e.median_ml, e.spread_ml, e.skipped});
   }
-  fs::create_directories(reader.dir() / "estimates");
-  WriteText(reader.dir() / "estimates" / (EstimateName(o) + ".csv"), csv);
+  dataset::WriteEstimates(reader.dir(), EstimateName(o), rows);
   // Against the ground-truth column, when there is one.
-  if (fs::is_regular_file(reader.dir() / "groundtruth.csv")) {
-    const std::vector<double> gt = ReadGroundTruthVolumes(reader.dir());
+  if (fs::is_regular_file(dataset::GroundTruthPath(reader.dir()))) {
+    const std::vector<double> gt = dataset::ReadGroundTruthVolumes(reader.dir());
     if (gt.size() == s.median_ml.size()) {
       s.rmse_ml = Rmse(s.median_ml, gt);
       s.mae_ml = Mae(s.median_ml, gt);
@@ -447,49 +441,26 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
 
 void WriteVolumePlot(const fs::path& png, const std::string& title, const std::vector<double>& t,
                      const std::vector<PlotSeries>& series) {
-  const int W = 900, H = 500, L = 70, R = 20, T = 40, B = 60;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double vmax = 50.0, tmax = t.empty() ? 1.0 : t.back();
+  double vmax = 50.0;
   for (const auto& s : series) {
     for (double v : s.values) {
       if (std::isfinite(v)) vmax = std::max(vmax, v);
     }
   }
-  vmax = std::ceil(vmax / 50.0) * 50.0;
-  auto px = [&](double x, double y) {
-    return cv::Point(L + static_cast<int>((W - L - R) * x / tmax),
-                     H - B - static_cast<int>((H - T - B) * y / vmax));
-  };
-  for (double y = 0; y <= vmax + 1e-9; y += 50.0) {
-    cv::line(img, px(0, y), px(tmax, y), cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, std::to_string(static_cast<int>(y)), px(0, y) + cv::Point(-45, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  for (double x = 0; x <= tmax + 1e-9; x += 5.0) {
-    cv::putText(img, std::to_string(static_cast<int>(x)), px(x, 0) + cv::Point(-5, 20),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, px(0, vmax), px(tmax, 0), cv::Scalar(120, 120, 120), 1);
-  cv::putText(img, "time (s)", cv::Point(W / 2 - 30, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "volume (ml)", cv::Point(5, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.55,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, title, cv::Point(L + 150, T - 12), cv::FONT_HERSHEY_SIMPLEX, 0.6,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  int legend_y = T + 20;
+  PlotOptions options;
+  options.width_px = 900;
+  options.height_px = 500;
+  options.legend = LegendPlace::kTopLeft;
+  Plot plot(title, options);
+  // A sequence of one frame still gets an axis.
+  plot.SetXAxis({"time (s)", 0.0, !t.empty() && t.back() > 0.0 ? t.back() : 1.0, 0.0, 0});
+  plot.SetYAxis({"volume (ml)", 0.0, std::ceil(vmax / 50.0) * 50.0, 50.0, 0});
   for (const auto& s : series) {
-    const cv::Scalar colour(s.bgr[0], s.bgr[1], s.bgr[2]);
-    for (std::size_t i = 1; i < std::min(t.size(), s.values.size()); ++i) {
-      if (!std::isfinite(s.values[i - 1]) || !std::isfinite(s.values[i])) continue;
-      cv::line(img, px(t[i - 1], s.values[i - 1]), px(t[i], s.values[i]), colour, 2, cv::LINE_AA);
-    }
-    cv::line(img, cv::Point(L + 15, legend_y - 5), cv::Point(L + 45, legend_y - 5), colour, 2,
-             cv::LINE_AA);
-    cv::putText(img, s.name, cv::Point(L + 52, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    legend_y += 20;
+    const auto n = static_cast<std::ptrdiff_t>(std::min(t.size(), s.values.size()));
+    plot.AddLine(s.name, {t.begin(), t.begin() + n}, {s.values.begin(), s.values.begin() + n},
+                 cv::Scalar(s.bgr[0], s.bgr[1], s.bgr[2]));
   }
-  WritePng(png, img);
+  plot.Write(png);
 }
 
 }  // namespace decant::eval

@@ -1,13 +1,10 @@
 #include "decant/eval/pour_budget.h"
 
 #include <cmath>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <vector>
 
-#include "decant/base/csv.h"
 #include "decant/base/error.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 
 namespace decant::eval {
@@ -23,67 +20,6 @@ constexpr BudgetPart kParts[] = {
     {"dripped_after_ml", "dripped after", &PourBudget::dripped_after_ml},
     {"spilled_ml", "spilled", &PourBudget::spilled_ml},
 };
-
-struct ControlRow {
-  int frame = 0;
-  double time_s = 0.0;
-  std::string phase;
-  double target_ml = 0.0;
-  double estimate_ml = 0.0;
-  std::string stop_reason;
-};
-
-double Number(const std::string& text, const fs::path& path, int line, const char* field) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw InputError("'" + path.string() + "' line " + std::to_string(line) + ", " + field + " '" +
-                   text + "': expected a number");
-}
-
-// control.csv's rows; a trailing incomplete row (the engine killed mid-line) is dropped.
-std::vector<ControlRow> ReadControl(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("'" + path.string() + "': cannot read (not a pour recording?)");
-  std::string line;
-  if (!std::getline(in, line)) throw InputError("'" + path.string() + "': empty");
-  const std::vector<std::string> header = SplitCsvRow(line);
-  std::map<std::string, std::size_t> column;
-  for (std::size_t i = 0; i < header.size(); ++i)
-    column[header[i]] = i;
-  for (const char* needed : {"frame", "time_s", "phase", "target_ml", "estimate_ml"})
-    if (!column.count(needed))
-      throw InputError("'" + path.string() + "': no column '" + needed + "' in the header");
-  std::vector<ControlRow> rows;
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    const std::vector<std::string> cells = SplitCsvRow(line);
-    if (cells.size() < header.size()) {
-      if (in.peek() == EOF) break;
-      throw InputError("'" + path.string() + "' line " + std::to_string(number) + ": " +
-                       std::to_string(cells.size()) + " cells; expected " +
-                       std::to_string(header.size()));
-    }
-    ControlRow r;
-    const double frame = Number(cells[column["frame"]], path, number, "frame");
-    // Checked before narrowing: frames are whole numbers that fit an int.
-    if (!(frame == std::floor(frame) && frame >= -1.0 && frame <= 1e9))
-      throw InputError("'" + path.string() + "' line " + std::to_string(number) + ", frame '" +
-                       cells[column["frame"]] + "': expected a frame index");
-    r.frame = static_cast<int>(frame);
-    r.time_s = Number(cells[column["time_s"]], path, number, "time_s");
-    r.phase = cells[column["phase"]];
-    r.target_ml = Number(cells[column["target_ml"]], path, number, "target_ml");
-    r.estimate_ml = Number(cells[column["estimate_ml"]], path, number, "estimate_ml");
-    if (column.count("stop_reason")) r.stop_reason = cells[column["stop_reason"]];
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 }  // namespace
 
@@ -109,9 +45,9 @@ nlohmann::json PourBudget::ToJson() const {
 std::optional<PourBudget> ComputePourBudget(const fs::path& sequence) {
   const dataset::SequenceReader reader(sequence);
   if (!reader.has_truth() || reader.frame_count() == 0) return std::nullopt;
-  const fs::path control_path = sequence / "control.csv";
-  const std::vector<ControlRow> control = ReadControl(control_path);
-  const auto stopped = [](const ControlRow& r) {
+  const fs::path control_path = dataset::ControlLogPath(sequence);
+  const std::vector<dataset::ControlRow> control = dataset::ReadControlLog(sequence);
+  const auto stopped = [](const dataset::ControlRow& r) {
     return r.phase != "pre-tilt" && r.phase != "pouring";
   };
   std::size_t stop = 0;
@@ -133,7 +69,7 @@ std::optional<PourBudget> ComputePourBudget(const fs::path& sequence) {
                        std::to_string(frame) + ": no truth columns");
     return *t;
   };
-  const ControlRow& at_stop = control[stop];
+  const dataset::ControlRow& at_stop = control[stop];
   const sensors::FrameTruth s = truth_at(at_stop.frame);
   const int upright_frame =
       upright < control.size() ? control[upright].frame : reader.frame_count() - 1;

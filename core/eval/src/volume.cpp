@@ -95,7 +95,7 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
     throw InputError("sequence '" + reader.dir().string() + "': no detections by '" + detections +
                      "' (run `decant-cli detect " + reader.dir().string() + " --model " +
                      detections + "` first)");
-  const std::vector<double> volume = ReadGroundTruthVolumes(reader.dir());
+  const std::vector<double> volume = dataset::ReadGroundTruthVolumes(reader.dir());
   const int n = reader.frame_count();
   if (static_cast<int>(volume.size()) != n)
     throw InputError("'" + (reader.dir() / "groundtruth.csv").string() +

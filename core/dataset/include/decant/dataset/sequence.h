@@ -1,10 +1,13 @@
-// Recorded pours on disk, readable without Decant.
+// Recorded pours on disk, readable without Decant. This header documents every file of a
+// sequence, original and derived, with its columns; the README's "Every file of a sequence"
+// repeats it for users.
 //
-// A sequence is a directory:
+// A sequence is a directory. What a recording writes (SequenceWriter, here):
 //   meta.json    format_version, source ("sim" | "robot"), containers, cameras (intrinsics and
 //                poses X_WC), thermal scale, initial volume and target (ml), calibration
-//                reference, software version; in simulation a "truth" object (poses, the
-//                simulator's configuration) that only evaluation may read.
+//                reference, software version, producer (what made it, and for the engine's pours
+//                the outcome); in simulation a "truth" object (poses, the simulator's
+//                configuration) that only evaluation may read; "sensor_noise" (format 2).
 //   frames.csv   one row per frame: index, time_s, wrist_angle_rad, wrist_velocity_rad_s,
 //                scale_ml (empty when no reading), and true_source_ml, true_in_flight_ml,
 //                true_target_ml, true_spilled_ml (empty unless simulated).
@@ -13,11 +16,39 @@
 //                       cameras.thermal, for a rig with no thermal camera (a colour-only pour)
 //   truth/NNNNNN.png    liquid mask in RGB pixels, 255 = liquid (simulated only); read as 8 bits
 //                       (a mask of 0 and 255 alone is stored as a 1-bit PNG, which reads the same)
+//   calibration.yaml    the thermal-to-RGB calibration the rig used, when it had one (meta.json's
+//                       "calibration" names it); target_mesh.<ext>, a mesh target's own mesh
+//                       (truth.target_mesh names it).
 // A simulated sequence may store its rgb, depth and thermal images noise-free and name their
 // noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
 // frame with the noise added, the same bytes as if the noisy images had been stored.
-// Later stages add their own files and folders beside these (labels/, estimates), never over
-// them.
+//
+// What later stages add beside these, never over them (derived_files.h reads and writes the
+// first four, each by its header's column names):
+//   control.csv          the engine, one row per control tick: frame (-1 before the first),
+//                        time_s, has_frame, phase, target_ml, estimate_ml, spread_ml, valid,
+//                        skipped, tilt_rad, command_rad_s, error_ml, estimate_rate_ml_s,
+//                        predicted_ml, stop_reason, filter_ml
+//   estimates/<name>.csv one row per frame: index, time_s, estimate_ml (the posterior's median),
+//                        spread_ml, skipped; "<estimator>-live" from a pour, "<estimator>" (and
+//                        its options) from `decant-cli estimate`
+//   groundtruth.csv      one row per frame: index, time_s, viterbi_ml, volume_ml (`groundtruth`);
+//                        groundtruth.json beside it: its provenance and the scale correction
+//   labels/NNNNNN.png    thermal liquid labels in RGB pixels, 0 / 255 (`label`, or a pour's live
+//                        thermal detector); labels/labels.json how they were made
+//   labels_edited/       a person's corrections (label_layer.h): NNNNNN.png, edits.jsonl (one line
+//                        a save), scale_anchors.csv (index, scale_ml), autosave/
+//   detections/<model>/  a colour detector's P(liquid) × 255 per frame, NNNNNN.png, and
+//                        detections.json (model, model_info, roi, frames, encoding,
+//                        ms_per_frame), written last (`detect`)
+//   cache/               crops made once for training (detector-<size>px.bin,
+//                        volume-<detector>-<inputs>-<size>px.bin, versioned, each with a signature
+//                        of the files it was made from); delete freely
+//
+// The format version (kFormatVersion) is meta.json's: a reader takes every version from
+// kOldestFormatVersion up, and refuses a newer one naming it. The derived files have no version
+// of their own: their readers take columns by name, so a file with more columns reads, and one
+// lacking a column a reader needs is refused naming the column.
 //
 // The writer puts each frame's images in place (temporary name, then rename) before appending
 // its CSV row, and flushes the row, so a writer killed at any moment leaves a sequence that
@@ -36,6 +67,7 @@
 
 #include "decant/sensors/camera.h"
 #include "decant/sensors/frame.h"
+#include "decant/sensors/frame_source.h"
 #include "decant/sensors/noise.h"
 
 namespace decant::dataset {
@@ -52,7 +84,10 @@ inline constexpr int kOldestFormatVersion = 1;
 //   (orthonormal rotation, det +1, last row 0 0 0 1) within 100 m of the world origin.
 // `calibration` names a file inside the sequence's folder (no absolute path, no ".."), as does
 // truth.target_mesh: a sequence never points a reader at a file outside itself.
-struct SequenceMeta {
+// The rig's cameras (rgb, depth, has_thermal, thermal, thermal_scale, frame_rate_hz,
+// depth_unit_m) are sensors::RigCameras' fields: without a thermal camera (`--no-thermal`)
+// meta.json has no cameras.thermal and the sequence no thermal/ folder.
+struct SequenceMeta : sensors::RigCameras {
   int format_version = kFormatVersion;
   std::string source = "sim";  // "sim" or "robot"
   std::string software_version;
@@ -60,15 +95,6 @@ struct SequenceMeta {
   std::string container_name;
   std::string container_mesh_hash;  // of its solid mesh, see MeshHash
   std::string source_container_id;
-  double frame_rate_hz = 30.0;
-  sensors::Camera rgb;
-  sensors::Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
-  // false: the rig has no thermal camera (`--no-thermal`, a colour-only rig): meta.json has no
-  // cameras.thermal, the sequence no thermal/ folder, and `thermal`, `thermal_scale` are unused.
-  bool has_thermal = true;
-  sensors::Camera thermal;
-  double depth_unit_m = 0.001;
-  sensors::ThermalScale thermal_scale;
   double initial_volume_ml = 0.0;
   double target_ml = 0.0;
   std::string calibration;  // what thermal-to-RGB calibration applies; empty if unknown

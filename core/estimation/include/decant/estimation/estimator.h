@@ -3,8 +3,8 @@
 //
 // Implementations: the model-based HMM (estimation::ModelBasedObserver into a HistogramFilter) on
 // thermal labels or on a colour network's soft detections, and the model-free volume network
-// (learning::VolumeNet through estimation::ModelFreeObserver). The engine builds them from the
-// located container (engine::MakeEstimator); evaluation replays the same observers offline.
+// (learning::VolumeNet through estimation::ModelFreeObserver). stages::MakeEstimator builds them
+// from the located container, for the engine and for evaluation's replays alike.
 #pragma once
 
 #include <string>
@@ -42,6 +42,9 @@ class VolumeEstimator {
   // `labels` are the detector's output for `frame` (empty when it had none).
   virtual Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) = 0;
   virtual const std::vector<double>& posterior() const = 0;
+  // Which frame channels it reads itself, beyond the detector's labels (dataset::Channel bits:
+  // 1 RGB, 2 depth, 4 thermal).
+  virtual unsigned channels() const { return 0u; }
 };
 
 }  // namespace decant::estimation

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "decant/eval/ground_truth_file.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/eval/pipeline.h"
 #include "decant/learning/volume_training.h"
 #include "decant/perception/liquid_detector.h"

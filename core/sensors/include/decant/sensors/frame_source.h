@@ -23,7 +23,9 @@ namespace decant::sensors {
 
 // What the engine needs to know about the cameras: their models and poses in the world (from the
 // rig's calibration), the thermal scale and the frame rate.
-struct RigDescription {
+// A rig's cameras, as every recording of it repeats them: a sequence's meta.json holds them
+// (dataset::SequenceMeta is one), and a FrameSource's RigDescription says them for live frames.
+struct RigCameras {
   Camera rgb;
   Camera depth;  // registered to rgb when its pose and intrinsics equal rgb's
   // false: no thermal camera (a colour-only rig): frames carry no thermal image, and `thermal`
@@ -33,6 +35,9 @@ struct RigDescription {
   ThermalScale thermal_scale;
   double frame_rate_hz = 30.0;
   double depth_unit_m = 0.001;
+};
+
+struct RigDescription : RigCameras {
   std::string calibration;       // a thermal-to-RGB YAML, or empty for the cameras' geometry
   std::string source = "robot";  // "sim" or "robot", as recorded in sequences
   // For recordings of the simulator only: what evaluation may read, never the estimator.

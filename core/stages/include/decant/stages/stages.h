@@ -1,0 +1,66 @@
+// The one registry of the pipeline's stages: the liquid detector (perception::LiquidDetector) and
+// the volume estimator (estimation::VolumeEstimator), each built from its typed choice
+// (perception::DetectorKind, estimation::EstimatorKind) and what a pour knows of its rig and its
+// target. The engine builds its live stages here; evaluation (`decant-cli estimate`, `evaluate`)
+// replays a recording through the same ones, so a pour and its replay see the same detector and
+// the same estimator. (The one exception: the model-based thermal estimate offline reads the
+// sequence's recorded labels, corrected where a person corrected them, not the thermal images.)
+//
+// A new detector or estimator is one more enum value in its family and one more case here.
+// No libtorch header: the networks stay behind decant::learning.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "decant/estimation/estimator.h"
+#include "decant/estimation/hmm.h"
+#include "decant/estimation/model_based.h"
+#include "decant/geometry/container.h"
+#include "decant/perception/container_locator.h"
+#include "decant/perception/liquid_detector.h"
+#include "decant/perception/thermal_labels.h"
+#include "decant/sensors/frame_source.h"
+
+namespace decant::stages {
+
+struct StageOptions {
+  perception::DetectorKind detector = perception::DetectorKind::kThermal;
+  std::filesystem::path detector_model;  // a network detector's model directory
+  perception::RoiOptions roi;            // where a network looks
+  // model-based-thermal goes with the thermal detector; model-based-detector and model-free
+  // (volume_model) with a network detector.
+  estimation::EstimatorKind estimator = estimation::EstimatorKind::kModelBasedThermal;
+  std::filesystem::path volume_model;  // model-free: a volume network's model directory
+  estimation::VolumeBins bins;         // the paper's 0-400 ml in 20 bins
+  estimation::ObservationTable table;
+  std::filesystem::path transition;  // a learned transition model; empty: the default
+  perception::ThermalLabelOptions labels;
+  // Thermal labels narrower than this (pixels, horizontally) are dropped: the stream in front of
+  // the surface. 0 keeps everything; [0, 101].
+  int stream_filter_px = 0;
+
+  // Throws InputError naming the field: a detector and estimator that do not go together, a
+  // model that is missing, of another architecture or covers fewer ml than the bins (the models
+  // are loaded to check them, so that a pour is refused before it starts).
+  void Validate() const;
+};
+
+// What the stages are built against. Everything pointed to must outlive the call only.
+struct StageSetup {
+  const sensors::RigCameras* cameras = nullptr;
+  std::string calibration;  // the rig's thermal-to-RGB YAML; empty: the cameras' geometry
+  const geometry::Container* container = nullptr;
+  const perception::LocateResult* located = nullptr;  // must be ok()
+  const StageOptions* options = nullptr;
+};
+
+std::unique_ptr<perception::LiquidDetector> MakeDetector(const StageSetup& setup);
+std::unique_ptr<estimation::VolumeEstimator> MakeEstimator(const StageSetup& setup);
+
+// The detector kind of the network in a model directory (its model.json's architecture); throws
+// InputError naming the file.
+perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_dir);
+
+}  // namespace decant::stages
