@@ -13,6 +13,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "decant/base/line_fit.h"
 #include "decant/base/number_format.h"
 #include "decant/base/staged_output.h"
 #include "decant/dataset/derived_files.h"
@@ -270,20 +271,9 @@ void FitLine(const std::vector<std::pair<double, double>>& pairs, double* slope,
   *slope = 1.0;
   *intercept = 0.0;
   if (pairs.empty()) return;
-  double mx = 0, my = 0;
-  for (const auto& [x, y] : pairs) {
-    mx += x;
-    my += y;
-  }
-  mx /= pairs.size();
-  my /= pairs.size();
-  double sxx = 0, sxy = 0;
-  for (const auto& [x, y] : pairs) {
-    sxx += (x - mx) * (x - mx);
-    sxy += (x - mx) * (y - my);
-  }
-  *slope = std::clamp(sxx > 1.0 ? sxy / sxx : 1.0, 0.5, 2.0);
-  *intercept = my - *slope * mx;
+  const LineFit fit = LineFit::Of(pairs);
+  *slope = std::clamp(fit.sxx > 1.0 ? fit.slope() : 1.0, 0.5, 2.0);
+  *intercept = fit.mean_y - *slope * fit.mean_x;
 }
 
 // Applies the correction and writes groundtruth.csv and groundtruth.json.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -38,7 +40,13 @@ std::vector<std::string> DetectorKindNames() {
 DetectorKind DetectorKindFromString(const std::string& name) {
   for (DetectorKind k : kAllDetectors)
     if (name == ToString(k)) return k;
-  throw InputError("detector '" + name + "': expected thermal, lstm, cnn or mf");
+  std::string choices;
+  for (std::size_t i = 0; i < std::size(kAllDetectors); ++i)
+    choices += (i == 0                              ? ""
+                : i + 1 == std::size(kAllDetectors) ? " or "
+                                                    : ", ") +
+               std::string(ToString(kAllDetectors[i]));
+  throw InputError("detector '" + name + "': expected " + choices);
 }
 
 void RoiOptions::Validate() const {
