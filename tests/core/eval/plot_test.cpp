@@ -4,6 +4,7 @@
 #include "decant/eval/plot.h"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 
 #include "decant/base/error.h"
 #include "decant/eval/detection.h"
+#include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
 #include "support/test_support.h"
 
@@ -327,6 +329,21 @@ TEST(PlotsOnTheHelper, RmseDrawsABarPerMethodWithANumber) {
   EXPECT_GT(CountColour(img, cv::Scalar(40, 120, 230), {}, 0), 1000);  // model-based-thermal
   EXPECT_GT(CountColour(img, cv::Scalar(60, 60, 210), {}, 0), 1000);   // mf-det
   EXPECT_EQ(CountColour(img, cv::Scalar(60, 170, 60), {}, 0), 0);      // mf-det-rgb: no number
+}
+
+TEST(PlotsOnTheHelper, VolumeOverTimeDrawsEachSeriesInItsColourAndSurvivesOneFrame) {
+  testing::TempDir dir;
+  const std::vector<double> t = {0.0, 1.0, 2.0, 3.0};
+  WriteVolumePlot(dir / "v.png", "test", t,
+                  {{"ground truth", {0.0, 50.0, 100.0, 150.0}, {0, 150, 0}},
+                   {"estimate", {0.0, 40.0, kNaN, 160.0}, {200, 0, 0}}});
+  const cv::Mat img = cv::imread((dir / "v.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(img.size(), cv::Size(900, 500));
+  EXPECT_GT(CountColour(img, cv::Scalar(0, 150, 0), {}, 0), 300);
+  EXPECT_GT(CountColour(img, cv::Scalar(200, 0, 0), {}, 0), 30);  // the legend and 0 to 1 s
+  // One frame at time 0 still makes a plot rather than dividing by a zero-long axis.
+  WriteVolumePlot(dir / "one.png", "test", {0.0}, {{"ground truth", {10.0}, {0, 150, 0}}});
+  EXPECT_TRUE(std::filesystem::exists(dir / "one.png"));
 }
 
 }  // namespace
