@@ -25,13 +25,32 @@ add_library(decant_test_backends STATIC support/backend_doubles.cpp support/back
 target_link_libraries(decant_test_backends PUBLIC decant_test_support decant::robot decant::sensors
                                              PRIVATE decant::options opencv_core)
 
-# decant_test(NAME LABEL SOURCES... [LIBS ...]) is a GoogleTest executable whose tests ctest
-# discovers with the label.
+# decant_test(NAME LABEL SOURCES... [EACH_CASE suites...] [LIBS ...]) is a GoogleTest executable.
+# Once it is built, ctest gets one test with the label per GoogleTest suite, `NAME.Suite`, that
+# runs all the suite's cases in one process (support/gtest_suites.cmake): a process that links
+# OpenCV or libtorch takes 0.3 to 0.8 s to start, which a test per case paid each time. The
+# suites named in EACH_CASE get a test per case, `Suite.Case`, for long cases that ctest should
+# spread over its jobs, or cases that need a process each (roscpp starts once per process).
+# --as-needed: an executable that reaches none of libtorch's symbols (most link the simulator,
+# whose closed loop links the engine) does not load it.
 function(decant_test name label)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;EACH_CASE" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE decant_test_support decant::options GTest::gtest_main ${ARG_LIBS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  target_link_options(${name} PRIVATE LINKER:--as-needed)
+  set(lister ${CMAKE_CURRENT_SOURCE_DIR}/support/gtest_suites.cmake)
+  set(tests ${CMAKE_CURRENT_BINARY_DIR}/${name}_tests.cmake)
+  list(JOIN ARG_EACH_CASE "," each_case)
+  add_custom_command(TARGET ${name} POST_BUILD BYPRODUCTS ${tests}
+    COMMAND ${CMAKE_COMMAND} -D EXE=$<TARGET_FILE:${name}> -D NAME=${name} -D OUT=${tests}
+            -D LABEL=${label} -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR}
+            -D EACH_CASE=${each_case} -P ${lister}
+    VERBATIM)
+  set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${lister})  # a new lister lists again
+  set(include ${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake)
+  file(WRITE ${include} "if(EXISTS \"${tests}\")\n  include(\"${tests}\")\nelse()\n"
+                        "  add_test(${name}_NOT_BUILT ${name}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include})
 endfunction()
 
 # The helpers themselves.
@@ -113,6 +132,7 @@ decant_test(estimation_test unit
 
 decant_test(learning_test unit core/learning/detector_net_test.cpp
   core/learning/volume_net_test.cpp
+  EACH_CASE DetectorTraining VolumeTraining
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames; the
@@ -131,15 +151,19 @@ decant_test(control_test unit
   core/control/safety_test.cpp
   LIBS decant::control)
 
-decant_test(engine_test integration core/engine/engine_test.cpp
+decant_test(engine_test integration core/engine/engine_test.cpp EACH_CASE Engine
   LIBS decant::engine decant::sim decant::dataset decant::eval)
 
-decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp app/pour_cli_test.cpp app/learning_cli_test.cpp LIBS nlohmann_json::nlohmann_json decant::dataset decant_test_fixtures)
+# The pours and recordings a case each; the Cli suite's quick commands and LearningCli (whose two
+# labelled pours are made once for its three cases) a process each.
+decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp app/pour_cli_test.cpp app/learning_cli_test.cpp
+  EACH_CASE SimCli PerceptionCli EstimationCli PourCli BenchCli LIBS nlohmann_json::nlohmann_json decant::dataset decant_test_fixtures)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
 add_dependencies(cli_test decant-cli)
 
 if(DECANT_WITH_ROS)
   decant_test(ros_test integration ros/ros_test.cpp
+    EACH_CASE BaxterMessages RosConformance RosBackend RosFaults RosBag  # roscpp once a process
     LIBS decant::ros decant::dataset decant_test_backends decant_test_tiny
          nlohmann_json::nlohmann_json)
   target_compile_definitions(ros_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
@@ -151,6 +175,9 @@ endif()
 if(DECANT_BUILD_GUI)
   add_subdirectory(ui)
 endif()
+
+# Where no earlier run's times are (a clean clone), ctest starts the longest tests first.
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/costs.cmake)
 
 # The loaders' fuzz targets, replaying their seeds and regression files (tests/fuzz/README.md).
 add_subdirectory(fuzz)
@@ -169,4 +196,4 @@ target_link_libraries(decant-bench-learning PRIVATE decant::learning decant::eva
 # The Debian package: built, linted, unpacked and run from an empty directory (issue 18).
 add_test(NAME packaging_install
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/install_test.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(packaging_install PROPERTIES LABELS integration TIMEOUT 300)
+set_tests_properties(packaging_install PROPERTIES LABELS integration TIMEOUT 300 COST 60)

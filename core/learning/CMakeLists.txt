@@ -14,9 +14,12 @@ target_link_libraries(decant_learning_config
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
   PRIVATE decant::base decant::options ZLIB::ZLIB)
 set_target_properties(decant_learning_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# torch_cpu itself, not ${TORCH_LIBRARIES}: those wrap it (and the CPU build's empty libtorch.so) in
+# --no-as-needed, so that every executable that links the engine or the simulator loaded libtorch
+# (0.7 s at start-up) whether or not it reached it; the tests link --as-needed.
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant_learning_config decant::base decant::dataset opencv_imgproc ${TORCH_LIBRARIES}
+  PRIVATE decant_learning_config decant::base decant::dataset opencv_imgproc torch_cpu
           ${CMAKE_DL_LIBS})
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
 target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

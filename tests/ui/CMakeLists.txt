@@ -29,7 +29,7 @@ if(DECANT_WITH_ROS)
   target_compile_definitions(pour_panel_ros_test PRIVATE
     DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
   add_dependencies(pour_panel_ros_test decant-sim-node)
-  set_tests_properties(pour_panel_ros_test PROPERTIES TIMEOUT 400)
+  set_tests_properties(pour_panel_ros_test PROPERTIES TIMEOUT 400 COST 50)
 endif()
 # The 3D view needs OpenGL: it runs on the display xvfb-run gives the suite, not offscreen.
 add_executable(scene_panel_test scene_panel_test.cpp)
@@ -54,3 +54,8 @@ add_test(NAME decant_pour_screenshot
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/test-output)
 set_tests_properties(decant_pour_screenshot PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=offscreen"
   PASS_REGULAR_EXPRESSION "decant-pour.png")
+
+# Where no earlier run's times are (a clean clone), ctest starts the longest first (../costs.cmake).
+set_tests_properties(pour_panel_test PROPERTIES COST 45)
+set_tests_properties(labels_tools_test labels_jobs_test calibration_panel_test PROPERTIES COST 25)
+set_tests_properties(decant_pour_screenshot dataset_panel_test PROPERTIES COST 15)
