@@ -135,6 +135,9 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
   EACH_CASE DetectorTraining VolumeTraining
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
+# The stage registry: each choice's needs, and the stages it builds, on the shipped models.
+decant_test(stages_test unit core/stages/stages_test.cpp LIBS decant::stages decant::learning)
+
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames; the
 # pour budget from recorded files in a test of its own, without the networks (as the fuzz targets).
 decant_test(eval_test unit

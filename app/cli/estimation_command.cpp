@@ -13,6 +13,7 @@
 #include "cli/progress.h"
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/estimation/estimator.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
@@ -202,8 +203,7 @@ void AddEstimate(CLI::App& app) {
                 {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)},
                 {"final_error_vs_truth_ml", OptionalJson(s.final_error_vs_truth_ml)},
                 {"skipped_frames", s.skipped_frames},
-                {"estimates",
-                 (fs::path(a->seq) / "estimates" / (eval::EstimateName(o) + ".csv")).string()}};
+                {"estimates", dataset::EstimatesPath(a->seq, eval::EstimateName(o)).string()}};
     if (!o.volume_model.empty()) out.json["model"] = o.volume_model.filename().string();
     if (!explained.is_null()) out.json["explain"] = explained;
     std::ostringstream text;

@@ -20,6 +20,7 @@
 #include "decant/base/resources.h"
 #include "decant/base/version.h"
 #include "decant/dataset/catalog.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
 #include "decant/eval/volume.h"
@@ -264,7 +265,7 @@ void PrepareVolumeInputs(const std::vector<dataset::SequenceSummary>& sequences,
   int done = 0;
   for (const auto& s : sequences) {
     eval::SequenceContext context = Open(s.dir);
-    if (!fs::is_regular_file(s.dir / "groundtruth.csv")) eval::ComputeGroundTruth(context);
+    if (!fs::is_regular_file(dataset::GroundTruthPath(s.dir))) eval::ComputeGroundTruth(context);
     if (!fs::is_regular_file(s.dir / "detections" / detector_name / "detections.json")) {
       if (!detector) detector.emplace(learning::DetectorNet::Load(detector_dir));
       eval::RunDetector(context, *detector, detector_name, true);

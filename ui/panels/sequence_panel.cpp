@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/thermal_image.h"
@@ -120,7 +121,7 @@ void SequencePanel::ShowFrame(int index) {
     const sensors::Frame f = reader_->ReadFrame(index);
     // RGB with the liquid labels (or, without labels, the true mask) over it.
     cv::Mat overlay = f.rgb.clone();
-    const auto labels_path = reader_->dir() / "labels" / dataset::FrameFileName(index);
+    const auto labels_path = dataset::LabelsDir(reader_->dir()) / dataset::FrameFileName(index);
     cv::Mat mask = f.truth_mask;
     QString mask_source = tr("true mask");
     if (std::filesystem::exists(labels_path)) {

@@ -53,11 +53,14 @@ class CsvReader {
     }
   }
 
-  // The next complete row; false at the end (a trailing incomplete row is the end).
+  // The next complete row; false at the end. A last line without its newline is a row the
+  // writer did not finish (every Decant writer ends its rows with one), however many cells it
+  // has: cut inside its last cell, it would read as another number.
   bool Next() {
     std::string line;
     while (std::getline(in_, line)) {
       ++line_;
+      if (in_.eof()) return false;
       if (line.empty() && in_.peek() == EOF) return false;
       if (line.empty()) throw InputError(Where() + ": an empty row");
       cells_ = SplitCsvRow(line);

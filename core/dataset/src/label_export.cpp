@@ -149,13 +149,21 @@ std::vector<std::string> ExportVolumesCsv(const fs::path& sequence, const fs::pa
     for (int i = 0; i < reader.frame_count(); ++i)
       columns[i].push_back(i < static_cast<int>(values.size()) ? Shortest(values[i]) : "");
   };
-  if (fs::exists(GroundTruthPath(sequence)))
-    add("groundtruth_ml", ReadGroundTruthVolumes(sequence));
+  // A derived file that does not read is left out (the returned names say what is there), so that
+  // one broken estimate does not stop the labels' volumes from being exported.
+  try {
+    if (fs::exists(GroundTruthPath(sequence)))
+      add("groundtruth_ml", ReadGroundTruthVolumes(sequence));
+  } catch (const InputError&) {
+  }
   for (const std::string& estimates : EstimateNames(sequence)) {
-    std::vector<double> ml;
-    for (const EstimateRow& r : ReadEstimates(EstimatesPath(sequence, estimates)))
-      ml.push_back(r.estimate_ml);
-    add("estimate_" + estimates + "_ml", ml);
+    try {
+      std::vector<double> ml;
+      for (const EstimateRow& r : ReadEstimates(EstimatesPath(sequence, estimates)))
+        ml.push_back(r.estimate_ml);
+      add("estimate_" + estimates + "_ml", ml);
+    } catch (const InputError&) {
+    }
   }
   std::string text;
   for (std::size_t k = 0; k < names.size(); ++k)

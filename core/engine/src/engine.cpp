@@ -576,9 +576,11 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
     }
     const double time_s = f.time_s;
     p.async->Push(std::move(f), std::move(write_labels));
+    // Counted once queued, so that the outcome's frames are frames.csv's even when the estimate's
+    // row below cannot be written.
+    const int recorded = p.frames++;
     p.live_estimates->Append(
-        {p.frames, time_s, p.estimate.median_ml, p.estimate.spread_ml, p.estimate.skipped});
-    ++p.frames;
+        {recorded, time_s, p.estimate.median_ml, p.estimate.spread_ml, p.estimate.skipped});
   }
   dataset::ControlRow row;
   row.frame = index;

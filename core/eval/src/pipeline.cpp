@@ -18,12 +18,9 @@
 #include "decant/base/staged_output.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
-#include "decant/estimation/model_free.h"
 #include "decant/eval/detection.h"
 #include "decant/eval/plot.h"
 #include "decant/eval/volume.h"
-#include "decant/learning/network_detector.h"
-#include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
 #include "decant/stages/stages.h"
 #include "png.h"
@@ -444,7 +441,9 @@ void WriteVolumePlot(const fs::path& png, const std::string& title, const std::v
   Plot plot(title, options);
   // A sequence of one frame still gets an axis.
   plot.SetXAxis({"time (s)", 0.0, !t.empty() && t.back() > 0.0 ? t.back() : 1.0, 0.0, 0});
-  plot.SetYAxis({"volume (ml)", 0.0, std::ceil(vmax / 50.0) * 50.0, 50.0, 0});
+  // Every 50 ml, as the paper's Figure 7; past 1000 ml, a step of the helper's choosing.
+  plot.SetYAxis(
+      {"volume (ml)", 0.0, std::ceil(vmax / 50.0) * 50.0, vmax <= 1000.0 ? 50.0 : 0.0, 0});
   for (const auto& s : series) {
     const auto n = static_cast<std::ptrdiff_t>(std::min(t.size(), s.values.size()));
     plot.AddLine(s.name, {t.begin(), t.begin() + n}, {s.values.begin(), s.values.begin() + n},

@@ -78,6 +78,10 @@ TEST(ControlLog, AnOlderFileWithFewerColumnsReadsAndAKilledWritersLastLineIsDrop
   EXPECT_DOUBLE_EQ(rows[1].estimate_ml, 9.5);
   EXPECT_EQ(rows[1].stop_reason, "");
   EXPECT_FALSE(rows[1].valid);
+  // Cut inside its last cell, a row has all its cells and a wrong number: no newline, no row.
+  WriteText(tmp / "control.csv",
+            "frame,time_s,phase,target_ml,estimate_ml\n0,0,pre-tilt,100,0\n1,0.0333,pouring,100,9");
+  EXPECT_EQ(ReadControlLog(tmp.path()).size(), 1u);
 }
 
 TEST(ControlLog, RefusesWhatItCannotReadNamingTheFileLineAndCell) {

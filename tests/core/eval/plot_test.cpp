@@ -341,6 +341,9 @@ TEST(PlotsOnTheHelper, VolumeOverTimeDrawsEachSeriesInItsColourAndSurvivesOneFra
   ASSERT_EQ(img.size(), cv::Size(900, 500));
   EXPECT_GT(CountColour(img, cv::Scalar(0, 150, 0), {}, 0), 300);
   EXPECT_GT(CountColour(img, cv::Scalar(200, 0, 0), {}, 0), 30);  // the legend and 0 to 1 s
+  // The frame spans x 70 to 880 px for 0 to 3 s: from 1.05 s on, the estimate's NaN at 2 s
+  // leaves nothing of its colour (the legend is at the top left).
+  EXPECT_EQ(CountColour(img, cv::Scalar(200, 0, 0), cv::Rect(360, 0, 500, 500), 0), 0);
   // One frame at time 0 still makes a plot rather than dividing by a zero-long axis.
   WriteVolumePlot(dir / "one.png", "test", {0.0}, {{"ground truth", {10.0}, {0, 150, 0}}});
   EXPECT_TRUE(std::filesystem::exists(dir / "one.png"));

@@ -10,8 +10,8 @@
 //                          ReadLabelsProvenance
 // The readers take columns by their header's names, so a file with more columns (written by a
 // later version) reads, and one without a column a reader needs is refused naming the column. A
-// trailing incomplete row (a writer killed mid-line) is dropped; any other malformed row throws
-// InputError naming the file, the line and the cell.
+// last row without its newline (a writer killed mid-line) is dropped; any other malformed row
+// throws InputError naming the file, the line and the cell.
 #pragma once
 
 #include <cstdio>

@@ -21,8 +21,6 @@
 
 namespace decant::sensors {
 
-// What the engine needs to know about the cameras: their models and poses in the world (from the
-// rig's calibration), the thermal scale and the frame rate.
 // A rig's cameras, as every recording of it repeats them: a sequence's meta.json holds them
 // (dataset::SequenceMeta is one), and a FrameSource's RigDescription says them for live frames.
 struct RigCameras {
@@ -37,6 +35,8 @@ struct RigCameras {
   double depth_unit_m = 0.001;
 };
 
+// What the engine needs to know about a rig: its cameras (models and poses in the world, from the
+// rig's calibration; the thermal scale, the frame rate) and where its recordings come from.
 struct RigDescription : RigCameras {
   std::string calibration;       // a thermal-to-RGB YAML, or empty for the cameras' geometry
   std::string source = "robot";  // "sim" or "robot", as recorded in sequences

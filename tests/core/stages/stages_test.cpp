@@ -1,0 +1,101 @@
+// The stage registry: what a choice needs is refused before a pour or a replay starts, a model's
+// architecture names its detector kind, and the stages it builds read what they say they read.
+#include "decant/stages/stages.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include <cmath>
+
+#include "decant/base/error.h"
+#include "decant/sensors/regions.h"
+#include "support/test_support.h"
+
+namespace decant::stages {
+namespace {
+
+namespace fs = std::filesystem;
+using estimation::EstimatorKind;
+using perception::DetectorKind;
+
+fs::path Model(const std::string& name) {
+  return testing::ResourceDir() / "models" / name;
+}
+
+StageOptions Networks(EstimatorKind estimator) {
+  StageOptions o;
+  o.detector = DetectorKind::kLstm;
+  o.detector_model = Model("detector-lstm");
+  o.estimator = estimator;
+  if (estimator == EstimatorKind::kModelFree) o.volume_model = Model("mf-det");
+  return o;
+}
+
+TEST(StageOptions, EachChoicesNeedsAreCheckedBeforeAnythingRuns) {
+  StageOptions thermal;
+  EXPECT_NO_THROW(thermal.Validate());
+  EXPECT_NO_THROW(Networks(EstimatorKind::kModelBasedDetector).Validate());
+  EXPECT_NO_THROW(Networks(EstimatorKind::kModelFree).Validate());
+
+  StageOptions o = thermal;
+  o.estimator = EstimatorKind::kModelFree;
+  EXPECT_THROW_WITH(o.Validate(), InputError, "reads a colour network's detections",
+                    "'thermal' is not one");
+  o = Networks(EstimatorKind::kModelBasedThermal);
+  EXPECT_THROW_WITH(o.Validate(), InputError, "reads thermal labels", "is a colour network");
+  o = Networks(EstimatorKind::kModelBasedDetector);
+  o.detector_model.clear();
+  EXPECT_THROW_WITH(o.Validate(), InputError, "detector 'lstm'", "needs a model directory");
+  o = Networks(EstimatorKind::kModelBasedDetector);
+  o.detector = DetectorKind::kCnn;  // an LSTM-CNN's weights chosen as the single-frame CNN
+  EXPECT_THROW_WITH(o.Validate(), InputError, "detector-lstm");
+  o = Networks(EstimatorKind::kModelFree);
+  o.volume_model.clear();
+  EXPECT_THROW_WITH(o.Validate(), InputError, "needs a volume network (volume_model)");
+  o = Networks(EstimatorKind::kModelFree);
+  o.bins.max_ml = 500.0;  // the network reads 0-400 ml
+  EXPECT_THROW_WITH(o.Validate(), InputError, "mf-det", "covers 0-400", "less than the bins' 500");
+  o = thermal;
+  o.stream_filter_px = 102;
+  EXPECT_THROW_WITH(o.Validate(), InputError, "stream_filter_px = 102");
+  o = thermal;
+  o.transition = "/nonexistent/transition.json";
+  EXPECT_THROW_WITH(o.Validate(), InputError, "transition", "no such file");
+}
+
+TEST(DetectorKindOfModel, IsTheModelsArchitecture) {
+  EXPECT_EQ(DetectorKindOfModel(Model("detector-lstm")), DetectorKind::kLstm);
+  EXPECT_EQ(DetectorKindOfModel(Model("detector-cnn")), DetectorKind::kCnn);
+  EXPECT_EQ(DetectorKindOfModel(Model("detector-mf")), DetectorKind::kMultiFrame);
+  EXPECT_THROW_WITH(DetectorKindOfModel("/nonexistent/model"), InputError, "/nonexistent/model");
+}
+
+TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSkipped) {
+  // A container located in the middle of a 640 x 480 RGB image.
+  perception::LocateResult located;
+  located.status = perception::LocateStatus::kOk;
+  located.regions = cv::Mat::zeros(480, 640, CV_8UC1);
+  located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
+  sensors::RigCameras cameras;
+  const StageOptions options = Networks(EstimatorKind::kModelFree);
+  const StageSetup setup{&cameras, "", nullptr, &located, &options};
+
+  const auto detector = MakeDetector(setup);
+  EXPECT_EQ(detector->channels(), 1u);  // RGB only
+  const auto estimator = MakeEstimator(setup);
+  EXPECT_EQ(estimator->channels(), 1u);  // mf-det reads the detections alone
+
+  sensors::Frame frame;
+  frame.rgb = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  const cv::Mat detections = detector->Detect(frame);
+  ASSERT_EQ(detections.size(), frame.rgb.size());
+  EXPECT_EQ(cv::countNonZero(detections(cv::Rect(0, 0, 60, 60))), 0) << "outside the region";
+  EXPECT_TRUE(estimator->Update(cv::Mat(), frame).skipped);
+  const estimation::Estimate e = estimator->Update(detections, frame);
+  EXPECT_FALSE(e.skipped);
+  EXPECT_TRUE(std::isfinite(e.median_ml));
+  EXPECT_EQ(estimator->posterior().size(), static_cast<std::size_t>(options.bins.count));
+}
+
+}  // namespace
+}  // namespace decant::stages
