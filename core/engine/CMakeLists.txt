@@ -4,5 +4,5 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 decant_module(engine src/engine.cpp)
 target_link_libraries(decant_engine
   PUBLIC decant::control decant::estimation decant::perception decant::robot decant::sensors
-         decant::geometry opencv_core
-  PRIVATE decant::dataset decant::stages opencv_imgproc opencv_imgcodecs Threads::Threads)
+         decant::geometry decant::stages opencv_core
+  PRIVATE decant::dataset opencv_imgproc opencv_imgcodecs Threads::Threads)

@@ -44,10 +44,7 @@ VolumeSeries LoadVolumeSeries(const std::filesystem::path& dir) {
   }
   for (const std::string& name : dataset::EstimateNames(dir)) {
     try {
-      std::vector<double> ml;
-      for (const dataset::EstimateRow& r :
-           dataset::ReadEstimates(dataset::EstimatesPath(dir, name)))
-        ml.push_back(r.estimate_ml);
+      std::vector<double> ml = dataset::ReadEstimatedVolumes(dataset::EstimatesPath(dir, name));
       if (ml.size() == s.time_s.size()) s.estimates_ml[name] = std::move(ml);
     } catch (const InputError&) {
     }

@@ -23,18 +23,6 @@ constexpr const char* kControlHeader =
 constexpr const char* kEstimatesHeader = "index,time_s,estimate_ml,spread_ml,skipped\n";
 constexpr const char* kGroundTruthHeader = "index,time_s,viterbi_ml,volume_ml\n";
 
-std::FILE* OpenForWriting(const fs::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr)
-    throw InputError("'" + path.string() + "': cannot write (" + WriteErrorText(errno) + ")");
-  return f;
-}
-
-void Put(std::FILE* f, const fs::path& path, const std::string& text) {
-  if (std::fputs(text.c_str(), f) < 0 || std::fflush(f) != 0)
-    throw InputError("'" + path.string() + "': cannot write (" + WriteErrorText(errno) + ")");
-}
-
 // A CSV of Decant's read by its header's names, row by row, with errors that say where.
 class CsvReader {
  public:
@@ -146,14 +134,24 @@ fs::path LabelsProvenancePath(const fs::path& sequence) {
   return LabelsDir(sequence) / "labels.json";
 }
 
-ControlLogWriter::ControlLogWriter(const fs::path& sequence)
-    : path_(ControlLogPath(sequence)), file_(OpenForWriting(path_)) {
-  Put(file_, path_, kControlHeader);
+CsvRowWriter::CsvRowWriter(fs::path path, const std::string& header)
+    : path_(std::move(path)), file_(std::fopen(path_.c_str(), "w")) {
+  if (file_ == nullptr)
+    throw InputError("'" + path_.string() + "': cannot write (" + WriteErrorText(errno) + ")");
+  Append(header);
 }
 
-ControlLogWriter::~ControlLogWriter() {
+CsvRowWriter::~CsvRowWriter() {
   if (file_) std::fclose(file_);
 }
+
+void CsvRowWriter::Append(const std::string& line) {
+  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0)
+    throw InputError("'" + path_.string() + "': cannot write (" + WriteErrorText(errno) + ")");
+}
+
+ControlLogWriter::ControlLogWriter(const fs::path& sequence)
+    : file_(ControlLogPath(sequence), kControlHeader) {}
 
 void ControlLogWriter::Append(const ControlRow& r) {
   std::string reason = r.stop_reason;
@@ -167,7 +165,7 @@ void ControlLogWriter::Append(const ControlRow& r) {
       Fixed(r.tilt_rad, 5) + "," + Fixed(r.command_rad_s, 5) + "," + Fixed(r.error_ml, 2) + "," +
       Fixed(r.estimate_rate_ml_s, 3) + "," + Fixed(r.predicted_ml, 2) + "," + reason + "," +
       Fixed(r.filter_ml, 2) + "\n";
-  Put(file_, path_, line);
+  file_.Append(line);
 }
 
 std::vector<ControlRow> ReadControlLog(const fs::path& sequence) {
@@ -197,20 +195,21 @@ std::vector<ControlRow> ReadControlLog(const fs::path& sequence) {
   return rows;
 }
 
-EstimatesWriter::EstimatesWriter(const fs::path& sequence, const std::string& name)
-    : path_(EstimatesPath(sequence, name)) {
+namespace {
+// estimates/ made first: the writer's file lies in it.
+fs::path InEstimatesDir(const fs::path& sequence, const std::string& name) {
+  const fs::path path = EstimatesPath(sequence, name);
   std::error_code ec;
-  fs::create_directories(path_.parent_path(), ec);
-  file_ = OpenForWriting(path_);
-  Put(file_, path_, kEstimatesHeader);
+  fs::create_directories(path.parent_path(), ec);
+  return path;
 }
+}  // namespace
 
-EstimatesWriter::~EstimatesWriter() {
-  if (file_) std::fclose(file_);
-}
+EstimatesWriter::EstimatesWriter(const fs::path& sequence, const std::string& name)
+    : file_(InEstimatesDir(sequence, name), kEstimatesHeader) {}
 
 void EstimatesWriter::Append(const EstimateRow& row) {
-  Put(file_, path_, EstimateLine(row));
+  file_.Append(EstimateLine(row));
 }
 
 fs::path WriteEstimates(const fs::path& sequence, const std::string& name,
@@ -237,6 +236,13 @@ std::vector<EstimateRow> ReadEstimates(const fs::path& file) {
     rows.push_back(r);
   }
   return rows;
+}
+
+std::vector<double> ReadEstimatedVolumes(const fs::path& file) {
+  std::vector<double> ml;
+  for (const EstimateRow& r : ReadEstimates(file))
+    ml.push_back(r.estimate_ml);
+  return ml;
 }
 
 std::vector<std::string> EstimateNames(const fs::path& sequence) {

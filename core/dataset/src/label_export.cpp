@@ -158,10 +158,8 @@ std::vector<std::string> ExportVolumesCsv(const fs::path& sequence, const fs::pa
   }
   for (const std::string& estimates : EstimateNames(sequence)) {
     try {
-      std::vector<double> ml;
-      for (const EstimateRow& r : ReadEstimates(EstimatesPath(sequence, estimates)))
-        ml.push_back(r.estimate_ml);
-      add("estimate_" + estimates + "_ml", ml);
+      add("estimate_" + estimates + "_ml",
+          ReadEstimatedVolumes(EstimatesPath(sequence, estimates)));
     } catch (const InputError&) {
     }
   }

@@ -23,7 +23,6 @@
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
 #include "decant/sensors/image_file.h"
-#include "decant/stages/stages.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -56,27 +55,10 @@ const char* ToString(EngineState state) {
   return "?";
 }
 
-namespace {
-stages::StageOptions StageOptionsOf(const EngineOptions& o) {
-  stages::StageOptions s;
-  s.detector = o.detector;
-  s.detector_model = o.detector_model;
-  s.roi = o.roi;
-  s.estimator = o.estimator;
-  s.volume_model = o.volume_model;
-  s.bins = o.bins;
-  s.table = o.table;
-  s.transition = o.transition;
-  s.labels = o.labels;
-  s.stream_filter_px = o.stream_filter_px;
-  return s;
-}
-}  // namespace
-
 void EngineOptions::Validate() const {
   // The detector and estimator, their models and the observation's settings (bins, table,
   // labels, transition, stream filter): refused here, before a pour starts.
-  StageOptionsOf(*this).Validate();
+  stages::StageOptions::Validate();
   if (controller != "paper" && controller != "predictive")
     throw InputError("controller '" + controller + "': expected 'paper' or 'predictive'");
   control.Validate();
@@ -100,20 +82,16 @@ void EngineOptions::Validate() const {
 }
 
 namespace {
-// The registry's setup for a pour; the stage options are copied into `options`.
-stages::StageSetup StageSetupOf(const PourSetup& s, stages::StageOptions* options) {
-  *options = StageOptionsOf(*s.options);
-  return {s.rig, s.rig->calibration, s.container, s.located, options};
+stages::StageSetup StageSetupOf(const PourSetup& s) {
+  return {s.rig, s.rig->calibration, s.container, s.located, s.options};
 }
 }  // namespace
 
 std::unique_ptr<Detector> MakeDetector(const PourSetup& setup) {
-  stages::StageOptions options;
-  return stages::MakeDetector(StageSetupOf(setup, &options));
+  return stages::MakeDetector(StageSetupOf(setup));
 }
 std::unique_ptr<VolumeEstimator> MakeEstimator(const PourSetup& setup) {
-  stages::StageOptions options;
-  return stages::MakeEstimator(StageSetupOf(setup, &options));
+  return stages::MakeEstimator(StageSetupOf(setup));
 }
 
 // One pour in progress: its stages, controller and recording.

@@ -253,7 +253,7 @@ TEST(Engine, RefusesAPourItCannotMake) {
   auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
                                             BuiltinContainer("source_cup"), 350.0, 1);
   sim::SimBackend backend(std::move(world));
-  Engine engine(backend.frames(), backend.robot(), {});
+  Engine engine(backend.frames(), backend.robot(), EngineOptions());
   auto request = std::make_shared<PourRequest>();
   EXPECT_THROW_WITH(engine.Post({Command::Type::kStartPour, request, 0.0}), InputError,
                     "target container");
@@ -277,7 +277,7 @@ TEST(Engine, TakesCommandsWhilePouringAndPublishesSnapshots) {
   auto world = std::make_unique<sim::World>(sim::SimConfig{}, BuiltinContainer("tan_mug"),
                                             BuiltinContainer("source_cup"), 350.0, 2);
   sim::SimBackend backend(std::move(world));
-  Engine engine(backend.frames(), backend.robot(), {});
+  Engine engine(backend.frames(), backend.robot(), EngineOptions());
   auto request = std::make_shared<PourRequest>();
   request->container = std::make_shared<geometry::Container>(BuiltinContainer("tan_mug"));
   request->target_ml = 250.0;

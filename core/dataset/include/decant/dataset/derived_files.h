@@ -52,20 +52,33 @@ struct ControlRow {
   double filter_ml = 0.0;     // the filter's mean
 };
 
+// A CSV written a line at a time, each flushed, so that a writer killed at any moment leaves
+// every row before it: what ControlLogWriter and EstimatesWriter write through.
+class CsvRowWriter {
+ public:
+  // Creates (replaces) the file and writes `header`; throws InputError naming the file.
+  CsvRowWriter(std::filesystem::path path, const std::string& header);
+  ~CsvRowWriter();
+  CsvRowWriter(const CsvRowWriter&) = delete;
+  CsvRowWriter& operator=(const CsvRowWriter&) = delete;
+  void Append(const std::string& line);  // with its newline; throws InputError (disk full)
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+};
+
 // Writes control.csv row by row, each flushed, so a pour killed at any moment leaves every tick
 // before it.
 class ControlLogWriter {
  public:
   // Creates (replaces) the file and writes its header; throws InputError naming it.
   explicit ControlLogWriter(const std::filesystem::path& sequence);
-  ~ControlLogWriter();
-  ControlLogWriter(const ControlLogWriter&) = delete;
-  ControlLogWriter& operator=(const ControlLogWriter&) = delete;
   void Append(const ControlRow& row);
 
  private:
-  std::filesystem::path path_;
-  std::FILE* file_ = nullptr;
+  CsvRowWriter file_;
 };
 
 // Needs the columns frame, time_s, phase, target_ml and estimate_ml; the others read as their
@@ -87,15 +100,11 @@ class EstimatesWriter {
  public:
   // Creates estimates/ and the file (replacing it); throws InputError naming the file.
   EstimatesWriter(const std::filesystem::path& sequence, const std::string& name);
-  ~EstimatesWriter();
-  EstimatesWriter(const EstimatesWriter&) = delete;
-  EstimatesWriter& operator=(const EstimatesWriter&) = delete;
   void Append(const EstimateRow& row);
-  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& path() const { return file_.path(); }
 
  private:
-  std::filesystem::path path_;
-  std::FILE* file_ = nullptr;
+  CsvRowWriter file_;
 };
 
 // For offline estimators: the whole file at once, atomically. Returns its path.
@@ -103,6 +112,8 @@ std::filesystem::path WriteEstimates(const std::filesystem::path& sequence, cons
                                      const std::vector<EstimateRow>& rows);
 // Needs index, time_s and estimate_ml. Throws InputError naming the file.
 std::vector<EstimateRow> ReadEstimates(const std::filesystem::path& file);
+// ReadEstimates' estimate_ml column, one per frame.
+std::vector<double> ReadEstimatedVolumes(const std::filesystem::path& file);
 // The estimates files of a sequence by name (the file's stem), in name order; none when it has
 // no estimates/ folder.
 std::vector<std::string> EstimateNames(const std::filesystem::path& sequence);

@@ -41,6 +41,7 @@
 #include "decant/perception/thermal_labels.h"
 #include "decant/robot/robot_interface.h"
 #include "decant/sensors/frame_source.h"
+#include "decant/stages/stages.h"
 
 namespace decant::engine {
 
@@ -57,30 +58,18 @@ using estimation::EstimatorKind;
 using estimation::EstimatorKindFromString;
 using estimation::ToString;
 
-struct EngineOptions {
-  DetectorKind detector = DetectorKind::kThermal;
-  std::filesystem::path detector_model;  // a network detector's model directory
-  perception::RoiOptions roi;            // where a network detector looks
-  // The estimator: model-based-thermal reads the thermal detector's labels; model-based-detector
-  // (the container's model, the paper's table) and model-free (volume_model) a colour network's
-  // detections, so they go with a network detector, and model-based-thermal with the thermal one.
-  EstimatorKind estimator = EstimatorKind::kModelBasedThermal;
-  std::filesystem::path volume_model;  // model-free: a volume network's model directory
-  std::string controller = "paper";    // "paper" or "predictive"
+// The stages' choices and settings (detector, detector_model, roi, estimator, volume_model, bins,
+// table, transition, labels, stream_filter_px) are stages::StageOptions' fields: the registry
+// builds the pour's stages from them. The thermal detector goes with model-based-thermal, a
+// network detector with model-based-detector or model-free.
+struct EngineOptions : stages::StageOptions {
+  std::string controller = "paper";  // "paper" or "predictive"
   control::ControllerOptions control;
   control::SafetyOptions safety;
-  estimation::VolumeBins bins;  // the paper's 0-400 ml in 20 bins
   // The controller reads the volume between the filter's bin steps (estimation::StepInterpolator:
   // the edge last crossed plus the flow since); off, the filter's mean, as the paper did.
   bool interpolate_steps = false;
   estimation::StepInterpolatorOptions interpolation;
-  estimation::ObservationTable table;
-  std::filesystem::path transition;  // a learned transition model; empty: the default
-  perception::ThermalLabelOptions labels;
-  // Liquid narrower than this (pixels, horizontally) is dropped from the detections before the
-  // observation: the falling stream crosses the container's opening in front of the surface, and
-  // taken for surface it makes the model-based estimate run ahead. 0 keeps everything; [0, 101].
-  int stream_filter_px = 0;
   perception::LocatorOptions locator;
   double wrist_upright_rad = 0.0;  // the wrist joint angle at which the source cup is upright
   double frame_wait_s = 0.1;       // one iteration waits this long for a frame; (0, 1]

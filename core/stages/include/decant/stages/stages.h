@@ -37,8 +37,9 @@ struct StageOptions {
   estimation::ObservationTable table;
   std::filesystem::path transition;  // a learned transition model; empty: the default
   perception::ThermalLabelOptions labels;
-  // Thermal labels narrower than this (pixels, horizontally) are dropped: the stream in front of
-  // the surface. 0 keeps everything; [0, 101].
+  // Thermal labels narrower than this (pixels, horizontally) are dropped before the observation:
+  // the falling stream crosses the container's opening in front of the surface, and taken for
+  // surface it makes the model-based estimate run ahead. 0 keeps everything; [0, 101].
   int stream_filter_px = 0;
 
   // Throws InputError naming the field: a detector and estimator that do not go together, a
