@@ -103,7 +103,7 @@ decant_test(hostile_input_test unit core/base/hostile_input_test.cpp
 
 decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
   core/dataset/playback_test.cpp
-  core/dataset/derived_files_test.cpp
+  core/dataset/derived_files_test.cpp core/dataset/pour_recorder_test.cpp
   LIBS decant::dataset decant::sim decant_test_fixtures decant_test_backends opencv_imgcodecs
        opencv_imgproc)
 

@@ -266,7 +266,7 @@ void PrepareVolumeInputs(const std::vector<dataset::SequenceSummary>& sequences,
   for (const auto& s : sequences) {
     eval::SequenceContext context = Open(s.dir);
     if (!fs::is_regular_file(dataset::GroundTruthPath(s.dir))) eval::ComputeGroundTruth(context);
-    if (!fs::is_regular_file(s.dir / "detections" / detector_name / "detections.json")) {
+    if (!dataset::HasDetections(s.dir, detector_name)) {
       if (!detector) detector.emplace(learning::DetectorNet::Load(detector_dir));
       eval::RunDetector(context, *detector, detector_name, true);
     }

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/detection.h"
@@ -180,10 +181,17 @@ class LabelsToolsTest : public QObject {
     QVERIFY(panel.status()->text().contains(QStringLiteral("no model.json")));
 
     // Saved detections that disagree with the thermal label send Review there.
-    const fs::path detections = seq_ / "detections" / "tiny-cnn";
-    fs::create_directories(detections);
-    cv::imwrite((detections / dataset::FrameFileName(5)).string(),
-                cv::Mat(480, 640, CV_8UC1, cv::Scalar(255)));
+    // (A run that did not finish, without its detections.json, is not read.)
+    {
+      dataset::DetectionsWriter detections(seq_, "tiny-cnn");
+      for (int f = 0; f <= 5; ++f)
+        detections.Write(f, cv::Mat(480, 640, CV_8UC1, cv::Scalar(f == 5 ? 255 : 0)));
+      ui::LabelsPanel unfinished;
+      QVERIFY(unfinished.Open(Seq()));
+      const auto none = unfinished.ReviewFrames();
+      QVERIFY(!none.count(5) || !none.at(5).contains(QStringLiteral("disagree")));
+      detections.Finish({});
+    }
     ui::LabelsPanel again;
     QVERIFY(again.Open(Seq()));
     const auto review = again.ReviewFrames();

@@ -27,6 +27,7 @@
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "decant/base/staged_output.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/label_export.h"
 #include "decant/dataset/label_layer.h"
 #include "decant/dataset/sequence.h"
@@ -895,29 +896,24 @@ bool LabelsPanel::StartReviewScan(int direction) {
         }
         // Where a colour detector's saved detections (decant-cli detect) and the thermal label
         // disagree most: more than half of their union, and at least 150 px.
-        const std::filesystem::path detections = in.reader.dir() / "detections";
-        if (std::filesystem::is_directory(detections)) {
-          for (const auto& model : std::filesystem::directory_iterator(detections)) {
-            if (!model.is_directory()) continue;
-            for (int f = 0; f < frames; ++f) {
-              control.ThrowIfCancelled();
-              const auto png = model.path() / dataset::FrameFileName(f);
-              if (found.count(f) || !std::filesystem::exists(png)) continue;
-              cv::Mat p, original;
-              try {  // a detection or label that does not read is not a reason to review a frame
-                p = sensors::ReadImage(png, cv::IMREAD_GRAYSCALE, "detection");
-                original = layer.Original(f);
-              } catch (const InputError&) {
-              }
-              if (p.empty() || original.empty() || p.size() != original.size()) continue;
-              const cv::Mat detected = p >= 128, thermal = original > 0;
-              const int differ = cv::countNonZero(detected != thermal);
-              const int either = cv::countNonZero(detected | thermal);
-              if (differ >= 150 && differ > either / 2)
-                found[f] = tr("%1 and the thermal label disagree on %2 px")
-                               .arg(ToQString(model.path().filename().string()))
-                               .arg(differ);
+        for (const std::string& model : dataset::DetectionNames(in.reader.dir())) {
+          for (int f = 0; f < frames; ++f) {
+            control.ThrowIfCancelled();
+            if (found.count(f)) continue;
+            cv::Mat p, original;
+            try {  // a detection or label that does not read is not a reason to review a frame
+              p = dataset::ReadDetection(in.reader.dir(), model, f);
+              original = layer.Original(f);
+            } catch (const InputError&) {
             }
+            if (p.empty() || original.empty() || p.size() != original.size()) continue;
+            const cv::Mat detected = p >= 128, thermal = original > 0;
+            const int differ = cv::countNonZero(detected != thermal);
+            const int either = cv::countNonZero(detected | thermal);
+            if (differ >= 150 && differ > either / 2)
+              found[f] = tr("%1 and the thermal label disagree on %2 px")
+                             .arg(ToQString(model))
+                             .arg(differ);
           }
         }
         if (!series.groundtruth_ml.empty()) {

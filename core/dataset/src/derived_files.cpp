@@ -7,10 +7,14 @@
 #include <fstream>
 #include <map>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "decant/base/csv.h"
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
 #include "decant/base/number_format.h"
+#include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
@@ -339,6 +343,111 @@ std::optional<LabelsProvenance> ReadLabelsProvenance(const fs::path& sequence) {
   if (!fs::exists(path)) return std::nullopt;
   return LabelsProvenance::FromJson(ReadJsonFile(path, "labels provenance"),
                                     "labels provenance '" + path.string() + "'");
+}
+
+fs::path DetectionsDir(const fs::path& sequence, const std::string& model) {
+  return sequence / "detections" / model;
+}
+
+fs::path DetectionsProvenancePath(const fs::path& sequence, const std::string& model) {
+  return DetectionsDir(sequence, model) / "detections.json";
+}
+
+nlohmann::json DetectionsProvenance::ToJson() const {
+  return {{"model", model},
+          {"model_info", model_info},
+          {"roi", {roi.x, roi.y, roi.width, roi.height}},
+          {"frames", frames},
+          {"encoding", encoding},
+          {"ms_per_frame", ms_per_frame}};
+}
+
+DetectionsProvenance DetectionsProvenance::FromJson(const nlohmann::json& j,
+                                                    const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  DetectionsProvenance p;
+  const auto field = [&](const char* key, auto check, const char* what) -> const nlohmann::json* {
+    if (!j.contains(key)) return nullptr;
+    if (!check(j[key])) throw InputError(where + ": '" + key + "' is not " + what);
+    return &j[key];
+  };
+  const auto is_string = [](const nlohmann::json& v) { return v.is_string(); };
+  if (auto* v = field("model", is_string, "a string")) p.model = v->get<std::string>();
+  if (j.contains("model_info")) p.model_info = j["model_info"];
+  if (auto* v = field(
+          "roi",
+          [](const nlohmann::json& r) {
+            return r.is_array() && r.size() == 4 &&
+                   std::all_of(r.begin(), r.end(),
+                               [](const auto& x) { return x.is_number_integer(); });
+          },
+          "[x, y, width, height] in pixels"))
+    p.roi =
+        cv::Rect((*v)[0].get<int>(), (*v)[1].get<int>(), (*v)[2].get<int>(), (*v)[3].get<int>());
+  if (auto* v = field(
+          "frames", [](const nlohmann::json& x) { return x.is_number_integer(); }, "an integer"))
+    p.frames = v->get<int>();
+  if (auto* v = field(
+          "ms_per_frame", [](const nlohmann::json& x) { return x.is_number(); }, "a number"))
+    p.ms_per_frame = v->get<double>();
+  if (auto* v = field("encoding", is_string, "a string")) p.encoding = v->get<std::string>();
+  return p;
+}
+
+DetectionsWriter::DetectionsWriter(const fs::path& sequence, std::string model)
+    : dir_(DetectionsDir(sequence, model)), model_(std::move(model)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (!ec) fs::remove(dir_ / "detections.json", ec);
+  if (ec)
+    throw InputError("'" + dir_.string() + "': cannot write detections (" + ec.message() + ")");
+}
+
+void DetectionsWriter::Write(int index, const cv::Mat& probability8) {
+  if (index != frames_)
+    throw InputError("'" + dir_.string() + "': frame " + std::to_string(index) + " written after " +
+                     std::to_string(frames_) + " frames (expected frame " +
+                     std::to_string(frames_) + ")");
+  if (probability8.empty() || probability8.type() != CV_8UC1)
+    throw InputError("'" + dir_.string() + "': a detection must be 8-bit, one channel");
+  sensors::WriteImage(dir_ / FrameFileName(index), probability8);
+  ++frames_;
+}
+
+void DetectionsWriter::Finish(DetectionsProvenance p) {
+  p.model = model_;
+  p.frames = frames_;
+  WriteFileAtomically(dir_ / "detections.json", p.ToJson().dump(2) + "\n");
+}
+
+bool HasDetections(const fs::path& sequence, const std::string& model) {
+  return fs::is_regular_file(DetectionsProvenancePath(sequence, model));
+}
+
+std::vector<std::string> DetectionNames(const fs::path& sequence) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(sequence / "detections", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory() && HasDetections(sequence, name)) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+cv::Mat ReadDetection(const fs::path& sequence, const std::string& model, int index) {
+  return sensors::ReadImage(DetectionsDir(sequence, model) / FrameFileName(index),
+                            cv::IMREAD_GRAYSCALE, "detection " + std::to_string(index));
+}
+
+DetectionsProvenance ReadDetectionsProvenance(const fs::path& sequence, const std::string& model) {
+  const fs::path path = DetectionsProvenancePath(sequence, model);
+  if (!fs::is_regular_file(path))
+    throw InputError("sequence '" + sequence.string() + "': no detections by '" + model +
+                     "' (run `decant-cli detect " + sequence.string() + " --model " + model +
+                     "` first)");
+  return DetectionsProvenance::FromJson(ReadJsonFile(path, "detections provenance"),
+                                        "detections provenance '" + path.string() + "'");
 }
 
 }  // namespace decant::dataset

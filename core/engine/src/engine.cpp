@@ -12,17 +12,15 @@
 #include <optional>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
 #include "decant/base/number_format.h"
 #include "decant/base/version.h"
-#include "decant/dataset/async_writer.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/playback.h"
+#include "decant/dataset/pour_recorder.h"
 #include "decant/dataset/sequence.h"
-#include "decant/sensors/image_file.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -116,15 +114,7 @@ struct Pour {
   bool estopped = false;
   std::string stop_reason;
   control::StopCause stop_cause = control::StopCause::kNone;
-  // Recording.
-  std::unique_ptr<dataset::SequenceWriter> writer;
-  std::unique_ptr<dataset::AsyncSequenceWriter> async;
-  std::unique_ptr<dataset::ControlLogWriter> control_log;
-  std::unique_ptr<dataset::EstimatesWriter> live_estimates;
-  dataset::SequenceMeta meta;
-  int frames = 0;
-  double last_frame_time_s = 0.0;  // the last recorded frame's time_s
-  int retimed_frames = 0;          // frames recorded 1 ms after the one before (see Record)
+  std::unique_ptr<dataset::PourRecorder> recorder;  // when the pour is recorded
   std::optional<sensors::FrameTruth> last_truth;
   std::optional<double> last_scale_ml;
   cv::Mat last_labels;
@@ -434,7 +424,7 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   times->command_ms = MsSince(t);
   times->total_ms = MsSince(arrival);
   t = std::chrono::steady_clock::now();
-  if (p.writer && p.record_error.empty()) {
+  if (p.recorder && p.record_error.empty()) {
     try {
       Record(frame, out, tilt, command, loop_now);
     } catch (const std::exception& e) {
@@ -470,7 +460,7 @@ void Engine::Impl::OpenRecording() {
   Pour& p = *pour;
   const sensors::RigDescription& rig = frames.rig();
   const geometry::Container& c = *p.request->container;
-  dataset::SequenceMeta& m = p.meta;
+  dataset::SequenceMeta m;
   dataset::ApplyRig(rig, &m);
   m.software_version = SoftwareVersion();
   m.container_id = c.definition().id;
@@ -490,26 +480,13 @@ void Engine::Impl::OpenRecording() {
                 {"interpolate_steps", options.interpolate_steps},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
-  dataset::WriterOptions wo;
-  wo.overwrite = p.request->overwrite;
-  wo.png_compression = options.png_compression;
-  const fs::path target_mesh = dataset::TakeTargetMesh(m);
-  p.writer = std::make_unique<dataset::SequenceWriter>(p.request->sequence, m, wo);
-  if (!target_mesh.empty()) {
-    dataset::CopyIntoSequence(p.request->sequence, target_mesh,
-                              m.truth["target_mesh"].get<std::string>());
-  }
-  if (!rig.calibration.empty()) {
-    fs::copy_file(rig.calibration, p.request->sequence / "calibration.yaml",
-                  fs::copy_options::overwrite_existing);
-    m.calibration = "calibration.yaml";
-    p.writer->UpdateMeta(m);
-  }
-  p.async =
-      std::make_unique<dataset::AsyncSequenceWriter>(p.writer.get(), options.max_record_queue);
-  p.control_log = std::make_unique<dataset::ControlLogWriter>(p.request->sequence);
+  dataset::PourRecorderOptions ro;
+  ro.writer.overwrite = p.request->overwrite;
+  ro.writer.png_compression = options.png_compression;
+  ro.max_queue = options.max_record_queue;
+  ro.calibration = rig.calibration;
   if (!IsNetwork(options.detector)) {
-    dataset::LabelsProvenance labels;
+    dataset::LabelsProvenance& labels = ro.labels.emplace();
     labels.method = "thermal adaptive threshold, live (the engine's detector)";
     labels.fraction = options.labels.fraction;
     labels.offset_c = options.labels.offset_c;
@@ -520,48 +497,27 @@ void Engine::Impl::OpenRecording() {
             ? std::string(perception::kCameraGeometryRegistration) + " (the rig's cameras)"
             : rig.calibration;
     labels.region = "located container";
-    dataset::WriteLabelsProvenance(dataset::LabelsDir(p.request->sequence), labels);
   }
-  p.live_estimates = std::make_unique<dataset::EstimatesWriter>(
-      p.request->sequence, std::string(ToString(options.estimator)) + "-live");
+  ro.estimates_name = std::string(ToString(options.estimator)) + "-live";
+  p.recorder = std::make_unique<dataset::PourRecorder>(p.request->sequence, std::move(m), ro);
 }
 
 void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
                           const control::ControllerOutput& out, double tilt, double command,
                           double now) {
   Pour& p = *pour;
-  const int index = frame ? p.frames : p.frames - 1;
   if (frame) {
-    sensors::Frame f = *frame;
-    f.index = p.frames;
-    // A recording's times always increase. Frames that reached the loop together (queued while
-    // it was busy, or between two ticks of a simulator's /clock) are recorded 1 ms apart.
-    f.time_s = now - p.start_s;
-    if (p.frames > 0 && f.time_s <= p.last_frame_time_s) {
-      f.time_s = p.last_frame_time_s + 1e-3;
-      ++p.retimed_frames;
-    }
-    p.last_frame_time_s = f.time_s;
     // What the detector saw becomes the sequence's labels (as `decant-cli label` would write
-    // them), so that correcting a pour starts from what the robot acted on. Encoded and written
-    // on the recording's thread, not the loop's.
-    std::function<void()> write_labels;
-    if (!p.last_labels.empty() && p.last_labels.type() == CV_8UC1) {
-      write_labels = [labels = p.last_labels, file = dataset::LabelsDir(p.request->sequence) /
-                                                     dataset::FrameFileName(p.frames)] {
-        sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-      };
-    }
-    const double time_s = f.time_s;
-    p.async->Push(std::move(f), std::move(write_labels));
-    // Counted once queued, so that the outcome's frames are frames.csv's even when the estimate's
-    // row below cannot be written.
-    const int recorded = p.frames++;
-    p.live_estimates->Append(
-        {recorded, time_s, p.estimate.median_ml, p.estimate.spread_ml, p.estimate.skipped});
+    // them), so that correcting a pour starts from what the robot acted on.
+    const cv::Mat labels =
+        p.last_labels.type() == CV_8UC1 ? p.last_labels : cv::Mat();  // a network's: none
+    dataset::EstimateRow estimate;
+    estimate.estimate_ml = p.estimate.median_ml;
+    estimate.spread_ml = p.estimate.spread_ml;
+    estimate.skipped = p.estimate.skipped;
+    p.recorder->AddFrame(*frame, now - p.start_s, labels, estimate);
   }
   dataset::ControlRow row;
-  row.frame = index;
   row.time_s = now - p.start_s;
   row.has_frame = frame.has_value();
   row.phase = control::ToString(out.phase);
@@ -577,7 +533,7 @@ void Engine::Impl::Record(const std::optional<sensors::Frame>& frame,
   row.predicted_ml = out.predicted_ml;
   row.stop_reason = out.stop_reason;
   row.filter_ml = p.estimate.mean_ml;
-  p.control_log->Append(row);
+  p.recorder->AddControl(row);
 }
 
 void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause) {
@@ -601,27 +557,23 @@ void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause
   o.max_tilt_rad = p.max_tilt_rad;
   o.final_estimate_ml = p.last_valid_ml;
   o.target_ml = p.target_ml;
-  o.frames = p.frames;
+  o.frames = p.recorder ? p.recorder->frames() : 0;  // queued: frames.csv's rows
   if (p.last_truth) {
     o.recorded_target_ml = p.last_truth->target_ml;
     o.recorded_spilled_ml = p.last_truth->spilled_ml;
   }
   o.last_scale_ml = p.last_scale_ml;
-  if (p.writer && p.async) {  // a recording that failed to open has no queue to finish
+  if (p.recorder) {
     o.sequence = p.request->sequence;
     try {
-      p.async->Finish();
-      p.async.reset();
-      p.meta.producer["outcome"] = {{"stop_reason", o.stop_reason},
-                                    {"stop_cause", control::ToString(o.stop_cause)},
-                                    {"safety_stop", o.safety_stop},
-                                    {"duration_s", o.duration_s},
-                                    {"max_tilt_deg", o.max_tilt_rad * 180.0 / M_PI},
-                                    {"final_estimate_ml", o.final_estimate_ml},
-                                    {"target_ml", o.target_ml},
-                                    {"retimed_frames", p.retimed_frames}};
-      p.meta.target_ml = o.target_ml;
-      p.writer->UpdateMeta(p.meta);
+      p.recorder->Finish({{"stop_reason", o.stop_reason},
+                          {"stop_cause", control::ToString(o.stop_cause)},
+                          {"safety_stop", o.safety_stop},
+                          {"duration_s", o.duration_s},
+                          {"max_tilt_deg", o.max_tilt_rad * 180.0 / M_PI},
+                          {"final_estimate_ml", o.final_estimate_ml},
+                          {"target_ml", o.target_ml}},
+                         o.target_ml);
     } catch (const std::exception& e) {
       o.error += std::string(o.error.empty() ? "" : "; ") + "recording: " + e.what();
     }

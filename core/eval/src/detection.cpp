@@ -15,6 +15,7 @@
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
 #include "decant/base/number_format.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 #include "decant/eval/plot.h"
 #include "decant/learning/network_detector.h"
@@ -234,10 +235,10 @@ DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet
   const cv::Rect roi = SequenceRoi(context, roi_options);
   const auto& reader = context.reader();
   DetectionStats stats;
+  std::optional<dataset::DetectionsWriter> out;
   if (write) {
-    stats.dir = reader.dir() / "detections" / name;
-    fs::create_directories(stats.dir);
-    fs::remove(stats.dir / "detections.json");
+    out.emplace(reader.dir(), name);
+    stats.dir = out->dir();
   }
   const bool thermal = context.has_labels();
   net.Reset();
@@ -249,9 +250,7 @@ DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet
     ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     cv::Mat p8;
     p.convertTo(p8, CV_8UC1, 255.0);
-    if (write) {
-      WritePng(stats.dir / dataset::FrameFileName(i), p8);
-    }
+    if (out) out->Write(i, p8);
     if (thermal) stats.vs_thermal.Add(p8, context.Labels(i));
     if (!f.truth_mask.empty()) stats.vs_truth.Add(p8, f.truth_mask);
     ++stats.frames;
@@ -261,14 +260,12 @@ DetectionStats RunDetector(const SequenceContext& context, learning::DetectorNet
   stats.ap_vs_thermal = stats.vs_thermal.AveragePrecision();
   stats.ap_vs_truth = stats.vs_truth.AveragePrecision();
   if (stats.vs_truth.positives() > 0) stats.iou_vs_truth = stats.vs_truth.IoU(0.5);
-  if (write) {
-    nlohmann::json j = {{"model", name},
-                        {"model_info", net.info()},
-                        {"roi", {roi.x, roi.y, roi.width, roi.height}},
-                        {"frames", stats.frames},
-                        {"encoding", "P(liquid) x 255, 8-bit PNG"},
-                        {"ms_per_frame", stats.ms_per_frame}};
-    dataset::WriteFileAtomically(stats.dir / "detections.json", j.dump(2) + "\n");
+  if (out) {
+    dataset::DetectionsProvenance provenance;
+    provenance.model_info = net.info();
+    provenance.roi = roi;
+    provenance.ms_per_frame = stats.ms_per_frame;
+    out->Finish(provenance);
   }
   return stats;
 }

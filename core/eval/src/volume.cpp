@@ -12,6 +12,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 #include "decant/estimation/estimator.h"
 #include "decant/eval/detection.h"
@@ -33,7 +34,7 @@ std::string Signature(const fs::path& seq, const std::string& detections) {
   Fnv1a h;
   for (const std::string& file :
        {std::string("meta.json"), std::string("frames.csv"), std::string("groundtruth.csv"),
-        "detections/" + detections + "/detections.json"}) {
+        dataset::DetectionsProvenancePath({}, detections).string()}) {
     const std::string bytes = FileBytes(seq / file);
     h.Mix(file.data(), file.size());
     h.Mix(bytes.data(), bytes.size());
@@ -90,11 +91,7 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
                                           const std::function<void(int, int)>& progress,
                                           bool* cached) {
   const auto& reader = context.reader();
-  const fs::path dir = reader.dir() / "detections" / detections;
-  if (!fs::is_regular_file(dir / "detections.json"))
-    throw InputError("sequence '" + reader.dir().string() + "': no detections by '" + detections +
-                     "' (run `decant-cli detect " + reader.dir().string() + " --model " +
-                     detections + "` first)");
+  dataset::ReadDetectionsProvenance(reader.dir(), detections);  // finished, and reads
   const std::vector<double> volume = dataset::ReadGroundTruthVolumes(reader.dir());
   const int n = reader.frame_count();
   if (static_cast<int>(volume.size()) != n)
@@ -128,9 +125,7 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
                                ? dataset::kDepth
                                : 0u;
   for (int i = 0; i < n; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%06d.png", i);
-    const cv::Mat det = sensors::ReadImage(dir / name, cv::IMREAD_GRAYSCALE, "detection");
+    const cv::Mat det = dataset::ReadDetection(reader.dir(), detections, i);
     sensors::Frame f;
     if (streams != 0) f = reader.ReadFrame(i, streams);
     s.input.push_back(learning::MakeVolumeInput(config.inputs, config.input_size_px, roi, det,

@@ -1,11 +1,13 @@
 // The files later stages add to a sequence (control.csv, estimates, groundtruth.csv,
-// labels.json): what each writer writes, each reader reads back, by the header's names, and what
-// a malformed or older file gets.
+// labels.json, detections): what each writer writes, each reader reads back, by the header's names,
+// and what a malformed or older file gets.
 #include "decant/dataset/derived_files.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include <opencv2/core.hpp>
 
 #include "decant/base/error.h"
 #include "support/test_support.h"
@@ -196,6 +198,50 @@ TEST(LabelsProvenance, RoundTripsAndReadsAFileThatPredatesItsNewerFields) {
                     "'fraction' is not a number");
   WriteText(tmp / "labels" / "labels.json", "{");
   EXPECT_THROW_WITH(ReadLabelsProvenance(tmp.path()), InputError, "labels.json");
+}
+
+TEST(Detections, AFolderReadsOnlyOnceItsRunFinishedAndRoundTripsItsProvenance) {
+  TempDir tmp;
+  EXPECT_TRUE(DetectionNames(tmp.path()).empty());
+  EXPECT_THROW_WITH(ReadDetectionsProvenance(tmp.path(), "lstm"), InputError, "no detections",
+                    "decant-cli detect");
+  const auto frame = [](int i) { return cv::Mat(6, 8, CV_8UC1, cv::Scalar(20 * i + 1)); };
+  {
+    DetectionsWriter w(tmp.path(), "lstm");
+    for (int i = 0; i < 3; ++i)
+      w.Write(i, frame(i));
+    EXPECT_THROW_WITH(w.Write(4, frame(4)), InputError, "expected frame 3");
+    EXPECT_THROW_WITH(w.Write(3, cv::Mat(6, 8, CV_32FC1)), InputError, "8-bit, one channel");
+    EXPECT_FALSE(HasDetections(tmp.path(), "lstm"));  // unfinished: not read
+    EXPECT_TRUE(DetectionNames(tmp.path()).empty());
+    DetectionsProvenance p;
+    p.model = "ignored: the writer's";
+    p.model_info = {{"arch", "lstm"}};
+    p.roi = cv::Rect(10, 20, 160, 120);
+    p.ms_per_frame = 7.5;
+    w.Finish(p);
+  }
+  EXPECT_EQ(DetectionNames(tmp.path()), std::vector<std::string>{"lstm"});
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(cv::norm(ReadDetection(tmp.path(), "lstm", i), frame(i), cv::NORM_INF), 0.0) << i;
+  EXPECT_THROW_WITH(ReadDetection(tmp.path(), "lstm", 3), InputError, "000003.png");
+  const DetectionsProvenance back = ReadDetectionsProvenance(tmp.path(), "lstm");
+  EXPECT_EQ(back.model, "lstm");
+  EXPECT_EQ(back.frames, 3);
+  EXPECT_EQ(back.roi, cv::Rect(10, 20, 160, 120));
+  EXPECT_EQ(back.model_info["arch"], "lstm");
+  EXPECT_EQ(back.encoding, kDetectionsEncoding);
+  EXPECT_DOUBLE_EQ(back.ms_per_frame, 7.5);
+
+  // A new run over the same model is unfinished until it finishes, whatever the old one was.
+  DetectionsWriter again(tmp.path(), "lstm");
+  EXPECT_FALSE(HasDetections(tmp.path(), "lstm"));
+  WriteText(DetectionsProvenancePath(tmp.path(), "lstm"), R"({"roi": [1, 2, 3]})");
+  EXPECT_THROW_WITH(ReadDetectionsProvenance(tmp.path(), "lstm"), InputError, "detections.json",
+                    "'roi' is not [x, y, width, height]");
+  WriteText(DetectionsProvenancePath(tmp.path(), "lstm"), R"({"frames": 2.5})");
+  EXPECT_THROW_WITH(ReadDetectionsProvenance(tmp.path(), "lstm"), InputError,
+                    "'frames' is not an integer");
 }
 
 }  // namespace

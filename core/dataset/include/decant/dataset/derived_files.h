@@ -8,6 +8,8 @@
 //   groundtruth.csv        WriteGroundTruth, ReadGroundTruth      the Viterbi ground truth
 //   labels/labels.json     WriteLabelsProvenance,                 how labels/NNNNNN.png were made
 //                          ReadLabelsProvenance
+//   detections/<model>/    DetectionsWriter, ReadDetection,       a colour detector's P(liquid)
+//                          ReadDetectionsProvenance               per frame, and how it was made
 // The readers take columns by their header's names, so a file with more columns (written by a
 // later version) reads, and one without a column a reader needs is refused naming the column. A
 // last row without its newline (a writer killed mid-line) is dropped; any other malformed row
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core/mat.hpp>
 
 namespace decant::dataset {
 
@@ -156,5 +159,57 @@ struct LabelsProvenance {
 void WriteLabelsProvenance(const std::filesystem::path& labels_dir, const LabelsProvenance& p);
 // nullopt when the sequence has no labels.json; throws InputError when it does not read.
 std::optional<LabelsProvenance> ReadLabelsProvenance(const std::filesystem::path& sequence);
+
+// detections/<model>/: a colour detector's P(liquid) for every frame, NNNNNN.png (8-bit, P × 255),
+// and detections.json, written last: a folder without it is a run that did not finish, which
+// the readers below do not take.
+std::filesystem::path DetectionsDir(const std::filesystem::path& sequence,
+                                    const std::string& model);
+std::filesystem::path DetectionsProvenancePath(const std::filesystem::path& sequence,
+                                               const std::string& model);
+
+inline constexpr const char* kDetectionsEncoding = "P(liquid) x 255, 8-bit PNG";
+
+struct DetectionsProvenance {
+  std::string model;          // the folder's name: the model's name or its directory's
+  nlohmann::json model_info;  // what the network's model.json says of itself
+  cv::Rect roi;               // where in the colour image the network looked
+  int frames = 0;             // every frame of the sequence
+  double ms_per_frame = 0.0;  // the network alone, crop and resize included
+  std::string encoding = kDetectionsEncoding;
+
+  nlohmann::json ToJson() const;
+  // Fields a file lacks keep their defaults; a field of the wrong type throws InputError.
+  static DetectionsProvenance FromJson(const nlohmann::json& j, const std::string& where);
+};
+
+class DetectionsWriter {
+ public:
+  // Creates detections/<model>/ and removes its detections.json, so that the folder reads as
+  // unfinished until Finish. Throws InputError naming the folder.
+  DetectionsWriter(const std::filesystem::path& sequence, std::string model);
+  // Frame `index`'s P(liquid) × 255 (CV_8UC1), written atomically. Frames come in order 0, 1, 2, …
+  void Write(int index, const cv::Mat& probability8);
+  // Writes detections.json; `p`'s model and frames are the writer's.
+  void Finish(DetectionsProvenance p);
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::string model_;
+  int frames_ = 0;
+};
+
+// Whether the sequence has finished detections by `model`.
+bool HasDetections(const std::filesystem::path& sequence, const std::string& model);
+// The models with finished detections, in name order; none without a detections/ folder.
+std::vector<std::string> DetectionNames(const std::filesystem::path& sequence);
+// Frame `index`'s P(liquid) × 255 (CV_8UC1). Throws InputError naming the file when it is
+// missing or does not read.
+cv::Mat ReadDetection(const std::filesystem::path& sequence, const std::string& model, int index);
+// Throws InputError when the run did not finish ("run `decant-cli detect` …") or the file does
+// not read.
+DetectionsProvenance ReadDetectionsProvenance(const std::filesystem::path& sequence,
+                                              const std::string& model);
 
 }  // namespace decant::dataset

@@ -23,8 +23,8 @@
 // noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
 // frame with the noise added, the same bytes as if the noisy images had been stored.
 //
-// What later stages add beside these, never over them (derived_files.h reads and writes the
-// first four, each by its header's column names):
+// What later stages add beside these, never over them (derived_files.h reads and writes each,
+// the CSVs by their header's column names; a pour writes its own through pour_recorder.h):
 //   control.csv          the engine, one row per control tick: frame (-1 before the first),
 //                        time_s, has_frame, phase, target_ml, estimate_ml, spread_ml, valid,
 //                        skipped, tilt_rad, command_rad_s, error_ml, estimate_rate_ml_s,
@@ -40,7 +40,8 @@
 //                        a save), scale_anchors.csv (index, scale_ml), autosave/
 //   detections/<model>/  a colour detector's P(liquid) × 255 per frame, NNNNNN.png, and
 //                        detections.json (model, model_info, roi, frames, encoding,
-//                        ms_per_frame), written last (`detect`)
+//                        ms_per_frame), written last (`detect`): without it, a run that did not
+//                        finish, which no reader takes
 //   cache/               crops made once for training (detector-<size>px.bin,
 //                        volume-<detector>-<inputs>-<size>px.bin, versioned, each with a signature
 //                        of the files it was made from); delete freely

@@ -1,0 +1,113 @@
+#include "decant/dataset/pour_recorder.h"
+
+#include <functional>
+#include <utility>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "decant/base/error.h"
+#include "decant/dataset/async_writer.h"
+#include "decant/sensors/image_file.h"
+
+namespace decant::dataset {
+namespace fs = std::filesystem;
+
+struct PourRecorder::Impl {
+  fs::path dir;
+  SequenceMeta meta;
+  // Declared in the order they are made; destroyed the other way round, so the queue drains into
+  // a writer that is still there.
+  std::unique_ptr<SequenceWriter> writer;
+  std::unique_ptr<AsyncSequenceWriter> async;
+  std::unique_ptr<ControlLogWriter> control_log;
+  std::unique_ptr<EstimatesWriter> estimates;
+  int frames = 0;
+  double last_time_s = 0.0;
+  int retimed_frames = 0;
+};
+
+PourRecorder::PourRecorder(fs::path dir, SequenceMeta meta, const PourRecorderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& p = *impl_;
+  p.dir = std::move(dir);
+  p.meta = std::move(meta);
+  const fs::path target_mesh = TakeTargetMesh(p.meta);
+  p.writer = std::make_unique<SequenceWriter>(p.dir, p.meta, options.writer);
+  if (!target_mesh.empty())
+    CopyIntoSequence(p.dir, target_mesh, p.meta.truth["target_mesh"].get<std::string>());
+  if (!options.calibration.empty()) {
+    std::error_code ec;
+    fs::copy_file(options.calibration, p.dir / "calibration.yaml",
+                  fs::copy_options::overwrite_existing, ec);
+    if (ec)
+      throw InputError("'" + options.calibration.string() + "': cannot copy into the sequence (" +
+                       ec.message() + ")");
+    p.meta.calibration = "calibration.yaml";
+    p.writer->UpdateMeta(p.meta);
+  }
+  p.control_log = std::make_unique<ControlLogWriter>(p.dir);
+  if (options.labels) WriteLabelsProvenance(LabelsDir(p.dir), *options.labels);
+  if (!options.estimates_name.empty())
+    p.estimates = std::make_unique<EstimatesWriter>(p.dir, options.estimates_name);
+  // Last: once the queue's thread runs, nothing above can fail and leave it behind.
+  p.async = std::make_unique<AsyncSequenceWriter>(p.writer.get(), options.max_queue);
+}
+
+PourRecorder::~PourRecorder() = default;
+
+int PourRecorder::AddFrame(sensors::Frame frame, double time_s, const cv::Mat& labels,
+                           EstimateRow estimate) {
+  Impl& p = *impl_;
+  if (p.frames > 0 && time_s <= p.last_time_s) {
+    time_s = p.last_time_s + 1e-3;
+    ++p.retimed_frames;
+  }
+  p.last_time_s = time_s;
+  const int index = p.frames;
+  frame.index = index;
+  frame.time_s = time_s;
+  // The labels are encoded and written on the queue's thread, once the frame is in place.
+  std::function<void()> write_labels;
+  if (!labels.empty()) {
+    if (labels.type() != CV_8UC1)
+      throw InputError("frame " + std::to_string(index) + ": labels must be 8-bit, one channel");
+    write_labels = [labels = labels.clone(), file = LabelsDir(p.dir) / FrameFileName(index)] {
+      sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+    };
+  }
+  p.async->Push(std::move(frame), std::move(write_labels));
+  // Counted once queued, so that frames() is frames.csv's even when the estimate's row below
+  // cannot be written.
+  ++p.frames;
+  if (p.estimates) {
+    estimate.index = index;
+    estimate.time_s = time_s;
+    p.estimates->Append(estimate);
+  }
+  return index;
+}
+
+void PourRecorder::AddControl(ControlRow row) {
+  row.frame = impl_->frames - 1;
+  impl_->control_log->Append(row);
+}
+
+void PourRecorder::Finish(nlohmann::json outcome, double target_ml) {
+  Impl& p = *impl_;
+  p.async->Finish();
+  outcome["retimed_frames"] = p.retimed_frames;
+  p.meta.producer["outcome"] = std::move(outcome);
+  p.meta.target_ml = target_ml;
+  p.writer->UpdateMeta(p.meta);
+}
+
+const fs::path& PourRecorder::dir() const {
+  return impl_->dir;
+}
+
+int PourRecorder::frames() const {
+  return impl_->frames;
+}
+
+}  // namespace decant::dataset
