@@ -426,10 +426,16 @@ bool HasDetections(const fs::path& sequence, const std::string& model) {
 
 std::vector<std::string> DetectionNames(const fs::path& sequence) {
   std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(sequence / "detections", ec)) {
-    const std::string name = entry.path().filename().string();
-    if (entry.is_directory() && HasDetections(sequence, name)) names.push_back(name);
+  const fs::path dir = sequence / "detections";
+  try {
+    if (!fs::exists(dir)) return names;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_directory() && HasDetections(sequence, name)) names.push_back(name);
+    }
+  } catch (const fs::filesystem_error& e) {
+    throw InputError("'" + dir.string() + "': cannot list the detections (" + e.code().message() +
+                     ")");
   }
   std::sort(names.begin(), names.end());
   return names;

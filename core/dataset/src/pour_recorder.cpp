@@ -16,12 +16,13 @@ namespace fs = std::filesystem;
 struct PourRecorder::Impl {
   fs::path dir;
   SequenceMeta meta;
-  // Declared in the order they are made; destroyed the other way round, so the queue drains into
-  // a writer that is still there.
+  // The queue is declared after the writer, so it is destroyed first: it drains into a writer that
+  // is still there.
   std::unique_ptr<SequenceWriter> writer;
   std::unique_ptr<AsyncSequenceWriter> async;
   std::unique_ptr<ControlLogWriter> control_log;
   std::unique_ptr<EstimatesWriter> estimates;
+  bool labels = false;  // opened with the labels' provenance: frames may bring labels
   int frames = 0;
   double last_time_s = 0.0;
   int retimed_frames = 0;
@@ -29,8 +30,10 @@ struct PourRecorder::Impl {
 
 PourRecorder::PourRecorder(fs::path dir, SequenceMeta meta, const PourRecorderOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  options.Validate();
   Impl& p = *impl_;
   p.dir = std::move(dir);
+  p.labels = options.labels.has_value();
   p.meta = std::move(meta);
   const fs::path target_mesh = TakeTargetMesh(p.meta);
   p.writer = std::make_unique<SequenceWriter>(p.dir, p.meta, options.writer);
@@ -54,11 +57,22 @@ PourRecorder::PourRecorder(fs::path dir, SequenceMeta meta, const PourRecorderOp
   p.async = std::make_unique<AsyncSequenceWriter>(p.writer.get(), options.max_queue);
 }
 
+void PourRecorderOptions::Validate() const {
+  if (max_queue < 1) throw InputError("max_queue: expected >= 1 (a frame must fit)");
+  if (!estimates_name.empty() && !IsInsideName(estimates_name + ".csv"))
+    throw InputError("estimates_name '" + estimates_name + "': expected a file name");
+}
+
 PourRecorder::~PourRecorder() = default;
 
 int PourRecorder::AddFrame(sensors::Frame frame, double time_s, const cv::Mat& labels,
                            EstimateRow estimate) {
   Impl& p = *impl_;
+  if (!labels.empty() && (labels.type() != CV_8UC1 || !p.labels))
+    throw InputError("frame " + std::to_string(p.frames) +
+                     (p.labels ? ": labels must be 8-bit, one channel"
+                               : ": labels given, but the recorder was opened without their "
+                                 "provenance (PourRecorderOptions::labels)"));
   if (p.frames > 0 && time_s <= p.last_time_s) {
     time_s = p.last_time_s + 1e-3;
     ++p.retimed_frames;
@@ -70,8 +84,6 @@ int PourRecorder::AddFrame(sensors::Frame frame, double time_s, const cv::Mat& l
   // The labels are encoded and written on the queue's thread, once the frame is in place.
   std::function<void()> write_labels;
   if (!labels.empty()) {
-    if (labels.type() != CV_8UC1)
-      throw InputError("frame " + std::to_string(index) + ": labels must be 8-bit, one channel");
     write_labels = [labels = labels.clone(), file = LabelsDir(p.dir) / FrameFileName(index)] {
       sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
     };

@@ -557,7 +557,7 @@ void Engine::Impl::FinishPour(const std::string& error, control::StopCause cause
   o.max_tilt_rad = p.max_tilt_rad;
   o.final_estimate_ml = p.last_valid_ml;
   o.target_ml = p.target_ml;
-  o.frames = p.recorder ? p.recorder->frames() : 0;  // queued: frames.csv's rows
+  o.frames = p.recorder ? p.recorder->frames() : 0;  // queued (see PourRecorder::frames)
   if (p.last_truth) {
     o.recorded_target_ml = p.last_truth->target_ml;
     o.recorded_spilled_ml = p.last_truth->spilled_ml;

@@ -34,7 +34,9 @@ std::string Signature(const fs::path& seq, const std::string& detections) {
   Fnv1a h;
   for (const std::string& file :
        {std::string("meta.json"), std::string("frames.csv"), std::string("groundtruth.csv"),
-        dataset::DetectionsProvenancePath({}, detections).string()}) {
+        // "detections/<model>/detections.json": the same bytes as every cache before, so that
+        // they stay valid.
+        dataset::DetectionsProvenancePath({}, detections).generic_string()}) {
     const std::string bytes = FileBytes(seq / file);
     h.Mix(file.data(), file.size());
     h.Mix(bytes.data(), bytes.size());
@@ -91,9 +93,15 @@ learning::VolumeSequence LoadVolumeFrames(const SequenceContext& context,
                                           const std::function<void(int, int)>& progress,
                                           bool* cached) {
   const auto& reader = context.reader();
-  dataset::ReadDetectionsProvenance(reader.dir(), detections);  // finished, and reads
-  const std::vector<double> volume = dataset::ReadGroundTruthVolumes(reader.dir());
   const int n = reader.frame_count();
+  const dataset::DetectionsProvenance made =
+      dataset::ReadDetectionsProvenance(reader.dir(), detections);
+  if (made.frames != n)
+    throw InputError("sequence '" + reader.dir().string() + "': the detections by '" + detections +
+                     "' cover " + std::to_string(made.frames) + " frames of " + std::to_string(n) +
+                     " (run `decant-cli detect " + reader.dir().string() + " --model " +
+                     detections + "` again)");
+  const std::vector<double> volume = dataset::ReadGroundTruthVolumes(reader.dir());
   if (static_cast<int>(volume.size()) != n)
     throw InputError("'" + (reader.dir() / "groundtruth.csv").string() +
                      "': " + std::to_string(volume.size()) + " rows for " + std::to_string(n) +

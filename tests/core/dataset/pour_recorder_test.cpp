@@ -107,14 +107,14 @@ TEST(PourRecorder, PutsEachThingInItsFileNumberedAndInTimeOrder) {
 TEST(PourRecorder, APourThatEndsWithoutFinishKeepsEveryQueuedFrame) {
   TempDir tmp;
   PourRecorderOptions o;
-  o.max_queue = 2;  // most frames still queued when the recorder goes
+  o.max_queue = 200;  // AddFrame never waits: most frames are still queued when the recorder goes
   {
     PourRecorder r(tmp / "pour", SmallMeta(), o);
-    for (int i = 0; i < 7; ++i)
+    for (int i = 0; i < 120; ++i)
       r.AddFrame(SmallFrame(i), i / 30.0, cv::Mat(), Estimate(i));
   }
   const SequenceReader reader(tmp / "pour");
-  EXPECT_EQ(reader.frame_count(), 7);
+  EXPECT_EQ(reader.frame_count(), 120);
   EXPECT_FALSE(reader.meta().producer.contains("outcome"));
   EXPECT_TRUE(EstimateNames(tmp / "pour").empty());  // none asked for
   EXPECT_TRUE(CheckSequence(tmp / "pour").ok());
@@ -136,10 +136,30 @@ TEST(PourRecorder, RefusesWhatItCannotRecordAndLeavesTheOldSequenceAsItWas) {
   EXPECT_THROW_WITH(PourRecorder(tmp / "new", SmallMeta(), o), InputError, "missing.yaml",
                     "cannot copy");
 
-  PourRecorder r(tmp / "labels", SmallMeta(), {});
-  EXPECT_THROW_WITH(r.AddFrame(SmallFrame(0), 0.0, cv::Mat(24, 32, CV_32FC1), Estimate(0)),
-                    InputError, "labels must be 8-bit");
-  EXPECT_EQ(r.frames(), 0);
+  o = {};
+  o.max_queue = 0;
+  EXPECT_THROW_WITH(PourRecorder(tmp / "no-queue", SmallMeta(), o), InputError, "max_queue");
+  EXPECT_FALSE(fs::exists(tmp / "no-queue"));
+
+  // A frame refused for its labels leaves no trace: the next one is frame 0, at its own time.
+  o = {};
+  o.labels.emplace();
+  {
+    PourRecorder r(tmp / "labels", SmallMeta(), o);
+    EXPECT_THROW_WITH(r.AddFrame(SmallFrame(0), 0.5, cv::Mat(24, 32, CV_32FC1), Estimate(0)),
+                      InputError, "labels must be 8-bit");
+    EXPECT_EQ(r.frames(), 0);
+    EXPECT_EQ(r.AddFrame(SmallFrame(1), 0.25, cv::Mat(), Estimate(0)), 0);
+    r.Finish({}, 100.0);
+  }
+  const SequenceReader labels(tmp / "labels");
+  ASSERT_EQ(labels.frame_count(), 1);
+  EXPECT_DOUBLE_EQ(labels.ReadFrame(0).time_s, 0.25);
+  EXPECT_EQ(labels.meta().producer["outcome"]["retimed_frames"], 0);
+  // Labels need their provenance, or they would be labels nobody can say how were made.
+  PourRecorder unlabelled(tmp / "unlabelled", SmallMeta(), {});
+  EXPECT_THROW_WITH(unlabelled.AddFrame(SmallFrame(0), 0.0, cv::Mat(24, 32, CV_8UC1), Estimate(0)),
+                    InputError, "without their provenance");
 }
 
 }  // namespace

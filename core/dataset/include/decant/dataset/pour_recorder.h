@@ -34,6 +34,8 @@ struct PourRecorderOptions {
   std::optional<LabelsProvenance> labels;
   // The live estimates go to estimates/<estimates_name>.csv; none when empty.
   std::string estimates_name;
+
+  void Validate() const;  // throws InputError naming the field
 };
 
 class PourRecorder {
@@ -41,19 +43,23 @@ class PourRecorder {
   // Creates the sequence at `dir` (WriterOptions::overwrite as for SequenceWriter), with the
   // target's mesh (SequenceMeta::truth's "target_mesh": a file outside the sequence is copied in)
   // and the calibration copied in, and opens control.csv and the estimates. Throws InputError
-  // naming the file that could not be made; nothing is left open then.
+  // naming the field or the file that could not be made; nothing is left open then, though a
+  // sequence begun before the failure (meta.json, frames.csv's header) stays, as a recording
+  // killed at its start would leave it.
   PourRecorder(std::filesystem::path dir, SequenceMeta meta, const PourRecorderOptions& options);
   ~PourRecorder();
   PourRecorder(const PourRecorder&) = delete;
   PourRecorder& operator=(const PourRecorder&) = delete;
 
   // Queues a frame recorded at `time_s` (since the pour began) with the labels the detector made
-  // of it (CV_8UC1, or empty for none) and the filter's estimate after it. The recorder numbers
+  // of it (CV_8UC1, or empty for none; only when opened with their provenance) and the filter's
+  // estimate after it. The recorder numbers
   // the frames 0, 1, 2, … and keeps their times increasing: a frame whose time is not after the
   // last one's (two that reached the loop together) is recorded 1 ms after it, and counted in
   // the outcome's "retimed_frames". `estimate`'s index and time are set to the frame's. Blocks
   // while the queue is full; throws the first error of the writing thread, or InputError when
-  // the estimates row cannot be written. Returns the frame's index.
+  // the estimates row cannot be written; nothing is recorded of a frame refused for its labels.
+  // Returns the frame's index.
   int AddFrame(sensors::Frame frame, double time_s, const cv::Mat& labels, EstimateRow estimate);
   // One control tick. Its `frame` is set to the latest recorded frame (-1 before the first).
   void AddControl(ControlRow row);
@@ -63,7 +69,9 @@ class PourRecorder {
   void Finish(nlohmann::json outcome, double target_ml);
 
   const std::filesystem::path& dir() const;
-  int frames() const;  // queued so far: frames.csv's rows once Finish returns
+  // Queued so far: frames.csv's rows once Finish returns without an error. After a write error
+  // (which comes back on a later AddFrame or on Finish) it counts frames that were not written.
+  int frames() const;
 
  private:
   struct Impl;
