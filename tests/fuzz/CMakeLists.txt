@@ -79,6 +79,8 @@ decant_fuzzer(anchors_csv fuzz_anchors_csv.cpp RUNS 8000 LIBS decant::dataset op
 decant_fuzzer(transition_json fuzz_transition_json.cpp DICT json.dict LIBS decant::estimation)
 decant_fuzzer(stop_model_json fuzz_stop_model_json.cpp DICT json.dict LIBS decant::control)
 decant_fuzzer(groundtruth_csv fuzz_groundtruth_csv.cpp RUNS 8000 LIBS decant::dataset)
+decant_fuzzer(estimates_csv fuzz_estimates_csv.cpp RUNS 8000 LIBS decant::dataset)
+decant_fuzzer(provenance_json fuzz_provenance_json.cpp DICT json.dict LIBS decant::dataset)
 decant_fuzzer(control_csv fuzz_control_csv.cpp RUNS 3000 LIBS decant_eval_files)
 # The model's JSON only: libtorch (the weights) does not build with clang-16 (tests/fuzz/README.md).
 decant_fuzzer(model_json fuzz_model_json.cpp DICT json.dict LIBS decant_learning_config)
