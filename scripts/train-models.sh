@@ -63,6 +63,37 @@ for arch in $ARCHS; do
   cp "$out/model.json" "$out/weights.pt" "resources/models/detector-$arch/"
 done
 
+# detector-lstm-ft: the LSTM-CNN fine-tuned from detector-lstm's weights on 24 new pours, with
+# liquid pixels weighted as the rest (the weight of 2 had taught it to mark liquid where a pour
+# usually has some, before any had arrived), no pre-training, Adam at 3e-4, two threads.
+FT_DATA=${FT_DATA:-build/train/finetune-data}
+FT_SEQUENCES=${FT_SEQUENCES:-24}
+FT_SEED=${FT_SEED:-505}
+FT_ITERATIONS=${FT_ITERATIONS:-1000}
+if [[ " $ARCHS " == *" lstm "* ]]; then
+  if [ ! -f "$FT_DATA/dataset.json" ]; then
+    "$CLI" sim dataset --sequences "$FT_SEQUENCES" --seed "$FT_SEED" \
+      --seconds "$SECONDS_PER_POUR" --out "$FT_DATA" --overwrite
+  fi
+  for seq in "$FT_DATA"/seq_*; do
+    if [ ! -f "$seq/labels/labels.json" ]; then
+      "$CLI" label "$seq" --json > /dev/null
+    fi
+  done
+  out="$WORK/detector-lstm-ft"
+  resume=()
+  if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+  if [ ! -f "$out/model.json" ]; then
+    "$CLI" train detector "$FT_DATA" --arch lstm --out "$out" --iterations "$FT_ITERATIONS" \
+      --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$FT_SEED" \
+      --threads 2 --pretrain-fraction 0 --learning-rate 3e-4 --liquid-weight 1 \
+      --init-from "$WORK/detector-lstm" --val-fraction 0.25 "${resume[@]}" --json \
+      > "$WORK/detector-lstm-ft.json"
+  fi
+  mkdir -p resources/models/detector-lstm-ft
+  cp "$out/model.json" "$out/weights.pt" resources/models/detector-lstm-ft/
+fi
+
 # The model-free volume networks (issue 16), on the LSTM-CNN detector's detections and each
 # sequence's ground truth (made where missing). The single-frame CNN first: the multi-frame and
 # LSTM networks start from its tower. VOLUMES lists the variants; 96 px crops, not the paper's

@@ -90,7 +90,14 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
                : EstimatorKind::kModelFree;
   if (o.kind == EstimatorKind::kModelBasedThermal) return o;
   if (o.kind == EstimatorKind::kModelBasedDetector) {
-    o.detector_model = learning::ResolveModel(model.empty() ? "detector-lstm" : model, models);
+    // Its one network is the detector: --model or --detector-model name it alike (the second was
+    // once ignored here, silently).
+    if (!model.empty() && !detector_model.empty() && model != detector_model)
+      throw InputError("--method " + method + " reads one detector: --model '" + model +
+                       "' and --detector-model '" + detector_model + "' name two");
+    const std::string& detector = !model.empty() ? model : detector_model;
+    o.detector_model =
+        learning::ResolveModel(detector.empty() ? "detector-lstm" : detector, models);
     return o;
   }
   o.volume_model = learning::ResolveModel(method != ToString(EstimatorKind::kModelFree) ? method
@@ -144,7 +151,8 @@ void AddEstimate(CLI::App& app) {
                   "The estimator's network, a shipped name or a directory: model-free's volume "
                   "network (default mf-det, the paper's choice), model-based-detector's detector");
   cmd->add_option("--detector-model", a->detector_model,
-                  "The colour detector under model-free (default detector-lstm)");
+                  "The colour detector under model-free, or model-based-detector's detector (as "
+                  "--model; default detector-lstm)");
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
@@ -482,7 +490,7 @@ void AddTrainObservation(CLI::App& app) {
       "train-observation",
       "Fit the model-based observation table to how the labels fall on recorded pours");
   struct Args {
-    std::string dataset, out, source = "truth";
+    std::string dataset, out, source = "truth", detections;
     int edge_px = 1, every = 3;
   };
   auto a = std::make_shared<Args>();
@@ -501,6 +509,10 @@ void AddTrainObservation(CLI::App& app) {
   cmd->add_option("--every", a->every, "Use every N-th frame")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_option("--detections", a->detections,
+                  "Fit to a colour detector's saved detections (detections/MODEL, from `decant-cli "
+                  "detect`) instead of the thermal labels: the table for --method "
+                  "model-based-detector");
   Bind(cmd, [a]() {
     const std::vector<fs::path> dirs = DatasetSequences(a->dataset);
     estimation::LabelRates all;
@@ -509,19 +521,21 @@ void AddTrainObservation(CLI::App& app) {
     ProgressBar bar("sequences");
     for (std::size_t k = 0; k < dirs.size(); ++k) {
       eval::SequenceContext context = Open(dirs[k].string());
-      if (!context.has_labels())
+      if (a->detections.empty() && !context.has_labels())
         throw InputError("'" + dirs[k].string() + "': no labels (run `decant-cli label` first)");
-      const estimation::LabelRates r =
-          eval::CountLabelRates(context, ReferenceSeries(dirs[k], a->source), a->edge_px, a->every);
+      const estimation::LabelRates r = eval::CountLabelRates(
+          context, ReferenceSeries(dirs[k], a->source), a->edge_px, a->every, a->detections);
       all.Add(r);
       by_container[context.container().definition().id].Add(r);
       names.push_back(dirs[k].filename().string());
       bar.Update(static_cast<int>(k + 1), static_cast<int>(dirs.size()));
     }
     bar.Finish();
-    const std::string provenance = "fitted to " + std::to_string(all.frames) + " frames of " +
-                                   std::to_string(dirs.size()) + " sequence(s) of " + a->dataset +
-                                   " (labels against " + a->source + ")";
+    const std::string provenance =
+        "fitted to " + std::to_string(all.frames) + " frames of " + std::to_string(dirs.size()) +
+        " sequence(s) of " + a->dataset + " (" +
+        (a->detections.empty() ? std::string("labels") : "detections by " + a->detections) +
+        " against " + a->source + ")";
     const estimation::ObservationTable table = all.Table(a->edge_px, provenance);
     table.Save(a->out);
     for (const auto& [id, r] : by_container) {

@@ -138,7 +138,7 @@ void AddTrainDetector(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "detector", "Train a colour liquid detector on a dataset's thermal (or corrected) labels");
   struct Args {
-    std::string dataset, out, arch = "lstm";
+    std::string dataset, out, arch = "lstm", init_from;
     learning::DetectorTrainOptions o;
     double val_fraction = 0.25;
     bool resume = false, quiet = false;
@@ -166,10 +166,31 @@ void AddTrainDetector(CLI::App* train) {
                   "Share of iterations on crops of liquid");
   cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");
   cmd->add_option("--threads", a->o.threads, "libtorch threads (0: all cores)");
+  cmd->add_option("--init-from", a->init_from,
+                  "Start from a trained detector's weights (a shipped name or a directory) of the "
+                  "same architecture and input size: fine-tuning");
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
   Bind(cmd, [a]() {
     a->o.net.arch = learning::DetectorArchFromString(a->arch);
     a->o.Validate();
+    // Checked before the data are loaded: a mismatch is refused in a second, not after minutes.
+    std::optional<learning::DetectorNet> start;
+    nlohmann::json training = a->o.ToJson();
+    if (!a->init_from.empty()) {
+      const fs::path init_dir = learning::ResolveModel(a->init_from, ModelsDir());
+      start.emplace(learning::DetectorNet::Load(init_dir));
+      training["init_from"] = fs::absolute(init_dir).string();
+      training["init_from_weights"] = start->WeightsHash();
+      const learning::DetectorConfig& c = start->config();
+      if (!(c.arch == a->o.net.arch && c.input_size_px == a->o.net.input_size_px &&
+            c.window == a->o.net.window))
+        throw InputError("--init-from '" + init_dir.string() + "': a " +
+                         learning::ToString(c.arch) + " network of " +
+                         std::to_string(c.input_size_px) + " px (window " +
+                         std::to_string(c.window) + "), not the " + a->arch + " of " +
+                         std::to_string(a->o.net.input_size_px) + " px (window " +
+                         std::to_string(a->o.net.window) + ") asked for");
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
     std::vector<learning::DetectorSequence> data;
@@ -194,7 +215,8 @@ void AddTrainDetector(CLI::App* train) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     learning::SetThreads(a->o.threads);
-    learning::DetectorNet net(a->o.net, a->o.seed);
+    learning::DetectorNet net =
+        start ? std::move(*start) : learning::DetectorNet(a->o.net, a->o.seed);
     const learning::DetectorTrainResult r = TrainInterruptibly(
         a->arch, a->quiet, [&](const TrainProgressFn& progress, const std::atomic<bool>* cancel) {
           return learning::TrainDetector(net, data, a->o, a->out, a->resume, progress, cancel);
@@ -235,7 +257,7 @@ void AddTrainDetector(CLI::App* train) {
           {"sequences", ids},
           {"data_hash", learning::DetectorDataHash(data)}}},
         {"labels", "effective labels: corrected where a person corrected, else thermal"},
-        {"training", a->o.ToJson()},
+        {"training", training},
         {"iterations", r.iterations},
         {"seconds", r.seconds},
         {"seconds_per_iteration", r.seconds_per_iteration},

@@ -1,6 +1,7 @@
 // decant-cli train detector, detect, evaluate --detectors and pour --estimator
 // model-based-detector, end to end on a short simulated pour: CI's smoke training.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -79,6 +80,22 @@ TEST_F(LearningCli, TrainsDetectsAndEvaluatesATinyDetector) {
   const json j3 = Json(RunCli(train + " --resume"));
   EXPECT_EQ(j3["resumed_from"], 8);
   EXPECT_EQ(j3["weights_hash"], j["weights_hash"]);
+
+  // --init-from fine-tunes a trained detector: it starts from those weights (named in the new
+  // model's provenance) and moves them; a network of another shape is refused before any loading.
+  const fs::path tuned = Root() / "tiny-lstm-tuned";
+  std::string tune = train;
+  tune.replace(tune.find(model.string()), model.string().size(), tuned.string());
+  tune.replace(tune.find("--iterations 8"), 14, "--iterations 2");
+  const CliResult t = RunCli(tune + " --init-from " + model.string());
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_NE(Json(t)["weights_hash"], j["weights_hash"]);
+  json tuned_info;
+  std::ifstream(tuned / "model.json") >> tuned_info;
+  EXPECT_EQ(tuned_info["training"]["init_from_weights"], j["weights_hash"]);
+  std::string other_shape = tune;
+  other_shape.replace(other_shape.find("--input-size 32"), 15, "--input-size 40");
+  EXPECT_EQ(RunCli(other_shape + " --init-from " + model.string()).status, 3);
 
   // detect writes every frame's P(liquid) and says how it did.
   const fs::path seq = Data() / "seq_1";
@@ -179,6 +196,27 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
     for (const auto& v : row)
       counted += v.get<double>();
   EXPECT_NEAR(counted, 180.0, 1e-6) << "every held-out frame counted once";
+
+  // The model-based estimator's table for these detections, fitted to them rather than to the
+  // thermal labels (which mark almost nothing outside the liquid; an untrained detector does).
+  const auto fit = [&](const std::string& extra) {
+    const CliResult f =
+        RunCli("train-observation " + Data().string() + " --from groundtruth --every 10 --out " +
+               (Root() / "table.json").string() + extra + " --json");
+    EXPECT_EQ(f.status, 0) << f.out;
+    return f.status == 0 ? Json(f) : json();
+  };
+  const json by_detections = fit(" --detections tiny-det"), by_labels = fit("");
+  EXPECT_THAT(by_detections.value("provenance", ""),
+              ::testing::HasSubstr("detections by tiny-det against groundtruth"));
+  EXPECT_GT(std::abs(by_detections.value("liquid_given_not", 0.0) -
+                     by_labels.value("liquid_given_not", 0.0)),
+            0.05)
+      << by_detections.dump() << by_labels.dump();
+  EXPECT_EQ(RunCli("train-observation " + Data().string() + " --detections no-such --out " +
+                   (Root() / "none.json").string())
+                .status,
+            3);
   // Seeded: the same command from scratch gives the same weights.
   const fs::path again = Root() / "tiny-mf-again";
   std::string train_again = train;
@@ -195,6 +233,17 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_TRUE(ej["rmse_ml"].is_number());
   EXPECT_TRUE(ej["rmse_vs_truth_ml"].is_number());
   EXPECT_TRUE(fs::exists(seq / "estimates" / "tiny-mf.csv"));
+  // model-based-detector's one network is its detector, named by --model or --detector-model
+  // alike; two different ones are refused before anything runs.
+  const CliResult mbd =
+      RunCli("estimate " + seq.string() + " --method model-based-detector --detector-model " +
+             detector.string() + " --json");
+  ASSERT_EQ(mbd.status, 0) << mbd.out;
+  EXPECT_EQ(Json(mbd)["frames"], 180);
+  EXPECT_EQ(RunCli("estimate " + seq.string() + " --method model-based-detector --model " +
+                   detector.string() + " --detector-model " + (Root() / "tiny-lstm").string())
+                .status,
+            3);
 
   // evaluate: the RMSE bars beside the model-based estimator's.
   const fs::path eval_dir = Root() / "eval-volume";

@@ -209,7 +209,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
 
 estimation::LabelRates CountLabelRates(SequenceContext& context,
                                        const std::vector<double>& reference_ml, int edge_px,
-                                       int every) {
+                                       int every, const std::string& detections) {
   const dataset::SequenceReader& reader = context.reader();
   if (static_cast<int>(reference_ml.size()) != reader.frame_count())
     throw InputError("sequence '" + reader.dir().string() +
@@ -222,8 +222,19 @@ estimation::LabelRates CountLabelRates(SequenceContext& context,
   estimation::ObservationTable table;
   table.edge_px = edge_px;
   const estimation::VolumeBins fine{0.0, 400.0, 400};
-  const SequenceObserver observer(context, fine, table);
   estimation::LabelRates rates;
+  if (!detections.empty()) {
+    dataset::ReadDetectionsProvenance(reader.dir(), detections);  // finished, or say what to run
+    const estimation::ModelBasedObserver observer(context.container(), context.located().X_WR,
+                                                  reader.meta().rgb, fine, table);
+    for (int i = 0; i < reader.frame_count(); i += every) {
+      cv::Mat p;
+      dataset::ReadDetection(reader.dir(), detections, i).convertTo(p, CV_32FC1, 1.0 / 255.0);
+      observer.CountLabels(p, fine.BinOf(reference_ml[i]), rates);
+    }
+    return rates;
+  }
+  const SequenceObserver observer(context, fine, table);
   for (int i = 0; i < reader.frame_count(); i += every)
     observer.For(i).CountLabels(context.Labels(i), fine.BinOf(reference_ml[i]), rates);
   return rates;

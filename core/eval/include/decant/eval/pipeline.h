@@ -156,9 +156,13 @@ EstimateSeries RunEstimator(SequenceContext& context, const EstimatorOptions& op
 // `reference_ml` (one per frame: the ground truth, or in simulation the recorded truth), over
 // every `every`-th frame: what train-observation fits the table to. Offline, on training pours;
 // never at run time. Throws InputError when the container was not located or the sizes differ.
+//
+// With `detections` (a model's name: detections/<model>/, `decant-cli detect`), that colour
+// detector's P(liquid) in RGB pixels is counted instead of the labels, softly: the table the
+// model-based estimator reads those detections with (`--method model-based-detector`).
 estimation::LabelRates CountLabelRates(SequenceContext& context,
                                        const std::vector<double>& reference_ml, int edge_px,
-                                       int every = 3);
+                                       int every = 3, const std::string& detections = "");
 
 double Rmse(const std::vector<double>& a, const std::vector<double>& b);
 double Mae(const std::vector<double>& a, const std::vector<double>& b);
