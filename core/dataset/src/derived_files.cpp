@@ -304,32 +304,63 @@ nlohmann::json LabelsProvenance::ToJson() const {
   return j;
 }
 
+namespace {
+// The provenance files' optional fields: one a file lacks keeps its default, one of the wrong
+// type is refused naming it.
+class ProvenanceFields {
+ public:
+  ProvenanceFields(const nlohmann::json& j, const std::string& where) : j_(j), where_(where) {
+    if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  }
+  void Text(const char* key, std::string* out) const {
+    if (const auto* v = Get(key, &nlohmann::json::is_string, "a string"))
+      *out = v->get<std::string>();
+  }
+  void Number(const char* key, double* out) const {
+    if (const auto* v = Get(key, &nlohmann::json::is_number, "a number")) *out = v->get<double>();
+  }
+  template <typename Int>  // int or std::optional<int>
+  void Whole(const char* key, Int* out) const {
+    if (const auto* v = Get(key, &nlohmann::json::is_number_integer, "an integer"))
+      *out = v->get<int>();
+  }
+  void Rect(const char* key, cv::Rect* out) const {
+    const nlohmann::json* v =
+        Get(key, &nlohmann::json::is_array, "[x, y, width, height] in pixels");
+    if (!v) return;
+    if (v->size() != 4 ||
+        !std::all_of(v->begin(), v->end(), [](const auto& x) { return x.is_number_integer(); }))
+      Refuse(key, "[x, y, width, height] in pixels");
+    *out = cv::Rect((*v)[0].get<int>(), (*v)[1].get<int>(), (*v)[2].get<int>(), (*v)[3].get<int>());
+  }
+  const nlohmann::json* Raw(const char* key) const { return j_.contains(key) ? &j_[key] : nullptr; }
+
+ private:
+  const nlohmann::json* Get(const char* key, bool (nlohmann::json::*is)() const noexcept,
+                            const char* what) const {
+    const nlohmann::json* v = Raw(key);
+    if (v && !(v->*is)()) Refuse(key, what);
+    return v;
+  }
+  [[noreturn]] void Refuse(const char* key, const char* what) const {
+    throw InputError(where_ + ": '" + key + "' is not " + what);
+  }
+  const nlohmann::json& j_;
+  const std::string& where_;
+};
+}  // namespace
+
 LabelsProvenance LabelsProvenance::FromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  const ProvenanceFields f(j, where);
   LabelsProvenance p;
-  const auto text = [&](const char* key, std::string* out) {
-    if (!j.contains(key)) return;
-    if (!j[key].is_string()) throw InputError(where + ": '" + key + "' is not a string");
-    *out = j[key].get<std::string>();
-  };
-  const auto number = [&](const char* key, double* out) {
-    if (!j.contains(key)) return;
-    if (!j[key].is_number()) throw InputError(where + ": '" + key + "' is not a number");
-    *out = j[key].get<double>();
-  };
-  const auto whole = [&](const char* key, std::optional<int>* out) {
-    if (!j.contains(key)) return;
-    if (!j[key].is_number_integer()) throw InputError(where + ": '" + key + "' is not an integer");
-    *out = j[key].get<int>();
-  };
-  text("method", &p.method);
-  number("fraction", &p.fraction);
-  number("offset_c", &p.offset_c);
-  number("min_contrast_c", &p.min_contrast_c);
-  whole("stream_filter_px", &p.stream_filter_px);
-  text("calibration", &p.calibration);
-  text("region", &p.region);
-  whole("frames", &p.frames);
+  f.Text("method", &p.method);
+  f.Number("fraction", &p.fraction);
+  f.Number("offset_c", &p.offset_c);
+  f.Number("min_contrast_c", &p.min_contrast_c);
+  f.Whole("stream_filter_px", &p.stream_filter_px);
+  f.Text("calibration", &p.calibration);
+  f.Text("region", &p.region);
+  f.Whole("frames", &p.frames);
   return p;
 }
 
@@ -364,33 +395,14 @@ nlohmann::json DetectionsProvenance::ToJson() const {
 
 DetectionsProvenance DetectionsProvenance::FromJson(const nlohmann::json& j,
                                                     const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": expected a JSON object");
+  const ProvenanceFields f(j, where);
   DetectionsProvenance p;
-  const auto field = [&](const char* key, auto check, const char* what) -> const nlohmann::json* {
-    if (!j.contains(key)) return nullptr;
-    if (!check(j[key])) throw InputError(where + ": '" + key + "' is not " + what);
-    return &j[key];
-  };
-  const auto is_string = [](const nlohmann::json& v) { return v.is_string(); };
-  if (auto* v = field("model", is_string, "a string")) p.model = v->get<std::string>();
-  if (j.contains("model_info")) p.model_info = j["model_info"];
-  if (auto* v = field(
-          "roi",
-          [](const nlohmann::json& r) {
-            return r.is_array() && r.size() == 4 &&
-                   std::all_of(r.begin(), r.end(),
-                               [](const auto& x) { return x.is_number_integer(); });
-          },
-          "[x, y, width, height] in pixels"))
-    p.roi =
-        cv::Rect((*v)[0].get<int>(), (*v)[1].get<int>(), (*v)[2].get<int>(), (*v)[3].get<int>());
-  if (auto* v = field(
-          "frames", [](const nlohmann::json& x) { return x.is_number_integer(); }, "an integer"))
-    p.frames = v->get<int>();
-  if (auto* v = field(
-          "ms_per_frame", [](const nlohmann::json& x) { return x.is_number(); }, "a number"))
-    p.ms_per_frame = v->get<double>();
-  if (auto* v = field("encoding", is_string, "a string")) p.encoding = v->get<std::string>();
+  f.Text("model", &p.model);
+  if (const nlohmann::json* info = f.Raw("model_info")) p.model_info = *info;
+  f.Rect("roi", &p.roi);
+  f.Whole("frames", &p.frames);
+  f.Number("ms_per_frame", &p.ms_per_frame);
+  f.Text("encoding", &p.encoding);
   return p;
 }
 

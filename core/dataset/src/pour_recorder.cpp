@@ -14,7 +14,6 @@ namespace decant::dataset {
 namespace fs = std::filesystem;
 
 struct PourRecorder::Impl {
-  fs::path dir;
   SequenceMeta meta;
   // The queue is declared after the writer, so it is destroyed first: it drains into a writer that
   // is still there.
@@ -32,16 +31,16 @@ PourRecorder::PourRecorder(fs::path dir, SequenceMeta meta, const PourRecorderOp
     : impl_(std::make_unique<Impl>()) {
   options.Validate();
   Impl& p = *impl_;
-  p.dir = std::move(dir);
   p.labels = options.labels.has_value();
   p.meta = std::move(meta);
   const fs::path target_mesh = TakeTargetMesh(p.meta);
-  p.writer = std::make_unique<SequenceWriter>(p.dir, p.meta, options.writer);
+  p.writer = std::make_unique<SequenceWriter>(std::move(dir), p.meta, options.writer);
+  const fs::path& seq = p.writer->dir();
   if (!target_mesh.empty())
-    CopyIntoSequence(p.dir, target_mesh, p.meta.truth["target_mesh"].get<std::string>());
+    CopyIntoSequence(seq, target_mesh, p.meta.truth["target_mesh"].get<std::string>());
   if (!options.calibration.empty()) {
     std::error_code ec;
-    fs::copy_file(options.calibration, p.dir / "calibration.yaml",
+    fs::copy_file(options.calibration, seq / "calibration.yaml",
                   fs::copy_options::overwrite_existing, ec);
     if (ec)
       throw InputError("'" + options.calibration.string() + "': cannot copy into the sequence (" +
@@ -49,10 +48,10 @@ PourRecorder::PourRecorder(fs::path dir, SequenceMeta meta, const PourRecorderOp
     p.meta.calibration = "calibration.yaml";
     p.writer->UpdateMeta(p.meta);
   }
-  p.control_log = std::make_unique<ControlLogWriter>(p.dir);
-  if (options.labels) WriteLabelsProvenance(LabelsDir(p.dir), *options.labels);
+  p.control_log = std::make_unique<ControlLogWriter>(seq);
+  if (options.labels) WriteLabelsProvenance(LabelsDir(seq), *options.labels);
   if (!options.estimates_name.empty())
-    p.estimates = std::make_unique<EstimatesWriter>(p.dir, options.estimates_name);
+    p.estimates = std::make_unique<EstimatesWriter>(seq, options.estimates_name);
   // Last: once the queue's thread runs, nothing above can fail and leave it behind.
   p.async = std::make_unique<AsyncSequenceWriter>(p.writer.get(), options.max_queue);
 }
@@ -65,7 +64,7 @@ void PourRecorderOptions::Validate() const {
 
 PourRecorder::~PourRecorder() = default;
 
-int PourRecorder::AddFrame(sensors::Frame frame, double time_s, const cv::Mat& labels,
+int PourRecorder::AddFrame(sensors::Frame frame, double time_s, cv::Mat labels,
                            EstimateRow estimate) {
   Impl& p = *impl_;
   if (!labels.empty() && (labels.type() != CV_8UC1 || !p.labels))
@@ -81,10 +80,11 @@ int PourRecorder::AddFrame(sensors::Frame frame, double time_s, const cv::Mat& l
   const int index = p.frames;
   frame.index = index;
   frame.time_s = time_s;
-  // The labels are encoded and written on the queue's thread, once the frame is in place.
+  // The labels are encoded and written on the queue's thread, once the frame is in place; the
+  // image is shared, not copied, on the loop's thread.
   std::function<void()> write_labels;
   if (!labels.empty()) {
-    write_labels = [labels = labels.clone(), file = LabelsDir(p.dir) / FrameFileName(index)] {
+    write_labels = [labels = std::move(labels), file = LabelsDir(dir()) / FrameFileName(index)] {
       sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
     };
   }
@@ -115,7 +115,7 @@ void PourRecorder::Finish(nlohmann::json outcome, double target_ml) {
 }
 
 const fs::path& PourRecorder::dir() const {
-  return impl_->dir;
+  return impl_->writer->dir();
 }
 
 int PourRecorder::frames() const {

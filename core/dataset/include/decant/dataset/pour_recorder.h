@@ -19,10 +19,6 @@
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 
-namespace cv {
-class Mat;
-}
-
 namespace decant::dataset {
 
 struct PourRecorderOptions {
@@ -59,8 +55,9 @@ class PourRecorder {
   // the outcome's "retimed_frames". `estimate`'s index and time are set to the frame's. Blocks
   // while the queue is full; throws the first error of the writing thread, or InputError when
   // the estimates row cannot be written; nothing is recorded of a frame refused for its labels.
-  // Returns the frame's index.
-  int AddFrame(sensors::Frame frame, double time_s, const cv::Mat& labels, EstimateRow estimate);
+  // The labels' pixels are shared with the caller until written (cv::Mat's reference): a caller
+  // makes a new image each frame and does not write into one it gave. Returns the frame's index.
+  int AddFrame(sensors::Frame frame, double time_s, cv::Mat labels, EstimateRow estimate);
   // One control tick. Its `frame` is set to the latest recorded frame (-1 before the first).
   void AddControl(ControlRow row);
   // Waits for every queued frame, then rewrites meta.json with `outcome` (and the recorder's own
