@@ -301,7 +301,8 @@ void AddTrainVolume(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "volume", "Train a model-free volume network on a dataset's detections and ground truth");
   struct Args {
-    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm", tower_from;
+    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm", tower_from,
+                              init_from;
     learning::VolumeTrainOptions o;
     double val_fraction = 0.25;
     bool resume = false, quiet = false;
@@ -347,6 +348,10 @@ void AddTrainVolume(CLI::App* train) {
   cmd->add_option("--tower-from", a->tower_from,
                   "Start the convolutions from this trained volume network's (same inputs and "
                   "size)");
+  cmd->add_option("--init-from", a->init_from,
+                  "Start from a trained volume network's weights (a shipped name or a directory) "
+                  "of the same variant, size and window: fine-tuning, for instance on another "
+                  "detector's detections");
   cmd->add_option("--checkpoint-every-s", a->o.checkpoint_every_s, "Seconds between checkpoints");
   cmd->add_option("--threads", a->o.threads, "libtorch threads (0: all cores)");
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
@@ -354,6 +359,28 @@ void AddTrainVolume(CLI::App* train) {
     a->o.net.arch = learning::VolumeArchFromString(a->arch);
     a->o.net.inputs = learning::VolumeInputsFromString(a->inputs);
     a->o.Validate();
+    if (!a->tower_from.empty() && !a->init_from.empty())
+      throw InputError("--tower-from and --init-from: give one (--init-from starts every layer)");
+    // Checked before the data are prepared: a mismatch is refused in a second, not after minutes.
+    std::optional<learning::VolumeNet> start;
+    nlohmann::json training = a->o.ToJson();
+    if (!a->init_from.empty()) {  // on --resume, the checkpoint's weights replace these
+      const fs::path init_dir = learning::ResolveModel(a->init_from, ModelsDir());
+      start.emplace(learning::VolumeNet::Load(init_dir));
+      training["init_from"] = fs::absolute(init_dir).string();
+      training["init_from_weights"] = start->WeightsHash();
+      const learning::VolumeNetConfig& c = start->config();
+      const learning::VolumeNetConfig& want = a->o.net;
+      if (c.ToJson() != want.ToJson())
+        throw InputError("--init-from '" + init_dir.string() + "': a " + c.Name() + " of " +
+                         std::to_string(c.input_size_px) + " px (window " +
+                         std::to_string(c.window) + ", stride " + std::to_string(c.window_stride) +
+                         ", " + std::to_string(c.classes) + " classes), not the " + want.Name() +
+                         " of " + std::to_string(want.input_size_px) + " px (window " +
+                         std::to_string(want.window) + ", stride " +
+                         std::to_string(want.window_stride) + ", " + std::to_string(want.classes) +
+                         " classes) asked for");
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
     const fs::path detector_dir = learning::ResolveModel(a->detector, ModelsDir());
@@ -379,7 +406,7 @@ void AddTrainVolume(CLI::App* train) {
     const double load_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    learning::VolumeNet net(a->o.net, a->o.seed);
+    learning::VolumeNet net = start ? std::move(*start) : learning::VolumeNet(a->o.net, a->o.seed);
     if (!a->tower_from.empty() && !a->resume)
       net.CopyTowerFrom(
           learning::VolumeNet::Load(learning::ResolveModel(a->tower_from, ModelsDir())));
@@ -422,9 +449,7 @@ void AddTrainVolume(CLI::App* train) {
           {"data_hash", learning::VolumeDataHash(data)}}},
         {"detector", detector_name},
         {"targets", "groundtruth.csv (the paper's Viterbi ground truth), never the simulator's"},
-        {"training", a->o.ToJson()},
-        {"tower_from",
-         a->tower_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->tower_from)},
+        {"training", training},
         {"tower_from",
          a->tower_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->tower_from)},
         {"iterations", r.iterations},

@@ -222,6 +222,24 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   std::string train_again = train;
   train_again.replace(train_again.find(model.string()), model.string().size(), again.string());
   EXPECT_EQ(Json(RunCli(train_again))["weights_hash"], j["weights_hash"]);
+  // --init-from continues a trained network (every layer, named in the provenance); another
+  // window is refused before the data are prepared, and so is --tower-from beside it.
+  const fs::path tuned = Root() / "tiny-mf-tuned";
+  std::string tune = train;
+  tune.replace(tune.find(model.string()), model.string().size(), tuned.string());
+  tune.replace(tune.find("--iterations 4"), 14, "--iterations 1");
+  const CliResult t = RunCli(tune + " --init-from " + model.string());
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_NE(Json(t)["weights_hash"], j["weights_hash"]);
+  json tuned_info;
+  std::ifstream(tuned / "model.json") >> tuned_info;
+  EXPECT_EQ(tuned_info["training"]["init_from_weights"], j["weights_hash"]);
+  std::string other_window = tune;
+  other_window.replace(other_window.find("--window 3"), 10, "--window 4");
+  EXPECT_EQ(RunCli(other_window + " --init-from " + model.string()).status, 3);
+  EXPECT_EQ(
+      RunCli(tune + " --init-from " + model.string() + " --tower-from " + model.string()).status,
+      3);
 
   // estimate --method model-free runs the detector and the network over the recording.
   const fs::path seq = Data() / "seq_1";
