@@ -104,8 +104,11 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
                                           : model.empty()                               ? "mf-det"
                                                                                         : model,
                                           models);
-  o.detector_model =
-      learning::ResolveModel(detector_model.empty() ? "detector-lstm" : detector_model, models);
+  // The detector the network was trained on, unless another is asked for.
+  const fs::path trained = learning::TrainedDetector(o.volume_model, models);
+  o.detector_model = !detector_model.empty() ? learning::ResolveModel(detector_model, models)
+                     : !trained.empty()      ? trained
+                                             : learning::ResolveModel("detector-lstm", models);
   return o;
 }
 

@@ -477,15 +477,20 @@ void AddDetect(CLI::App& app) {
       app.add_subcommand("detect", "Run a colour detector over a sequence; writes detections/");
   struct Args {
     std::string seq, model;
+    int threads = 0;
     bool quiet = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("SEQ", a->seq, "Sequence directory")->required();
   cmd->add_option("--model", a->model, "A shipped model's name or a model directory")->required();
+  cmd->add_option("--threads", a->threads,
+                  "libtorch threads (0: all cores; 1 when running one detect per core, as two "
+                  "processes of two threads each on two cores run many times slower)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", a->quiet, "No progress bar");
   Bind(cmd, [a]() {
     const fs::path dir = learning::ResolveModel(a->model, ModelsDir());
-    learning::SetThreads(0);
+    learning::SetThreads(a->threads);
     learning::DetectorNet net = learning::DetectorNet::Load(dir);
     const eval::SequenceContext context = Open(a->seq);
     ProgressBar bar("detect", a->quiet);

@@ -144,9 +144,22 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   const fs::path models = FindResourceDir() / "models";
   const std::string default_detector = "detector-" + std::string(engine::ToString(o.detector));
   if (model_free) {
-    o.detector_model = learning::ResolveModel(
-        e.detector_model.empty() ? default_detector : e.detector_model, models);
     o.volume_model = learning::ResolveModel(e.model.empty() ? "mf-det" : e.model, models);
+    // The detector the network was trained on, unless another is asked for (--detector-model,
+    // or --detector of another architecture than that one's).
+    const fs::path trained = learning::TrainedDetector(o.volume_model, models);
+    std::optional<engine::DetectorKind> trained_kind;
+    if (!trained.empty())
+      trained_kind = engine::DetectorKindFromString(
+          learning::ToString(learning::DetectorNet::Load(trained).config().arch));
+    if (e.detector_model.empty() && trained_kind &&
+        (e.detector.empty() || *trained_kind == o.detector)) {
+      o.detector = *trained_kind;
+      o.detector_model = trained;
+    } else {
+      o.detector_model = learning::ResolveModel(
+          e.detector_model.empty() ? default_detector : e.detector_model, models);
+    }
   } else {
     if (!e.detector_model.empty())
       throw InputError("--detector-model: only with --estimator model-free (use --model)");

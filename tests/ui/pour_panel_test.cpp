@@ -4,7 +4,10 @@
 // backends (app/ builds them), and a panel given none says so.
 #include <QCheckBox>
 #include <QComboBox>
+#include <QFile>
 #include <QFileInfo>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QLabel>
 #include <QPushButton>
 #include <QSignalSpy>
@@ -144,14 +147,26 @@ class PourPanelTest : public QObject {
       QVERIFY(QStringList({"lstm", "cnn", "mf"}).contains(choice.value(0)));
       QVERIFY(QFileInfo::exists(choice.value(1) + QStringLiteral("/model.json")));
     }
-    // The estimator: model-based by default, or a model-free network, which needs a colour
-    // detector: with the thermal one Pour stays disabled and says so.
+    // The estimator: model-based by default, or a model-free network. Choosing one chooses the
+    // detector it was trained on (its model.json names it); it needs a colour detector, so with
+    // the thermal one chosen after it Pour stays disabled and says so.
     QComboBox* estimator = panel.estimatorChooser();
     QCOMPARE(estimator->count(), 1 + static_cast<int>(ui::ShippedVolumeModels().size()));
     QVERIFY(estimator->currentData().toString().isEmpty());
     QVERIFY2(estimator->count() > 1, "the shipped mf-det is offered");
     estimator->setCurrentIndex(estimator->findText(QStringLiteral("(mf-det)"), Qt::MatchEndsWith));
     QVERIFY(estimator->currentIndex() > 0);
+    QJsonObject mf_det;
+    {
+      QFile f(estimator->currentData().toString() + QStringLiteral("/model.json"));
+      QVERIFY(f.open(QIODevice::ReadOnly));
+      mf_det = QJsonDocument::fromJson(f.readAll()).object();
+    }
+    QCOMPARE(QFileInfo(detector->currentData().toStringList().value(1)).fileName(),
+             mf_det.value(QStringLiteral("detector")).toString());
+    QVERIFY(panel.pourButton()->isEnabled());
+    QVERIFY(panel.missing().isEmpty());
+    detector->setCurrentIndex(0);
     QVERIFY(!panel.pourButton()->isEnabled());
     QVERIFY2(panel.missing().contains(QStringLiteral("colour")), qPrintable(panel.missing()));
     detector->setCurrentIndex(1);

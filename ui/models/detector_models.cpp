@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "decant/base/resources.h"
+#include "decant/learning/network_detector.h"
 #include "ui/workers/train_worker.h"
 
 namespace decant::ui {
@@ -38,6 +39,11 @@ std::vector<VolumeModel> ShippedVolumeModels() {
 
 namespace {
 void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out) {
+  std::filesystem::path shipped;
+  try {
+    shipped = FindResourceDir() / "models";
+  } catch (const std::exception&) {
+  }
   for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
     QFile file(root.filePath(name + QStringLiteral("/model.json")));
     if (!file.open(QIODevice::ReadOnly)) continue;
@@ -51,8 +57,11 @@ void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out) {
     const QString on = inputs == QStringLiteral("rgb")     ? QStringLiteral("detections + colour")
                        : inputs == QStringLiteral("depth") ? QStringLiteral("detections + depth")
                                                            : QStringLiteral("detections");
+    const std::filesystem::path detector =
+        learning::TrainedDetector(root.filePath(name).toStdString(), shipped);
     out->push_back({QStringLiteral("model-free: %1 on %2 (%3)").arg(what, on, name),
-                    j.value(QStringLiteral("variant")).toString(), root.filePath(name)});
+                    j.value(QStringLiteral("variant")).toString(), root.filePath(name),
+                    QString::fromStdString(detector.string())});
   }
 }
 

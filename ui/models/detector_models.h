@@ -22,6 +22,7 @@ struct VolumeModel {
   QString label;    // "model-free: multi-frame CNN on detections (mf-det)"
   QString variant;  // "mf-det"
   QString dir;
+  QString detector;  // the detector it was trained on (learning::TrainedDetector), or empty
 };
 std::vector<VolumeModel> ShippedVolumeModels();
 

@@ -38,6 +38,9 @@ namespace decant::ui {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// The estimator chooser's role holding the directory of the detector a volume network was
+// trained on.
+constexpr int kTrainedDetectorRole = Qt::UserRole + 1;
 
 // RGB blended with the registered thermal image (inferno), the detections in cyan and the
 // located container's inside outlined.
@@ -152,8 +155,10 @@ PourPanel::PourPanel(Backends backends, QWidget* parent)
          "The heatmap shows its P(liquid)."));
   // The estimator: the model-based HMM, or each model-free volume network.
   estimator_->addItem(tr("model-based (the container's model)"), QString());
-  for (const VolumeModel& m : ShippedVolumeModels())
+  for (const VolumeModel& m : ShippedVolumeModels()) {
     estimator_->addItem(m.label, m.dir);
+    estimator_->setItemData(estimator_->count() - 1, m.detector, kTrainedDetectorRole);
+  }
   estimator_->setToolTip(
       tr("How the volume is read from the detections: the model-based HMM needs the target "
          "container's 3D model; a model-free network needs neither that nor a thermal camera, "
@@ -348,7 +353,18 @@ PourPanel::PourPanel(Backends backends, QWidget* parent)
   });
   connect(initial_, &QDoubleSpinBox::valueChanged, this, [this] { Prepare(); });
   // What the estimator needs is said at once, and the Pour button follows it.
-  connect(estimator_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
+  // A volume network reads the detections it was trained on: choosing one chooses its detector
+  // (another may still be chosen after it).
+  connect(estimator_, &QComboBox::currentIndexChanged, this, [this](int i) {
+    const QString trained = estimator_->itemData(i, kTrainedDetectorRole).toString();
+    if (!trained.isEmpty()) {
+      const QString want = QFileInfo(trained).canonicalFilePath();
+      for (int d = 1; d < detector_->count(); ++d)
+        if (QFileInfo(detector_->itemData(d).toStringList().value(1)).canonicalFilePath() == want)
+          detector_->setCurrentIndex(d);
+    }
+    UpdateReadiness();
+  });
   connect(detector_, &QComboBox::currentIndexChanged, this, [this] { UpdateReadiness(); });
   connect(backend_, &QComboBox::currentIndexChanged, this, [this] {
     const bool ros = backend_->currentData().toString() == QLatin1String("ros");

@@ -1,5 +1,8 @@
 #include "decant/learning/network_detector.h"
 
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
@@ -35,6 +38,21 @@ fs::path ResolveModel(const std::string& name_or_dir, const fs::path& models_dir
   if (fs::is_directory(shipped) && fs::exists(shipped / "model.json")) return shipped;
   throw InputError("--model '" + name_or_dir + "': neither a model directory nor a model in '" +
                    models_dir.string() + "'");
+}
+
+fs::path TrainedDetector(const fs::path& volume_model_dir, const fs::path& models_dir) {
+  fs::path dir = volume_model_dir.lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();  // "models/mf-det/"
+  std::ifstream in(dir / "model.json");
+  const nlohmann::json info = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!info.is_object() || !info.contains("detector") || !info["detector"].is_string()) return {};
+  const std::string name = info["detector"].get<std::string>();
+  // A name, never a path: a model file cannot point outside these two folders.
+  if (name.empty() || fs::path(name).filename() != fs::path(name) || name == "." || name == "..")
+    return {};
+  for (const fs::path& found : {dir.parent_path() / name, models_dir / name})
+    if (fs::is_regular_file(found / "model.json")) return found;
+  return {};
 }
 
 }  // namespace decant::learning

@@ -11,12 +11,14 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "decant/learning/network_detector.h"
 #include "decant/learning/volume_training.h"
 #include "support/test_support.h"
 
 namespace decant::learning {
 namespace {
 using decant::testing::TempDir;
+namespace fs = std::filesystem;
 
 constexpr int kSize = 32;
 
@@ -150,6 +152,33 @@ TEST(VolumeNet, SavedAndLoadedGivesIdenticalOutputsAndKeepsItsConfusion) {
   j["kind"] = "detector";
   decant::testing::WriteText(bad.path() / "model.json", j.dump());
   EXPECT_THROW_WITH(VolumeNet::Load(bad.path()), InputError, "'kind'", "volume");
+}
+
+// A volume network names the detector it was trained on; that detector is found beside the
+// network, else among the shipped models, and a name that is a path, or no name, finds nothing.
+TEST(VolumeNet, FindsTheDetectorItWasTrainedOnBesideItOrAmongTheShippedModels) {
+  TempDir root;
+  const fs::path shipped = root.path() / "shipped", mine = root.path() / "mine";
+  const auto model = [](const fs::path& dir, const nlohmann::json& info) {
+    fs::create_directories(dir);
+    WriteJsonFile(dir / "model.json", info);
+  };
+  model(shipped / "det-a", {{"kind", "detector"}});
+  model(shipped / "det-b", {{"kind", "detector"}});
+  model(mine / "det-b", {{"kind", "detector"}});
+  model(mine / "vol-a", {{"kind", "volume"}, {"detector", "det-a"}});
+  model(mine / "vol-b", {{"kind", "volume"}, {"detector", "det-b"}});
+  model(mine / "vol-none", {{"kind", "volume"}});
+  model(mine / "vol-path", {{"kind", "volume"}, {"detector", "../shipped/det-a"}});
+  model(mine / "vol-missing", {{"kind", "volume"}, {"detector", "det-c"}});
+  EXPECT_EQ(TrainedDetector(mine / "vol-a", shipped), shipped / "det-a");
+  EXPECT_EQ(TrainedDetector(mine / "vol-b/", shipped), mine / "det-b") << "its own folder first";
+  EXPECT_TRUE(TrainedDetector(mine / "vol-none", shipped).empty());
+  EXPECT_TRUE(TrainedDetector(mine / "vol-path", shipped).empty());
+  EXPECT_TRUE(TrainedDetector(mine / "vol-missing", shipped).empty());
+  EXPECT_TRUE(TrainedDetector(mine / "no-such", shipped).empty());
+  decant::testing::WriteText(mine / "vol-a" / "model.json", "{ not json");
+  EXPECT_TRUE(TrainedDetector(mine / "vol-a", shipped).empty());
 }
 
 // Six pours for training, each filling from 20 k to 200 + 30 k ml.

@@ -37,4 +37,11 @@ cv::Mat DetectInRoi(DetectorNet& net, const cv::Mat& bgr, const cv::Rect& roi);
 std::filesystem::path ResolveModel(const std::string& name_or_dir,
                                    const std::filesystem::path& models_dir);
 
+// The detector whose detections a volume network was trained on, as its model.json names it
+// ("detector"): a model directory of that name beside the network's own, else under
+// `models_dir`. Empty when the file names none or neither place holds it. A volume network reads
+// the detections it was trained on, so this is its detector unless one is asked for.
+std::filesystem::path TrainedDetector(const std::filesystem::path& volume_model_dir,
+                                      const std::filesystem::path& models_dir);
+
 }  // namespace decant::learning
