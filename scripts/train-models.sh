@@ -129,4 +129,59 @@ for variant in $VOLUMES; do
   mkdir -p "resources/models/$variant"
   cp "$out/model.json" "$out/weights.pt" "resources/models/$variant/"
 done
+
+# The volume networks on detector-lstm-ft's detections, shipped as mf-det and mf-rgb (they
+# replace the mf-det above): 96 new pours, none of which either detector trained on, each
+# labelled (for its ground truth) and detected, one detect per core. mf-det continues the one
+# above (--init-from), mf-rgb starts from cnn-rgb's tower; the two train side by side, one thread
+# each. FT_VOLUMES="" skips this.
+FT_VOLUME_DATA=${FT_VOLUME_DATA:-build/train/volume-data}
+FT_VOLUME_SEQUENCES=${FT_VOLUME_SEQUENCES:-96}
+FT_VOLUME_SEED=${FT_VOLUME_SEED:-606}
+FT_VOLUMES=${FT_VOLUMES:-"mf-det mf-rgb"}
+if [ -n "$FT_VOLUMES" ]; then
+  if [ ! -f "$FT_VOLUME_DATA/dataset.json" ]; then
+    "$CLI" sim dataset --sequences "$FT_VOLUME_SEQUENCES" --seed "$FT_VOLUME_SEED" \
+      --seconds "$SECONDS_PER_POUR" --out "$FT_VOLUME_DATA" --overwrite
+  fi
+  for seq in "$FT_VOLUME_DATA"/seq_*; do
+    if [ ! -f "$seq/labels/labels.json" ]; then
+      "$CLI" label "$seq" --json > /dev/null
+    fi
+  done
+  for seq in "$FT_VOLUME_DATA"/seq_*; do
+    if [ ! -f "$seq/detections/detector-lstm-ft/detections.json" ]; then echo "$seq"; fi
+  done | xargs -r -P 2 -I{} "$CLI" detect {} --model detector-lstm-ft --threads 1 --quiet --json \
+    > /dev/null
+  train_ft() {
+    local variant=$1 out="$WORK/ft/$1" start iterations pretrain seed
+    case "$variant" in
+      mf-det) start=(--init-from "$WORK/mf-det") iterations=1000 pretrain=0 seed=3 ;;
+      mf-rgb) start=(--tower-from "$WORK/cnn-rgb") iterations=800 pretrain=0.25 seed=4 ;;
+      *) echo "FT_VOLUMES: $variant is not mf-det or mf-rgb" >&2; return 1 ;;
+    esac
+    local resume=()
+    if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+    if [ ! -f "$out/model.json" ]; then
+      mkdir -p "$WORK/ft"
+      "$CLI" train volume "$FT_VOLUME_DATA" --arch mf --inputs "${variant#mf-}" \
+        --detector detector-lstm-ft --out "$out" --iterations "$iterations" \
+        --input-size "$VOLUME_INPUT" --window 8 --window-stride 4 --batch 8 \
+        --learning-rate 1e-3 --label-sigma 1.5 --pretrain-fraction "$pretrain" --threads 1 \
+        --seed "$seed" "${start[@]}" "${resume[@]}" --json > "$WORK/ft/$variant.json" \
+        2> "$WORK/ft/$variant.log"
+    fi
+  }
+  pids=()
+  echo "training $FT_VOLUMES side by side: progress in $WORK/ft/<variant>.log" >&2
+  for variant in $FT_VOLUMES; do
+    train_ft "$variant" &
+    pids+=($!)
+  done
+  for pid in "${pids[@]}"; do wait "$pid"; done
+  for variant in $FT_VOLUMES; do
+    mkdir -p "resources/models/$variant"
+    cp "$WORK/ft/$variant/model.json" "$WORK/ft/$variant/weights.pt" "resources/models/$variant/"
+  done
+fi
 "$CLI" models

@@ -20,6 +20,7 @@
 #include "decant/learning/network_detector.h"
 #include "decant/sensors/image_file.h"
 #include "decant/sensors/regions.h"
+#include "decant/stages/stages.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -96,8 +97,9 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
       throw InputError("--method " + method + " reads one detector: --model '" + model +
                        "' and --detector-model '" + detector_model + "' name two");
     const std::string& detector = !model.empty() ? model : detector_model;
-    o.detector_model =
-        learning::ResolveModel(detector.empty() ? "detector-lstm" : detector, models);
+    o.detector_model = learning::ResolveModel(
+        detector.empty() ? stages::DefaultDetectorModel(perception::DetectorKind::kLstm) : detector,
+        models);
     return o;
   }
   o.volume_model = learning::ResolveModel(method != ToString(EstimatorKind::kModelFree) ? method
@@ -106,9 +108,12 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
                                           models);
   // The detector the network was trained on, unless another is asked for.
   const fs::path trained = learning::TrainedDetector(o.volume_model, models);
-  o.detector_model = !detector_model.empty() ? learning::ResolveModel(detector_model, models)
-                     : !trained.empty()      ? trained
-                                             : learning::ResolveModel("detector-lstm", models);
+  o.detector_model =
+      !detector_model.empty() ? learning::ResolveModel(detector_model, models)
+      : !trained.empty()
+          ? trained
+          : learning::ResolveModel(stages::DefaultDetectorModel(perception::DetectorKind::kLstm),
+                                   models);
   return o;
 }
 
@@ -154,8 +159,9 @@ void AddEstimate(CLI::App& app) {
                   "The estimator's network, a shipped name or a directory: model-free's volume "
                   "network (default mf-det, the paper's choice), model-based-detector's detector");
   cmd->add_option("--detector-model", a->detector_model,
-                  "The colour detector under model-free, or model-based-detector's detector (as "
-                  "--model; default detector-lstm)");
+                  "The colour detector under model-free (default: the one the volume network was "
+                  "trained on), or model-based-detector's detector (as --model; default "
+                  "detector-lstm-ft)");
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
@@ -216,6 +222,7 @@ void AddEstimate(CLI::App& app) {
                 {"skipped_frames", s.skipped_frames},
                 {"estimates", dataset::EstimatesPath(a->seq, eval::EstimateName(o)).string()}};
     if (!o.volume_model.empty()) out.json["model"] = o.volume_model.filename().string();
+    if (!o.detector_model.empty()) out.json["detector_model"] = o.detector_model.string();
     if (!explained.is_null()) out.json["explain"] = explained;
     std::ostringstream text;
     text << eval::EstimateName(o) << " over " << s.median_ml.size() << " frames";
@@ -244,9 +251,10 @@ void AddEvaluate(CLI::App& app) {
                   "model-free, or a volume network's name such as mf-det), all (the two "
                   "model-based and every shipped volume network), or none")
       ->capture_default_str();
-  cmd->add_option("--detector-model", a->detector_model,
-                  "The colour detector under model-based-detector and the volume networks "
-                  "(default detector-lstm)");
+  cmd->add_option(
+      "--detector-model", a->detector_model,
+      "The colour detector under model-based-detector (default detector-lstm-ft) and the "
+      "volume networks (default: the one each was trained on)");
   cmd->add_option("--detectors", a->detectors,
                   "Comma-separated colour detectors (shipped names or model directories): "
                   "precision-recall curves, pr.png and pr.json");

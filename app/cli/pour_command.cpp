@@ -51,7 +51,8 @@ struct EstimatorChoice {
   // The estimator's network, a shipped name or a directory: the detector's under
   // model-based-detector, the volume network's under model-free.
   std::string model;
-  std::string detector_model;  // the detector under model-free (default detector-<arch>)
+  std::string detector_model;  // the detector under model-free (default: the one the network was
+                               // trained on)
   std::string controller = "paper";
   int stream_filter_px = 0;
   int bins = 20;
@@ -80,10 +81,12 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
       ->check(CLI::IsMember(perception::DetectorKindNames()));
   cmd->add_option("--model", e->model,
                   "The estimator's network, a shipped name (decant-cli models) or a directory: "
-                  "model-based-detector's detector (default detector-<arch>), model-free's "
+                  "model-based-detector's detector (default detector-lstm-ft, or detector-<arch>), "
+                  "model-free's "
                   "volume network (default mf-det, the paper's choice)");
   cmd->add_option("--detector-model", e->detector_model,
-                  "The colour detector under model-free (default detector-<arch>)");
+                  "The colour detector under model-free (default: the one the volume network was "
+                  "trained on, else detector-<arch>)");
   cmd->add_option("--controller", e->controller,
                   "paper (PD, stops at the target) or predictive (accounts for what is in flight)")
       ->check(CLI::IsMember({"paper", "predictive"}))
@@ -142,16 +145,15 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
                      e.estimator + " estimator needs " +
                      (network_estimator ? "a colour network (lstm, cnn or mf)" : "thermal"));
   const fs::path models = FindResourceDir() / "models";
-  const std::string default_detector = "detector-" + std::string(engine::ToString(o.detector));
+  const std::string default_detector =
+      engine::IsNetwork(o.detector) ? stages::DefaultDetectorModel(o.detector) : "";
   if (model_free) {
     o.volume_model = learning::ResolveModel(e.model.empty() ? "mf-det" : e.model, models);
     // The detector the network was trained on, unless another is asked for (--detector-model,
     // or --detector of another architecture than that one's).
     const fs::path trained = learning::TrainedDetector(o.volume_model, models);
     std::optional<engine::DetectorKind> trained_kind;
-    if (!trained.empty())
-      trained_kind = engine::DetectorKindFromString(
-          learning::ToString(learning::DetectorNet::Load(trained).config().arch));
+    if (!trained.empty()) trained_kind = stages::DetectorKindOfModel(trained);
     if (e.detector_model.empty() && trained_kind &&
         (e.detector.empty() || *trained_kind == o.detector)) {
       o.detector = *trained_kind;

@@ -251,6 +251,13 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_TRUE(ej["rmse_ml"].is_number());
   EXPECT_TRUE(ej["rmse_vs_truth_ml"].is_number());
   EXPECT_TRUE(fs::exists(seq / "estimates" / "tiny-mf.csv"));
+  EXPECT_EQ(fs::path(ej.value("detector_model", "")).filename(), "tiny-det");
+  // Without --detector-model, the detector the network was trained on (beside it here).
+  const CliResult trained = RunCli("estimate " + seq.string() + " --method model-free --model " +
+                                   model.string() + " --json");
+  ASSERT_EQ(trained.status, 0) << trained.out;
+  EXPECT_EQ(fs::path(Json(trained).value("detector_model", "")), Root() / "tiny-det");
+  EXPECT_EQ(Json(trained)["rmse_ml"], ej["rmse_ml"]);
   // model-based-detector's one network is its detector, named by --model or --detector-model
   // alike; two different ones are refused before anything runs.
   const CliResult mbd =

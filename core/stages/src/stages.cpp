@@ -210,4 +210,11 @@ DetectorKind DetectorKindOfModel(const fs::path& model_dir) {
   return DetectorKind::kLstm;
 }
 
+std::string DefaultDetectorModel(DetectorKind kind) {
+  if (!IsNetwork(kind))
+    throw InputError(std::string("detector '") + ToString(kind) + "' is not a colour network");
+  return kind == DetectorKind::kLstm ? "detector-lstm-ft"
+                                     : "detector-" + std::string(ToString(kind));
+}
+
 }  // namespace decant::stages

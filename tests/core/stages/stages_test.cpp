@@ -70,6 +70,15 @@ TEST(DetectorKindOfModel, IsTheModelsArchitecture) {
   EXPECT_THROW_WITH(DetectorKindOfModel("/nonexistent/model"), InputError, "/nonexistent/model");
 }
 
+// What a colour network kind means when no model is named is a shipped model of that kind; the
+// LSTM-CNN's is the fine-tuned one.
+TEST(DefaultDetectorModel, IsAShippedModelOfThatKind) {
+  EXPECT_EQ(DefaultDetectorModel(DetectorKind::kLstm), "detector-lstm-ft");
+  for (DetectorKind kind : {DetectorKind::kLstm, DetectorKind::kCnn, DetectorKind::kMultiFrame})
+    EXPECT_EQ(DetectorKindOfModel(Model(DefaultDetectorModel(kind))), kind);
+  EXPECT_THROW_WITH(DefaultDetectorModel(DetectorKind::kThermal), InputError, "thermal");
+}
+
 TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSkipped) {
   // A container located in the middle of a 640 x 480 RGB image.
   perception::LocateResult located;

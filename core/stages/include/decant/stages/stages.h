@@ -64,4 +64,9 @@ std::unique_ptr<estimation::VolumeEstimator> MakeEstimator(const StageSetup& set
 // InputError naming the file.
 perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_dir);
 
+// The shipped model (a name under resources/models) a colour network kind means when no model
+// is named: the LSTM-CNN's is "detector-lstm-ft" (detector-lstm fine-tuned on new pours, better
+// than it on every measure in the README), the others "detector-cnn" and "detector-mf".
+std::string DefaultDetectorModel(perception::DetectorKind kind);
+
 }  // namespace decant::stages
