@@ -36,15 +36,22 @@ THREADS_lstm=${THREADS:-1}
 THREADS_cnn=${THREADS:-1}
 THREADS_mf=${THREADS:-1}
 
-if [ ! -f "$DATA/dataset.json" ]; then
-  "$CLI" sim dataset --sequences "$SEQUENCES" --seed "$SEED" --seconds "$SECONDS_PER_POUR" \
-    --out "$DATA" --overwrite
-fi
-for seq in "$DATA"/seq_*; do
-  if [ ! -f "$seq/labels/labels.json" ]; then
-    "$CLI" label "$seq" --json > /dev/null
+# record_and_label DIR SEQUENCES SEED: a simulated dataset of that many pours, each labelled by
+# the thermal labeller; what is already there is kept.
+record_and_label() {
+  local dir=$1 sequences=$2 seed=$3
+  if [ ! -f "$dir/dataset.json" ]; then
+    "$CLI" sim dataset --sequences "$sequences" --seed "$seed" --seconds "$SECONDS_PER_POUR" \
+      --out "$dir" --overwrite
   fi
-done
+  for seq in "$dir"/seq_*; do
+    if [ ! -f "$seq/labels/labels.json" ]; then
+      "$CLI" label "$seq" --json > /dev/null
+    fi
+  done
+}
+
+record_and_label "$DATA" "$SEQUENCES" "$SEED"
 
 for arch in $ARCHS; do
   out="$WORK/detector-$arch"
@@ -71,15 +78,7 @@ FT_SEQUENCES=${FT_SEQUENCES:-24}
 FT_SEED=${FT_SEED:-505}
 FT_ITERATIONS=${FT_ITERATIONS:-1000}
 if [[ " $ARCHS " == *" lstm "* ]]; then
-  if [ ! -f "$FT_DATA/dataset.json" ]; then
-    "$CLI" sim dataset --sequences "$FT_SEQUENCES" --seed "$FT_SEED" \
-      --seconds "$SECONDS_PER_POUR" --out "$FT_DATA" --overwrite
-  fi
-  for seq in "$FT_DATA"/seq_*; do
-    if [ ! -f "$seq/labels/labels.json" ]; then
-      "$CLI" label "$seq" --json > /dev/null
-    fi
-  done
+  record_and_label "$FT_DATA" "$FT_SEQUENCES" "$FT_SEED"
   out="$WORK/detector-lstm-ft"
   resume=()
   if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
@@ -140,15 +139,7 @@ FT_VOLUME_SEQUENCES=${FT_VOLUME_SEQUENCES:-96}
 FT_VOLUME_SEED=${FT_VOLUME_SEED:-606}
 FT_VOLUMES=${FT_VOLUMES:-"mf-det mf-rgb"}
 if [ -n "$FT_VOLUMES" ]; then
-  if [ ! -f "$FT_VOLUME_DATA/dataset.json" ]; then
-    "$CLI" sim dataset --sequences "$FT_VOLUME_SEQUENCES" --seed "$FT_VOLUME_SEED" \
-      --seconds "$SECONDS_PER_POUR" --out "$FT_VOLUME_DATA" --overwrite
-  fi
-  for seq in "$FT_VOLUME_DATA"/seq_*; do
-    if [ ! -f "$seq/labels/labels.json" ]; then
-      "$CLI" label "$seq" --json > /dev/null
-    fi
-  done
+  record_and_label "$FT_VOLUME_DATA" "$FT_VOLUME_SEQUENCES" "$FT_VOLUME_SEED"
   for seq in "$FT_VOLUME_DATA"/seq_*; do
     if [ ! -f "$seq/detections/detector-lstm-ft/detections.json" ]; then echo "$seq"; fi
   done | xargs -r -P 2 -I{} "$CLI" detect {} --model detector-lstm-ft --threads 1 --quiet --json \

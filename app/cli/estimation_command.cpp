@@ -90,6 +90,8 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
                ? estimation::EstimatorKindFromString(method)
                : EstimatorKind::kModelFree;
   if (o.kind == EstimatorKind::kModelBasedThermal) return o;
+  const std::string default_detector =
+      stages::DefaultDetectorModel(perception::DetectorKind::kLstm);
   if (o.kind == EstimatorKind::kModelBasedDetector) {
     // Its one network is the detector: --model or --detector-model name it alike (the second was
     // once ignored here, silently).
@@ -97,9 +99,8 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
       throw InputError("--method " + method + " reads one detector: --model '" + model +
                        "' and --detector-model '" + detector_model + "' name two");
     const std::string& detector = !model.empty() ? model : detector_model;
-    o.detector_model = learning::ResolveModel(
-        detector.empty() ? stages::DefaultDetectorModel(perception::DetectorKind::kLstm) : detector,
-        models);
+    o.detector_model =
+        learning::ResolveModel(detector.empty() ? default_detector : detector, models);
     return o;
   }
   o.volume_model = learning::ResolveModel(method != ToString(EstimatorKind::kModelFree) ? method
@@ -108,12 +109,9 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
                                           models);
   // The detector the network was trained on, unless another is asked for.
   const fs::path trained = learning::TrainedDetector(o.volume_model, models);
-  o.detector_model =
-      !detector_model.empty() ? learning::ResolveModel(detector_model, models)
-      : !trained.empty()
-          ? trained
-          : learning::ResolveModel(stages::DefaultDetectorModel(perception::DetectorKind::kLstm),
-                                   models);
+  o.detector_model = !detector_model.empty() ? learning::ResolveModel(detector_model, models)
+                     : !trained.empty()      ? trained
+                                             : learning::ResolveModel(default_detector, models);
   return o;
 }
 

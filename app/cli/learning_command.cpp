@@ -46,6 +46,24 @@ fs::path ModelsDir() {
   return FindResourceDir() / "models";
 }
 
+// --init-from: the trained network (a shipped name or a directory) a run starts from, refused
+// unless `same(its configuration, the one asked for)`, each named by `describe`; checked before
+// any data are read, so a mismatch is refused in a second, not after minutes. The run's training
+// options record where it came from and its weights' hash. Nothing when `init_from` is empty.
+template <typename Net, typename Config, typename Same, typename Describe>
+std::optional<Net> InitFrom(const std::string& init_from, const Config& want, Same same,
+                            Describe describe, nlohmann::json* training) {
+  if (init_from.empty()) return std::nullopt;
+  const fs::path dir = learning::ResolveModel(init_from, ModelsDir());
+  Net net = Net::Load(dir);
+  if (!same(net.config(), want))
+    throw InputError("--init-from '" + dir.string() + "': a " + describe(net.config()) +
+                     ", not the " + describe(want) + " asked for");
+  (*training)["init_from"] = fs::absolute(dir).string();
+  (*training)["init_from_weights"] = net.WeightsHash();
+  return net;
+}
+
 // The sequences under `root` that can be read, by name; the split is by sequence.
 struct Split {
   std::vector<dataset::SequenceSummary> train, validation;
@@ -173,24 +191,17 @@ void AddTrainDetector(CLI::App* train) {
   Bind(cmd, [a]() {
     a->o.net.arch = learning::DetectorArchFromString(a->arch);
     a->o.Validate();
-    // Checked before the data are loaded: a mismatch is refused in a second, not after minutes.
-    std::optional<learning::DetectorNet> start;
     nlohmann::json training = a->o.ToJson();
-    if (!a->init_from.empty()) {
-      const fs::path init_dir = learning::ResolveModel(a->init_from, ModelsDir());
-      start.emplace(learning::DetectorNet::Load(init_dir));
-      training["init_from"] = fs::absolute(init_dir).string();
-      training["init_from_weights"] = start->WeightsHash();
-      const learning::DetectorConfig& c = start->config();
-      if (!(c.arch == a->o.net.arch && c.input_size_px == a->o.net.input_size_px &&
-            c.window == a->o.net.window))
-        throw InputError("--init-from '" + init_dir.string() + "': a " +
-                         learning::ToString(c.arch) + " network of " +
-                         std::to_string(c.input_size_px) + " px (window " +
-                         std::to_string(c.window) + "), not the " + a->arch + " of " +
-                         std::to_string(a->o.net.input_size_px) + " px (window " +
-                         std::to_string(a->o.net.window) + ") asked for");
-    }
+    std::optional<learning::DetectorNet> start = InitFrom<learning::DetectorNet>(
+        a->init_from, a->o.net,
+        [](const learning::DetectorConfig& c, const learning::DetectorConfig& w) {
+          return c.arch == w.arch && c.input_size_px == w.input_size_px && c.window == w.window;
+        },
+        [](const learning::DetectorConfig& c) {
+          return std::string(learning::ToString(c.arch)) + " network of " +
+                 std::to_string(c.input_size_px) + " px (window " + std::to_string(c.window) + ")";
+        },
+        &training);
     const auto t0 = std::chrono::steady_clock::now();
     const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
     std::vector<learning::DetectorSequence> data;
@@ -361,26 +372,19 @@ void AddTrainVolume(CLI::App* train) {
     a->o.Validate();
     if (!a->tower_from.empty() && !a->init_from.empty())
       throw InputError("--tower-from and --init-from: give one (--init-from starts every layer)");
-    // Checked before the data are prepared: a mismatch is refused in a second, not after minutes.
-    std::optional<learning::VolumeNet> start;
     nlohmann::json training = a->o.ToJson();
-    if (!a->init_from.empty()) {  // on --resume, the checkpoint's weights replace these
-      const fs::path init_dir = learning::ResolveModel(a->init_from, ModelsDir());
-      start.emplace(learning::VolumeNet::Load(init_dir));
-      training["init_from"] = fs::absolute(init_dir).string();
-      training["init_from_weights"] = start->WeightsHash();
-      const learning::VolumeNetConfig& c = start->config();
-      const learning::VolumeNetConfig& want = a->o.net;
-      if (c.ToJson() != want.ToJson())
-        throw InputError("--init-from '" + init_dir.string() + "': a " + c.Name() + " of " +
-                         std::to_string(c.input_size_px) + " px (window " +
-                         std::to_string(c.window) + ", stride " + std::to_string(c.window_stride) +
-                         ", " + std::to_string(c.classes) + " classes), not the " + want.Name() +
-                         " of " + std::to_string(want.input_size_px) + " px (window " +
-                         std::to_string(want.window) + ", stride " +
-                         std::to_string(want.window_stride) + ", " + std::to_string(want.classes) +
-                         " classes) asked for");
-    }
+    // On --resume, the checkpoint's weights replace these.
+    std::optional<learning::VolumeNet> start = InitFrom<learning::VolumeNet>(
+        a->init_from, a->o.net,
+        [](const learning::VolumeNetConfig& c, const learning::VolumeNetConfig& w) {
+          return c.ToJson() == w.ToJson();
+        },
+        [](const learning::VolumeNetConfig& c) {
+          return c.Name() + " of " + std::to_string(c.input_size_px) + " px (window " +
+                 std::to_string(c.window) + ", stride " + std::to_string(c.window_stride) + ", " +
+                 std::to_string(c.classes) + " classes)";
+        },
+        &training);
     const auto t0 = std::chrono::steady_clock::now();
     const Split split = SplitDataset(a->dataset, a->val_fraction, a->o.seed);
     const fs::path detector_dir = learning::ResolveModel(a->detector, ModelsDir());

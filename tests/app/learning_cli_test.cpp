@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+#include <utility>
 
 #include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
@@ -21,6 +23,36 @@ using nlohmann::json;
 json Json(const CliResult& r) {
   EXPECT_FALSE(r.out.empty());
   return json::parse(r.out);
+}
+
+// `command` with its first `from` replaced by `to`.
+std::string Replaced(std::string command, const std::string& from, const std::string& to) {
+  command.replace(command.find(from), from.size(), to);
+  return command;
+}
+
+// --init-from fine-tunes the network `train` made in `model` (weights hashing to `hash`): the
+// command again, into `tuned` and with `iterations` replaced as given, starts from those weights
+// (named in the new model's provenance) and moves them; with `shape` replaced as given (another
+// shape) it is refused. Returns the fine-tuning command, without its --init-from.
+std::string ExpectInitFromContinues(const std::string& train, const fs::path& model,
+                                    const fs::path& tuned,
+                                    const std::pair<std::string, std::string>& iterations,
+                                    const std::pair<std::string, std::string>& shape,
+                                    const json& hash) {
+  const std::string tune = Replaced(Replaced(train, model.string(), tuned.string()),
+                                    iterations.first, iterations.second);
+  const CliResult t = RunCli(tune + " --init-from " + model.string());
+  EXPECT_EQ(t.status, 0) << t.out;
+  if (t.status != 0) return tune;
+  EXPECT_NE(Json(t)["weights_hash"], hash);
+  json tuned_info;
+  std::ifstream(tuned / "model.json") >> tuned_info;
+  EXPECT_EQ(tuned_info["training"]["init_from_weights"], hash);
+  EXPECT_EQ(
+      RunCli(Replaced(tune, shape.first, shape.second) + " --init-from " + model.string()).status,
+      3);
+  return tune;
 }
 
 class LearningCli : public ::testing::Test {
@@ -81,21 +113,11 @@ TEST_F(LearningCli, TrainsDetectsAndEvaluatesATinyDetector) {
   EXPECT_EQ(j3["resumed_from"], 8);
   EXPECT_EQ(j3["weights_hash"], j["weights_hash"]);
 
-  // --init-from fine-tunes a trained detector: it starts from those weights (named in the new
-  // model's provenance) and moves them; a network of another shape is refused before any loading.
-  const fs::path tuned = Root() / "tiny-lstm-tuned";
-  std::string tune = train;
-  tune.replace(tune.find(model.string()), model.string().size(), tuned.string());
-  tune.replace(tune.find("--iterations 8"), 14, "--iterations 2");
-  const CliResult t = RunCli(tune + " --init-from " + model.string());
-  ASSERT_EQ(t.status, 0) << t.out;
-  EXPECT_NE(Json(t)["weights_hash"], j["weights_hash"]);
-  json tuned_info;
-  std::ifstream(tuned / "model.json") >> tuned_info;
-  EXPECT_EQ(tuned_info["training"]["init_from_weights"], j["weights_hash"]);
-  std::string other_shape = tune;
-  other_shape.replace(other_shape.find("--input-size 32"), 15, "--input-size 40");
-  EXPECT_EQ(RunCli(other_shape + " --init-from " + model.string()).status, 3);
+  // --init-from fine-tunes a trained detector; a network of another shape is refused before any
+  // loading.
+  ExpectInitFromContinues(train, model, Root() / "tiny-lstm-tuned",
+                          {"--iterations 8", "--iterations 2"},
+                          {"--input-size 32", "--input-size 40"}, j["weights_hash"]);
 
   // detect writes every frame's P(liquid) and says how it did.
   const fs::path seq = Data() / "seq_1";
@@ -224,19 +246,9 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_EQ(Json(RunCli(train_again))["weights_hash"], j["weights_hash"]);
   // --init-from continues a trained network (every layer, named in the provenance); another
   // window is refused before the data are prepared, and so is --tower-from beside it.
-  const fs::path tuned = Root() / "tiny-mf-tuned";
-  std::string tune = train;
-  tune.replace(tune.find(model.string()), model.string().size(), tuned.string());
-  tune.replace(tune.find("--iterations 4"), 14, "--iterations 1");
-  const CliResult t = RunCli(tune + " --init-from " + model.string());
-  ASSERT_EQ(t.status, 0) << t.out;
-  EXPECT_NE(Json(t)["weights_hash"], j["weights_hash"]);
-  json tuned_info;
-  std::ifstream(tuned / "model.json") >> tuned_info;
-  EXPECT_EQ(tuned_info["training"]["init_from_weights"], j["weights_hash"]);
-  std::string other_window = tune;
-  other_window.replace(other_window.find("--window 3"), 10, "--window 4");
-  EXPECT_EQ(RunCli(other_window + " --init-from " + model.string()).status, 3);
+  const std::string tune = ExpectInitFromContinues(train, model, Root() / "tiny-mf-tuned",
+                                                   {"--iterations 4", "--iterations 1"},
+                                                   {"--window 3", "--window 4"}, j["weights_hash"]);
   EXPECT_EQ(
       RunCli(tune + " --init-from " + model.string() + " --tower-from " + model.string()).status,
       3);

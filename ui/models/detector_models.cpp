@@ -14,36 +14,37 @@ namespace decant::ui {
 namespace {
 void AddDetectors(const QDir& root, std::vector<DetectorModel>* out);
 void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out);
+
+// resources/models, or empty where there are no shipped resources (a broken install): the user's
+// own models still count.
+std::filesystem::path ShippedModelsDir() {
+  try {
+    return FindResourceDir() / "models";
+  } catch (const std::exception&) {
+    return {};
+  }
+}
 }  // namespace
 
 std::vector<DetectorModel> ShippedDetectors() {
   std::vector<DetectorModel> out;
-  try {
-    AddDetectors(QDir(QString::fromStdString((FindResourceDir() / "models").string())), &out);
-  } catch (const std::exception&) {
-    // No shipped resources (a broken install): the user's own models still count.
-  }
+  if (const auto shipped = ShippedModelsDir(); !shipped.empty())
+    AddDetectors(QDir(QString::fromStdString(shipped.string())), &out);
   AddDetectors(QDir(UserModelsDir()), &out);
   return out;
 }
 
 std::vector<VolumeModel> ShippedVolumeModels() {
   std::vector<VolumeModel> out;
-  try {
-    AddVolumeModels(QDir(QString::fromStdString((FindResourceDir() / "models").string())), &out);
-  } catch (const std::exception&) {
-  }
+  if (const auto shipped = ShippedModelsDir(); !shipped.empty())
+    AddVolumeModels(QDir(QString::fromStdString(shipped.string())), &out);
   AddVolumeModels(QDir(UserModelsDir()), &out);
   return out;
 }
 
 namespace {
 void AddVolumeModels(const QDir& root, std::vector<VolumeModel>* out) {
-  std::filesystem::path shipped;
-  try {
-    shipped = FindResourceDir() / "models";
-  } catch (const std::exception&) {
-  }
+  const std::filesystem::path shipped = ShippedModelsDir();
   for (const QString& name : root.entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
     QFile file(root.filePath(name + QStringLiteral("/model.json")));
     if (!file.open(QIODevice::ReadOnly)) continue;

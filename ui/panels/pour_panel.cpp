@@ -360,8 +360,10 @@ PourPanel::PourPanel(Backends backends, QWidget* parent)
     if (!trained.isEmpty()) {
       const QString want = QFileInfo(trained).canonicalFilePath();
       for (int d = 1; d < detector_->count(); ++d)
-        if (QFileInfo(detector_->itemData(d).toStringList().value(1)).canonicalFilePath() == want)
+        if (QFileInfo(detector_->itemData(d).toStringList().value(1)).canonicalFilePath() == want) {
           detector_->setCurrentIndex(d);
+          break;
+        }
     }
     UpdateReadiness();
   });
