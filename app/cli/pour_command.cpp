@@ -112,11 +112,21 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                 "model-based-detector");
 }
 
-// The --stop-model, read once; refused when fitted for another controller or bins.
-std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e) {
+// The estimator's networks by model name, as a stop model records them: "" for the thermal
+// labels, the detector's for model-based-detector, "mf-det on detector-lstm-ft" for model-free.
+std::string EstimatorNetworks(const engine::EngineOptions& o) {
+  const std::string detector = o.detector_model.empty() ? "" : o.detector_model.filename().string();
+  if (o.estimator != engine::EstimatorKind::kModelFree) return detector;
+  return o.volume_model.filename().string() + " on " + detector;
+}
+
+// The --stop-model, read once; refused when fitted for another controller, bins, estimator or
+// networks than these options'.
+std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e,
+                                                const engine::EngineOptions& o) {
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
-  model.CheckFits(e.controller, e.bins, e.interpolate_steps);
+  model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o));
   return model;
 }
 
@@ -279,8 +289,8 @@ void AddPour(CLI::App& app) {
     o.seed = a->seed;
     o.engine = EngineOptionsFor(a->e);
     o.engine.robot_lost_s = a->robot_lost_s;
-    const double stop_offset =
-        ApplyStopModel(LoadStopModel(a->e), o.target->definition().id, a->target_ml, o.engine);
+    const double stop_offset = ApplyStopModel(LoadStopModel(a->e, o.engine),
+                                              o.target->definition().id, a->target_ml, o.engine);
     o.sequence = a->out.empty() ? DefaultPourDir(a->seed) : a->out;
     o.overwrite = a->overwrite;
     if (a->frames_stop_s >= 0.0) o.backend.faults.frames_stop_s = a->frames_stop_s;
@@ -499,7 +509,7 @@ void AddBenchPours(CLI::App* bench) {
     nlohmann::json all_budget_sums;
     double total = 0.0;
     const engine::EngineOptions engine_options = EngineOptionsFor(a->e);
-    const std::optional<control::StopModel> stop_model = LoadStopModel(a->e);
+    const std::optional<control::StopModel> stop_model = LoadStopModel(a->e, engine_options);
     ProgressBar bar("pours");
     for (std::size_t i = 0; i < protocol.size(); ++i) {
       const ProtocolPour& p = protocol[i];
@@ -548,6 +558,8 @@ void AddBenchPours(CLI::App* bench) {
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
     out.json["detector_model"] = engine_options.detector_model.string();
+    out.json["volume_model"] = engine_options.volume_model.string();
+    out.json["networks"] = EstimatorNetworks(engine_options);
     std::ostringstream text;
     text.precision(3);
     for (const auto& [name, sum] : per_container) {
@@ -856,7 +868,7 @@ Output RunRosPour(const PourArgs& a) {
   std::unique_ptr<ui::Rig> rig = app::MakeRosRig(ros);
   engine::EngineOptions eo = EngineOptionsFor(a.e);
   eo.robot_lost_s = a.robot_lost_s;
-  ApplyStopModel(LoadStopModel(a.e), target.definition().id, a.target_ml, eo);
+  ApplyStopModel(LoadStopModel(a.e, eo), target.definition().id, a.target_ml, eo);
   if (const auto settle_s = rig->settle_s()) eo.settle_s = *settle_s;
   engine::Engine engine(rig->frames(), rig->robot(), eo);
   auto request = std::make_shared<engine::PourRequest>();
@@ -997,14 +1009,19 @@ void AddTrainStop(CLI::App& app) {
       if (!stop_model.empty())
         throw InputError("'" + file.string() + "': its pours already used a stop model (" +
                          stop_model + "); train on pours without one");
+      const std::string estimator = f.String("estimator");
+      const std::string networks = f.String("networks", "");
       const std::string config = controller + ", " + std::to_string(bins) + " bins" +
                                  (steps ? " read between steps" : "") + ", " +
-                                 f.Raw("observation").dump() + ", " + f.String("estimator");
+                                 f.Raw("observation").dump() + ", " + estimator +
+                                 (networks.empty() ? "" : " (" + networks + ")");
       if (first.empty()) {
         first = config;
         model.controller = controller;
         model.bins = bins;
         model.interpolate_steps = steps;
+        model.estimator = estimator;
+        model.networks = networks;
       } else if (config != first) {
         throw InputError("'" + file.string() + "': pours of another configuration (" + config +
                          ") than the first folder's (" + first + ")");

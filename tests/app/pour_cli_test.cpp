@@ -128,6 +128,18 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   EXPECT_NEAR(m["per_container"]["tan_mug"]["offset_ml"].get<double>(),
               pour["error_ml"].get<double>(), 1e-9);
   EXPECT_EQ(m["bins"], 20);
+  // Fitted on the thermal labels' pours (which use no network): refused for a model-free pour.
+  EXPECT_EQ(j["networks"], "");
+  EXPECT_EQ(m["estimator"], "model-based-thermal");
+  EXPECT_EQ(m["networks"], "");
+  const auto model_free = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --estimator model-free "
+      "--stop-model " +
+      stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");
+  EXPECT_THAT(model_free.out, ::testing::HasSubstr("fitted on pours of the model-based-thermal "
+                                                   "estimator; this pour uses the model-free "
+                                                   "(mf-det on detector-lstm-ft) estimator"));
+  EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Fitted with 20 bins: a pour with 40 is refused before it starts, with the reason.
   const auto refused = RunCli(
       "pour --container tan_mug --target-ml 100 --initial-ml 300 --bins 40 "

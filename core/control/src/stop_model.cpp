@@ -47,15 +47,23 @@ StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy
   return e;
 }
 
-void StopModel::CheckFits(const std::string& c, int b, bool steps) const {
+void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::string& e,
+                          const std::string& n) const {
   const auto reading = [](bool between) {
     return between ? std::string(" read between steps") : std::string();
   };
+  const auto estimating = [](const std::string& kind, const std::string& nets) {
+    return kind + (nets.empty() ? std::string() : " (" + nets + ")");
+  };
+  const std::string fit_one = " (fit one for it with decant-cli train-stop)";
   if (c != controller || b != bins || steps != interpolate_steps)
     throw InputError("stop model: fitted for the " + controller + " controller with " +
                      std::to_string(bins) + " bins" + reading(interpolate_steps) +
                      "; this pour uses the " + c + " controller with " + std::to_string(b) +
-                     " bins" + reading(steps) + " (fit one for it with decant-cli train-stop)");
+                     " bins" + reading(steps) + fit_one);
+  if (e != estimator || n != networks)
+    throw InputError("stop model: fitted on pours of the " + estimating(estimator, networks) +
+                     " estimator; this pour uses the " + estimating(e, n) + " estimator" + fit_one);
 }
 
 nlohmann::json StopModel::ToJson() const {
@@ -69,6 +77,8 @@ nlohmann::json StopModel::ToJson() const {
           {"controller", controller},
           {"bins", bins},
           {"interpolate_steps", interpolate_steps},
+          {"estimator", estimator},
+          {"networks", networks},
           {"all", EntryJson(all)},
           {"per_container", per},
           {"provenance", provenance}};
@@ -87,6 +97,9 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   m.interpolate_steps = f.Boolean("interpolate_steps", false);
   if (m.interpolate_steps != (version == 2))
     f.Fail("format_version", m.interpolate_steps ? "2 for a model read between steps" : "1");
+  m.estimator = f.String("estimator", "model-based-thermal");
+  if (m.estimator.empty()) f.Fail("estimator", "an estimator's name");
+  m.networks = f.String("networks", "");
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

@@ -201,10 +201,33 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   EXPECT_NO_THROW(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, true));
   EXPECT_THROW_WITH(StopModel::Load(tmp / "between.json").CheckFits("paper", 100, false),
                     InputError, "fitted for the paper controller with 100 bins read between steps");
+  // Fitted on the thermal labels' pours: refused for a model-free pour, and a model fitted on one
+  // volume network's pours is refused for another's.
+  EXPECT_THROW_WITH(back.CheckFits("paper", 100, false, "model-free", "mf-det on detector-lstm-ft"),
+                    InputError, "fitted on pours of the model-based-thermal estimator;",
+                    "uses the model-free (mf-det on detector-lstm-ft) estimator");
+  StopModel free = m;
+  free.estimator = "model-free";
+  free.networks = "mf-det on detector-lstm-ft";
+  free.Save(tmp / "free.json");
+  const StopModel free_back = StopModel::Load(tmp / "free.json");
+  EXPECT_EQ(free_back.networks, "mf-det on detector-lstm-ft");
+  EXPECT_NO_THROW(
+      free_back.CheckFits("paper", 100, false, "model-free", "mf-det on detector-lstm-ft"));
+  EXPECT_THROW_WITH(
+      free_back.CheckFits("paper", 100, false, "model-free", "mf-rgb on detector-lstm-ft"),
+      InputError, "(mf-det on detector-lstm-ft) estimator;", "(mf-rgb on detector-lstm-ft)");
+  EXPECT_THROW_WITH(free_back.CheckFits("paper", 100, false), InputError,
+                    "uses the model-based-thermal estimator");
+  // A model from before the fields existed was fitted on the bin steps and the thermal labels.
   nlohmann::json old = m.ToJson();
   old.erase("interpolate_steps");
+  old.erase("estimator");
+  old.erase("networks");
   std::ofstream(tmp / "old.json") << old.dump();
   EXPECT_FALSE(StopModel::Load(tmp / "old.json").interpolate_steps);
+  EXPECT_EQ(StopModel::Load(tmp / "old.json").estimator, "model-based-thermal");
+  EXPECT_NO_THROW(StopModel::Load(tmp / "old.json").CheckFits("paper", 100, false));
   // Read between steps, the model is format version 2, so a build that knows only version 1
   // refuses it; the version and the field must agree.
   EXPECT_EQ(between.ToJson()["format_version"], 2);

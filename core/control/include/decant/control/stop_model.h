@@ -5,7 +5,7 @@
 //
 // Fitted by `decant-cli train-stop` from pours recorded with one estimator configuration; the
 // offset is that configuration's mean signed error, and holds for it alone, so the model names
-// the controller and the bins it was fitted with and refuses others.
+// the controller, the bins, the estimator and its networks it was fitted with and refuses others.
 #pragma once
 
 #include <filesystem>
@@ -30,7 +30,12 @@ struct StopModel {
   std::string controller = "paper";
   int bins = 20;
   bool interpolate_steps = false;  // fitted with the estimate read between the filter's steps
-  Entry all;                       // over every training pour
+  // The volume estimator its pours used, and its networks by model name ("mf-det on
+  // detector-lstm-ft"; empty for the thermal labels): a model-free network's lag is not the
+  // thermal labels' lead. A model from before these fields was fitted on the thermal labels.
+  std::string estimator = "model-based-thermal";
+  std::string networks;
+  Entry all;                                   // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
 
@@ -39,9 +44,11 @@ struct StopModel {
   double OffsetFor(const std::string& container_id, double target_ml) const;
   // Least squares through (target, signed error) pairs; a flat line when they share one target.
   static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
-  // Throws InputError when the model was fitted for another controller, number of bins, or
-  // reading of the estimate (between steps or not).
-  void CheckFits(const std::string& controller, int bins, bool interpolate_steps) const;
+  // Throws InputError when the model was fitted for another controller, number of bins, reading
+  // of the estimate (between steps or not), estimator or networks.
+  void CheckFits(const std::string& controller, int bins, bool interpolate_steps,
+                 const std::string& estimator = "model-based-thermal",
+                 const std::string& networks = "") const;
 
   nlohmann::json ToJson() const;
   // Throws InputError naming `what` and the field for a malformed model or an offset outside
