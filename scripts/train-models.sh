@@ -175,4 +175,66 @@ if [ -n "$FT_VOLUMES" ]; then
     cp "$WORK/ft/$variant/model.json" "$WORK/ft/$variant/weights.pt" "resources/models/$variant/"
   done
 fi
+# detector-lstm-ft2: detector-lstm-ft fine-tuned again with pours into four more container shapes
+# (tests/data/shapes, given to the simulator as STL meshes, so rendered in its colour for a mesh)
+# beside built-in pours of the volume networks' data (the first N of FT_VOLUME_DATA), in steps,
+# each from the last: 32 mesh and 24 built-in pours, 1000 iterations at 3e-4; 32 and 48, 800 at
+# 1e-4; FT2_STEPS=3 adds 64 and 64, 1000 at 1e-4 on one thread. Neither sees the YCB meshes or
+# the six test pours (seed 303) of the README. FT2_STEPS=0 skips this.
+FT2_STEPS=${FT2_STEPS:-2}
+MESH_DATA=${MESH_DATA:-build/train/mesh-data}
+MESH_SEED=${MESH_SEED:-700}
+if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
+  record_and_label "$FT_VOLUME_DATA" "$FT_VOLUME_SEQUENCES" "$FT_VOLUME_SEED"
+  mkdir -p "$MESH_DATA/meshes" "$MESH_DATA/pours"
+  for shape in tests/data/shapes/*/; do
+    "$CLI" geometry export --container "./$shape" --out "$MESH_DATA/meshes/$(basename "$shape").stl" \
+      > /dev/null
+  done
+  # Pour i: shape i mod 4, 300/350/400 ml in the source, a target of 100..250 ml.
+  record_mesh_pour() {
+    local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
+    local targets=(100 150 200 250)
+    local shape=${shapes[$((i % 4))]} seq
+    seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
+    if [ ! -f "$seq/labels/labels.json" ]; then
+      "$CLI" sim record --container-mesh "$MESH_DATA/meshes/$shape.stl" \
+        --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
+        --seconds "$SECONDS_PER_POUR" --seed "$((MESH_SEED + i))" --out "$seq" --overwrite \
+        --json > /dev/null
+      "$CLI" label "$seq" --json > /dev/null
+    fi
+  }
+  export -f record_mesh_pour
+  export CLI MESH_DATA MESH_SEED SECONDS_PER_POUR
+  mesh_pours=$((FT2_STEPS >= 3 ? 64 : 32))
+  seq 0 $((mesh_pours - 1)) | xargs -P 2 -I{} bash -c 'record_mesh_pour {}'
+  # A step's dataset: links to its mesh pours and built-in pours.
+  ft2_step() {
+    local step=$1 meshes=$2 builtin=$3 iterations=$4 rate=$5 from=$6 seed=$7 val=$8 threads=$9
+    local data="$WORK/ft2-data-$step" out="$WORK/detector-lstm-ft2-$step"
+    mkdir -p "$data"
+    local mesh=("$MESH_DATA"/pours/seq_*/) pours=("$FT_VOLUME_DATA"/seq_*)
+    for seq in "${mesh[@]:0:$meshes}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
+    for seq in "${pours[@]:0:$builtin}"; do ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"; done
+    local resume=()
+    if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+    if [ ! -f "$out/model.json" ]; then
+      "$CLI" train detector "$data" --arch lstm --out "$out" --iterations "$iterations" \
+        --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$seed" \
+        --threads "$threads" --pretrain-fraction 0 --learning-rate "$rate" --liquid-weight 1 \
+        --init-from "$from" --val-fraction "$val" "${resume[@]}" --json \
+        > "$WORK/detector-lstm-ft2-$step.json"
+    fi
+  }
+  ft2_step 1 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
+  if [ "$FT2_STEPS" -ge 2 ]; then ft2_step 2 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
+  if [ "$FT2_STEPS" -ge 3 ]; then ft2_step 3 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
+  last="$WORK/detector-lstm-ft2-$((FT2_STEPS > 3 ? 3 : FT2_STEPS))"
+  mkdir -p resources/models/detector-lstm-ft2
+  cp "$last/weights.pt" resources/models/detector-lstm-ft2/
+  # The model is shipped under this name (its model.json says where it was made).
+  sed 's/"name": *"detector-lstm-ft2-[0-9]"/"name":"detector-lstm-ft2"/' "$last/model.json" \
+    > resources/models/detector-lstm-ft2/model.json
+fi
 "$CLI" models
