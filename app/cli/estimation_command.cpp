@@ -159,7 +159,7 @@ void AddEstimate(CLI::App& app) {
   cmd->add_option("--detector-model", a->detector_model,
                   "The colour detector under model-free (default: the one the volume network was "
                   "trained on), or model-based-detector's detector (as --model; default "
-                  "detector-lstm-ft2)");
+                  "detector-lstm-ft)");
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
@@ -251,7 +251,7 @@ void AddEvaluate(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option(
       "--detector-model", a->detector_model,
-      "The colour detector under model-based-detector (default detector-lstm-ft2) and the "
+      "The colour detector under model-based-detector (default detector-lstm-ft) and the "
       "volume networks (default: the one each was trained on)");
   cmd->add_option("--detectors", a->detectors,
                   "Comma-separated colour detectors (shipped names or model directories): "

@@ -312,7 +312,7 @@ void AddTrainVolume(CLI::App* train) {
   CLI::App* cmd = train->add_subcommand(
       "volume", "Train a model-free volume network on a dataset's detections and ground truth");
   struct Args {
-    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm-ft2",
+    std::string dataset, out, arch = "mf", inputs = "det", detector = "detector-lstm-ft",
                               tower_from, init_from;
     learning::VolumeTrainOptions o;
     double val_fraction = 0.25;

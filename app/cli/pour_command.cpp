@@ -81,7 +81,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
       ->check(CLI::IsMember(perception::DetectorKindNames()));
   cmd->add_option("--model", e->model,
                   "The estimator's network, a shipped name (decant-cli models) or a directory: "
-                  "model-based-detector's detector (default detector-lstm-ft2, or "
+                  "model-based-detector's detector (default detector-lstm-ft, or "
                   "detector-<arch>), model-free's volume network (default mf-det, the paper's "
                   "choice)");
   cmd->add_option("--detector-model", e->detector_model,

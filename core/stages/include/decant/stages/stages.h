@@ -65,9 +65,9 @@ std::unique_ptr<estimation::VolumeEstimator> MakeEstimator(const StageSetup& set
 perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_dir);
 
 // The shipped model (a name under resources/models) a colour network kind means when no model
-// is named: the LSTM-CNN's is "detector-lstm-ft2" (detector-lstm fine-tuned on new pours, then
-// on pours into more container shapes; better than both earlier ones on the README's measures),
-// the others "detector-cnn" and "detector-mf".
+// is named: the LSTM-CNN's is "detector-lstm-ft" (detector-lstm fine-tuned on new pours, better
+// than it on every measure in the README; "detector-lstm-ft2" ranks pixels better still but pours
+// worse in the loop, so it is not the default), the others "detector-cnn" and "detector-mf".
 std::string DefaultDetectorModel(perception::DetectorKind kind);
 
 }  // namespace decant::stages
