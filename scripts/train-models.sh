@@ -77,18 +77,22 @@ FT_DATA=${FT_DATA:-build/train/finetune-data}
 FT_SEQUENCES=${FT_SEQUENCES:-24}
 FT_SEED=${FT_SEED:-505}
 FT_ITERATIONS=${FT_ITERATIONS:-1000}
+# finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS: the LSTM-CNN continued from
+# FROM's weights, liquid weighted as the rest, no pre-training; resumed where it stopped, and
+# not run again once OUT has its model.
+finetune_detector() {
+  local data=$1 out=$2 iterations=$3 rate=$4 from=$5 seed=$6 val=$7 threads=$8 resume=()
+  if [ -f "$out/model.json" ]; then return 0; fi
+  if [ -f "$out/checkpoint.json" ]; then resume=(--resume); fi
+  "$CLI" train detector "$data" --arch lstm --out "$out" --iterations "$iterations" \
+    --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$seed" \
+    --threads "$threads" --pretrain-fraction 0 --learning-rate "$rate" --liquid-weight 1 \
+    --init-from "$from" --val-fraction "$val" "${resume[@]}" --json > "$out.json"
+}
 if [[ " $ARCHS " == *" lstm "* ]]; then
   record_and_label "$FT_DATA" "$FT_SEQUENCES" "$FT_SEED"
   out="$WORK/detector-lstm-ft"
-  resume=()
-  if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
-  if [ ! -f "$out/model.json" ]; then
-    "$CLI" train detector "$FT_DATA" --arch lstm --out "$out" --iterations "$FT_ITERATIONS" \
-      --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$FT_SEED" \
-      --threads 2 --pretrain-fraction 0 --learning-rate 3e-4 --liquid-weight 1 \
-      --init-from "$WORK/detector-lstm" --val-fraction 0.25 "${resume[@]}" --json \
-      > "$WORK/detector-lstm-ft.json"
-  fi
+  finetune_detector "$FT_DATA" "$out" "$FT_ITERATIONS" 3e-4 "$WORK/detector-lstm" "$FT_SEED" 0.25 2
   mkdir -p resources/models/detector-lstm-ft
   cp "$out/model.json" "$out/weights.pt" resources/models/detector-lstm-ft/
 fi
@@ -217,15 +221,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     local mesh=("$MESH_DATA"/pours/seq_*/) pours=("$FT_VOLUME_DATA"/seq_*)
     for seq in "${mesh[@]:0:$meshes}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
     for seq in "${pours[@]:0:$builtin}"; do ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"; done
-    local resume=()
-    if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
-    if [ ! -f "$out/model.json" ]; then
-      "$CLI" train detector "$data" --arch lstm --out "$out" --iterations "$iterations" \
-        --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$seed" \
-        --threads "$threads" --pretrain-fraction 0 --learning-rate "$rate" --liquid-weight 1 \
-        --init-from "$from" --val-fraction "$val" "${resume[@]}" --json \
-        > "$WORK/detector-lstm-ft2-$step.json"
-    fi
+    finetune_detector "$data" "$out" "$iterations" "$rate" "$from" "$seed" "$val" "$threads"
   }
   ft2_step 1 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
   if [ "$FT2_STEPS" -ge 2 ]; then ft2_step 2 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi

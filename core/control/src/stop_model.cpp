@@ -97,7 +97,7 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   m.interpolate_steps = f.Boolean("interpolate_steps", false);
   if (m.interpolate_steps != (version == 2))
     f.Fail("format_version", m.interpolate_steps ? "2 for a model read between steps" : "1");
-  m.estimator = f.String("estimator", "model-based-thermal");
+  m.estimator = f.String("estimator", m.estimator);  // the default: the thermal labels
   if (m.estimator.empty()) f.Fail("estimator", "an estimator's name");
   m.networks = f.String("networks", "");
   m.all = ReadEntry(f.Object("all"));
