@@ -9,6 +9,7 @@
 #include "decant/base/number_format.h"
 #include "decant/base/resources.h"
 #include "decant/geometry/container.h"
+#include "decant/geometry/mesh.h"
 #include "decant/geometry/mesh_io.h"
 
 namespace decant::cli {
@@ -164,19 +165,35 @@ void AddExport(CLI::App* geometry) {
   auto cavity_path = std::make_shared<std::string>();
   choice->AddTo(cmd);
   cmd->add_option("--out", *out_path, "Output file for the solid (.obj, .stl, .ply)")->required();
-  cmd->add_option("--cavity-out", *cavity_path, "Output file for the closed cavity surface");
-  Bind(cmd, [choice, out_path, cavity_path]() {
+  auto* cavity =
+      cmd->add_option("--cavity-out", *cavity_path, "Output file for the closed cavity surface");
+  auto roughen_mm = std::make_shared<std::optional<double>>();
+  auto roughen = std::make_shared<geometry::RoughenOptions>();
+  cmd->add_option("--roughen-mm", *roughen_mm,
+                  "A scan-like surface: subdivide, then move each vertex along its normal by "
+                  "Gaussian noise of this sigma, mm (0 to 2; for training detectors)")
+      ->excludes(cavity);
+  cmd->add_option("--roughen-seed", roughen->seed, "Seeds --roughen-mm's noise");
+  Bind(cmd, [choice, out_path, cavity_path, roughen_mm, roughen]() {
     const geometry::Container container = choice->Load();
-    geometry::SaveMesh(*out_path, container.solid());
+    geometry::TriangleMesh solid = container.solid();
+    if (roughen_mm->has_value()) {
+      roughen->sigma_m = **roughen_mm / 1000.0;
+      solid = geometry::Roughened(solid, *roughen);
+    }
+    geometry::SaveMesh(*out_path, solid);
     if (!cavity_path->empty()) geometry::SaveMesh(*cavity_path, container.cavity().surface());
     Output out;
     out.json = {{"container", container.definition().id},
                 {"solid", *out_path},
-                {"triangles", container.solid().triangles.size()},
+                {"triangles", solid.triangles.size()},
                 {"capacity_ml", container.cavity().capacity_ml()}};
     if (!cavity_path->empty()) out.json["cavity"] = *cavity_path;
-    out.text = "wrote " + *out_path + " (" + std::to_string(container.solid().triangles.size()) +
-               " triangles)\n";
+    if (roughen_mm->has_value()) {
+      out.json["roughened"] = {{"sigma_mm", **roughen_mm}, {"seed", roughen->seed}};
+    }
+    out.text =
+        "wrote " + *out_path + " (" + std::to_string(solid.triangles.size()) + " triangles)\n";
     return out;
   });
 }

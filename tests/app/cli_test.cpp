@@ -164,6 +164,37 @@ TEST(Cli, AShapeOfOnesOwnExportsToAMeshThatHoldsWhatItsProfileSays) {
   EXPECT_NE(nowhere.out.find("does not exist"), std::string::npos) << nowhere.out;
 }
 
+// --roughen-mm: a scan-like copy of a shape for training detectors, which loads back as a
+// container holding about what the smooth one holds; seeded; refused beside --cavity-out and
+// past 2 mm.
+TEST(Cli, ARoughenedExportIsAContainerThatHoldsAboutTheSame) {
+  testing::TempDir dir;
+  const std::string shape = (testing::TestDataDir() / "shapes" / "cylinder").string() + "/";
+  const auto rough = [&](const std::string& name, const std::string& extra) {
+    return RunCli("geometry export --container " + shape + " --out " + (dir / name).string() +
+                  " --roughen-mm 0.3 " + extra + " --json");
+  };
+  const Result a = rough("a.stl", "--roughen-seed 4");
+  ASSERT_EQ(a.status, 0) << a.out;
+  const auto j = Json(a);
+  EXPECT_EQ(j["roughened"]["sigma_mm"], 0.3);
+  EXPECT_GT(j["triangles"].get<int>(), 960 * 16 - 1) << "subdivided: 960 triangles, split twice";
+  const auto filled =
+      Json(RunCli("geometry fill --mesh " + (dir / "a.stl").string() + " --volume-ml 300 --json"));
+  EXPECT_NEAR(filled["capacity_ml"].get<double>(), j["capacity_ml"].get<double>(),
+              0.02 * j["capacity_ml"].get<double>());
+  ASSERT_EQ(rough("b.stl", "--roughen-seed 4").status, 0);
+  ASSERT_EQ(rough("c.stl", "--roughen-seed 5").status, 0);
+  const auto bytes = [&](const std::string& name) { return testing::ReadBytes(dir / name); };
+  EXPECT_EQ(bytes("a.stl"), bytes("b.stl"));
+  EXPECT_NE(bytes("a.stl"), bytes("c.stl"));
+  EXPECT_EQ(rough("d.stl", "--cavity-out " + (dir / "cavity.stl").string()).status, 2);
+  const Result loud = RunCli("geometry export --container " + shape + " --out " +
+                             (dir / "e.stl").string() + " --roughen-mm 3 --json");
+  EXPECT_EQ(loud.status, 3);
+  EXPECT_NE(loud.out.find("expected 0 to 2 mm"), std::string::npos) << loud.out;
+}
+
 // The paper's protocol refuses a container too small for its smallest target, before pouring.
 TEST(Cli, TheProtocolRefusesAContainerTooSmallForItsTargets) {
   testing::TempDir dir;

@@ -217,6 +217,24 @@ Cavity::Cavity(TriangleMesh surface, std::vector<Eigen::Vector3d> rim_points)
   }
 }
 
+TriangleMesh Cavity::ViewSurface() const {
+  TriangleMesh view;
+  view.vertices = surface_.vertices;
+  view.triangles.reserve(surface_.triangles.size());
+  const auto on_rim_plane = [this](const Eigen::Vector3d& p) {
+    return std::abs(p.z() - rim_height_m_) <= 1e-9;
+  };
+  for (const Eigen::Vector3i& t : surface_.triangles) {
+    const Eigen::Vector3d& a = surface_.vertices[t[0]];
+    const Eigen::Vector3d& b = surface_.vertices[t[1]];
+    const Eigen::Vector3d& c = surface_.vertices[t[2]];
+    const bool reversed_cap =
+        on_rim_plane(a) && on_rim_plane(b) && on_rim_plane(c) && (b - a).cross(c - a).z() < 0.0;
+    if (!reversed_cap) view.triangles.push_back(t);
+  }
+  return view;
+}
+
 Cavity Cavity::FromSolid(const TriangleMesh& solid, const CavityExtractionOptions& options) {
   options.Validate();
   if (solid.empty()) throw InputError("solid mesh is empty");

@@ -6,8 +6,11 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <random>
 #include <unordered_map>
 #include <utility>
+
+#include "decant/base/error.h"
 
 namespace decant::geometry {
 namespace {
@@ -192,6 +195,49 @@ RepairReport RepairMesh(TriangleMesh* mesh, double weld_tolerance_m) {
     report.flipped = true;
   }
   return report;
+}
+
+TriangleMesh Roughened(const TriangleMesh& mesh, const RoughenOptions& options) {
+  if (!(options.sigma_m >= 0.0 && options.sigma_m <= 0.002))
+    throw InputError("roughness sigma " + std::to_string(options.sigma_m * 1000.0) +
+                     " mm: expected 0 to 2 mm");
+  if (!CheckClosed(mesh).closed())
+    throw InputError("roughening needs a closed mesh; this one has open edges");
+  TriangleMesh out = mesh;
+  while (out.triangles.size() * 4 <= options.max_triangles) {
+    std::unordered_map<EdgeKey, int, EdgeKeyHash> midpoints;
+    const auto midpoint = [&](int a, int b) {
+      const EdgeKey key{std::min(a, b), std::max(a, b)};
+      const auto [it, inserted] = midpoints.try_emplace(key, static_cast<int>(out.vertices.size()));
+      if (inserted) out.vertices.push_back(0.5 * (out.vertices[a] + out.vertices[b]));
+      return it->second;
+    };
+    std::vector<Eigen::Vector3i> split;
+    split.reserve(out.triangles.size() * 4);
+    for (const Eigen::Vector3i& t : out.triangles) {
+      const int ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+      split.emplace_back(t[0], ab, ca);
+      split.emplace_back(ab, t[1], bc);
+      split.emplace_back(ca, bc, t[2]);
+      split.emplace_back(ab, bc, ca);
+    }
+    out.triangles = std::move(split);
+  }
+  // Area-weighted vertex normals (the unnormalised cross products summed), then the noise.
+  std::vector<Eigen::Vector3d> normals(out.vertices.size(), Eigen::Vector3d::Zero());
+  for (const Eigen::Vector3i& t : out.triangles) {
+    const Eigen::Vector3d n =
+        (out.vertices[t[1]] - out.vertices[t[0]]).cross(out.vertices[t[2]] - out.vertices[t[0]]);
+    for (int k = 0; k < 3; ++k)
+      normals[t[k]] += n;
+  }
+  std::mt19937_64 rng(options.seed ^ 0x5CA77EDULL);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (std::size_t v = 0; v < out.vertices.size(); ++v) {
+    const double offset = options.sigma_m * noise(rng);
+    if (normals[v].squaredNorm() > 0.0) out.vertices[v] += offset * normals[v].normalized();
+  }
+  return out;
 }
 
 }  // namespace decant::geometry

@@ -21,7 +21,7 @@ ContainerHits CastAtContainer(const geometry::Container& container, const Eigen:
   Scene solid, cavity;
   solid.AddMesh(container.solid(), X_WR);
   solid.Commit();
-  cavity.AddMesh(container.cavity().surface(), X_WR);
+  cavity.AddMesh(container.cavity().ViewSurface(), X_WR);
   cavity.Commit();
   ContainerHits hits;
   hits.solid.resize(rays.size());

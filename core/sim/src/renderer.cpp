@@ -167,7 +167,7 @@ struct Renderer::Impl {
     static_scene.AddMesh(Box(Eigen::Vector3d(-0.6, -0.7, -0.03), Eigen::Vector3d(0.9, 0.7, 0.0)));
     static_scene.AddMesh(target.solid(), X_WR);
     static_scene.Commit();
-    cavity_scene.AddMesh(target.cavity().surface(), X_WR);
+    cavity_scene.AddMesh(target.cavity().ViewSurface(), X_WR);
     cavity_scene.Commit();
     source_scene.AddMesh(source.solid());
     source_scene.Commit();

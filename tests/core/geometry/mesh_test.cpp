@@ -1,6 +1,10 @@
 #include "decant/geometry/mesh.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
+
+#include "decant/base/error.h"
 
 #include "support/synthetic_meshes.h"
 
@@ -89,6 +93,48 @@ TEST(RepairMesh, FlipsAnInsideOutMesh) {
   EXPECT_TRUE(report.flipped);
   EXPECT_GT(prism.SignedVolume(), 0.0);
   EXPECT_FALSE(report.Describe().empty());
+}
+
+TEST(Roughened, SubdividesWithinTheBudgetThenMovesEachVertexAlongItsNormal) {
+  const TriangleMesh prism = Prism(12, 0.04, 0.0, 0.09);
+  RoughenOptions smooth;
+  smooth.sigma_m = 0.0;
+  smooth.max_triangles = 5000;
+  const TriangleMesh split = Roughened(prism, smooth);
+  // Split in four while that stays within the budget: as far as it goes, no further.
+  EXPECT_LE(split.triangles.size(), smooth.max_triangles);
+  EXPECT_GT(split.triangles.size() * 4, smooth.max_triangles);
+  EXPECT_EQ(split.triangles.size() % prism.triangles.size(), 0u);
+  EXPECT_TRUE(CheckClosed(split).closed());
+  EXPECT_NEAR(split.SignedVolume(), prism.SignedVolume(), 1e-12) << "midpoints change nothing";
+
+  RoughenOptions rough = smooth;
+  rough.sigma_m = 0.0003;
+  rough.seed = 7;
+  const TriangleMesh r = Roughened(prism, rough);
+  ASSERT_EQ(r.vertices.size(), split.vertices.size());
+  EXPECT_EQ(r.triangles, split.triangles);
+  EXPECT_TRUE(CheckClosed(r).closed()) << "shared midpoints: no cracks";
+  double sum_sq = 0.0;
+  for (std::size_t v = 0; v < r.vertices.size(); ++v)
+    sum_sq += (r.vertices[v] - split.vertices[v]).squaredNorm();
+  EXPECT_NEAR(std::sqrt(sum_sq / r.vertices.size()), rough.sigma_m, 0.1 * rough.sigma_m);
+  EXPECT_NEAR(r.SignedVolume(), prism.SignedVolume(), 0.01 * prism.SignedVolume());
+
+  EXPECT_EQ(Roughened(prism, rough).vertices, r.vertices) << "seeded";
+  rough.seed = 8;
+  EXPECT_NE(Roughened(prism, rough).vertices, r.vertices);
+}
+
+TEST(Roughened, RefusesAnOpenMeshOrANoiseThatWouldPierceAWall) {
+  TriangleMesh open = Prism(12, 0.04, 0.0, 0.09);
+  open.triangles.pop_back();
+  EXPECT_THROW(Roughened(open, {}), InputError);
+  RoughenOptions loud;
+  loud.sigma_m = 0.003;
+  EXPECT_THROW(Roughened(Prism(12, 0.04, 0.0, 0.09), loud), InputError);
+  loud.sigma_m = std::nan("");
+  EXPECT_THROW(Roughened(Prism(12, 0.04, 0.0, 0.09), loud), InputError);
 }
 
 }  // namespace

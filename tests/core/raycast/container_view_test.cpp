@@ -2,8 +2,14 @@
 // inside when it enters the cavity no later than it meets the solid.
 #include "decant/raycast/container_view.h"
 
+#include <cmath>
+#include <utility>
+
 #include <gtest/gtest.h>
 
+#include "decant/geometry/cavity.h"
+#include "decant/geometry/mesh.h"
+#include "support/synthetic_meshes.h"
 #include "support/test_support.h"
 
 namespace decant::raycast {
@@ -76,6 +82,51 @@ TEST(CastAtContainer, LooksIntoABowlFromAboveAndPastItFromTheSide) {
   EXPECT_GT(hits.solid[centre_px].t, 0.6f - static_cast<float>(box.sizes().z()));
   EXPECT_FALSE(hits.solid[corner_px].hit());
   EXPECT_FALSE(LooksInside(rays[corner_px], hits.solid[corner_px], hits.cavity[corner_px]));
+}
+
+// A rough rim, cut at its lowest point, gives a jagged cut whose fan cap overlaps itself: some
+// of the cap's triangles face down. A ray straight down through the opening must still enter the
+// cavity there (the simulator's liquid, the thermal labels' region and the model-based
+// observation all ask), so rays meet the view surface, which leaves those out.
+TEST(CavityViewSurface, EveryRayDownThroughARoughOpeningEntersTheCavity) {
+  const double r_in = 0.037, rim = 0.1;
+  geometry::RoughenOptions rough;
+  rough.sigma_m = 0.0003;
+  rough.seed = 5;
+  rough.max_triangles = 40000;
+  const geometry::Cavity cavity = geometry::Cavity::FromSolid(
+      geometry::Roughened(testing::SolidCup(48, r_in, 0.042, 0.007, rim), rough));
+  const auto entered_of = [&](const geometry::TriangleMesh& surface) {
+    Scene scene;
+    scene.AddMesh(surface);
+    scene.Commit();
+    int entered = 0, rays = 0;
+    for (double x = -0.03; x <= 0.03; x += 0.001) {
+      for (double y = -0.03; y <= 0.03; y += 0.001) {
+        if (std::hypot(x, y) > r_in - 0.004) continue;
+        Ray r;
+        r.origin = Eigen::Vector3f(float(x), float(y), float(rim + 0.05));
+        r.direction = -Eigen::Vector3f::UnitZ();
+        const Hit h = scene.Cast(r);
+        ++rays;
+        if (h.hit() && h.normal.dot(r.direction) < 0.0f &&
+            std::abs(r.origin.z() - h.t - cavity.rim_height_m()) < 1e-4)
+          ++entered;
+      }
+    }
+    return std::pair{entered, rays};
+  };
+  const auto [through_surface, rays] = entered_of(cavity.surface());
+  ASSERT_GT(rays, 3000);
+  ASSERT_LT(through_surface, rays) << "the cap overlaps itself: some rays meet it reversed";
+  const auto [through_view, rays_again] = entered_of(cavity.ViewSurface());
+  EXPECT_EQ(through_view, rays_again);
+  // A smooth cup's cap does not overlap itself: its view surface is its surface.
+  const geometry::Cavity smooth =
+      geometry::Cavity::FromSolid(testing::SolidCup(48, r_in, 0.042, 0.007, rim));
+  EXPECT_EQ(smooth.ViewSurface().triangles, smooth.surface().triangles);
+  // And the volumes are the surface's, the reversed triangles counted.
+  EXPECT_NEAR(cavity.capacity_ml(), smooth.capacity_ml(), 0.02 * smooth.capacity_ml());
 }
 
 }  // namespace

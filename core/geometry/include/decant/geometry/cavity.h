@@ -71,6 +71,13 @@ class Cavity {
   static Cavity FromSolid(const TriangleMesh& solid, const CavityExtractionOptions& options = {});
 
   const TriangleMesh& surface() const { return surface_; }
+  // The surface as rays should meet it: surface() less the triangles on the rim plane that face
+  // down. FromSolid caps a cavity with a fan over the cut at the rim; over a jagged cut (a rough
+  // or scanned rim, cut at its lowest point) the fan overlaps itself, which the volumes never
+  // notice (they count winding) but a ray entering the opening may meet a reversed triangle
+  // first and take the opening for the outside. What is left of the cap still covers the
+  // opening. The same as surface() for a cap that does not overlap itself.
+  TriangleMesh ViewSurface() const;
   const std::vector<Eigen::Vector3d>& rim_points() const { return rim_points_; }
 
   // Height of the lowest rim point when upright, m (frame R).

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -52,5 +53,18 @@ struct RepairReport {
 // Welds vertices closer than `weld_tolerance_m`, drops degenerate and duplicate triangles and
 // unused vertices, and flips an inside-out closed mesh. Never adds geometry.
 RepairReport RepairMesh(TriangleMesh* mesh, double weld_tolerance_m);
+
+// A scan-like copy of a closed mesh, for training detectors on surfaces that are not smooth (a
+// scanned container shades in speckles that a smooth one never shows): every triangle split in
+// four at its edge midpoints (shared, so a closed mesh stays closed) for as long as the count
+// stays within `max_triangles`, then every vertex moved along its normal by Gaussian noise of
+// `sigma_m`, seeded. Sigma 0 only subdivides. Refuses a mesh that is not closed, or a sigma
+// outside [0, 2 mm] (more would push a thin wall through itself).
+struct RoughenOptions {
+  double sigma_m = 0.0003;
+  std::uint64_t seed = 1;
+  std::size_t max_triangles = 60000;
+};
+TriangleMesh Roughened(const TriangleMesh& mesh, const RoughenOptions& options);
 
 }  // namespace decant::geometry
