@@ -232,5 +232,51 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # The model is shipped under this name (its model.json says where it was made).
   sed 's/"name": *"detector-lstm-ft2-[0-9]"/"name":"detector-lstm-ft2"/' "$last/model.json" \
     > resources/models/detector-lstm-ft2/model.json
+
+  # detector-lstm-ft3: detector-lstm-ft2 once more, with pours into roughened copies of the same
+  # four shapes beside step 2's pours. A scan shades in speckles (the YCB mug's empty inside was
+  # taken for liquid); `geometry export --roughen-mm` gives the shapes such a surface. Pour i:
+  # shape i mod 4, sigma 0.2/0.3/0.4 mm, the mesh pours' volumes, seed ROUGH_SEED + i.
+  # 800 iterations at 1e-4. FT3=0 skips this.
+  if [ "${FT3:-1}" -gt 0 ]; then
+    ROUGH_SEED=${ROUGH_SEED:-900}
+    record_rough_pour() {
+      local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) sigmas=(0.2 0.3 0.4)
+      local inits=(300 350 400) targets=(100 150 200 250)
+      local shape=${shapes[$((i % 4))]} seq mesh
+      seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
+      mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
+      if [ ! -f "$seq/labels/labels.json" ]; then
+        # Seed i + 1, or i + 1001 where that noise leaves no closed cavity (pour 9's does).
+        "$CLI" geometry export --container "./tests/data/shapes/$shape" \
+          --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --roughen-seed "$((i + 1))" --out "$mesh" \
+          > /dev/null 2>&1 ||
+          "$CLI" geometry export --container "./tests/data/shapes/$shape" \
+            --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --roughen-seed "$((i + 1001))" \
+            --out "$mesh" > /dev/null
+        "$CLI" sim record --container-mesh "$mesh" \
+          --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
+          --seconds "$SECONDS_PER_POUR" --seed "$((ROUGH_SEED + i))" --out "$seq" --overwrite \
+          --json > /dev/null
+        "$CLI" label "$seq" --json > /dev/null
+      fi
+    }
+    export -f record_rough_pour
+    export ROUGH_SEED
+    mkdir -p "$MESH_DATA/rough-meshes" "$MESH_DATA/rough-pours"
+    seq 0 31 | xargs -P 2 -I{} bash -c 'record_rough_pour {}'
+    data="$WORK/ft3-data"
+    mkdir -p "$data"
+    for seq in "$MESH_DATA"/rough-pours/seq_*/; do
+      ln -sfn "$(realpath "$seq")" "$data/r_$(basename "$seq")"
+    done
+    mesh=("$MESH_DATA"/pours/seq_*/) pours=("$FT_VOLUME_DATA"/seq_*)
+    for seq in "${mesh[@]:0:32}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
+    for seq in "${pours[@]:0:48}"; do ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"; done
+    finetune_detector "$data" "$WORK/detector-lstm-ft3" 800 1e-4 "$last" 912 0.15 2
+    mkdir -p resources/models/detector-lstm-ft3
+    cp "$WORK/detector-lstm-ft3/model.json" "$WORK/detector-lstm-ft3/weights.pt" \
+      resources/models/detector-lstm-ft3/
+  fi
 fi
 "$CLI" models

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -182,6 +183,17 @@ void AddExport(CLI::App* geometry) {
       solid = geometry::Roughened(solid, *roughen);
     }
     geometry::SaveMesh(*out_path, solid);
+    if (roughen_mm->has_value()) {
+      // Noise on a rim can leave no cavity that closes; a file that cannot be poured into is
+      // not written.
+      try {
+        (void)geometry::Container::FromMeshFile(*out_path, {});
+      } catch (const InputError& e) {
+        std::filesystem::remove(*out_path);
+        throw InputError("the roughened mesh is no container (" + std::string(e.what()) +
+                         "): try another --roughen-seed or a smaller --roughen-mm");
+      }
+    }
     if (!cavity_path->empty()) geometry::SaveMesh(*cavity_path, container.cavity().surface());
     Output out;
     out.json = {{"container", container.definition().id},

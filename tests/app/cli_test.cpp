@@ -193,6 +193,15 @@ TEST(Cli, ARoughenedExportIsAContainerThatHoldsAboutTheSame) {
                              (dir / "e.stl").string() + " --roughen-mm 3 --json");
   EXPECT_EQ(loud.status, 3);
   EXPECT_NE(loud.out.find("expected 0 to 2 mm"), std::string::npos) << loud.out;
+  // A handled mug at 0.4 mm, seed 10: its noisy rim leaves no closed cavity. Refused, saying what
+  // to change, and no file is left to pour into.
+  const std::string mug = (testing::TestDataDir() / "shapes" / "handled_mug").string() + "/";
+  const Result broken =
+      RunCli("geometry export --container " + mug + " --out " + (dir / "f.obj").string() +
+             " --roughen-mm 0.4 --roughen-seed 10 --json");
+  EXPECT_EQ(broken.status, 3) << broken.out;
+  EXPECT_NE(broken.out.find("try another --roughen-seed"), std::string::npos) << broken.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.obj"));
 }
 
 // The paper's protocol refuses a container too small for its smallest target, before pouring.
