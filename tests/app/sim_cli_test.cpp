@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "decant/dataset/sequence.h"
+#include "decant/geometry/mesh_io.h"
 #include "support/cli_runner.h"
 #include "support/test_support.h"
 
@@ -255,6 +256,36 @@ TEST(SimCli, RecordWorksOnAnUnseenContainerMesh) {
   EXPECT_NE(
       nlohmann::json::parse(preview.out)["error"]["message"].get<std::string>().find("sheet.xyz"),
       std::string::npos);
+}
+
+// A mesh in millimetres, recorded with --scale 0.001: the sequence says how its mesh was read,
+// so what reads it back (locate, label, detect, estimate) sees the container that was poured
+// into, not one a thousand times its size.
+TEST(SimCli, AMeshInMillimetresIsReadBackAtTheScaleItWasRecordedAt) {
+  testing::TempDir dir;
+  geometry::TriangleMesh mug = geometry::LoadMesh(testing::TestDataDir() / "ycb" / "mug.obj").mesh;
+  for (auto& v : mug.vertices)
+    v *= 1000.0;
+  geometry::SaveMesh(dir / "mug_mm.stl", mug);
+  const auto out = dir / "mm";
+  ASSERT_EQ(RunCli("sim record --container-mesh " + (dir / "mug_mm.stl").string() +
+                   " --scale 0.001 --initial-ml 350 --target-ml 150 --seconds 0.3 --seed 1 --out " +
+                   out.string() + " --json")
+                .status,
+            0);
+  auto meta = nlohmann::json::parse(std::ifstream(out / "meta.json"));
+  EXPECT_EQ(meta["truth"]["target_mesh_load"]["scale"], 0.001);
+  EXPECT_EQ(meta["truth"]["target_mesh_load"]["up"], "z");
+  const auto located = RunCli("locate " + out.string() + " --json");
+  ASSERT_EQ(located.status, 0) << located.out;
+  const auto found = nlohmann::json::parse(located.out);
+  EXPECT_EQ(found["status"], "ok") << located.out;
+  EXPECT_GT(found["container_region_iou"].get<double>(), 0.9) << located.out;
+  // Without the field (a sequence from before it), the file is read as it is: here, a mug a
+  // thousand times too big, which is not found in the depth image.
+  meta["truth"].erase("target_mesh_load");
+  std::ofstream(out / "meta.json") << meta.dump();
+  EXPECT_EQ(RunCli("locate " + out.string() + " --json").status, 3);
 }
 
 TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {

@@ -43,6 +43,26 @@ std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
 
 }  // namespace
 
+namespace {
+
+// The scale and up axis the recording read its target mesh with (sequences from before
+// truth.target_mesh_load: as the file is).
+geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence) {
+  geometry::MeshLoadOptions load;
+  const nlohmann::json& truth = sequence.meta().truth;
+  if (!truth.contains("target_mesh_load")) return load;
+  const nlohmann::json& j = truth["target_mesh_load"];
+  const std::string where = "sequence '" + sequence.dir().string() + "': truth.target_mesh_load";
+  if (!j.is_object() || !j.contains("scale") || !j["scale"].is_number() || !j.contains("up") ||
+      !j["up"].is_string())
+    throw InputError(where + ": expected {\"scale\": number, \"up\": \"z\" or \"y\"}");
+  load.scale = j["scale"].get<double>();
+  load.up = geometry::ParseUpAxis(j["up"].get<std::string>());
+  return load;
+}
+
+}  // namespace
+
 geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
                                       const fs::path& resources, const std::string& id,
                                       const std::string& mesh) {
@@ -56,7 +76,7 @@ geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
     return geometry::Container::FromMeshFile(
         dataset::FileInSequence(sequence.dir(), meta.truth["target_mesh"].get<std::string>(),
                                 "truth.target_mesh"),
-        {});
+        TargetMeshLoad(sequence));
   }
   throw InputError("container '" + want +
                    "' is not built in; give its mesh (--container-mesh FILE)");

@@ -195,7 +195,12 @@ dataset::SequenceMeta World::Meta(double target_ml) const {
              {"discharge_coefficient", sample_.discharge_coefficient},
              {"slosh_frequency_hz", sample_.slosh_frequency_hz},
              {"sim_config", config_.ToJson()}};
-  if (target_.definition().mesh) m.truth["target_mesh"] = target_.definition().MeshDescription();
+  if (const auto& mesh = target_.definition().mesh) {
+    m.truth["target_mesh"] = target_.definition().MeshDescription();
+    // How the file was read: a reader that read it otherwise would see another container.
+    m.truth["target_mesh_load"] = {{"scale", mesh->load.scale},
+                                   {"up", geometry::ToString(mesh->load.up)}};
+  }
   m.producer = {{"name", "decant sim"}};
   return m;
 }
