@@ -197,6 +197,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   done
   # Pour i: shape i mod 4, 300/350/400 ml in the source, a target of 100..250 ml.
   record_mesh_pour() {
+    set -e
     local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
     local targets=(100 150 200 250)
     local shape=${shapes[$((i % 4))]} seq
@@ -241,13 +242,15 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   if [ "${FT3:-1}" -gt 0 ]; then
     ROUGH_SEED=${ROUGH_SEED:-900}
     record_rough_pour() {
+      set -e
       local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) sigmas=(0.2 0.3 0.4)
       local inits=(300 350 400) targets=(100 150 200 250)
       local shape=${shapes[$((i % 4))]} seq mesh
       seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
       mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
       if [ ! -f "$seq/labels/labels.json" ]; then
-        # Seed i + 1, or i + 1001 where that noise leaves no closed cavity (pour 9's does).
+        # The noise's seed is i + 1 (ROUGH_SEED seeds the pours), or i + 1001 where that noise
+        # leaves no closed cavity (pour 9's does).
         "$CLI" geometry export --container "./tests/data/shapes/$shape" \
           --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --roughen-seed "$((i + 1))" --out "$mesh" \
           > /dev/null 2>&1 ||

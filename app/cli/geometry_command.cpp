@@ -170,11 +170,12 @@ void AddExport(CLI::App* geometry) {
       cmd->add_option("--cavity-out", *cavity_path, "Output file for the closed cavity surface");
   auto roughen_mm = std::make_shared<std::optional<double>>();
   auto roughen = std::make_shared<geometry::RoughenOptions>();
-  cmd->add_option("--roughen-mm", *roughen_mm,
-                  "A scan-like surface: subdivide, then move each vertex along its normal by "
-                  "Gaussian noise of this sigma, mm (0 to 2; for training detectors)")
-      ->excludes(cavity);
-  cmd->add_option("--roughen-seed", roughen->seed, "Seeds --roughen-mm's noise");
+  auto* rough = cmd->add_option("--roughen-mm", *roughen_mm,
+                                "A scan-like surface: subdivide, then move each vertex along its "
+                                "normal by Gaussian noise of this sigma, mm (0 to 2; for training "
+                                "detectors)");
+  rough->excludes(cavity);
+  cmd->add_option("--roughen-seed", roughen->seed, "Seeds --roughen-mm's noise")->needs(rough);
   Bind(cmd, [choice, out_path, cavity_path, roughen_mm, roughen]() {
     const geometry::Container container = choice->Load();
     geometry::TriangleMesh solid = container.solid();
@@ -183,11 +184,12 @@ void AddExport(CLI::App* geometry) {
       solid = geometry::Roughened(solid, *roughen);
     }
     geometry::SaveMesh(*out_path, solid);
+    double capacity_ml = container.cavity().capacity_ml();
     if (roughen_mm->has_value()) {
       // Noise on a rim can leave no cavity that closes; a file that cannot be poured into is
-      // not written.
+      // not written. What it holds is the roughened cavity's.
       try {
-        (void)geometry::Container::FromMeshFile(*out_path, {});
+        capacity_ml = geometry::Container::FromMeshFile(*out_path, {}).cavity().capacity_ml();
       } catch (const InputError& e) {
         std::filesystem::remove(*out_path);
         throw InputError("the roughened mesh is no container (" + std::string(e.what()) +
@@ -199,7 +201,7 @@ void AddExport(CLI::App* geometry) {
     out.json = {{"container", container.definition().id},
                 {"solid", *out_path},
                 {"triangles", solid.triangles.size()},
-                {"capacity_ml", container.cavity().capacity_ml()}};
+                {"capacity_ml", capacity_ml}};
     if (!cavity_path->empty()) out.json["cavity"] = *cavity_path;
     if (roughen_mm->has_value()) {
       out.json["roughened"] = {{"sigma_mm", **roughen_mm}, {"seed", roughen->seed}};

@@ -181,14 +181,22 @@ TEST(Cli, ARoughenedExportIsAContainerThatHoldsAboutTheSame) {
   EXPECT_GT(j["triangles"].get<int>(), 960 * 16 - 1) << "subdivided: 960 triangles, split twice";
   const auto filled =
       Json(RunCli("geometry fill --mesh " + (dir / "a.stl").string() + " --volume-ml 300 --json"));
-  EXPECT_NEAR(filled["capacity_ml"].get<double>(), j["capacity_ml"].get<double>(),
-              0.02 * j["capacity_ml"].get<double>());
+  EXPECT_NEAR(filled["capacity_ml"].get<double>(), j["capacity_ml"].get<double>(), 1e-6)
+      << "the roughened file's capacity is reported";
+  const double smooth_ml = testing::PolygonArea(96, 0.041) * 0.092 * 1e6;
+  EXPECT_NEAR(j["capacity_ml"].get<double>(), smooth_ml, 0.02 * smooth_ml);
+  EXPECT_NE(j["capacity_ml"].get<double>(), smooth_ml);
   ASSERT_EQ(rough("b.stl", "--roughen-seed 4").status, 0);
   ASSERT_EQ(rough("c.stl", "--roughen-seed 5").status, 0);
   const auto bytes = [&](const std::string& name) { return testing::ReadBytes(dir / name); };
   EXPECT_EQ(bytes("a.stl"), bytes("b.stl"));
   EXPECT_NE(bytes("a.stl"), bytes("c.stl"));
   EXPECT_EQ(rough("d.stl", "--cavity-out " + (dir / "cavity.stl").string()).status, 2);
+  EXPECT_EQ(RunCli("geometry export --container " + shape + " --out " + (dir / "g.stl").string() +
+                   " --roughen-seed 4")
+                .status,
+            2)
+      << "a seed without the noise it seeds";
   const Result loud = RunCli("geometry export --container " + shape + " --out " +
                              (dir / "e.stl").string() + " --roughen-mm 3 --json");
   EXPECT_EQ(loud.status, 3);

@@ -282,10 +282,18 @@ TEST(SimCli, AMeshInMillimetresIsReadBackAtTheScaleItWasRecordedAt) {
   EXPECT_EQ(found["status"], "ok") << located.out;
   EXPECT_GT(found["container_region_iou"].get<double>(), 0.9) << located.out;
   // Without the field (a sequence from before it), the file is read as it is: here, a mug a
-  // thousand times too big, which is not found in the depth image.
+  // thousand times too big, refused with what to add.
   meta["truth"].erase("target_mesh_load");
   std::ofstream(out / "meta.json") << meta.dump();
-  EXPECT_EQ(RunCli("locate " + out.string() + " --json").status, 3);
+  const auto old = RunCli("locate " + out.string() + " --json");
+  EXPECT_EQ(old.status, 3);
+  EXPECT_NE(old.out.find("truth.target_mesh_load"), std::string::npos) << old.out;
+  // A malformed field is refused, named.
+  meta["truth"]["target_mesh_load"] = {{"scale", -1.0}, {"up", "x"}};
+  std::ofstream(out / "meta.json") << meta.dump();
+  const auto bad = RunCli("locate " + out.string() + " --json");
+  EXPECT_EQ(bad.status, 3);
+  EXPECT_NE(bad.out.find("truth.target_mesh_load = "), std::string::npos) << bad.out;
 }
 
 TEST(SimCli, CalibrationViewsComeWithTheTrueMapping) {

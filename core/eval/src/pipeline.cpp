@@ -41,10 +41,6 @@ std::vector<double> TrueTarget(const dataset::SequenceReader& r) {
   return v;
 }
 
-}  // namespace
-
-namespace {
-
 // The scale and up axis the recording read its target mesh with (sequences from before
 // truth.target_mesh_load: as the file is).
 geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence) {
@@ -53,9 +49,12 @@ geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence
   if (!truth.contains("target_mesh_load")) return load;
   const nlohmann::json& j = truth["target_mesh_load"];
   const std::string where = "sequence '" + sequence.dir().string() + "': truth.target_mesh_load";
-  if (!j.is_object() || !j.contains("scale") || !j["scale"].is_number() || !j.contains("up") ||
-      !j["up"].is_string())
-    throw InputError(where + ": expected {\"scale\": number, \"up\": \"z\" or \"y\"}");
+  const bool up_ok = j.is_object() && j.contains("up") && j["up"].is_string() &&
+                     (j["up"] == "z" || j["up"] == "y");
+  if (!up_ok || !j.contains("scale") || !j["scale"].is_number() ||
+      !(j["scale"].get<double>() > 0.0 && j["scale"].get<double>() <= 1000.0))
+    throw InputError(where + " = " + j.dump() +
+                     ": expected {\"scale\": a number in (0, 1000], \"up\": \"z\" or \"y\"}");
   load.scale = j["scale"].get<double>();
   load.up = geometry::ParseUpAxis(j["up"].get<std::string>());
   return load;
@@ -73,10 +72,17 @@ geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
     if (d.id == want) return geometry::Container(std::move(d));
   }
   if (meta.truth.contains("target_mesh") && meta.truth["target_mesh"].is_string()) {
-    return geometry::Container::FromMeshFile(
-        dataset::FileInSequence(sequence.dir(), meta.truth["target_mesh"].get<std::string>(),
-                                "truth.target_mesh"),
-        TargetMeshLoad(sequence));
+    const fs::path file = dataset::FileInSequence(
+        sequence.dir(), meta.truth["target_mesh"].get<std::string>(), "truth.target_mesh");
+    try {
+      return geometry::Container::FromMeshFile(file, TargetMeshLoad(sequence));
+    } catch (const InputError& e) {
+      if (meta.truth.contains("target_mesh_load")) throw;
+      // Recorded before the recorder kept how it read the mesh: it was read as the file is.
+      throw InputError(std::string(e.what()) + "; if this sequence was recorded with --scale or " +
+                       "--up, put them in its meta.json as truth.target_mesh_load, e.g. " +
+                       "{\"scale\": 0.001, \"up\": \"z\"}");
+    }
   }
   throw InputError("container '" + want +
                    "' is not built in; give its mesh (--container-mesh FILE)");

@@ -197,10 +197,18 @@ RepairReport RepairMesh(TriangleMesh* mesh, double weld_tolerance_m) {
   return report;
 }
 
+void RoughenOptions::Validate() const {
+  if (!(sigma_m >= 0.0 && sigma_m <= 0.002))
+    throw InputError("sigma_m = " + std::to_string(sigma_m) + " (" +
+                     std::to_string(sigma_m * 1000.0) + " mm): expected 0 to 2 mm");
+  if (max_triangles < 1 || max_triangles > 1000000)
+    throw InputError("max_triangles = " + std::to_string(max_triangles) +
+                     ": expected 1 to 1000000");
+}
+
 TriangleMesh Roughened(const TriangleMesh& mesh, const RoughenOptions& options) {
-  if (!(options.sigma_m >= 0.0 && options.sigma_m <= 0.002))
-    throw InputError("roughness sigma " + std::to_string(options.sigma_m * 1000.0) +
-                     " mm: expected 0 to 2 mm");
+  options.Validate();
+  if (mesh.empty()) throw InputError("roughening needs a mesh; this one is empty");
   if (!CheckClosed(mesh).closed())
     throw InputError("roughening needs a closed mesh; this one has open edges");
   TriangleMesh out = mesh;

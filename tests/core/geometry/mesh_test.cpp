@@ -126,7 +126,7 @@ TEST(Roughened, SubdividesWithinTheBudgetThenMovesEachVertexAlongItsNormal) {
   EXPECT_NE(Roughened(prism, rough).vertices, r.vertices);
 }
 
-TEST(Roughened, RefusesAnOpenMeshOrANoiseThatWouldPierceAWall) {
+TEST(Roughened, RefusesAnEmptyOrOpenMeshAndOptionsOutOfRange) {
   TriangleMesh open = Prism(12, 0.04, 0.0, 0.09);
   open.triangles.pop_back();
   EXPECT_THROW(Roughened(open, {}), InputError);
@@ -135,6 +135,10 @@ TEST(Roughened, RefusesAnOpenMeshOrANoiseThatWouldPierceAWall) {
   EXPECT_THROW(Roughened(Prism(12, 0.04, 0.0, 0.09), loud), InputError);
   loud.sigma_m = std::nan("");
   EXPECT_THROW(Roughened(Prism(12, 0.04, 0.0, 0.09), loud), InputError);
+  EXPECT_THROW(Roughened(TriangleMesh{}, {}), InputError) << "empty: closed, but nothing to split";
+  RoughenOptions huge;
+  huge.max_triangles = 2000000;
+  EXPECT_THROW(Roughened(Prism(12, 0.04, 0.0, 0.09), huge), InputError);
 }
 
 }  // namespace

@@ -3,12 +3,13 @@
 #include "decant/raycast/container_view.h"
 
 #include <cmath>
-#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "decant/geometry/cavity.h"
 #include "decant/geometry/mesh.h"
+#include "decant/geometry/mesh_io.h"
 #include "support/synthetic_meshes.h"
 #include "support/test_support.h"
 
@@ -85,49 +86,54 @@ TEST(CastAtContainer, LooksIntoABowlFromAboveAndPastItFromTheSide) {
 }
 
 // A rough rim, cut at its lowest point, gives a jagged cut whose fan cap overlaps itself: some
-// of the cap's triangles face down. A ray straight down through the opening must still enter the
-// cavity there (the simulator's liquid, the thermal labels' region and the model-based
-// observation all ask), so rays meet the view surface, which leaves those out.
-TEST(CavityViewSurface, EveryRayDownThroughARoughOpeningEntersTheCavity) {
-  const double r_in = 0.037, rim = 0.1;
+// of the cap's triangles face down. A ray straight down through the opening must still look
+// inside (the simulator's liquid, the thermal labels' region and the model-based observation all
+// ask), so CastAtContainer casts at the view surface, which leaves those out.
+TEST(CastAtContainer, EveryRayDownThroughARoughOpeningLooksInside) {
+  const double r_in = 0.037;
   geometry::RoughenOptions rough;
   rough.sigma_m = 0.0003;
   rough.seed = 5;
   rough.max_triangles = 40000;
-  const geometry::Cavity cavity = geometry::Cavity::FromSolid(
-      geometry::Roughened(testing::SolidCup(48, r_in, 0.042, 0.007, rim), rough));
-  const auto entered_of = [&](const geometry::TriangleMesh& surface) {
-    Scene scene;
-    scene.AddMesh(surface);
-    scene.Commit();
-    int entered = 0, rays = 0;
-    for (double x = -0.03; x <= 0.03; x += 0.001) {
-      for (double y = -0.03; y <= 0.03; y += 0.001) {
-        if (std::hypot(x, y) > r_in - 0.004) continue;
-        Ray r;
-        r.origin = Eigen::Vector3f(float(x), float(y), float(rim + 0.05));
-        r.direction = -Eigen::Vector3f::UnitZ();
-        const Hit h = scene.Cast(r);
-        ++rays;
-        if (h.hit() && h.normal.dot(r.direction) < 0.0f &&
-            std::abs(r.origin.z() - h.t - cavity.rim_height_m()) < 1e-4)
-          ++entered;
-      }
+  testing::TempDir dir;
+  geometry::SaveMesh(dir / "rough_cup.stl",
+                     geometry::Roughened(testing::SolidCup(48, r_in, 0.042, 0.007, 0.1), rough));
+  const geometry::Container cup = geometry::Container::FromMeshFile(dir / "rough_cup.stl", {});
+  const geometry::Cavity& cavity = cup.cavity();
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  for (const auto& p : cavity.rim_points())
+    axis += p;
+  axis /= static_cast<double>(cavity.rim_points().size());
+  std::vector<Ray> rays;
+  for (double x = -0.03; x <= 0.03; x += 0.001) {
+    for (double y = -0.03; y <= 0.03; y += 0.001) {
+      if (std::hypot(x, y) > r_in - 0.004) continue;
+      Ray& r = rays.emplace_back();
+      r.origin = Eigen::Vector3f(float(axis.x() + x), float(axis.y() + y),
+                                 float(cavity.rim_height_m() + 0.05));
+      r.direction = -Eigen::Vector3f::UnitZ();
     }
-    return std::pair{entered, rays};
-  };
-  const auto [through_surface, rays] = entered_of(cavity.surface());
-  ASSERT_GT(rays, 3000);
-  ASSERT_LT(through_surface, rays) << "the cap overlaps itself: some rays meet it reversed";
-  const auto [through_view, rays_again] = entered_of(cavity.ViewSurface());
-  EXPECT_EQ(through_view, rays_again);
-  // A smooth cup's cap does not overlap itself: its view surface is its surface.
+  }
+  ASSERT_GT(rays.size(), 3000u);
+  // The closed surface the volumes use: some rays meet a reversed cap triangle first.
+  Scene closed;
+  closed.AddMesh(cavity.surface());
+  closed.Commit();
+  int reversed = 0;
+  for (const Ray& r : rays)
+    reversed += closed.Cast(r).normal.dot(r.direction) > 0.0f ? 1 : 0;
+  ASSERT_GT(reversed, 0) << "the cap overlaps itself";
+  const ContainerHits hits = CastAtContainer(cup, Eigen::Isometry3d::Identity(), rays);
+  int inside = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    inside += LooksInside(rays[i], hits.solid[i], hits.cavity[i]) ? 1 : 0;
+  EXPECT_EQ(inside, static_cast<int>(rays.size()));
+  // A smooth cup's cap does not overlap itself: its view surface is its surface. The volumes are
+  // the closed surface's, the reversed triangles counted.
   const geometry::Cavity smooth =
-      geometry::Cavity::FromSolid(testing::SolidCup(48, r_in, 0.042, 0.007, rim));
+      geometry::Cavity::FromSolid(testing::SolidCup(48, r_in, 0.042, 0.007, 0.1));
   EXPECT_EQ(smooth.ViewSurface().triangles, smooth.surface().triangles);
-  // And the volumes are the surface's, the reversed triangles counted.
   EXPECT_NEAR(cavity.capacity_ml(), smooth.capacity_ml(), 0.02 * smooth.capacity_ml());
 }
-
 }  // namespace
 }  // namespace decant::raycast

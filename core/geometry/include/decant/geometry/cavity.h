@@ -76,7 +76,9 @@ class Cavity {
   // or scanned rim, cut at its lowest point) the fan overlaps itself, which the volumes never
   // notice (they count winding) but a ray entering the opening may meet a reversed triangle
   // first and take the opening for the outside. What is left of the cap still covers the
-  // opening. The same as surface() for a cap that does not overlap itself.
+  // opening. The same as surface() for a cap that does not overlap itself. (Where a fan over a
+  // far from star-shaped opening, a C, covers ground outside it, that stays covered: a
+  // triangulation of the cut would not.)
   TriangleMesh ViewSurface() const;
   const std::vector<Eigen::Vector3d>& rim_points() const { return rim_points_; }
 

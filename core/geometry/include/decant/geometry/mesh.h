@@ -58,12 +58,18 @@ RepairReport RepairMesh(TriangleMesh* mesh, double weld_tolerance_m);
 // scanned container shades in speckles that a smooth one never shows): every triangle split in
 // four at its edge midpoints (shared, so a closed mesh stays closed) for as long as the count
 // stays within `max_triangles`, then every vertex moved along its normal by Gaussian noise of
-// `sigma_m`, seeded. Sigma 0 only subdivides. Refuses a mesh that is not closed, or a sigma
-// outside [0, 2 mm] (more would push a thin wall through itself).
+// `sigma_m`, seeded. Throws InputError, naming the field, for an empty or open mesh or options
+// out of range.
 struct RoughenOptions {
+  // Standard deviation of the displacement, m. Range [0, 0.002] (more would push a thin wall
+  // through itself); 0 only subdivides. Default 0.0003.
   double sigma_m = 0.0003;
+  // Seeds the noise. Default 1.
   std::uint64_t seed = 1;
+  // The subdivision stops before the count would pass this. Range [1, 1 000 000]. Default 60 000.
   std::size_t max_triangles = 60000;
+
+  void Validate() const;
 };
 TriangleMesh Roughened(const TriangleMesh& mesh, const RoughenOptions& options);
 
