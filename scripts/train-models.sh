@@ -238,7 +238,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # four shapes beside step 2's pours. A scan shades in speckles (the YCB mug's empty inside was
   # taken for liquid); `geometry export --roughen-mm` gives the shapes such a surface. Pour i:
   # shape i mod 4, sigma 0.2/0.3/0.4 mm, the mesh pours' volumes, seed ROUGH_SEED + i.
-  # 800 iterations at 1e-4. FT3=0 skips this.
+  # FT3=0 skips this.
   if [ "${FT3:-1}" -gt 0 ]; then
     ROUGH_SEED=${ROUGH_SEED:-900}
     record_rough_pour() {
@@ -268,18 +268,27 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     export ROUGH_SEED
     mkdir -p "$MESH_DATA/rough-meshes" "$MESH_DATA/rough-pours"
     seq 0 31 | xargs -P 2 -I{} bash -c 'record_rough_pour {}'
-    data="$WORK/ft3-data"
-    mkdir -p "$data"
-    for seq in "$MESH_DATA"/rough-pours/seq_*/; do
-      ln -sfn "$(realpath "$seq")" "$data/r_$(basename "$seq")"
-    done
-    mesh=("$MESH_DATA"/pours/seq_*/) pours=("$FT_VOLUME_DATA"/seq_*)
-    for seq in "${mesh[@]:0:32}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
-    for seq in "${pours[@]:0:48}"; do ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"; done
-    finetune_detector "$data" "$WORK/detector-lstm-ft3" 800 1e-4 "$last" 912 0.15 2
+    # Step 1: the rough pours beside step 2's mesh and 48 built-in pours; step 2 (shipped): the
+    # same with 96 built-in pours, which wins back the built-in containers.
+    ft3_step() {
+      local step=$1 builtin=$2 iterations=$3 from=$4 seed=$5
+      local data="$WORK/ft3-data-$step" out="$WORK/detector-lstm-ft3-$step"
+      mkdir -p "$data"
+      local rough=("$MESH_DATA"/rough-pours/seq_*/) mesh=("$MESH_DATA"/pours/seq_*/)
+      local pours=("$FT_VOLUME_DATA"/seq_*)
+      for seq in "${rough[@]}"; do ln -sfn "$(realpath "$seq")" "$data/r_$(basename "$seq")"; done
+      for seq in "${mesh[@]:0:32}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
+      for seq in "${pours[@]:0:$builtin}"; do
+        ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"
+      done
+      finetune_detector "$data" "$out" "$iterations" 1e-4 "$from" "$seed" 0.15 2
+    }
+    ft3_step 1 48 800 "$last" 912
+    ft3_step 2 96 600 "$WORK/detector-lstm-ft3-1" 913
     mkdir -p resources/models/detector-lstm-ft3
-    cp "$WORK/detector-lstm-ft3/model.json" "$WORK/detector-lstm-ft3/weights.pt" \
-      resources/models/detector-lstm-ft3/
+    cp "$WORK/detector-lstm-ft3-2/weights.pt" resources/models/detector-lstm-ft3/
+    sed 's/"name": *"detector-lstm-ft3-[0-9]"/"name":"detector-lstm-ft3"/' \
+      "$WORK/detector-lstm-ft3-2/model.json" > resources/models/detector-lstm-ft3/model.json
   fi
 fi
 "$CLI" models
