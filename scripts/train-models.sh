@@ -188,107 +188,91 @@ fi
 FT2_STEPS=${FT2_STEPS:-2}
 MESH_DATA=${MESH_DATA:-build/train/mesh-data}
 MESH_SEED=${MESH_SEED:-700}
+ROUGH_SEED=${ROUGH_SEED:-900}
 if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   record_and_label "$FT_VOLUME_DATA" "$FT_VOLUME_SEQUENCES" "$FT_VOLUME_SEED"
-  mkdir -p "$MESH_DATA/meshes" "$MESH_DATA/pours"
+  mkdir -p "$MESH_DATA/meshes" "$MESH_DATA/pours" "$MESH_DATA/rough-meshes" "$MESH_DATA/rough-pours"
   for shape in tests/data/shapes/*/; do
     "$CLI" geometry export --container "./$shape" --out "$MESH_DATA/meshes/$(basename "$shape").stl" \
       > /dev/null
   done
-  # Pour i: shape i mod 4, 300/350/400 ml in the source, a target of 100..250 ml.
-  record_mesh_pour() {
+  # record_shape_pour smooth|rough I: pour I into shape I mod 4, 300/350/400 ml in the source, a
+  # target of 100..250 ml, seed MESH_SEED + I (smooth) or ROUGH_SEED + I (rough). A rough pour's
+  # shape is a roughened copy, sigma 0.2/0.3/0.4 mm, its noise seeded I + 1, or I + 1001 where
+  # that noise leaves no closed cavity (pour 9's does).
+  record_shape_pour() {
     set -e
-    local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
-    local targets=(100 150 200 250)
-    local shape=${shapes[$((i % 4))]} seq
-    seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
-    if [ ! -f "$seq/labels/labels.json" ]; then
-      "$CLI" sim record --container-mesh "$MESH_DATA/meshes/$shape.stl" \
-        --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
-        --seconds "$SECONDS_PER_POUR" --seed "$((MESH_SEED + i))" --out "$seq" --overwrite \
-        --json > /dev/null
-      "$CLI" label "$seq" --json > /dev/null
-    fi
-  }
-  export -f record_mesh_pour
-  export CLI MESH_DATA MESH_SEED SECONDS_PER_POUR
-  mesh_pours=$((FT2_STEPS >= 3 ? 64 : 32))
-  seq 0 $((mesh_pours - 1)) | xargs -P 2 -I{} bash -c 'record_mesh_pour {}'
-  # A step's dataset: links to its mesh pours and built-in pours.
-  ft2_step() {
-    local step=$1 meshes=$2 builtin=$3 iterations=$4 rate=$5 from=$6 seed=$7 val=$8 threads=$9
-    local data="$WORK/ft2-data-$step" out="$WORK/detector-lstm-ft2-$step"
-    mkdir -p "$data"
-    local mesh=("$MESH_DATA"/pours/seq_*/) pours=("$FT_VOLUME_DATA"/seq_*)
-    for seq in "${mesh[@]:0:$meshes}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
-    for seq in "${pours[@]:0:$builtin}"; do ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"; done
-    finetune_detector "$data" "$out" "$iterations" "$rate" "$from" "$seed" "$val" "$threads"
-  }
-  ft2_step 1 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
-  if [ "$FT2_STEPS" -ge 2 ]; then ft2_step 2 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
-  if [ "$FT2_STEPS" -ge 3 ]; then ft2_step 3 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
-  last="$WORK/detector-lstm-ft2-$((FT2_STEPS > 3 ? 3 : FT2_STEPS))"
-  mkdir -p resources/models/detector-lstm-ft2
-  cp "$last/weights.pt" resources/models/detector-lstm-ft2/
-  # The model is shipped under this name (its model.json says where it was made).
-  sed 's/"name": *"detector-lstm-ft2-[0-9]"/"name":"detector-lstm-ft2"/' "$last/model.json" \
-    > resources/models/detector-lstm-ft2/model.json
-
-  # detector-lstm-ft3: detector-lstm-ft2 once more, with pours into roughened copies of the same
-  # four shapes beside step 2's pours. A scan shades in speckles (the YCB mug's empty inside was
-  # taken for liquid); `geometry export --roughen-mm` gives the shapes such a surface. Pour i:
-  # shape i mod 4, sigma 0.2/0.3/0.4 mm, the mesh pours' volumes, seed ROUGH_SEED + i.
-  # FT3=0 skips this.
-  if [ "${FT3:-1}" -gt 0 ]; then
-    ROUGH_SEED=${ROUGH_SEED:-900}
-    record_rough_pour() {
-      set -e
-      local i=$1 shapes=(cylinder handled_mug tumbler wide_bowl) sigmas=(0.2 0.3 0.4)
-      local inits=(300 350 400) targets=(100 150 200 250)
-      local shape=${shapes[$((i % 4))]} seq mesh
+    local kind=$1 i=$2 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
+    local targets=(100 150 200 250) sigmas=(0.2 0.3 0.4)
+    local shape=${shapes[$((i % 4))]} seq mesh seed
+    if [ "$kind" = rough ]; then
       seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
       mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
-      if [ ! -f "$seq/labels/labels.json" ]; then
-        # The noise's seed is i + 1 (ROUGH_SEED seeds the pours), or i + 1001 where that noise
-        # leaves no closed cavity (pour 9's does).
-        "$CLI" geometry export --container "./tests/data/shapes/$shape" \
-          --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --roughen-seed "$((i + 1))" --out "$mesh" \
-          > /dev/null 2>&1 ||
-          "$CLI" geometry export --container "./tests/data/shapes/$shape" \
-            --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --roughen-seed "$((i + 1001))" \
-            --out "$mesh" > /dev/null
-        "$CLI" sim record --container-mesh "$mesh" \
-          --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
-          --seconds "$SECONDS_PER_POUR" --seed "$((ROUGH_SEED + i))" --out "$seq" --overwrite \
-          --json > /dev/null
-        "$CLI" label "$seq" --json > /dev/null
-      fi
-    }
-    export -f record_rough_pour
-    export ROUGH_SEED
-    mkdir -p "$MESH_DATA/rough-meshes" "$MESH_DATA/rough-pours"
-    seq 0 31 | xargs -P 2 -I{} bash -c 'record_rough_pour {}'
-    # Step 1: the rough pours beside step 2's mesh and 48 built-in pours; step 2 (shipped): the
-    # same with 96 built-in pours, which wins back the built-in containers.
-    ft3_step() {
-      local step=$1 builtin=$2 iterations=$3 from=$4 seed=$5
-      local data="$WORK/ft3-data-$step" out="$WORK/detector-lstm-ft3-$step"
-      mkdir -p "$data"
-      local rough=("$MESH_DATA"/rough-pours/seq_*/) mesh=("$MESH_DATA"/pours/seq_*/)
-      local pours=("$FT_VOLUME_DATA"/seq_*)
-      for seq in "${rough[@]}"; do ln -sfn "$(realpath "$seq")" "$data/r_$(basename "$seq")"; done
-      for seq in "${mesh[@]:0:32}"; do ln -sfn "$(realpath "$seq")" "$data/m_$(basename "$seq")"; done
-      for seq in "${pours[@]:0:$builtin}"; do
-        ln -sfn "$(realpath "$seq")" "$data/b_$(basename "$seq")"
-      done
-      finetune_detector "$data" "$out" "$iterations" 1e-4 "$from" "$seed" 0.15 2
-    }
-    ft3_step 1 48 800 "$last" 912
-    ft3_step 2 96 600 "$WORK/detector-lstm-ft3-1" 913
-    mkdir -p resources/models/detector-lstm-ft3
-    cp "$WORK/detector-lstm-ft3-2/weights.pt" resources/models/detector-lstm-ft3/
-    sed 's/"name": *"detector-lstm-ft3-[0-9]"/"name":"detector-lstm-ft3"/' \
-      "$WORK/detector-lstm-ft3-2/model.json" > resources/models/detector-lstm-ft3/model.json
+      seed=$((ROUGH_SEED + i))
+    else
+      seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
+      mesh=$MESH_DATA/meshes/$shape.stl
+      seed=$((MESH_SEED + i))
+    fi
+    if [ -f "$seq/labels/labels.json" ]; then return 0; fi
+    if [ "$kind" = rough ]; then
+      local export_rough=("$CLI" geometry export --container "./tests/data/shapes/$shape"
+        --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
+      "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
+        "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null
+    fi
+    "$CLI" sim record --container-mesh "$mesh" \
+      --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
+      --seconds "$SECONDS_PER_POUR" --seed "$seed" --out "$seq" --overwrite --json > /dev/null
+    "$CLI" label "$seq" --json > /dev/null
+  }
+  export -f record_shape_pour
+  export CLI MESH_DATA MESH_SEED ROUGH_SEED SECONDS_PER_POUR
+  mesh_pours=$((FT2_STEPS >= 3 ? 64 : 32))
+  seq 0 $((mesh_pours - 1)) | xargs -P 2 -I{} bash -c 'record_shape_pour smooth {}'
+  # link_pours DATA PREFIX N DIR: links in DATA to the first N sequences of DIR, as PREFIX_<name>.
+  link_pours() {
+    local data=$1 prefix=$2 n=$3 seqs=("$4"/seq_*/)
+    for seq in "${seqs[@]:0:$n}"; do
+      ln -sfn "$(realpath "$seq")" "$data/${prefix}_$(basename "$seq")"
+    done
+  }
+  # shape_step MODEL STEP ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL THREADS: a step's
+  # dataset (links to that many rough, mesh and built-in pours), and the step trained on it.
+  shape_step() {
+    local model=$1 step=$2 rough=$3 meshes=$4 builtin=$5
+    local data="$WORK/$model-data-$step"
+    mkdir -p "$data"
+    link_pours "$data" r "$rough" "$MESH_DATA/rough-pours"
+    link_pours "$data" m "$meshes" "$MESH_DATA/pours"
+    link_pours "$data" b "$builtin" "$FT_VOLUME_DATA"
+    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:6}"
+  }
+  # ship_step MODEL STEP: the step's weights shipped as detector-lstm-MODEL (its model.json says
+  # where it was made).
+  ship_step() {
+    local name="detector-lstm-$1" from="$WORK/detector-lstm-$1-$2"
+    mkdir -p "resources/models/$name"
+    cp "$from/weights.pt" "resources/models/$name/"
+    sed "s/\"name\": *\"$name-[0-9]\"/\"name\":\"$name\"/" "$from/model.json" \
+      > "resources/models/$name/model.json"
+  }
+  shape_step ft2 1 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
+  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
+  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
+  last_ft2=$((FT2_STEPS > 3 ? 3 : FT2_STEPS))
+  ship_step ft2 "$last_ft2"
+
+  # detector-lstm-ft3: detector-lstm-ft2 once more, with 32 pours into roughened copies of the
+  # same four shapes beside step 2's pours. A scan shades in speckles (the YCB mug's empty inside
+  # was taken for liquid); `geometry export --roughen-mm` gives the shapes such a surface. Step 1:
+  # the rough pours beside step 2's mesh and 48 built-in pours; step 2 (shipped): the same with 96
+  # built-in pours, which wins back the built-in containers. FT3=0 skips this.
+  if [ "${FT3:-1}" -gt 0 ]; then
+    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
+    shape_step ft3 1 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
+    shape_step ft3 2 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
+    ship_step ft3 2
   fi
 fi
 "$CLI" models

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "decant/base/line_fit.h"
 #include "decant/base/number_format.h"
@@ -47,16 +48,21 @@ geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence
   geometry::MeshLoadOptions load;
   const nlohmann::json& truth = sequence.meta().truth;
   if (!truth.contains("target_mesh_load")) return load;
-  const nlohmann::json& j = truth["target_mesh_load"];
-  const std::string where = "sequence '" + sequence.dir().string() + "': truth.target_mesh_load";
-  const bool up_ok = j.is_object() && j.contains("up") && j["up"].is_string() &&
-                     (j["up"] == "z" || j["up"] == "y");
-  if (!up_ok || !j.contains("scale") || !j["scale"].is_number() ||
-      !(j["scale"].get<double>() > 0.0 && j["scale"].get<double>() <= 1000.0))
-    throw InputError(where + " = " + j.dump() +
-                     ": expected {\"scale\": a number in (0, 1000], \"up\": \"z\" or \"y\"}");
-  load.scale = j["scale"].get<double>();
-  load.up = geometry::ParseUpAxis(j["up"].get<std::string>());
+  const JsonFields f(truth["target_mesh_load"],
+                     "sequence '" + sequence.dir().string() +
+                         "': truth.target_mesh_load = " + truth["target_mesh_load"].dump(),
+                     "truth.target_mesh_load");
+  load.scale = f.Number("scale");
+  try {
+    load.up = geometry::ParseUpAxis(f.String("up"));
+  } catch (const InputError&) {
+    f.Fail(f.Name("up"), "\"z\" or \"y\"");
+  }
+  try {
+    load.Validate();
+  } catch (const InputError&) {
+    f.Fail(f.Name("scale"), "a number in (0, 1000]");
+  }
   return load;
 }
 
