@@ -189,6 +189,7 @@ FT2_STEPS=${FT2_STEPS:-2}
 MESH_DATA=${MESH_DATA:-build/train/mesh-data}
 MESH_SEED=${MESH_SEED:-700}
 ROUGH_SEED=${ROUGH_SEED:-900}
+RANDOM_SEED=${RANDOM_SEED:-1100}
 if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   record_and_label "$FT_VOLUME_DATA" "$FT_VOLUME_SEQUENCES" "$FT_VOLUME_SEED"
   mkdir -p "$MESH_DATA/meshes" "$MESH_DATA/pours" "$MESH_DATA/rough-meshes" "$MESH_DATA/rough-pours"
@@ -200,6 +201,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # target of 100..250 ml, seed MESH_SEED + I (smooth) or ROUGH_SEED + I (rough). A rough pour's
   # shape is a roughened copy, sigma 0.2/0.3/0.4 mm, its noise seeded I + 1, or I + 1001 where
   # that noise leaves no closed cavity (pour 9's does).
+  # record_shape_pour random I: pour I into random shape I (RANDOM_SEED's, below), seed
+  # RANDOM_SEED + I, the odd ones roughened by 0.2 or 0.3 mm.
   record_shape_pour() {
     set -e
     local kind=$1 i=$2 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
@@ -209,6 +212,11 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
       seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
       mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
       seed=$((ROUGH_SEED + i))
+    elif [ "$kind" = random ]; then
+      shape=shape_$(printf %04d "$i")
+      seq=$MESH_DATA/random-pours/seq_${shape}
+      mesh=$MESH_DATA/random-meshes/$shape.obj
+      seed=$((RANDOM_SEED + i))
     else
       seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
       mesh=$MESH_DATA/meshes/$shape.stl
@@ -220,6 +228,13 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
         --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
       "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
         "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null
+    elif [ "$kind" = random ]; then
+      local export_random=("$CLI" geometry export --container "$MESH_DATA/random-shapes/$shape"
+        --out "$mesh")
+      if [ $((i % 2)) -eq 1 ]; then
+        export_random+=(--roughen-mm "${sigmas[$(((i / 2) % 2))]}" --roughen-seed "$((i + 1))")
+      fi
+      "${export_random[@]}" > /dev/null
     fi
     "$CLI" sim record --container-mesh "$mesh" \
       --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
@@ -227,7 +242,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     "$CLI" label "$seq" --json > /dev/null
   }
   export -f record_shape_pour
-  export CLI MESH_DATA MESH_SEED ROUGH_SEED SECONDS_PER_POUR
+  export CLI MESH_DATA MESH_SEED ROUGH_SEED RANDOM_SEED SECONDS_PER_POUR
   mesh_pours=$((FT2_STEPS >= 3 ? 64 : 32))
   seq 0 $((mesh_pours - 1)) | xargs -P 2 -I{} bash -c 'record_shape_pour smooth {}'
   # link_pours DATA PREFIX N DIR: links in DATA to the first N sequences of DIR, as PREFIX_<name>.
@@ -237,16 +252,18 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
       ln -sfn "$(realpath "$seq")" "$data/${prefix}_$(basename "$seq")"
     done
   }
-  # shape_step MODEL STEP ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL THREADS: a step's
-  # dataset (links to that many rough, mesh and built-in pours), and the step trained on it.
+  # shape_step MODEL STEP RANDOM ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL THREADS: a
+  # step's dataset (links to that many random-shape, rough, mesh and built-in pours), and the step
+  # trained on it.
   shape_step() {
-    local model=$1 step=$2 rough=$3 meshes=$4 builtin=$5
+    local model=$1 step=$2 random=$3 rough=$4 meshes=$5 builtin=$6
     local data="$WORK/$model-data-$step"
     mkdir -p "$data"
+    link_pours "$data" s "$random" "$MESH_DATA/random-pours"
     link_pours "$data" r "$rough" "$MESH_DATA/rough-pours"
     link_pours "$data" m "$meshes" "$MESH_DATA/pours"
     link_pours "$data" b "$builtin" "$FT_VOLUME_DATA"
-    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:6}"
+    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:7}"
   }
   # ship_step MODEL STEP: the step's weights shipped as detector-lstm-MODEL (its model.json says
   # where it was made).
@@ -257,9 +274,9 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     sed "s/\"name\": *\"$name-[0-9]\"/\"name\":\"$name\"/" "$from/model.json" \
       > "resources/models/$name/model.json"
   }
-  shape_step ft2 1 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
-  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
-  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
+  shape_step ft2 1 0 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
+  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
+  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
   last_ft2=$((FT2_STEPS > 3 ? 3 : FT2_STEPS))
   ship_step ft2 "$last_ft2"
 
@@ -270,8 +287,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # built-in pours, which wins back the built-in containers. FT3=0 skips this.
   if [ "${FT3:-1}" -gt 0 ]; then
     seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
-    shape_step ft3 1 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
-    shape_step ft3 2 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
+    shape_step ft3 1 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
+    shape_step ft3 2 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
     ship_step ft3 2
   fi
 fi

@@ -212,6 +212,48 @@ TEST(Cli, ARoughenedExportIsAContainerThatHoldsAboutTheSame) {
   EXPECT_FALSE(std::filesystem::exists(dir / "f.obj"));
 }
 
+// scripts/random-containers.py (the random shapes detector-lstm-ft4 trains on) writes definitions
+// that Decant reads and meshes, each holding what its name says (the script's own frustum sum,
+// within the 96-facet polygon's shortfall), and the same seed writes the same files.
+TEST(Cli, RandomContainersAreContainersOfTheCapacityTheyState) {
+  testing::TempDir dir;
+  const std::string script =
+      (testing::TestDataDir().parent_path().parent_path() / "scripts" / "random-containers.py")
+          .string();
+  const auto make = [&](const std::string& out, int seed) {
+    const std::string command = "python3 " + script + " --count 6 --seed " + std::to_string(seed) +
+                                " --out " + (dir / out).string() + " > /dev/null";
+    return std::system(command.c_str());
+  };
+  ASSERT_EQ(make("a", 3), 0);
+  ASSERT_EQ(make("b", 3), 0);
+  ASSERT_EQ(make("c", 4), 0);
+  int handles = 0;
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "shape_000" + std::to_string(i);
+    const auto file = [&](const std::string& set) {
+      return testing::ReadBytes(dir / set / name / "container.json");
+    };
+    EXPECT_EQ(file("a"), file("b")) << name;
+    EXPECT_NE(file("a"), file("c")) << name;
+    const geometry::ContainerDefinition d = geometry::ReadContainerDefinition(dir / "a" / name);
+    ASSERT_TRUE(d.profile.has_value()) << name;
+    handles += d.profile->handle.has_value();
+    const Result r = RunCli("geometry export --container " + (dir / "a" / name).string() +
+                            " --out " + (dir / (name + ".stl")).string() + " --json");
+    ASSERT_EQ(r.status, 0) << name << ": " << r.out;
+    const double capacity = Json(r)["capacity_ml"].get<double>();
+    const std::size_t at = d.name.rfind(", ");
+    const double stated = std::stod(d.name.substr(at + 2));
+    EXPECT_GE(stated, 380.0) << d.name;
+    EXPECT_LE(stated, 800.0) << d.name;
+    EXPECT_NEAR(capacity, stated, 0.01 * stated) << d.name;
+    EXPECT_LT(capacity, stated + 1.0) << d.name << ": a polygon holds less than its circle";
+  }
+  EXPECT_GT(handles, 0) << "about half have a handle";
+  EXPECT_LT(handles, 6);
+}
+
 // The paper's protocol refuses a container too small for its smallest target, before pouring.
 TEST(Cli, TheProtocolRefusesAContainerTooSmallForItsTargets) {
   testing::TempDir dir;
