@@ -5,7 +5,8 @@ seen (scripts/train-models.sh, detector-lstm-ft4).
     scripts/random-containers.py --count 32 --seed 1 --out DIR
 
 makes DIR/shape_0000/container.json ... : surfaces of revolution (resources/containers/README.md)
-with a flat, filleted or round floor, a straight, flaring or bellied wall, and, for half of
+with a flat, filleted or round floor (or, with `--floors`, a dished one: a small flat disc in a
+wide curved rise, as the YCB mug has), a straight, flaring or bellied wall, and, for half of
 them, a handle. Each holds 380 to 800 ml, so a pour of 250 ml from 400 never overflows it. The
 same seed gives the same files (Python's Mersenne Twister). `decant-cli geometry export
 --container DIR/shape_0000` checks and meshes one.
@@ -29,6 +30,11 @@ def floor_points(kind, floor_r, depth, rng):
     """The profile's first points: the inside of the bottom and its rise into the wall."""
     if kind == "flat":
         return [[0.0, floor_r]]
+    if kind == "dished":  # a flat disc, then a quarter ellipse up into the wall
+        disc = rng.uniform(0.15, 0.6) * floor_r
+        rise = rng.uniform(0.12, 0.35) * depth
+        return [[rise * (1.0 - math.cos(a)), disc + (floor_r - disc) * math.sin(a)]
+                for a in (math.radians(d) for d in (0, 20, 40, 60, 75, 90))]
     if kind == "fillet":
         fillet = rng.uniform(0.004, min(0.014, 0.6 * floor_r, 0.3 * depth))
         centre = floor_r - fillet
@@ -56,11 +62,11 @@ def wall_points(start, rim_r, depth, kind, rng):
     return points
 
 
-def random_shape(rng):
+def random_shape(rng, floors):
     while True:
         rim_r = rng.uniform(0.032, 0.058)
         depth = rng.uniform(0.05, 0.115)
-        floor = rng.choice(["flat", "fillet", "fillet", "round"])
+        floor = rng.choice(floors)
         wall = rng.choice(["straight", "flaring", "bellied"])
         floor_r = rim_r * rng.uniform(0.7, 1.02)
         inner = floor_points(floor, floor_r, depth, rng)
@@ -96,10 +102,16 @@ def main():
     parser.add_argument("--count", type=int, default=32)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", type=pathlib.Path, required=True)
+    parser.add_argument("--floors", default="flat,fillet,fillet,round",
+                        help="the floors to draw from, equally (a name twice: twice as often); "
+                             "flat, fillet, round, dished")
     args = parser.parse_args()
+    floors = args.floors.split(",")
+    if not floors or any(f not in ("flat", "fillet", "round", "dished") for f in floors):
+        parser.error("--floors: expected a comma-separated list of flat, fillet, round, dished")
     rng = random.Random(args.seed)
     for i in range(args.count):
-        profile, floor, wall, ml = random_shape(rng)
+        profile, floor, wall, ml = random_shape(rng, floors)
         grey = rng.uniform(0.55, 0.95)
         definition = {
             "format": 1,

@@ -201,8 +201,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # target of 100..250 ml, seed MESH_SEED + I (smooth) or ROUGH_SEED + I (rough). A rough pour's
   # shape is a roughened copy, sigma 0.2/0.3/0.4 mm, its noise seeded I + 1, or I + 1001 where
   # that noise leaves no closed cavity (pour 9's does).
-  # record_shape_pour random I: pour I into random shape I (RANDOM_SEED's, below), seed
-  # RANDOM_SEED + I, the odd ones roughened by 0.2 or 0.3 mm.
+  # record_shape_pour random|random2 I: pour I into random shape I of that set (below), seed
+  # RANDOM_SEED + I (random2: + 100), the odd ones roughened by 0.2 or 0.3 mm.
   record_shape_pour() {
     set -e
     local kind=$1 i=$2 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
@@ -212,11 +212,12 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
       seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
       mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
       seed=$((ROUGH_SEED + i))
-    elif [ "$kind" = random ]; then
+    elif [ "$kind" = random ] || [ "$kind" = random2 ]; then
       shape=shape_$(printf %04d "$i")
-      seq=$MESH_DATA/random-pours/seq_${shape}
-      mesh=$MESH_DATA/random-meshes/$shape.obj
+      seq=$MESH_DATA/$kind-pours/seq_${shape}
+      mesh=$MESH_DATA/$kind-meshes/$shape.obj
       seed=$((RANDOM_SEED + i))
+      if [ "$kind" = random2 ]; then seed=$((seed + 100)); fi
     else
       seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
       mesh=$MESH_DATA/meshes/$shape.stl
@@ -228,8 +229,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
         --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
       "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
         "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null
-    elif [ "$kind" = random ]; then
-      local export_random=("$CLI" geometry export --container "$MESH_DATA/random-shapes/$shape"
+    elif [ "$kind" = random ] || [ "$kind" = random2 ]; then
+      local export_random=("$CLI" geometry export --container "$MESH_DATA/$kind-shapes/$shape"
         --out "$mesh")
       if [ $((i % 2)) -eq 1 ]; then
         export_random+=(--roughen-mm "${sigmas[$(((i / 2) % 2))]}" --roughen-seed "$((i + 1))")
@@ -252,18 +253,19 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
       ln -sfn "$(realpath "$seq")" "$data/${prefix}_$(basename "$seq")"
     done
   }
-  # shape_step MODEL STEP RANDOM ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL THREADS: a
-  # step's dataset (links to that many random-shape, rough, mesh and built-in pours), and the step
-  # trained on it.
+  # shape_step MODEL STEP RANDOM2 RANDOM ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL
+  # THREADS: a step's dataset (links to that many pours of the second and first random-shape sets,
+  # rough, mesh and built-in pours), and the step trained on it.
   shape_step() {
-    local model=$1 step=$2 random=$3 rough=$4 meshes=$5 builtin=$6
+    local model=$1 step=$2 random2=$3 random=$4 rough=$5 meshes=$6 builtin=$7
     local data="$WORK/$model-data-$step"
     mkdir -p "$data"
+    link_pours "$data" t "$random2" "$MESH_DATA/random2-pours"
     link_pours "$data" s "$random" "$MESH_DATA/random-pours"
     link_pours "$data" r "$rough" "$MESH_DATA/rough-pours"
     link_pours "$data" m "$meshes" "$MESH_DATA/pours"
     link_pours "$data" b "$builtin" "$FT_VOLUME_DATA"
-    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:7}"
+    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:8}"
   }
   # ship_step MODEL STEP: the step's weights shipped as detector-lstm-MODEL (its model.json says
   # where it was made).
@@ -274,9 +276,9 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     sed "s/\"name\": *\"$name-[0-9]\"/\"name\":\"$name\"/" "$from/model.json" \
       > "resources/models/$name/model.json"
   }
-  shape_step ft2 1 0 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
-  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
-  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
+  shape_step ft2 1 0 0 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
+  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 0 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
+  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 0 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
   last_ft2=$((FT2_STEPS > 3 ? 3 : FT2_STEPS))
   ship_step ft2 "$last_ft2"
 
@@ -287,9 +289,32 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # built-in pours, which wins back the built-in containers. FT3=0 skips this.
   if [ "${FT3:-1}" -gt 0 ]; then
     seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
-    shape_step ft3 1 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
-    shape_step ft3 2 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
+    shape_step ft3 1 0 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
+    shape_step ft3 2 0 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
     ship_step ft3 2
+  fi
+
+  # detector-lstm-ft4: detector-lstm-ft3 once more, with pours into random shapes
+  # (scripts/random-containers.py; the odd ones roughened by 0.2 or 0.3 mm). Every shape above is
+  # deep, so its empty floor is hardly seen; a shallower or wider one shows a bright floor, and
+  # detector-lstm-ft3 took that for liquid. Step 1: 32 pours into random shapes (seed 1) beside
+  # the first 16 rough and 16 mesh pours and 64 built-in pours; step 2 (shipped): 32 more into
+  # shapes with dished floors as well (seed 3), as the YCB mug has. FT4=0 skips this.
+  if [ "${FT4:-1}" -gt 0 ]; then
+    mkdir -p "$MESH_DATA"/random{,2}-{meshes,pours}
+    python3 scripts/random-containers.py --count 32 --seed 1 --out "$MESH_DATA/random-shapes" \
+      > /dev/null
+    python3 scripts/random-containers.py --count 32 --seed 3 --floors dished,dished,fillet,round \
+      --out "$MESH_DATA/random2-shapes" > /dev/null
+    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random {}'
+    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random2 {}'
+    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
+    # From the step shipped as detector-lstm-ft3, or the shipped weights where FT3=0.
+    ft3="$WORK/detector-lstm-ft3-2"
+    if [ ! -f "$ft3/model.json" ]; then ft3=resources/models/detector-lstm-ft3; fi
+    shape_step ft4 1 0 32 16 16 64 600 1e-4 "$ft3" 914 0.15 2
+    shape_step ft4 2 32 32 16 16 64 600 1e-4 "$WORK/detector-lstm-ft4-1" 915 0.15 2
+    ship_step ft4 2
   fi
 fi
 "$CLI" models

@@ -249,10 +249,10 @@ void AddEvaluate(CLI::App& app) {
                   "model-free, or a volume network's name such as mf-det), all (the two "
                   "model-based and every shipped volume network), or none")
       ->capture_default_str();
-  cmd->add_option(
-      "--detector-model", a->detector_model,
-      "The colour detector under model-based-detector (default detector-lstm-ft) and the "
-      "volume networks (default: the one each was trained on)");
+  cmd->add_option("--detector-model", a->detector_model,
+                  "The colour detector under model-based-detector (default " +
+                      stages::DefaultDetectorModel(perception::DetectorKind::kLstm) +
+                      ") and the volume networks (default: the one each was trained on)");
   cmd->add_option("--detectors", a->detectors,
                   "Comma-separated colour detectors (shipped names or model directories): "
                   "precision-recall curves, pr.png and pr.json");

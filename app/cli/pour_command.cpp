@@ -35,6 +35,7 @@
 #include "decant/sim/record.h"
 #include "decant/sim/sim_backend.h"
 #include "decant/sim/world.h"
+#include "decant/stages/stages.h"
 #ifdef DECANT_HAVE_ROS
 #include "decant/ros/bag_io.h"
 #endif
@@ -81,9 +82,10 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
       ->check(CLI::IsMember(perception::DetectorKindNames()));
   cmd->add_option("--model", e->model,
                   "The estimator's network, a shipped name (decant-cli models) or a directory: "
-                  "model-based-detector's detector (default detector-lstm-ft, or "
-                  "detector-<arch>), model-free's volume network (default mf-det, the paper's "
-                  "choice)");
+                  "model-based-detector's detector (default " +
+                      stages::DefaultDetectorModel(perception::DetectorKind::kLstm) +
+                      ", or detector-<arch>), model-free's volume network (default mf-det, the "
+                      "paper's choice)");
   cmd->add_option("--detector-model", e->detector_model,
                   "The colour detector under model-free (default: the one the volume network was "
                   "trained on, else detector-<arch>)");

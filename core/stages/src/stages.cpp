@@ -213,7 +213,7 @@ DetectorKind DetectorKindOfModel(const fs::path& model_dir) {
 std::string DefaultDetectorModel(DetectorKind kind) {
   if (!IsNetwork(kind))
     throw InputError(std::string("detector '") + ToString(kind) + "' is not a colour network");
-  return kind == DetectorKind::kLstm ? "detector-lstm-ft3"
+  return kind == DetectorKind::kLstm ? "detector-lstm-ft4"
                                      : "detector-" + std::string(ToString(kind));
 }
 

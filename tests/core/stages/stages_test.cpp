@@ -73,7 +73,7 @@ TEST(DetectorKindOfModel, IsTheModelsArchitecture) {
 // What a colour network kind means when no model is named is a shipped model of that kind; the
 // LSTM-CNN's is the fine-tuned one.
 TEST(DefaultDetectorModel, IsAShippedModelOfThatKind) {
-  EXPECT_EQ(DefaultDetectorModel(DetectorKind::kLstm), "detector-lstm-ft3");
+  EXPECT_EQ(DefaultDetectorModel(DetectorKind::kLstm), "detector-lstm-ft4");
   for (DetectorKind kind : {DetectorKind::kLstm, DetectorKind::kCnn, DetectorKind::kMultiFrame})
     EXPECT_EQ(DetectorKindOfModel(Model(DefaultDetectorModel(kind))), kind);
   EXPECT_THROW_WITH(DefaultDetectorModel(DetectorKind::kThermal), InputError, "thermal");

@@ -65,10 +65,10 @@ std::unique_ptr<estimation::VolumeEstimator> MakeEstimator(const StageSetup& set
 perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_dir);
 
 // The shipped model (a name under resources/models) a colour network kind means when no model
-// is named: the LSTM-CNN's is "detector-lstm-ft3" (detector-lstm fine-tuned three times, on new
-// pours, on container meshes and on roughened meshes: of the shipped LSTM-CNNs the best on every
-// set of unseen pours in the README and in the closed loop; "detector-lstm-ft2" ranks pixels
-// better than "detector-lstm-ft" but pours worse), the others "detector-cnn" and "detector-mf".
+// is named: the LSTM-CNN's is "detector-lstm-ft4" (detector-lstm fine-tuned on new pours, on
+// container meshes, on roughened meshes and on random shapes: of the shipped LSTM-CNNs the best
+// on unseen meshes and pouring as well as "detector-lstm-ft3", which ranks the built-in
+// containers' pixels a little better), the others "detector-cnn" and "detector-mf".
 // A volume network reads the detector it was trained on, whatever this says.
 std::string DefaultDetectorModel(perception::DetectorKind kind);
 
