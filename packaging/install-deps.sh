@@ -25,8 +25,8 @@ packages=(
   libroslz4-dev libbz2-dev
   ros-message-generation
   python3-gencpp ros-core
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth
+  # tests and benchmarks (python3: the suite's lists and scripts/random-containers.py)
+  libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth python3
   # the Debian package and its checks (manual pages, dpkg-shlibdeps, lintian, desktop files)
   help2man dpkg-dev fakeroot lintian desktop-file-utils appstream
   # fuzzing the loaders (the fuzz preset): clang with libFuzzer
