@@ -17,6 +17,8 @@ import math
 import pathlib
 import random
 
+FLOORS = ("flat", "fillet", "round", "dished")
+
 
 def capacity_ml(inner):
     """Volume inside a profile of (height, radius) pairs: a stack of frustums."""
@@ -26,24 +28,24 @@ def capacity_ml(inner):
     return total * 1e6
 
 
+def quarter_ellipse(rise, r0, widening, degrees=(0, 20, 40, 60, 75, 90)):
+    """(height, radius) points from (0, r0) up to (rise, r0 + widening), a quarter ellipse."""
+    return [[rise * (1.0 - math.cos(a)), r0 + widening * math.sin(a)]
+            for a in (math.radians(d) for d in degrees)]
+
+
 def floor_points(kind, floor_r, depth, rng):
     """The profile's first points: the inside of the bottom and its rise into the wall."""
     if kind == "flat":
         return [[0.0, floor_r]]
-    if kind == "dished":  # a flat disc, then a quarter ellipse up into the wall
+    if kind == "dished":  # a flat disc, then a wide curved rise into the wall
         disc = rng.uniform(0.15, 0.6) * floor_r
-        rise = rng.uniform(0.12, 0.35) * depth
-        return [[rise * (1.0 - math.cos(a)), disc + (floor_r - disc) * math.sin(a)]
-                for a in (math.radians(d) for d in (0, 20, 40, 60, 75, 90))]
-    if kind == "fillet":
+        return quarter_ellipse(rng.uniform(0.12, 0.35) * depth, disc, floor_r - disc)
+    if kind == "fillet":  # a flat floor, then a quarter circle
         fillet = rng.uniform(0.004, min(0.014, 0.6 * floor_r, 0.3 * depth))
-        centre = floor_r - fillet
-        return [[fillet * (1.0 - math.cos(a)), centre + fillet * math.sin(a)]
-                for a in (math.radians(d) for d in (0, 30, 60, 90))]
-    # round: a bowl-like floor, a quarter ellipse from the axis up to the wall
-    rise = rng.uniform(0.25, 0.55) * depth
-    return [[rise * (1.0 - math.cos(a)), floor_r * math.sin(a)]
-            for a in (math.radians(d) for d in (0, 20, 40, 60, 75, 90))]
+        return quarter_ellipse(fillet, floor_r - fillet, fillet, (0, 30, 60, 90))
+    # round: a bowl-like floor, from the axis up to the wall
+    return quarter_ellipse(rng.uniform(0.25, 0.55) * depth, 0.0, floor_r)
 
 
 def wall_points(start, rim_r, depth, kind, rng):
@@ -71,7 +73,8 @@ def random_shape(rng, floors):
         floor_r = rim_r * rng.uniform(0.7, 1.02)
         inner = floor_points(floor, floor_r, depth, rng)
         inner += wall_points(inner[-1], rim_r, depth, wall, rng)
-        if not 380.0 <= capacity_ml(inner) <= 800.0:
+        ml = capacity_ml(inner)
+        if not 380.0 <= ml <= 800.0:
             continue
         wall_m = rng.uniform(0.003, 0.007)
         bottom_m = rng.uniform(0.005, 0.012)
@@ -94,7 +97,7 @@ def random_shape(rng, floors):
             c = profile["handle"]["centre_height_m"]
             if c + span / 2 > height - 0.004 or c - span / 2 < bottom_m:
                 del profile["handle"]
-        return profile, floor, wall, capacity_ml(inner)
+        return profile, floor, wall, ml
 
 
 def main():
@@ -104,11 +107,11 @@ def main():
     parser.add_argument("--out", type=pathlib.Path, required=True)
     parser.add_argument("--floors", default="flat,fillet,fillet,round",
                         help="the floors to draw from, equally (a name twice: twice as often); "
-                             "flat, fillet, round, dished")
+                             + ", ".join(FLOORS))
     args = parser.parse_args()
     floors = args.floors.split(",")
-    if not floors or any(f not in ("flat", "fillet", "round", "dished") for f in floors):
-        parser.error("--floors: expected a comma-separated list of flat, fillet, round, dished")
+    if any(f not in FLOORS for f in floors):
+        parser.error("--floors: expected a comma-separated list of " + ", ".join(FLOORS))
     rng = random.Random(args.seed)
     for i in range(args.count):
         profile, floor, wall, ml = random_shape(rng, floors)

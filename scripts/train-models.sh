@@ -208,35 +208,37 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     local kind=$1 i=$2 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
     local targets=(100 150 200 250) sigmas=(0.2 0.3 0.4)
     local shape=${shapes[$((i % 4))]} seq mesh seed
-    if [ "$kind" = rough ]; then
-      seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
-      mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
-      seed=$((ROUGH_SEED + i))
-    elif [ "$kind" = random ] || [ "$kind" = random2 ]; then
-      shape=shape_$(printf %04d "$i")
-      seq=$MESH_DATA/$kind-pours/seq_${shape}
-      mesh=$MESH_DATA/$kind-meshes/$shape.obj
-      seed=$((RANDOM_SEED + i))
-      if [ "$kind" = random2 ]; then seed=$((seed + 100)); fi
-    else
-      seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
-      mesh=$MESH_DATA/meshes/$shape.stl
-      seed=$((MESH_SEED + i))
-    fi
+    case "$kind" in
+      rough)
+        seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
+        mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
+        seed=$((ROUGH_SEED + i)) ;;
+      random | random2)
+        shape=shape_$(printf %04d "$i")
+        seq=$MESH_DATA/$kind-pours/seq_${shape}
+        mesh=$MESH_DATA/$kind-meshes/$shape.obj
+        seed=$((RANDOM_SEED + i))
+        if [ "$kind" = random2 ]; then seed=$((seed + 100)); fi ;;
+      *)
+        seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
+        mesh=$MESH_DATA/meshes/$shape.stl
+        seed=$((MESH_SEED + i)) ;;
+    esac
     if [ -f "$seq/labels/labels.json" ]; then return 0; fi
-    if [ "$kind" = rough ]; then
-      local export_rough=("$CLI" geometry export --container "./tests/data/shapes/$shape"
-        --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
-      "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
-        "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null
-    elif [ "$kind" = random ] || [ "$kind" = random2 ]; then
-      local export_random=("$CLI" geometry export --container "$MESH_DATA/$kind-shapes/$shape"
-        --out "$mesh")
-      if [ $((i % 2)) -eq 1 ]; then
-        export_random+=(--roughen-mm "${sigmas[$(((i / 2) % 2))]}" --roughen-seed "$((i + 1))")
-      fi
-      "${export_random[@]}" > /dev/null
-    fi
+    case "$kind" in
+      rough)
+        local export_rough=("$CLI" geometry export --container "./tests/data/shapes/$shape"
+          --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
+        "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
+          "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null ;;
+      random | random2)
+        local export_random=("$CLI" geometry export --container "$MESH_DATA/$kind-shapes/$shape"
+          --out "$mesh")
+        if [ $((i % 2)) -eq 1 ]; then
+          export_random+=(--roughen-mm "${sigmas[$(((i / 2) % 2))]}" --roughen-seed "$((i + 1))")
+        fi
+        "${export_random[@]}" > /dev/null ;;
+    esac
     "$CLI" sim record --container-mesh "$mesh" \
       --initial-ml "${inits[$(((i / 4) % 3))]}" --target-ml "${targets[$(((i * 7 + i / 4) % 4))]}" \
       --seconds "$SECONDS_PER_POUR" --seed "$seed" --out "$seq" --overwrite --json > /dev/null

@@ -1,6 +1,7 @@
 // decant-cli as a user runs it: the JSON contract and exit statuses of DESIGN.md.
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
