@@ -1,5 +1,8 @@
 #include "decant/calibration/thermal_to_rgb.h"
 
+#include <utility>
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,7 +14,9 @@
 namespace decant::calibration {
 namespace {
 
-// The simulator's heated-checkerboard views, rendered once for the suite.
+// The simulator's heated-checkerboard views, rendered once for the suite, and the boards found in
+// them once each way (finding them is most of a calibration's time): by the one-call calibration
+// (the paper's affine model), and by DetectBoards alone, which the cases refit with Resolve.
 class SimulatedPairs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -21,8 +26,21 @@ class SimulatedPairs : public ::testing::Test {
     o.seed = 1;
     o.out = dir_->path();
     sim::RenderCalibrationViews(o);
+    pairs_ = new std::vector<ImagePair>(LoadImagePairs(dir_->path()));
+    affine_ =
+        new ThermalCalibration(CalibrateThermalToRgb(*pairs_, Options(MappingModel::kAffine)));
+    progress_ = new std::vector<std::pair<int, int>>;
+    detected_ = new ThermalCalibration(
+        DetectBoards(*pairs_, Options(MappingModel::kAffine),
+                     [](int done, int total) { progress_->emplace_back(done, total); }));
   }
-  static void TearDownTestSuite() { delete dir_; }
+  static void TearDownTestSuite() {
+    delete detected_;
+    delete progress_;
+    delete affine_;
+    delete pairs_;
+    delete dir_;
+  }
   static ThermalCalibrationOptions Options(MappingModel model) {
     ThermalCalibrationOptions o;
     o.model = model;
@@ -49,12 +67,19 @@ class SimulatedPairs : public ::testing::Test {
     return worst;
   }
   static testing::TempDir* dir_;
+  static std::vector<ImagePair>* pairs_;
+  static ThermalCalibration* affine_;                  // CalibrateThermalToRgb, affine
+  static ThermalCalibration* detected_;                // DetectBoards alone
+  static std::vector<std::pair<int, int>>* progress_;  // DetectBoards' (done, total) calls
 };
 testing::TempDir* SimulatedPairs::dir_ = nullptr;
+std::vector<ImagePair>* SimulatedPairs::pairs_ = nullptr;
+ThermalCalibration* SimulatedPairs::affine_ = nullptr;
+ThermalCalibration* SimulatedPairs::detected_ = nullptr;
+std::vector<std::pair<int, int>>* SimulatedPairs::progress_ = nullptr;
 
 TEST_F(SimulatedPairs, AffineMeetsThePapersAccuracy) {
-  const ThermalCalibration cal =
-      CalibrateThermalToRgb(LoadImagePairs(dir_->path()), Options(MappingModel::kAffine));
+  const ThermalCalibration& cal = *affine_;
   EXPECT_GE(cal.views_used(), 6);
   EXPECT_LE(cal.rms_px, 1.0);
   EXPECT_LE(WorstTableError(cal), 2.0);
@@ -67,8 +92,10 @@ TEST_F(SimulatedPairs, AffineMeetsThePapersAccuracy) {
 }
 
 TEST_F(SimulatedPairs, HomographyOptionAndResolveWithExclusion) {
-  const auto pairs = LoadImagePairs(dir_->path());
-  const ThermalCalibration cal = CalibrateThermalToRgb(pairs, Options(MappingModel::kHomography));
+  // Finding the boards does not depend on the model (DetectingOnceThenResolvingGivesTheSameFit
+  // shows the two paths agree): the homography is fitted to the boards found once.
+  const ThermalCalibration cal = Resolve(*detected_, {}, Options(MappingModel::kHomography));
+  EXPECT_EQ(cal.model, MappingModel::kHomography);
   EXPECT_LE(cal.rms_px, 1.0);
   // Its extra freedom fits the boards' plane and extrapolates less well over the whole table
   // than the paper's affine model does.
@@ -91,29 +118,24 @@ TEST_F(SimulatedPairs, HomographyOptionAndResolveWithExclusion) {
 }
 
 TEST_F(SimulatedPairs, DetectingOnceThenResolvingGivesTheSameFit) {
-  const auto pairs = LoadImagePairs(dir_->path());
-  const auto options = Options(MappingModel::kAffine);
-  std::vector<int> progress;
-  const ThermalCalibration detected = DetectBoards(pairs, options, [&](int done, int total) {
-    EXPECT_EQ(total, static_cast<int>(pairs.size()));
-    progress.push_back(done);
-  });
-  ASSERT_EQ(detected.views.size(), pairs.size());
-  EXPECT_EQ(progress.front(), 0);
-  EXPECT_EQ(progress.back(), static_cast<int>(pairs.size()));
-  for (const auto& v : detected.views) {
+  const int total = static_cast<int>(pairs_->size());
+  ASSERT_EQ(detected_->views.size(), pairs_->size());
+  ASSERT_FALSE(progress_->empty());
+  EXPECT_EQ(progress_->front().first, 0);
+  EXPECT_EQ(progress_->back().first, total);
+  for (const auto& [done, of] : *progress_)
+    EXPECT_EQ(of, total);
+  for (const auto& v : detected_->views) {
     EXPECT_EQ(v.used, v.rgb_found && v.thermal_found) << v.name;
     EXPECT_EQ(v.thermal_detected.empty(), !v.thermal_found) << v.name;
   }
-  const ThermalCalibration direct = CalibrateThermalToRgb(pairs, options);
-  const ThermalCalibration resolved = Resolve(detected, {}, options);
-  EXPECT_LT(cv::norm(cv::Mat(direct.thermal_to_rgb), cv::Mat(resolved.thermal_to_rgb)), 1e-9);
-  EXPECT_DOUBLE_EQ(direct.rms_px, resolved.rms_px);
+  const ThermalCalibration resolved = Resolve(*detected_, {}, Options(MappingModel::kAffine));
+  EXPECT_LT(cv::norm(cv::Mat(affine_->thermal_to_rgb), cv::Mat(resolved.thermal_to_rgb)), 1e-9);
+  EXPECT_DOUBLE_EQ(affine_->rms_px, resolved.rms_px);
 }
 
 TEST_F(SimulatedPairs, SavesAndLoadsThroughYaml) {
-  const ThermalCalibration cal =
-      CalibrateThermalToRgb(LoadImagePairs(dir_->path()), Options(MappingModel::kAffine));
+  const ThermalCalibration& cal = *affine_;
   testing::TempDir out;
   cal.Save(out / "cal.yaml");
   const ThermalCalibration back = ThermalCalibration::Load(out / "cal.yaml");
