@@ -6,8 +6,8 @@ seen (scripts/train-models.sh, detector-lstm-ft4).
 
 makes DIR/shape_0000/container.json ... : surfaces of revolution (resources/containers/README.md)
 with a flat, filleted or round floor (or, with `--floors`, a dished one: a small flat disc in a
-wide curved rise, as the YCB mug has), a straight, flaring or bellied wall, and, for half of
-them, a handle. Each holds 380 to 800 ml, so a pour of 250 ml from 400 never overflows it. The
+wide curved rise; or a well: a narrower well below a ledge, as the YCB mug's scan has), a
+straight, flaring or bellied wall, and, for half of them, a handle. Each holds 380 to 800 ml, so a pour of 250 ml from 400 never overflows it. The
 same seed gives the same files (Python's Mersenne Twister). `decant-cli geometry export
 --container DIR/shape_0000` checks and meshes one.
 """
@@ -17,7 +17,7 @@ import math
 import pathlib
 import random
 
-FLOORS = ("flat", "fillet", "round", "dished")
+FLOORS = ("flat", "fillet", "round", "dished", "well")
 
 
 def capacity_ml(inner):
@@ -41,6 +41,11 @@ def floor_points(kind, floor_r, depth, rng):
     if kind == "dished":  # a flat disc, then a wide curved rise into the wall
         disc = rng.uniform(0.15, 0.6) * floor_r
         return quarter_ellipse(rng.uniform(0.12, 0.35) * depth, disc, floor_r - disc)
+    if kind == "well":  # a narrower well, its wall near vertical, then a near-flat ledge
+        disc = rng.uniform(0.45, 0.75) * floor_r
+        well = rng.uniform(0.2, 0.5) * depth
+        return [[0.0, disc], [well, disc * rng.uniform(1.0, 1.08)],
+                [well + rng.uniform(0.001, 0.004), floor_r]]
     if kind == "fillet":  # a flat floor, then a quarter circle
         fillet = rng.uniform(0.004, min(0.014, 0.6 * floor_r, 0.3 * depth))
         return quarter_ellipse(fillet, floor_r - fillet, fillet, (0, 30, 60, 90))

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -221,14 +222,30 @@ TEST(Cli, RandomContainersAreContainersOfTheCapacityTheyState) {
   const std::string script =
       (testing::TestDataDir().parent_path().parent_path() / "scripts" / "random-containers.py")
           .string();
-  const auto make = [&](const std::string& out, int seed) {
+  const auto make = [&](const std::string& out, int seed, const std::string& extra = "") {
     const std::string command = "python3 " + script + " --count 6 --seed " + std::to_string(seed) +
-                                " --out " + (dir / out).string() + " > /dev/null";
+                                extra + " --out " + (dir / out).string() + " > /dev/null";
     return std::system(command.c_str());
   };
   ASSERT_EQ(make("a", 3), 0);
   ASSERT_EQ(make("b", 3), 0);
   ASSERT_EQ(make("c", 4), 0);
+  ASSERT_EQ(make("wells", 5, " --floors well"), 0);
+  EXPECT_NE(make("none", 5, " --floors stepped"), 0) << "an unknown floor is refused";
+  // Each shape of `set` is read and meshed by Decant and holds what its name says.
+  const auto expect_capacity_as_stated = [&](const std::string& set, const std::string& name) {
+    const geometry::ContainerDefinition d = geometry::ReadContainerDefinition(dir / set / name);
+    const Result r = RunCli("geometry export --container " + (dir / set / name).string() +
+                            " --out " + (dir / (set + name + ".stl")).string() + " --json");
+    ASSERT_EQ(r.status, 0) << name << ": " << r.out;
+    const double capacity = Json(r)["capacity_ml"].get<double>();
+    const std::size_t at = d.name.rfind(", ");
+    const double stated = std::stod(d.name.substr(at + 2));
+    EXPECT_GE(stated, 380.0) << d.name;
+    EXPECT_LE(stated, 800.0) << d.name;
+    EXPECT_NEAR(capacity, stated, 0.01 * stated) << d.name;
+    EXPECT_LT(capacity, stated + 1.0) << d.name << ": a polygon holds less than its circle";
+  };
   int handles = 0;
   for (int i = 0; i < 6; ++i) {
     const std::string name = "shape_000" + std::to_string(i);
@@ -240,16 +257,18 @@ TEST(Cli, RandomContainersAreContainersOfTheCapacityTheyState) {
     const geometry::ContainerDefinition d = geometry::ReadContainerDefinition(dir / "a" / name);
     ASSERT_TRUE(d.profile.has_value()) << name;
     handles += d.profile->handle.has_value();
-    const Result r = RunCli("geometry export --container " + (dir / "a" / name).string() +
-                            " --out " + (dir / (name + ".stl")).string() + " --json");
-    ASSERT_EQ(r.status, 0) << name << ": " << r.out;
-    const double capacity = Json(r)["capacity_ml"].get<double>();
-    const std::size_t at = d.name.rfind(", ");
-    const double stated = std::stod(d.name.substr(at + 2));
-    EXPECT_GE(stated, 380.0) << d.name;
-    EXPECT_LE(stated, 800.0) << d.name;
-    EXPECT_NEAR(capacity, stated, 0.01 * stated) << d.name;
-    EXPECT_LT(capacity, stated + 1.0) << d.name << ": a polygon holds less than its circle";
+    expect_capacity_as_stated("a", name);
+    // A well: its floor, a near-vertical wall up from it, then a ledge out to the wider wall.
+    const geometry::ContainerDefinition w = geometry::ReadContainerDefinition(dir / "wells" / name);
+    ASSERT_TRUE(w.profile.has_value()) << name;
+    const auto& inner = w.profile->inner;
+    ASSERT_GE(inner.size(), 4u) << w.name;
+    EXPECT_THAT(w.name, ::testing::HasSubstr("well floor"));
+    EXPECT_GT(inner[1][0], 0.009) << w.name << ": the well is about a centimetre deep or more";
+    EXPECT_LE(inner[1][1], 1.08 * inner[0][1] + 1e-5) << w.name << ": its wall near vertical";
+    EXPECT_GT(inner[2][1], 1.2 * inner[1][1]) << w.name << ": the ledge reaches out";
+    EXPECT_LT(inner[2][0] - inner[1][0], 0.0041) << w.name << ": the ledge near flat";
+    expect_capacity_as_stated("wells", name);
   }
   EXPECT_GT(handles, 0) << "about half have a handle";
   EXPECT_LT(handles, 6);
