@@ -11,6 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# libgomp's idle threads sleep at once rather than spin, so that jobs run side by side here do not
+# take each other's cores (README, "Seeing liquid in colour"); the same speed alone.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 CLI=${CLI:-build/bin/decant-cli}
 DATA=${DATA:-build/train/detector-data}
 WORK=${WORK:-build/train/models}
@@ -80,13 +83,15 @@ FT_ITERATIONS=${FT_ITERATIONS:-1000}
 # finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS: the LSTM-CNN continued from
 # FROM's weights, liquid weighted as the rest, no pre-training; resumed where it stopped, and
 # not run again once OUT has its model.
+# finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS [LIQUID_WEIGHT, default 1]
 finetune_detector() {
-  local data=$1 out=$2 iterations=$3 rate=$4 from=$5 seed=$6 val=$7 threads=$8 resume=()
+  local data=$1 out=$2 iterations=$3 rate=$4 from=$5 seed=$6 val=$7 threads=$8 weight=${9:-1}
+  local resume=()
   if [ -f "$out/model.json" ]; then return 0; fi
   if [ -f "$out/checkpoint.json" ]; then resume=(--resume); fi
   "$CLI" train detector "$data" --arch lstm --out "$out" --iterations "$iterations" \
     --input-size "$INPUT" --batch "$BATCH" --unroll "$UNROLL" --window 4 --seed "$seed" \
-    --threads "$threads" --pretrain-fraction 0 --learning-rate "$rate" --liquid-weight 1 \
+    --threads "$threads" --pretrain-fraction 0 --learning-rate "$rate" --liquid-weight "$weight" \
     --init-from "$from" --val-fraction "$val" "${resume[@]}" --json > "$out.json"
 }
 if [[ " $ARCHS " == *" lstm "* ]]; then
@@ -201,8 +206,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # target of 100..250 ml, seed MESH_SEED + I (smooth) or ROUGH_SEED + I (rough). A rough pour's
   # shape is a roughened copy, sigma 0.2/0.3/0.4 mm, its noise seeded I + 1, or I + 1001 where
   # that noise leaves no closed cavity (pour 9's does).
-  # record_shape_pour random|random2 I: pour I into random shape I of that set (below), seed
-  # RANDOM_SEED + I (random2: + 100), the odd ones roughened by 0.2 or 0.3 mm.
+  # record_shape_pour random|random2|random3 I: pour I into random shape I of that set (below),
+  # seed RANDOM_SEED + I (random2: + 100, random3: + 200), the odd ones roughened by 0.2 or 0.3 mm.
   record_shape_pour() {
     set -e
     local kind=$1 i=$2 shapes=(cylinder handled_mug tumbler wide_bowl) inits=(300 350 400)
@@ -213,12 +218,15 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
         seq=$MESH_DATA/rough-pours/seq_$(printf %04d "$i")_rough_$shape
         mesh=$MESH_DATA/rough-meshes/$(printf %04d "$i")_$shape.obj
         seed=$((ROUGH_SEED + i)) ;;
-      random | random2)
+      random | random2 | random3)
         shape=shape_$(printf %04d "$i")
         seq=$MESH_DATA/$kind-pours/seq_${shape}
         mesh=$MESH_DATA/$kind-meshes/$shape.obj
         seed=$((RANDOM_SEED + i))
-        if [ "$kind" = random2 ]; then seed=$((seed + 100)); fi ;;
+        case "$kind" in
+          random2) seed=$((seed + 100)) ;;
+          random3) seed=$((seed + 200)) ;;
+        esac ;;
       *)
         seq=$MESH_DATA/pours/seq_$(printf %04d "$i")_$shape
         mesh=$MESH_DATA/meshes/$shape.stl
@@ -231,7 +239,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
           --roughen-mm "${sigmas[$(((i / 4) % 3))]}" --out "$mesh")
         "${export_rough[@]}" --roughen-seed "$((i + 1))" > /dev/null 2>&1 ||
           "${export_rough[@]}" --roughen-seed "$((i + 1001))" > /dev/null ;;
-      random | random2)
+      random | random2 | random3)
         local export_random=("$CLI" geometry export --container "$MESH_DATA/$kind-shapes/$shape"
           --out "$mesh")
         if [ $((i % 2)) -eq 1 ]; then
@@ -255,19 +263,20 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
       ln -sfn "$(realpath "$seq")" "$data/${prefix}_$(basename "$seq")"
     done
   }
-  # shape_step MODEL STEP RANDOM2 RANDOM ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED VAL
-  # THREADS: a step's dataset (links to that many pours of the second and first random-shape sets,
-  # rough, mesh and built-in pours), and the step trained on it.
+  # shape_step MODEL STEP RANDOM3 RANDOM2 RANDOM ROUGH MESHES BUILTIN ITERATIONS RATE FROM SEED
+  # VAL THREADS: a step's dataset (links to that many pours of the third, second and first
+  # random-shape sets, rough, mesh and built-in pours), and the step trained on it.
   shape_step() {
-    local model=$1 step=$2 random2=$3 random=$4 rough=$5 meshes=$6 builtin=$7
+    local model=$1 step=$2 random3=$3 random2=$4 random=$5 rough=$6 meshes=$7 builtin=$8
     local data="$WORK/$model-data-$step"
     mkdir -p "$data"
+    link_pours "$data" u "$random3" "$MESH_DATA/random3-pours"
     link_pours "$data" t "$random2" "$MESH_DATA/random2-pours"
     link_pours "$data" s "$random" "$MESH_DATA/random-pours"
     link_pours "$data" r "$rough" "$MESH_DATA/rough-pours"
     link_pours "$data" m "$meshes" "$MESH_DATA/pours"
     link_pours "$data" b "$builtin" "$FT_VOLUME_DATA"
-    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:8}"
+    finetune_detector "$data" "$WORK/detector-lstm-$model-$step" "${@:9}"
   }
   # ship_step MODEL STEP: the step's weights shipped as detector-lstm-MODEL (its model.json says
   # where it was made).
@@ -278,9 +287,9 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     sed "s/\"name\": *\"$name-[0-9]\"/\"name\":\"$name\"/" "$from/model.json" \
       > "resources/models/$name/model.json"
   }
-  shape_step ft2 1 0 0 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
-  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 0 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
-  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 0 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
+  shape_step ft2 1 0 0 0 0 32 24 1000 3e-4 "$WORK/detector-lstm-ft" 909 0.25 2
+  if [ "$FT2_STEPS" -ge 2 ]; then shape_step ft2 2 0 0 0 0 32 48 800 1e-4 "$WORK/detector-lstm-ft2-1" 910 0.15 2; fi
+  if [ "$FT2_STEPS" -ge 3 ]; then shape_step ft2 3 0 0 0 0 64 64 1000 1e-4 "$WORK/detector-lstm-ft2-2" 911 0.15 1; fi
   last_ft2=$((FT2_STEPS > 3 ? 3 : FT2_STEPS))
   ship_step ft2 "$last_ft2"
 
@@ -291,8 +300,8 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # built-in pours, which wins back the built-in containers. FT3=0 skips this.
   if [ "${FT3:-1}" -gt 0 ]; then
     seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
-    shape_step ft3 1 0 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
-    shape_step ft3 2 0 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
+    shape_step ft3 1 0 0 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
+    shape_step ft3 2 0 0 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
     ship_step ft3 2
   fi
 
@@ -314,9 +323,27 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     # From the step shipped as detector-lstm-ft3, or the shipped weights where FT3=0.
     ft3="$WORK/detector-lstm-ft3-2"
     if [ ! -f "$ft3/model.json" ]; then ft3=resources/models/detector-lstm-ft3; fi
-    shape_step ft4 1 0 32 16 16 64 600 1e-4 "$ft3" 914 0.15 2
-    shape_step ft4 2 32 32 16 16 64 600 1e-4 "$WORK/detector-lstm-ft4-1" 915 0.15 2
+    shape_step ft4 1 0 0 32 16 16 64 600 1e-4 "$ft3" 914 0.15 2
+    shape_step ft4 2 0 32 32 16 16 64 600 1e-4 "$WORK/detector-lstm-ft4-1" 915 0.15 2
     ship_step ft4 2
+  fi
+
+  # detector-lstm-ft5: detector-lstm-ft4 once more, with 32 pours into random shapes (seed 4)
+  # half of which have a well: a narrower well below a near-flat ledge, whose floor seen past the
+  # ledge detector-lstm-ft4 still took for liquid (as in the YCB mug's scan), beside 16 each of
+  # the earlier random, rough and mesh pours and 64 built-in pours. Step 1 as before; step 2
+  # (shipped) the same pours again, 600 iterations with liquid pixels weighted 0.7, which costs a
+  # pixel taken for liquid more than one missed. FT5=0 skips this.
+  if [ "${FT5:-1}" -gt 0 ]; then
+    mkdir -p "$MESH_DATA"/random3-{meshes,pours}
+    python3 scripts/random-containers.py --count 32 --seed 4 --floors well,well,dished,flat \
+      --out "$MESH_DATA/random3-shapes" > /dev/null
+    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random3 {}'
+    ft4="$WORK/detector-lstm-ft4-2"
+    if [ ! -f "$ft4/model.json" ]; then ft4=resources/models/detector-lstm-ft4; fi
+    shape_step ft5 1 32 16 16 16 16 64 600 1e-4 "$ft4" 916 0.15 2
+    shape_step ft5 2 32 16 16 16 16 64 600 1e-4 "$WORK/detector-lstm-ft5-1" 917 0.15 2 0.7
+    ship_step ft5 2
   fi
 fi
 "$CLI" models

@@ -66,9 +66,9 @@ perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_
 
 // The shipped model (a name under resources/models) a colour network kind means when no model
 // is named: the LSTM-CNN's is "detector-lstm-ft4" (detector-lstm fine-tuned on new pours, on
-// container meshes, on roughened meshes and on random shapes: of the shipped LSTM-CNNs the best
-// on unseen meshes and pouring as well as "detector-lstm-ft3", which ranks the built-in
-// containers' pixels a little better), the others "detector-cnn" and "detector-mf".
+// container meshes, on roughened meshes and on random shapes: of the shipped LSTM-CNNs the one
+// that pours best; "detector-lstm-ft5", tuned further to call fewer pixels liquid, ranks unseen
+// meshes' pixels better but pours worse), the others "detector-cnn" and "detector-mf".
 // A volume network reads the detector it was trained on, whatever this says.
 std::string DefaultDetectorModel(perception::DetectorKind kind);
 
