@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """Writes container definitions of random shapes, for training a detector on shapes it has not
-seen (scripts/train-models.sh, detector-lstm-ft4).
+seen (scripts/train-models.sh, detector-lstm-ft4 and detector-lstm-ft5).
 
     scripts/random-containers.py --count 32 --seed 1 --out DIR
 
 makes DIR/shape_0000/container.json ... : surfaces of revolution (resources/containers/README.md)
 with a flat, filleted or round floor (or, with `--floors`, a dished one: a small flat disc in a
 wide curved rise; or a well: a narrower well below a ledge, as the YCB mug's scan has), a
-straight, flaring or bellied wall, and, for half of them, a handle. Each holds 380 to 800 ml, so a pour of 250 ml from 400 never overflows it. The
-same seed gives the same files (Python's Mersenne Twister). `decant-cli geometry export
---container DIR/shape_0000` checks and meshes one.
+straight, flaring or bellied wall, and, for half of them, a handle. Each holds 380 to 800 ml, so
+a pour of 250 ml from 400 never overflows it. The same seed gives the same files (Python's
+Mersenne Twister). `decant-cli geometry export --container DIR/shape_0000` checks and meshes one.
 """
 import argparse
 import json

@@ -80,10 +80,9 @@ FT_DATA=${FT_DATA:-build/train/finetune-data}
 FT_SEQUENCES=${FT_SEQUENCES:-24}
 FT_SEED=${FT_SEED:-505}
 FT_ITERATIONS=${FT_ITERATIONS:-1000}
-# finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS: the LSTM-CNN continued from
-# FROM's weights, liquid weighted as the rest, no pre-training; resumed where it stopped, and
-# not run again once OUT has its model.
-# finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS [LIQUID_WEIGHT, default 1]
+# finetune_detector DATA OUT ITERATIONS RATE FROM SEED VAL THREADS [LIQUID_WEIGHT]: the LSTM-CNN
+# continued from FROM's weights, liquid pixels weighted LIQUID_WEIGHT (default 1: as the rest), no
+# pre-training; resumed where it stopped, and not run again once OUT has its model.
 finetune_detector() {
   local data=$1 out=$2 iterations=$3 rate=$4 from=$5 seed=$6 val=$7 threads=$8 weight=${9:-1}
   local resume=()
@@ -328,16 +327,24 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     ship_step ft4 2
   fi
 
-  # detector-lstm-ft5: detector-lstm-ft4 once more, with 32 pours into random shapes (seed 4)
-  # half of which have a well: a narrower well below a near-flat ledge, whose floor seen past the
-  # ledge detector-lstm-ft4 still took for liquid (as in the YCB mug's scan), beside 16 each of
-  # the earlier random, rough and mesh pours and 64 built-in pours. Step 1 as before; step 2
-  # (shipped) the same pours again, 600 iterations with liquid pixels weighted 0.7, which costs a
-  # pixel taken for liquid more than one missed. FT5=0 skips this.
+  # detector-lstm-ft5: detector-lstm-ft4 once more, with 32 pours into random shapes (seed 4),
+  # 11 of which have a well: a narrower well below a near-flat ledge, whose floor seen past the
+  # ledge detector-lstm-ft4 still took for liquid (as in the YCB mug's scan), beside the first 16
+  # of each of the two random sets above, of the rough and of the mesh pours, and 64 built-in
+  # pours. Step 1 as before; step 2 (shipped) the same pours again, 600 iterations with liquid
+  # pixels weighted 0.7, which costs a pixel taken for liquid more than one missed. FT5=0 skips
+  # this. Where FT4=0 skipped the random sets, their first 16 pours are made here.
   if [ "${FT5:-1}" -gt 0 ]; then
-    mkdir -p "$MESH_DATA"/random3-{meshes,pours}
+    mkdir -p "$MESH_DATA"/random{,2,3}-{meshes,pours}
+    python3 scripts/random-containers.py --count 32 --seed 1 --out "$MESH_DATA/random-shapes" \
+      > /dev/null
+    python3 scripts/random-containers.py --count 32 --seed 3 --floors dished,dished,fillet,round \
+      --out "$MESH_DATA/random2-shapes" > /dev/null
     python3 scripts/random-containers.py --count 32 --seed 4 --floors well,well,dished,flat \
       --out "$MESH_DATA/random3-shapes" > /dev/null
+    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour random {}'
+    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour random2 {}'
+    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
     seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random3 {}'
     ft4="$WORK/detector-lstm-ft4-2"
     if [ ! -f "$ft4/model.json" ]; then ft4=resources/models/detector-lstm-ft4; fi

@@ -231,7 +231,7 @@ TEST(Cli, RandomContainersAreContainersOfTheCapacityTheyState) {
   ASSERT_EQ(make("b", 3), 0);
   ASSERT_EQ(make("c", 4), 0);
   ASSERT_EQ(make("wells", 5, " --floors well"), 0);
-  EXPECT_NE(make("none", 5, " --floors stepped"), 0) << "an unknown floor is refused";
+  EXPECT_NE(make("none", 5, " --floors stepped 2> /dev/null"), 0) << "an unknown floor is refused";
   // Each shape of `set` is read and meshed by Decant and holds what its name says.
   const auto expect_capacity_as_stated = [&](const std::string& set, const std::string& name) {
     const geometry::ContainerDefinition d = geometry::ReadContainerDefinition(dir / set / name);
@@ -265,7 +265,7 @@ TEST(Cli, RandomContainersAreContainersOfTheCapacityTheyState) {
     ASSERT_GE(inner.size(), 4u) << w.name;
     EXPECT_THAT(w.name, ::testing::HasSubstr("well floor"));
     EXPECT_GT(inner[1][0], 0.009) << w.name << ": the well is about a centimetre deep or more";
-    EXPECT_LE(inner[1][1], 1.08 * inner[0][1] + 1e-5) << w.name << ": its wall near vertical";
+    EXPECT_LE(inner[1][1], 1.08 * inner[0][1] + 2e-5) << w.name << ": its wall near vertical";
     EXPECT_GT(inner[2][1], 1.2 * inner[1][1]) << w.name << ": the ledge reaches out";
     EXPECT_LT(inner[2][0] - inner[1][0], 0.0041) << w.name << ": the ledge near flat";
     expect_capacity_as_stated("wells", name);

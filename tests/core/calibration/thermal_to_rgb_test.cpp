@@ -1,5 +1,6 @@
 #include "decant/calibration/thermal_to_rgb.h"
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -96,6 +97,18 @@ TEST_F(SimulatedPairs, HomographyOptionAndResolveWithExclusion) {
   // shows the two paths agree): the homography is fitted to the boards found once.
   const ThermalCalibration cal = Resolve(*detected_, {}, Options(MappingModel::kHomography));
   EXPECT_EQ(cal.model, MappingModel::kHomography);
+  // The one-call calibration fits the model it is asked for too: on the first eight pairs, what
+  // Resolve fits to the boards found once with the other views left out.
+  const std::vector<ImagePair> eight(pairs_->begin(), pairs_->begin() + 8);
+  const ThermalCalibration direct =
+      CalibrateThermalToRgb(eight, Options(MappingModel::kHomography));
+  std::vector<std::string> others;
+  for (std::size_t k = 8; k < detected_->views.size(); ++k)
+    others.push_back(detected_->views[k].name);
+  const ThermalCalibration same = Resolve(*detected_, others, Options(MappingModel::kHomography));
+  EXPECT_EQ(direct.model, MappingModel::kHomography);
+  EXPECT_NE(direct.thermal_to_rgb(2, 0), 0.0) << "a homography, not an affine map";
+  EXPECT_LT(cv::norm(cv::Mat(direct.thermal_to_rgb), cv::Mat(same.thermal_to_rgb)), 1e-9);
   EXPECT_LE(cal.rms_px, 1.0);
   // Its extra freedom fits the boards' plane and extrapolates less well over the whole table
   // than the paper's affine model does.
