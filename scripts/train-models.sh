@@ -352,5 +352,24 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     shape_step ft5 2 32 16 16 16 16 64 600 1e-4 "$WORK/detector-lstm-ft5-1" 917 0.15 2 0.7
     ship_step ft5 2
   fi
+
+  # mf-det-ft4: the shipped mf-det continued on detector-lstm-ft4's detections (made here) of the
+  # first 64 built-in pours of FT_VOLUME_DATA, 600 iterations on two threads. MF_FT4=0 skips this.
+  if [ "${MF_FT4:-1}" -gt 0 ]; then
+    data="$WORK/mf-det-ft4-data"
+    mkdir -p "$data"
+    link_pours "$data" b 64 "$FT_VOLUME_DATA"
+    out="$WORK/mf-det-ft4"
+    resume=()
+    if [ -f "$out/checkpoint.json" ] && [ ! -f "$out/model.json" ]; then resume=(--resume); fi
+    if [ ! -f "$out/model.json" ]; then
+      "$CLI" train volume "$data" --arch mf --inputs det --detector detector-lstm-ft4 --out "$out" \
+        --iterations 600 --input-size "$VOLUME_INPUT" --window 8 --window-stride 4 --batch 8 \
+        --learning-rate 1e-3 --label-sigma 1.5 --pretrain-fraction 0 --threads 2 --seed 5 \
+        --init-from resources/models/mf-det "${resume[@]}" --json > "$out.json"
+    fi
+    mkdir -p resources/models/mf-det-ft4
+    cp "$out/weights.pt" "$out/model.json" resources/models/mf-det-ft4/
+  fi
 fi
 "$CLI" models
