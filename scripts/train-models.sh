@@ -253,8 +253,29 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   }
   export -f record_shape_pour
   export CLI MESH_DATA MESH_SEED ROUGH_SEED RANDOM_SEED SECONDS_PER_POUR
+  # record_pours KIND N: record_shape_pour KIND 0 .. N-1, two at a time.
+  record_pours() {
+    seq 0 $(($2 - 1)) | xargs -P 2 -I{} bash -c "record_shape_pour $1 {}"
+  }
+  # random_shape_sets: the three sets of random shapes the steps below pour into (seed 1; seed 3,
+  # with dished floors as well; seed 4, with wells). The same seed writes the same files.
+  random_shape_sets() {
+    mkdir -p "$MESH_DATA"/random{,2,3}-{meshes,pours}
+    python3 scripts/random-containers.py --count 32 --seed 1 --out "$MESH_DATA/random-shapes" \
+      > /dev/null
+    python3 scripts/random-containers.py --count 32 --seed 3 --floors dished,dished,fillet,round \
+      --out "$MESH_DATA/random2-shapes" > /dev/null
+    python3 scripts/random-containers.py --count 32 --seed 4 --floors well,well,dished,flat \
+      --out "$MESH_DATA/random3-shapes" > /dev/null
+  }
+  # step_or_shipped MODEL STEP: the directory of that step of detector-lstm-MODEL, or the shipped
+  # detector-lstm-MODEL where the step was skipped.
+  step_or_shipped() {
+    local step="$WORK/detector-lstm-$1-$2"
+    if [ -f "$step/model.json" ]; then echo "$step"; else echo "resources/models/detector-lstm-$1"; fi
+  }
   mesh_pours=$((FT2_STEPS >= 3 ? 64 : 32))
-  seq 0 $((mesh_pours - 1)) | xargs -P 2 -I{} bash -c 'record_shape_pour smooth {}'
+  record_pours smooth "$mesh_pours"
   # link_pours DATA PREFIX N DIR: links in DATA to the first N sequences of DIR, as PREFIX_<name>.
   link_pours() {
     local data=$1 prefix=$2 n=$3 seqs=("$4"/seq_*/)
@@ -298,7 +319,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # the rough pours beside step 2's mesh and 48 built-in pours; step 2 (shipped): the same with 96
   # built-in pours, which wins back the built-in containers. FT3=0 skips this.
   if [ "${FT3:-1}" -gt 0 ]; then
-    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
+    record_pours rough 32
     shape_step ft3 1 0 0 0 32 32 48 800 1e-4 "$WORK/detector-lstm-ft2-$last_ft2" 912 0.15 2
     shape_step ft3 2 0 0 0 32 32 96 600 1e-4 "$WORK/detector-lstm-ft3-1" 913 0.15 2
     ship_step ft3 2
@@ -311,18 +332,12 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # the first 16 rough and 16 mesh pours and 64 built-in pours; step 2 (shipped): 32 more into
   # shapes with dished floors as well (seed 3), as the YCB mug has. FT4=0 skips this.
   if [ "${FT4:-1}" -gt 0 ]; then
-    mkdir -p "$MESH_DATA"/random{,2}-{meshes,pours}
-    python3 scripts/random-containers.py --count 32 --seed 1 --out "$MESH_DATA/random-shapes" \
-      > /dev/null
-    python3 scripts/random-containers.py --count 32 --seed 3 --floors dished,dished,fillet,round \
-      --out "$MESH_DATA/random2-shapes" > /dev/null
-    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random {}'
-    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random2 {}'
-    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
+    random_shape_sets
+    record_pours random 32
+    record_pours random2 32
+    record_pours rough 16
     # From the step shipped as detector-lstm-ft3, or the shipped weights where FT3=0.
-    ft3="$WORK/detector-lstm-ft3-2"
-    if [ ! -f "$ft3/model.json" ]; then ft3=resources/models/detector-lstm-ft3; fi
-    shape_step ft4 1 0 0 32 16 16 64 600 1e-4 "$ft3" 914 0.15 2
+    shape_step ft4 1 0 0 32 16 16 64 600 1e-4 "$(step_or_shipped ft3 2)" 914 0.15 2
     shape_step ft4 2 0 32 32 16 16 64 600 1e-4 "$WORK/detector-lstm-ft4-1" 915 0.15 2
     ship_step ft4 2
   fi
@@ -335,20 +350,12 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # pixels weighted 0.7, which costs a pixel taken for liquid more than one missed. FT5=0 skips
   # this. Where FT4=0 skipped the random sets, their first 16 pours are made here.
   if [ "${FT5:-1}" -gt 0 ]; then
-    mkdir -p "$MESH_DATA"/random{,2,3}-{meshes,pours}
-    python3 scripts/random-containers.py --count 32 --seed 1 --out "$MESH_DATA/random-shapes" \
-      > /dev/null
-    python3 scripts/random-containers.py --count 32 --seed 3 --floors dished,dished,fillet,round \
-      --out "$MESH_DATA/random2-shapes" > /dev/null
-    python3 scripts/random-containers.py --count 32 --seed 4 --floors well,well,dished,flat \
-      --out "$MESH_DATA/random3-shapes" > /dev/null
-    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour random {}'
-    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour random2 {}'
-    seq 0 15 | xargs -P 2 -I{} bash -c 'record_shape_pour rough {}'
-    seq 0 31 | xargs -P 2 -I{} bash -c 'record_shape_pour random3 {}'
-    ft4="$WORK/detector-lstm-ft4-2"
-    if [ ! -f "$ft4/model.json" ]; then ft4=resources/models/detector-lstm-ft4; fi
-    shape_step ft5 1 32 16 16 16 16 64 600 1e-4 "$ft4" 916 0.15 2
+    random_shape_sets
+    record_pours random 16
+    record_pours random2 16
+    record_pours rough 16
+    record_pours random3 32
+    shape_step ft5 1 32 16 16 16 16 64 600 1e-4 "$(step_or_shipped ft4 2)" 916 0.15 2
     shape_step ft5 2 32 16 16 16 16 64 600 1e-4 "$WORK/detector-lstm-ft5-1" 917 0.15 2 0.7
     ship_step ft5 2
   fi
