@@ -103,10 +103,10 @@ eval::EstimatorOptions NetworkEstimator(const std::string& method, const std::st
         learning::ResolveModel(detector.empty() ? default_detector : detector, models);
     return o;
   }
-  o.volume_model = learning::ResolveModel(method != ToString(EstimatorKind::kModelFree) ? method
-                                          : model.empty()                               ? "mf-det"
-                                                                                        : model,
-                                          models);
+  const std::string volume = method != ToString(EstimatorKind::kModelFree) ? method
+                             : model.empty() ? stages::DefaultVolumeModel()
+                                             : model;
+  o.volume_model = learning::ResolveModel(volume, models);
   // The detector the network was trained on, unless another is asked for.
   const fs::path trained = learning::TrainedDetector(o.volume_model, models);
   o.detector_model = !detector_model.empty() ? learning::ResolveModel(detector_model, models)
@@ -155,7 +155,9 @@ void AddEstimate(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--model", a->model,
                   "The estimator's network, a shipped name or a directory: model-free's volume "
-                  "network (default mf-det, the paper's choice), model-based-detector's detector");
+                  "network (default " +
+                      stages::DefaultVolumeModel() +
+                      ", the paper's choice), model-based-detector's detector");
   cmd->add_option("--detector-model", a->detector_model,
                   "The colour detector under model-free (default: the one the volume network was "
                   "trained on), or model-based-detector's detector (as --model; default "
@@ -338,6 +340,7 @@ void AddEvaluate(CLI::App& app) {
         series.push_back({"simulator's truth", truth, {0, 160, 0}});
       }
       std::vector<double> times;
+      std::size_t others = 0;  // methods plotted with no colour of their own
       for (const auto& m : methods) {
         const eval::EstimatorOptions o = NetworkEstimator(
             m,
@@ -361,16 +364,20 @@ void AddEvaluate(CLI::App& app) {
                   {"mae_ml", OptionalJson(s.mae_ml)},
                   {"rmse_vs_truth_ml", OptionalJson(s.rmse_vs_truth_ml)}};
         // The paper's Figure 7: the two model-based estimators and the multi-frame network on
-        // detections, each in its colour (every method when there are only a few).
+        // detections, each in its colour (every method when there are only a few, the others
+        // each in one of their own).
         static const std::map<std::string, std::array<int, 3>> kColours = {
             {ToString(estimation::EstimatorKind::kModelBasedThermal), {230, 120, 40}},
             {ToString(estimation::EstimatorKind::kModelBasedDetector), {140, 60, 140}},
-            {"mf-det", {40, 40, 210}},
+            {stages::DefaultVolumeModel(), {40, 40, 210}},
             {ToString(estimation::EstimatorKind::kModelFree), {40, 40, 210}}};
+        static const std::array<std::array<int, 3>, 3> kOthers = {
+            {{200, 80, 0}, {0, 140, 255}, {160, 160, 0}}};
         const auto colour = kColours.find(m);
-        if (colour != kColours.end() || methods.size() <= 3)
-          series.push_back(
-              {m, s.median_ml, colour != kColours.end() ? colour->second : std::array{200, 80, 0}});
+        if (colour != kColours.end())
+          series.push_back({m, s.median_ml, colour->second});
+        else if (methods.size() <= 3)
+          series.push_back({m, s.median_ml, kOthers[others++ % kOthers.size()]});
       }
       if (!plotted.count(container) && !times.empty()) {
         eval::WriteVolumePlot(fs::path(a->out) / (container + ".png"),

@@ -84,8 +84,8 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "The estimator's network, a shipped name (decant-cli models) or a directory: "
                   "model-based-detector's detector (default " +
                       stages::DefaultDetectorModel(perception::DetectorKind::kLstm) +
-                      ", or detector-<arch>), model-free's volume network (default mf-det, the "
-                      "paper's choice)");
+                      ", or detector-<arch>), model-free's volume network (default " +
+                      stages::DefaultVolumeModel() + ", the paper's choice)");
   cmd->add_option("--detector-model", e->detector_model,
                   "The colour detector under model-free (default: the one the volume network was "
                   "trained on, else detector-<arch>)");
@@ -115,7 +115,8 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
 }
 
 // The estimator's networks by model name, as a stop model records them: "" for the thermal
-// labels, the detector's for model-based-detector, "mf-det on detector-lstm-ft" for model-free.
+// labels, the detector's for model-based-detector, "mf-det-ft4 on detector-lstm-ft4" for
+// model-free.
 std::string EstimatorNetworks(const engine::EngineOptions& o) {
   const std::string detector = o.detector_model.empty() ? "" : o.detector_model.filename().string();
   if (o.estimator != engine::EstimatorKind::kModelFree) return detector;
@@ -160,7 +161,8 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   const std::string default_detector =
       engine::IsNetwork(o.detector) ? stages::DefaultDetectorModel(o.detector) : "";
   if (model_free) {
-    o.volume_model = learning::ResolveModel(e.model.empty() ? "mf-det" : e.model, models);
+    o.volume_model =
+        learning::ResolveModel(e.model.empty() ? stages::DefaultVolumeModel() : e.model, models);
     // The detector the network was trained on, unless another is asked for (--detector-model,
     // or --detector of another architecture than that one's).
     const fs::path trained = learning::TrainedDetector(o.volume_model, models);

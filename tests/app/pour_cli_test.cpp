@@ -138,7 +138,7 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
       stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");
   EXPECT_THAT(model_free.out, ::testing::HasSubstr("fitted on pours of the model-based-thermal "
                                                    "estimator; this pour uses the model-free "
-                                                   "(mf-det on detector-lstm-ft) estimator"));
+                                                   "(mf-det-ft4 on detector-lstm-ft4) estimator"));
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   // Fitted with 20 bins: a pour with 40 is refused before it starts, with the reason.
   const auto refused = RunCli(

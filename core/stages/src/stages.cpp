@@ -217,4 +217,8 @@ std::string DefaultDetectorModel(DetectorKind kind) {
                                      : "detector-" + std::string(ToString(kind));
 }
 
+std::string DefaultVolumeModel() {
+  return "mf-det-ft4";
+}
+
 }  // namespace decant::stages

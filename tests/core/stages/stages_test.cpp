@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "decant/base/error.h"
+#include "decant/learning/network_detector.h"
+#include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
 #include "support/test_support.h"
 
@@ -77,6 +79,16 @@ TEST(DefaultDetectorModel, IsAShippedModelOfThatKind) {
   for (DetectorKind kind : {DetectorKind::kLstm, DetectorKind::kCnn, DetectorKind::kMultiFrame})
     EXPECT_EQ(DetectorKindOfModel(Model(DefaultDetectorModel(kind))), kind);
   EXPECT_THROW_WITH(DefaultDetectorModel(DetectorKind::kThermal), InputError, "thermal");
+}
+
+TEST(DefaultVolumeModel, IsTheMultiFrameNetworkOnDetectionsAndReadsTheDefaultDetector) {
+  const fs::path volume = Model(DefaultVolumeModel());
+  ASSERT_TRUE(fs::exists(volume / "model.json")) << volume;
+  // The paper's choice: the multi-frame CNN on the detections alone.
+  EXPECT_EQ(learning::VolumeNet::Load(volume).config().Name(), "mf-det");
+  // It reads the detections of the detector it was trained on, which is the one a pour defaults to.
+  EXPECT_EQ(learning::TrainedDetector(volume, testing::ResourceDir() / "models").filename(),
+            DefaultDetectorModel(DetectorKind::kLstm));
 }
 
 TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSkipped) {

@@ -72,4 +72,9 @@ perception::DetectorKind DetectorKindOfModel(const std::filesystem::path& model_
 // A volume network reads the detector it was trained on, whatever this says.
 std::string DefaultDetectorModel(perception::DetectorKind kind);
 
+// The shipped volume network model-free means when none is named: "mf-det-ft4", the paper's
+// choice (the multi-frame CNN on detections alone) continued on the default detector's
+// detections, which it reads.
+std::string DefaultVolumeModel();
+
 }  // namespace decant::stages
