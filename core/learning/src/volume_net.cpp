@@ -254,10 +254,10 @@ std::vector<std::vector<double>> ObservationCounts(const VolumeNet& net) {
 
 void VolumeNet::CopyTowerFrom(const VolumeNet& other) {
   const VolumeNetConfig &a = impl_->config, &b = other.impl_->config;
-  if (a.inputs != b.inputs || a.input_size_px != b.input_size_px)
-    throw InputError("tower of '" + b.Name() + "' (" + std::to_string(b.input_size_px) +
-                     " px): another input than this '" + a.Name() + "' (" +
-                     std::to_string(a.input_size_px) + " px)");
+  // The tower is convolutions alone, whose weights fit a crop of any size; the channels must
+  // be the same.
+  if (a.inputs != b.inputs)
+    throw InputError("tower of '" + b.Name() + "': another input than this '" + a.Name() + "'");
   torch::NoGradGuard no_grad;
   const auto from = other.impl_->module->tower->named_parameters();
   for (auto& p : impl_->module->tower->named_parameters())

@@ -245,6 +245,17 @@ TEST(VolumeTraining, SoftTargetsAndABorrowedTowerLearnTheVolumeToo) {
   other.net.inputs = VolumeInputs::kDetectionRgb;
   VolumeNet rgb(other.net, 1);
   EXPECT_THROW_WITH(rgb.CopyTowerFrom(cnn), InputError, "another input");
+  // A tower is convolutions alone: it fits a crop of another size, weight for weight (the shipped
+  // LSTM networks read smaller crops than the single-frame ones whose towers they start from).
+  VolumeTrainOptions larger = mf;
+  larger.net.arch = VolumeArch::kLstm;
+  larger.net.input_size_px = mf.net.input_size_px + 8;
+  VolumeNet lstm(larger.net, 1);
+  const VolumeNet lstm_fresh(larger.net, 1);
+  lstm.CopyTowerFrom(cnn);
+  EXPECT_NE(lstm.WeightsHash(), lstm_fresh.WeightsHash());
+  lstm.CopyTowerFrom(lstm_fresh);
+  EXPECT_EQ(lstm.WeightsHash(), lstm_fresh.WeightsHash()) << "only the tower differed";
   o.label_sigma_classes = 11;
   EXPECT_THROW_WITH(o.Validate(), InputError, "label_sigma_classes");
 }

@@ -107,7 +107,8 @@ class VolumeNet {
 
   // Starts the tower (the convolutions every variant shares) from another network's, trained:
   // the multi-frame and LSTM networks fine-tune a single-frame network's tower rather than learn
-  // their own from nothing. Throws InputError when the inputs or sizes differ.
+  // their own from nothing. The crop's size may differ (the tower is convolutions alone); throws
+  // InputError when the inputs differ.
   void CopyTowerFrom(const VolumeNet& other);
 
   std::int64_t parameter_count() const;
