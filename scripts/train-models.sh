@@ -378,5 +378,43 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     mkdir -p resources/models/mf-det-ft4
     cp "$out/weights.pt" "$out/model.json" resources/models/mf-det-ft4/
   fi
+
+  # The five variants shipped last, on detector-lstm-ft4's detections of the same 64 pours, two
+  # chains side by side on one thread each: cnn-depth (400 iterations), then mf-depth (300) and
+  # lstm-depth on its tower; lstm-det and lstm-rgb on the towers of the shipped cnn-det and
+  # cnn-rgb. The LSTM-CNNs read 56 px crops (1000 iterations): at 96 px the LSTM alone holds 5 M
+  # weights, 21 MB, over a model's 20 MB. The README says what each cost. NINE=0 skips this.
+  if [ "${NINE:-1}" -gt 0 ]; then
+    data="$WORK/nine-data"
+    mkdir -p "$data"
+    link_pours "$data" b 64 "$FT_VOLUME_DATA"
+    # train_nine VARIANT ITERATIONS EXTRA...: one variant, resumed where its checkpoint is.
+    train_nine() {
+      local variant=$1 iterations=$2 size=$3 out="$WORK/nine/$1" resume=()
+      shift 3
+      if [ -f "$out/model.json" ]; then return 0; fi
+      if [ -f "$out/checkpoint.json" ]; then resume=(--resume); fi
+      mkdir -p "$WORK/nine"
+      "$CLI" train volume "$data" --arch "${variant%%-*}" --inputs "${variant#*-}" \
+        --detector detector-lstm-ft4 --out "$out" --iterations "$iterations" \
+        --input-size "$size" --learning-rate 1e-3 --label-sigma 1.5 --threads 1 --seed 2 \
+        "$@" "${resume[@]}" --json > "$out.json" 2> "$out.log"
+    }
+    (
+      train_nine cnn-depth 400 "$VOLUME_INPUT"
+      train_nine mf-depth 300 "$VOLUME_INPUT" --window 8 --window-stride 4 --batch 8 \
+        --pretrain-fraction 0.25 --tower-from "$WORK/nine/cnn-depth"
+      train_nine lstm-depth 1000 56 --unroll 8 --batch 5 --tower-from "$WORK/nine/cnn-depth"
+    ) &
+    depth_chain=$!
+    train_nine lstm-det 1000 56 --unroll 8 --batch 5 --tower-from resources/models/cnn-det
+    train_nine lstm-rgb 1000 56 --unroll 8 --batch 5 --tower-from resources/models/cnn-rgb
+    wait "$depth_chain"
+    for variant in cnn-depth mf-depth lstm-depth lstm-det lstm-rgb; do
+      mkdir -p "resources/models/$variant"
+      cp "$WORK/nine/$variant/weights.pt" "$WORK/nine/$variant/model.json" \
+        "resources/models/$variant/"
+    done
+  fi
 fi
 "$CLI" models

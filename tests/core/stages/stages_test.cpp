@@ -91,6 +91,27 @@ TEST(DefaultVolumeModel, IsTheMultiFrameNetworkOnDetectionsAndReadsTheDefaultDet
             DefaultDetectorModel(DetectorKind::kLstm));
 }
 
+TEST(ShippedModels, AllNineVolumeVariantsAreShippedAndEveryModelFitsItsBudget) {
+  // The paper's nine model-free networks, each under its own name.
+  for (const char* arch : {"cnn", "mf", "lstm"})
+    for (const char* inputs : {"det", "rgb", "depth"}) {
+      const std::string name = std::string(arch) + "-" + inputs;
+      ASSERT_TRUE(fs::exists(Model(name) / "model.json")) << name << " is not shipped";
+      EXPECT_EQ(learning::VolumeNet::Load(Model(name)).config().Name(), name);
+    }
+  // Each model at most 20 MB, all of them together at most 100 MB.
+  std::uintmax_t total = 0;
+  for (const auto& model : fs::directory_iterator(testing::ResourceDir() / "models")) {
+    if (!model.is_directory()) continue;
+    std::uintmax_t bytes = 0;
+    for (const auto& file : fs::recursive_directory_iterator(model.path()))
+      if (file.is_regular_file()) bytes += file.file_size();
+    EXPECT_LE(bytes, 20'000'000u) << model.path().filename();
+    total += bytes;
+  }
+  EXPECT_LE(total, 100'000'000u);
+}
+
 TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSkipped) {
   // A container located in the middle of a 640 x 480 RGB image.
   perception::LocateResult located;
