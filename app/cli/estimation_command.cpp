@@ -63,14 +63,20 @@ void AddGroundTruth(CLI::App& app) {
 }
 
 // The shipped volume networks, in the paper's order (single-frame, multi-frame, LSTM; detections,
-// with colour, with depth), those that are there.
+// with colour, with depth), those that are there, and the default network beside the variant it
+// is where that is not its name (mf-det-ft4 after mf-det).
 std::vector<std::string> ShippedVolumeModels() {
+  const fs::path models = FindResourceDir() / "models";
+  const std::string default_model = stages::DefaultVolumeModel();
+  std::string default_variant;
+  if (std::ifstream in(models / default_model / "model.json"); in)
+    default_variant = nlohmann::json::parse(in, nullptr, false).value("variant", "");
   std::vector<std::string> names;
   for (const char* arch : {"cnn", "mf", "lstm"})
     for (const char* inputs : {"det", "rgb", "depth"}) {
       const std::string name = std::string(arch) + "-" + inputs;
-      if (fs::is_regular_file(FindResourceDir() / "models" / name / "model.json"))
-        names.push_back(name);
+      if (fs::is_regular_file(models / name / "model.json")) names.push_back(name);
+      if (name == default_variant && name != default_model) names.push_back(default_model);
     }
   return names;
 }
@@ -249,7 +255,7 @@ void AddEvaluate(CLI::App& app) {
   cmd->add_option("--methods", a->methods,
                   "Comma-separated estimators (model-based-thermal, model-based-detector, "
                   "model-free, or a volume network's name such as mf-det), all (the two "
-                  "model-based and every shipped volume network), or none")
+                  "model-based, every shipped variant and the default network), or none")
       ->capture_default_str();
   cmd->add_option("--detector-model", a->detector_model,
                   "The colour detector under model-based-detector (default " +
