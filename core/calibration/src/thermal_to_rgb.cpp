@@ -350,6 +350,10 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
     for (std::string line; std::getline(lines, line);) {
       if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0 || line.rfind("%", 0) == 0)
         throw InputError(where + ": not a calibration YAML (a second document or directive)");
+      // Decant's top level is a mapping; its sequences are indented. A sequence item at the left
+      // margin after an indented line ("-'--") made the parser loop too.
+      if (line.rfind("-", 0) == 0)
+        throw InputError(where + ": not a calibration YAML (a sequence item at the top level)");
     }
   }
   cv::FileStorage in;
