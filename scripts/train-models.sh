@@ -385,7 +385,7 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
   # cnn-rgb. The LSTM-CNNs read 56 px crops (1000 iterations): at 96 px the LSTM alone holds 5 M
   # weights, 21 MB, over a model's 20 MB. The README says what each cost. NINE=0 skips this.
   if [ "${NINE:-1}" -gt 0 ]; then
-    data="$WORK/nine-data"
+    data="$WORK/mf-det-ft4-data"  # the same 64 pours as mf-det-ft4's
     mkdir -p "$data"
     link_pours "$data" b 64 "$FT_VOLUME_DATA"
     # train_nine VARIANT ITERATIONS EXTRA...: one variant, resumed where its checkpoint is.

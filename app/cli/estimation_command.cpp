@@ -12,12 +12,14 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "decant/base/error.h"
+#include "decant/base/json_file.h"
 #include "decant/base/resources.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/estimation/estimator.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
+#include "decant/learning/volume_net.h"
 #include "decant/sensors/image_file.h"
 #include "decant/sensors/regions.h"
 #include "decant/stages/stages.h"
@@ -68,9 +70,13 @@ void AddGroundTruth(CLI::App& app) {
 std::vector<std::string> ShippedVolumeModels() {
   const fs::path models = FindResourceDir() / "models";
   const std::string default_model = stages::DefaultVolumeModel();
-  std::string default_variant;
-  if (std::ifstream in(models / default_model / "model.json"); in)
-    default_variant = nlohmann::json::parse(in, nullptr, false).value("variant", "");
+  const fs::path default_json = models / default_model / "model.json";
+  const std::string default_variant =
+      fs::is_regular_file(default_json)
+          ? learning::VolumeNetConfig::FromJson(ReadJsonFile(default_json, "volume network"),
+                                                default_json.string())
+                .Name()
+          : "";
   std::vector<std::string> names;
   for (const char* arch : {"cnn", "mf", "lstm"})
     for (const char* inputs : {"det", "rgb", "depth"}) {
