@@ -10,6 +10,8 @@ packages=(
   # core libraries
   libeigen3-dev libassimp-dev libembree-dev libopencv-dev libpcl-dev nlohmann-json3-dev
   libcli11-dev
+  # reading calibration YAML (OpenCV writes it; its parser can loop on a mangled file)
+  libyaml-cpp-dev
   # networks (libtorch 1.13, CPU)
   libtorch-dev
   # the BLAS libtorch multiplies with: the reference BLAS is 50x slower (DESIGN.md, traps)

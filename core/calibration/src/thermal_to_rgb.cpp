@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <numeric>
-#include <sstream>
+#include <type_traits>
 
+#include <yaml-cpp/yaml.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -36,6 +35,44 @@ double Rms(const cv::Matx33d& H, const std::vector<cv::Point2f>& from,
   }
   return std::sqrt(sum / from.size());
 }
+
+// Reads typed fields from a calibration's YAML nodes; a field that is there but of the wrong kind
+// is an InputError naming the file and the field, a field that is missing takes its default.
+struct YamlFields {
+  std::string where;
+
+  template <typename T>
+  T As(const YAML::Node& node, const std::string& field) const {
+    if (!node || !node.IsScalar())
+      throw InputError(where + ": field '" + field + "': expected a value");
+    try {
+      return node.as<T>();
+    } catch (const YAML::Exception&) {
+      throw InputError(where + ": field '" + field + "': '" + node.Scalar() + "' is not a " +
+                       (std::is_same_v<T, std::string> ? "string"
+                        : std::is_integral_v<T>        ? "whole number"
+                                                       : "number"));
+    }
+  }
+
+  template <typename T>
+  T Get(const YAML::Node& map, const char* field, T fallback) const {
+    const YAML::Node node = map[field];
+    if (!node || node.IsNull()) return fallback;
+    return As<T>(node, field);
+  }
+
+  // A cv::Size as OpenCV writes it: [width, height].
+  cv::Size Size(const YAML::Node& map, const char* field) const {
+    const YAML::Node node = map[field];
+    if (!node || !node.IsSequence() || node.size() != 2)
+      throw InputError(where + ": field '" + field + "': missing or not [width, height]");
+    const cv::Size size(As<int>(node[0], field), As<int>(node[1], field));
+    if (size.width <= 0 || size.height <= 0 || size.width > 100000 || size.height > 100000)
+      throw InputError(where + ": field '" + field + "': expected a size within 1..100000 px");
+    return size;
+  }
+};
 
 // Fits thermal -> RGB robustly: RANSAC for the inliers, then least squares on them.
 cv::Matx33d Fit(MappingModel model, const std::vector<cv::Point2f>& thermal,
@@ -326,91 +363,59 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   const std::string where = "calibration '" + path.string() + "'";
   if (!fs::exists(path)) throw InputError(where + ": no such file");
   if (!fs::is_regular_file(path)) throw InputError(where + ": not a file");
-  // A calibration is a few hundred bytes per view; OpenCV's parser holds a file whole.
+  // A calibration is a few hundred bytes per view; the parser holds a file whole.
   if (fs::file_size(path) > (16u << 20))
     throw InputError(where + ": larger than 16 MB; expected a calibration YAML");
-  {
-    // OpenCV's YAML parser loops forever on some binary garbage (found by fuzz_calibration_yaml):
-    // a calibration is text that OpenCV wrote, so anything else is refused before it is parsed.
-    std::ifstream text(path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(text)),
-                            std::istreambuf_iterator<char>());
-    // What Decant writes: "%YAML:1.0", "---", then one document of plain ASCII lines. Other
-    // directives, document markers, carriage returns and non-ASCII bytes are where OpenCV's
-    // parser has been seen to loop (tests/data/fuzz/calibration_yaml), so they are refused.
-    if (bytes.rfind("%YAML:1.0\n---\n", 0) != 0)
-      throw InputError(where +
-                       ": not a calibration YAML (expected it to start with "
-                       "\"%YAML:1.0\" and \"---\", as Decant writes it)");
-    for (const unsigned char c : bytes) {
-      if ((c < 0x20 && c != '\n' && c != '\t') || c >= 0x7F)
-        throw InputError(where + ": not a calibration YAML (a byte that is not printable ASCII)");
-    }
-    std::istringstream lines(bytes.substr(14));
-    for (std::string line; std::getline(lines, line);) {
-      if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0 || line.rfind("%", 0) == 0)
-        throw InputError(where + ": not a calibration YAML (a second document or directive)");
-      // Decant's top level is a mapping; its sequences are indented. A sequence item at the left
-      // margin after an indented line ("-'--") made the parser loop too.
-      if (line.rfind("-", 0) == 0)
-        throw InputError(where + ": not a calibration YAML (a sequence item at the top level)");
-    }
-  }
-  cv::FileStorage in;
+  // OpenCV writes the file, but yaml-cpp reads it: OpenCV 4.6's YAML parser loops for ever on
+  // some mangled files (three kinds found by fuzz_calibration_yaml, tests/data/fuzz/README.md),
+  // and a loop cannot be caught. OpenCV's "%YAML:1.0" is an unknown directive to yaml-cpp, which
+  // skips it; its "!!opencv-matrix" tag is only a tag.
+  YAML::Node loaded;
   try {
-    in.open(path.string(), cv::FileStorage::READ);
+    loaded = YAML::LoadFile(path.string());
   } catch (const std::exception& e) {
-    // cv::Exception, and what OpenCV's parser lets escape from a hostile file (length_error).
+    // YAML::ParserException (with the line and column), or BadFile.
     throw InputError(where + ": not a readable YAML file: " + e.what());
   }
-  if (!in.isOpened()) throw InputError(where + ": not a readable YAML file");
+  // Looked up through a const node: a missing key is then an invalid node, not a new entry.
+  const YAML::Node& root = loaded;
+  if (!root.IsMap()) throw InputError(where + ": expected a YAML mapping of calibration fields");
   ThermalCalibration cal;
+  const YamlFields fields{where};
+  const std::string model = fields.Get<std::string>(root, "model", "");
+  if (model.empty()) throw InputError(where + ": field 'model': missing");
   try {
-    std::string model;
-    in["model"] >> model;
-    if (model.empty()) throw InputError(where + ": field 'model': missing");
     cal.model = ParseMappingModel(model);
-    // The matrix's declared size is checked before OpenCV allocates it (a hostile file may
-    // declare rows: 3, cols: 4e9 with three numbers of data; found by fuzz_calibration_yaml).
-    const cv::FileNode node = in["thermal_to_rgb"];
-    if (!node.isMap() || !node["rows"].isInt() || !node["cols"].isInt() ||
-        static_cast<int>(node["rows"]) != 3 || static_cast<int>(node["cols"]) != 3 ||
-        !node["data"].isSeq() || node["data"].size() != 9) {
-      throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
-    }
-    cv::Mat m;
-    node >> m;
-    if (m.rows != 3 || m.cols != 3 || m.type() != CV_64F) {
-      throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
-    }
-    cal.thermal_to_rgb = cv::Matx33d(m);
-    for (int i = 0; i < 9; ++i) {
-      if (!std::isfinite(cal.thermal_to_rgb.val[i]))
-        throw InputError(where + ": field 'thermal_to_rgb': not finite");
-    }
-    if (std::abs(cv::determinant(cal.thermal_to_rgb)) < 1e-12) {
-      throw InputError(where + ": field 'thermal_to_rgb': singular");
-    }
-    in["rgb_size"] >> cal.rgb_size;
-    in["thermal_size"] >> cal.thermal_size;
-    if (cal.rgb_size.area() <= 0) throw InputError(where + ": field 'rgb_size': missing or empty");
-    if (cal.thermal_size.area() <= 0)
-      throw InputError(where + ": field 'thermal_size': missing or empty");
-    in["rms_px"] >> cal.rms_px;
-    for (const auto& node : in["views"]) {
-      ViewReport v;
-      node["name"] >> v.name;
-      int used = 0;
-      node["used"] >> used;
-      v.used = used != 0;
-      node["rms_px"] >> v.rms_px;
-      node["reason"] >> v.reason;
-      cal.views.push_back(v);
-    }
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(where + ": malformed: " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(where + ": field 'model': " + e.what());
+  }
+  const YAML::Node matrix = root["thermal_to_rgb"];
+  const YAML::Node data = matrix && matrix.IsMap() ? matrix["data"] : YAML::Node();
+  if (!matrix || !matrix.IsMap() || !data || fields.Get<int>(matrix, "rows", 0) != 3 ||
+      fields.Get<int>(matrix, "cols", 0) != 3 || !data.IsSequence() || data.size() != 9) {
+    throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
+  }
+  for (int i = 0; i < 9; ++i) {
+    cal.thermal_to_rgb.val[i] = fields.As<double>(data[i], "thermal_to_rgb");
+    if (!std::isfinite(cal.thermal_to_rgb.val[i]))
+      throw InputError(where + ": field 'thermal_to_rgb': not finite");
+  }
+  if (std::abs(cv::determinant(cal.thermal_to_rgb)) < 1e-12)
+    throw InputError(where + ": field 'thermal_to_rgb': singular");
+  cal.rgb_size = fields.Size(root, "rgb_size");
+  cal.thermal_size = fields.Size(root, "thermal_size");
+  cal.rms_px = fields.Get<double>(root, "rms_px", cal.rms_px);
+  const YAML::Node views = root["views"];
+  if (views && !views.IsSequence() && !views.IsNull())
+    throw InputError(where + ": field 'views': expected a list");
+  for (const YAML::Node& node : views ? views : YAML::Node()) {
+    if (!node.IsMap()) throw InputError(where + ": field 'views': expected a list of mappings");
+    ViewReport v;
+    v.name = fields.Get<std::string>(node, "name", "");
+    v.used = fields.Get<int>(node, "used", 0) != 0;
+    v.rms_px = fields.Get<double>(node, "rms_px", v.rms_px);
+    v.reason = fields.Get<std::string>(node, "reason", "");
+    cal.views.push_back(std::move(v));
   }
   return cal;
 }

@@ -1,5 +1,6 @@
 #include "decant/calibration/thermal_to_rgb.h"
 
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -172,6 +173,51 @@ TEST(ThermalCalibration, MalformedFilesFailClearly) {
                      "data: [1, 0, 0, 1]\n");
   EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "badmatrix.yaml"), InputError, "thermal_to_rgb",
                     "3x3");
+  const std::string head =
+      "%YAML:1.0\n---\nmodel: homography\nthermal_to_rgb: !!opencv-matrix\n   rows: 3\n   cols: "
+      "3\n   dt: d\n   data: [ 2., 0., 5., 0., 2., 7., 0., 0., 1. ]\n";
+  testing::WriteText(dir / "good.yaml", head +
+                                            "rgb_size: [ 640, 480 ]\nthermal_size: [ 320, 240 ]\n"
+                                            "views:\n   - { name: \"0001\", used: 1 }\n");
+  const ThermalCalibration good = ThermalCalibration::Load(dir / "good.yaml");
+  EXPECT_EQ(good.model, MappingModel::kHomography);
+  EXPECT_DOUBLE_EQ(good.thermal_to_rgb(1, 2), 7.0);
+  EXPECT_EQ(good.thermal_size, cv::Size(320, 240));
+  ASSERT_EQ(good.views.size(), 1u);
+  EXPECT_EQ(good.views[0].name, "0001");  // kept as written, not read as the number 1
+  EXPECT_TRUE(good.views[0].used);
+  testing::WriteText(dir / "noviews.yaml",
+                     head + "rgb_size: [ 640, 480 ]\nthermal_size: [ 320, 240 ]\n");
+  EXPECT_TRUE(ThermalCalibration::Load(dir / "noviews.yaml").views.empty());
+  testing::WriteText(dir / "badsize.yaml", head + "rgb_size: [ 640, wide ]\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "badsize.yaml"), InputError, "rgb_size", "wide");
+  testing::WriteText(dir / "nosize.yaml", head + "rgb_size: [ 640, 480 ]\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "nosize.yaml"), InputError, "thermal_size");
+  testing::WriteText(dir / "nan.yaml",
+                     "model: affine\nthermal_to_rgb: { rows: 3, cols: 3, data: [ "
+                     "1, 0, 0, 0, .nan, 0, 0, 0, 1 ] }\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "nan.yaml"), InputError, "not finite");
+  testing::WriteText(dir / "badview.yaml",
+                     head +
+                         "rgb_size: [ 640, 480 ]\nthermal_size: [ 320, 240 ]\nviews:\n   - "
+                         "{ name: a, used: maybe }\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "badview.yaml"), InputError, "used", "maybe");
+  testing::WriteText(dir / "list.yaml", "- 1\n- 2\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "list.yaml"), InputError, "mapping");
+}
+
+// The CI fuzz run's input that made OpenCV's YAML parser loop for ever (the fourth such file
+// kept in tests/data/fuzz/calibration_yaml): every one of them is now a prompt, clear refusal.
+TEST(ThermalCalibration, InputsThatHungOpenCvAreRefused) {
+  const auto dir = testing::TestDataDir() / "fuzz" / "calibration_yaml";
+  int hangs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename().string().rfind("timeout-", 0) != 0) continue;
+    ++hangs;
+    const std::string name = entry.path().filename().string();
+    EXPECT_THROW_WITH(ThermalCalibration::Load(entry.path()), InputError, name.c_str());
+  }
+  EXPECT_EQ(hangs, 4);
 }
 
 TEST(ThermalCalibration, BlankPairsAreRejectedWithReasons) {

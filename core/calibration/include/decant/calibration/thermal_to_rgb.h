@@ -72,8 +72,8 @@ struct ThermalCalibration {
   void RecomputeResiduals();
   cv::Point2d RgbToThermal(const cv::Point2d& p) const;
 
-  // OpenCV FileStorage YAML; written through a temporary name. Load throws InputError naming the
-  // file and the field for anything malformed.
+  // OpenCV FileStorage YAML, written through a temporary name and read back with yaml-cpp. Load
+  // throws InputError naming the file and the field for anything malformed.
   void Save(const std::filesystem::path& path) const;
   static ThermalCalibration Load(const std::filesystem::path& path);
 };
