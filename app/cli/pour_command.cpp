@@ -23,6 +23,7 @@
 #include "decant/base/json_file.h"
 #include "decant/base/resources.h"
 #include "decant/base/staged_output.h"
+#include "decant/control/pour_controller.h"
 #include "decant/control/stop_model.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
@@ -58,6 +59,9 @@ struct EstimatorChoice {
   int stream_filter_px = 0;
   int bins = 20;
   bool interpolate_steps = false;  // the controller reads the estimate between the bin steps
+  // The controller's stall rule's window (ControllerOptions::stall_window_s); 0 off; unset: the
+  // estimator's default (engine::DefaultNoProgressS).
+  std::optional<double> no_progress_s;
   ObservationChoice observation;
   std::string stop_model;   // a StopModel JSON; empty: stop at the target
   bool no_thermal = false;  // sim: a rig with no thermal camera
@@ -104,6 +108,12 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                 "The controller reads the volume between the filter's bin steps: the bin edge the "
                 "estimate last crossed plus the flow since (the rate at which it crosses edges), "
                 "rather than the bin-stepped estimate itself");
+  cmd->add_option("--no-progress-s", e->no_progress_s,
+                  "Stop and turn upright when, once 120 ml is in the target, the estimate rises "
+                  "less than 30 ml in this many seconds (the source empty, or the estimator no "
+                  "longer seeing what arrives); 0 off, the paper's controller (default: 2 for "
+                  "the colour estimators, 0 for model-based-thermal)")
+      ->check(CLI::Range(0.0, 30.0));
   AddObservationOptions(cmd, &e->observation);
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
@@ -187,6 +197,7 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
   o.interpolate_steps = e.interpolate_steps;
+  o.control.stall_window_s = e.no_progress_s.value_or(engine::DefaultNoProgressS(estimator));
   o.table = e.observation.Resolve();
   return o;
 }
@@ -558,6 +569,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
     out.json["interpolate_steps"] = a->e.interpolate_steps;
+    out.json["no_progress_s"] = engine_options.control.stall_window_s;
     out.json["observation"] = engine_options.table.ToJson();
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
@@ -800,6 +812,7 @@ void AddBenchLatency(CLI::App* bench) {
     dataset::Playback playback(seq, po);
     engine::EngineOptions eo = EngineOptionsFor(a->e);
     eo.control.max_duration_s = 600.0;  // the pour must last the whole measurement
+    eo.control.stall_window_s = 0.0;    // a looped recording's estimate goes round, not up
     eo.safety.max_spread_ml = 1e9;
     engine::Engine engine(playback.frames(), playback.robot(), eo);
     auto request = std::make_shared<engine::PourRequest>();

@@ -308,8 +308,10 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_FALSE(fs::exists(pour / "labels"));
   {  // found without the target's mesh: the model-free estimator reads only where it is
     std::ifstream in(pour / "meta.json");
-    EXPECT_THAT(json::parse(in)["producer"]["located"].get<std::string>(),
-                ::testing::HasSubstr("without a mesh"));
+    const json producer = json::parse(in)["producer"];
+    EXPECT_THAT(producer["located"].get<std::string>(), ::testing::HasSubstr("without a mesh"));
+    // A colour estimator pours with the stall rule on by default (engine::DefaultNoProgressS).
+    EXPECT_EQ(producer["no_progress_s"].get<double>(), 2.0);
   }
   // The same pour on a colour-only rig (--no-thermal): no thermal camera is rendered or recorded,
   // and the estimates are the same frame for frame, since the detector and the network see the

@@ -103,6 +103,9 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["pours"].size(), 1u);
+  // The thermal estimator pours as the paper's loop did: no stall rule unless asked for.
+  EXPECT_EQ(j["no_progress_s"].get<double>(), 0.0);
+  EXPECT_EQ(RunCli("bench pours --protocol paper --seed 3 --no-progress-s -1").status, 2);
   const auto& pour = j["pours"][0];
   const auto& b = pour["budget"];
   ASSERT_TRUE(b.is_object()) << pour.dump(1);

@@ -367,7 +367,7 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   if (fs::file_size(path) > (16u << 20))
     throw InputError(where + ": larger than 16 MB; expected a calibration YAML");
   // OpenCV writes the file, but yaml-cpp reads it: OpenCV 4.6's YAML parser loops for ever on
-  // some mangled files (three kinds found by fuzz_calibration_yaml, tests/data/fuzz/README.md),
+  // some mangled files (four found by fuzz_calibration_yaml, tests/data/fuzz/README.md),
   // and a loop cannot be caught. OpenCV's "%YAML:1.0" is an unknown directive to yaml-cpp, which
   // skips it; its "!!opencv-matrix" tag is only a tag.
   YAML::Node loaded;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "decant/base/error.h"
 
@@ -82,6 +83,14 @@ void ControllerOptions::Validate() const {
   Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
   Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s, "(0, 10]");
   Require(std::abs(stop_offset_ml) <= 100.0, "stop_offset_ml", stop_offset_ml, "[-100, 100]");
+  Require(stall_window_s >= 0.0 && stall_window_s <= 30.0, "stall_window_s", stall_window_s,
+          "[0, 30]");
+  Require(stall_min_rise_ml > 0.0 && std::isfinite(stall_min_rise_ml), "stall_min_rise_ml",
+          stall_min_rise_ml, "> 0");
+  Require(stall_after_rise_ml >= 0.0 && std::isfinite(stall_after_rise_ml), "stall_after_rise_ml",
+          stall_after_rise_ml, ">= 0");
+  Require(stall_min_tilt_rad >= 0.0 && std::isfinite(stall_min_tilt_rad), "stall_min_tilt_rad",
+          stall_min_tilt_rad, ">= 0");
   Require(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= 0.2, "upright_tolerance_rad",
           upright_tolerance_rad, "(0, 0.2]");
 }
@@ -98,6 +107,8 @@ const char* ToString(StopCause cause) {
       return "target reached";
     case StopCause::kTimeLimit:
       return "time limit";
+    case StopCause::kNoProgress:
+      return "no progress";
     case StopCause::kOperator:
       return "operator stop";
     case StopCause::kEmergencyStop:
@@ -121,6 +132,33 @@ void PourController::Abort(StopCause cause, const std::string& reason) {
   phase_ = Phase::kReturning;
   stop_reason_ = reason;
   stop_cause_ = cause;
+}
+
+std::string PourController::CheckProgress(const ControllerInput& in) {
+  const ControllerOptions& o = options_;
+  if (o.stall_window_s <= 0.0 || phase_ != Phase::kPouring) return "";
+  if (!pour_start_ml_) pour_start_ml_ = in.estimate_ml;
+  stall_window_.push_back({in.time_s, in.estimate_ml, in.tilt_rad});
+  while (!stall_window_.empty() && stall_window_.front().time_s <= in.time_s - o.stall_window_s) {
+    before_window_ = stall_window_.front();
+    max_before_window_ml_ = std::max(max_before_window_ml_, before_window_->estimate_ml);
+    stall_window_.pop_front();
+  }
+  if (!before_window_) return "";  // not yet a whole window of pouring
+  double recent_ml = -1e300;
+  for (const Sample& s : stall_window_)
+    recent_ml = std::max(recent_ml, s.estimate_ml);
+  const double peak_ml = std::max(recent_ml, max_before_window_ml_);
+  if (peak_ml - *pour_start_ml_ < o.stall_after_rise_ml) return "";  // nothing has arrived yet
+  const double rise_ml = recent_ml - max_before_window_ml_;
+  const double tilted_rad = in.tilt_rad - before_window_->tilt_rad;
+  if (rise_ml >= o.stall_min_rise_ml || tilted_rad < o.stall_min_tilt_rad) return "";
+  char reason[200];
+  std::snprintf(reason, sizeof reason,
+                "no progress: the estimate rose %.0f ml in %.1f s while the cup tilted %.1f "
+                "degrees further (the source empty, or the estimator not seeing the liquid)",
+                std::max(rise_ml, 0.0), o.stall_window_s, tilted_rad * 180.0 / M_PI);
+  return reason;
 }
 
 ControllerOutput PourController::Step(const ControllerInput& in) {
@@ -168,6 +206,8 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
       Abort(StopCause::kTargetReached, ToString(StopCause::kTargetReached));
     } else if (in.time_s >= o.max_duration_s) {
       Abort(StopCause::kTimeLimit, ToString(StopCause::kTimeLimit));
+    } else if (const std::string stalled = CheckProgress(in); !stalled.empty()) {
+      Abort(StopCause::kNoProgress, stalled);
     }
   }
   if (phase_ == Phase::kPreTilt) {

@@ -39,6 +39,10 @@ std::string Num(double v, int digits = 4) {
 
 }  // namespace
 
+double DefaultNoProgressS(EstimatorKind estimator) {
+  return estimator == EstimatorKind::kModelBasedThermal ? 0.0 : 2.0;
+}
+
 const char* ToString(EngineState state) {
   switch (state) {
     case EngineState::kIdle:
@@ -478,6 +482,7 @@ void Engine::Impl::OpenRecording() {
                 {"estimator", ToString(options.estimator)},
                 {"bins", options.bins.count},
                 {"interpolate_steps", options.interpolate_steps},
+                {"no_progress_s", options.control.stall_window_s},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::PourRecorderOptions ro;

@@ -1,5 +1,6 @@
 #include "decant/control/pour_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -97,6 +98,69 @@ TEST(PourController, TimeLimitTurnsUpright) {
   EXPECT_EQ(out.stop_cause, StopCause::kTimeLimit);
   EXPECT_EQ(out.phase, Phase::kReturning);
   EXPECT_LT(out.tilt_velocity_rad_s, 0.0);
+}
+
+// The toy plant with an estimator that reads no more than `ceiling_ml` (a colour network that
+// saturates near a container's top), run to the end with the stall rule on or off.
+struct SaturatingRun {
+  ControllerOutput out;
+  double poured = 0.0, stopped_at_s = -1.0;
+};
+SaturatingRun PourAgainstACeiling(double target_ml, double ceiling_ml, double stall_window_s) {
+  ControllerOptions o;
+  o.stall_window_s = stall_window_s;  // the rest of the rule as it ships
+  auto c = MakeController("paper", o);
+  ToyPour plant;
+  SaturatingRun run;
+  for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
+    plant.seen = std::min(plant.seen, ceiling_ml);
+    run.out = plant.Step(*c, target_ml);
+    if (run.stopped_at_s < 0.0 && run.out.phase == Phase::kReturning) run.stopped_at_s = plant.time;
+  }
+  run.poured = plant.poured;
+  return run;
+}
+
+TEST(PourController, APourThatMakesNoProgressStopsBeforeTheTimeLimit) {
+  // Off (the paper's controller): the estimate sits at 150 ml, the PD law tilts on, and the pour
+  // runs to the time limit.
+  const SaturatingRun off = PourAgainstACeiling(250.0, 150.0, 0.0);
+  EXPECT_EQ(off.out.stop_cause, StopCause::kTimeLimit);
+  // On: it stops within a window or so of the estimate stalling, having poured far less.
+  const SaturatingRun on = PourAgainstACeiling(250.0, 150.0, 2.0);
+  EXPECT_EQ(on.out.stop_cause, StopCause::kNoProgress);
+  EXPECT_EQ(on.out.stop_reason.rfind("no progress: the estimate rose ", 0), 0u)
+      << on.out.stop_reason;
+  EXPECT_LT(on.stopped_at_s, off.stopped_at_s - 5.0);
+  EXPECT_LT(on.poured, off.poured - 100.0);
+  // An estimator that keeps up is never stopped by it: the target is reached as without it,
+  // although the flow starts slowly while the PD law tilts (nothing has arrived yet).
+  const SaturatingRun seeing = PourAgainstACeiling(250.0, 1e9, 2.0);
+  EXPECT_EQ(seeing.out.stop_cause, StopCause::kTargetReached);
+  EXPECT_NEAR(seeing.poured, PourAgainstACeiling(250.0, 1e9, 0.0).poured, 1e-9);
+  // Nor before stall_after_rise_ml has arrived: a small target closes on slowly, and a ceiling
+  // below that amount is never taken for a stall.
+  const SaturatingRun small = PourAgainstACeiling(60.0, 1e9, 2.0);
+  EXPECT_EQ(small.out.stop_cause, StopCause::kTargetReached);
+  EXPECT_EQ(PourAgainstACeiling(250.0, 100.0, 2.0).out.stop_cause, StopCause::kTimeLimit);
+  // The tilt condition, when asked for: a cup that must tilt 90 degrees further never stalls.
+  ControllerOptions tilting;
+  tilting.stall_window_s = 2.0;
+  tilting.stall_min_tilt_rad = 90.0 * kDeg;
+  auto c = MakeController("paper", tilting);
+  ToyPour plant;
+  ControllerOutput out;
+  for (int i = 0; i < 30 * 40 && c->phase() != Phase::kDone; ++i) {
+    plant.seen = std::min(plant.seen, 150.0);
+    out = plant.Step(*c, 250.0);
+  }
+  EXPECT_EQ(out.stop_cause, StopCause::kTimeLimit);
+  ControllerOptions bad;
+  bad.stall_window_s = -1.0;
+  EXPECT_THROW_WITH(MakeController("paper", bad), InputError, "stall_window_s");
+  bad.stall_window_s = 2.0;
+  bad.stall_min_rise_ml = 0.0;
+  EXPECT_THROW_WITH(MakeController("paper", bad), InputError, "stall_min_rise_ml");
 }
 
 TEST(PourController, AbortReturnsUprightWithTheReason) {

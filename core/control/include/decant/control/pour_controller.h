@@ -19,6 +19,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace decant::control {
@@ -50,6 +51,19 @@ struct ControllerOptions {
   // Both: aim this far short of the target (a learned StopModel's offset, for what is still to
   // come once the stop is decided); [-100, 100] ml, 0: the paper's.
   double stop_offset_ml = 0.0;
+  // Both: a pour that makes no progress stops. Once the estimate has risen stall_after_rise_ml
+  // since pouring began (liquid has started to arrive), if over the last stall_window_s it has
+  // climbed less than stall_min_rise_ml above everything it read before, while the cup tilted
+  // at least stall_min_tilt_rad further, the pour stops and turns upright (StopCause::kNoProgress):
+  // either the source is empty or the estimator no longer sees what arrives (a colour network
+  // saturates near a container's top). Without it the PD law tilts on to the time limit and
+  // empties the source. The tilt condition keeps it from firing near the target, where the PD
+  // law barely tilts. stall_window_s = 0 turns it off (the paper's controllers have no such rule;
+  // engine::DefaultNoProgressS gives it to the colour estimators).
+  double stall_window_s = 0.0;         // [0, 30]
+  double stall_min_rise_ml = 30.0;     // > 0
+  double stall_after_rise_ml = 120.0;  // >= 0
+  double stall_min_tilt_rad = 0.0;     // >= 0
 
   void Validate() const;  // throws InputError naming the field
 };
@@ -60,6 +74,7 @@ enum class StopCause {
   kNone,           // still pouring
   kTargetReached,  // the controller's stop rule
   kTimeLimit,      // the controller's max_duration_s
+  kNoProgress,     // the controller's stall rule (ControllerOptions::stall_window_s)
   kOperator,       // a stop command
   kEmergencyStop,  // an emergency stop command
   kSafety,         // the safety supervisor (estimate lost, a camera or the robot silent, ...)
@@ -68,8 +83,8 @@ enum class StopCause {
   kFault,          // anything else that went wrong in the loop, or the pour could not start
   kEngineStopped,  // the engine was stopped with a pour under way
 };
-// "none", "target reached", "time limit", "operator stop", "emergency stop", "safety",
-// "robot lost", "recording", "fault", "engine stopped"
+// "none", "target reached", "time limit", "no progress", "operator stop", "emergency stop",
+// "safety", "robot lost", "recording", "fault", "engine stopped"
 const char* ToString(StopCause cause);
 
 struct ControllerInput {
@@ -120,6 +135,17 @@ class PourController {
   double last_estimate_ml_ = 0.0;
   double rate_ml_s_ = 0.0;
   std::deque<std::pair<double, double>> window_;  // (time, estimate) over flow_window_s
+  // The stall rule: (time, estimate, tilt) over stall_window_s while pouring, the most the
+  // estimate read before that window, the sample that left it last, and the first pouring estimate.
+  struct Sample {
+    double time_s, estimate_ml, tilt_rad;
+  };
+  std::deque<Sample> stall_window_;
+  std::optional<Sample> before_window_;
+  double max_before_window_ml_ = -1e300;
+  std::optional<double> pour_start_ml_;
+  // The stall rule's reason when it fires now ("" when it does not); keeps its window.
+  std::string CheckProgress(const ControllerInput& in);
   double integral_ = 0.0;
   bool has_last_ = false;
 };

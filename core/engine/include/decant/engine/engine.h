@@ -58,6 +58,12 @@ using estimation::EstimatorKind;
 using estimation::EstimatorKindFromString;
 using estimation::ToString;
 
+// The controller's stall rule (control::ControllerOptions::stall_window_s) by default for an
+// estimator: on (2 s) for the colour networks, whose estimate can stop rising while the target
+// fills (a network reads no more than its training pours held), off for the thermal labels,
+// whose estimate follows the liquid to the top (the paper's loop, as it was measured).
+double DefaultNoProgressS(EstimatorKind estimator);
+
 // The stages' choices and settings (detector, detector_model, roi, estimator, volume_model, bins,
 // table, transition, labels, stream_filter_px) are stages::StageOptions' fields: the registry
 // builds the pour's stages from them. The thermal detector goes with model-based-thermal, a
