@@ -21,6 +21,7 @@
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
+#include "decant/base/number_format.h"
 #include "decant/base/resources.h"
 #include "decant/base/staged_output.h"
 #include "decant/control/pour_controller.h"
@@ -109,7 +110,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                 "estimate last crossed plus the flow since (the rate at which it crosses edges), "
                 "rather than the bin-stepped estimate itself");
   cmd->add_option("--no-progress-s", e->no_progress_s,
-                  "Stop and turn upright when, once 120 ml is in the target, the estimate rises "
+                  "Stop and turn upright when, once 80 ml is in the target, the estimate rises "
                   "less than 30 ml in this many seconds (the source empty, or the estimator no "
                   "longer seeing what arrives); 0 off, the paper's controller (default: 2 for "
                   "the colour estimators, 0 for model-based-thermal)")
@@ -139,7 +140,8 @@ std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e,
                                                 const engine::EngineOptions& o) {
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
-  model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o));
+  model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o),
+                  o.control.stall_window_s);
   return model;
 }
 
@@ -1028,10 +1030,12 @@ void AddTrainStop(CLI::App& app) {
                          stop_model + "); train on pours without one");
       const std::string estimator = f.String("estimator");
       const std::string networks = f.String("networks", "");
+      const double no_progress_s = f.Number("no_progress_s", 0.0);  // none before the rule
       const std::string config = controller + ", " + std::to_string(bins) + " bins" +
                                  (steps ? " read between steps" : "") + ", " +
                                  f.Raw("observation").dump() + ", " + estimator +
-                                 (networks.empty() ? "" : " (" + networks + ")");
+                                 (networks.empty() ? "" : " (" + networks + ")") +
+                                 ", no-progress " + Fixed(no_progress_s, 1) + " s";
       if (first.empty()) {
         first = config;
         model.controller = controller;
@@ -1039,6 +1043,7 @@ void AddTrainStop(CLI::App& app) {
         model.interpolate_steps = steps;
         model.estimator = estimator;
         model.networks = networks;
+        model.no_progress_s = no_progress_s;
       } else if (config != first) {
         throw InputError("'" + file.string() + "': pours of another configuration (" + config +
                          ") than the first folder's (" + first + ")");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <type_traits>
@@ -45,6 +46,10 @@ struct YamlFields {
   T As(const YAML::Node& node, const std::string& field) const {
     if (!node || !node.IsScalar())
       throw InputError(where + ": field '" + field + "': expected a value");
+    if constexpr (std::is_floating_point_v<T>) {
+      // OpenCV writes a NaN as ".Nan", which YAML's own spellings (.nan, .NaN, .NAN) miss.
+      if (node.Scalar() == ".Nan") return std::numeric_limits<T>::quiet_NaN();
+    }
     try {
       return node.as<T>();
     } catch (const YAML::Exception&) {
@@ -412,6 +417,9 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
     if (!node.IsMap()) throw InputError(where + ": field 'views': expected a list of mappings");
     ViewReport v;
     v.name = fields.Get<std::string>(node, "name", "");
+    // What Save writes always has a name; a view without one is a file read wrongly (a flow map
+    // written "{ name:x }", whose keys then run on into their values).
+    if (v.name.empty()) throw InputError(where + ": field 'views': a view without a name");
     v.used = fields.Get<int>(node, "used", 0) != 0;
     v.rms_px = fields.Get<double>(node, "rms_px", v.rms_px);
     v.reason = fields.Get<std::string>(node, "reason", "");

@@ -7,6 +7,7 @@
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "decant/base/line_fit.h"
+#include "decant/base/number_format.h"
 
 namespace decant::control {
 namespace {
@@ -48,7 +49,7 @@ StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy
 }
 
 void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::string& e,
-                          const std::string& n) const {
+                          const std::string& n, double stall_s) const {
   const auto reading = [](bool between) {
     return between ? std::string(" read between steps") : std::string();
   };
@@ -64,6 +65,14 @@ void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::st
   if (e != estimator || n != networks)
     throw InputError("stop model: fitted on pours of the " + estimating(estimator, networks) +
                      " estimator; this pour uses the " + estimating(e, n) + " estimator" + fit_one);
+  if (std::abs(stall_s - no_progress_s) > 1e-9) {
+    const auto rule = [](double s) {
+      return s > 0.0 ? "the no-progress rule at " + Fixed(s, 1) + " s"
+                     : std::string("no no-progress rule");
+    };
+    throw InputError("stop model: fitted on pours with " + rule(no_progress_s) +
+                     "; this pour has " + rule(stall_s) + fit_one);
+  }
 }
 
 nlohmann::json StopModel::ToJson() const {
@@ -79,6 +88,7 @@ nlohmann::json StopModel::ToJson() const {
           {"interpolate_steps", interpolate_steps},
           {"estimator", estimator},
           {"networks", networks},
+          {"no_progress_s", no_progress_s},
           {"all", EntryJson(all)},
           {"per_container", per},
           {"provenance", provenance}};
@@ -100,6 +110,8 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   m.estimator = f.String("estimator", m.estimator);  // the default: the thermal labels
   if (m.estimator.empty()) f.Fail("estimator", "an estimator's name");
   m.networks = f.String("networks", "");
+  m.no_progress_s = f.Number("no_progress_s", 0.0);
+  if (!(m.no_progress_s >= 0.0 && m.no_progress_s <= 30.0)) f.Fail("no_progress_s", "0..30 s");
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

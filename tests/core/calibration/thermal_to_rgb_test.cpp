@@ -1,6 +1,8 @@
 #include "decant/calibration/thermal_to_rgb.h"
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -156,8 +158,23 @@ TEST_F(SimulatedPairs, SavesAndLoadsThroughYaml) {
   EXPECT_EQ(back.model, cal.model);
   EXPECT_LT(cv::norm(cv::Mat(back.thermal_to_rgb), cv::Mat(cal.thermal_to_rgb)), 1e-9);
   EXPECT_EQ(back.rgb_size, cal.rgb_size);
-  EXPECT_EQ(back.views.size(), cal.views.size());
+  EXPECT_EQ(back.thermal_size, cal.thermal_size);
+  ASSERT_EQ(back.views.size(), cal.views.size());
+  for (std::size_t i = 0; i < cal.views.size(); ++i) {
+    EXPECT_EQ(back.views[i].name, cal.views[i].name);
+    EXPECT_EQ(back.views[i].used, cal.views[i].used);
+    EXPECT_DOUBLE_EQ(back.views[i].rms_px, cal.views[i].rms_px);
+    EXPECT_EQ(back.views[i].reason, cal.views[i].reason);
+  }
   EXPECT_DOUBLE_EQ(back.rms_px, cal.rms_px);
+  // OpenCV's spelling of a NaN, and a view's reason with quotes in it, come back as written.
+  ThermalCalibration odd = cal;
+  odd.views.front().rms_px = std::numeric_limits<double>::quiet_NaN();
+  odd.views.front().reason = "the \"first pair's\" size";
+  odd.Save(out / "odd.yaml");
+  const ThermalCalibration odd_back = ThermalCalibration::Load(out / "odd.yaml");
+  EXPECT_TRUE(std::isnan(odd_back.views.front().rms_px));
+  EXPECT_EQ(odd_back.views.front().reason, odd.views.front().reason);
 }
 
 TEST(ThermalCalibration, MalformedFilesFailClearly) {
@@ -202,6 +219,10 @@ TEST(ThermalCalibration, MalformedFilesFailClearly) {
                          "rgb_size: [ 640, 480 ]\nthermal_size: [ 320, 240 ]\nviews:\n   - "
                          "{ name: a, used: maybe }\n");
   EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "badview.yaml"), InputError, "used", "maybe");
+  testing::WriteText(dir / "flowview.yaml", head +
+                                                "rgb_size: [ 640, 480 ]\nthermal_size: [ 320, "
+                                                "240 ]\nviews:\n   - { name:a, used:1 }\n");
+  EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "flowview.yaml"), InputError, "without a name");
   testing::WriteText(dir / "list.yaml", "- 1\n- 2\n");
   EXPECT_THROW_WITH(ThermalCalibration::Load(dir / "list.yaml"), InputError, "mapping");
 }

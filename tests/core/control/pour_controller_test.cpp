@@ -142,7 +142,9 @@ TEST(PourController, APourThatMakesNoProgressStopsBeforeTheTimeLimit) {
   // below that amount is never taken for a stall.
   const SaturatingRun small = PourAgainstACeiling(60.0, 1e9, 2.0);
   EXPECT_EQ(small.out.stop_cause, StopCause::kTargetReached);
-  EXPECT_EQ(PourAgainstACeiling(250.0, 100.0, 2.0).out.stop_cause, StopCause::kTimeLimit);
+  EXPECT_EQ(PourAgainstACeiling(250.0, ControllerOptions{}.stall_after_rise_ml - 10.0, 2.0)
+                .out.stop_cause,
+            StopCause::kTimeLimit);
   // The tilt condition, when asked for: a cup that must tilt 90 degrees further never stalls.
   ControllerOptions tilting;
   tilting.stall_window_s = 2.0;
@@ -283,11 +285,26 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
       InputError, "(mf-det on detector-lstm-ft) estimator;", "(mf-rgb on detector-lstm-ft)");
   EXPECT_THROW_WITH(free_back.CheckFits("paper", 100, false), InputError,
                     "uses the model-based-thermal estimator");
+  // Fitted on pours the no-progress rule could stop: refused for pours without it, and back.
+  StopModel stalled = free;
+  stalled.no_progress_s = 2.0;
+  stalled.Save(tmp / "stalled.json");
+  const StopModel stalled_back = StopModel::Load(tmp / "stalled.json");
+  EXPECT_EQ(stalled_back.no_progress_s, 2.0);
+  EXPECT_NO_THROW(
+      stalled_back.CheckFits("paper", 100, false, "model-free", "mf-det on detector-lstm-ft", 2.0));
+  EXPECT_THROW_WITH(
+      stalled_back.CheckFits("paper", 100, false, "model-free", "mf-det on detector-lstm-ft"),
+      InputError, "with the no-progress rule at 2.0 s;", "this pour has no no-progress rule");
+  EXPECT_THROW_WITH(
+      free_back.CheckFits("paper", 100, false, "model-free", "mf-det on detector-lstm-ft", 2.0),
+      InputError, "fitted on pours with no no-progress rule");
   // A model from before the fields existed was fitted on the bin steps and the thermal labels.
   nlohmann::json old = m.ToJson();
   old.erase("interpolate_steps");
   old.erase("estimator");
   old.erase("networks");
+  old.erase("no_progress_s");
   std::ofstream(tmp / "old.json") << old.dump();
   EXPECT_FALSE(StopModel::Load(tmp / "old.json").interpolate_steps);
   EXPECT_EQ(StopModel::Load(tmp / "old.json").estimator, "model-based-thermal");

@@ -4,7 +4,8 @@
 // upright. Pouring: set the wrist's angular velocity from a PD law on the error
 // (target - estimate, ml), with the paper's gains: proportional 0.01 pi/180 and derivative
 // 0.2 pi/180 (rad/s per ml and per ml/s), integral 0. Returning: once the target is reached, or
-// the pour's time limit (25 s) is up, turn upright. Done: upright again.
+// the pour's time limit (25 s) is up, or (when asked for) the estimate makes no progress, turn
+// upright. Done: upright again.
 //
 //   paper:      stops when the estimate reaches the target.
 //   predictive: the same PD law on the error the pour is heading for: what is already in the
@@ -57,13 +58,14 @@ struct ControllerOptions {
   // at least stall_min_tilt_rad further, the pour stops and turns upright (StopCause::kNoProgress):
   // either the source is empty or the estimator no longer sees what arrives (a colour network
   // saturates near a container's top). Without it the PD law tilts on to the time limit and
-  // empties the source. The tilt condition keeps it from firing near the target, where the PD
-  // law barely tilts. stall_window_s = 0 turns it off (the paper's controllers have no such rule;
+  // empties the source. An optional tilt condition (off by default: on seeds 8 and 9 it only
+  // delayed the stops) asks that the cup also tilted that much further over the window.
+  // stall_window_s = 0 turns it off (the paper's controllers have no such rule;
   // engine::DefaultNoProgressS gives it to the colour estimators).
-  double stall_window_s = 0.0;         // [0, 30]
-  double stall_min_rise_ml = 30.0;     // > 0
-  double stall_after_rise_ml = 120.0;  // >= 0
-  double stall_min_tilt_rad = 0.0;     // >= 0
+  double stall_window_s = 0.0;        // [0, 30]
+  double stall_min_rise_ml = 30.0;    // > 0
+  double stall_after_rise_ml = 80.0;  // >= 0
+  double stall_min_tilt_rad = 0.0;    // >= 0
 
   void Validate() const;  // throws InputError naming the field
 };

@@ -35,6 +35,9 @@ struct StopModel {
   // thermal labels' lead. A model from before these fields was fitted on the thermal labels.
   std::string estimator = "model-based-thermal";
   std::string networks;
+  // The no-progress rule's window its pours ran with (ControllerOptions::stall_window_s; 0 off,
+  // and for a model from before the rule): pours it stopped early are in the fit.
+  double no_progress_s = 0.0;
   Entry all;                                   // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
@@ -45,10 +48,10 @@ struct StopModel {
   // Least squares through (target, signed error) pairs; a flat line when they share one target.
   static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
   // Throws InputError when the model was fitted for another controller, number of bins, reading
-  // of the estimate (between steps or not), estimator or networks.
+  // of the estimate (between steps or not), estimator, networks or no-progress window.
   void CheckFits(const std::string& controller, int bins, bool interpolate_steps,
                  const std::string& estimator = "model-based-thermal",
-                 const std::string& networks = "") const;
+                 const std::string& networks = "", double no_progress_s = 0.0) const;
 
   nlohmann::json ToJson() const;
   // Throws InputError naming `what` and the field for a malformed model or an offset outside

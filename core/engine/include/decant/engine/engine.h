@@ -123,7 +123,8 @@ struct StageTimes {
 };
 
 struct PourOutcome {
-  std::string stop_reason;  // "target reached", "time limit", or what the supervisor said
+  std::string stop_reason;  // "target reached", "time limit", "no progress: ...", or what the
+                            // supervisor said
   control::StopCause stop_cause = control::StopCause::kNone;  // the same, for code to branch on
   bool safety_stop = false;  // the supervisor, not the controller, ended it
   double duration_s = 0.0;   // from the start of the pour to upright
