@@ -12,7 +12,6 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "decant/base/error.h"
-#include "decant/base/json_file.h"
 #include "decant/base/resources.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/estimation/estimator.h"
@@ -70,12 +69,9 @@ void AddGroundTruth(CLI::App& app) {
 std::vector<std::string> ShippedVolumeModels() {
   const fs::path models = FindResourceDir() / "models";
   const std::string default_model = stages::DefaultVolumeModel();
-  const fs::path default_json = models / default_model / "model.json";
   const std::string default_variant =
-      fs::is_regular_file(default_json)
-          ? learning::VolumeNetConfig::FromJson(ReadJsonFile(default_json, "volume network"),
-                                                default_json.string())
-                .Name()
+      fs::is_regular_file(models / default_model / "model.json")
+          ? learning::VolumeNetConfig::Read(models / default_model).Name()
           : "";
   std::vector<std::string> names;
   for (const char* arch : {"cnn", "mf", "lstm"})

@@ -24,7 +24,6 @@
 #include "decant/base/number_format.h"
 #include "decant/base/resources.h"
 #include "decant/base/staged_output.h"
-#include "decant/control/pour_controller.h"
 #include "decant/control/stop_model.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
@@ -60,8 +59,7 @@ struct EstimatorChoice {
   int stream_filter_px = 0;
   int bins = 20;
   bool interpolate_steps = false;  // the controller reads the estimate between the bin steps
-  // The controller's stall rule's window (ControllerOptions::stall_window_s); 0 off; unset: the
-  // estimator's default (engine::DefaultNoProgressS).
+  // EngineOptions::no_progress_s: the stall rule's window; 0 off; unset: the estimator's default.
   std::optional<double> no_progress_s;
   ObservationChoice observation;
   std::string stop_model;   // a StopModel JSON; empty: stop at the target
@@ -141,7 +139,7 @@ std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e,
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
   model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o),
-                  o.control.stall_window_s);
+                  engine::NoProgressS(o));
   return model;
 }
 
@@ -199,7 +197,7 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
   o.interpolate_steps = e.interpolate_steps;
-  o.control.stall_window_s = e.no_progress_s.value_or(engine::DefaultNoProgressS(estimator));
+  o.no_progress_s = e.no_progress_s;
   o.table = e.observation.Resolve();
   return o;
 }
@@ -571,7 +569,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
     out.json["interpolate_steps"] = a->e.interpolate_steps;
-    out.json["no_progress_s"] = engine_options.control.stall_window_s;
+    out.json["no_progress_s"] = engine::NoProgressS(engine_options);
     out.json["observation"] = engine_options.table.ToJson();
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
@@ -814,7 +812,7 @@ void AddBenchLatency(CLI::App* bench) {
     dataset::Playback playback(seq, po);
     engine::EngineOptions eo = EngineOptionsFor(a->e);
     eo.control.max_duration_s = 600.0;  // the pour must last the whole measurement
-    eo.control.stall_window_s = 0.0;    // a looped recording's estimate goes round, not up
+    eo.no_progress_s = 0.0;             // a looped recording's estimate goes round, not up
     eo.safety.max_spread_ml = 1e9;
     engine::Engine engine(playback.frames(), playback.robot(), eo);
     auto request = std::make_shared<engine::PourRequest>();

@@ -395,9 +395,10 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
     throw InputError(where + ": field 'model': " + e.what());
   }
   const YAML::Node matrix = root["thermal_to_rgb"];
-  const YAML::Node data = matrix && matrix.IsMap() ? matrix["data"] : YAML::Node();
-  if (!matrix || !matrix.IsMap() || !data || fields.Get<int>(matrix, "rows", 0) != 3 ||
-      fields.Get<int>(matrix, "cols", 0) != 3 || !data.IsSequence() || data.size() != 9) {
+  const bool is_map = matrix && matrix.IsMap();
+  const YAML::Node data = is_map ? matrix["data"] : YAML::Node();
+  if (!is_map || fields.Get<int>(matrix, "rows", 0) != 3 ||
+      fields.Get<int>(matrix, "cols", 0) != 3 || !data || !data.IsSequence() || data.size() != 9) {
     throw InputError(where + ": field 'thermal_to_rgb': expected a 3x3 matrix of doubles");
   }
   for (int i = 0; i < 9; ++i) {
@@ -411,9 +412,10 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   cal.thermal_size = fields.Size(root, "thermal_size");
   cal.rms_px = fields.Get<double>(root, "rms_px", cal.rms_px);
   const YAML::Node views = root["views"];
-  if (views && !views.IsSequence() && !views.IsNull())
+  const bool no_views = !views || views.IsNull();
+  if (!no_views && !views.IsSequence())
     throw InputError(where + ": field 'views': expected a list");
-  for (const YAML::Node& node : views ? views : YAML::Node()) {
+  for (const YAML::Node& node : no_views ? YAML::Node() : views) {
     if (!node.IsMap()) throw InputError(where + ": field 'views': expected a list of mappings");
     ViewReport v;
     v.name = fields.Get<std::string>(node, "name", "");

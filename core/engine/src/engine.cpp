@@ -43,6 +43,10 @@ double DefaultNoProgressS(EstimatorKind estimator) {
   return estimator == EstimatorKind::kModelBasedThermal ? 0.0 : 2.0;
 }
 
+double NoProgressS(const EngineOptions& options) {
+  return options.no_progress_s.value_or(DefaultNoProgressS(options.estimator));
+}
+
 const char* ToString(EngineState state) {
   switch (state) {
     case EngineState::kIdle:
@@ -328,7 +332,9 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
   PourSetup setup{&rig, pour->request->container.get(), &pour->located, &options};
   pour->detector = parts.detector(setup);
   pour->estimator = parts.estimator(setup);
-  pour->controller = control::MakeController(options.controller, options.control);
+  control::ControllerOptions control = options.control;
+  control.stall_window_s = NoProgressS(options);
+  pour->controller = control::MakeController(options.controller, control);
   if (options.interpolate_steps) pour->between_steps.emplace(options.bins, options.interpolation);
   pour->start_s = loop_now;
   if (!robot.Enable(1.0)) {
@@ -482,7 +488,7 @@ void Engine::Impl::OpenRecording() {
                 {"estimator", ToString(options.estimator)},
                 {"bins", options.bins.count},
                 {"interpolate_steps", options.interpolate_steps},
-                {"no_progress_s", options.control.stall_window_s},
+                {"no_progress_s", NoProgressS(options)},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::PourRecorderOptions ro;

@@ -174,6 +174,10 @@ VolumeNet::~VolumeNet() = default;
 VolumeNet::VolumeNet(VolumeNet&&) noexcept = default;
 VolumeNet& VolumeNet::operator=(VolumeNet&&) noexcept = default;
 
+VolumeNetConfig VolumeNetConfig::Read(const fs::path& dir) {
+  return FromJson(ReadModelJson(dir, "volume"), "'" + (dir / "model.json").string() + "'");
+}
+
 VolumeNet VolumeNet::Load(const fs::path& dir) {
   const fs::path meta = dir / "model.json";
   const fs::path weights = dir / "weights.pt";

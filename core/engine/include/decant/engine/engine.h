@@ -64,13 +64,22 @@ using estimation::ToString;
 // whose estimate follows the liquid to the top (the paper's loop, as it was measured).
 double DefaultNoProgressS(EstimatorKind estimator);
 
+struct EngineOptions;
+// The stall rule's window a pour with these options runs with: EngineOptions::no_progress_s, or
+// the estimator's default.
+double NoProgressS(const EngineOptions& options);
+
 // The stages' choices and settings (detector, detector_model, roi, estimator, volume_model, bins,
 // table, transition, labels, stream_filter_px) are stages::StageOptions' fields: the registry
 // builds the pour's stages from them. The thermal detector goes with model-based-thermal, a
 // network detector with model-based-detector or model-free.
 struct EngineOptions : stages::StageOptions {
   std::string controller = "paper";  // "paper" or "predictive"
+  // Every field but stall_window_s, which the engine sets from NoProgressS(*this).
   control::ControllerOptions control;
+  // The controller's stall rule's window (ControllerOptions::stall_window_s; 0 off); unset: the
+  // estimator's default, DefaultNoProgressS.
+  std::optional<double> no_progress_s;
   control::SafetyOptions safety;
   // The controller reads the volume between the filter's bin steps (estimation::StepInterpolator:
   // the edge last crossed plus the flow since); off, the filter's mean, as the paper did.

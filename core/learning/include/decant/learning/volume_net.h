@@ -57,6 +57,8 @@ struct VolumeNetConfig {
   void Validate() const;  // throws InputError naming the field
   nlohmann::json ToJson() const;
   static VolumeNetConfig FromJson(const nlohmann::json& j, const std::string& where);
+  // A model directory's config alone, without its weights (model.json, "kind": "volume").
+  static VolumeNetConfig Read(const std::filesystem::path& model_dir);
 };
 
 // The depth crop as 8 bits relative to its own median: 128 + (d - median) / 2 mm, clamped to
