@@ -63,6 +63,7 @@ struct EstimatorChoice {
   std::optional<double> no_progress_s;
   ObservationChoice observation;
   std::string stop_model;   // a StopModel JSON; empty: stop at the target
+  std::string transition;   // a TransitionModel JSON; empty: the pour prior
   bool no_thermal = false;  // sim: a rig with no thermal camera
 };
 
@@ -114,6 +115,9 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "the colour estimators, 0 for model-based-thermal)")
       ->check(CLI::Range(0.0, 30.0));
   AddObservationOptions(cmd, &e->observation);
+  cmd->add_option("--transition", e->transition,
+                  "The filter's transition P(v_t | v_t-1), a JSON (decant-cli train-transition); "
+                  "default: the pour prior (stay, or rise up to 40 ml/s)");
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
                   "of the target to stop");
@@ -199,6 +203,7 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
   o.interpolate_steps = e.interpolate_steps;
   o.no_progress_s = e.no_progress_s;
   o.table = e.observation.Resolve();
+  o.transition = e.transition;
   return o;
 }
 
@@ -571,6 +576,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["interpolate_steps"] = a->e.interpolate_steps;
     out.json["no_progress_s"] = engine::NoProgressS(engine_options);
     out.json["observation"] = engine_options.table.ToJson();
+    out.json["transition"] = a->e.transition;  // empty: the pour prior
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
     out.json["detector_model"] = engine_options.detector_model.string();
@@ -1029,10 +1035,12 @@ void AddTrainStop(CLI::App& app) {
       const std::string estimator = f.String("estimator");
       const std::string networks = f.String("networks", "");
       const double no_progress_s = f.Number("no_progress_s", 0.0);  // none before the rule
+      const std::string transition = f.String("transition", "");    // none before --transition
       const std::string config = controller + ", " + std::to_string(bins) + " bins" +
                                  (steps ? " read between steps" : "") + ", " +
-                                 f.Raw("observation").dump() + ", " + estimator +
-                                 (networks.empty() ? "" : " (" + networks + ")") +
+                                 f.Raw("observation").dump() + ", transition " +
+                                 (transition.empty() ? "the pour prior" : transition) + ", " +
+                                 estimator + (networks.empty() ? "" : " (" + networks + ")") +
                                  ", no-progress " + Fixed(no_progress_s, 1) + " s";
       if (first.empty()) {
         first = config;

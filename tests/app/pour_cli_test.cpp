@@ -29,13 +29,39 @@ namespace {
 using testing::RunCli;
 namespace fs = std::filesystem;
 
+// A transition in which the volume never changes: 20 bins over 0-400 ml, each row all on its
+// diagonal.
+std::string FrozenTransition() {
+  nlohmann::json p = nlohmann::json::array();
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j)
+      p.push_back(i == j ? 1.0 : 0.0);
+  return nlohmann::json{{"format_version", 1},
+                        {"bins", {{"min_ml", 0.0}, {"max_ml", 400.0}, {"count", 20}}},
+                        {"provenance", "frozen"},
+                        {"p", p}}
+      .dump();
+}
+
 TEST(PourCli, ReportsThePourAndStopsSafelyWhenTheCamerasFallSilent) {
   testing::TempDir tmp;
+  // --transition reaches the filter (its estimate then cannot move) and the recording names it;
+  // the supervisor stops the pour all the same.
+  testing::WriteText(tmp / "frozen.json", FrozenTransition());
   const auto r = RunCli(
       "pour --backend sim --container small_bowl --target-ml 250 --initial-ml 400 "
-      "--seed 5 --fault-frames-stop-s 5 --out " +
-      (tmp / "pour").string() + " --json");
+      "--seed 5 --fault-frames-stop-s 5 --transition " +
+      (tmp / "frozen.json").string() + " --out " + (tmp / "pour").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
+  {
+    const auto estimates =
+        testing::CsvTable::Read(tmp / "pour" / "control.csv").Numbers("filter_ml");
+    ASSERT_GT(estimates.size(), 60u);
+    const auto [lo, hi] = std::minmax_element(estimates.begin(), estimates.end());
+    EXPECT_EQ(*lo, *hi) << "the estimate moved under a transition that forbids it";
+    EXPECT_EQ(dataset::SequenceReader(tmp / "pour").meta().producer["transition"],
+              (tmp / "frozen.json").string());
+  }
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"target_ml", "actual_ml", "error_ml", "spilled_ml", "duration_s",
                           "max_tilt_deg", "stop_reason", "stop_cause", "sequence"}) {
@@ -212,6 +238,19 @@ TEST(PourCli, RefusesImpossiblePours) {
                 .status,
             3);
   EXPECT_EQ(RunCli("pour --container no_such --target-ml 100 --initial-ml 300").status, 3);
+  // A transition that is not there, or not one, is refused before the pour starts.
+  const auto missing = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --json "
+      "--transition " +
+      (tmp / "none.json").string() + " --out " + (tmp / "q").string());
+  EXPECT_EQ(missing.status, 3) << missing.out;
+  EXPECT_NE(missing.out.find("transition"), std::string::npos) << missing.out;
+  testing::WriteText(tmp / "bad.json", R"({"format_version": 1, "p": [1]})");
+  EXPECT_EQ(RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --transition " +
+                   (tmp / "bad.json").string() + " --out " + (tmp / "q").string())
+                .status,
+            3);
+  EXPECT_FALSE(fs::exists(tmp / "q" / "control.csv"));
   EXPECT_EQ(
       RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --controller pid").status,
       2);

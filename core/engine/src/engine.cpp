@@ -489,6 +489,7 @@ void Engine::Impl::OpenRecording() {
                 {"bins", options.bins.count},
                 {"interpolate_steps", options.interpolate_steps},
                 {"no_progress_s", NoProgressS(options)},
+                {"transition", options.transition.string()},  // empty: the pour prior
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::PourRecorderOptions ro;

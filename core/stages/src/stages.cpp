@@ -172,8 +172,14 @@ void StageOptions::Validate() const {
   bins.Validate();
   table.Validate();
   labels.Validate();
-  if (!transition.empty() && !fs::exists(transition))
-    throw InputError("transition '" + transition.string() + "': no such file");
+  if (!transition.empty()) {
+    if (!fs::exists(transition))
+      throw InputError("transition '" + transition.string() + "': no such file");
+    // Unreadable, malformed, or of other bins than the estimator's.
+    if (!(estimation::TransitionModel::Load(transition).bins() == bins))
+      throw InputError("transition '" + transition.string() +
+                       "': its bins differ from the estimator's");
+  }
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");

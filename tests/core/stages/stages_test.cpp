@@ -63,6 +63,18 @@ TEST(StageOptions, EachChoicesNeedsAreCheckedBeforeAnythingRuns) {
   o = thermal;
   o.transition = "/nonexistent/transition.json";
   EXPECT_THROW_WITH(o.Validate(), InputError, "transition", "no such file");
+  // A transition of other bins than the estimator's, or not one at all, is refused here too,
+  // before a pour starts rather than as it starts.
+  testing::TempDir tmp;
+  o.transition = tmp / "ten.json";
+  testing::WriteText(o.transition,
+                     estimation::TransitionModel::Default({0.0, 400.0, 10}, 30.0).ToJson().dump());
+  EXPECT_THROW_WITH(o.Validate(), InputError, "ten.json", "bins differ");
+  testing::WriteText(o.transition, "[1, 2]");
+  EXPECT_THROW_WITH(o.Validate(), InputError, "ten.json");
+  testing::WriteText(o.transition,
+                     estimation::TransitionModel::Default(o.bins, 30.0).ToJson().dump());
+  EXPECT_NO_THROW(o.Validate());
 }
 
 TEST(DetectorKindOfModel, IsTheModelsArchitecture) {
