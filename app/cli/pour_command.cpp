@@ -576,7 +576,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["interpolate_steps"] = a->e.interpolate_steps;
     out.json["no_progress_s"] = engine::NoProgressS(engine_options);
     out.json["observation"] = engine_options.table.ToJson();
-    out.json["transition"] = a->e.transition;  // empty: the pour prior
+    out.json["transition"] = engine_options.transition.string();  // empty: the pour prior
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
     out.json["detector_model"] = engine_options.detector_model.string();

@@ -409,13 +409,9 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   if (thermal) {
     // The recorded labels, corrected where a person corrected them, rather than the thermal
     // images labelled again: each frame observed from the camera that saw its label.
-    estimation::TransitionModel transition =
-        o.transition ? estimation::TransitionModel::Load(*o.transition)
-                     : estimation::TransitionModel::Default(o.bins, reader.meta().frame_rate_hz);
-    if (!(transition.bins() == o.bins))
-      throw InputError("transition: its bins differ from the estimator's");
     labels_observer.emplace(c, o.bins, o.table);
-    filter.emplace(transition);
+    filter.emplace(stages::LoadTransition(o.transition.value_or(fs::path()), o.bins,
+                                          reader.meta().frame_rate_hz));
     step = [&](int i) { return filter->Update(labels_observer->LogLikelihood(i)); };
   } else {
     // A pour's own stages (stages.h), over the recorded frames.

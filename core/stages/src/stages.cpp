@@ -55,19 +55,6 @@ class ThermalDetector final : public perception::LiquidDetector {
   cv::Mat kernel_ = cv::Mat();
 };
 
-// The filter's transition: the learned one in the options, else the pour prior; refused when its
-// bins are not the estimator's.
-estimation::TransitionModel LoadTransition(const StageSetup& s) {
-  estimation::TransitionModel t =
-      s.options->transition.empty()
-          ? estimation::TransitionModel::Default(s.options->bins, s.cameras->frame_rate_hz)
-          : estimation::TransitionModel::Load(s.options->transition);
-  if (!(t.bins() == s.options->bins))
-    throw InputError("transition '" + s.options->transition.string() +
-                     "': its bins differ from the estimator's");
-  return t;
-}
-
 // The camera that saw the labels when it is not the RGB one: thermal labels registered from the
 // cameras' geometry (with a calibration file, the thermal camera's pose may be only nominal, and
 // the labels are taken as seen from the RGB camera, as the paper does).
@@ -87,7 +74,7 @@ class ModelBasedEstimator final : public estimation::VolumeEstimator {
   ModelBasedEstimator(const StageSetup& s, const std::optional<estimation::LabelCamera>& by)
       : observer_(*s.container, s.located->X_WR, s.cameras->rgb, s.options->bins, s.options->table,
                   by ? &*by : nullptr),
-        filter_(LoadTransition(s)) {}
+        filter_(LoadTransition(s.options->transition, s.options->bins, s.cameras->frame_rate_hz)) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
     if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
     return filter_.Update(observer_.LogLikelihood(labels));
@@ -107,7 +94,7 @@ class ModelFreeEstimator final : public estimation::VolumeEstimator {
       : net_(learning::VolumeNet::Load(s.options->volume_model)),
         observer_(learning::ObservationCounts(net_), net_.config().max_ml, s.options->bins),
         roi_(perception::DetectionRoi(s.located->regions, s.options->roi)),
-        filter_(LoadTransition(s)) {}
+        filter_(LoadTransition(s.options->transition, s.options->bins, s.cameras->frame_rate_hz)) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
     const std::size_t bins = static_cast<std::size_t>(observer_.bins().count);
     if (labels.empty()) return filter_.Update(std::vector<double>(bins, NAN));
@@ -175,14 +162,21 @@ void StageOptions::Validate() const {
   if (!transition.empty()) {
     if (!fs::exists(transition))
       throw InputError("transition '" + transition.string() + "': no such file");
-    // Unreadable, malformed, or of other bins than the estimator's.
-    if (!(estimation::TransitionModel::Load(transition).bins() == bins))
-      throw InputError("transition '" + transition.string() +
-                       "': its bins differ from the estimator's");
+    (void)LoadTransition(transition, bins, 30.0);  // unreadable, malformed or of other bins
   }
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");
+}
+
+estimation::TransitionModel LoadTransition(const fs::path& file, const estimation::VolumeBins& bins,
+                                           double frame_rate_hz) {
+  estimation::TransitionModel t = file.empty()
+                                      ? estimation::TransitionModel::Default(bins, frame_rate_hz)
+                                      : estimation::TransitionModel::Load(file);
+  if (!(t.bins() == bins))
+    throw InputError("transition '" + file.string() + "': its bins differ from the estimator's");
+  return t;
 }
 
 std::unique_ptr<perception::LiquidDetector> MakeDetector(const StageSetup& setup) {

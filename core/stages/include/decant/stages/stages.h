@@ -57,6 +57,14 @@ struct StageSetup {
   const StageOptions* options = nullptr;
 };
 
+// The filter's transition: the learned one in `file`, else (empty) the pour prior at the
+// cameras' frame rate. Throws InputError naming the file when it is unreadable, malformed or of
+// other bins than `bins`. The live stages, StageOptions::Validate and the offline thermal estimate
+// all read it here.
+estimation::TransitionModel LoadTransition(const std::filesystem::path& file,
+                                           const estimation::VolumeBins& bins,
+                                           double frame_rate_hz);
+
 std::unique_ptr<perception::LiquidDetector> MakeDetector(const StageSetup& setup);
 std::unique_ptr<estimation::VolumeEstimator> MakeEstimator(const StageSetup& setup);
 
