@@ -56,6 +56,7 @@ struct EstimatorChoice {
   std::string detector_model;  // the detector under model-free (default: the one the network was
                                // trained on)
   std::string controller = "paper";
+  std::optional<double> lead_s;  // predictive: ControllerOptions::lead_s; unset: its default
   int stream_filter_px = 0;
   int bins = 20;
   bool interpolate_steps = false;  // the controller reads the estimate between the bin steps
@@ -97,6 +98,12 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "paper (PD, stops at the target) or predictive (accounts for what is in flight)")
       ->check(CLI::IsMember({"paper", "predictive"}))
       ->capture_default_str();
+  cmd->add_option("--lead-s", e->lead_s,
+                  "predictive: stop when estimate + flow x this many seconds reaches the target "
+                  "(what is in the air, the estimator's lag, what runs off while turning upright; "
+                  "default " +
+                      Fixed(control::ControllerOptions{}.lead_s, 1) + ")")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--bins", e->bins, "Volume bins over 0-400 ml (the paper: 20, of 20 ml)")
       ->check(CLI::Range(4, 400))
       ->capture_default_str();
@@ -198,6 +205,13 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
           learning::ResolveModel(e.model.empty() ? default_detector : e.model, models);
   }
   o.controller = e.controller;
+  if (e.lead_s) {
+    if (e.controller != "predictive")
+      throw InputError(
+          "--lead-s: only with --controller predictive (the paper's controller "
+          "stops at the estimate itself)");
+    o.control.lead_s = *e.lead_s;
+  }
   o.stream_filter_px = e.stream_filter_px;
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
   o.interpolate_steps = e.interpolate_steps;
@@ -571,6 +585,7 @@ void AddBenchPours(CLI::App* bench) {
     out.json["pours"] = pours;
     out.json["mean_abs_error_ml"] = total / static_cast<double>(protocol.size());
     out.json["controller"] = a->e.controller;
+    if (a->e.controller == "predictive") out.json["lead_s"] = engine_options.control.lead_s;
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
     out.json["interpolate_steps"] = a->e.interpolate_steps;

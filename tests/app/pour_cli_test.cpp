@@ -254,6 +254,14 @@ TEST(PourCli, RefusesImpossiblePours) {
   EXPECT_EQ(
       RunCli("pour --container tan_mug --target-ml 100 --initial-ml 300 --controller pid").status,
       2);
+  // A lead is the predictive controller's: the paper's stops at the estimate itself.
+  const auto lead = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --lead-s 2 "
+      "--json --out " +
+      (tmp / "r").string());
+  EXPECT_EQ(lead.status, 3) << lead.out;
+  EXPECT_NE(lead.out.find("--controller predictive"), std::string::npos) << lead.out;
+  EXPECT_FALSE(fs::exists(tmp / "r"));
 }
 
 TEST(PourCli, AKilledPourLeavesAReadableRecording) {

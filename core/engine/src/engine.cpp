@@ -481,8 +481,13 @@ void Engine::Impl::OpenRecording() {
   m.target_ml = p.target_ml;
   m.seed = p.request->seed;
   m.truth = rig.truth;
+  // The predictive controller's lead (null for the paper's, which has none).
+  const nlohmann::json lead_s = options.controller == "predictive"
+                                    ? nlohmann::json(options.control.lead_s)
+                                    : nlohmann::json(nullptr);
   m.producer = {{"name", "decant engine"},
                 {"controller", options.controller},
+                {"lead_s", lead_s},
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
                 {"estimator", ToString(options.estimator)},
