@@ -585,7 +585,8 @@ void AddBenchPours(CLI::App* bench) {
     out.json["pours"] = pours;
     out.json["mean_abs_error_ml"] = total / static_cast<double>(protocol.size());
     out.json["controller"] = a->e.controller;
-    if (a->e.controller == "predictive") out.json["lead_s"] = engine_options.control.lead_s;
+    if (const std::optional<double> lead = engine::LeadS(engine_options))
+      out.json["lead_s"] = *lead;
     out.json["estimator"] = a->e.estimator;
     out.json["bins"] = a->e.bins;
     out.json["interpolate_steps"] = a->e.interpolate_steps;

@@ -47,6 +47,11 @@ double NoProgressS(const EngineOptions& options) {
   return options.no_progress_s.value_or(DefaultNoProgressS(options.estimator));
 }
 
+std::optional<double> LeadS(const EngineOptions& options) {
+  if (options.controller != "predictive") return std::nullopt;
+  return options.control.lead_s;
+}
+
 const char* ToString(EngineState state) {
   switch (state) {
     case EngineState::kIdle:
@@ -481,13 +486,10 @@ void Engine::Impl::OpenRecording() {
   m.target_ml = p.target_ml;
   m.seed = p.request->seed;
   m.truth = rig.truth;
-  // The predictive controller's lead (null for the paper's, which has none).
-  const nlohmann::json lead_s = options.controller == "predictive"
-                                    ? nlohmann::json(options.control.lead_s)
-                                    : nlohmann::json(nullptr);
+  const std::optional<double> lead_s = LeadS(options);  // null for the paper's controller
   m.producer = {{"name", "decant engine"},
                 {"controller", options.controller},
-                {"lead_s", lead_s},
+                {"lead_s", lead_s ? nlohmann::json(*lead_s) : nlohmann::json(nullptr)},
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
                 {"estimator", ToString(options.estimator)},

@@ -68,6 +68,9 @@ struct EngineOptions;
 // The stall rule's window a pour with these options runs with: EngineOptions::no_progress_s, or
 // the estimator's default.
 double NoProgressS(const EngineOptions& options);
+// The lead a pour with these options runs with: the predictive controller's
+// (control::ControllerOptions::lead_s); none for the paper's, which stops at the estimate itself.
+std::optional<double> LeadS(const EngineOptions& options);
 
 // The stages' choices and settings (detector, detector_model, roi, estimator, volume_model, bins,
 // table, transition, labels, stream_filter_px) are stages::StageOptions' fields: the registry
