@@ -143,14 +143,14 @@ std::string EstimatorNetworks(const engine::EngineOptions& o) {
   return o.volume_model.filename().string() + " on " + detector;
 }
 
-// The --stop-model, read once; refused when fitted for another controller, bins, estimator or
-// networks than these options'.
+// The --stop-model, read once; refused when fitted for another controller or lead, bins,
+// estimator, networks or no-progress window than these options'.
 std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e,
                                                 const engine::EngineOptions& o) {
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
   model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o),
-                  engine::NoProgressS(o));
+                  engine::NoProgressS(o), engine::LeadS(o));
   return model;
 }
 
@@ -1052,12 +1052,17 @@ void AddTrainStop(CLI::App& app) {
       const std::string networks = f.String("networks", "");
       const double no_progress_s = f.Number("no_progress_s", 0.0);  // none before the rule
       const std::string transition = f.String("transition", "");    // none before --transition
-      const std::string config = controller + ", " + std::to_string(bins) + " bins" +
-                                 (steps ? " read between steps" : "") + ", " +
-                                 f.Raw("observation").dump() + ", transition " +
-                                 (transition.empty() ? "the pour prior" : transition) + ", " +
-                                 estimator + (networks.empty() ? "" : " (" + networks + ")") +
-                                 ", no-progress " + Fixed(no_progress_s, 1) + " s";
+      // The predictive controller's lead (at its default before --lead-s); none for the paper's.
+      std::optional<double> lead_s;
+      if (controller == "predictive")
+        lead_s = f.Number("lead_s", control::ControllerOptions{}.lead_s);
+      const std::string config =
+          controller + (lead_s ? " (lead " + Fixed(*lead_s, 2) + " s)" : "") + ", " +
+          std::to_string(bins) + " bins" + (steps ? " read between steps" : "") + ", " +
+          f.Raw("observation").dump() + ", transition " +
+          (transition.empty() ? "the pour prior" : transition) + ", " + estimator +
+          (networks.empty() ? "" : " (" + networks + ")") + ", no-progress " +
+          Fixed(no_progress_s, 1) + " s";
       if (first.empty()) {
         first = config;
         model.controller = controller;
@@ -1066,6 +1071,7 @@ void AddTrainStop(CLI::App& app) {
         model.estimator = estimator;
         model.networks = networks;
         model.no_progress_s = no_progress_s;
+        model.lead_s = lead_s;
       } else if (config != first) {
         throw InputError("'" + file.string() + "': pours of another configuration (" + config +
                          ") than the first folder's (" + first + ")");

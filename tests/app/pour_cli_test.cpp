@@ -185,6 +185,38 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   EXPECT_THAT(between.out, ::testing::HasSubstr("with 20 bins; this pour uses"));
   EXPECT_THAT(between.out, ::testing::HasSubstr("20 bins read between steps"));
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
+  // Fitted under the predictive controller's lead (here bench.json says so by hand): the model
+  // says the lead, a pour with another lead is refused naming both, and pours of two leads do
+  // not make one model. A predictive bench from before --lead-s ran at the default lead.
+  const nlohmann::json paper = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
+  const auto bench_as = [&](const std::string& name, const nlohmann::json& lead) {
+    nlohmann::json b = paper;
+    b["controller"] = "predictive";
+    if (!lead.is_null()) b["lead_s"] = lead;
+    fs::create_directories(tmp / name);
+    std::ofstream(tmp / name / "bench.json") << b.dump();
+    return (tmp / name).string();
+  };
+  const std::string led = bench_as("led", 0.7), unled = bench_as("unled", nullptr);
+  const std::string led_stop = (tmp / "led.json").string();
+  const auto fitted = RunCli("train-stop " + led + " --out " + led_stop + " --json");
+  ASSERT_EQ(fitted.status, 0) << fitted.out;
+  EXPECT_EQ(nlohmann::json::parse(fitted.out)["lead_s"], 0.7);
+  const auto other_lead = RunCli(
+      "pour --container tan_mug --target-ml 100 --initial-ml 300 --controller predictive "
+      "--stop-model " +
+      led_stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");
+  EXPECT_THAT(other_lead.out, ::testing::HasSubstr("fitted on pours with a lead of 0.70 s; this "
+                                                   "pour has a lead of 1.10 s"));
+  EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
+  const auto unled_fit =
+      RunCli("train-stop " + unled + " --out " + (tmp / "u.json").string() + " --json");
+  ASSERT_EQ(unled_fit.status, 0) << unled_fit.out;
+  EXPECT_EQ(nlohmann::json::parse(unled_fit.out)["lead_s"], 1.1);
+  const auto mixed = RunCli("train-stop " + led + " " + unled + " --out " +
+                            (tmp / "m.json").string() + " 2>&1 | cat");
+  EXPECT_THAT(mixed.out, ::testing::HasSubstr("predictive (lead 1.10 s)"));
+  EXPECT_FALSE(fs::exists(tmp / "m.json"));
   // Pours that already used a stop model are no training data for one.
   nlohmann::json used = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
   used["stop_model"] = stop;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "decant/control/pour_controller.h"
+
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
@@ -49,7 +51,7 @@ StopModel::Entry StopModel::Fit(const std::vector<std::pair<double, double>>& xy
 }
 
 void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::string& e,
-                          const std::string& n, double stall_s) const {
+                          const std::string& n, double stall_s, std::optional<double> lead) const {
   const auto reading = [](bool between) {
     return between ? std::string(" read between steps") : std::string();
   };
@@ -73,6 +75,14 @@ void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::st
     throw InputError("stop model: fitted on pours with " + rule(no_progress_s) +
                      "; this pour has " + rule(stall_s) + fit_one);
   }
+  // A longer lead stops earlier: a model fitted under one lead holds for it alone.
+  if (lead.has_value() != lead_s.has_value() || (lead && std::abs(*lead - *lead_s) > 1e-9)) {
+    const auto leading = [](std::optional<double> s) {
+      return s ? "a lead of " + Fixed(*s, 2) + " s" : std::string("no lead");
+    };
+    throw InputError("stop model: fitted on pours with " + leading(lead_s) + "; this pour has " +
+                     leading(lead) + fit_one);
+  }
 }
 
 nlohmann::json StopModel::ToJson() const {
@@ -89,6 +99,7 @@ nlohmann::json StopModel::ToJson() const {
           {"estimator", estimator},
           {"networks", networks},
           {"no_progress_s", no_progress_s},
+          {"lead_s", lead_s ? nlohmann::json(*lead_s) : nlohmann::json(nullptr)},
           {"all", EntryJson(all)},
           {"per_container", per},
           {"provenance", provenance}};
@@ -112,6 +123,14 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   m.networks = f.String("networks", "");
   m.no_progress_s = f.Number("no_progress_s", 0.0);
   if (!(m.no_progress_s >= 0.0 && m.no_progress_s <= 30.0)) f.Fail("no_progress_s", "0..30 s");
+  if (f.Has("lead_s") && !f.Raw("lead_s").is_null()) {
+    m.lead_s = f.Number("lead_s");
+    if (!(*m.lead_s >= 0.0 && *m.lead_s <= 10.0)) f.Fail("lead_s", "0..10 s or null");
+  } else if (m.controller == "predictive") {
+    m.lead_s = ControllerOptions{}.lead_s;  // fitted before the lead could be set
+  }
+  if (m.lead_s && m.controller != "predictive")
+    f.Fail("lead_s", "null for the " + m.controller + " controller");
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

@@ -332,6 +332,35 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
   j["all"].erase("pours");
   EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "all.pours");
   EXPECT_THROW_WITH(StopModel::Load(tmp / "missing.json"), InputError, "cannot open");
+  // The predictive controller's lead: a model fitted under one is refused under another, and for
+  // the paper's controller, which has none; a predictive model saved before the field ran with
+  // the default lead; a lead for the paper's controller is malformed.
+  StopModel led = m;
+  led.controller = "predictive";
+  led.lead_s = 0.7;
+  led.Save(tmp / "led.json");
+  const StopModel led_back = StopModel::Load(tmp / "led.json");
+  ASSERT_TRUE(led_back.lead_s.has_value());
+  EXPECT_DOUBLE_EQ(*led_back.lead_s, 0.7);
+  EXPECT_NO_THROW(
+      led_back.CheckFits("predictive", 100, false, "model-based-thermal", "", 0.0, 0.7));
+  EXPECT_THROW_WITH(
+      led_back.CheckFits("predictive", 100, false, "model-based-thermal", "", 0.0, 1.1), InputError,
+      "with a lead of 0.70 s;", "this pour has a lead of 1.10 s");
+  EXPECT_THROW_WITH(led_back.CheckFits("predictive", 100, false), InputError,
+                    "this pour has no lead");
+  EXPECT_FALSE(back.lead_s.has_value());
+  EXPECT_THROW_WITH(back.CheckFits("paper", 100, false, "model-based-thermal", "", 0.0, 0.7),
+                    InputError, "fitted on pours with no lead;");
+  j = led.ToJson();
+  j.erase("lead_s");
+  EXPECT_DOUBLE_EQ(StopModel::Load(write(j)).lead_s.value_or(-1.0), ControllerOptions{}.lead_s);
+  j = m.ToJson();
+  j["lead_s"] = 0.7;
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "lead_s", "paper controller");
+  j = led.ToJson();
+  j["lead_s"] = -1.0;
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "lead_s", "0..10 s");
 }
 
 TEST(PourController, RefusesBadOptionsAndNames) {

@@ -5,11 +5,13 @@
 //
 // Fitted by `decant-cli train-stop` from pours recorded with one estimator configuration; the
 // offset is that configuration's mean signed error, and holds for it alone, so the model names
-// the controller, the bins, the estimator and its networks it was fitted with and refuses others.
+// the controller (and the predictive one's lead), the bins, the estimator and its networks it was
+// fitted with and refuses others.
 #pragma once
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +40,9 @@ struct StopModel {
   // The no-progress rule's window its pours ran with (ControllerOptions::stall_window_s; 0 off,
   // and for a model from before the rule): pours it stopped early are in the fit.
   double no_progress_s = 0.0;
+  // The predictive controller's lead its pours ran with (ControllerOptions::lead_s); none for the
+  // paper's controller. A predictive model from before the field ran with the default lead.
+  std::optional<double> lead_s;
   Entry all;                                   // over every training pour
   std::map<std::string, Entry> per_container;  // by container id
   std::string provenance;
@@ -47,11 +52,12 @@ struct StopModel {
   double OffsetFor(const std::string& container_id, double target_ml) const;
   // Least squares through (target, signed error) pairs; a flat line when they share one target.
   static Entry Fit(const std::vector<std::pair<double, double>>& target_error);
-  // Throws InputError when the model was fitted for another controller, number of bins, reading
-  // of the estimate (between steps or not), estimator, networks or no-progress window.
+  // Throws InputError when the model was fitted for another controller or lead, number of bins,
+  // reading of the estimate (between steps or not), estimator, networks or no-progress window.
   void CheckFits(const std::string& controller, int bins, bool interpolate_steps,
                  const std::string& estimator = "model-based-thermal",
-                 const std::string& networks = "", double no_progress_s = 0.0) const;
+                 const std::string& networks = "", double no_progress_s = 0.0,
+                 std::optional<double> lead_s = std::nullopt) const;
 
   nlohmann::json ToJson() const;
   // Throws InputError naming `what` and the field for a malformed model or an offset outside
