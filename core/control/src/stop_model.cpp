@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "decant/control/pour_controller.h"
-
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "decant/base/line_fit.h"
 #include "decant/base/number_format.h"
+#include "decant/control/pour_controller.h"
 
 namespace decant::control {
 namespace {
