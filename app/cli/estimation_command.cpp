@@ -181,6 +181,15 @@ void AddEstimate(CLI::App& app) {
   AddObservationOptions(cmd, &a->observation);
   Bind(cmd, [a]() {
     const estimation::ObservationTable table = a->observation.Resolve();
+    eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
+    o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
+    o.bins.Validate();
+    o.table = table;
+    if (!a->transition.empty()) {
+      o.transition = a->transition;
+      // A transition of other bins is refused before the sequence is read and located.
+      (void)stages::LoadTransition(*o.transition, o.bins, 30.0);
+    }
     eval::SequenceContext context = Open(a->seq);
     nlohmann::json explained;
     if (a->explain >= 0) {
@@ -214,11 +223,6 @@ void AddEstimate(CLI::App& app) {
         explained["image"] = a->explain_image;
       }
     }
-    eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
-    o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
-    o.bins.Validate();
-    o.table = table;
-    if (!a->transition.empty()) o.transition = a->transition;
     const eval::EstimateSeries s = eval::RunEstimator(context, o);
     Output out;
     out.json = {{"frames", s.median_ml.size()},

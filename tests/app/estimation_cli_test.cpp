@@ -3,7 +3,7 @@
 #include <map>
 #include <string>
 
-#include <gtest/gtest.h>
+#include <gmock/gmock.h>
 #include <nlohmann/json.hpp>
 
 #include "decant/dataset/label_layer.h"
@@ -108,6 +108,11 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
                    (dir / "T.json").string() + " --bins 40")
                 .status,
             3);
+  // Refused before the sequence is read: the same for a sequence that is not there.
+  const auto other_bins =
+      RunCli("estimate " + (dir / "no-such-sequence").string() + " --transition " +
+             (dir / "T.json").string() + " --bins 40 2>&1 | cat");
+  EXPECT_THAT(other_bins.out, ::testing::HasSubstr("its bins differ from the estimator's"));
   // An observation table fitted to how the labels fall on these pours, used by the filter.
   const auto ob = RunCli("train-observation " + ds.string() + " --every 20 --out " +
                          (dir / "O.json").string() + " --json");
