@@ -1054,10 +1054,13 @@ void AddTrainStop(CLI::App& app) {
       const std::string transition = f.String("transition", "");    // none before --transition
       // The predictive controller's lead (at its default before --lead-s); none for the paper's.
       std::optional<double> lead_s;
-      if (controller == "predictive")
+      if (controller == "predictive") {
         lead_s = f.Number("lead_s", control::ControllerOptions{}.lead_s);
+        if (!(*lead_s >= 0.0 && *lead_s <= 10.0)) f.Fail("lead_s", "0..10 s");
+      }
+      // Shortest: two leads that differ at all make different configurations.
       const std::string config =
-          controller + (lead_s ? " (lead " + Fixed(*lead_s, 2) + " s)" : "") + ", " +
+          controller + (lead_s ? " (lead " + Shortest(*lead_s) + " s)" : "") + ", " +
           std::to_string(bins) + " bins" + (steps ? " read between steps" : "") + ", " +
           f.Raw("observation").dump() + ", transition " +
           (transition.empty() ? "the pour prior" : transition) + ", " + estimator +

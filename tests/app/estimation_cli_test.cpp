@@ -108,11 +108,18 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
                    (dir / "T.json").string() + " --bins 40")
                 .status,
             3);
-  // Refused before the sequence is read: the same for a sequence that is not there.
-  const auto other_bins =
-      RunCli("estimate " + (dir / "no-such-sequence").string() + " --transition " +
-             (dir / "T.json").string() + " --bins 40 2>&1 | cat");
-  EXPECT_THAT(other_bins.out, ::testing::HasSubstr("its bins differ from the estimator's"));
+  // The options are refused before the sequence is read: the same for a sequence that is not
+  // there, and for a network that is not there.
+  const std::string missing = (dir / "no-such-sequence").string();
+  const std::string other_bins =
+      "estimate " + missing + " --transition " + (dir / "T.json").string() + " --bins 40";
+  EXPECT_EQ(RunCli(other_bins).status, 3);
+  EXPECT_THAT(RunCli(other_bins + " 2>&1 | cat").out,
+              ::testing::HasSubstr("its bins (20 over 0-400 ml) differ from the estimator's (40 "
+                                   "over 0-400 ml)"));
+  EXPECT_THAT(
+      RunCli("estimate " + missing + " --method model-free --model no-such-model 2>&1 | cat").out,
+      ::testing::HasSubstr("--model 'no-such-model'"));
   // An observation table fitted to how the labels fall on these pours, used by the filter.
   const auto ob = RunCli("train-observation " + ds.string() + " --every 20 --out " +
                          (dir / "O.json").string() + " --json");

@@ -206,8 +206,8 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
       "pour --container tan_mug --target-ml 100 --initial-ml 300 --controller predictive "
       "--stop-model " +
       led_stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");
-  EXPECT_THAT(other_lead.out, ::testing::HasSubstr("fitted on pours with a lead of 0.70 s; this "
-                                                   "pour has a lead of 1.10 s"));
+  EXPECT_THAT(other_lead.out, ::testing::HasSubstr("fitted on pours with a lead of 0.7 s; this "
+                                                   "pour has a lead of 1.1 s"));
   EXPECT_FALSE(fs::exists(tmp / "p" / "meta.json"));
   const auto unled_fit =
       RunCli("train-stop " + unled + " --out " + (tmp / "u.json").string() + " --json");
@@ -215,8 +215,16 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   EXPECT_EQ(nlohmann::json::parse(unled_fit.out)["lead_s"], 1.1);
   const auto mixed = RunCli("train-stop " + led + " " + unled + " --out " +
                             (tmp / "m.json").string() + " 2>&1 | cat");
-  EXPECT_THAT(mixed.out, ::testing::HasSubstr("predictive (lead 1.10 s)"));
+  EXPECT_THAT(mixed.out, ::testing::HasSubstr("pours of another configuration (predictive (lead "
+                                              "1.1 s)"));
+  EXPECT_THAT(mixed.out, ::testing::HasSubstr("than the first folder's (predictive (lead 0.7 s)"));
   EXPECT_FALSE(fs::exists(tmp / "m.json"));
+  EXPECT_EQ(
+      RunCli("train-stop " + led + " " + unled + " --out " + (tmp / "m.json").string()).status, 3);
+  // A lead outside 0..10 s in a bench.json is refused, not fitted into a model nothing can read.
+  const std::string far = bench_as("far", 12.0);
+  EXPECT_EQ(RunCli("train-stop " + far + " --out " + (tmp / "far.json").string()).status, 3);
+  EXPECT_FALSE(fs::exists(tmp / "far.json"));
   // Pours that already used a stop model are no training data for one.
   nlohmann::json used = nlohmann::json::parse(std::ifstream(fs::path(dir) / "bench.json"));
   used["stop_model"] = stop;

@@ -77,7 +77,7 @@ void StopModel::CheckFits(const std::string& c, int b, bool steps, const std::st
   // A longer lead stops earlier: a model fitted under one lead holds for it alone.
   if (lead.has_value() != lead_s.has_value() || (lead && std::abs(*lead - *lead_s) > 1e-9)) {
     const auto leading = [](std::optional<double> s) {
-      return s ? "a lead of " + Fixed(*s, 2) + " s" : std::string("no lead");
+      return s ? "a lead of " + Shortest(*s) + " s" : std::string("no lead");
     };
     throw InputError("stop model: fitted on pours with " + leading(lead_s) + "; this pour has " +
                      leading(lead) + fit_one);
@@ -89,9 +89,12 @@ nlohmann::json StopModel::ToJson() const {
   for (const auto& [id, e] : per_container)
     per[id] = EntryJson(e);
   // Version 2 for a model read between the steps, so that a build that knows only version 1
-  // refuses it rather than applying it to a stepped estimate.
+  // refuses it rather than applying it to a stepped estimate; version 3 for one that says its
+  // lead, which a build from before the lead would apply at any lead.
   return {{"format", "decant-stop-model"},
-          {"format_version", interpolate_steps ? 2 : 1},
+          {"format_version", lead_s              ? 3
+                             : interpolate_steps ? 2
+                                                 : 1},
           {"controller", controller},
           {"bins", bins},
           {"interpolate_steps", interpolate_steps},
@@ -109,27 +112,30 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
   const JsonFields f(j, what);
   if (f.String("format", "") != "decant-stop-model") f.Fail("format", "\"decant-stop-model\"");
   const int version = f.Integer("format_version");
-  if (version != 1 && version != 2) f.Fail("format_version", "1 or 2");
+  if (version < 1 || version > 3) f.Fail("format_version", "1, 2 or 3");
   StopModel m;
   m.controller = f.String("controller");
   m.bins = f.Integer("bins");
   if (m.bins < 4 || m.bins > 400) f.Fail("bins", "4..400");
   m.interpolate_steps = f.Boolean("interpolate_steps", false);
-  if (m.interpolate_steps != (version == 2))
+  if (version < 3 && m.interpolate_steps != (version == 2))
     f.Fail("format_version", m.interpolate_steps ? "2 for a model read between steps" : "1");
   m.estimator = f.String("estimator", m.estimator);  // the default: the thermal labels
   if (m.estimator.empty()) f.Fail("estimator", "an estimator's name");
   m.networks = f.String("networks", "");
   m.no_progress_s = f.Number("no_progress_s", 0.0);
   if (!(m.no_progress_s >= 0.0 && m.no_progress_s <= 30.0)) f.Fail("no_progress_s", "0..30 s");
-  if (f.Has("lead_s") && !f.Raw("lead_s").is_null()) {
+  if (f.Has("lead_s")) {  // null or absent: no lead
+    if (version != 3) f.Fail("format_version", "3 for a model with a lead");
+    if (m.controller != "predictive")
+      f.Fail("lead_s", "null for the " + m.controller + " controller");
     m.lead_s = f.Number("lead_s");
-    if (!(*m.lead_s >= 0.0 && *m.lead_s <= 10.0)) f.Fail("lead_s", "0..10 s or null");
+    if (!(*m.lead_s >= 0.0 && *m.lead_s <= 10.0)) f.Fail("lead_s", "0..10 s");
+  } else if (version == 3) {
+    f.Fail("lead_s", "the predictive controller's lead in a version 3 model");
   } else if (m.controller == "predictive") {
     m.lead_s = ControllerOptions{}.lead_s;  // fitted before the lead could be set
   }
-  if (m.lead_s && m.controller != "predictive")
-    f.Fail("lead_s", "null for the " + m.controller + " controller");
   m.all = ReadEntry(f.Object("all"));
   const nlohmann::json& per = f.Raw("per_container");
   if (!per.is_object()) f.Fail("per_container", "an object of container ids");

@@ -169,13 +169,20 @@ void StageOptions::Validate() const {
                      ": expected 0..101");
 }
 
+namespace {
+std::string BinsText(const estimation::VolumeBins& b) {
+  return std::to_string(b.count) + " over " + Shortest(b.min_ml) + "-" + Shortest(b.max_ml) + " ml";
+}
+}  // namespace
+
 estimation::TransitionModel LoadTransition(const fs::path& file, const estimation::VolumeBins& bins,
                                            double frame_rate_hz) {
   estimation::TransitionModel t = file.empty()
                                       ? estimation::TransitionModel::Default(bins, frame_rate_hz)
                                       : estimation::TransitionModel::Load(file);
   if (!(t.bins() == bins))
-    throw InputError("transition '" + file.string() + "': its bins differ from the estimator's");
+    throw InputError("transition '" + file.string() + "': its bins (" + BinsText(t.bins()) +
+                     ") differ from the estimator's (" + BinsText(bins) + ")");
   return t;
 }
 

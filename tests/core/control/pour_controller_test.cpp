@@ -346,18 +346,31 @@ TEST(StopModel, GivesAContainersOffsetOrTheOverallOneAndRefusesBadFiles) {
       led_back.CheckFits("predictive", 100, false, "model-based-thermal", "", 0.0, 0.7));
   EXPECT_THROW_WITH(
       led_back.CheckFits("predictive", 100, false, "model-based-thermal", "", 0.0, 1.1), InputError,
-      "with a lead of 0.70 s;", "this pour has a lead of 1.10 s");
+      "with a lead of 0.7 s;", "this pour has a lead of 1.1 s");
   EXPECT_THROW_WITH(led_back.CheckFits("predictive", 100, false), InputError,
                     "this pour has no lead");
   EXPECT_FALSE(back.lead_s.has_value());
   EXPECT_THROW_WITH(back.CheckFits("paper", 100, false, "model-based-thermal", "", 0.0, 0.7),
                     InputError, "fitted on pours with no lead;");
+  // Version 3 says a lead, so that a build from before the lead refuses the model rather than
+  // applying it at its own; a lead in an older version, or a version 3 without one, is malformed.
+  EXPECT_EQ(led.ToJson()["format_version"], 3);
   j = led.ToJson();
   j.erase("lead_s");
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "lead_s", "version 3");
+  j["format_version"] = 1;
   EXPECT_DOUBLE_EQ(StopModel::Load(write(j)).lead_s.value_or(-1.0), ControllerOptions{}.lead_s);
+  j["lead_s"] = 0.7;
+  EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "format_version",
+                    "3 for a model with a lead");
   j = m.ToJson();
+  j["format_version"] = 3;
   j["lead_s"] = 0.7;
   EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "lead_s", "paper controller");
+  StopModel led_between = led;  // a lead and the estimate read between the steps
+  led_between.interpolate_steps = true;
+  led_between.Save(tmp / "led_between.json");
+  EXPECT_TRUE(StopModel::Load(tmp / "led_between.json").interpolate_steps);
   j = led.ToJson();
   j["lead_s"] = -1.0;
   EXPECT_THROW_WITH(StopModel::Load(write(j)), InputError, "lead_s", "0..10 s");

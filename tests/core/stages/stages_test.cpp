@@ -69,7 +69,8 @@ TEST(StageOptions, EachChoicesNeedsAreCheckedBeforeAnythingRuns) {
   o.transition = tmp / "ten.json";
   testing::WriteText(o.transition,
                      estimation::TransitionModel::Default({0.0, 400.0, 10}, 30.0).ToJson().dump());
-  EXPECT_THROW_WITH(o.Validate(), InputError, "ten.json", "bins differ");
+  EXPECT_THROW_WITH(o.Validate(), InputError, "ten.json",
+                    "its bins (10 over 0-400 ml) differ from the estimator's (20 over 0-400 ml)");
   testing::WriteText(o.transition, "[1, 2]");
   EXPECT_THROW_WITH(o.Validate(), InputError, "ten.json");
   testing::WriteText(o.transition,
