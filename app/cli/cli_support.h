@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "decant/base/json_file.h"  // OptionalJson
 #include "decant/estimation/model_based.h"
 #include "decant/geometry/container.h"
 
@@ -25,11 +26,6 @@ struct Output {
 
 // A subcommand's body. It throws decant::InputError for bad input.
 using Action = std::function<Output()>;
-
-// A number, or null when there is none (a figure that needs truth the sequence lacks).
-inline nlohmann::json OptionalJson(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
 
 // A built-in container by id; throws InputError naming the id when there is none.
 geometry::Container BuiltinContainer(const std::string& id);

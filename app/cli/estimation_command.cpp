@@ -183,13 +183,9 @@ void AddEstimate(CLI::App& app) {
     const estimation::ObservationTable table = a->observation.Resolve();
     eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
     o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
-    o.bins.Validate();
     o.table = table;
-    if (!a->transition.empty()) {
-      o.transition = a->transition;
-      // A transition of other bins is refused before the sequence is read and located.
-      (void)stages::LoadTransition(*o.transition, o.bins, 30.0);
-    }
+    if (!a->transition.empty()) o.transition = a->transition;
+    o.Validate();  // before the sequence is read and located
     eval::SequenceContext context = Open(a->seq);
     nlohmann::json explained;
     if (a->explain >= 0) {

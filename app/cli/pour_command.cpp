@@ -103,7 +103,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "(what is in the air, the estimator's lag, what runs off while turning upright; "
                   "default " +
                       Fixed(control::ControllerOptions{}.lead_s, 1) + ")")
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(CLI::Range(0.0, control::ControllerOptions::kMaxLeadS));
   cmd->add_option("--bins", e->bins, "Volume bins over 0-400 ml (the paper: 20, of 20 ml)")
       ->check(CLI::Range(4, 400))
       ->capture_default_str();
@@ -1056,7 +1056,8 @@ void AddTrainStop(CLI::App& app) {
       std::optional<double> lead_s;
       if (controller == "predictive") {
         lead_s = f.Number("lead_s", control::ControllerOptions{}.lead_s);
-        if (!(*lead_s >= 0.0 && *lead_s <= 10.0)) f.Fail("lead_s", "0..10 s");
+        if (!(*lead_s >= 0.0 && *lead_s <= control::ControllerOptions::kMaxLeadS))
+          f.Fail("lead_s", "0..10 s");
       }
       // Shortest: two leads that differ at all make different configurations.
       const std::string config =

@@ -80,7 +80,7 @@ void ControllerOptions::Validate() const {
           "(0, 600]");
   Require(rate_time_constant_s >= 0.0 && rate_time_constant_s <= 10.0, "rate_time_constant_s",
           rate_time_constant_s, "[0, 10]");
-  Require(lead_s >= 0.0 && lead_s <= 10.0, "lead_s", lead_s, "[0, 10]");
+  Require(lead_s >= 0.0 && lead_s <= kMaxLeadS, "lead_s", lead_s, "[0, 10]");
   Require(flow_window_s > 0.0 && flow_window_s <= 10.0, "flow_window_s", flow_window_s, "(0, 10]");
   Require(std::abs(stop_offset_ml) <= 100.0, "stop_offset_ml", stop_offset_ml, "[-100, 100]");
   Require(stall_window_s >= 0.0 && stall_window_s <= 30.0, "stall_window_s", stall_window_s,

@@ -101,7 +101,7 @@ nlohmann::json StopModel::ToJson() const {
           {"estimator", estimator},
           {"networks", networks},
           {"no_progress_s", no_progress_s},
-          {"lead_s", lead_s ? nlohmann::json(*lead_s) : nlohmann::json(nullptr)},
+          {"lead_s", OptionalJson(lead_s)},
           {"all", EntryJson(all)},
           {"per_container", per},
           {"provenance", provenance}};
@@ -130,7 +130,8 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
     if (m.controller != "predictive")
       f.Fail("lead_s", "null for the " + m.controller + " controller");
     m.lead_s = f.Number("lead_s");
-    if (!(*m.lead_s >= 0.0 && *m.lead_s <= 10.0)) f.Fail("lead_s", "0..10 s");
+    if (!(*m.lead_s >= 0.0 && *m.lead_s <= ControllerOptions::kMaxLeadS))
+      f.Fail("lead_s", "0..10 s");
   } else if (version == 3) {
     f.Fail("lead_s", "the predictive controller's lead in a version 3 model");
   } else if (m.controller == "predictive") {

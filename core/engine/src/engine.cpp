@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/json_file.h"
 #include "decant/base/number_format.h"
 #include "decant/base/version.h"
 #include "decant/dataset/derived_files.h"
@@ -486,10 +487,9 @@ void Engine::Impl::OpenRecording() {
   m.target_ml = p.target_ml;
   m.seed = p.request->seed;
   m.truth = rig.truth;
-  const std::optional<double> lead_s = LeadS(options);  // null for the paper's controller
   m.producer = {{"name", "decant engine"},
                 {"controller", options.controller},
-                {"lead_s", lead_s ? nlohmann::json(*lead_s) : nlohmann::json(nullptr)},
+                {"lead_s", OptionalJson(LeadS(options))},  // null for the paper's controller
                 {"detector", ToString(options.detector)},
                 {"detector_model", options.detector_model.string()},
                 {"estimator", ToString(options.estimator)},

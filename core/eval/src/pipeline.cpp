@@ -394,6 +394,30 @@ std::string EstimateName(const EstimatorOptions& o) {
   return estimation::ToString(o.kind);
 }
 
+namespace {
+// The pour's stage options (stages.h) these estimator options mean.
+stages::StageOptions StageOptionsOf(const EstimatorOptions& o) {
+  stages::StageOptions s;
+  s.estimator = o.kind;
+  s.bins = o.bins;
+  s.table = o.table;
+  s.transition = o.transition.value_or(fs::path());
+  if (o.kind == estimation::EstimatorKind::kModelBasedThermal) return s;
+  if (o.detector_model.empty())
+    throw InputError(std::string("estimator '") + estimation::ToString(o.kind) +
+                     "': needs a colour detector (detector_model)");
+  s.detector = stages::DetectorKindOfModel(o.detector_model);
+  s.detector_model = o.detector_model;
+  s.roi = o.roi;
+  s.volume_model = o.volume_model;
+  return s;
+}
+}  // namespace
+
+void EstimatorOptions::Validate() const {
+  StageOptionsOf(*this).Validate();
+}
+
 EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
   const bool thermal = o.kind == estimation::EstimatorKind::kModelBasedThermal;
   if (!c.located().ok()) throw InputError("estimate: " + c.located().message);
@@ -415,17 +439,7 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     step = [&](int i) { return filter->Update(labels_observer->LogLikelihood(i)); };
   } else {
     // A pour's own stages (stages.h), over the recorded frames.
-    if (o.detector_model.empty())
-      throw InputError(std::string("estimator '") + estimation::ToString(o.kind) +
-                       "': needs a colour detector (detector_model)");
-    stage_options.detector = stages::DetectorKindOfModel(o.detector_model);
-    stage_options.detector_model = o.detector_model;
-    stage_options.roi = o.roi;
-    stage_options.estimator = o.kind;
-    stage_options.volume_model = o.volume_model;
-    stage_options.bins = o.bins;
-    stage_options.table = o.table;
-    stage_options.transition = o.transition.value_or(fs::path());
+    stage_options = StageOptionsOf(o);
     stage_options.Validate();
     const stages::StageSetup setup{&reader.meta(), "", &c.container(), &c.located(),
                                    &stage_options};

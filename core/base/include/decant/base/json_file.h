@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,13 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::string& b
 
 // What errno `error` means for a write, "disk full (...)" for ENOSPC, EDQUOT and EFBIG.
 std::string WriteErrorText(int error);
+
+// A value, or null when there is none (a figure that needs truth the sequence lacks, a lead the
+// paper's controller does not have).
+template <typename T>
+nlohmann::json OptionalJson(const std::optional<T>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
 
 // `json`, indented by one, atomically.
 void WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& json);

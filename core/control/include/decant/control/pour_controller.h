@@ -44,7 +44,8 @@ struct ControllerOptions {
   double return_speed_rad_s = 60.0 * M_PI / 180.0;    // (0, 4]
   double max_duration_s = 25.0;                       // the pour's time limit; (0, 600]
   double rate_time_constant_s = 0.4;  // low-pass on the estimate's rate of change; [0, 10]
-  double lead_s = 1.1;                // predictive only: flow * lead_s is still to come; [0, 10]
+  double lead_s = 1.1;  // predictive only: flow * lead_s is still to come; [0, kMaxLeadS]
+  static constexpr double kMaxLeadS = 10.0;
   // Predictive only: the flow is the least-squares slope of the estimate over this window, which
   // the bin-sized steps of the estimate do not throw about as they do a frame-to-frame rate.
   double flow_window_s = 1.5;                         // (0, 10]

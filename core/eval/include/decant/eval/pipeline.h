@@ -134,6 +134,12 @@ struct EstimatorOptions {
   estimation::VolumeBins bins;           // the paper's 0-400 ml in 20
   estimation::ObservationTable table;
   std::optional<std::filesystem::path> transition;  // learned; default when absent
+
+  // Throws InputError naming the field for options no estimator can run with: the checks a pour
+  // makes before it starts (stages::StageOptions::Validate: a network estimator without its
+  // detector, a model missing or of another architecture, bins, a transition of other bins), so
+  // that a command can refuse them before it reads a sequence.
+  void Validate() const;
 };
 
 struct EstimateSeries {
