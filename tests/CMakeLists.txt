@@ -138,13 +138,15 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
 # The stage registry: each choice's needs, and the stages it builds, on the shipped models.
 decant_test(stages_test unit core/stages/stages_test.cpp LIBS decant::stages decant::learning)
 
-# Evaluation's metrics against values worked by hand on inputs of a few pixels and frames; the
+# Evaluation's metrics against values worked by hand on inputs of a few pixels and frames, and the
+# located container's cache on a short simulated pour; the
 # pour budget from recorded files in a test of its own, without the networks (as the fuzz targets).
 decant_test(eval_test unit
   core/eval/detection_test.cpp
   core/eval/pipeline_test.cpp
   core/eval/plot_test.cpp
-  LIBS decant::eval opencv_core opencv_imgcodecs)
+  core/eval/located_cache_test.cpp
+  LIBS decant::eval decant_test_fixtures opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 decant_test(eval_files_test unit
   core/eval/pour_budget_test.cpp
   LIBS decant_eval_files decant::dataset decant_test_tiny)

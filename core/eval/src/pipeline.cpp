@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "decant/base/line_fit.h"
@@ -66,7 +67,127 @@ geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence
   return load;
 }
 
+// The located container, kept in cache/located.json: locating takes a second or more (the ICP
+// over twelve yaws), and every offline command on the sequence paid it again for the same answer.
+// The answer depends only on the first depth frame, the depth and RGB cameras, the container's
+// mesh and the locator itself, so those are the key; any other key, a damaged file or one of
+// another version is located afresh and written over. Only a found container is kept.
+constexpr int kLocatedCacheVersion = 1;
+
+nlohmann::json IsometryJson(const Eigen::Isometry3d& X) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      j.push_back(X.matrix()(r, c));
+  return j;
+}
+
+Eigen::Isometry3d IsometryOf(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 16) throw nlohmann::json::type_error::create(302, "pose", &j);
+  Eigen::Isometry3d X;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      X.matrix()(r, c) = j.at(static_cast<std::size_t>(4 * r + c)).get<double>();
+  return X;
+}
+
+nlohmann::json LocatedKey(const dataset::SequenceReader& reader, const cv::Mat& depth_mm,
+                          const geometry::Container& container) {
+  Fnv1a depth;
+  const cv::Mat d = depth_mm.isContinuous() ? depth_mm : depth_mm.clone();
+  depth.Mix(d.data, d.total() * d.elemSize());
+  const nlohmann::json cameras = reader.meta().ToJson()["cameras"];
+  return {{"locator_version", perception::kLocatorVersion},
+          {"depth_frame_0", depth.Hex()},
+          {"depth_camera", cameras["depth"]},
+          {"rgb_camera", cameras["rgb"]},
+          {"mesh", dataset::MeshHash(container.solid().vertices, container.solid().triangles)}};
+}
+
+std::optional<perception::LocateResult> ReadLocated(const fs::path& file, const nlohmann::json& key,
+                                                    const geometry::Container& container,
+                                                    const sensors::Camera& rgb) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("format") != "decant-located-cache" || j.at("version") != kLocatedCacheVersion ||
+        j.at("key") != key)
+      return std::nullopt;
+    const nlohmann::json& r = j.at("result");
+    perception::LocateResult l;
+    l.status = perception::LocateStatus::kOk;
+    l.message = r.at("message").get<std::string>();
+    l.X_CR = IsometryOf(r.at("X_CR"));
+    l.X_WR = IsometryOf(r.at("X_WR"));
+    l.yaw_rad = r.at("yaw_rad").get<double>();
+    l.yaw_ambiguous = r.at("yaw_ambiguous").get<bool>();
+    l.fit_rmse_m = r.at("fit_rmse_m").get<double>();
+    l.cloud_points = r.at("cloud_points").get<int>();
+    l.plane_points = r.at("plane_points").get<int>();
+    l.cluster_points = r.at("cluster_points").get<int>();
+    const auto& plane = r.at("plane_C");
+    for (int i = 0; i < 4; ++i)
+      l.plane_C(i) = plane.at(static_cast<std::size_t>(i)).get<double>();
+    l.seconds = r.at("seconds").get<double>();
+    for (const auto& s : r.at("stage_seconds"))
+      l.stage_seconds.emplace_back(s.at(0).get<std::string>(), s.at(1).get<double>());
+    // What the locator itself does last, from the pose it found: a few tens of milliseconds.
+    l.regions = perception::LabelRegions(container, l.X_WR, rgb);
+    return l;
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+void WriteLocated(const fs::path& file, const nlohmann::json& key,
+                  const perception::LocateResult& l) {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& [name, seconds] : l.stage_seconds)
+    stages.push_back({name, seconds});
+  const nlohmann::json j = {{"format", "decant-located-cache"},
+                            {"version", kLocatedCacheVersion},
+                            {"key", key},
+                            {"result",
+                             {{"message", l.message},
+                              {"X_CR", IsometryJson(l.X_CR)},
+                              {"X_WR", IsometryJson(l.X_WR)},
+                              {"yaw_rad", l.yaw_rad},
+                              {"yaw_ambiguous", l.yaw_ambiguous},
+                              {"fit_rmse_m", l.fit_rmse_m},
+                              {"cloud_points", l.cloud_points},
+                              {"plane_points", l.plane_points},
+                              {"cluster_points", l.cluster_points},
+                              {"plane_C", {l.plane_C(0), l.plane_C(1), l.plane_C(2), l.plane_C(3)}},
+                              {"seconds", l.seconds},
+                              {"stage_seconds", stages}}}};
+  // A cache that cannot be written (a read-only dataset, a full disk) costs the next command the
+  // second again, nothing more.
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  try {
+    WriteText(file, j.dump() + "\n");
+  } catch (const InputError&) {
+  }
+}
+
+perception::LocateResult LocateCached(const dataset::SequenceReader& reader,
+                                      const geometry::Container& container) {
+  const sensors::Frame f = reader.ReadFrame(0, dataset::kDepth);
+  const nlohmann::json key = LocatedKey(reader, f.depth_mm, container);
+  const fs::path file = LocatedCachePath(reader.dir());
+  if (auto hit = ReadLocated(file, key, container, reader.meta().rgb)) return std::move(*hit);
+  perception::LocateResult l =
+      perception::LocateContainer(f.depth_mm, reader.meta().depth, container, reader.meta().rgb);
+  if (l.ok()) WriteLocated(file, key, l);
+  return l;
+}
+
 }  // namespace
+
+fs::path LocatedCachePath(const fs::path& sequence) {
+  return sequence / "cache" / "located.json";
+}
 
 geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
                                       const fs::path& resources, const std::string& id,
@@ -95,11 +216,7 @@ geometry::Container SequenceContainer(const dataset::SequenceReader& sequence,
 }
 
 SequenceContext::SequenceContext(const fs::path& dir, geometry::Container container)
-    : reader_(dir), container_(std::move(container)) {
-  const sensors::Frame f = reader_.ReadFrame(0, dataset::kDepth);
-  located_ =
-      perception::LocateContainer(f.depth_mm, reader_.meta().depth, container_, reader_.meta().rgb);
-}
+    : reader_(dir), container_(std::move(container)), located_(LocateCached(reader_, container_)) {}
 
 bool SequenceContext::has_labels() const {
   return reader_.frame_count() > 0 && fs::exists(dataset::LabelsDir(reader_.dir()) /

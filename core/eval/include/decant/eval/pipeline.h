@@ -38,7 +38,12 @@ struct LabelStats {
   std::string region;       // where the container region came from
 };
 
-// One sequence, with its container located once (from the first depth frame).
+// Where SequenceContext keeps the container it located: cache/located.json, keyed on the first
+// depth frame, the cameras, the container's mesh and perception::kLocatorVersion (delete freely).
+std::filesystem::path LocatedCachePath(const std::filesystem::path& sequence);
+
+// One sequence, with its container located once (from the first depth frame), or read from
+// LocatedCachePath when nothing it depends on has changed: the same result either way.
 class SequenceContext {
  public:
   SequenceContext(const std::filesystem::path& dir, geometry::Container container);

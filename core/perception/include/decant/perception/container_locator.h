@@ -41,6 +41,10 @@ struct LocatorOptions {
   void Validate() const;
 };
 
+// Raised whenever LocateContainer's result for the same depth image, cameras and mesh changes:
+// offline results are cached under it (eval::LocatedCachePath), and another version locates again.
+inline constexpr int kLocatorVersion = 1;
+
 enum class LocateStatus { kOk, kNoPlane, kNoCluster, kPoorFit };
 const char* ToString(LocateStatus status);
 
