@@ -121,7 +121,13 @@ decant_test(calibration_test unit
   LIBS decant::calibration decant::sim opencv_imgproc)
 
 decant_test(perception_test unit core/perception/perception_test.cpp
+  core/perception/serial_kdtree_test.cpp
   LIBS decant::perception decant::sim opencv_imgcodecs)
+# The locator's k-d tree against PCL's own: a look inside the module, at a header of its sources.
+find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree)
+target_include_directories(perception_test PRIVATE ${PROJECT_SOURCE_DIR}/core/perception/src)
+target_include_directories(perception_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(perception_test PRIVATE pcl_common pcl_search pcl_kdtree)
 
 decant_test(estimation_test unit
   core/estimation/hmm_test.cpp

@@ -16,7 +16,9 @@ decant_module(perception src/thermal_labels.cpp src/container_locator.cpp src/li
 target_link_libraries(decant_perception
   PUBLIC decant::geometry decant::sensors decant::calibration opencv_core
   PRIVATE decant::raycast opencv_imgproc opencv_calib3d
-          pcl_common pcl_filters pcl_search pcl_segmentation pcl_registration pcl_sample_consensus pcl_kdtree)
+          pcl_common pcl_filters pcl_search pcl_segmentation pcl_registration pcl_sample_consensus pcl_kdtree
+          # FLANN's index, instantiated here (src/serial_kdtree.h), compresses what it saves with LZ4.
+          lz4)
 # GCC 12 reports -Warray-bounds false positives inside Eigen's SSE code as instantiated by
 # PCL's registration headers; they are not in Decant's code.
 set_source_files_properties(src/container_locator.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")

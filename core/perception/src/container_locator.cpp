@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
@@ -23,6 +25,7 @@
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
 #include "decant/sensors/regions.h"
+#include "serial_kdtree.h"
 
 namespace decant::perception {
 namespace {
@@ -144,7 +147,7 @@ cv::Mat ClusterRegions(const cv::Mat& depth_mm, const sensors::Camera& depth_cam
                        const Eigen::Vector4d& plane, const LocatorOptions& o) {
   const auto& k = depth_camera.intrinsics;
   const auto& kr = rgb_camera.intrinsics;
-  pcl::search::KdTree<pcl::PointXYZ> tree;
+  SerialKdTree tree;
   tree.setInputCloud(cluster_C);
   const Eigen::Isometry3d X_RgbD = rgb_camera.X_WC.inverse() * depth_camera.X_WC;
   cv::Mat mask(kr.height, kr.width, CV_8UC1, cv::Scalar(0));
@@ -400,6 +403,7 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
   icp.setTransformationEstimation(
       pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>::Ptr(
           new pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>));
+  icp.setSearchMethodTarget(std::make_shared<SerialKdTree>());
   icp.setInputTarget(target_T);
   icp.setMaximumIterations(25);
   icp.setTransformationEpsilon(1e-8);
@@ -430,13 +434,13 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
   // How well a pose explains the view, both ways: every observed point near the model's visible
   // surface, and every visible model point near an observation (a handle where the data has
   // none counts against, as does data where the model has none). Root mean square, metres.
-  pcl::search::KdTree<pcl::PointXYZ> cluster_tree;
+  SerialKdTree cluster_tree;
   cluster_tree.setInputCloud(target_T);
   auto chamfer = [&](const Eigen::Isometry3d& X_TR, int stride) {
     Cloud::Ptr model_T =
         Transformed(*VisibleModelPoints(model, X_CT * X_TR, container.solid(), k, stride), X_TC);
     if (model_T->size() < 10) return std::numeric_limits<double>::infinity();
-    pcl::search::KdTree<pcl::PointXYZ> model_tree;
+    SerialKdTree model_tree;
     model_tree.setInputCloud(model_T);
     std::vector<int> idx(1);
     std::vector<float> d2(1);
@@ -518,7 +522,7 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
     Cloud::Ptr model_C = VisibleModelPoints(model, X_CT * best_X_TR, container.solid(), k, 1);
     Cloud::Ptr model_T = Transformed(*model_C, X_TC);
     if (!model_T->empty()) {
-      pcl::search::KdTree<pcl::PointXYZ> tree;
+      SerialKdTree tree;
       tree.setInputCloud(model_T);
       double sum = 0.0;
       std::vector<int> idx(1);
