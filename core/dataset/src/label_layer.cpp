@@ -36,10 +36,8 @@ cv::Size RgbSize(const fs::path& sequence) {
 }
 
 void WriteMask(const fs::path& file, const cv::Mat& mask) {
-  if (mask.empty() || mask.type() != CV_8UC1)
-    throw InputError("label for '" + file.string() + "': expected a CV_8UC1 mask");
   fs::create_directories(file.parent_path());
-  sensors::WriteImage(file, mask != 0);  // 0 or 255, whatever came in
+  WriteLabel(file, mask);
 }
 
 std::vector<int> FramesIn(const fs::path& dir) {
@@ -65,6 +63,14 @@ std::string NowIso() {
 }
 
 }  // namespace
+
+void WriteLabel(const fs::path& file, const cv::Mat& mask) {
+  if (mask.empty() || mask.type() != CV_8UC1)
+    throw InputError("label for '" + file.string() + "': expected a CV_8UC1 mask");
+  // With no level given, OpenCV deflates at level 1 with run-length matching (the recordings' own
+  // setting, README: levers).
+  sensors::WriteImage(file, mask != 0, {cv::IMWRITE_PNG_BILEVEL, 1});
+}
 
 cv::Mat ReadLabel(const fs::path& file, cv::Size expected) {
   std::error_code ec;

@@ -4,11 +4,10 @@
 #include <utility>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "decant/base/error.h"
 #include "decant/dataset/async_writer.h"
-#include "decant/sensors/image_file.h"
+#include "decant/dataset/label_layer.h"
 
 namespace decant::dataset {
 namespace fs = std::filesystem;
@@ -85,7 +84,7 @@ int PourRecorder::AddFrame(sensors::Frame frame, double time_s, cv::Mat labels,
   std::function<void()> write_labels;
   if (!labels.empty()) {
     write_labels = [labels = std::move(labels), file = LabelsDir(dir()) / FrameFileName(index)] {
-      sensors::WriteImage(file, labels, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+      WriteLabel(file, labels);
     };
   }
   p.async->Push(std::move(frame), std::move(write_labels));

@@ -25,7 +25,6 @@
 #include "decant/eval/volume.h"
 #include "decant/sensors/regions.h"
 #include "decant/stages/stages.h"
-#include "png.h"
 
 namespace decant::eval {
 namespace fs = std::filesystem;
@@ -329,8 +328,7 @@ LabelStats SequenceContext::WriteThermalLabels(const fs::path& calibration_file,
   for (int i = 0; i < reader_.frame_count(); ++i) {
     const sensors::Frame f = reader_.ReadFrame(i, dataset::kThermal | dataset::kTruthMask);
     const auto lab = labeller.Label(f.thermal);
-    WritePng(labels / dataset::FrameFileName(i), lab.mask,
-             {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+    dataset::WriteLabel(labels / dataset::FrameFileName(i), lab.mask);
     if (!f.truth_mask.empty() && cv::countNonZero(f.truth_mask) > 0) {
       iou += perception::MaskIoU(lab.mask, f.truth_mask);
       ++stats.frames_with_liquid;

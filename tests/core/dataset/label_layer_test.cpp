@@ -56,6 +56,29 @@ fs::path MakeSequence(const fs::path& dir) {
   return testing::WriteTinySequence(dir, s);
 }
 
+// A label is written at one bit a pixel and reads back as the 8-bit mask it was; an 8-bit label
+// (as written before) reads the same.
+TEST(Labels, AreWrittenAtOneBitAPixelAndReadBackAsTheSameMask) {
+  testing::TempDir dir;
+  cv::theRNG().state = 5;
+  cv::Mat mask(48, 64, CV_8UC1);
+  cv::randu(mask, 0, 2);
+  mask *= 255;
+  mask.at<std::uint8_t>(3, 4) = 7;  // any other non-zero value is liquid
+  cv::Mat want = mask.clone();
+  want.at<std::uint8_t>(3, 4) = 255;
+  WriteLabel(dir / "a.png", mask);
+  EXPECT_TRUE(Same(ReadLabel(dir / "a.png", {64, 48}), want));
+  std::ifstream png(dir / "a.png", std::ios::binary);
+  char header[25];
+  png.read(header, sizeof header);
+  EXPECT_EQ(header[24], 1) << "the PNG's bit depth";
+  ASSERT_TRUE(cv::imwrite((dir / "eight.png").string(), want));
+  EXPECT_TRUE(Same(ReadLabel(dir / "eight.png"), ReadLabel(dir / "a.png")));
+  EXPECT_THROW(WriteLabel(dir / "b.png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(1))), InputError);
+  EXPECT_FALSE(fs::exists(dir / "b.png"));
+}
+
 TEST(LabelLayer, CorrectionsGoBesideTheOriginalsAndWin) {
   testing::TempDir tmp;
   const fs::path seq = MakeSequence(tmp / "seq");

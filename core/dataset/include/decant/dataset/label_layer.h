@@ -21,6 +21,13 @@ namespace decant::dataset {
 // not exist.
 cv::Mat ReadLabel(const std::filesystem::path& file, cv::Size expected = {});
 
+// Writes a label as ReadLabel takes it, atomically: 0 or 255 (any other non-zero value is stored
+// as 255), at one bit a pixel, which reads back as the same 8-bit mask and decodes in about a
+// third of the time of eight bits. Every writer of labels uses it: `label`, a pour's recording,
+// the labels panel. Throws InputError for a mask that is not CV_8UC1 or a file that cannot be
+// written.
+void WriteLabel(const std::filesystem::path& file, const cv::Mat& mask);
+
 class LabelLayer {
  public:
   // Throws InputError when `sequence` is not a directory. Labels are checked against the RGB
