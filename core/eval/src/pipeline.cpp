@@ -66,8 +66,9 @@ geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence
   return load;
 }
 
-// The located container, kept in cache/located.json: locating takes a second or more (the ICP
-// over twelve yaws), and every offline command on the sequence paid it again for the same answer.
+// The located container, kept in cache/located.json: locating takes a quarter of a second (the
+// ICP over twelve yaws; over a second before stop 41), and every offline command on the sequence
+// paid it again for the same answer.
 // The answer depends only on the first depth frame, the depth and RGB cameras, the container's
 // mesh and the locator itself, so those are the key; any other key, a damaged file or one of
 // another version is located afresh and written over. Only a found container is kept.
@@ -161,7 +162,7 @@ void WriteLocated(const fs::path& file, const nlohmann::json& key,
                               {"seconds", l.seconds},
                               {"stage_seconds", stages}}}};
   // A cache that cannot be written (a read-only dataset, a full disk) costs the next command the
-  // second again, nothing more.
+  // locating again, nothing more.
   std::error_code ec;
   fs::create_directories(file.parent_path(), ec);
   try {

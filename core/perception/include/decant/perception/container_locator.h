@@ -41,8 +41,9 @@ struct LocatorOptions {
   void Validate() const;
 };
 
-// Raised whenever LocateContainer's result for the same depth image, cameras and mesh changes:
-// offline results are cached under it (eval::LocatedCachePath), and another version locates again.
+// Raised whenever LocateContainer's result for the same depth image, cameras and mesh changes (its
+// steps, or LocatorOptions' defaults, which offline commands locate with): offline results are
+// cached under it (eval::LocatedCachePath), and another version locates again.
 inline constexpr int kLocatorVersion = 1;
 
 enum class LocateStatus { kOk, kNoPlane, kNoCluster, kPoorFit };
