@@ -145,8 +145,8 @@ decant_test(learning_test unit core/learning/detector_net_test.cpp
 decant_test(stages_test unit core/stages/stages_test.cpp LIBS decant::stages decant::learning)
 
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames, and the
-# located container's cache on a short simulated pour; the
-# pour budget from recorded files in a test of its own, without the networks (as the fuzz targets).
+# located container's cache on a short simulated pour; the pour budget from recorded files in a
+# test of its own, without the networks (as the fuzz targets).
 decant_test(eval_test unit
   core/eval/detection_test.cpp
   core/eval/pipeline_test.cpp

@@ -36,7 +36,8 @@ cv::Size RgbSize(const fs::path& sequence) {
 }
 
 void WriteMask(const fs::path& file, const cv::Mat& mask) {
-  fs::create_directories(file.parent_path());
+  // A mask WriteLabel refuses leaves no folder behind.
+  if (!mask.empty() && mask.type() == CV_8UC1) fs::create_directories(file.parent_path());
   WriteLabel(file, mask);
 }
 

@@ -82,8 +82,9 @@ nlohmann::json IsometryJson(const Eigen::Isometry3d& X) {
   return j;
 }
 
-Eigen::Isometry3d IsometryOf(const nlohmann::json& j) {
-  if (!j.is_array() || j.size() != 16) throw nlohmann::json::type_error::create(302, "pose", &j);
+// A pose as IsometryJson wrote it; none for anything else.
+std::optional<Eigen::Isometry3d> IsometryOf(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 16) return std::nullopt;
   Eigen::Isometry3d X;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c)
@@ -96,12 +97,19 @@ nlohmann::json LocatedKey(const dataset::SequenceReader& reader, const cv::Mat& 
   Fnv1a depth;
   const cv::Mat d = depth_mm.isContinuous() ? depth_mm : depth_mm.clone();
   depth.Mix(d.data, d.total() * d.elemSize());
+  // The solid's exact coordinates (dataset::MeshHash rounds them to 0.1 um, and the ICP could
+  // tell two meshes apart that it cannot).
+  Fnv1a mesh;
+  const geometry::TriangleMesh& solid = container.solid();
+  mesh.Mix(solid.vertices.data(), solid.vertices.size() * sizeof(solid.vertices[0]));
+  mesh.Mix(solid.triangles.data(), solid.triangles.size() * sizeof(solid.triangles[0]));
   const nlohmann::json cameras = reader.meta().ToJson()["cameras"];
   return {{"locator_version", perception::kLocatorVersion},
+          {"libraries", perception::LocatorLibraries()},
           {"depth_frame_0", depth.Hex()},
           {"depth_camera", cameras["depth"]},
           {"rgb_camera", cameras["rgb"]},
-          {"mesh", dataset::MeshHash(container.solid().vertices, container.solid().triangles)}};
+          {"mesh", mesh.Hex()}};
 }
 
 std::optional<perception::LocateResult> ReadLocated(const fs::path& file, const nlohmann::json& key,
@@ -115,52 +123,58 @@ std::optional<perception::LocateResult> ReadLocated(const fs::path& file, const 
         j.at("key") != key)
       return std::nullopt;
     const nlohmann::json& r = j.at("result");
-    perception::LocateResult l;
-    l.status = perception::LocateStatus::kOk;
-    l.message = r.at("message").get<std::string>();
-    l.X_CR = IsometryOf(r.at("X_CR"));
-    l.X_WR = IsometryOf(r.at("X_WR"));
-    l.yaw_rad = r.at("yaw_rad").get<double>();
-    l.yaw_ambiguous = r.at("yaw_ambiguous").get<bool>();
-    l.fit_rmse_m = r.at("fit_rmse_m").get<double>();
-    l.cloud_points = r.at("cloud_points").get<int>();
-    l.plane_points = r.at("plane_points").get<int>();
-    l.cluster_points = r.at("cluster_points").get<int>();
+    const auto X_CR = IsometryOf(r.at("X_CR"));
+    const auto X_WR = IsometryOf(r.at("X_WR"));
+    if (!X_CR || !X_WR) return std::nullopt;
+    perception::LocateResult located;
+    located.status = perception::LocateStatus::kOk;
+    located.message = r.at("message").get<std::string>();
+    located.X_CR = *X_CR;
+    located.X_WR = *X_WR;
+    located.yaw_rad = r.at("yaw_rad").get<double>();
+    located.yaw_ambiguous = r.at("yaw_ambiguous").get<bool>();
+    located.fit_rmse_m = r.at("fit_rmse_m").get<double>();
+    located.cloud_points = r.at("cloud_points").get<int>();
+    located.plane_points = r.at("plane_points").get<int>();
+    located.cluster_points = r.at("cluster_points").get<int>();
     const auto& plane = r.at("plane_C");
     for (int i = 0; i < 4; ++i)
-      l.plane_C(i) = plane.at(static_cast<std::size_t>(i)).get<double>();
-    l.seconds = r.at("seconds").get<double>();
+      located.plane_C(i) = plane.at(static_cast<std::size_t>(i)).get<double>();
+    // The first locate's timings, as it took them.
+    located.seconds = r.at("seconds").get<double>();
     for (const auto& s : r.at("stage_seconds"))
-      l.stage_seconds.emplace_back(s.at(0).get<std::string>(), s.at(1).get<double>());
+      located.stage_seconds.emplace_back(s.at(0).get<std::string>(), s.at(1).get<double>());
     // What the locator itself does last, from the pose it found: a few tens of milliseconds.
-    l.regions = perception::LabelRegions(container, l.X_WR, rgb);
-    return l;
+    located.regions = perception::LabelRegions(container, located.X_WR, rgb);
+    return located;
   } catch (const nlohmann::json::exception&) {
     return std::nullopt;
   }
 }
 
 void WriteLocated(const fs::path& file, const nlohmann::json& key,
-                  const perception::LocateResult& l) {
+                  const perception::LocateResult& located) {
   nlohmann::json stages = nlohmann::json::array();
-  for (const auto& [name, seconds] : l.stage_seconds)
+  for (const auto& [name, seconds] : located.stage_seconds)
     stages.push_back({name, seconds});
-  const nlohmann::json j = {{"format", "decant-located-cache"},
-                            {"version", kLocatedCacheVersion},
-                            {"key", key},
-                            {"result",
-                             {{"message", l.message},
-                              {"X_CR", IsometryJson(l.X_CR)},
-                              {"X_WR", IsometryJson(l.X_WR)},
-                              {"yaw_rad", l.yaw_rad},
-                              {"yaw_ambiguous", l.yaw_ambiguous},
-                              {"fit_rmse_m", l.fit_rmse_m},
-                              {"cloud_points", l.cloud_points},
-                              {"plane_points", l.plane_points},
-                              {"cluster_points", l.cluster_points},
-                              {"plane_C", {l.plane_C(0), l.plane_C(1), l.plane_C(2), l.plane_C(3)}},
-                              {"seconds", l.seconds},
-                              {"stage_seconds", stages}}}};
+  const nlohmann::json j = {
+      {"format", "decant-located-cache"},
+      {"version", kLocatedCacheVersion},
+      {"key", key},
+      {"result",
+       {{"message", located.message},
+        {"X_CR", IsometryJson(located.X_CR)},
+        {"X_WR", IsometryJson(located.X_WR)},
+        {"yaw_rad", located.yaw_rad},
+        {"yaw_ambiguous", located.yaw_ambiguous},
+        {"fit_rmse_m", located.fit_rmse_m},
+        {"cloud_points", located.cloud_points},
+        {"plane_points", located.plane_points},
+        {"cluster_points", located.cluster_points},
+        {"plane_C",
+         {located.plane_C(0), located.plane_C(1), located.plane_C(2), located.plane_C(3)}},
+        {"seconds", located.seconds},
+        {"stage_seconds", stages}}}};
   // A cache that cannot be written (a read-only dataset, a full disk) costs the next command the
   // locating again, nothing more.
   std::error_code ec;
@@ -177,10 +191,10 @@ perception::LocateResult LocateCached(const dataset::SequenceReader& reader,
   const nlohmann::json key = LocatedKey(reader, f.depth_mm, container);
   const fs::path file = LocatedCachePath(reader.dir());
   if (auto hit = ReadLocated(file, key, container, reader.meta().rgb)) return std::move(*hit);
-  perception::LocateResult l =
+  perception::LocateResult located =
       perception::LocateContainer(f.depth_mm, reader.meta().depth, container, reader.meta().rgb);
-  if (l.ok()) WriteLocated(file, key, l);
-  return l;
+  if (located.ok()) WriteLocated(file, key, located);
+  return located;
 }
 
 }  // namespace

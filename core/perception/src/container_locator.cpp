@@ -8,7 +8,9 @@
 #include <memory>
 #include <vector>
 
+#include <flann/config.h>
 #include <pcl/filters/voxel_grid.h>
+#include <pcl/pcl_config.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
@@ -107,6 +109,10 @@ void LocatorOptions::Validate() const {
   Require(up_hint_C.norm() > 0.0 && up_hint_C.allFinite(), "|up_hint_C|", up_hint_C.norm(), "> 0");
   Require(max_table_tilt_deg > 0.0 && max_table_tilt_deg <= 90.0, "max_table_tilt_deg",
           max_table_tilt_deg, "(0, 90]");
+}
+
+std::string LocatorLibraries() {
+  return std::string("PCL ") + PCL_VERSION_PRETTY + ", FLANN " + FLANN_VERSION_;
 }
 
 const char* ToString(LocateStatus s) {
@@ -403,7 +409,10 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
   icp.setTransformationEstimation(
       pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>::Ptr(
           new pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>));
-  icp.setSearchMethodTarget(std::make_shared<SerialKdTree>());
+  // One tree over the cluster for every ICP round (PCL would rebuild it for each) and the fits.
+  const auto cluster_tree = std::make_shared<SerialKdTree>();
+  cluster_tree->setInputCloud(target_T);
+  icp.setSearchMethodTarget(cluster_tree, /*force_no_recompute=*/true);
   icp.setInputTarget(target_T);
   icp.setMaximumIterations(25);
   icp.setTransformationEpsilon(1e-8);
@@ -434,8 +443,6 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
   // How well a pose explains the view, both ways: every observed point near the model's visible
   // surface, and every visible model point near an observation (a handle where the data has
   // none counts against, as does data where the model has none). Root mean square, metres.
-  SerialKdTree cluster_tree;
-  cluster_tree.setInputCloud(target_T);
   auto chamfer = [&](const Eigen::Isometry3d& X_TR, int stride) {
     Cloud::Ptr model_T =
         Transformed(*VisibleModelPoints(model, X_CT * X_TR, container.solid(), k, stride), X_TC);
@@ -450,7 +457,7 @@ LocateResult Locate(const cv::Mat& depth_mm, const sensors::Camera& depth_camera
       data_to_model += std::min(d2[0], 0.03f * 0.03f);
     }
     for (const auto& p : *model_T) {
-      cluster_tree.nearestKSearch(p, 1, idx, d2);
+      cluster_tree->nearestKSearch(p, 1, idx, d2);
       model_to_data += std::min(d2[0], 0.03f * 0.03f);
     }
     return std::sqrt(0.5 * (data_to_model / target_T->size() + model_to_data / model_T->size()));

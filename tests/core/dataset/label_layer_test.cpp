@@ -60,9 +60,9 @@ fs::path MakeSequence(const fs::path& dir) {
 // (as written before) reads the same.
 TEST(Labels, AreWrittenAtOneBitAPixelAndReadBackAsTheSameMask) {
   testing::TempDir dir;
-  cv::theRNG().state = 5;
+  cv::RNG rng(5);
   cv::Mat mask(48, 64, CV_8UC1);
-  cv::randu(mask, 0, 2);
+  rng.fill(mask, cv::RNG::UNIFORM, 0, 2);
   mask *= 255;
   mask.at<std::uint8_t>(3, 4) = 7;  // any other non-zero value is liquid
   cv::Mat want = mask.clone();
@@ -71,12 +71,18 @@ TEST(Labels, AreWrittenAtOneBitAPixelAndReadBackAsTheSameMask) {
   EXPECT_TRUE(Same(ReadLabel(dir / "a.png", {64, 48}), want));
   std::ifstream png(dir / "a.png", std::ios::binary);
   char header[25];
-  png.read(header, sizeof header);
+  ASSERT_TRUE(png.read(header, sizeof header));
   EXPECT_EQ(header[24], 1) << "the PNG's bit depth";
   ASSERT_TRUE(cv::imwrite((dir / "eight.png").string(), want));
   EXPECT_TRUE(Same(ReadLabel(dir / "eight.png"), ReadLabel(dir / "a.png")));
   EXPECT_THROW(WriteLabel(dir / "b.png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(1))), InputError);
   EXPECT_FALSE(fs::exists(dir / "b.png"));
+  // A correction of the wrong kind leaves no trace, not even its folder.
+  testing::TinySequence tiny;
+  const fs::path seq = testing::WriteTinySequence(dir / "seq", tiny);
+  EXPECT_THROW(LabelLayer(seq).Save(0, cv::Mat(24, 32, CV_16UC1, cv::Scalar(1)), "bad"),
+               InputError);
+  EXPECT_FALSE(fs::exists(seq / "labels_edited"));
 }
 
 TEST(LabelLayer, CorrectionsGoBesideTheOriginalsAndWin) {

@@ -34,8 +34,9 @@
 //                        its options) from `decant-cli estimate`
 //   groundtruth.csv      one row per frame: index, time_s, viterbi_ml, volume_ml (`groundtruth`);
 //                        groundtruth.json beside it: its provenance and the scale correction
-//   labels/NNNNNN.png    thermal liquid labels in RGB pixels, 0 / 255 (`label`, or a pour's live
-//                        thermal detector); labels/labels.json how they were made
+//   labels/NNNNNN.png    thermal liquid labels in RGB pixels, 0 / 255 at one bit a pixel
+//                        (WriteLabel; `label`, or a pour's live thermal detector);
+//                        labels/labels.json how they were made
 //   labels_edited/       a person's corrections (label_layer.h): NNNNNN.png, edits.jsonl (one line
 //                        a save), scale_anchors.csv (index, scale_ml), autosave/
 //   detections/<model>/  a colour detector's P(liquid) × 255 per frame, NNNNNN.png, and
@@ -44,7 +45,8 @@
 //                        finish, which no reader takes
 //   cache/               crops made once for training (detector-<size>px.bin,
 //                        volume-<detector>-<inputs>-<size>px.bin, versioned, each with a signature
-//                        of the files it was made from); delete freely
+//                        of the files it was made from) and the located container (located.json,
+//                        eval::LocatedCachePath); delete freely
 //
 // The format version (kFormatVersion) is meta.json's: a reader takes every version from
 // kOldestFormatVersion up, and refuses a newer one naming it. The derived files have no version

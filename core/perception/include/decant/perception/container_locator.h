@@ -45,6 +45,9 @@ struct LocatorOptions {
 // steps, or LocatorOptions' defaults, which offline commands locate with): offline results are
 // cached under it (eval::LocatedCachePath), and another version locates again.
 inline constexpr int kLocatorVersion = 1;
+// The libraries the locator's answer also depends on, as built here ("PCL 1.13.0, FLANN 1.9.2"),
+// for the same cache's key: another build of them locates again.
+std::string LocatorLibraries();
 
 enum class LocateStatus { kOk, kNoPlane, kNoCluster, kPoorFit };
 const char* ToString(LocateStatus status);
