@@ -1057,7 +1057,7 @@ void AddTrainStop(CLI::App& app) {
       if (controller == "predictive") {
         lead_s = f.Number("lead_s", control::ControllerOptions{}.lead_s);
         if (!(*lead_s >= 0.0 && *lead_s <= control::ControllerOptions::kMaxLeadS))
-          f.Fail("lead_s", "0..10 s");
+          f.Fail("lead_s", "0.." + Shortest(control::ControllerOptions::kMaxLeadS) + " s");
       }
       // Shortest: two leads that differ at all make different configurations.
       const std::string config =

@@ -131,7 +131,7 @@ StopModel StopModel::FromJson(const nlohmann::json& j, const std::string& what) 
       f.Fail("lead_s", "null for the " + m.controller + " controller");
     m.lead_s = f.Number("lead_s");
     if (!(*m.lead_s >= 0.0 && *m.lead_s <= ControllerOptions::kMaxLeadS))
-      f.Fail("lead_s", "0..10 s");
+      f.Fail("lead_s", "0.." + Shortest(ControllerOptions::kMaxLeadS) + " s");
   } else if (version == 3) {
     f.Fail("lead_s", "the predictive controller's lead in a version 3 model");
   } else if (m.controller == "predictive") {

@@ -1,5 +1,6 @@
 #include "decant/eval/pipeline.h"
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -23,6 +24,7 @@
 #include "decant/eval/detection.h"
 #include "decant/eval/plot.h"
 #include "decant/eval/volume.h"
+#include "decant/sensors/camera.h"
 #include "decant/sensors/regions.h"
 #include "decant/stages/stages.h"
 
@@ -74,24 +76,6 @@ geometry::MeshLoadOptions TargetMeshLoad(const dataset::SequenceReader& sequence
 // another version is located afresh and written over. Only a found container is kept.
 constexpr int kLocatedCacheVersion = 1;
 
-nlohmann::json IsometryJson(const Eigen::Isometry3d& X) {
-  nlohmann::json j = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c)
-      j.push_back(X.matrix()(r, c));
-  return j;
-}
-
-// A pose as IsometryJson wrote it; none for anything else.
-std::optional<Eigen::Isometry3d> IsometryOf(const nlohmann::json& j) {
-  if (!j.is_array() || j.size() != 16) return std::nullopt;
-  Eigen::Isometry3d X;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c)
-      X.matrix()(r, c) = j.at(static_cast<std::size_t>(4 * r + c)).get<double>();
-  return X;
-}
-
 nlohmann::json LocatedKey(const dataset::SequenceReader& reader, const cv::Mat& depth_mm,
                           const geometry::Container& container) {
   Fnv1a depth;
@@ -123,14 +107,12 @@ std::optional<perception::LocateResult> ReadLocated(const fs::path& file, const 
         j.at("key") != key)
       return std::nullopt;
     const nlohmann::json& r = j.at("result");
-    const auto X_CR = IsometryOf(r.at("X_CR"));
-    const auto X_WR = IsometryOf(r.at("X_WR"));
-    if (!X_CR || !X_WR) return std::nullopt;
     perception::LocateResult located;
     located.status = perception::LocateStatus::kOk;
     located.message = r.at("message").get<std::string>();
-    located.X_CR = *X_CR;
-    located.X_WR = *X_WR;
+    // Poses as the sequence's cameras are written (row-major 4 x 4); a short array throws.
+    located.X_CR = sensors::FromRowMajor(r.at("X_CR").get<std::array<double, 16>>());
+    located.X_WR = sensors::FromRowMajor(r.at("X_WR").get<std::array<double, 16>>());
     located.yaw_rad = r.at("yaw_rad").get<double>();
     located.yaw_ambiguous = r.at("yaw_ambiguous").get<bool>();
     located.fit_rmse_m = r.at("fit_rmse_m").get<double>();
@@ -163,8 +145,8 @@ void WriteLocated(const fs::path& file, const nlohmann::json& key,
       {"key", key},
       {"result",
        {{"message", located.message},
-        {"X_CR", IsometryJson(located.X_CR)},
-        {"X_WR", IsometryJson(located.X_WR)},
+        {"X_CR", sensors::ToRowMajor(located.X_CR)},
+        {"X_WR", sensors::ToRowMajor(located.X_WR)},
         {"yaw_rad", located.yaw_rad},
         {"yaw_ambiguous", located.yaw_ambiguous},
         {"fit_rmse_m", located.fit_rmse_m},

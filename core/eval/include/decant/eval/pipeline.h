@@ -39,7 +39,8 @@ struct LabelStats {
 };
 
 // Where SequenceContext keeps the container it located: cache/located.json, keyed on the first
-// depth frame, the cameras, the container's mesh and perception::kLocatorVersion (delete freely).
+// depth frame, the cameras, the container's mesh, perception::kLocatorVersion and the libraries
+// the locator was built with (delete freely).
 std::filesystem::path LocatedCachePath(const std::filesystem::path& sequence);
 
 // One sequence, with its container located once (from the first depth frame), or read from
