@@ -70,7 +70,7 @@ struct SimNodePour {
   explicit SimNodePour(const std::string& node_flags) {
     master.emplace(tmp.path());
     node.emplace(std::string(DECANT_SIM_NODE_PATH) +
-                 " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 " +
+                 " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 1 " +
                  node_flags + " > " + (tmp / "node.log").string() + " 2>&1");
     // The pour starts once the node has set /use_sim_time, so that it runs on the node's clock.
     for (int i = 0; i < 150 && std::system("rosparam get /decant/rig > /dev/null 2>&1") != 0; ++i)
@@ -103,6 +103,7 @@ TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
   const dataset::SequenceReader reader(rig.tmp / "pour");
   EXPECT_GT(reader.frame_count(), 100);
   EXPECT_EQ(reader.meta().source, "sim");  // the rig parameter says it is the simulator
+  EXPECT_FALSE(reader.meta().sensor_noise.has_value());  // but its frames came as they were seen
 }
 
 // A colour-only rig (decant-sim-node --no-thermal: /decant/rig names no thermal camera, nothing is

@@ -27,7 +27,7 @@ class PourPanelRosTest : public QObject {
     QVERIFY2(master.up(), master.uri().c_str());
     const decant::testing::Child node(
         std::string(DECANT_SIM_NODE_PATH) +
-        " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 0.5 > " +
+        " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 1 > " +
         (tmp / "node.log").string() + " 2>&1");
     const decant::testing::ScopedCurrentPath in_tmp(tmp.path());
     ui::PourPanel panel(app::MakeBackends("decant_ui_test"));

@@ -20,6 +20,10 @@ sensors::RigDescription RigOf(const SequenceMeta& m, const std::filesystem::path
 void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* m) {
   static_cast<sensors::RigCameras&>(*m) = rig;
   m->source = rig.source;
+  // A simulated rig's frames carry their noise-free images: the recording stores those where it
+  // can, run by run (SequenceWriter).
+  m->sensor_noise = rig.sensor_noise;
+  if (rig.sensor_noise) m->sensor_noise_runs.emplace();
 }
 
 // Time is the latest frame's stamp, as fast as possible; the wall clock's, in real time.

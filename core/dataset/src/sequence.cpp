@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <sstream>
 #include <system_error>
 
@@ -168,6 +170,17 @@ void SequenceMeta::Validate() const {
     if (source != "sim") fail("sensor_noise", "only a simulated sequence may regenerate noise");
     sensor_noise->Validate("sequence meta");
   }
+  if (sensor_noise_runs) {
+    if (!sensor_noise) fail("sensor_noise_runs", "needs sensor_noise");
+    for (std::size_t k = 0; k < sensor_noise_runs->size(); ++k) {
+      const NoiseRun& r = (*sensor_noise_runs)[k];
+      const std::string at = "sensor_noise_runs[" + std::to_string(k) + "]";
+      if (k == 0 && r.first_frame != 0) fail(at, "the first run starts at frame 0");
+      if (k > 0 && r.first_frame <= (*sensor_noise_runs)[k - 1].first_frame)
+        fail(at, "starts at frame " + std::to_string(r.first_frame) + ", not after the run before");
+      if (r.noise_frame && *r.noise_frame < 0) fail(at, "a noise frame below 0");
+    }
+  }
   if (source != "sim" && source != "robot")
     fail("source", "expected \"sim\" or \"robot\", got \"" + source + "\"");
   auto within = [&](const char* field, double v, double lo, double hi, bool open_below) {
@@ -204,9 +217,27 @@ void SequenceMeta::Validate() const {
   }
 }
 
+std::optional<int> SequenceMeta::NoiseFrameOf(int index) const {
+  if (!sensor_noise) return std::nullopt;
+  if (!sensor_noise_runs) return index;
+  const std::vector<NoiseRun>& runs = *sensor_noise_runs;
+  auto after = std::upper_bound(runs.begin(), runs.end(), index,
+                                [](int i, const NoiseRun& r) { return i < r.first_frame; });
+  if (after == runs.begin()) return std::nullopt;
+  const NoiseRun& run = *std::prev(after);
+  if (!run.noise_frame) return std::nullopt;
+  const std::int64_t frame = std::int64_t{*run.noise_frame} + index - run.first_frame;
+  if (frame > std::numeric_limits<int>::max()) {
+    throw InputError("sequence meta: field 'sensor_noise_runs': frame " + std::to_string(index) +
+                     " would have noise frame " + std::to_string(frame) + ", past the last");
+  }
+  return static_cast<int>(frame);
+}
+
 json SequenceMeta::ToJson() const {
   json j;
-  j["format_version"] = format_version;
+  j["format_version"] =
+      sensor_noise_runs ? std::max(format_version, kNoiseRunsFormatVersion) : format_version;
   j["source"] = source;
   j["software_version"] = software_version;
   j["container"] = {
@@ -226,6 +257,12 @@ json SequenceMeta::ToJson() const {
   j["calibration"] = calibration;
   j["seed"] = seed ? json(*seed) : json(nullptr);
   if (sensor_noise) j["sensor_noise"] = sensor_noise->ToJson();
+  if (sensor_noise_runs) {
+    json runs = json::array();
+    for (const NoiseRun& r : *sensor_noise_runs)
+      runs.push_back({r.first_frame, r.noise_frame ? json(*r.noise_frame) : json(nullptr)});
+    j["sensor_noise_runs"] = std::move(runs);
+  }
   j["truth"] = truth;
   j["producer"] = producer;
   return j;
@@ -274,6 +311,26 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
     if (m.format_version < 2) f.Fail("sensor_noise", "absent in format_version 1");
     m.sensor_noise = sensors::SensorNoise::FromJson(f.Raw("sensor_noise"), where);
   }
+  if (f.Has("sensor_noise_runs")) {
+    if (m.format_version < kNoiseRunsFormatVersion)
+      f.Fail("sensor_noise_runs", "absent before format_version 3");
+    const json& runs = f.Raw("sensor_noise_runs");
+    if (!runs.is_array()) f.Fail("sensor_noise_runs", "an array of [first_frame, noise_frame]");
+    // A frame number is a non-negative int; a run's noise frame may also be null.
+    auto frame_number = [](const json& v) {
+      return v.is_number_unsigned() && v.get<std::uint64_t>() <= std::numeric_limits<int>::max();
+    };
+    std::vector<NoiseRun>& out = m.sensor_noise_runs.emplace();
+    for (const json& r : runs) {
+      if (!r.is_array() || r.size() != 2 || !frame_number(r[0]) ||
+          !(r[1].is_null() || frame_number(r[1]))) {
+        f.Fail("sensor_noise_runs",
+               "runs of [first_frame, noise_frame or null], each a non-negative integer");
+      }
+      out.push_back(
+          {r[0].get<int>(), r[1].is_null() ? std::nullopt : std::optional<int>(r[1].get<int>())});
+    }
+  }
   if (f.Has("truth")) m.truth = f.Raw("truth");
   if (f.Has("producer")) m.producer = f.Raw("producer");
   try {
@@ -286,6 +343,8 @@ SequenceMeta SequenceMeta::FromJson(const json& j, const std::string& where) {
 
 SequenceWriter::SequenceWriter(fs::path dir, const SequenceMeta& meta, WriterOptions options)
     : dir_(std::move(dir)), meta_(meta), options_(options) {
+  // A writer that decides the runs starts them at its first frame.
+  if (meta_.sensor_noise_runs) meta_.sensor_noise_runs->clear();
   meta_.Validate();
   if (options_.png_compression < -1 || options_.png_compression > 9) {
     throw InputError("png_compression = " + std::to_string(options_.png_compression) +
@@ -318,9 +377,27 @@ SequenceWriter::~SequenceWriter() {
 }
 
 void SequenceWriter::UpdateMeta(const SequenceMeta& meta) {
-  meta.Validate();
-  meta_ = meta;
+  SequenceMeta next = meta;
+  next.sensor_noise_runs = meta_.sensor_noise_runs;  // the writer's own
+  next.Validate();
+  meta_ = std::move(next);
+  WriteMeta();
+}
+
+void SequenceWriter::WriteMeta() const {
   WriteFileAtomically(dir_ / "meta.json", meta_.ToJson().dump(2) + "\n");
+}
+
+bool SequenceWriter::StoresNoiseFree(const sensors::Frame& frame) const {
+  const sensors::NoiseFreeImages* clean = frame.noise_free.get();
+  if (!meta_.sensor_noise_runs || !meta_.sensor_noise || clean == nullptr ||
+      !(clean->noise == *meta_.sensor_noise) || clean->noise_frame < 0)
+    return false;
+  auto alike = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.empty() == b.empty() && a.size() == b.size() && a.type() == b.type();
+  };
+  return alike(clean->rgb, frame.rgb) && alike(clean->depth_mm, frame.depth_mm) &&
+         alike(clean->thermal, frame.thermal);
 }
 
 namespace {
@@ -341,9 +418,12 @@ SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame)
     const cv::Mat* image;
     std::vector<uchar> png;
   };
-  std::vector<Job> jobs{{"rgb", &frame.rgb, {}}, {"depth", &frame.depth_mm, {}}};
+  // A simulated camera's images go to disk noise-free where the meta names their noise.
+  const sensors::NoiseFreeImages* clean = StoresNoiseFree(frame) ? frame.noise_free.get() : nullptr;
+  std::vector<Job> jobs{{"rgb", clean ? &clean->rgb : &frame.rgb, {}},
+                        {"depth", clean ? &clean->depth_mm : &frame.depth_mm, {}}};
   if (meta_.has_thermal) {
-    jobs.push_back({"thermal", &frame.thermal, {}});
+    jobs.push_back({"thermal", clean ? &clean->thermal : &frame.thermal, {}});
   } else if (!frame.thermal.empty()) {
     throw InputError("frame " + std::to_string(frame.index) + ": a thermal image, but sequence '" +
                      dir_.string() + "' has no thermal camera");
@@ -383,6 +463,7 @@ SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame)
   });
   EncodedFrame out;
   out.index = frame.index;
+  if (clean) out.noise_frame = clean->noise_frame;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     if (!encoded[j]) throw InputError("cannot encode " + jobs[j].channel + " PNG");
     out.pngs.emplace_back(jobs[j].channel, std::move(jobs[j].png));
@@ -406,6 +487,20 @@ void SequenceWriter::Commit(const EncodedFrame& frame) {
     throw InputError("sequence '" + dir_.string() + "': frame index " +
                      std::to_string(frame.index) + " appended; expected " +
                      std::to_string(frames_));
+  }
+  if (meta_.sensor_noise_runs) {
+    // Before the frame's files: meta.json always says how every frame on disk is stored.
+    std::vector<NoiseRun>& runs = *meta_.sensor_noise_runs;
+    const bool continues = [&] {
+      if (runs.empty()) return false;
+      const NoiseRun& run = runs.back();
+      if (!frame.noise_frame || !run.noise_frame) return !frame.noise_frame && !run.noise_frame;
+      return std::int64_t{*run.noise_frame} + frame.index - run.first_frame == *frame.noise_frame;
+    }();
+    if (!continues) {
+      runs.push_back({frame.index, frame.noise_frame});
+      WriteMeta();
+    }
   }
   for (const auto& [channel, png] : frame.pngs) {
     fs::create_directories(dir_ / channel);
@@ -548,9 +643,11 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   if (channels & kRgb) frame.rgb = load("rgb");
   if (channels & kDepth) frame.depth_mm = load("depth");
   if ((channels & kThermal) && meta_.has_thermal) frame.thermal = load("thermal");
-  if (meta_.sensor_noise && (channels & (kRgb | kDepth | kThermal))) {
-    sensors::SensorNoiseModel::Shared(*meta_.sensor_noise)
-        ->Apply(frame.index, &frame.rgb, &frame.depth_mm, &frame.thermal);
+  if (channels & (kRgb | kDepth | kThermal)) {
+    if (const std::optional<int> noise = meta_.NoiseFrameOf(frame.index)) {
+      sensors::SensorNoiseModel::Shared(*meta_.sensor_noise)
+          ->Apply(*noise, &frame.rgb, &frame.depth_mm, &frame.thermal);
+    }
   }
   if ((channels & kTruthMask) && fs::exists(ImagePath("truth", index)))
     frame.truth_mask = load("truth");

@@ -19,6 +19,7 @@ sensors::RigDescription DescribeRig(const World& world) {
   rig.truth["initial_volume_ml"] = meta.initial_volume_ml;
   rig.truth["source_container_id"] = meta.source_container_id;
   if (meta.seed) rig.truth["seed"] = *meta.seed;
+  rig.sensor_noise = world.noise().noise();
   return rig;
 }
 

@@ -118,7 +118,14 @@ RenderState World::MakeRenderState() const {
 
 sensors::Frame World::Capture() const {
   sensors::Frame f = CaptureNoiseFree();
+  auto clean = std::make_shared<sensors::NoiseFreeImages>();
+  clean->rgb = f.rgb.clone();
+  clean->depth_mm = f.depth_mm.clone();
+  clean->thermal = f.thermal.clone();
+  clean->noise = noise_->noise();
+  clean->noise_frame = f.index;
   noise_->Apply(f.index, &f.rgb, &f.depth_mm, &f.thermal);
+  f.noise_free = std::move(clean);
   return f;
 }
 

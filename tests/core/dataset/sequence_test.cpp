@@ -120,6 +120,124 @@ TEST(Sequence, NoiseNamedInMetaIsAddedOnRead) {
   }
 }
 
+// A frame as a simulated camera delivers it: frame `noise_frame` of `noise` on SmallFrame(i)'s
+// images, with those images as its noise-free ones.
+sensors::Frame NoisyFrame(int i, const sensors::SensorNoise& noise, int noise_frame) {
+  sensors::Frame f = SmallFrame(i);
+  auto clean = std::make_shared<sensors::NoiseFreeImages>();
+  clean->rgb = f.rgb.clone();
+  clean->depth_mm = f.depth_mm.clone();
+  clean->thermal = f.thermal.clone();
+  clean->noise = noise;
+  clean->noise_frame = noise_frame;
+  sensors::SensorNoiseModel(noise).Apply(noise_frame, &f.rgb, &f.depth_mm, &f.thermal);
+  f.noise_free = std::move(clean);
+  return f;
+}
+
+// A pour's recording of the simulator (the writer deciding the runs): each frame whose noise-free
+// images carry the meta's noise is stored noise-free, whatever the noise's frame, and every frame
+// reads back as the camera delivered it; meta.json says, run by run, which noise each has, and
+// says it before the frame is on disk.
+TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheCameraSaw) {
+  TempDir dir;
+  SequenceMeta meta = SmallMeta();
+  sensors::SensorNoise noise;
+  noise.seed = 41;
+  noise.rgb_sigma_levels = 3.0;
+  noise.depth_scale = 1.0;
+  noise.thermal_sigma_counts = 30.0;
+  meta.sensor_noise = noise;
+  meta.sensor_noise_runs = std::vector<NoiseRun>{{0, 5}};  // the caller's, not the writer's
+  sensors::SensorNoise other = noise;
+  other.seed = 42;
+  // Recorded frame: 0 and 1 the world's 137 and 138; 2 after a skipped world frame (140); 3 from
+  // a camera that names no noise-free images; 4 of another noise; 5 and 6 the world's 141, 142.
+  std::vector<sensors::Frame> given;
+  given.push_back(NoisyFrame(0, noise, 137));
+  given.push_back(NoisyFrame(1, noise, 138));
+  given.push_back(NoisyFrame(2, noise, 140));
+  given.push_back(NoisyFrame(3, noise, 139));
+  given.back().noise_free.reset();
+  given.push_back(NoisyFrame(4, other, 140));
+  given.push_back(NoisyFrame(5, noise, 141));
+  given.push_back(NoisyFrame(6, noise, 142));
+  std::vector<nlohmann::json> runs_on_disk;
+  {
+    SequenceWriter w(dir / "seq", meta);
+    for (const sensors::Frame& f : given) {
+      const SequenceWriter::EncodedFrame encoded = w.Encode(f);
+      w.Commit(encoded);
+      std::ifstream in(dir / "seq" / "meta.json");
+      runs_on_disk.push_back(nlohmann::json::parse(in)["sensor_noise_runs"]);
+    }
+    SequenceMeta outcome = w.meta();
+    outcome.sensor_noise_runs.reset();  // an update of the meta keeps the writer's runs
+    outcome.producer["outcome"] = "done";
+    w.UpdateMeta(outcome);
+  }
+  const SequenceReader r(dir / "seq");
+  const std::vector<NoiseRun> expected_runs{{0, 137}, {2, 140}, {3, std::nullopt}, {5, 141}};
+  ASSERT_TRUE(r.meta().sensor_noise_runs.has_value());
+  EXPECT_EQ(*r.meta().sensor_noise_runs, expected_runs);
+  EXPECT_EQ(r.meta().producer["outcome"], "done");
+  EXPECT_EQ(r.meta().format_version, 3);
+  EXPECT_EQ(runs_on_disk[1], nlohmann::json::parse("[[0, 137]]"));
+  EXPECT_EQ(runs_on_disk[3], nlohmann::json::parse("[[0, 137], [2, 140], [3, null]]"));
+  EXPECT_EQ(r.meta().NoiseFrameOf(1), 138);
+  EXPECT_EQ(r.meta().NoiseFrameOf(3), std::nullopt);
+  EXPECT_EQ(r.meta().NoiseFrameOf(4), std::nullopt);
+  EXPECT_EQ(r.meta().NoiseFrameOf(6), 142);
+  for (int i = 0; i < static_cast<int>(given.size()); ++i) {
+    const sensors::Frame got = r.ReadFrame(i);
+    EXPECT_EQ(cv::norm(got.rgb, given[i].rgb, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(cv::norm(got.depth_mm, given[i].depth_mm, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(cv::norm(got.thermal, given[i].thermal, cv::NORM_INF), 0.0) << i;
+    // On disk: the noise-free images where a run has noise, the camera's own elsewhere.
+    const cv::Mat stored = cv::imread(r.ImagePath("rgb", i).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat& expected_stored = r.meta().NoiseFrameOf(i) ? SmallFrame(i).rgb : given[i].rgb;
+    EXPECT_EQ(cv::norm(stored, expected_stored, cv::NORM_INF), 0.0) << i;
+  }
+  EXPECT_TRUE(CheckSequence(dir / "seq").ok());
+
+  // Refused on read: runs in a format 2 meta, runs without the noise, a first run after frame 0,
+  // runs out of order, a run that is not a pair of frame numbers.
+  auto meta_json = [&] {
+    std::ifstream in(dir / "seq" / "meta.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json good = meta_json();
+  auto refused = [&](nlohmann::json j, const std::string& why) {
+    testing::WriteText(dir / "seq" / "meta.json", j.dump(2));
+    EXPECT_THROW_WITH(SequenceReader(dir / "seq"), InputError, "sensor_noise_runs", why.c_str());
+  };
+  nlohmann::json j = good;
+  j["format_version"] = 2;
+  refused(j, "format_version 3");
+  j = good;
+  j.erase("sensor_noise");
+  refused(j, "needs sensor_noise");
+  j = good;
+  j["sensor_noise_runs"] = nlohmann::json::parse("[[1, 137]]");
+  refused(j, "frame 0");
+  j = good;
+  j["sensor_noise_runs"] = nlohmann::json::parse("[[0, 137], [3, 9], [3, 10]]");
+  refused(j, "not after the run before");
+  for (const char* bad :
+       {"[[0]]", "[[0, -1]]", "[[0, 1.5]]", "[[-1, 0]]", "{\"0\": 1}", "[[0, 3000000000]]"}) {
+    j = good;
+    j["sensor_noise_runs"] = nlohmann::json::parse(bad);
+    refused(j, "");
+  }
+  // A noise frame past the last an int holds is refused when the frame is read, by name.
+  j = good;
+  j["sensor_noise_runs"] = nlohmann::json::parse("[[0, 2147483647]]");
+  testing::WriteText(dir / "seq" / "meta.json", j.dump(2));
+  const SequenceReader far(dir / "seq");
+  EXPECT_NO_THROW(far.ReadFrame(0));
+  EXPECT_THROW_WITH(far.ReadFrame(1), InputError, "sensor_noise_runs", "past the last");
+}
+
 TEST(SensorNoise, HasTheNamedSpreadAndDependsOnSeedAndFrame) {
   sensors::SensorNoise noise;
   noise.seed = 5;
@@ -180,8 +298,8 @@ TEST(Sequence, ReadsFormatOneRefusesNewerAndNoiseInFormatOne) {
     testing::WriteText(dir / "seq" / "meta.json", j.dump(2));
   };
   nlohmann::json j = meta_json();
-  EXPECT_EQ(j["format_version"], kFormatVersion);
-  j["format_version"] = 1;  // what Decant wrote before noise-free storage
+  EXPECT_EQ(j["format_version"], 2);  // the lowest that holds it: no sensor_noise_runs
+  j["format_version"] = 1;            // what Decant wrote before noise-free storage
   rewrite(j);
   EXPECT_EQ(SequenceReader(dir / "seq").meta().format_version, 1);
   EXPECT_EQ(cv::norm(SequenceReader(dir / "seq").ReadFrame(0).rgb, SmallFrame(0).rgb, cv::NORM_INF),
@@ -196,9 +314,9 @@ TEST(Sequence, ReadsFormatOneRefusesNewerAndNoiseInFormatOne) {
   j.erase("sensor_noise");
   j["format_version"] = kFormatVersion + 1;
   rewrite(j);
-  static_assert(kFormatVersion == 2);
+  static_assert(kFormatVersion == 3);
   EXPECT_THROW_WITH(SequenceReader(dir / "seq"), InputError, "format_version",
-                    "the sequence has 3");
+                    "the sequence has 4");
   j["format_version"] = kFormatVersion;
   j["sensor_noise"] = {{"model_version", 2},
                        {"seed", 1},

@@ -59,6 +59,11 @@ TEST(Engine, PoursTheTargetInClosedLoopAndRecordsThePour) {
   EXPECT_EQ(reader.meta().producer["outcome"]["stop_reason"], "target reached");
   EXPECT_EQ(reader.meta().producer["outcome"]["stop_cause"], "target reached");
   EXPECT_EQ(reader.frame_count(), r.outcome.frames);
+  // Simulated: stored noise-free, its noise named, every frame in one run.
+  ASSERT_TRUE(reader.meta().sensor_noise.has_value());
+  ASSERT_TRUE(reader.meta().sensor_noise_runs.has_value());
+  ASSERT_EQ(reader.meta().sensor_noise_runs->size(), 1u);
+  EXPECT_TRUE(reader.meta().sensor_noise_runs->front().noise_frame.has_value());
   const CsvTable control = CsvTable::Read(tmp / "pour" / "control.csv");
   ASSERT_GE(control.size() + 1, static_cast<std::size_t>(reader.frame_count()));
   EXPECT_TRUE(control.Has("phase"));

@@ -47,7 +47,8 @@ sensors::RigDescription RigOf(const SequenceMeta& meta, const std::filesystem::p
 inline sensors::RigDescription RigOf(const SequenceReader& reader) {
   return RigOf(reader.meta(), reader.dir());
 }
-// The other way: a rig's cameras, thermal scale, frame rate and source into a sequence's meta.
+// The other way: a rig's cameras, thermal scale, frame rate, source and (simulated) sensor noise
+// into a sequence's meta.
 void ApplyRig(const sensors::RigDescription& rig, SequenceMeta* meta);
 
 }  // namespace decant::dataset

@@ -21,7 +21,11 @@
 //                       (truth.target_mesh names it).
 // A simulated sequence may store its rgb, depth and thermal images noise-free and name their
 // noise in meta.json's "sensor_noise" (format 2); SequenceReader::ReadFrame then returns the
-// frame with the noise added, the same bytes as if the noisy images had been stored.
+// frame with the noise added, the same bytes as if the noisy images had been stored. Frame i
+// has the noise's frame i (`sim record`), or, with "sensor_noise_runs" (format 3: a pour's
+// recording of the simulator, whose first frame is not the world's), the runs say: [[first,
+// noise], ...], each run from recorded frame `first` to the next run, stored noise-free with the
+// noise's frames noise, noise + 1, ..., or stored as seen (noisy) where `noise` is null.
 //
 // What later stages add beside these, never over them (derived_files.h reads and writes each,
 // the CSVs by their header's column names; a pour writes its own through pour_recorder.h):
@@ -75,10 +79,23 @@
 
 namespace decant::dataset {
 
-// 2: meta.json may hold "sensor_noise" (the images are stored noise-free; the reader adds the
-// noise). 1: no sensor_noise; still read.
-inline constexpr int kFormatVersion = 2;
+// 3: meta.json may hold "sensor_noise_runs" (which noise each frame has; a writer writes 3 only
+// for a sequence that has them). 2: meta.json may hold "sensor_noise" (the images are stored
+// noise-free; the reader adds the noise). 1: no sensor_noise; still read.
+inline constexpr int kFormatVersion = 3;
 inline constexpr int kOldestFormatVersion = 1;
+inline constexpr int kNoiseRunsFormatVersion = 3;
+
+// A run of a sequence's frames that are stored alike (SequenceMeta::sensor_noise_runs): from
+// recorded frame `first_frame` up to the next run's first, noise-free with the noise's frames
+// noise_frame, noise_frame + 1, ..., or, with no noise_frame, as the camera delivered them.
+struct NoiseRun {
+  int first_frame = 0;
+  std::optional<int> noise_frame;
+  bool operator==(const NoiseRun& o) const {
+    return first_frame == o.first_frame && noise_frame == o.noise_frame;
+  }
+};
 
 // Every number has a plausible range, checked on read and on write (Validate):
 //   frame_rate_hz (0, 1000]; initial_volume_ml and target_ml [0, 10000]; depth_unit_m
@@ -91,7 +108,7 @@ inline constexpr int kOldestFormatVersion = 1;
 // depth_unit_m) are sensors::RigCameras' fields: without a thermal camera (`--no-thermal`)
 // meta.json has no cameras.thermal and the sequence no thermal/ folder.
 struct SequenceMeta : sensors::RigCameras {
-  int format_version = kFormatVersion;
+  int format_version = 2;  // written as 3 (kNoiseRunsFormatVersion) when sensor_noise_runs is set
   std::string source = "sim";  // "sim" or "robot"
   std::string software_version;
   std::string container_id;  // the target container
@@ -105,6 +122,13 @@ struct SequenceMeta : sensors::RigCameras {
   // Simulated only: the rgb, depth and thermal PNGs are stored without their sensor noise, and
   // the reader adds this noise (sensors/noise.h) to every frame it reads, bit-exactly.
   std::optional<sensors::SensorNoise> sensor_noise;
+  // With sensor_noise: which of the noise's frames each recorded frame has, run by run (NoiseRun;
+  // the first run starts at frame 0, each later one after the last); unset, frame i has frame
+  // i's. A writer given this set (even empty) decides the runs itself, frame by frame, from each
+  // frame's sensors::Frame::noise_free.
+  std::optional<std::vector<NoiseRun>> sensor_noise_runs;
+  // The noise's frame that recorded frame `index` has, or none when it is stored with its noise.
+  std::optional<int> NoiseFrameOf(int index) const;
   nlohmann::json truth = nlohmann::json::object();     // simulation only; evaluation only
   nlohmann::json producer = nlohmann::json::object();  // free-form: what made the sequence
 
@@ -155,19 +179,29 @@ class SequenceWriter {
   // and encodes its images (it changes nothing, and may run on several threads at once and in
   // any order, though not beside UpdateMeta, whose meta it reads); Commit
   // puts them in place with the frame's row, in index order, one call at a time.
+  //
+  // With meta's sensor_noise_runs set, a frame whose noise_free images carry meta's
+  // sensor_noise is stored noise-free, any other as it is; Commit starts a new run (and rewrites
+  // meta.json, before the frame's files) whenever a frame is not stored as its run's are.
   struct EncodedFrame {
     int index = 0;
     std::vector<std::pair<std::string, std::vector<unsigned char>>> pngs;  // by channel folder
     std::string row;                                                       // of frames.csv
+    std::optional<int> noise_frame;  // stored noise-free, with this frame of the noise
   };
   EncodedFrame Encode(const sensors::Frame& frame) const;
   void Commit(const EncodedFrame& frame);
-  // Rewrites meta.json atomically (e.g. to record the outcome at the end).
+  // Rewrites meta.json atomically (e.g. to record the outcome at the end). The runs of a writer
+  // that decides them stay its own, whatever `meta.sensor_noise_runs` says.
   void UpdateMeta(const SequenceMeta& meta);
+  const SequenceMeta& meta() const { return meta_; }
   int frames_written() const { return frames_; }
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  bool StoresNoiseFree(const sensors::Frame& frame) const;
+  void WriteMeta() const;
+
   std::filesystem::path dir_;
   SequenceMeta meta_;
   WriterOptions options_;

@@ -7,11 +7,14 @@
 // CV_8UC1, 255 where liquid is visible in the RGB image.
 #pragma once
 
+#include <memory>
 #include <optional>
 
 #include <opencv2/core/mat.hpp>
 
 namespace decant::sensors {
+
+struct NoiseFreeImages;  // noise.h
 
 // Raw thermal count to temperature: T[K] = raw * kelvin_per_count + offset_kelvin.
 struct ThermalScale {
@@ -44,6 +47,11 @@ struct Frame {
   cv::Mat thermal;
   cv::Mat truth_mask;               // empty when there is no truth
   std::optional<FrameTruth> truth;  // only in simulation
+  // Simulated cameras only: the images before their sensor noise and which noise made these, so
+  // that a recording can store the noise-free images and name the noise instead of the noisy
+  // bytes (dataset::SequenceMeta::sensor_noise_runs). Shared, never written into; null for a
+  // real camera's frame, and ignored by everything but a recording.
+  std::shared_ptr<const NoiseFreeImages> noise_free;
 };
 
 }  // namespace decant::sensors

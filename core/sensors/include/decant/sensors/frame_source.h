@@ -18,6 +18,7 @@
 #include "decant/base/clock.h"
 #include "decant/sensors/camera.h"
 #include "decant/sensors/frame.h"
+#include "decant/sensors/noise.h"
 
 namespace decant::sensors {
 
@@ -42,6 +43,9 @@ struct RigDescription : RigCameras {
   std::string source = "robot";  // "sim" or "robot", as recorded in sequences
   // For recordings of the simulator only: what evaluation may read, never the estimator.
   nlohmann::json truth = nlohmann::json::object();
+  // Simulated cameras only: the noise their frames carry (Frame::noise_free says, frame by
+  // frame, which), so that a recording of them may store the images noise-free.
+  std::optional<SensorNoise> sensor_noise;
 };
 
 class FrameSource {

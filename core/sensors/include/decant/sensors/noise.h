@@ -41,6 +41,14 @@ struct SensorNoise {
   static SensorNoise FromJson(const nlohmann::json& j, const std::string& where);
 };
 
+// A simulated frame's images before its noise: the frame's own rgb, depth_mm and thermal are
+// these with `noise` applied as frame `noise_frame` (SensorNoiseModel::Apply), bit for bit.
+struct NoiseFreeImages {
+  cv::Mat rgb, depth_mm, thermal;
+  SensorNoise noise;
+  int noise_frame = 0;
+};
+
 // The tables for one SensorNoise, made once (about 10 ms) and then applied to any number of
 // frames. Thread-safe to apply.
 class SensorNoiseModel {

@@ -29,7 +29,8 @@ class World {
   World& operator=(const World&) = delete;
 
   // The current instant as the cameras and the joint encoder see it, with the truth attached
-  // (truth fields are for recording; Decant's estimators never read them).
+  // (truth fields are for recording; Decant's estimators never read them), and the images
+  // before their noise (Frame::noise_free), for a recording to store.
   sensors::Frame Capture() const;
   // The same frame before sensor noise (as the cameras would see it without noise); Capture()
   // is this with noise().Apply. A simulated recording stores these and names the noise.
