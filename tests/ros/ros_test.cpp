@@ -233,6 +233,29 @@ TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {
     EXPECT_EQ(fb.scale_ml.has_value(), fa.scale_ml.has_value());
   }
   EXPECT_EQ(b.meta().rgb.intrinsics.fx, a.meta().rgb.intrinsics.fx);
+
+  // A pour's recording names its noise run by run (format 3): the bag carries its frames as read,
+  // and names neither the noise nor the runs.
+  nlohmann::json meta = nlohmann::json::parse(testing::ReadBytes(tmp / "seq" / "meta.json"));
+  meta["format_version"] = 3;
+  meta["sensor_noise_runs"] = nlohmann::json::parse("[[0, 0], [20, null], [21, 21]]");
+  testing::WriteText(tmp / "seq" / "meta.json", meta.dump(2));
+  const dataset::SequenceReader runs(tmp / "seq");
+  ASSERT_EQ(testing::RunCli("export-bag " + (tmp / "seq").string() + " --out " +
+                            (tmp / "runs.bag").string())
+                .status,
+            0);
+  const auto again = testing::RunCli("import-bag " + (tmp / "runs.bag").string() + " --out " +
+                                     (tmp / "runs_back").string() + " --json");
+  ASSERT_EQ(again.status, 0) << again.out;
+  const dataset::SequenceReader c(tmp / "runs_back");
+  EXPECT_FALSE(c.meta().sensor_noise.has_value());
+  EXPECT_FALSE(c.meta().sensor_noise_runs.has_value());
+  for (int i : {0, 20, 21}) {
+    const auto fr = runs.ReadFrame(i), fc = c.ReadFrame(i);
+    EXPECT_EQ(cv::norm(fr.rgb, fc.rgb, cv::NORM_INF), 0.0) << i;
+    EXPECT_EQ(cv::norm(fr.thermal, fc.thermal, cv::NORM_INF), 0.0) << i;
+  }
 }
 
 TEST(RosBag, RefusesWhatIsNotABagOfTheRig) {

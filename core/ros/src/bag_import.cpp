@@ -146,6 +146,7 @@ BagImportResult ImportBag(const fs::path& bag_path, const fs::path& out,
   meta.producer = {{"name", "decant import-bag"}, {"bag", fs::absolute(bag_path).string()}};
   meta.truth = nlohmann::json::object();  // a bag carries no simulator truth
   meta.sensor_noise.reset();              // nor noise-free images: its frames are as read
+  meta.sensor_noise_runs.reset();
   meta.calibration.clear();
   dataset::WriterOptions wo;
   wo.overwrite = o.overwrite;
@@ -202,6 +203,7 @@ void ExportBag(const fs::path& sequence, const fs::path& bag_path, const RosTopi
   // The bag carries the frames as read, noise and all: its rig names no noise to add again.
   dataset::SequenceMeta rig_meta = reader.meta();
   rig_meta.sensor_noise.reset();
+  rig_meta.sensor_noise_runs.reset();
   rig.data = rig_meta.ToJson().dump();
   bag.write(kRigTopic, start, rig);
   for (int i = 0; i < reader.frame_count(); ++i) {
