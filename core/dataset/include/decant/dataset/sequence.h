@@ -7,7 +7,8 @@
 //                poses X_WC), thermal scale, initial volume and target (ml), calibration
 //                reference, software version, producer (what made it, and for the engine's pours
 //                the outcome); in simulation a "truth" object (poses, the simulator's
-//                configuration) that only evaluation may read; "sensor_noise" (format 2).
+//                configuration) that only evaluation may read; "sensor_noise" (format 2) and
+//                "sensor_noise_runs" (format 3), below.
 //   frames.csv   one row per frame: index, time_s, wrist_angle_rad, wrist_velocity_rad_s,
 //                scale_ml (empty when no reading), and true_source_ml, true_in_flight_ml,
 //                true_target_ml, true_spilled_ml (empty unless simulated).
