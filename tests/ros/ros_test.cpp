@@ -251,6 +251,7 @@ TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {
   const dataset::SequenceReader c(tmp / "runs_back");
   EXPECT_FALSE(c.meta().sensor_noise.has_value());
   EXPECT_FALSE(c.meta().sensor_noise_runs.has_value());
+  EXPECT_EQ(c.meta().format_version, 2);  // the lowest that holds it
   for (int i : {0, 20, 21}) {
     const auto fr = runs.ReadFrame(i), fc = c.ReadFrame(i);
     EXPECT_EQ(cv::norm(fr.rgb, fc.rgb, cv::NORM_INF), 0.0) << i;

@@ -236,8 +236,10 @@ std::optional<int> SequenceMeta::NoiseFrameOf(int index) const {
 
 json SequenceMeta::ToJson() const {
   json j;
-  j["format_version"] =
-      sensor_noise_runs ? std::max(format_version, kNoiseRunsFormatVersion) : format_version;
+  // The lowest version that holds what is written: 3 only with the runs (a meta read as 3 and
+  // written without them, as a bag's import does, is 2 again).
+  j["format_version"] = sensor_noise_runs ? std::max(format_version, kNoiseRunsFormatVersion)
+                                          : std::min(format_version, kNoiseRunsFormatVersion - 1);
   j["source"] = source;
   j["software_version"] = software_version;
   j["container"] = {
@@ -378,14 +380,21 @@ SequenceWriter::~SequenceWriter() {
 
 void SequenceWriter::UpdateMeta(const SequenceMeta& meta) {
   SequenceMeta next = meta;
-  next.sensor_noise_runs = meta_.sensor_noise_runs;  // the writer's own
+  // The writer's own: the runs it decided, and the noise they name (another noise would change
+  // how every frame already written reads).
+  if (meta_.sensor_noise_runs) next.sensor_noise = meta_.sensor_noise;
+  next.sensor_noise_runs = meta_.sensor_noise_runs;
   next.Validate();
   meta_ = std::move(next);
   WriteMeta();
 }
 
 void SequenceWriter::WriteMeta() const {
-  WriteFileAtomically(dir_ / "meta.json", meta_.ToJson().dump(2) + "\n");
+  WriteMeta(meta_);
+}
+
+void SequenceWriter::WriteMeta(const SequenceMeta& meta) const {
+  WriteFileAtomically(dir_ / "meta.json", meta.ToJson().dump(2) + "\n");
 }
 
 bool SequenceWriter::StoresNoiseFree(const sensors::Frame& frame) const {
@@ -393,11 +402,18 @@ bool SequenceWriter::StoresNoiseFree(const sensors::Frame& frame) const {
   if (!meta_.sensor_noise_runs || !meta_.sensor_noise || clean == nullptr ||
       !(clean->noise == *meta_.sensor_noise) || clean->noise_frame < 0)
     return false;
-  auto alike = [](const cv::Mat& a, const cv::Mat& b) {
-    return a.empty() == b.empty() && a.size() == b.size() && a.type() == b.type();
+  // Checked, not trusted: the noise-free images with their noise added are the frame's own, bit
+  // for bit (an image drawn on after capture, or swapped, is stored as it is). About 1.5 ms a
+  // frame, against the noisy PNGs' 20 ms.
+  cv::Mat rgb = clean->rgb.clone(), depth = clean->depth_mm.clone(),
+          thermal = clean->thermal.clone();
+  sensors::SensorNoiseModel::Shared(clean->noise)
+      ->Apply(clean->noise_frame, &rgb, &depth, &thermal);
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    if (a.empty() || b.empty()) return a.empty() && b.empty();
+    return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
   };
-  return alike(clean->rgb, frame.rgb) && alike(clean->depth_mm, frame.depth_mm) &&
-         alike(clean->thermal, frame.thermal);
+  return same(rgb, frame.rgb) && same(depth, frame.depth_mm) && same(thermal, frame.thermal);
 }
 
 namespace {
@@ -498,8 +514,11 @@ void SequenceWriter::Commit(const EncodedFrame& frame) {
       return std::int64_t{*run.noise_frame} + frame.index - run.first_frame == *frame.noise_frame;
     }();
     if (!continues) {
+      // Kept only once on disk: a meta.json that cannot be written leaves the runs as they were.
+      SequenceMeta next = meta_;
+      next.sensor_noise_runs->push_back({frame.index, frame.noise_frame});
+      WriteMeta(next);
       runs.push_back({frame.index, frame.noise_frame});
-      WriteMeta();
     }
   }
   for (const auto& [channel, png] : frame.pngs) {

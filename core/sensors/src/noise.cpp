@@ -26,7 +26,8 @@ std::uint64_t SplitMix64(std::uint64_t x) {
 
 // Where frame `frame`'s stream starts reading the table.
 std::uint64_t Start(std::uint64_t seed, std::uint64_t salt, int frame) {
-  return SplitMix64(seed ^ salt ^ (0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(frame + 1)));
+  return SplitMix64(seed ^ salt ^
+                    (0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(frame) + 1)));
 }
 
 void Check(double value, double hi, const std::string& where, const char* field) {

@@ -152,7 +152,8 @@ TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheC
   sensors::SensorNoise other = noise;
   other.seed = 42;
   // Recorded frame: 0 and 1 the world's 137 and 138; 2 after a skipped world frame (140); 3 from
-  // a camera that names no noise-free images; 4 of another noise; 5 and 6 the world's 141, 142.
+  // a camera that names no noise-free images; 4 of another noise; 5 and 6 the world's 141, 142;
+  // 7 below.
   std::vector<sensors::Frame> given;
   given.push_back(NoisyFrame(0, noise, 137));
   given.push_back(NoisyFrame(1, noise, 138));
@@ -162,6 +163,10 @@ TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheC
   given.push_back(NoisyFrame(4, other, 140));
   given.push_back(NoisyFrame(5, noise, 141));
   given.push_back(NoisyFrame(6, noise, 142));
+  // 7: drawn on after capture, its noise-free images riding along: stored as drawn.
+  given.push_back(NoisyFrame(7, noise, 143));
+  given.back().rgb.at<cv::Vec3b>(5, 6) = cv::Vec3b(1, 2, 3);
+  given.back().rgb.at<cv::Vec3b>(5, 7) = cv::Vec3b(200, 201, 202);
   std::vector<nlohmann::json> runs_on_disk;
   {
     SequenceWriter w(dir / "seq", meta);
@@ -171,16 +176,19 @@ TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheC
       std::ifstream in(dir / "seq" / "meta.json");
       runs_on_disk.push_back(nlohmann::json::parse(in)["sensor_noise_runs"]);
     }
-    SequenceMeta outcome = w.meta();
+    SequenceMeta outcome = meta;
     outcome.sensor_noise_runs.reset();  // an update of the meta keeps the writer's runs
+    outcome.sensor_noise = other;       // and the noise they name
     outcome.producer["outcome"] = "done";
     w.UpdateMeta(outcome);
   }
   const SequenceReader r(dir / "seq");
-  const std::vector<NoiseRun> expected_runs{{0, 137}, {2, 140}, {3, std::nullopt}, {5, 141}};
+  const std::vector<NoiseRun> expected_runs{
+      {0, 137}, {2, 140}, {3, std::nullopt}, {5, 141}, {7, std::nullopt}};
   ASSERT_TRUE(r.meta().sensor_noise_runs.has_value());
   EXPECT_EQ(*r.meta().sensor_noise_runs, expected_runs);
   EXPECT_EQ(r.meta().producer["outcome"], "done");
+  EXPECT_EQ(*r.meta().sensor_noise, noise);
   EXPECT_EQ(r.meta().format_version, 3);
   EXPECT_EQ(runs_on_disk[1], nlohmann::json::parse("[[0, 137]]"));
   EXPECT_EQ(runs_on_disk[3], nlohmann::json::parse("[[0, 137], [2, 140], [3, null]]"));

@@ -182,8 +182,9 @@ class SequenceWriter {
   // puts them in place with the frame's row, in index order, one call at a time.
   //
   // With meta's sensor_noise_runs set, a frame whose noise_free images carry meta's
-  // sensor_noise is stored noise-free, any other as it is; Commit starts a new run (and rewrites
-  // meta.json, before the frame's files) whenever a frame is not stored as its run's are.
+  // sensor_noise, and with that noise added are the frame's own images bit for bit, is stored
+  // noise-free, any other as it is; Commit starts a new run (and rewrites meta.json, before the
+  // frame's files) whenever a frame is not stored as its run's are.
   struct EncodedFrame {
     int index = 0;
     std::vector<std::pair<std::string, std::vector<unsigned char>>> pngs;  // by channel folder
@@ -193,15 +194,15 @@ class SequenceWriter {
   EncodedFrame Encode(const sensors::Frame& frame) const;
   void Commit(const EncodedFrame& frame);
   // Rewrites meta.json atomically (e.g. to record the outcome at the end). The runs of a writer
-  // that decides them stay its own, whatever `meta.sensor_noise_runs` says.
+  // that decides them, and the noise they name, stay its own, whatever `meta` says.
   void UpdateMeta(const SequenceMeta& meta);
-  const SequenceMeta& meta() const { return meta_; }
   int frames_written() const { return frames_; }
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
   bool StoresNoiseFree(const sensors::Frame& frame) const;
   void WriteMeta() const;
+  void WriteMeta(const SequenceMeta& meta) const;
 
   std::filesystem::path dir_;
   SequenceMeta meta_;
