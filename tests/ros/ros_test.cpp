@@ -202,6 +202,14 @@ TEST(RosFaults, AMasterThatDiesMidPourAndComesBackDoesNotDisturbIt) {
   EXPECT_TRUE(dataset::CheckSequence(rig.tmp / "pour").ok());
 }
 
+// `seq` exported to NAME.bag, then imported into NAME: import-bag's result.
+testing::CliResult ThroughABag(const std::filesystem::path& seq, const std::filesystem::path& out) {
+  const std::string bag = out.string() + ".bag";
+  const auto exported = testing::RunCli("export-bag " + seq.string() + " --out " + bag);
+  if (exported.status != 0) return exported;
+  return testing::RunCli("import-bag " + bag + " --out " + out.string() + " --json");
+}
+
 TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {
   testing::TempDir tmp;
   ASSERT_EQ(testing::RunCli("sim record --container small_bowl --initial-ml 350 --target-ml 150 "
@@ -209,12 +217,7 @@ TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {
                             (tmp / "seq").string())
                 .status,
             0);
-  ASSERT_EQ(testing::RunCli("export-bag " + (tmp / "seq").string() + " --out " +
-                            (tmp / "seq.bag").string())
-                .status,
-            0);
-  const auto r = testing::RunCli("import-bag " + (tmp / "seq.bag").string() + " --out " +
-                                 (tmp / "back").string() + " --json");
+  const auto r = ThroughABag(tmp / "seq", tmp / "back");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"], 30);
@@ -241,12 +244,7 @@ TEST(RosBag, ASequenceSurvivesARoundTripThroughABag) {
   meta["sensor_noise_runs"] = nlohmann::json::parse("[[0, 0], [20, null], [21, 21]]");
   testing::WriteText(tmp / "seq" / "meta.json", meta.dump(2));
   const dataset::SequenceReader runs(tmp / "seq");
-  ASSERT_EQ(testing::RunCli("export-bag " + (tmp / "seq").string() + " --out " +
-                            (tmp / "runs.bag").string())
-                .status,
-            0);
-  const auto again = testing::RunCli("import-bag " + (tmp / "runs.bag").string() + " --out " +
-                                     (tmp / "runs_back").string() + " --json");
+  const auto again = ThroughABag(tmp / "seq", tmp / "runs_back");
   ASSERT_EQ(again.status, 0) << again.out;
   const dataset::SequenceReader c(tmp / "runs_back");
   EXPECT_FALSE(c.meta().sensor_noise.has_value());

@@ -386,10 +386,6 @@ void SequenceWriter::UpdateMeta(const SequenceMeta& meta) {
   next.sensor_noise_runs = meta_.sensor_noise_runs;
   next.Validate();
   meta_ = std::move(next);
-  WriteMeta();
-}
-
-void SequenceWriter::WriteMeta() const {
   WriteMeta(meta_);
 }
 
@@ -506,14 +502,9 @@ void SequenceWriter::Commit(const EncodedFrame& frame) {
   }
   if (meta_.sensor_noise_runs) {
     // Before the frame's files: meta.json always says how every frame on disk is stored.
+    // The last run goes on if it says of this frame what the frame is.
     std::vector<NoiseRun>& runs = *meta_.sensor_noise_runs;
-    const bool continues = [&] {
-      if (runs.empty()) return false;
-      const NoiseRun& run = runs.back();
-      if (!frame.noise_frame || !run.noise_frame) return !frame.noise_frame && !run.noise_frame;
-      return std::int64_t{*run.noise_frame} + frame.index - run.first_frame == *frame.noise_frame;
-    }();
-    if (!continues) {
+    if (runs.empty() || meta_.NoiseFrameOf(frame.index) != frame.noise_frame) {
       // Kept only once on disk: a meta.json that cannot be written leaves the runs as they were.
       SequenceMeta next = meta_;
       next.sensor_noise_runs->push_back({frame.index, frame.noise_frame});

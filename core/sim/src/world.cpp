@@ -63,7 +63,8 @@ World::World(const SimConfig& config, geometry::Container target, geometry::Cont
   });
   physics_ =
       std::make_unique<PourPhysics>(source_.cavity(), target_.cavity(), rig_.X_WR(), initial_ml, p);
-  noise_ = std::make_shared<const sensors::SensorNoiseModel>(SensorNoiseOf(sample_, seed));
+  // Shared: a recording's writer checks the frames' noise with the same tables.
+  noise_ = sensors::SensorNoiseModel::Shared(SensorNoiseOf(sample_, seed));
   renderer_ = renderer.get();
   joint_rad_ = config_.rig.wrist_upright_rad;
 }

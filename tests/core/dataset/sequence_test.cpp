@@ -92,11 +92,8 @@ TEST(Sequence, ARigWithNoThermalCameraRecordsAndReadsWithoutOne) {
 TEST(Sequence, NoiseNamedInMetaIsAddedOnRead) {
   TempDir dir;
   SequenceMeta meta = SmallMeta();
-  sensors::SensorNoise noise;
-  noise.seed = 99;
-  noise.rgb_sigma_levels = 2.0;
-  noise.depth_scale = 1.0;
-  noise.thermal_sigma_counts = 25.0;
+  const sensors::SensorNoise noise{
+      .seed = 99, .rgb_sigma_levels = 2.0, .depth_scale = 1.0, .thermal_sigma_counts = 25.0};
   meta.sensor_noise = noise;
   {
     SequenceWriter w(dir / "seq", meta);
@@ -142,11 +139,8 @@ sensors::Frame NoisyFrame(int i, const sensors::SensorNoise& noise, int noise_fr
 TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheCameraSaw) {
   TempDir dir;
   SequenceMeta meta = SmallMeta();
-  sensors::SensorNoise noise;
-  noise.seed = 41;
-  noise.rgb_sigma_levels = 3.0;
-  noise.depth_scale = 1.0;
-  noise.thermal_sigma_counts = 30.0;
+  const sensors::SensorNoise noise{
+      .seed = 41, .rgb_sigma_levels = 3.0, .depth_scale = 1.0, .thermal_sigma_counts = 30.0};
   meta.sensor_noise = noise;
   meta.sensor_noise_runs = std::vector<NoiseRun>{{0, 5}};  // the caller's, not the writer's
   sensors::SensorNoise other = noise;

@@ -201,7 +201,6 @@ class SequenceWriter {
 
  private:
   bool StoresNoiseFree(const sensors::Frame& frame) const;
-  void WriteMeta() const;
   void WriteMeta(const SequenceMeta& meta) const;
 
   std::filesystem::path dir_;
