@@ -227,7 +227,14 @@ ControllerOutput PourController::Step(const ControllerInput& in) {
     out.tilt_velocity_rad_s = Toward(in.tilt_rad, 0.0, o.return_speed_rad_s);
     if (std::abs(in.tilt_rad) < o.upright_tolerance_rad) phase_ = Phase::kDone;
   }
-  if (phase_ == Phase::kDone) out.tilt_velocity_rad_s = 0.0;
+  if (phase_ == Phase::kDone) {
+    // Held upright: a robot carries its last command on until the next one or its own timeout
+    // (0.2 s on Baxter), so a late command or a stale joint reading can take the cup past
+    // upright after the return; brought back, it is upright when the recording ends.
+    out.tilt_velocity_rad_s = std::abs(in.tilt_rad) < o.upright_tolerance_rad
+                                  ? 0.0
+                                  : Toward(in.tilt_rad, 0.0, o.return_speed_rad_s);
+  }
   out.phase = phase_;
   out.stop_reason = stop_reason_;
   out.stop_cause = stop_cause_;

@@ -181,6 +181,26 @@ TEST(PourController, AbortReturnsUprightWithTheReason) {
   EXPECT_EQ(later.stop_cause, StopCause::kSafety);
 }
 
+// Once upright the cup is held there: a robot that carried a late command past upright (the
+// ROS rig under load, 2 degrees over) is brought back, in either direction, and one within the
+// tolerance is left still.
+TEST(PourController, HoldsTheCupUprightOnceDone) {
+  for (const char* name : {"paper", "predictive"}) {
+    SCOPED_TRACE(name);
+    auto c = MakeController(name);
+    c->Step({0.0, 75.0 * kDeg, 0.0, 100.0});
+    c->Abort(StopCause::kSafety, "frames stopped");
+    ASSERT_EQ(c->Step({kDt, 0.5 * kDeg, 0.0, 100.0}).phase, Phase::kDone);
+    EXPECT_EQ(c->Step({2 * kDt, 0.5 * kDeg, 0.0, 100.0}).tilt_velocity_rad_s, 0.0);
+    const auto past = c->Step({3 * kDt, -2.0 * kDeg, 0.0, 100.0});
+    EXPECT_EQ(past.phase, Phase::kDone);
+    EXPECT_GT(past.tilt_velocity_rad_s, 0.0);
+    EXPECT_LT(c->Step({4 * kDt, 2.0 * kDeg, 0.0, 100.0}).tilt_velocity_rad_s, 0.0);
+    EXPECT_EQ(c->Step({5 * kDt, -0.5 * kDeg, 0.0, 100.0}).tilt_velocity_rad_s, 0.0);
+    EXPECT_EQ(c->Step({6 * kDt, -0.5 * kDeg, 0.0, 100.0}).stop_reason, "frames stopped");
+  }
+}
+
 TEST(PourController, PredictiveStopsEarlierByWhatIsStillToCome) {
   // The same plant, both controllers: the predictive one stops while the estimate is below the
   // target, and the poured amount ends nearer the target.
