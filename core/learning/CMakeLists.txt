@@ -1,10 +1,8 @@
-# The networks, on Debian's libtorch (CPU). Torch stays inside this module's sources: no public
-# header includes it, and consumers link it through this target only.
+# The networks, on Debian's libtorch (CPU). Torch stays inside the plugin's sources: no public
+# header includes it, and no program links it (below).
 find_package(Torch REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(ZLIB REQUIRED)  # CRC-32 of the weights archive's entries (model_file.h)
-decant_module(learning src/checkpoint.cpp src/detector_net.cpp src/detector_training.cpp
-  src/network_detector.cpp src/volume_net.cpp src/volume_training.cpp)
 # model.json and the configurations, without libtorch: what the fuzz targets can link (Debian's
 # libtorch headers do not compile with clang-16, which libFuzzer needs).
 add_library(decant_learning_config STATIC src/model_file.cpp)
@@ -14,18 +12,62 @@ target_link_libraries(decant_learning_config
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
   PRIVATE decant::base decant::options ZLIB::ZLIB)
 set_target_properties(decant_learning_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# torch_cpu itself, not ${TORCH_LIBRARIES}: those wrap it (and the CPU build's empty libtorch.so) in
-# --no-as-needed, so that every executable that links the engine or the simulator loaded libtorch
-# (0.7 s at start-up) whether or not it reached it; the tests link --as-needed.
+
+# The networks' public functions without libtorch (src/backend.h): what the programs link, and
+# the plugin too.
+add_library(decant_learning_api OBJECT src/networks.cpp src/network_detector.cpp
+  src/training_options.cpp src/volume_input.cpp)
+target_include_directories(decant_learning_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(decant_learning_api
+  PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
+  PRIVATE decant_learning_config decant::base decant::options opencv_imgproc)
+set_target_properties(decant_learning_api PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# libtorch itself lives in a plugin, loaded with dlopen the first time a network is made, loaded
+# or trained (src/backend_loader.cpp): a program that runs none (most decant-cli commands, most
+# tests) no longer pays libtorch's 0.6 s of start-up and its ~280 libraries. It sits at the same
+# place relative to the programs as built (build/bin, build/lib/<triplet>/decant) and as
+# installed (/usr/bin, /usr/lib/<triplet>/decant: a private directory, which Debian's ldconfig
+# does not look in, so the package has no ldconfig calls).
+include(GNUInstallDirs)
+if(CMAKE_LIBRARY_ARCHITECTURE)
+  set(DECANT_PLUGIN_INSTALL_DIR lib/${CMAKE_LIBRARY_ARCHITECTURE}/decant)
+else()
+  set(DECANT_PLUGIN_INSTALL_DIR lib/decant)
+endif()
+file(RELATIVE_PATH DECANT_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${DECANT_PLUGIN_INSTALL_DIR})
+decant_module(learning src/backend_loader.cpp $<TARGET_OBJECTS:decant_learning_api>)
+target_compile_definitions(decant_learning
+  PRIVATE DECANT_PLUGIN_DIR_FROM_BIN="${DECANT_PLUGIN_DIR_FROM_BIN}")
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant_learning_config decant::base decant::dataset opencv_imgproc torch_cpu
-          ${CMAKE_DL_LIBS})
+  PRIVATE decant_learning_config decant::base opencv_imgproc ${CMAKE_DL_LIBS})
+
+add_library(decant_learning_torch MODULE src/checkpoint.cpp src/detector_net.cpp
+  src/detector_training.cpp src/volume_net.cpp src/volume_training.cpp src/torch_backend.cpp
+  $<TARGET_OBJECTS:decant_learning_api>)
+target_include_directories(decant_learning_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# torch_cpu itself, not ${TORCH_LIBRARIES}: those wrap it (and the CPU build's empty libtorch.so) in
+# --no-as-needed.
+target_link_libraries(decant_learning_torch
+  PRIVATE decant_learning_config decant::perception decant::sensors decant::base decant::dataset
+          decant::options nlohmann_json::nlohmann_json opencv_core opencv_imgproc torch_cpu)
+# Only decant_learning_torch_backend is exported, and the plugin's copies of Decant's modules
+# bind to themselves, never to the program's.
+set_target_properties(decant_learning_torch PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${DECANT_PLUGIN_INSTALL_DIR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(decant_learning_torch
+  PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+# Built with anything that links the module, so that the plugin is always beside the program.
+add_dependencies(decant_learning decant_learning_torch)
+install(TARGETS decant_learning_torch LIBRARY DESTINATION ${DECANT_PLUGIN_INSTALL_DIR})
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
-target_include_directories(decant_learning SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_include_directories(decant_learning_torch SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 # Debian's libtorch headers do not compile with clang-16 in C++20 (c10::IValue is incomplete where
 # c10/List.h needs it) but do in C++17; the module's public headers include no torch header, so
 # the fuzz build (clang) compiles this module alone as C++17 (tests/fuzz/README.md).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  set_target_properties(decant_learning PROPERTIES CXX_STANDARD 17)
+  set_target_properties(decant_learning_torch PROPERTIES CXX_STANDARD 17)
 endif()

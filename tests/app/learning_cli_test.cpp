@@ -347,5 +347,42 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
   EXPECT_EQ(bad.status, 3) << bad.out;
 }
 
+// libtorch lives in a plugin that only a command running a network loads (the dynamic loader's
+// own account, LD_DEBUG=files, says which libraries a process opened); a plugin that is not
+// there is an error naming the file, not a crash.
+TEST(NetworkPlugin, OnlyACommandThatRunsANetworkLoadsLibtorch) {
+  TempDir dir;
+  const fs::path seq = dir / "seq";
+  RecordPour(seq, "tan_mug", 350, 0.5, 3);
+  struct Env {
+    Env(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+    ~Env() { unsetenv(name_); }
+    const char* name_;
+  };
+  const std::string estimate = "estimate " + seq.string() + " --method model-free --json";
+  {
+    const Env debug("LD_DEBUG", "files");
+    const CliResult geometry =
+        RunCli("geometry fill --container tan_mug --volume-ml 200 --json 2>&1 | cat");
+    EXPECT_THAT(geometry.out, ::testing::HasSubstr("\"height_m\""));
+    EXPECT_THAT(geometry.out, ::testing::HasSubstr("libopencv_core"));  // the account is there
+    EXPECT_THAT(geometry.out, ::testing::Not(::testing::HasSubstr("libtorch_cpu")));
+    EXPECT_THAT(geometry.out, ::testing::Not(::testing::HasSubstr("libdecant_learning_torch")));
+    const CliResult network = RunCli(estimate + " 2>&1 | cat");
+    EXPECT_THAT(network.out, ::testing::HasSubstr("\"rmse_vs_truth_ml\""));
+    EXPECT_THAT(network.out, ::testing::HasSubstr("libdecant_learning_torch.so"));
+    EXPECT_THAT(network.out, ::testing::HasSubstr("libtorch_cpu"));
+  }
+  const CliResult network = RunCli(estimate);
+  ASSERT_EQ(network.status, 0) << network.out;
+  EXPECT_GT(Json(network)["frames"].get<int>(), 10);
+  const Env missing("DECANT_LEARNING_PLUGIN", (dir / "no-such-plugin.so").c_str());
+  const CliResult refused = RunCli(estimate + " 2>&1 | cat");
+  EXPECT_THAT(refused.out, ::testing::HasSubstr("no-such-plugin.so' is not there"));
+  EXPECT_EQ(RunCli(estimate).status, 3);
+  // The thermal estimator needs no network, and no plugin.
+  EXPECT_EQ(RunCli("estimate " + seq.string() + " --method model-based-thermal --json").status, 0);
+}
+
 }  // namespace
 }  // namespace decant::testing

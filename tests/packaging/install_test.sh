@@ -57,6 +57,12 @@ PY
 frames=$(($(wc -l <rec/frames.csv) - 1))
 [ "$frames" -ge 20 ] || fail "sim record --seconds 1 wrote $frames frames"
 "$root/usr/bin/decant-cli" dataset check rec >/dev/null || fail "the recording does not validate"
+# A network, through the libtorch plugin the package puts beside its programs.
+[ -n "$(find "$root/usr/lib" -path '*/decant/libdecant_learning_torch.so')" ] ||
+  fail "the package lacks the networks' plugin (libdecant_learning_torch.so)"
+"$root/usr/bin/decant-cli" estimate rec --method model-free --json >estimate.json ||
+  fail "a model-free estimate failed: the installed programs did not find the networks' plugin"
+/usr/bin/python3 -c 'import json; j = json.load(open("estimate.json")); assert j["frames"] >= 20 and j["model"] == "mf-det-ft4", j'
 QT_QPA_PLATFORM=offscreen "$root/usr/bin/decant" --screenshot shot.png
 /usr/bin/python3 - <<'PY'
 import struct

@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include "backend.h"
 #include "decant/learning/detector_net.h"
 
 namespace decant::learning {
@@ -45,12 +46,35 @@ struct DetectorModuleImpl : torch::nn::Module {
 };
 TORCH_MODULE(DetectorModule);
 
-struct DetectorNet::Impl {
-  DetectorConfig config;
+// The plugin's detector network (backend.h): its torch module and running state.
+struct TorchDetectorNet final : DetectorNet::Impl {
+  void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) override;
+  const DetectorConfig& config() const override { return config_; }
+  const nlohmann::json& info() const override { return info_; }
+  cv::Mat Step(const cv::Mat& bgr) override;
+  void Reset() override { state = {}; }
+  std::int64_t parameter_count() const override;
+  std::string WeightsHash() const override;
+
+  DetectorConfig config_;
   DetectorModule module{nullptr};
   DetectorModuleImpl::State state;
-  nlohmann::json info = nlohmann::json::object();
+  nlohmann::json info_ = nlohmann::json::object();
 };
+// What the trainer works on: a DetectorNet's impl is always the plugin's.
+inline TorchDetectorNet& TorchOf(DetectorNet& net) {
+  return static_cast<TorchDetectorNet&>(net.impl());
+}
+std::unique_ptr<DetectorNet::Impl> NewTorchDetector(const DetectorConfig& config,
+                                                    std::uint64_t seed);
+std::unique_ptr<DetectorNet::Impl> LoadTorchDetector(const std::filesystem::path& model_dir);
+// TrainDetector and CheckBlas (detector_training.h), in the plugin.
+DetectorTrainResult TorchTrainDetector(
+    DetectorNet& net, const std::vector<DetectorSequence>& data,
+    const DetectorTrainOptions& options, const std::filesystem::path& model_dir, bool resume,
+    const std::function<void(const DetectorTrainProgress&)>& progress,
+    const std::atomic<bool>* cancel);
+BlasReport TorchCheckBlas();
 
 // 8-bit images of `channels` channels (already at the input size) as a normalised float tensor
 // [N, channels, S, S]: (v / 255 - 0.5) / 0.25.

@@ -3,7 +3,6 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,11 +25,6 @@ nn::Conv2d Conv(int in, int out, int kernel) {
 }
 
 }  // namespace
-
-void SetThreads(int threads) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(threads);
-}
 
 TowerImpl::TowerImpl(int in_channels) {
   c1 = register_module("c1", Conv(in_channels, kTowerChannels, 5));
@@ -149,55 +143,42 @@ torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size, int c
   return out;
 }
 
-DetectorNet::DetectorNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-
-DetectorNet::DetectorNet(const DetectorConfig& config, std::uint64_t seed) {
-  config.Validate();
+std::unique_ptr<DetectorNet::Impl> NewTorchDetector(const DetectorConfig& config,
+                                                    std::uint64_t seed) {
   torch::manual_seed(seed);
-  impl_ = std::make_unique<Impl>();
-  impl_->config = config;
-  impl_->module = DetectorModule(config);
-  impl_->module->eval();
+  auto net = std::make_unique<TorchDetectorNet>();
+  net->config_ = config;
+  net->module = DetectorModule(config);
+  net->module->eval();
+  return net;
 }
 
-DetectorNet::~DetectorNet() = default;
-DetectorNet::DetectorNet(DetectorNet&&) noexcept = default;
-DetectorNet& DetectorNet::operator=(DetectorNet&&) noexcept = default;
-
-DetectorNet DetectorNet::Load(const fs::path& dir) {
+std::unique_ptr<DetectorNet::Impl> LoadTorchDetector(const fs::path& dir) {
   const fs::path meta = dir / "model.json";
   const fs::path weights = dir / "weights.pt";
   nlohmann::json j = ReadModelJson(dir, "detector");
   const DetectorConfig config = DetectorConfig::FromJson(j, "'" + meta.string() + "'");
-  auto impl = std::make_unique<Impl>();
-  impl->config = config;
-  impl->module = DetectorModule(config);
+  auto net = std::make_unique<TorchDetectorNet>();
+  net->config_ = config;
+  net->module = DetectorModule(config);
   if (!fs::is_regular_file(weights))
     throw InputError("model '" + dir.string() + "': no weights.pt");
-  LoadWeights(*impl->module, weights,
+  LoadWeights(*net->module, weights,
               std::string("a '") + ToString(config.arch) + "' detector of input " +
                   std::to_string(config.input_size_px));
-  impl->module->eval();
-  impl->info = std::move(j);
-  return DetectorNet(std::move(impl));
-}
-
-DetectorNet DetectorNet::Load(const fs::path& dir, DetectorArch expected) {
-  DetectorNet net = Load(dir);
-  if (net.config().arch != expected)
-    throw InputError("model '" + dir.string() + "': a '" + ToString(net.config().arch) +
-                     "' detector; expected '" + ToString(expected) + "'");
+  net->module->eval();
+  net->info_ = std::move(j);
   return net;
 }
 
-void DetectorNet::Save(const fs::path& dir, const nlohmann::json& info) const {
+void TorchDetectorNet::Save(const fs::path& dir, const nlohmann::json& info) {
   fs::create_directories(dir);
   std::ostringstream bytes;
-  torch::save(impl_->module, bytes);
+  torch::save(module, bytes);
   dataset::WriteFileAtomically(dir / "weights.pt", bytes.str());
   nlohmann::json j = info.is_object() ? info : nlohmann::json::object();
-  const nlohmann::json config = impl_->config.ToJson();
-  for (const auto& [k, v] : config.items())
+  const nlohmann::json c = config_.ToJson();
+  for (const auto& [k, v] : c.items())
     j[k] = v;
   j["kind"] = "detector";
   j["format_version"] = kModelFormatVersion;
@@ -205,47 +186,36 @@ void DetectorNet::Save(const fs::path& dir, const nlohmann::json& info) const {
   j["parameters"] = parameter_count();
   j["weights_hash"] = WeightsHash();
   dataset::WriteFileAtomically(dir / "model.json", j.dump(2) + "\n");
-  impl_->info = std::move(j);
+  info_ = std::move(j);
 }
 
-const DetectorConfig& DetectorNet::config() const {
-  return impl_->config;
-}
-const nlohmann::json& DetectorNet::info() const {
-  return impl_->info;
-}
-
-cv::Mat DetectorNet::Step(const cv::Mat& bgr) {
+cv::Mat TorchDetectorNet::Step(const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw InputError("detector input: expected an 8-bit BGR image");
-  const int s = impl_->config.input_size_px;
+  const int s = config_.input_size_px;
   cv::Mat resized;
   if (bgr.rows == s && bgr.cols == s)
     resized = bgr;
   else
     cv::resize(bgr, resized, {s, s}, 0, 0, cv::INTER_AREA);
   torch::NoGradGuard no_grad;
-  const torch::Tensor logits = impl_->module->ForwardStep(ToInput({&resized}, s), impl_->state);
+  const torch::Tensor logits = module->ForwardStep(ToInput({&resized}, s), state);
   const torch::Tensor p = torch::softmax(logits, 1).select(1, 1).squeeze(0).contiguous();
   cv::Mat out(s, s, CV_32FC1);
   std::memcpy(out.data, p.data_ptr<float>(), sizeof(float) * s * s);
   return out;
 }
 
-void DetectorNet::Reset() {
-  impl_->state = {};
-}
-
-std::int64_t DetectorNet::parameter_count() const {
+std::int64_t TorchDetectorNet::parameter_count() const {
   std::int64_t n = 0;
-  for (const auto& p : impl_->module->parameters())
+  for (const auto& p : module->parameters())
     n += p.numel();
   return n;
 }
 
-std::string DetectorNet::WeightsHash() const {
+std::string TorchDetectorNet::WeightsHash() const {
   Fnv1a h;
-  for (const auto& p : impl_->module->parameters()) {
+  for (const auto& p : module->parameters()) {
     const torch::Tensor c = p.detach().contiguous();
     h.Mix(c.data_ptr(), static_cast<std::size_t>(c.numel()) * c.element_size());
   }

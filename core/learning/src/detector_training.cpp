@@ -22,28 +22,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void RangeCheck(const char* name, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi))
-    throw InputError(std::string("DetectorTrainOptions.") + name + " = " + std::to_string(v) +
-                     ": expected [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
 }  // namespace
-
-std::string DetectorDataHash(const std::vector<DetectorSequence>& data) {
-  Fnv1a h;
-  for (const DetectorSequence& s : data) {
-    h.Mix(s.id.data(), s.id.size());
-    for (std::size_t i = 0; i < s.bgr.size(); ++i) {
-      // Every 7th row keeps hashing cheap and still catches any other data.
-      for (int y = 0; y < s.bgr[i].rows; y += 7)
-        h.Mix(s.bgr[i].ptr(y), s.bgr[i].cols * 3);
-      for (int y = 0; y < s.label[i].rows; y += 7)
-        h.Mix(s.label[i].ptr(y), s.label[i].cols);
-    }
-  }
-  return h.Hex();
-}
 
 namespace {
 
@@ -170,36 +149,11 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
 
 }  // namespace
 
-void DetectorTrainOptions::Validate() const {
-  net.Validate();
-  RangeCheck("iterations", iterations, 1, 1e8);
-  RangeCheck("pretrain_fraction", pretrain_fraction, 0, 1);
-  RangeCheck("batch", batch, 1, 64);
-  RangeCheck("unroll", unroll, 1, 64);
-  RangeCheck("learning_rate", learning_rate, 1e-9, 0.999);
-  RangeCheck("liquid_weight", liquid_weight, 0.1, 100);
-  RangeCheck("checkpoint_every_s", checkpoint_every_s, 1e-9, 86400);
-  RangeCheck("threads", threads, 0, 256);
-}
-
-nlohmann::json DetectorTrainOptions::ToJson() const {
-  return {{"net", net.ToJson()},
-          {"iterations", iterations},
-          {"pretrain_fraction", pretrain_fraction},
-          {"batch", batch},
-          {"unroll", unroll},
-          {"learning_rate", learning_rate},
-          {"liquid_weight", liquid_weight},
-          {"augment", augment},
-          {"seed", seed},
-          {"optimizer", "adam"}};
-}
-
-DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSequence>& data,
-                                  const DetectorTrainOptions& options, const fs::path& model_dir,
-                                  bool resume,
-                                  const std::function<void(const DetectorTrainProgress&)>& progress,
-                                  const std::atomic<bool>* cancel) {
+DetectorTrainResult TorchTrainDetector(
+    DetectorNet& net, const std::vector<DetectorSequence>& data,
+    const DetectorTrainOptions& options, const fs::path& model_dir, bool resume,
+    const std::function<void(const DetectorTrainProgress&)>& progress,
+    const std::atomic<bool>* cancel) {
   options.Validate();
   if (!(net.config().arch == options.net.arch &&
         net.config().input_size_px == options.net.input_size_px &&
@@ -223,7 +177,7 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
     throw InputError("training data: no frame has a liquid label (label the sequences first)");
 
   SetThreads(options.threads);
-  DetectorNet::Impl& impl = net.impl();
+  TorchDetectorNet& impl = TorchOf(net);
   impl.state = {};
   DetectorModule& module = impl.module;
   torch::optim::Adam optimizer(module->parameters(),
@@ -272,7 +226,7 @@ DetectorTrainResult TrainDetector(DetectorNet& net, const std::vector<DetectorSe
   return result;
 }
 
-BlasReport CheckBlas() {
+BlasReport TorchCheckBlas() {
   BlasReport r;
   // Make sure libblas.so.3 is loaded (libtorch loads it on the first matrix product anyway).
   torch::NoGradGuard no_grad;

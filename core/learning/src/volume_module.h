@@ -41,12 +41,39 @@ struct VolumeModuleImpl : torch::nn::Module {
 };
 TORCH_MODULE(VolumeModule);
 
-struct VolumeNet::Impl {
-  VolumeNetConfig config;
+// The plugin's volume network (backend.h): its torch module, running state and confusion.
+struct TorchVolumeNet final : VolumeNet::Impl {
+  void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) override;
+  const VolumeNetConfig& config() const override { return config_; }
+  const nlohmann::json& info() const override { return info_; }
+  const std::vector<std::vector<double>>& confusion() const override { return confusion_; }
+  void SetConfusion(std::vector<std::vector<double>> counts) override {
+    confusion_ = std::move(counts);
+  }
+  std::vector<double> Step(const cv::Mat& input) override;
+  void Reset() override { state = {}; }
+  void CopyTowerFrom(const VolumeNet::Impl& other) override;
+  std::int64_t parameter_count() const override;
+  std::string WeightsHash() const override;
+
+  VolumeNetConfig config_;
   VolumeModule module{nullptr};
   VolumeModuleImpl::State state;
-  std::vector<std::vector<double>> confusion;
-  nlohmann::json info = nlohmann::json::object();
+  std::vector<std::vector<double>> confusion_;
+  nlohmann::json info_ = nlohmann::json::object();
 };
+inline TorchVolumeNet& TorchOf(VolumeNet& net) {
+  return static_cast<TorchVolumeNet&>(net.impl());
+}
+std::unique_ptr<VolumeNet::Impl> NewTorchVolume(const VolumeNetConfig& config, std::uint64_t seed);
+std::unique_ptr<VolumeNet::Impl> LoadTorchVolume(const std::filesystem::path& model_dir);
+// TrainVolume and RunVolumeNet (volume_training.h), in the plugin.
+DetectorTrainResult TorchTrainVolume(
+    VolumeNet& net, const std::vector<VolumeSequence>& data, const VolumeTrainOptions& options,
+    const std::filesystem::path& model_dir, bool resume,
+    const std::function<void(const DetectorTrainProgress&)>& progress,
+    const std::atomic<bool>* cancel);
+VolumeRun TorchRunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                            const std::function<void(int, int)>& progress);
 
 }  // namespace decant::learning

@@ -18,68 +18,6 @@ namespace decant::learning {
 namespace fs = std::filesystem;
 namespace nn = torch::nn;
 
-cv::Mat EncodeDepth(const cv::Mat& depth_mm) {
-  DECANT_DEMAND(depth_mm.type() == CV_16UC1);
-  std::vector<std::uint16_t> valid;
-  valid.reserve(depth_mm.total());
-  for (int y = 0; y < depth_mm.rows; ++y) {
-    const auto* row = depth_mm.ptr<std::uint16_t>(y);
-    for (int x = 0; x < depth_mm.cols; ++x)
-      if (row[x] > 0) valid.push_back(row[x]);
-  }
-  cv::Mat out(depth_mm.size(), CV_8UC1, cv::Scalar(0));
-  if (valid.empty()) return out;
-  std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
-  const double median = valid[valid.size() / 2];
-  for (int y = 0; y < depth_mm.rows; ++y) {
-    const auto* row = depth_mm.ptr<std::uint16_t>(y);
-    auto* dst = out.ptr<unsigned char>(y);
-    for (int x = 0; x < depth_mm.cols; ++x)
-      if (row[x] > 0)
-        dst[x] = static_cast<unsigned char>(
-            std::clamp(std::lround(128.0 + (row[x] - median) / 2.0), 1L, 255L));
-  }
-  return out;
-}
-
-cv::Mat MakeVolumeInput(VolumeInputs inputs, int size_px, const cv::Rect& roi,
-                        const cv::Mat& detection, const cv::Mat& bgr, const cv::Mat& depth_mm) {
-  if (detection.empty() || (detection.type() != CV_32FC1 && detection.type() != CV_8UC1))
-    throw InputError("volume input: the detection must be CV_32FC1 in [0, 1] or CV_8UC1");
-  if ((roi & cv::Rect({0, 0}, detection.size())) != roi || roi.empty())
-    throw InputError("volume input: the region of interest lies outside the detection (" +
-                     std::to_string(detection.cols) + "x" + std::to_string(detection.rows) + ")");
-  const cv::Size size(size_px, size_px);
-  std::vector<cv::Mat> planes(1);
-  cv::Mat det = detection(roi);
-  if (det.type() == CV_32FC1) {
-    cv::Mat scaled;
-    det.convertTo(scaled, CV_8UC1, 255.0);  // saturating; NaN becomes 0
-    det = scaled;
-  }
-  cv::resize(det, planes[0], size, 0, 0, cv::INTER_AREA);
-  if (inputs == VolumeInputs::kDetectionRgb) {
-    if (bgr.type() != CV_8UC3 || bgr.size() != detection.size())
-      throw InputError("volume input: the colour image must be 8-bit BGR of the detection's size");
-    cv::Mat colour;
-    cv::resize(bgr(roi), colour, size, 0, 0, cv::INTER_AREA);
-    std::vector<cv::Mat> bgr_planes;
-    cv::split(colour, bgr_planes);
-    planes.insert(planes.end(), bgr_planes.begin(), bgr_planes.end());
-  } else if (inputs == VolumeInputs::kDetectionDepth) {
-    if (depth_mm.type() != CV_16UC1 || depth_mm.size() != detection.size())
-      throw InputError(
-          "volume input: the depth image must be 16-bit millimetres registered to the colour "
-          "image (of the detection's size)");
-    cv::Mat small;
-    cv::resize(depth_mm(roi), small, size, 0, 0, cv::INTER_NEAREST);  // no blend across edges
-    planes.push_back(EncodeDepth(small));
-  }
-  cv::Mat out;
-  cv::merge(planes, out);
-  return out;
-}
-
 // The module.
 
 namespace {
@@ -159,81 +97,56 @@ torch::Tensor VolumeModuleImpl::ForwardStep(const torch::Tensor& frame, State& s
 
 // The network.
 
-VolumeNet::VolumeNet(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-
-VolumeNet::VolumeNet(const VolumeNetConfig& config, std::uint64_t seed) {
-  config.Validate();
+std::unique_ptr<VolumeNet::Impl> NewTorchVolume(const VolumeNetConfig& config, std::uint64_t seed) {
   torch::manual_seed(seed);
-  impl_ = std::make_unique<Impl>();
-  impl_->config = config;
-  impl_->module = VolumeModule(config);
-  impl_->module->eval();
+  auto net = std::make_unique<TorchVolumeNet>();
+  net->config_ = config;
+  net->module = VolumeModule(config);
+  net->module->eval();
+  return net;
 }
 
-VolumeNet::~VolumeNet() = default;
-VolumeNet::VolumeNet(VolumeNet&&) noexcept = default;
-VolumeNet& VolumeNet::operator=(VolumeNet&&) noexcept = default;
-
-VolumeNetConfig VolumeNetConfig::Read(const fs::path& dir) {
-  return FromJson(ReadModelJson(dir, "volume"), "'" + (dir / "model.json").string() + "'");
-}
-
-VolumeNet VolumeNet::Load(const fs::path& dir) {
+std::unique_ptr<VolumeNet::Impl> LoadTorchVolume(const fs::path& dir) {
   const fs::path meta = dir / "model.json";
   const fs::path weights = dir / "weights.pt";
   nlohmann::json j = ReadModelJson(dir, "volume");
-  auto impl = std::make_unique<Impl>();
-  impl->config = VolumeNetConfig::FromJson(j, "'" + meta.string() + "'");
-  impl->module = VolumeModule(impl->config);
-  impl->confusion = ReadConfusion(j, impl->config.classes, "'" + meta.string() + "'");
+  auto net = std::make_unique<TorchVolumeNet>();
+  net->config_ = VolumeNetConfig::FromJson(j, "'" + meta.string() + "'");
+  net->module = VolumeModule(net->config_);
+  net->confusion_ = ReadConfusion(j, net->config_.classes, "'" + meta.string() + "'");
   if (!fs::is_regular_file(weights))
     throw InputError("model '" + dir.string() + "': no weights.pt");
-  LoadWeights(*impl->module, weights,
-              "a '" + impl->config.Name() + "' volume network of input " +
-                  std::to_string(impl->config.input_size_px));
-  impl->module->eval();
-  impl->info = std::move(j);
-  return VolumeNet(std::move(impl));
+  LoadWeights(*net->module, weights,
+              "a '" + net->config_.Name() + "' volume network of input " +
+                  std::to_string(net->config_.input_size_px));
+  net->module->eval();
+  net->info_ = std::move(j);
+  return net;
 }
 
-void VolumeNet::Save(const fs::path& dir, const nlohmann::json& info) const {
+void TorchVolumeNet::Save(const fs::path& dir, const nlohmann::json& info) {
   fs::create_directories(dir);
   std::ostringstream bytes;
-  torch::save(impl_->module, bytes);
+  torch::save(module, bytes);
   WriteFileAtomically(dir / "weights.pt", bytes.str());
   nlohmann::json j = info.is_object() ? info : nlohmann::json::object();
-  const nlohmann::json config = impl_->config.ToJson();  // kept: items() views it
-  for (const auto& [k, v] : config.items())
+  const nlohmann::json c = config_.ToJson();  // kept: items() views it
+  for (const auto& [k, v] : c.items())
     j[k] = v;
   j["kind"] = "volume";
-  j["variant"] = impl_->config.Name();
+  j["variant"] = config_.Name();
   j["format_version"] = kModelFormatVersion;
-  j["normalisation"] = {{"channels", ToString(impl_->config.inputs)},
-                        {"scale", 1.0 / 255.0},
-                        {"mean", 0.5},
-                        {"std", 0.25}};
+  j["normalisation"] = {
+      {"channels", ToString(config_.inputs)}, {"scale", 1.0 / 255.0}, {"mean", 0.5}, {"std", 0.25}};
   j["parameters"] = parameter_count();
   j["weights_hash"] = WeightsHash();
-  if (!impl_->confusion.empty()) j["confusion"] = impl_->confusion;
+  if (!confusion_.empty()) j["confusion"] = confusion_;
   WriteJsonFile(dir / "model.json", j);
-  impl_->info = std::move(j);
+  info_ = std::move(j);
 }
 
-const VolumeNetConfig& VolumeNet::config() const {
-  return impl_->config;
-}
-const nlohmann::json& VolumeNet::info() const {
-  return impl_->info;
-}
-const std::vector<std::vector<double>>& VolumeNet::confusion() const {
-  return impl_->confusion;
-}
-void VolumeNet::SetConfusion(std::vector<std::vector<double>> counts) {
-  impl_->confusion = std::move(counts);
-}
-
-std::vector<double> VolumeNet::Step(const cv::Mat& input) {
-  const VolumeNetConfig& c = impl_->config;
+std::vector<double> TorchVolumeNet::Step(const cv::Mat& input) {
+  const VolumeNetConfig& c = config_;
   const int channels = Channels(c.inputs);
   if (input.type() != CV_8UC(channels) || input.rows != c.input_size_px ||
       input.cols != c.input_size_px)
@@ -242,7 +155,7 @@ std::vector<double> VolumeNet::Step(const cv::Mat& input) {
                      std::to_string(c.input_size_px) + " px square (see MakeVolumeInput)");
   torch::NoGradGuard no_grad;
   const torch::Tensor logits =
-      impl_->module->ForwardStep(ToInput({&input}, c.input_size_px, channels), impl_->state);
+      module->ForwardStep(ToInput({&input}, c.input_size_px, channels), state);
   const torch::Tensor p = torch::softmax(logits.to(torch::kDouble), 1).squeeze(0).contiguous();
   std::vector<double> out(p.data_ptr<double>(), p.data_ptr<double>() + p.numel());
   for (double v : out)
@@ -250,38 +163,29 @@ std::vector<double> VolumeNet::Step(const cv::Mat& input) {
   return out;
 }
 
-std::vector<std::vector<double>> ObservationCounts(const VolumeNet& net) {
-  if (!net.confusion().empty()) return net.confusion();
-  const auto k = static_cast<std::size_t>(net.config().classes);
-  return std::vector<std::vector<double>>(k, std::vector<double>(k, 0.0));
-}
-
-void VolumeNet::CopyTowerFrom(const VolumeNet& other) {
-  const VolumeNetConfig &a = impl_->config, &b = other.impl_->config;
+void TorchVolumeNet::CopyTowerFrom(const VolumeNet::Impl& other_impl) {
+  const auto& other = static_cast<const TorchVolumeNet&>(other_impl);
+  const VolumeNetConfig &a = config_, &b = other.config_;
   // The tower is convolutions alone, whose weights fit a crop of any size; the channels must
   // be the same.
   if (a.inputs != b.inputs)
     throw InputError("tower of '" + b.Name() + "': another input than this '" + a.Name() + "'");
   torch::NoGradGuard no_grad;
-  const auto from = other.impl_->module->tower->named_parameters();
-  for (auto& p : impl_->module->tower->named_parameters())
+  const auto from = other.module->tower->named_parameters();
+  for (auto& p : module->tower->named_parameters())
     p.value().copy_(from[p.key()]);
 }
 
-void VolumeNet::Reset() {
-  impl_->state = {};
-}
-
-std::int64_t VolumeNet::parameter_count() const {
+std::int64_t TorchVolumeNet::parameter_count() const {
   std::int64_t n = 0;
-  for (const auto& p : impl_->module->parameters())
+  for (const auto& p : module->parameters())
     n += p.numel();
   return n;
 }
 
-std::string VolumeNet::WeightsHash() const {
+std::string TorchVolumeNet::WeightsHash() const {
   Fnv1a h;
-  for (const auto& p : impl_->module->parameters()) {
+  for (const auto& p : module->parameters()) {
     const torch::Tensor t = p.detach().contiguous();
     h.Mix(t.data_ptr(), static_cast<std::size_t>(t.numel()) * t.element_size());
   }

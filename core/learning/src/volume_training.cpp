@@ -19,12 +19,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void RangeCheck(const char* name, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi))
-    throw InputError(std::string("VolumeTrainOptions.") + name + " = " + std::to_string(v) +
-                     ": expected [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
 // Not std::uniform_int_distribution: its draws differ between standard libraries.
 std::size_t Uniform(std::mt19937_64& rng, std::size_t n) {
   return static_cast<std::size_t>(rng() % n);
@@ -156,76 +150,11 @@ torch::Tensor Loss(const torch::Tensor& logits, const torch::Tensor& classes, do
 
 }  // namespace
 
-FrameRange ChangingFrames(const std::vector<double>& volume_ml, double margin_ml, int pad) {
-  FrameRange r;
-  if (volume_ml.empty()) return r;
-  const int n = static_cast<int>(volume_ml.size());
-  const double v0 = volume_ml.front(), v1 = volume_ml.back();
-  int first = -1, last = -1;
-  for (int i = 0; i < n; ++i)
-    if (volume_ml[i] > v0 + margin_ml) {
-      first = i;
-      break;
-    }
-  for (int i = n - 1; i >= 0; --i)
-    if (volume_ml[i] < v1 - margin_ml) {
-      last = i;
-      break;
-    }
-  if (first < 0 || last < 0 || first > last) return r;
-  r.first = std::max(0, first - pad);
-  r.last = std::min(n - 1, last + pad);
-  return r;
-}
-
-std::string VolumeDataHash(const std::vector<VolumeSequence>& data) {
-  Fnv1a h;
-  for (const VolumeSequence& s : data) {
-    h.Mix(s.id.data(), s.id.size());
-    h.Mix(s.volume_ml.data(), s.volume_ml.size() * sizeof(double));
-    for (const cv::Mat& m : s.input)
-      for (int y = 0; y < m.rows; y += 7)  // every 7th row: cheap, and still catches other data
-        h.Mix(m.ptr(y), m.cols * m.elemSize());
-  }
-  return h.Hex();
-}
-
-int VolumeTrainOptions::EffectiveBatch() const {
-  if (batch > 0) return batch;
-  return net.arch == VolumeArch::kCnn ? 32 : 5;
-}
-
-void VolumeTrainOptions::Validate() const {
-  net.Validate();
-  RangeCheck("iterations", iterations, 1, 1e8);
-  RangeCheck("pretrain_fraction", pretrain_fraction, 0, 1);
-  RangeCheck("batch", batch, 0, 64);
-  RangeCheck("unroll", unroll, 1, 64);
-  RangeCheck("learning_rate", learning_rate, 1e-9, 0.999);
-  RangeCheck("label_sigma_classes", label_sigma_classes, 0, 10);
-  RangeCheck("checkpoint_every_s", checkpoint_every_s, 1e-9, 86400);
-  RangeCheck("threads", threads, 0, 256);
-}
-
-nlohmann::json VolumeTrainOptions::ToJson() const {
-  nlohmann::json j = {{"net", net.ToJson()},
-                      {"iterations", iterations},
-                      {"pretrain_fraction", pretrain_fraction},
-                      {"batch", EffectiveBatch()},
-                      {"learning_rate", learning_rate},
-                      {"augment", augment},
-                      {"seed", seed},
-                      {"optimizer", "adam"}};
-  if (net.arch == VolumeArch::kLstm) j["unroll"] = unroll;
-  if (label_sigma_classes > 0.0) j["label_sigma_classes"] = label_sigma_classes;
-  return j;
-}
-
-DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence>& data,
-                                const VolumeTrainOptions& options, const fs::path& model_dir,
-                                bool resume,
-                                const std::function<void(const DetectorTrainProgress&)>& progress,
-                                const std::atomic<bool>* cancel) {
+DetectorTrainResult TorchTrainVolume(
+    VolumeNet& net, const std::vector<VolumeSequence>& data, const VolumeTrainOptions& options,
+    const fs::path& model_dir, bool resume,
+    const std::function<void(const DetectorTrainProgress&)>& progress,
+    const std::atomic<bool>* cancel) {
   options.Validate();
   if (net.config().ToJson() != options.net.ToJson())
     throw InputError("training options: the network's configuration differs from options.net");
@@ -248,7 +177,7 @@ DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence
   }
 
   SetThreads(options.threads);
-  VolumeNet::Impl& impl = net.impl();
+  TorchVolumeNet& impl = TorchOf(net);
   impl.state = {};
   VolumeModule& module = impl.module;
   torch::optim::Adam optimizer(module->parameters(),
@@ -295,8 +224,8 @@ DetectorTrainResult TrainVolume(VolumeNet& net, const std::vector<VolumeSequence
   return result;
 }
 
-VolumeRun RunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
-                       const std::function<void(int, int)>& progress) {
+VolumeRun TorchRunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                            const std::function<void(int, int)>& progress) {
   const VolumeNetConfig& c = net.config();
   VolumeRun run;
   run.confusion.assign(c.classes, std::vector<double>(c.classes, 0.0));

@@ -1,0 +1,89 @@
+// Inside the learning module only: the border between what every program links (torch-free) and
+// the libtorch plugin (libdecant_learning_torch.so), which is loaded with dlopen the first time
+// a network is made, loaded or trained. A program that never runs a network never loads
+// libtorch: that costs 0.6 s of start-up and about 280 shared libraries a process.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "decant/learning/detector_net.h"
+#include "decant/learning/detector_training.h"
+#include "decant/learning/volume_net.h"
+#include "decant/learning/volume_training.h"
+
+namespace decant::learning {
+
+// A detector network's weights and state, held in the plugin.
+struct DetectorNet::Impl {
+  virtual ~Impl() = default;
+  virtual void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) = 0;
+  virtual const DetectorConfig& config() const = 0;
+  virtual const nlohmann::json& info() const = 0;
+  virtual cv::Mat Step(const cv::Mat& bgr) = 0;
+  virtual void Reset() = 0;
+  virtual std::int64_t parameter_count() const = 0;
+  virtual std::string WeightsHash() const = 0;
+};
+
+// A volume network's, likewise.
+struct VolumeNet::Impl {
+  virtual ~Impl() = default;
+  virtual void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) = 0;
+  virtual const VolumeNetConfig& config() const = 0;
+  virtual const nlohmann::json& info() const = 0;
+  virtual const std::vector<std::vector<double>>& confusion() const = 0;
+  virtual void SetConfusion(std::vector<std::vector<double>> counts) = 0;
+  virtual std::vector<double> Step(const cv::Mat& input) = 0;
+  virtual void Reset() = 0;
+  virtual void CopyTowerFrom(const Impl& other) = 0;  // `other` is the plugin's too
+  virtual std::int64_t parameter_count() const = 0;
+  virtual std::string WeightsHash() const = 0;
+};
+
+// What the plugin does; the public functions of the same names forward here.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::unique_ptr<DetectorNet::Impl> NewDetector(const DetectorConfig& config,
+                                                         std::uint64_t seed) const = 0;
+  virtual std::unique_ptr<DetectorNet::Impl> LoadDetector(
+      const std::filesystem::path& model_dir) const = 0;
+  virtual std::unique_ptr<VolumeNet::Impl> NewVolume(const VolumeNetConfig& config,
+                                                     std::uint64_t seed) const = 0;
+  virtual std::unique_ptr<VolumeNet::Impl> LoadVolume(
+      const std::filesystem::path& model_dir) const = 0;
+  virtual void SetThreads(int threads) const = 0;
+  virtual BlasReport CheckBlas() const = 0;
+  virtual DetectorTrainResult TrainDetector(
+      DetectorNet& net, const std::vector<DetectorSequence>& data,
+      const DetectorTrainOptions& options, const std::filesystem::path& model_dir, bool resume,
+      const std::function<void(const DetectorTrainProgress&)>& progress,
+      const std::atomic<bool>* cancel) const = 0;
+  virtual DetectorTrainResult TrainVolume(
+      VolumeNet& net, const std::vector<VolumeSequence>& data, const VolumeTrainOptions& options,
+      const std::filesystem::path& model_dir, bool resume,
+      const std::function<void(const DetectorTrainProgress&)>& progress,
+      const std::atomic<bool>* cancel) const = 0;
+  virtual VolumeRun RunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                                 const std::function<void(int, int)>& progress) const = 0;
+};
+
+// The plugin's backend: in a program, the plugin loaded on the first call (backend_loader.cpp;
+// throws std::runtime_error naming the file and the loader's reason when it cannot be loaded);
+// inside the plugin, its own.
+const Backend& TheBackend();
+
+// The plugin's one exported symbol, and the version of this border it was built with: a plugin
+// of another version (left over from another build) is refused.
+inline constexpr int kBackendVersion = 1;
+inline constexpr const char* kBackendSymbol = "decant_learning_torch_backend";
+using BackendEntry = const Backend* (*)(int* version);
+
+}  // namespace decant::learning
