@@ -1,7 +1,8 @@
 # Installing Decant like a Debian program, and building its .deb with CPack:
 #   cmake --build --preset release --target package   ->  build/decant_<version>_<arch>.deb
 #
-# Layout under the prefix (/usr for the package): the three programs in bin/, the resources in
+# Layout under the prefix (/usr for the package): the three programs in bin/, the networks'
+# libtorch plugin in lib/<triplet>/decant (core/learning/CMakeLists.txt), the resources in
 # share/decant/resources (where FindResourceDir looks, beside the executable's ../share), the
 # desktop entry, icon and AppStream metainfo where desktops and software centres look for them,
 # and the Debian copyright file.

@@ -28,11 +28,12 @@ target_link_libraries(decant_test_backends PUBLIC decant_test_support decant::ro
 # decant_test(NAME LABEL SOURCES... [EACH_CASE suites...] [LIBS ...]) is a GoogleTest executable.
 # Once it is built, ctest gets one test with the label per GoogleTest suite, `NAME.Suite`, that
 # runs all the suite's cases in one process (support/gtest_suites.cmake): a process that links
-# OpenCV or libtorch takes 0.3 to 0.8 s to start, which a test per case paid each time. The
-# suites named in EACH_CASE get a test per case, `Suite.Case`, for long cases that ctest should
-# spread over its jobs, or cases that need a process each (roscpp starts once per process).
-# --as-needed: an executable that reaches none of libtorch's symbols (most link the simulator,
-# whose closed loop links the engine) does not load it.
+# OpenCV takes 0.2 to 0.3 s to start (0.8 s when programs still linked libtorch), which a test
+# per case paid each time. The suites named in EACH_CASE get a test per case, `Suite.Case`, for
+# long cases that ctest should spread over its jobs, or cases that need a process each (roscpp
+# starts once per process).
+# --as-needed: an executable loads only the libraries whose symbols it reaches (libtorch no
+# executable links: the networks' plugin loads it when a network runs, core/learning).
 function(decant_test name label)
   cmake_parse_arguments(ARG "" "" "LIBS;EACH_CASE" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
@@ -169,7 +170,10 @@ decant_test(engine_test integration core/engine/engine_test.cpp EACH_CASE Engine
 # labelled pours are made once for its three cases) a process each.
 decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp app/pour_cli_test.cpp app/learning_cli_test.cpp
   EACH_CASE SimCli PerceptionCli EstimationCli PourCli BenchCli LIBS nlohmann_json::nlohmann_json decant::dataset decant_test_fixtures)
-target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>")
+# A shared library that is not Decant's plugin, for NetworkPlugin's refusals.
+find_package(ZLIB REQUIRED)
+target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
+                                            OTHER_LIBRARY_PATH="$<TARGET_FILE:ZLIB::ZLIB>")
 add_dependencies(cli_test decant-cli)
 
 if(DECANT_WITH_ROS)

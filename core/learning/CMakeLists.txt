@@ -35,11 +35,28 @@ if(CMAKE_LIBRARY_ARCHITECTURE)
 else()
   set(DECANT_PLUGIN_INSTALL_DIR lib/decant)
 endif()
-file(RELATIVE_PATH DECANT_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+file(RELATIVE_PATH DECANT_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_PREFIX}/${DECANT_PLUGIN_INSTALL_DIR})
+get_filename_component(DECANT_PLUGIN_BUILD_DIR
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${DECANT_PLUGIN_DIR_FROM_BIN} ABSOLUTE)
+# The border's build: the version and a hash of the headers both sides are compiled against. A
+# plugin of another build is refused rather than called with classes laid out otherwise.
+set(backend_headers src/backend.h include/decant/learning/detector_net.h
+    include/decant/learning/detector_training.h include/decant/learning/volume_net.h
+    include/decant/learning/volume_training.h)
+set(backend_hashes "")
+foreach(h IN LISTS backend_headers)
+  file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/${h} hash)
+  string(APPEND backend_hashes ${hash})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${h})
+endforeach()
+string(SHA256 backend_hash "${backend_hashes}")
+string(SUBSTRING ${backend_hash} 0 16 backend_hash)
+set(DECANT_BACKEND_ID "${PROJECT_VERSION}-${backend_hash}")
 decant_module(learning src/backend_loader.cpp $<TARGET_OBJECTS:decant_learning_api>)
 target_compile_definitions(decant_learning
-  PRIVATE DECANT_PLUGIN_DIR_FROM_BIN="${DECANT_PLUGIN_DIR_FROM_BIN}")
+  PRIVATE DECANT_PLUGIN_DIR_FROM_BIN="${DECANT_PLUGIN_DIR_FROM_BIN}"
+          DECANT_BACKEND_ID="${DECANT_BACKEND_ID}")
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
   PRIVATE decant_learning_config decant::base opencv_imgproc ${CMAKE_DL_LIBS})
@@ -47,19 +64,21 @@ target_link_libraries(decant_learning
 add_library(decant_learning_torch MODULE src/checkpoint.cpp src/detector_net.cpp
   src/detector_training.cpp src/volume_net.cpp src/volume_training.cpp src/torch_backend.cpp
   $<TARGET_OBJECTS:decant_learning_api>)
+target_compile_definitions(decant_learning_torch PRIVATE DECANT_BACKEND_ID="${DECANT_BACKEND_ID}")
 target_include_directories(decant_learning_torch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # torch_cpu itself, not ${TORCH_LIBRARIES}: those wrap it (and the CPU build's empty libtorch.so) in
 # --no-as-needed.
 target_link_libraries(decant_learning_torch
   PRIVATE decant_learning_config decant::perception decant::sensors decant::base decant::dataset
           decant::options nlohmann_json::nlohmann_json opencv_core opencv_imgproc torch_cpu)
-# Only decant_learning_torch_backend is exported, and the plugin's copies of Decant's modules
-# bind to themselves, never to the program's.
+# Only decant_learning_torch_backend is exported (src/plugin.map), and the plugin's copies of
+# Decant's modules bind to themselves, never to the program's.
 set_target_properties(decant_learning_torch PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${DECANT_PLUGIN_INSTALL_DIR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  LIBRARY_OUTPUT_DIRECTORY ${DECANT_PLUGIN_BUILD_DIR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.map)
 target_link_options(decant_learning_torch
-  PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+  PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.map -Wl,-Bsymbolic)
 # Built with anything that links the module, so that the plugin is always beside the program.
 add_dependencies(decant_learning decant_learning_torch)
 install(TARGETS decant_learning_torch LIBRARY DESTINATION ${DECANT_PLUGIN_INSTALL_DIR})

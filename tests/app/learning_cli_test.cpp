@@ -376,10 +376,19 @@ TEST(NetworkPlugin, OnlyACommandThatRunsANetworkLoadsLibtorch) {
   const CliResult network = RunCli(estimate);
   ASSERT_EQ(network.status, 0) << network.out;
   EXPECT_GT(Json(network)["frames"].get<int>(), 10);
+  // A plugin that is not there, is not a library, or is another library, refused by name.
+  std::ofstream(dir / "not-a-library.so") << "not an ELF file";
+  const std::pair<std::string, std::string> refusals[] = {
+      {(dir / "no-such-plugin.so").string(), "no-such-plugin.so' is not there"},
+      {(dir / "not-a-library.so").string(), "not-a-library.so' could not be loaded: "},
+      {OTHER_LIBRARY_PATH, "has no decant_learning_torch_backend"}};
+  for (const auto& [plugin, message] : refusals) {
+    SCOPED_TRACE(plugin);
+    const Env env("DECANT_LEARNING_PLUGIN", plugin.c_str());
+    EXPECT_THAT(RunCli(estimate + " 2>&1 | cat").out, ::testing::HasSubstr(message));
+    EXPECT_EQ(RunCli(estimate).status, 3);
+  }
   const Env missing("DECANT_LEARNING_PLUGIN", (dir / "no-such-plugin.so").c_str());
-  const CliResult refused = RunCli(estimate + " 2>&1 | cat");
-  EXPECT_THAT(refused.out, ::testing::HasSubstr("no-such-plugin.so' is not there"));
-  EXPECT_EQ(RunCli(estimate).status, 3);
   // The thermal estimator needs no network, and no plugin.
   EXPECT_EQ(RunCli("estimate " + seq.string() + " --method model-based-thermal --json").status, 0);
 }

@@ -105,7 +105,7 @@ TEST(BenchCli, SoakPoursInOneEngineAndLeavesNoFileOpen) {
   EXPECT_EQ(j["open_fds_last"], j["open_fds_first"]) << j.dump(1);
   EXPECT_LT(j["mean_abs_error_ml"].get<double>(), 30.0) << j.dump(1);
   EXPECT_GT(j["rss_mb_first"].get<double>(), 10.0);
-  // The heap in use is measured (libtorch alone holds more than 10 MB of it).
+  // The heap in use is measured (the simulated rig and the engine hold more than 10 MB of it).
   EXPECT_GT(j["heap_in_use_mb_first"].get<double>(), 10.0);
   EXPECT_GT(j["heap_in_use_mb_last"].get<double>(), 10.0);
   ASSERT_EQ(j["per_pour"].size(), 2u);

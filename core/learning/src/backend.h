@@ -47,18 +47,22 @@ struct VolumeNet::Impl {
   virtual std::string WeightsHash() const = 0;
 };
 
-// What the plugin does; the public functions of the same names forward here.
+// What the plugin does; the public functions of the same names forward here, having made the
+// checks that need no libtorch (a model's model.json and configuration are read by the caller).
 class Backend {
  public:
   virtual ~Backend() = default;
   virtual std::unique_ptr<DetectorNet::Impl> NewDetector(const DetectorConfig& config,
                                                          std::uint64_t seed) const = 0;
-  virtual std::unique_ptr<DetectorNet::Impl> LoadDetector(
-      const std::filesystem::path& model_dir) const = 0;
+  // `model` is the directory's model.json, `config` read from it.
+  virtual std::unique_ptr<DetectorNet::Impl> LoadDetector(const std::filesystem::path& model_dir,
+                                                          const DetectorConfig& config,
+                                                          nlohmann::json model) const = 0;
   virtual std::unique_ptr<VolumeNet::Impl> NewVolume(const VolumeNetConfig& config,
                                                      std::uint64_t seed) const = 0;
-  virtual std::unique_ptr<VolumeNet::Impl> LoadVolume(
-      const std::filesystem::path& model_dir) const = 0;
+  virtual std::unique_ptr<VolumeNet::Impl> LoadVolume(const std::filesystem::path& model_dir,
+                                                      const VolumeNetConfig& config,
+                                                      nlohmann::json model) const = 0;
   virtual void SetThreads(int threads) const = 0;
   virtual BlasReport CheckBlas() const = 0;
   virtual DetectorTrainResult TrainDetector(
@@ -75,15 +79,17 @@ class Backend {
                                  const std::function<void(int, int)>& progress) const = 0;
 };
 
-// The plugin's backend: in a program, the plugin loaded on the first call (backend_loader.cpp;
-// throws std::runtime_error naming the file and the loader's reason when it cannot be loaded);
-// inside the plugin, its own.
+// The plugin's backend. In a program: the plugin, loaded on the first call (backend_loader.cpp;
+// throws InputError naming the file and the loader's reason when it cannot be loaded, or when it
+// is of another build). Inside the plugin: its own.
 const Backend& TheBackend();
+// The backend if it is loaded already, without loading it; nullptr otherwise.
+const Backend* LoadedBackend();
 
-// The plugin's one exported symbol, and the version of this border it was built with: a plugin
-// of another version (left over from another build) is refused.
-inline constexpr int kBackendVersion = 1;
+// The plugin's one exported symbol. It gives the build of this border it was made with (the
+// version and a hash of these headers, DECANT_BACKEND_ID, set by the build): a plugin of another
+// build, whose classes may be laid out otherwise, is refused.
 inline constexpr const char* kBackendSymbol = "decant_learning_torch_backend";
-using BackendEntry = const Backend* (*)(int* version);
+using BackendEntry = const Backend* (*)(const char** build_id);
 
 }  // namespace decant::learning

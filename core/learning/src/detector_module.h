@@ -7,8 +7,8 @@
 
 #include <torch/torch.h>
 
-#include "backend.h"
 #include "decant/learning/detector_net.h"
+#include "torch_backend.h"
 
 namespace decant::learning {
 
@@ -65,16 +65,6 @@ struct TorchDetectorNet final : DetectorNet::Impl {
 inline TorchDetectorNet& TorchOf(DetectorNet& net) {
   return static_cast<TorchDetectorNet&>(net.impl());
 }
-std::unique_ptr<DetectorNet::Impl> NewTorchDetector(const DetectorConfig& config,
-                                                    std::uint64_t seed);
-std::unique_ptr<DetectorNet::Impl> LoadTorchDetector(const std::filesystem::path& model_dir);
-// TrainDetector and CheckBlas (detector_training.h), in the plugin.
-DetectorTrainResult TorchTrainDetector(
-    DetectorNet& net, const std::vector<DetectorSequence>& data,
-    const DetectorTrainOptions& options, const std::filesystem::path& model_dir, bool resume,
-    const std::function<void(const DetectorTrainProgress&)>& progress,
-    const std::atomic<bool>* cancel);
-BlasReport TorchCheckBlas();
 
 // 8-bit images of `channels` channels (already at the input size) as a normalised float tensor
 // [N, channels, S, S]: (v / 255 - 0.5) / 0.25.

@@ -143,8 +143,8 @@ torch::Tensor ToInput(const std::vector<const cv::Mat*>& images, int size, int c
   return out;
 }
 
-std::unique_ptr<DetectorNet::Impl> NewTorchDetector(const DetectorConfig& config,
-                                                    std::uint64_t seed) {
+std::unique_ptr<DetectorNet::Impl> TorchBackend::NewDetector(const DetectorConfig& config,
+                                                             std::uint64_t seed) const {
   torch::manual_seed(seed);
   auto net = std::make_unique<TorchDetectorNet>();
   net->config_ = config;
@@ -153,11 +153,10 @@ std::unique_ptr<DetectorNet::Impl> NewTorchDetector(const DetectorConfig& config
   return net;
 }
 
-std::unique_ptr<DetectorNet::Impl> LoadTorchDetector(const fs::path& dir) {
-  const fs::path meta = dir / "model.json";
+std::unique_ptr<DetectorNet::Impl> TorchBackend::LoadDetector(const fs::path& dir,
+                                                              const DetectorConfig& config,
+                                                              nlohmann::json model) const {
   const fs::path weights = dir / "weights.pt";
-  nlohmann::json j = ReadModelJson(dir, "detector");
-  const DetectorConfig config = DetectorConfig::FromJson(j, "'" + meta.string() + "'");
   auto net = std::make_unique<TorchDetectorNet>();
   net->config_ = config;
   net->module = DetectorModule(config);
@@ -167,7 +166,7 @@ std::unique_ptr<DetectorNet::Impl> LoadTorchDetector(const fs::path& dir) {
               std::string("a '") + ToString(config.arch) + "' detector of input " +
                   std::to_string(config.input_size_px));
   net->module->eval();
-  net->info_ = std::move(j);
+  net->info_ = std::move(model);
   return net;
 }
 

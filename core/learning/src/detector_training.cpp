@@ -1,6 +1,5 @@
 #include "decant/learning/detector_training.h"
 
-#include <dlfcn.h>
 #include <link.h>
 
 #include <algorithm>
@@ -21,10 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-}  // namespace
-
-namespace {
 
 struct ClipRef {
   int sequence = 0;
@@ -149,11 +144,11 @@ std::pair<torch::Tensor, torch::Tensor> MakeBatch(const std::vector<DetectorSequ
 
 }  // namespace
 
-DetectorTrainResult TorchTrainDetector(
+DetectorTrainResult TorchBackend::TrainDetector(
     DetectorNet& net, const std::vector<DetectorSequence>& data,
     const DetectorTrainOptions& options, const fs::path& model_dir, bool resume,
     const std::function<void(const DetectorTrainProgress&)>& progress,
-    const std::atomic<bool>* cancel) {
+    const std::atomic<bool>* cancel) const {
   options.Validate();
   if (!(net.config().arch == options.net.arch &&
         net.config().input_size_px == options.net.input_size_px &&
@@ -226,7 +221,7 @@ DetectorTrainResult TorchTrainDetector(
   return result;
 }
 
-BlasReport TorchCheckBlas() {
+BlasReport TorchBackend::CheckBlas() const {
   BlasReport r;
   // Make sure libblas.so.3 is loaded (libtorch loads it on the first matrix product anyway).
   torch::NoGradGuard no_grad;

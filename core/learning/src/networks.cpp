@@ -1,13 +1,10 @@
 // The networks' public functions, without libtorch: each forwards to the plugin (backend.h).
 #include "backend.h"
 #include "decant/base/error.h"
+#include "model_file.h"
 
 namespace decant::learning {
 namespace fs = std::filesystem;
-
-void SetThreads(int threads) {
-  TheBackend().SetThreads(threads);
-}
 
 BlasReport CheckBlas() {
   return TheBackend().CheckBlas();
@@ -26,8 +23,13 @@ DetectorNet::~DetectorNet() = default;
 DetectorNet::DetectorNet(DetectorNet&&) noexcept = default;
 DetectorNet& DetectorNet::operator=(DetectorNet&&) noexcept = default;
 
+// model.json is read here, before the plugin is loaded: a directory that is not a model is
+// refused without loading libtorch.
 DetectorNet DetectorNet::Load(const fs::path& dir) {
-  return DetectorNet(TheBackend().LoadDetector(dir));
+  nlohmann::json model = ReadModelJson(dir, "detector");
+  const DetectorConfig config =
+      DetectorConfig::FromJson(model, "'" + (dir / "model.json").string() + "'");
+  return DetectorNet(TheBackend().LoadDetector(dir, config, std::move(model)));
 }
 
 DetectorNet DetectorNet::Load(const fs::path& dir, DetectorArch expected) {
@@ -74,7 +76,10 @@ VolumeNet::VolumeNet(VolumeNet&&) noexcept = default;
 VolumeNet& VolumeNet::operator=(VolumeNet&&) noexcept = default;
 
 VolumeNet VolumeNet::Load(const fs::path& dir) {
-  return VolumeNet(TheBackend().LoadVolume(dir));
+  nlohmann::json model = ReadModelJson(dir, "volume");
+  const VolumeNetConfig config =
+      VolumeNetConfig::FromJson(model, "'" + (dir / "model.json").string() + "'");
+  return VolumeNet(TheBackend().LoadVolume(dir, config, std::move(model)));
 }
 
 void VolumeNet::Save(const fs::path& dir, const nlohmann::json& info) const {

@@ -65,15 +65,5 @@ struct TorchVolumeNet final : VolumeNet::Impl {
 inline TorchVolumeNet& TorchOf(VolumeNet& net) {
   return static_cast<TorchVolumeNet&>(net.impl());
 }
-std::unique_ptr<VolumeNet::Impl> NewTorchVolume(const VolumeNetConfig& config, std::uint64_t seed);
-std::unique_ptr<VolumeNet::Impl> LoadTorchVolume(const std::filesystem::path& model_dir);
-// TrainVolume and RunVolumeNet (volume_training.h), in the plugin.
-DetectorTrainResult TorchTrainVolume(
-    VolumeNet& net, const std::vector<VolumeSequence>& data, const VolumeTrainOptions& options,
-    const std::filesystem::path& model_dir, bool resume,
-    const std::function<void(const DetectorTrainProgress&)>& progress,
-    const std::atomic<bool>* cancel);
-VolumeRun TorchRunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
-                            const std::function<void(int, int)>& progress);
 
 }  // namespace decant::learning

@@ -97,7 +97,8 @@ torch::Tensor VolumeModuleImpl::ForwardStep(const torch::Tensor& frame, State& s
 
 // The network.
 
-std::unique_ptr<VolumeNet::Impl> NewTorchVolume(const VolumeNetConfig& config, std::uint64_t seed) {
+std::unique_ptr<VolumeNet::Impl> TorchBackend::NewVolume(const VolumeNetConfig& config,
+                                                         std::uint64_t seed) const {
   torch::manual_seed(seed);
   auto net = std::make_unique<TorchVolumeNet>();
   net->config_ = config;
@@ -106,21 +107,21 @@ std::unique_ptr<VolumeNet::Impl> NewTorchVolume(const VolumeNetConfig& config, s
   return net;
 }
 
-std::unique_ptr<VolumeNet::Impl> LoadTorchVolume(const fs::path& dir) {
-  const fs::path meta = dir / "model.json";
+std::unique_ptr<VolumeNet::Impl> TorchBackend::LoadVolume(const fs::path& dir,
+                                                          const VolumeNetConfig& config,
+                                                          nlohmann::json model) const {
   const fs::path weights = dir / "weights.pt";
-  nlohmann::json j = ReadModelJson(dir, "volume");
   auto net = std::make_unique<TorchVolumeNet>();
-  net->config_ = VolumeNetConfig::FromJson(j, "'" + meta.string() + "'");
-  net->module = VolumeModule(net->config_);
-  net->confusion_ = ReadConfusion(j, net->config_.classes, "'" + meta.string() + "'");
+  net->config_ = config;
+  net->module = VolumeModule(config);
+  net->confusion_ = ReadConfusion(model, config.classes, "'" + (dir / "model.json").string() + "'");
   if (!fs::is_regular_file(weights))
     throw InputError("model '" + dir.string() + "': no weights.pt");
-  LoadWeights(*net->module, weights,
-              "a '" + net->config_.Name() + "' volume network of input " +
-                  std::to_string(net->config_.input_size_px));
+  LoadWeights(
+      *net->module, weights,
+      "a '" + config.Name() + "' volume network of input " + std::to_string(config.input_size_px));
   net->module->eval();
-  net->info_ = std::move(j);
+  net->info_ = std::move(model);
   return net;
 }
 

@@ -150,11 +150,11 @@ torch::Tensor Loss(const torch::Tensor& logits, const torch::Tensor& classes, do
 
 }  // namespace
 
-DetectorTrainResult TorchTrainVolume(
+DetectorTrainResult TorchBackend::TrainVolume(
     VolumeNet& net, const std::vector<VolumeSequence>& data, const VolumeTrainOptions& options,
     const fs::path& model_dir, bool resume,
     const std::function<void(const DetectorTrainProgress&)>& progress,
-    const std::atomic<bool>* cancel) {
+    const std::atomic<bool>* cancel) const {
   options.Validate();
   if (net.config().ToJson() != options.net.ToJson())
     throw InputError("training options: the network's configuration differs from options.net");
@@ -224,8 +224,8 @@ DetectorTrainResult TorchTrainVolume(
   return result;
 }
 
-VolumeRun TorchRunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
-                            const std::function<void(int, int)>& progress) {
+VolumeRun TorchBackend::RunVolumeNet(VolumeNet& net, const std::vector<VolumeSequence>& data,
+                                     const std::function<void(int, int)>& progress) const {
   const VolumeNetConfig& c = net.config();
   VolumeRun run;
   run.confusion.assign(c.classes, std::vector<double>(c.classes, 0.0));

@@ -48,6 +48,7 @@ struct DetectorConfig {
 };
 
 // Threads libtorch's CPU operators use; 0 = the machine's cores. Call before the first network.
+// Loads nothing: before libtorch's plugin is loaded (backend.h) the count is kept for it.
 void SetThreads(int threads);
 
 class DetectorNet {
