@@ -67,16 +67,16 @@ class ScopedEnv {
 
 // Expects `statement` to throw `exception_type` with a message containing every one of the
 // following strings.
-#define EXPECT_THROW_WITH(statement, exception_type, ...)                             \
-  do {                                                                                \
-    try {                                                                             \
-      statement;                                                                      \
-      ADD_FAILURE() << "expected " #statement " to throw " #exception_type;           \
-    } catch (const exception_type& e) {                                               \
-      for (const char* part : {__VA_ARGS__}) {                                        \
-        EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(part)) << #statement; \
-      }                                                                               \
-    }                                                                                 \
+#define EXPECT_THROW_WITH(statement, exception_type, ...)                               \
+  do {                                                                                  \
+    try {                                                                               \
+      statement;                                                                        \
+      ADD_FAILURE() << "expected " #statement " to throw " #exception_type;             \
+    } catch (const exception_type& e) {                                                 \
+      for (const std::string& part : std::initializer_list<std::string>{__VA_ARGS__}) { \
+        EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(part)) << #statement;   \
+      }                                                                                 \
+    }                                                                                   \
   } while (false)
 
 #include "decant/geometry/container.h"
