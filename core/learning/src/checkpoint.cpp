@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "decant/base/error.h"
+#include "decant/base/hash.h"
 #include "decant/base/json_file.h"
 #include "model_file.h"
 
@@ -148,6 +149,22 @@ void RunTraining(int iterations, int pretrain_iterations, double checkpoint_ever
   }
   checkpoint();
   result.seconds_per_iteration = result.iterations > 0 ? result.seconds / result.iterations : 0.0;
+}
+
+std::int64_t ParameterCount(const torch::nn::Module& module) {
+  std::int64_t n = 0;
+  for (const auto& p : module.parameters())
+    n += p.numel();
+  return n;
+}
+
+std::string ParametersHash(const torch::nn::Module& module) {
+  Fnv1a h;
+  for (const auto& p : module.parameters()) {
+    const torch::Tensor t = p.detach().contiguous();
+    h.Mix(t.data_ptr(), static_cast<std::size_t>(t.numel()) * t.element_size());
+  }
+  return h.Hex();
 }
 
 }  // namespace decant::learning

@@ -51,6 +51,11 @@ class Checkpoint {
 void LoadWeights(torch::nn::Module& module, const std::filesystem::path& file,
                  const std::string& expected);
 
+// How many parameters `module` has, and a stable hash of their values ("fnv1a64:..."): what
+// DetectorNet's and VolumeNet's parameter_count and WeightsHash report.
+std::int64_t ParameterCount(const torch::nn::Module& module);
+std::string ParametersHash(const torch::nn::Module& module);
+
 // What libtorch says went wrong, without its C++ backtrace, at most 300 characters.
 std::string TorchMessage(const std::exception& e);
 

@@ -8,7 +8,6 @@
 
 #include "checkpoint.h"
 #include "decant/base/error.h"
-#include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 #include "decant/dataset/sequence.h"
 #include "detector_module.h"
@@ -206,19 +205,11 @@ cv::Mat TorchDetectorNet::Step(const cv::Mat& bgr) {
 }
 
 std::int64_t TorchDetectorNet::parameter_count() const {
-  std::int64_t n = 0;
-  for (const auto& p : module->parameters())
-    n += p.numel();
-  return n;
+  return ParameterCount(*module);
 }
 
 std::string TorchDetectorNet::WeightsHash() const {
-  Fnv1a h;
-  for (const auto& p : module->parameters()) {
-    const torch::Tensor c = p.detach().contiguous();
-    h.Mix(c.data_ptr(), static_cast<std::size_t>(c.numel()) * c.element_size());
-  }
-  return h.Hex();
+  return ParametersHash(*module);
 }
 
 }  // namespace decant::learning

@@ -8,7 +8,6 @@
 
 #include "checkpoint.h"
 #include "decant/base/error.h"
-#include "decant/base/hash.h"
 #include "decant/base/json_fields.h"
 #include "decant/base/json_file.h"
 #include "model_file.h"
@@ -178,19 +177,11 @@ void TorchVolumeNet::CopyTowerFrom(const VolumeNet::Impl& other_impl) {
 }
 
 std::int64_t TorchVolumeNet::parameter_count() const {
-  std::int64_t n = 0;
-  for (const auto& p : module->parameters())
-    n += p.numel();
-  return n;
+  return ParameterCount(*module);
 }
 
 std::string TorchVolumeNet::WeightsHash() const {
-  Fnv1a h;
-  for (const auto& p : module->parameters()) {
-    const torch::Tensor t = p.detach().contiguous();
-    h.Mix(t.data_ptr(), static_cast<std::size_t>(t.numel()) * t.element_size());
-  }
-  return h.Hex();
+  return ParametersHash(*module);
 }
 
 }  // namespace decant::learning
