@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -169,6 +170,9 @@ struct Engine::Impl {
   double clock_offset_s = 0.0;
   double loop_now = 0.0;
   double clock_back_s = 0.0;  // how far the clock went back at this iteration; 0 mostly
+  // The last joint state's stamp: a jump back shows in whichever of the rig's stamps comes first,
+  // and over ROS a joint state stamped after the jump can arrive before the /clock that makes it.
+  std::optional<double> last_joint_stamp_s;
 
   Impl(sensors::FrameSource& f, robot::RobotInterface& r, const EngineOptions& o, EngineParts p)
       : frames(f), robot(r), options(o), parts(std::move(p)), safety(o.safety) {
@@ -393,6 +397,11 @@ void Engine::Impl::PourStep(const std::optional<sensors::Frame>& frame, double n
   if (rs.error || rs.stopped)
     in.robot_fault = rs.message.empty() ? (rs.stopped ? "e-stop asserted" : "error") : rs.message;
   in.clock_back_s = clock_back_s;
+  if (wrist) {
+    if (last_joint_stamp_s && wrist->stamp_s < *last_joint_stamp_s)
+      in.clock_back_s = std::max(in.clock_back_s, *last_joint_stamp_s - wrist->stamp_s);
+    last_joint_stamp_s = wrist->stamp_s;
+  }
   control::SafetyVerdict verdict = safety.Check(in);
   if (verdict.reason.rfind("frames stopped", 0) == 0) {
     if (const std::string which = frames.StallReport(); !which.empty())

@@ -29,10 +29,12 @@ class SimClock final : public Clock {
  public:
   SimClock(const World& world, const SimBackendOptions& options)
       : world_(world), options_(options) {}
-  double Now() const override {
+  double Now() const override { return Now(0.0); }
+  // The time on a stream that sees the jump `lead_s` sooner than the clock does.
+  double Now(double lead_s) const {
     const auto& f = options_.faults;
     const double back =
-        f.clock_back_s && world_.time_s() >= *f.clock_back_s ? f.clock_back_by_s : 0;
+        f.clock_back_s && world_.time_s() >= *f.clock_back_s - lead_s ? f.clock_back_by_s : 0;
     return (options_.real_time ? steady_.Now() : world_.time_s()) - back;
   }
 
@@ -44,14 +46,14 @@ class SimClock final : public Clock {
 
 class SimBackend::Robot final : public robot::RobotInterface {
  public:
-  Robot(World& world, const SimBackendOptions& options, const Clock& clock)
+  Robot(World& world, const SimBackendOptions& options, const SimClock& clock)
       : world_(world), options_(options), clock_(clock) {}
 
   std::optional<robot::JointState> Wrist() const override {
     std::lock_guard lock(mutex_);
     if (Silent()) return last_state_;
-    last_state_ =
-        robot::JointState{world_.wrist_angle_rad(), world_.wrist_velocity_rad_s(), clock_.Now()};
+    last_state_ = robot::JointState{world_.wrist_angle_rad(), world_.wrist_velocity_rad_s(),
+                                    clock_.Now(options_.faults.clock_back_robot_lead_s)};
     return last_state_;
   }
   robot::RobotState State() const override {
@@ -113,7 +115,7 @@ class SimBackend::Robot final : public robot::RobotInterface {
 
   World& world_;
   const SimBackendOptions& options_;
-  const Clock& clock_;
+  const SimClock& clock_;
   bool re_enabled_ = false;
   mutable std::mutex mutex_;
   mutable std::optional<robot::JointState> last_state_;
@@ -134,6 +136,7 @@ class SimBackend::Source final : public sensors::FrameSource {
 
   const sensors::RigDescription& rig() const override { return rig_; }
   const Clock& clock() const override { return clock_; }
+  const SimClock& sim_clock() const { return clock_; }
   std::string name() const override { return "sim"; }
   void Refill(double initial_ml) {
     std::lock_guard lock(refill_mutex_);
@@ -191,7 +194,7 @@ SimBackend::SimBackend(std::unique_ptr<World> world, const SimBackendOptions& op
     throw InputError("sim backend: command_timeout_s must be > 0");
   raw_robot_ = nullptr;
   source_ = std::make_unique<Source>(*world_, options_, raw_robot_);
-  robot_ = std::make_unique<Robot>(*world_, options_, source_->clock());
+  robot_ = std::make_unique<Robot>(*world_, options_, source_->sim_clock());
   raw_robot_ = robot_.get();
 }
 

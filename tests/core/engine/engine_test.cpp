@@ -238,6 +238,23 @@ TEST(Engine, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrd
     ASSERT_GE(time_s[i], time_s[i - 1]) << "row " << i;
 }
 
+// Over ROS the joint states and /clock come on their own connections: a joint state stamped after
+// the jump can arrive before the clock jumps. That is the clock jumping back, not a robot that
+// stopped answering (its stamp then lies the jump behind the clock's, for a frame or two).
+TEST(Engine, AJointStateThatJumpsBackBeforeTheClockIsTheClockJumpingBack) {
+  testing::TempDir tmp;
+  auto o = Options(tmp / "pour", 250.0);
+  o.backend.faults.clock_back_s = 6.0;
+  o.backend.faults.clock_back_by_s = 5.0;
+  o.backend.faults.clock_back_robot_lead_s = 0.1;  // three frames
+  const auto r = sim::RunClosedLoopPour(o);
+  EXPECT_TRUE(r.outcome.safety_stop);
+  EXPECT_THAT(r.outcome.stop_reason, ::testing::HasSubstr("clock jumped back 4.97"));
+  EXPECT_EQ(r.outcome.stop_cause, control::StopCause::kSafety);
+  EXPECT_LT(std::abs(r.final_tilt_rad), 2.0 * kDeg);
+  EXPECT_TRUE(dataset::CheckSequence(tmp / "pour").ok());
+}
+
 // A recording that cannot be opened (a sequence already there, no overwrite) ends the pour before
 // anything moves, saying why; before, the engine located again on every frame and the pour ran
 // until its watchdog's emergency stop.

@@ -30,7 +30,10 @@ struct SimFaults {
   std::optional<double> robot_disabled_s;  // the robot disables itself at this time ...
   bool robot_disabled_with_error = false;  // ... reporting an error, as a fault would
   std::optional<double> clock_back_s;      // the clock jumps back at this time ...
-  double clock_back_by_s = 5.0;            // ... by this much
+  double clock_back_by_s = 5.0;            // ... by this much, ...
+  // ... and the robot's stamps this much sooner: over ROS a joint state stamped after the jump
+  // can arrive before the /clock message that makes it.
+  double clock_back_robot_lead_s = 0.0;
 };
 
 struct SimBackendOptions {
