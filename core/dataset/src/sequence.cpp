@@ -399,15 +399,21 @@ bool SequenceWriter::StoresNoiseFree(const sensors::Frame& frame) const {
       !(clean->noise == *meta_.sensor_noise) || clean->noise_frame < 0)
     return false;
   // Checked, not trusted: the noise-free images with their noise added are the frame's own, bit
-  // for bit (an image drawn on after capture, or swapped, is stored as it is). About 1.5 ms a
-  // frame, against the noisy PNGs' 20 ms.
+  // for bit (an image drawn on after capture, or swapped, is stored as it is). About 0.8 ms a
+  // frame, against the noisy PNGs' 20 ms; compared row by row as bytes (cv::norm's largest
+  // difference took 0.6 ms more).
   cv::Mat rgb = clean->rgb.clone(), depth = clean->depth_mm.clone(),
           thermal = clean->thermal.clone();
   sensors::SensorNoiseModel::Shared(clean->noise)
       ->Apply(clean->noise_frame, &rgb, &depth, &thermal);
   auto same = [](const cv::Mat& a, const cv::Mat& b) {
     if (a.empty() || b.empty()) return a.empty() && b.empty();
-    return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+    if (a.size() != b.size() || a.type() != b.type()) return false;
+    const std::size_t row_bytes = a.cols * a.elemSize();
+    for (int r = 0; r < a.rows; ++r) {
+      if (std::memcmp(a.ptr(r), b.ptr(r), row_bytes) != 0) return false;
+    }
+    return true;
   };
   return same(rgb, frame.rgb) && same(depth, frame.depth_mm) && same(thermal, frame.thermal);
 }

@@ -99,13 +99,19 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   if (thermal_raw.empty() || thermal_raw.type() != CV_16UC1) {
     throw InputError("thermal image: expected 16-bit single-channel counts");
   }
-  cv::Mat warped = registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR);
+  const bool outside_too = stream != nullptr && stream->outside != nullptr && !regions.empty();
+  // Off the container the outside registration's warp, over it the surface's, warped over the
+  // container's box alone (most of a labelled frame's time was these warps, each of the whole
+  // frame).
+  cv::Mat warped =
+      (outside_too ? *stream->outside : registration).WarpToRgb(thermal_raw, cv::INTER_LINEAR);
   if (!regions.empty() && (regions.size() != warped.size() || regions.type() != CV_8UC1)) {
     throw InputError("container regions: expected an 8-bit map the size of the RGB image");
   }
-  if (stream != nullptr && stream->outside != nullptr && !regions.empty()) {
-    const cv::Mat outside = stream->outside->WarpToRgb(thermal_raw, cv::INTER_LINEAR);
-    outside.copyTo(warped, regions == 0);
+  if (outside_too) {
+    const cv::Rect box = RegionBox(regions, warped.size());
+    registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR, box)
+        .copyTo(warped(box), regions(box) != 0);
   }
   const cv::Mat celsius = Celsius(warped, scale);
   const cv::Mat valid = warped > 0;
