@@ -58,6 +58,7 @@ endfunction()
 decant_test(support_test unit support/support_test.cpp)
 
 decant_test(base_test unit
+  core/base/allocator_test.cpp
   core/base/clock_test.cpp
   core/base/error_test.cpp
   core/base/hash_test.cpp

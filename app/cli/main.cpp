@@ -4,8 +4,10 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "cli/unsigned_options.h"
+#include "decant/base/allocator.h"
 
 int main(int argc, char** argv) {
+  decant::TuneAllocator();
   CLI::App app{"decant-cli: pour a chosen amount of liquid from what a robot's cameras see"};
   app.set_version_flag("--version", std::string("decant-cli ") + DECANT_VERSION);
   app.require_subcommand(1);

@@ -24,6 +24,7 @@
 #include <cstdio>
 
 #include "app/backends/backends.h"
+#include "decant/base/allocator.h"
 #include "ui/application.h"
 #include "ui/main_window.h"
 #include "ui/panels/calibration_panel.h"
@@ -34,6 +35,7 @@
 #include "ui/panels/sequence_panel.h"
 
 int main(int argc, char** argv) {
+  decant::TuneAllocator();
   // A screenshot needs no display: render offscreen unless the caller chose a platform.
   // The 3D view needs OpenGL, which offscreen has not: its screenshot uses the display (under
   // xvfb-run on a machine without one).

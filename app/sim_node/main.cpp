@@ -18,6 +18,7 @@
 
 #include "cli/unsigned_options.h"
 
+#include "decant/base/allocator.h"
 #include "decant/base/error.h"
 #include "decant/base/resources.h"
 #include "decant/geometry/container.h"
@@ -38,6 +39,7 @@ decant::geometry::Container Builtin(const std::string& id) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  decant::TuneAllocator();
   CLI::App app{"decant-sim-node: the simulated rig over Baxter's and the cameras' ROS topics"};
   app.set_version_flag("--version", std::string("decant-sim-node ") + DECANT_VERSION);
   std::string container = "tan_mug", mesh, config;

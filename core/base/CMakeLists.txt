@@ -1,4 +1,4 @@
-decant_module(base src/error.cpp src/resources.cpp src/json_fields.cpp src/json_file.cpp src/version.cpp
+decant_module(base src/allocator.cpp src/error.cpp src/resources.cpp src/json_fields.cpp src/json_file.cpp src/version.cpp
   src/staged_output.cpp)
 target_link_libraries(decant_base PUBLIC nlohmann_json::nlohmann_json)
 target_compile_definitions(decant_base PRIVATE DECANT_SOURCE_RESOURCE_DIR="${DECANT_RESOURCE_DIR}"

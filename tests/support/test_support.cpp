@@ -6,7 +6,13 @@
 #include <random>
 #include <system_error>
 
+#include "decant/base/allocator.h"
+
 namespace decant::testing {
+namespace {
+// The code under test runs with the programs' allocator settings (their main calls the same).
+[[maybe_unused]] const bool kAllocatorTuned = TuneAllocator();
+}  // namespace
 
 std::filesystem::path TestDataDir() {
   return DECANT_TEST_DATA_DIR;
