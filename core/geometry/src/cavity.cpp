@@ -56,10 +56,12 @@ double SignedTetra6(const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Ei
   return (a - o).dot((b - o).cross(c - o));
 }
 
-// An apex on the plane near the mesh, for precision.
-Eigen::Vector3d ApexOnPlane(const TriangleMesh& mesh, const Plane& plane) {
-  const Eigen::Vector3d centre = mesh.Bounds().center();
+// An apex on the plane near the mesh (its bounds' centre), for precision.
+Eigen::Vector3d ApexOnPlane(const Eigen::Vector3d& centre, const Plane& plane) {
   return centre - plane.SignedDistance(centre) * plane.normal;
+}
+Eigen::Vector3d ApexOnPlane(const TriangleMesh& mesh, const Plane& plane) {
+  return ApexOnPlane(mesh.Bounds().center(), plane);
 }
 
 std::array<Eigen::Vector3d, 3> Corners(const TriangleMesh& mesh, const Eigen::Vector3i& t) {
@@ -69,6 +71,12 @@ std::array<Eigen::Vector3d, 3> Corners(const TriangleMesh& mesh, const Eigen::Ve
 // Six times the signed volume of the part of triangle `t` below `plane`, from apex `o`.
 double ClippedVolume6(const std::array<Eigen::Vector3d, 3>& t, const Plane& plane,
                       const Eigen::Vector3d& o) {
+  // Most triangles lie wholly above the plane (no polygon) or wholly below it (the triangle
+  // itself, in its winding): what the clip would give, bit for bit, without clipping.
+  const double d0 = plane.SignedDistance(t[0]), d1 = plane.SignedDistance(t[1]),
+               d2 = plane.SignedDistance(t[2]);
+  if (d0 > 0.0 && d1 > 0.0 && d2 > 0.0) return 0.0;
+  if (d0 <= 0.0 && d1 <= 0.0 && d2 <= 0.0) return 0.0 + SignedTetra6(o, t[0], t[1], t[2]);
   std::array<ClipVertex, 4> poly;
   const int n = ClipTriangle(t, plane, &poly);
   double six_v = 0.0;
@@ -175,13 +183,20 @@ Eigen::Vector3d UpWhenTilted(double tilt_rad) {
   return Eigen::Vector3d(0.0, std::sin(tilt_rad), std::cos(tilt_rad));
 }
 
-double VolumeBelow(const TriangleMesh& surface, const Plane& plane) {
+namespace {
+double VolumeBelow(const TriangleMesh& surface, const Plane& plane, const Eigen::Vector3d& centre) {
   if (surface.empty()) return 0.0;
-  const Eigen::Vector3d o = ApexOnPlane(surface, plane);
+  const Eigen::Vector3d o = ApexOnPlane(centre, plane);
   double six_v = 0.0;
   for (const auto& t : surface.triangles)
     six_v += ClippedVolume6(Corners(surface, t), plane, o);
   return six_v / 6.0;
+}
+}  // namespace
+
+double VolumeBelow(const TriangleMesh& surface, const Plane& plane) {
+  if (surface.empty()) return 0.0;
+  return VolumeBelow(surface, plane, surface.Bounds().center());
 }
 
 void CavityExtractionOptions::Validate() const {
@@ -199,7 +214,9 @@ void CavityExtractionOptions::Validate() const {
 }
 
 Cavity::Cavity(TriangleMesh surface, std::vector<Eigen::Vector3d> rim_points)
-    : surface_(std::move(surface)), rim_points_(std::move(rim_points)) {
+    : surface_(std::move(surface)),
+      surface_centre_(surface_.Bounds().center()),
+      rim_points_(std::move(rim_points)) {
   const ClosednessReport closed = CheckClosed(surface_);
   if (!closed.closed()) {
     throw InputError("cavity surface has " + std::to_string(closed.boundary_edges) +
@@ -321,7 +338,7 @@ Cavity Cavity::FromSolid(const TriangleMesh& solid, const CavityExtractionOption
 }
 
 double Cavity::VolumeBelowMl(const Plane& plane_R) const {
-  return std::max(0.0, VolumeBelow(surface_, plane_R) * kCubicMetresToMl);
+  return std::max(0.0, VolumeBelow(surface_, plane_R, surface_centre_) * kCubicMetresToMl);
 }
 
 double Cavity::VolumeAtHeightMl(double height_m) const {

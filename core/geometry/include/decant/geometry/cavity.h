@@ -110,6 +110,7 @@ class Cavity {
 
  private:
   TriangleMesh surface_;
+  Eigen::Vector3d surface_centre_;  // its bounds' centre, VolumeBelow's apex (once, not per call)
   std::vector<Eigen::Vector3d> rim_points_;
   double rim_height_m_ = 0.0;
   double floor_height_m_ = 0.0;
