@@ -195,7 +195,6 @@ double VolumeBelow(const TriangleMesh& surface, const Plane& plane, const Eigen:
 }  // namespace
 
 double VolumeBelow(const TriangleMesh& surface, const Plane& plane) {
-  if (surface.empty()) return 0.0;
   return VolumeBelow(surface, plane, surface.Bounds().center());
 }
 

@@ -108,10 +108,10 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   if (!regions.empty() && (regions.size() != warped.size() || regions.type() != CV_8UC1)) {
     throw InputError("container regions: expected an 8-bit map the size of the RGB image");
   }
+  const cv::Rect region_box = RegionBox(regions, warped.size());
   if (outside_too) {
-    const cv::Rect box = RegionBox(regions, warped.size());
-    registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR, box)
-        .copyTo(warped(box), regions(box) != 0);
+    registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR, region_box)
+        .copyTo(warped(region_box), regions(region_box) != 0);
   }
   const cv::Mat celsius = Celsius(warped, scale);
   const cv::Mat valid = warped > 0;
@@ -139,7 +139,6 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   out.hot_c = values[k];
   // Liquid can be less of the region than the percentile leaves out (the first of the stream):
   // then the hot end is its hottest spot, noise and lone pixels aside.
-  const cv::Rect region_box = RegionBox(regions, celsius.size());
   const cv::Rect box = Grown(region_box, 1, celsius.size());
   cv::Mat smoothed;
   cv::medianBlur(celsius(box), smoothed, 3);
