@@ -6,6 +6,8 @@
 #include <QImage>
 #include <QLabel>
 #include <QtTest>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "support/fixtures.h"
@@ -46,6 +48,28 @@ class ScenePanelTest : public QObject {
       QSKIP("no OpenGL here (offscreen): the scene was checked, not drawn");
     const QImage after = panel.view()->Render();
     QVERIFY(!after.isNull());
+    // Both pictures are drawn, not uninitialised memory: most of the view is the background
+    // (0.12, 0.12, 0.14), the corners included. (A widget framebuffer that VTK had spoilt on its
+    // first render read back as noise, and the liquid's count below passed on noise.)
+    auto background = [](const QImage& image) {
+      auto is_background = [&](int x, int y) {
+        const QColor c = image.pixelColor(x, y);
+        return std::abs(c.red() - 31) <= 3 && std::abs(c.green() - 31) <= 3 &&
+               std::abs(c.blue() - 36) <= 3;
+      };
+      const int w = image.width() - 1, h = image.height() - 1;
+      if (!is_background(0, 0) || !is_background(w, 0) || !is_background(0, h) ||
+          !is_background(w, h))
+        return 0.0;
+      int n = 0, all = 0;
+      for (int y = 0; y <= h; y += 2) {
+        for (int x = 0; x <= w; x += 2, ++all)
+          n += is_background(x, y) ? 1 : 0;
+      }
+      return static_cast<double>(n) / all;
+    };
+    QVERIFY2(background(before) > 0.5, qPrintable(QString::number(background(before))));
+    QVERIFY2(background(after) > 0.5, qPrintable(QString::number(background(after))));
     // The liquid is drawn: light blue pixels that frame 0's picture did not have.
     auto blue = [](const QImage& image) {
       int n = 0;

@@ -169,8 +169,16 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), vtk_(std::make_unique<V
   // The context is Qt's: VTK asks the widget to make it current.
   vtkNew<vtkCallbackCommand> make_current;
   make_current->SetClientData(gl_);
+  // Only when it is not current already: QOpenGLWidget::makeCurrent also binds the widget's
+  // framebuffer, behind the back of VTK's cache of the GL state. VTK makes its context current
+  // while building its own framebuffers on the first render, so a rebind there had it attach its
+  // textures to the widget's framebuffer (GL_FRAMEBUFFER_UNSUPPORTED from then on), and the view
+  // showed uninitialised memory until a resize made Qt build a new one.
   make_current->SetCallback([](vtkObject*, unsigned long, void* gl, void*) {
-    static_cast<GlSurface*>(gl)->makeCurrent();
+    auto* surface = static_cast<GlSurface*>(gl);
+    if (surface->context() != nullptr && QOpenGLContext::currentContext() == surface->context())
+      return;
+    surface->makeCurrent();
   });
   vtk_->window->AddObserver(vtkCommand::WindowMakeCurrentEvent, make_current);
   vtkNew<vtkCallbackCommand> is_current;
