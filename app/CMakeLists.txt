@@ -27,7 +27,7 @@ add_executable(decant-cli
   cli/progress.cpp)
 target_include_directories(decant-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant-cli PRIVATE decant::app_backends decant::options decant::geometry decant::dataset decant::sim decant::calibration decant::perception decant::eval decant::engine decant::learning CLI11::CLI11
-                                         nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+                                         nlohmann_json::nlohmann_json opencv_imgproc)
 target_compile_definitions(decant-cli PRIVATE DECANT_VERSION="${PROJECT_VERSION}")
 if(DECANT_WITH_ROS)
   target_link_libraries(decant-cli PRIVATE decant::ros)

@@ -1,3 +1,19 @@
+# Decant's plugins (libtorch's, core/learning; OpenCV's imgcodecs, core/sensors), loaded with
+# dlopen only by a program that needs them, sit at the same place relative to the programs as
+# built (build/bin, build/lib/<triplet>/decant) and as installed (/usr/bin and
+# /usr/lib/<triplet>/decant: a private directory, which Debian's ldconfig does not look in, so the
+# package has no ldconfig calls).
+include(GNUInstallDirs)
+if(CMAKE_LIBRARY_ARCHITECTURE)
+  set(DECANT_PLUGIN_INSTALL_DIR lib/${CMAKE_LIBRARY_ARCHITECTURE}/decant)
+else()
+  set(DECANT_PLUGIN_INSTALL_DIR lib/decant)
+endif()
+file(RELATIVE_PATH DECANT_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${DECANT_PLUGIN_INSTALL_DIR})
+get_filename_component(DECANT_PLUGIN_BUILD_DIR
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${DECANT_PLUGIN_DIR_FROM_BIN} ABSOLUTE)
+
 # Qt-free core modules, in dependency order. Each is one target, decant::<module>.
 add_subdirectory(base)
 add_subdirectory(geometry)

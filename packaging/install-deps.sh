@@ -18,6 +18,8 @@ packages=(
   libopenblas0-openmp
   # CRC-32 of a network's weights archive before libtorch reads it
   zlib1g-dev
+  # PNGs encoded and read directly (core/sensors/src/png_codec.h), without OpenCV's imgcodecs
+  libpng-dev
   # Qt6 GUI, charts and the VTK 3D view
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
   libvtk9-dev

@@ -177,7 +177,8 @@ Located LocateIn(const dataset::SequenceReader& reader, int frame,
     }
     const fs::path regions_path = reader.dir() / "truth_regions.png";
     if (fs::exists(regions_path)) {
-      const cv::Mat truth_regions = cv::imread(regions_path.string(), cv::IMREAD_GRAYSCALE);
+      const cv::Mat truth_regions =
+          sensors::ReadImage(regions_path, cv::IMREAD_GRAYSCALE, "truth regions");
       l.inner_iou = perception::MaskIoU(truth_regions == sensors::kRegionInner,
                                         l.result.regions == sensors::kRegionInner);
       l.outer_iou = perception::MaskIoU(truth_regions == sensors::kRegionOuter,

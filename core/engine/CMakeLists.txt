@@ -5,4 +5,4 @@ decant_module(engine src/engine.cpp)
 target_link_libraries(decant_engine
   PUBLIC decant::control decant::estimation decant::perception decant::robot decant::sensors
          decant::geometry decant::stages opencv_core
-  PRIVATE decant::dataset opencv_imgproc opencv_imgcodecs Threads::Threads)
+  PRIVATE decant::dataset opencv_imgproc Threads::Threads)

@@ -10,4 +10,4 @@ set_target_properties(decant_eval_files PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(decant_eval
   PUBLIC decant_eval_files decant::dataset decant::estimation decant::perception decant::geometry
          decant::learning opencv_core
-  PRIVATE decant::stages opencv_imgproc opencv_imgcodecs)
+  PRIVATE decant::stages opencv_imgproc)

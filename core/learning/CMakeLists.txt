@@ -25,20 +25,8 @@ set_target_properties(decant_learning_api PROPERTIES POSITION_INDEPENDENT_CODE O
 
 # libtorch itself lives in a plugin, loaded with dlopen the first time a network is made, loaded
 # or trained (src/backend_loader.cpp): a program that runs none (most decant-cli commands, most
-# tests) no longer pays libtorch's 0.6 s of start-up and its ~280 libraries. It sits at the same
-# place relative to the programs as built (build/bin, build/lib/<triplet>/decant) and as
-# installed (/usr/bin, /usr/lib/<triplet>/decant: a private directory, which Debian's ldconfig
-# does not look in, so the package has no ldconfig calls).
-include(GNUInstallDirs)
-if(CMAKE_LIBRARY_ARCHITECTURE)
-  set(DECANT_PLUGIN_INSTALL_DIR lib/${CMAKE_LIBRARY_ARCHITECTURE}/decant)
-else()
-  set(DECANT_PLUGIN_INSTALL_DIR lib/decant)
-endif()
-file(RELATIVE_PATH DECANT_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
-     ${CMAKE_INSTALL_PREFIX}/${DECANT_PLUGIN_INSTALL_DIR})
-get_filename_component(DECANT_PLUGIN_BUILD_DIR
-  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${DECANT_PLUGIN_DIR_FROM_BIN} ABSOLUTE)
+# tests) no longer pays libtorch's 0.6 s of start-up and its ~280 libraries. It sits where
+# core/CMakeLists.txt puts Decant's plugins (DECANT_PLUGIN_DIR_FROM_BIN).
 # The border's build: the version and a hash of the headers both sides are compiled against. A
 # plugin of another build is refused rather than called with classes laid out otherwise.
 set(backend_headers src/backend.h include/decant/learning/detector_net.h

@@ -13,4 +13,4 @@ decant_module(sim
   src/closed_loop.cpp)
 target_link_libraries(decant_sim
   PUBLIC decant::geometry decant::sensors decant::dataset decant::robot decant::engine nlohmann_json::nlohmann_json
-  PRIVATE decant::raycast opencv_imgproc opencv_imgcodecs opencv_calib3d Threads::Threads)
+  PRIVATE decant::raycast opencv_imgproc opencv_calib3d Threads::Threads)

@@ -1,6 +1,10 @@
 // decant-cli calibrate, locate and label, as a user runs them.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <fstream>
 
 #include "support/cli_runner.h"
 #include "support/test_support.h"
@@ -77,6 +81,49 @@ TEST(PerceptionCli, LocateAndLabelASimulatedPour) {
   EXPECT_TRUE(fs::exists(dir / "pour" / "labels" / "labels.json"));
   // The originals are untouched: the sequence still checks.
   EXPECT_EQ(RunCli("dataset check " + seq).status, 0);
+}
+
+// OpenCV's imgcodecs (with GDAL, GDCM and ~110 more libraries) lives in a plugin that only an
+// image other than a plain PNG loads: recording, labelling and estimating a pour load neither it
+// nor the plugin (the dynamic loader's own account, LD_DEBUG=files, says which libraries a
+// process opened); a calibration on JPEG views loads both. A plugin that is not there is an
+// error naming the file, and only for what needs it.
+TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
+  testing::TempDir dir;
+  const std::string seq = (dir / "seq").string();
+  const std::string views = "calibrate detect --images " +
+                            (testing::TestDataDir() / "thermal_checkerboard").string() +
+                            " --board 6x5 --json";
+  struct Env {
+    Env(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+    ~Env() { unsetenv(name_); }
+    const char* name_;
+  };
+  {
+    const Env debug("LD_DEBUG", "files");
+    for (const std::string& command :
+         {"sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 3 "
+          "--out " +
+              seq + " --json",
+          "label " + seq + " --json", "groundtruth " + seq + " --json",
+          "estimate " + seq + " --method model-based-thermal --json"}) {
+      SCOPED_TRACE(command);
+      const auto r = RunCli(command + " 2>&1 | cat");
+      EXPECT_THAT(r.out, ::testing::HasSubstr("\"frames\""));
+      EXPECT_THAT(r.out, ::testing::HasSubstr("libopencv_core"));  // the account is there
+      EXPECT_THAT(r.out, ::testing::Not(::testing::HasSubstr("libopencv_imgcodecs")));
+      EXPECT_THAT(r.out, ::testing::Not(::testing::HasSubstr("libdecant_imgcodecs")));
+    }
+    const auto jpeg = RunCli(views + " 2>&1 | cat");
+    EXPECT_THAT(jpeg.out, ::testing::HasSubstr("\"found\""));
+    EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libdecant_imgcodecs.so"));
+    EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libopencv_imgcodecs"));
+  }
+  const Env missing("DECANT_IMGCODECS_PLUGIN", (dir / "no-such-plugin.so").c_str());
+  EXPECT_THAT(RunCli(views + " 2>&1 | cat").out,
+              ::testing::HasSubstr("no-such-plugin.so' is not there"));
+  EXPECT_EQ(RunCli(views).status, 3);
+  EXPECT_EQ(RunCli("label " + seq + " --json").status, 0) << "a PNG needs no plugin";
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 
 #include "decant/dataset/sequence.h"
 #include "decant/geometry/mesh_io.h"
+#include "decant/sensors/image_file.h"
 #include "support/cli_runner.h"
 #include "support/test_support.h"
 
@@ -127,7 +128,8 @@ TEST(SimCli, NoiseFreeAndNoisyStorageReadTheSame) {
     ASSERT_EQ(cv::norm(fa.truth_mask, fb.truth_mask, cv::NORM_INF), 0.0) << i;
   }
   // The noise is there: the stored noise-free image differs from what is read.
-  const cv::Mat stored = cv::imread((dir / "clean" / "rgb" / "000007.png").string());
+  const cv::Mat stored =
+      sensors::ReadImage(dir / "clean" / "rgb" / "000007.png", cv::IMREAD_COLOR, "rgb");
   EXPECT_GT(cv::norm(stored, a.ReadFrame(7).rgb, cv::NORM_L1) / stored.total(), 1.0);
   const auto bytes_clean = nlohmann::json::parse(clean.out)["bytes"].get<double>();
   const auto bytes_noisy = nlohmann::json::parse(noisy.out)["bytes"].get<double>();

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 #include "support/fixtures.h"
 
 namespace decant::testing {
@@ -38,7 +39,7 @@ std::filesystem::path WriteTinySequence(const std::filesystem::path& dir, const 
   for (int i = 0; i < s.frames; ++i) {
     cv::Mat m = cv::Mat::zeros(24, 32, CV_8UC1);
     cv::rectangle(m, cv::Rect(5, 5, 4 + i, 3), cv::Scalar(255), cv::FILLED);
-    cv::imwrite((dir / "labels" / dataset::FrameFileName(i)).string(), m);
+    sensors::WriteImage(dir / "labels" / dataset::FrameFileName(i), m);
   }
   return dir;
 }

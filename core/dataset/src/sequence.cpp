@@ -476,7 +476,7 @@ SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame)
       // reads back as the same 8-bit mask, and encodes in half the time.
       if (jobs[j].channel == "truth" && IsZeroOr255(*jobs[j].image))
         params.insert(params.end(), {cv::IMWRITE_PNG_BILEVEL, 1});
-      encoded[j] = cv::imencode(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
+      encoded[j] = sensors::EncodeImage(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
     }
   });
   EncodedFrame out;

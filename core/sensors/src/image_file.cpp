@@ -1,15 +1,23 @@
 #include "decant/sensors/image_file.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iterator>
+#include <mutex>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_ and IMWRITE_ constants only: nothing is linked
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "imgcodecs_plugin.h"
+#include "png_codec.h"
 
 namespace decant::sensors {
 namespace fs = std::filesystem;
@@ -42,7 +50,70 @@ std::optional<cv::Size> JpegSize(std::ifstream& in) {
   return std::nullopt;
 }
 
+constexpr const char* kPluginFile = "libdecant_imgcodecs.so";
+
+[[noreturn]] void Refuse(const fs::path& plugin, const std::string& why) {
+  throw InputError("the image codecs' plugin '" + plugin.string() + "' " + why +
+                   " (reinstall Decant, or point DECANT_IMGCODECS_PLUGIN at the file)");
+}
+
+// DECANT_IMGCODECS_PLUGIN when set; otherwise beside the program, where the build and the package
+// put Decant's plugins (DECANT_PLUGIN_DIR_FROM_BIN, as the networks' plugin).
+fs::path PluginPath() {
+  if (const char* env = std::getenv("DECANT_IMGCODECS_PLUGIN"); env && *env)
+    return fs::absolute(env);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) Refuse(kPluginFile, "cannot be found: this program's own path is unknown");
+  return (exe.parent_path() / DECANT_PLUGIN_DIR_FROM_BIN / kPluginFile).lexically_normal();
+}
+
+std::mutex plugin_mutex;
+const ImgcodecsPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, then never changed
+
+// OpenCV's imgcodecs, loaded on first use and never closed.
+const ImgcodecsPlugin& Imgcodecs() {
+  std::lock_guard lock(plugin_mutex);
+  if (plugin != nullptr) return *plugin;
+  const fs::path path = PluginPath();
+  if (!fs::exists(path)) Refuse(path, "is not there");
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) Refuse(path, std::string("could not be loaded: ") + dlerror());
+  auto entry = reinterpret_cast<ImgcodecsEntry>(dlsym(handle, kImgcodecsSymbol));
+  if (entry == nullptr) Refuse(path, std::string("has no ") + kImgcodecsSymbol);
+  const char* build = "";
+  const ImgcodecsPlugin* loaded = entry(&build);
+  if (loaded == nullptr || std::strcmp(build, DECANT_IMGCODECS_ID) != 0)
+    Refuse(path, std::string("is of another build (") + build + "; this program's " +
+                     DECANT_IMGCODECS_ID + ")");
+  plugin = loaded;
+  return *plugin;
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
 }  // namespace
+
+bool ImgcodecsLoaded() {
+  std::lock_guard lock(plugin_mutex);
+  return plugin != nullptr;
+}
+
+bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
+                 const std::vector<int>& params) {
+  if (Lower(ext) == ".png") {
+    if (auto bytes = png::Encode(image, params)) {
+      out = std::move(*bytes);
+      return true;
+    }
+  }
+  std::string error;
+  return Imgcodecs().encode(ext, image, params, out, error);
+}
 
 std::optional<cv::Size> PeekImageSize(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -105,10 +176,20 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
                      std::to_string(max_side) + " on each side");
   }
   cv::Mat image;
-  try {
-    image = cv::imread(path.string(), flags);
-  } catch (const cv::Exception& e) {
-    throw InputError(where + ": cannot decode: " + e.what());
+  std::optional<cv::Mat> decoded;
+  {
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0)
+      decoded = png::Decode(bytes, flags);
+  }
+  if (decoded) {
+    image = std::move(*decoded);
+  } else {
+    std::string error;
+    if (!Imgcodecs().read(path.string(), flags, image, error))
+      throw InputError(where + ": cannot decode: " + error);
   }
   if (image.empty()) throw InputError(where + ": not a readable image (corrupt or truncated)");
   if (image.cols > max_side || image.rows > max_side) {
@@ -120,18 +201,19 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
 
 void WriteImage(const fs::path& path, const cv::Mat& image, const std::vector<int>& params) {
   const std::string ext = path.extension().string();
-  if (ext.empty() || !cv::haveImageWriter(path.string())) {
+  const bool is_png = Lower(ext) == ".png";
+  if (ext.empty() || (!is_png && !Imgcodecs().have_writer(path.string()))) {
     throw InputError("image '" + path.string() + "': cannot write a '" + ext +
                      "' file; expected .png (or .jpg, .bmp, .tiff)");
   }
   std::vector<uchar> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(ext, image, bytes, params);
-  } catch (const cv::Exception& e) {
-    throw InputError("image '" + path.string() + "': cannot encode: " + e.what());
+  if (auto own = is_png ? png::Encode(image, params) : std::nullopt) {
+    bytes = std::move(*own);
+  } else {
+    std::string error;
+    if (!Imgcodecs().encode(ext, image, params, bytes, error))
+      throw InputError("image '" + path.string() + "': cannot encode: " + error);
   }
-  if (!ok) throw InputError("image '" + path.string() + "': cannot encode");
   WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 

@@ -10,12 +10,11 @@
 #include <random>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "decant/base/error.h"
 #include "decant/base/version.h"
 #include "decant/dataset/async_writer.h"
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sim/policy.h"
 #include "decant/sim/world.h"
 
@@ -60,7 +59,8 @@ RecordResult RecordSequence(const RecordOptions& options) {
   // Truth for localisation: which RGB pixels see into the target, see its outside, or neither.
   {
     std::vector<uchar> png;
-    cv::imencode(".png", world.TargetRegions(), png);
+    if (!sensors::EncodeImage(".png", world.TargetRegions(), png))
+      throw InputError("cannot encode the truth regions' PNG");
     dataset::WriteFileAtomically(options.out / "truth_regions.png",
                                  std::string(png.begin(), png.end()));
   }

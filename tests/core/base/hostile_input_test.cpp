@@ -207,10 +207,10 @@ TEST(HostileInput, OneLabelCheckForEveryReader) {
   Write(tmp / "meta.json", ValidMeta().dump());  // 32 x 24 RGB
   const cv::Mat good(24, 32, CV_8UC1, cv::Scalar(255));
   fs::create_directories(tmp / "labels");
-  cv::imwrite((tmp / "labels" / "000000.png").string(), good);
-  cv::imwrite((tmp / "labels" / "000001.png").string(), cv::Mat(24, 32, CV_16UC1));
-  cv::imwrite((tmp / "labels" / "000002.png").string(), cv::Mat(24, 32, CV_8UC3));
-  cv::imwrite((tmp / "labels" / "000003.png").string(), cv::Mat(100, 100, CV_8UC1));
+  sensors::WriteImage(tmp / "labels" / "000000.png", good);
+  sensors::WriteImage(tmp / "labels" / "000001.png", cv::Mat(24, 32, CV_16UC1, cv::Scalar(0)));
+  sensors::WriteImage(tmp / "labels" / "000002.png", cv::Mat(24, 32, CV_8UC3, cv::Scalar(0, 0, 0)));
+  sensors::WriteImage(tmp / "labels" / "000003.png", cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));
   const dataset::LabelLayer layer(tmp.path());
   EXPECT_EQ(layer.Original(0).size(), cv::Size(32, 24));
   EXPECT_THROW_WITH(layer.Original(1), InputError, "000001.png", "16-bit", "8-bit single-channel");
@@ -228,7 +228,8 @@ TEST(HostileInput, ImagesAreWrittenWholeInAFormatTheExtensionNames) {
   EXPECT_THROW_WITH(sensors::WriteImage(tmp / "noext", img), InputError, "noext");
   EXPECT_FALSE(fs::exists(tmp / "sheet.xyz"));
   sensors::WriteImage(tmp / "ok.png", img);
-  EXPECT_EQ(cv::imread((tmp / "ok.png").string()).at<cv::Vec3b>(0, 0), cv::Vec3b(1, 2, 3));
+  EXPECT_EQ(sensors::ReadImage(tmp / "ok.png", cv::IMREAD_COLOR, "ok").at<cv::Vec3b>(0, 0),
+            cv::Vec3b(1, 2, 3));
 }
 
 TEST(HostileInput, StagedOutputsAppearWholeOrNotAtAll) {

@@ -1,4 +1,5 @@
 #include "decant/dataset/label_layer.h"
+#include "decant/sensors/image_file.h"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -73,7 +74,7 @@ TEST(Labels, AreWrittenAtOneBitAPixelAndReadBackAsTheSameMask) {
   char header[25];
   ASSERT_TRUE(png.read(header, sizeof header));
   EXPECT_EQ(header[24], 1) << "the PNG's bit depth";
-  ASSERT_TRUE(cv::imwrite((dir / "eight.png").string(), want));
+  sensors::WriteImage(dir / "eight.png", want);
   EXPECT_TRUE(Same(ReadLabel(dir / "eight.png"), ReadLabel(dir / "a.png")));
   EXPECT_THROW(WriteLabel(dir / "b.png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(1))), InputError);
   EXPECT_FALSE(fs::exists(dir / "b.png"));
@@ -136,7 +137,7 @@ TEST(LabelExport, CocoIndexMasksAndVolumesCarryTheCorrections) {
 
   ExportIndexMasks(seq, tmp / "masks");
   const cv::Mat index =
-      cv::imread((tmp / "masks" / FrameFileName(0)).string(), cv::IMREAD_UNCHANGED);
+      sensors::ReadImage(tmp / "masks" / FrameFileName(0), cv::IMREAD_UNCHANGED, "mask");
   double lo, hi;
   cv::minMaxLoc(index, &lo, &hi);
   EXPECT_EQ(lo, 0.0);

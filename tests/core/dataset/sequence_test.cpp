@@ -1,4 +1,5 @@
 #include "decant/dataset/sequence.h"
+#include "decant/sensors/image_file.h"
 
 #include <fstream>
 
@@ -196,7 +197,7 @@ TEST(Sequence, AWriterStoresSimulatedFramesNoiseFreeRunByRunAndReadsBackWhatTheC
     EXPECT_EQ(cv::norm(got.depth_mm, given[i].depth_mm, cv::NORM_INF), 0.0) << i;
     EXPECT_EQ(cv::norm(got.thermal, given[i].thermal, cv::NORM_INF), 0.0) << i;
     // On disk: the noise-free images where a run has noise, the camera's own elsewhere.
-    const cv::Mat stored = cv::imread(r.ImagePath("rgb", i).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat stored = sensors::ReadImage(r.ImagePath("rgb", i), cv::IMREAD_UNCHANGED, "rgb");
     const cv::Mat& expected_stored = r.meta().NoiseFrameOf(i) ? SmallFrame(i).rgb : given[i].rgb;
     EXPECT_EQ(cv::norm(stored, expected_stored, cv::NORM_INF), 0.0) << i;
   }
@@ -463,7 +464,7 @@ TEST_F(Malformed, RowsOutOfOrder) {
 TEST_F(Malformed, WrongImageSize) {
   cv::Mat small(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
   std::vector<uchar> png;
-  cv::imencode(".png", small, png);
+  ASSERT_TRUE(sensors::EncodeImage(".png", small, png));
   WriteFileAtomically(seq() / "rgb" / "000002.png", std::string(png.begin(), png.end()));
   EXPECT_THROW_WITH(SequenceReader(seq()).ReadFrame(2), InputError, "rgb/000002.png", "10x10",
                     "expected 32x24");

@@ -2,6 +2,7 @@
 // bars must reach their value on the axis, gaps must stay gaps, and the plots built on it
 // (precision-recall, RMSE per method) must carry their series' colours.
 #include "decant/eval/plot.h"
+#include "decant/sensors/image_file.h"
 
 #include <cmath>
 #include <filesystem>
@@ -231,7 +232,7 @@ TEST(Plot, WriteStoresTheRenderedImageLosslessly) {
   Plot plot = Numeric();
   plot.AddLine("line", {0, 10}, {0, 10}, kRed);
   plot.Write(dir / "plot.png");
-  const cv::Mat back = cv::imread((dir / "plot.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat back = sensors::ReadImage(dir / "plot.png", cv::IMREAD_COLOR, "plot");
   ASSERT_FALSE(back.empty());
   EXPECT_EQ(cv::norm(back, plot.Render(), cv::NORM_INF), 0.0);
   EXPECT_FALSE(std::filesystem::exists(dir / "plot.png.partial"));
@@ -314,7 +315,7 @@ TEST(PlotsOnTheHelper, PrecisionRecallDrawsEachCurveInItsPaletteColour) {
   pr.Add((cv::Mat_<unsigned char>(2, 3) << 200, 100, 50, 255, 0, 150),
          (cv::Mat_<unsigned char>(2, 3) << 255, 255, 0, 255, 0, 0));
   WritePrecisionRecallPlot(dir / "pr.png", "test", {{"net", &pr}});
-  const cv::Mat img = cv::imread((dir / "pr.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat img = sensors::ReadImage(dir / "pr.png", cv::IMREAD_COLOR, "plot");
   ASSERT_EQ(img.size(), cv::Size(600, 560));
   EXPECT_GT(CountColour(img, PaletteColour(0), {}, 10), 200);
   EXPECT_EQ(CountColour(img, PaletteColour(1), {}, 10), 0);
@@ -324,7 +325,7 @@ TEST(PlotsOnTheHelper, RmseDrawsABarPerMethodWithANumber) {
   testing::TempDir dir;
   WriteRmsePlot(dir / "rmse.png", "test",
                 {{"model-based-thermal", 20.0}, {"mf-det", 30.0}, {"mf-det-rgb", kNaN}});
-  const cv::Mat img = cv::imread((dir / "rmse.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat img = sensors::ReadImage(dir / "rmse.png", cv::IMREAD_COLOR, "plot");
   ASSERT_EQ(img.size(), cv::Size(1000, 460));
   EXPECT_GT(CountColour(img, cv::Scalar(40, 120, 230), {}, 0), 1000);  // model-based-thermal
   EXPECT_GT(CountColour(img, cv::Scalar(60, 60, 210), {}, 0), 1000);   // mf-det
@@ -337,7 +338,7 @@ TEST(PlotsOnTheHelper, VolumeOverTimeDrawsEachSeriesInItsColourAndSurvivesOneFra
   WriteVolumePlot(dir / "v.png", "test", t,
                   {{"ground truth", {0.0, 50.0, 100.0, 150.0}, {0, 150, 0}},
                    {"estimate", {0.0, 40.0, kNaN, 160.0}, {200, 0, 0}}});
-  const cv::Mat img = cv::imread((dir / "v.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat img = sensors::ReadImage(dir / "v.png", cv::IMREAD_COLOR, "plot");
   ASSERT_EQ(img.size(), cv::Size(900, 500));
   EXPECT_GT(CountColour(img, cv::Scalar(0, 150, 0), {}, 0), 300);
   EXPECT_GT(CountColour(img, cv::Scalar(200, 0, 0), {}, 0), 30);  // the legend and 0 to 1 s

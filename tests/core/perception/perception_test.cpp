@@ -11,6 +11,7 @@
 #include "decant/perception/container_locator.h"
 #include "decant/perception/liquid_detector.h"
 #include "decant/perception/thermal_labels.h"
+#include "decant/sensors/image_file.h"
 #include "decant/sim/policy.h"
 #include "decant/sim/world.h"
 #include "support/test_support.h"
@@ -170,7 +171,8 @@ TEST(Locate, RealPouringScenesFindTheTableAndTheCup) {
       if (name.size() > 10 && name.substr(name.size() - 10) == "_depth.png")
         stem = name.substr(0, name.size() - 10);
     }
-    const cv::Mat depth = cv::imread((dir / (stem + "_depth.png")).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth =
+        sensors::ReadImage(dir / (stem + "_depth.png"), cv::IMREAD_UNCHANGED, "depth");
     ASSERT_EQ(depth.type(), CV_16UC1);
     std::ifstream k_in(dir / (stem + "_camK.txt"));
     double K[9];

@@ -21,11 +21,21 @@ inline constexpr int kMaxImageSide = 8192;
 // (or too short to say). Throws InputError when the file cannot be opened.
 std::optional<cv::Size> PeekImageSize(const std::filesystem::path& path);
 
-// cv::imread with `flags`, after the header's size is checked against `max_side`. `what` names
+// cv::imread with `flags` (the same pixels: plain PNGs by Decant's own codec, everything else by
+// OpenCV's imgcodecs plugin), after the header's size is checked against `max_side`. `what` names
 // the file in errors ("label", "rgb frame 12"). Throws InputError for a missing, corrupt or
 // oversized file; never returns an empty image.
 cv::Mat ReadImage(const std::filesystem::path& path, int flags, const std::string& what,
                   int max_side = kMaxImageSide);
+
+// cv::imencode(ext, image, out, params), the same bytes: PNGs by Decant's own libpng codec, other
+// formats (and the rarer PNGs) by OpenCV's imgcodecs, which is loaded (a plugin) only then.
+// False where the image cannot be encoded so; throws InputError where the plugin is missing.
+bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
+                 const std::vector<int>& params = {});
+
+// Whether this process has loaded OpenCV's imgcodecs plugin (for the tests that keep it unloaded).
+bool ImgcodecsLoaded();
 
 // Encodes `image` in the format its extension names and writes it atomically. Throws
 // InputError naming the file for an extension OpenCV cannot write, an image it cannot encode

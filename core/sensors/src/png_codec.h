@@ -1,0 +1,30 @@
+// PNG encoding and decoding with libpng itself, for the images Decant writes and reads all the
+// time (recorded frames, labels, detections), so that a program need not load OpenCV's imgcodecs:
+// through GDAL and GDCM that is about 110 libraries and 0.14 s of start-up in every process.
+// Both sides give what OpenCV 4.6's own PNG codec gives, byte for byte and pixel for pixel
+// (image_file_test compares them); whatever they leave to OpenCV is said below.
+#pragma once
+
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace decant::sensors::png {
+
+// `image` as cv::imencode(".png", image, out, params) would encode it, for 8- or 16-bit images
+// of 1, 3 or 4 channels and the parameters IMWRITE_PNG_COMPRESSION, IMWRITE_PNG_STRATEGY and
+// IMWRITE_PNG_BILEVEL. nullopt for anything else (another depth or channel count, another
+// parameter): OpenCV's to encode.
+std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
+                                                 const std::vector<int>& params);
+
+// The PNG in `bytes` as cv::imdecode(bytes, flags) would decode it, where that is plain: flags
+// IMREAD_UNCHANGED for grey (1, 2, 4, 8 or 16 bits), RGB or RGBA (8 or 16 bits); IMREAD_GRAYSCALE
+// for grey of at most 8 bits; IMREAD_COLOR for 8-bit RGB. Each without a palette, a transparency
+// chunk or interlacing. nullopt for every other case, which OpenCV decodes. A PNG that libpng
+// finds corrupt gives an empty Mat (as imdecode does).
+std::optional<cv::Mat> Decode(std::string_view bytes, int flags);
+
+}  // namespace decant::sensors::png
