@@ -5,6 +5,7 @@
 # tree. Usage: install_test.sh BUILD_DIR
 set -euo pipefail
 build=$(realpath "$1")
+here=$(dirname "$(realpath "$0")")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "install_test: $*" >&2; exit 1; }
@@ -63,6 +64,13 @@ frames=$(($(wc -l <rec/frames.csv) - 1))
 "$root/usr/bin/decant-cli" estimate rec --method model-free --json >estimate.json ||
   fail "a model-free estimate failed: the installed programs did not find the networks' plugin"
 /usr/bin/python3 -c 'import json; j = json.load(open("estimate.json")); assert j["frames"] >= 20 and j["model"] == "mf-det-ft4", j'
+# A JPEG, through the image codecs' plugin (OpenCV's imgcodecs) beside the programs.
+[ -n "$(find "$root/usr/lib" -path '*/decant/libdecant_imgcodecs.so')" ] ||
+  fail "the package lacks the image codecs' plugin (libdecant_imgcodecs.so)"
+mkdir views && cp "$here/../data/thermal_checkerboard/Img05.jpg" views/
+"$root/usr/bin/decant-cli" calibrate detect --images views --board 6x5 --json >detect.json ||
+  fail "a JPEG view failed: the installed programs did not find the image codecs' plugin"
+/usr/bin/python3 -c 'import json; j = json.load(open("detect.json")); assert j["found"] == 1, j'
 QT_QPA_PLATFORM=offscreen "$root/usr/bin/decant" --screenshot shot.png
 /usr/bin/python3 - <<'PY'
 import struct
