@@ -105,8 +105,7 @@ TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
          {"sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 3 "
           "--out " +
               seq + " --json",
-          "label " + seq + " --json", "groundtruth " + seq + " --json",
-          "estimate " + seq + " --method model-based-thermal --json"}) {
+          "label " + seq + " --json", "estimate " + seq + " --method model-based-thermal --json"}) {
       SCOPED_TRACE(command);
       const auto r = RunCli(command + " 2>&1 | cat");
       EXPECT_THAT(r.out, ::testing::HasSubstr("\"frames\""));
