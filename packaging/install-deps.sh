@@ -18,8 +18,9 @@ packages=(
   libopenblas0-openmp
   # CRC-32 of a network's weights archive before libtorch reads it
   zlib1g-dev
-  # PNGs encoded and read directly (core/sensors/src/png_codec.h), without OpenCV's imgcodecs
-  libpng-dev
+  # PNGs encoded and read directly (core/sensors/src/png_codec.h), without OpenCV's imgcodecs;
+  # libdeflate inflates Decant's own PNGs
+  libpng-dev libdeflate-dev
   # Qt6 GUI, charts and the VTK 3D view
   qt6-base-dev qt6-charts-dev libqt6opengl6-dev qt6-svg-dev libxkbcommon-dev libgl-dev
   libvtk9-dev

@@ -80,6 +80,7 @@ decant_test(sensors_test unit
   core/sensors/regions_test.cpp
   core/sensors/thermal_image_test.cpp
   LIBS decant::sensors decant_test_backends opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_include_directories(sensors_test PRIVATE ${PROJECT_SOURCE_DIR}/core/sensors/src)  # png_codec.h
 
 decant_test(raycast_test unit
   core/raycast/scene_test.cpp

@@ -1,6 +1,8 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # PNGs are encoded and decoded here with libpng (src/png_codec.h); OpenCV's imgcodecs, which
 # brings GDAL, GDCM and ~110 more libraries (0.14 s of every process's start-up), lives in a
 # plugin loaded only for the other formats (src/imgcodecs_plugin.h). Nothing here links it.
@@ -17,7 +19,7 @@ target_compile_definitions(decant_sensors
           DECANT_IMGCODECS_ID="${DECANT_IMGCODECS_ID}")
 target_link_libraries(decant_sensors
   PUBLIC decant::base Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
-  PRIVATE opencv_imgproc PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
+  PRIVATE opencv_imgproc PNG::PNG ZLIB::ZLIB PkgConfig::LIBDEFLATE ${CMAKE_DL_LIBS})
 target_include_directories(decant_sensors PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(decant_imgcodecs MODULE src/imgcodecs_plugin.cpp)

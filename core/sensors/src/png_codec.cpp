@@ -1,10 +1,14 @@
 #include "png_codec.h"
 
+#include <libdeflate.h>
 #include <png.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <bit>
 #include <csetjmp>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_ and IMWRITE_ constants only: nothing is linked
@@ -83,6 +87,189 @@ bool RunEncode(EncodeJob& job) {
   return true;
 }
 
+// The OpenCV type a plain PNG of these bits and colour decodes to under `flags`, or -1 where the
+// case is OpenCV's (png_codec.h).
+int PlainType(int bits, int colour, int flags) {
+  if (colour == PNG_COLOR_TYPE_GRAY && (flags == cv::IMREAD_UNCHANGED || bits <= 8) &&
+      (flags == cv::IMREAD_UNCHANGED || flags == cv::IMREAD_GRAYSCALE))
+    return bits == 16 ? CV_16UC1 : CV_8UC1;
+  if (colour == PNG_COLOR_TYPE_RGB &&
+      (flags == cv::IMREAD_UNCHANGED || (flags == cv::IMREAD_COLOR && bits == 8)))
+    return bits == 16 ? CV_16UC3 : CV_8UC3;
+  if (colour == PNG_COLOR_TYPE_RGB_ALPHA && flags == cv::IMREAD_UNCHANGED)
+    return bits == 16 ? CV_16UC4 : CV_8UC4;
+  return -1;
+}
+
+// The direct path: the kinds of PNG Decant writes itself (grey of 1, 8 or 16 bits, RGB and RGBA
+// of 8 or 16, no palette, transparency, Exif or interlacing), read without libpng: libdeflate
+// inflates 7-15 times faster than zlib, and each row is un-filtered with the bytes of the pixel to
+// its left kept in registers (libpng's generic loop, which is what 16-bit grey gets, waits on a
+// store for every byte). Anything else, and anything the least bit wrong (a CRC, a length, an
+// unknown critical chunk, a stream that does not fill the image exactly), is left to libpng, which
+// then decides as it always has.
+std::uint32_t Be32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+template <int kBpp>
+void UnfilterSub(unsigned char* row, std::size_t n) {
+  unsigned char left[kBpp];
+  for (int k = 0; k < kBpp; ++k)
+    left[k] = row[k];
+  for (std::size_t i = kBpp; i + kBpp <= n; i += kBpp) {
+    for (int k = 0; k < kBpp; ++k) {
+      left[k] = static_cast<unsigned char>(left[k] + row[i + k]);
+      row[i + k] = left[k];
+    }
+  }
+}
+
+bool Unfilter(int filter, unsigned char* row, const unsigned char* prev, std::size_t n,
+              std::size_t bpp) {
+  switch (filter) {
+    case 0:
+      return true;
+    case 1:
+      switch (bpp) {
+        case 1:
+          UnfilterSub<1>(row, n);
+          return true;
+        case 2:
+          UnfilterSub<2>(row, n);
+          return true;
+        case 3:
+          UnfilterSub<3>(row, n);
+          return true;
+        case 4:
+          UnfilterSub<4>(row, n);
+          return true;
+        case 6:
+          UnfilterSub<6>(row, n);
+          return true;
+        case 8:
+          UnfilterSub<8>(row, n);
+          return true;
+        default:
+          return false;
+      }
+    case 2:
+      for (std::size_t i = 0; i < n; ++i)
+        row[i] = static_cast<unsigned char>(row[i] + prev[i]);
+      return true;
+    case 3:
+      for (std::size_t i = 0; i < n; ++i) {
+        const int left = i >= bpp ? row[i - bpp] : 0;
+        row[i] = static_cast<unsigned char>(row[i] + ((left + prev[i]) >> 1));
+      }
+      return true;
+    case 4:
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= bpp ? row[i - bpp] : 0, b = prev[i], c = i >= bpp ? prev[i - bpp] : 0;
+        const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+        const int predicted = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+        row[i] = static_cast<unsigned char>(row[i] + predicted);
+      }
+      return true;
+    default:
+      return false;
+  }
+}
+
+// One un-filtered row of `channels` samples of `bits` into an OpenCV row: 16-bit samples to the
+// machine's order, colour to BGR(A), 1-bit grey to 0 and 255.
+void Store(const unsigned char* in, unsigned char* out, int width, int channels, int bits) {
+  if (bits == 1) {
+    for (int x = 0; x < width; ++x)
+      out[x] = (in[x >> 3] >> (7 - (x & 7))) & 1 ? 255 : 0;
+    return;
+  }
+  const int bytes = bits / 8;
+  for (int x = 0; x < width; ++x) {
+    const unsigned char* px = in + static_cast<std::size_t>(x) * channels * bytes;
+    unsigned char* to = out + static_cast<std::size_t>(x) * channels * bytes;
+    for (int c = 0; c < channels; ++c) {
+      const int from = channels >= 3 && c < 3 ? 2 - c : c;  // RGB(A) -> BGR(A)
+      if (bytes == 1) {
+        to[c] = px[from];
+      } else {
+        const std::uint16_t v = static_cast<std::uint16_t>((px[2 * from] << 8) | px[2 * from + 1]);
+        std::memcpy(to + 2 * c, &v, 2);
+      }
+    }
+  }
+}
+
+struct Inflater {
+  libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+  ~Inflater() { libdeflate_free_decompressor(d); }
+};
+
+std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const std::size_t n = bytes.size();
+  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (n < 8 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
+  std::uint32_t width = 0, height = 0;
+  int bits = 0, colour = -1;
+  bool ended = false;
+  std::vector<unsigned char> idat;
+  for (std::size_t at = 8; at + 12 <= n;) {
+    const std::uint32_t length = Be32(b + at);
+    if (length > n - at - 12) return std::nullopt;
+    const unsigned char* type = b + at + 4;
+    const unsigned char* data = type + 4;
+    if (libdeflate_crc32(0, type, length + 4) != Be32(data + length)) return std::nullopt;
+    const std::string_view name(reinterpret_cast<const char*>(type), 4);
+    if (at == 8) {
+      // IHDR first: size, bits, colour, then compression, filter and interlace all zero.
+      if (name != "IHDR" || length != 13 || data[10] != 0 || data[11] != 0 || data[12] != 0)
+        return std::nullopt;
+      width = Be32(data);
+      height = Be32(data + 4);
+      bits = data[8];
+      colour = data[9];
+    } else if (name == "IDAT") {
+      idat.insert(idat.end(), data, data + length);
+    } else if (name == "IEND") {
+      ended = true;
+      break;
+    } else if (name == "IHDR" || name == "PLTE" || name == "tRNS" || name == "eXIf" ||
+               (type[0] & 0x20) == 0) {
+      return std::nullopt;  // a second header, a palette, transparency, Exif, or unknown critical
+    }
+    at += 12 + length;
+  }
+  if (!ended || idat.empty() || width == 0 || height == 0) return std::nullopt;
+  const int channels = colour == PNG_COLOR_TYPE_GRAY        ? 1
+                       : colour == PNG_COLOR_TYPE_RGB       ? 3
+                       : colour == PNG_COLOR_TYPE_RGB_ALPHA ? 4
+                                                            : 0;
+  if (channels == 0 || !(bits == 8 || bits == 16 || (bits == 1 && channels == 1)))
+    return std::nullopt;
+  const int type = PlainType(bits, colour, flags);
+  if (type < 0 || width > (1u << 16) || height > (1u << 16)) return std::nullopt;
+  const std::size_t row_bytes = (std::size_t{width} * channels * bits + 7) / 8;
+  const std::size_t bpp = std::max<std::size_t>(1, static_cast<std::size_t>(channels * bits / 8));
+  std::vector<unsigned char> raw(std::size_t{height} * (row_bytes + 1));
+  thread_local Inflater inflater;
+  if (inflater.d == nullptr ||
+      libdeflate_zlib_decompress(inflater.d, idat.data(), idat.size(), raw.data(), raw.size(),
+                                 nullptr) != LIBDEFLATE_SUCCESS)
+    return std::nullopt;
+  cv::Mat image(static_cast<int>(height), static_cast<int>(width), type);
+  const std::vector<unsigned char> zeros(row_bytes, 0);
+  const unsigned char* prev = zeros.data();
+  for (std::uint32_t y = 0; y < height; ++y) {
+    unsigned char* row = raw.data() + std::size_t{y} * (row_bytes + 1);
+    if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
+    Store(row + 1, image.ptr(static_cast<int>(y)), static_cast<int>(width), channels, bits);
+    prev = row + 1;
+  }
+  return image;
+}
+
 struct DecodeJob {
   Source source;
   int flags = cv::IMREAD_UNCHANGED;
@@ -106,18 +293,7 @@ bool RunDecode(DecodeJob& job) {
   png_get_IHDR(p, info, &width, &height, &bits, &colour, &interlace, nullptr, nullptr);
   const bool special = interlace != PNG_INTERLACE_NONE || png_get_valid(p, info, PNG_INFO_tRNS) ||
                        png_get_valid(p, info, PNG_INFO_eXIf);
-  int type = -1;
-  if (!special) {
-    if (colour == PNG_COLOR_TYPE_GRAY && (job.flags == cv::IMREAD_UNCHANGED || bits <= 8) &&
-        (job.flags == cv::IMREAD_UNCHANGED || job.flags == cv::IMREAD_GRAYSCALE)) {
-      type = bits == 16 ? CV_16UC1 : CV_8UC1;
-    } else if (colour == PNG_COLOR_TYPE_RGB && (job.flags == cv::IMREAD_UNCHANGED ||
-                                                (job.flags == cv::IMREAD_COLOR && bits == 8))) {
-      type = bits == 16 ? CV_16UC3 : CV_8UC3;
-    } else if (colour == PNG_COLOR_TYPE_RGB_ALPHA && job.flags == cv::IMREAD_UNCHANGED) {
-      type = bits == 16 ? CV_16UC4 : CV_8UC4;
-    }
-  }
+  const int type = special ? -1 : PlainType(bits, colour, job.flags);
   if (type < 0) {
     job.plain = false;
     png_destroy_read_struct(&p, &info, nullptr);
@@ -175,7 +351,12 @@ std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
   return out;
 }
 
+bool DecodesDirectly(std::string_view bytes, int flags) {
+  return DecodeDirect(bytes, flags).has_value();
+}
+
 std::optional<cv::Mat> Decode(std::string_view bytes, int flags) {
+  if (auto direct = DecodeDirect(bytes, flags)) return direct;
   DecodeJob job;
   job.source.bytes = bytes;
   job.flags = flags;

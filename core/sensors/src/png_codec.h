@@ -27,4 +27,8 @@ std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
 // finds corrupt gives an empty Mat (as imdecode does).
 std::optional<cv::Mat> Decode(std::string_view bytes, int flags);
 
+// Whether Decode reads `bytes` by its direct path (libdeflate and its own un-filtering, without
+// libpng): every PNG Decant writes, and plain ones from elsewhere. For the tests.
+bool DecodesDirectly(std::string_view bytes, int flags);
+
 }  // namespace decant::sensors::png

@@ -3,16 +3,22 @@
 // extensions are in hostile_input_test.)
 #include "decant/sensors/image_file.h"
 
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "decant/base/error.h"
+#include "png_codec.h"
 #include "support/test_support.h"
 
 namespace decant::sensors {
@@ -166,7 +172,10 @@ TEST(PngCodec, DecodesThePixelsOpenCvDecodes) {
   // Real depth frames from another program's encoder (tests/data/pourit).
   for (const char* scene : {"scene1/000248_depth.png", "scene2/000246_depth.png"})
     files.push_back(testing::TestDataDir() / "pourit" / scene);
+  int direct = 0;
   for (const fs::path& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (int flags : {cv::IMREAD_UNCHANGED, cv::IMREAD_GRAYSCALE, cv::IMREAD_COLOR}) {
       SCOPED_TRACE(file.filename().string() + " flags " + std::to_string(flags));
       const cv::Mat own = ReadImage(file, flags, "image");
@@ -174,6 +183,94 @@ TEST(PngCodec, DecodesThePixelsOpenCvDecodes) {
       ASSERT_EQ(own.type(), opencv.type());
       ASSERT_EQ(own.size(), opencv.size());
       EXPECT_EQ(cv::norm(own, opencv, cv::NORM_INF), 0.0);
+      direct += png::DecodesDirectly(bytes, flags) ? 1 : 0;
+    }
+    // Every kind Decant writes, and the real depth frames, read without libpng.
+    EXPECT_TRUE(png::DecodesDirectly(bytes, cv::IMREAD_UNCHANGED));
+  }
+  EXPECT_GE(direct, static_cast<int>(files.size()) + 3);
+}
+
+// A PNG of `image` (8-bit grey, RGB or RGBA, or 16-bit grey) whose every row is filtered with
+// `filter` (0-4: none, sub, up, average, Paeth), made here byte by byte: no encoder chooses one
+// filter for a whole image on request.
+std::string PngWithFilter(const cv::Mat& image, int filter) {
+  const int channels = image.channels(), bytes = static_cast<int>(image.elemSize1());
+  const std::size_t row = static_cast<std::size_t>(image.cols) * channels * bytes;
+  const std::size_t bpp = static_cast<std::size_t>(channels * bytes);
+  std::vector<unsigned char> raw, prev(row, 0), cur(row);
+  for (int y = 0; y < image.rows; ++y) {
+    const unsigned char* p = image.ptr(y);
+    for (int x = 0; x < image.cols; ++x) {
+      for (int c = 0; c < channels; ++c) {
+        const int from = channels >= 3 && c < 3 ? 2 - c : c;  // BGR(A) -> RGB(A)
+        for (int k = 0; k < bytes; ++k)                       // 16-bit samples big-endian
+          cur[(x * channels + c) * bytes + k] = p[(x * channels + from) * bytes + (bytes - 1 - k)];
+      }
+    }
+    raw.push_back(static_cast<unsigned char>(filter));
+    for (std::size_t i = 0; i < row; ++i) {
+      const int a = i >= bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= bpp ? prev[i - bpp] : 0;
+      const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+      const int predicted[5] = {0, a, b, (a + b) / 2,
+                                (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c)};
+      raw.push_back(static_cast<unsigned char>(cur[i] - predicted[filter]));
+    }
+    prev = cur;
+  }
+  uLongf packed_size = compressBound(raw.size());
+  std::vector<unsigned char> packed(packed_size);
+  compress2(packed.data(), &packed_size, raw.data(), raw.size(), 6);
+  std::string out("\x89PNG\r\n\x1a\n", 8);
+  auto chunk = [&](const char* type, const std::string& data) {
+    for (int k = 3; k >= 0; --k)
+      out.push_back(static_cast<char>((data.size() >> (8 * k)) & 0xFF));
+    const std::string body = std::string(type, 4) + data;
+    out += body;
+    const uLong crc = crc32(0, reinterpret_cast<const Bytef*>(body.data()), body.size());
+    for (int k = 3; k >= 0; --k)
+      out.push_back(static_cast<char>((crc >> (8 * k)) & 0xFF));
+  };
+  std::string ihdr;
+  for (std::uint32_t v :
+       {static_cast<std::uint32_t>(image.cols), static_cast<std::uint32_t>(image.rows)})
+    for (int k = 3; k >= 0; --k)
+      ihdr.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
+  ihdr.push_back(static_cast<char>(bytes * 8));
+  ihdr.push_back(static_cast<char>(channels == 1 ? 0 : channels == 3 ? 2 : 6));
+  ihdr.append(3, '\0');
+  chunk("IHDR", ihdr);
+  chunk("IDAT", std::string(packed.begin(), packed.begin() + static_cast<long>(packed_size)));
+  chunk("IEND", "");
+  return out;
+}
+
+// The direct path un-filters each of PNG's five filters as libpng does (through OpenCV here); a
+// PNG it cannot take whole, or that is damaged, goes to libpng, which refuses it as before.
+TEST(PngCodec, TheDirectPathUnfiltersEveryFilterAndLeavesDamageToLibpng) {
+  cv::RNG rng(5);
+  for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1}) {
+    cv::Mat image(45, 70, type);
+    rng.fill(image, cv::RNG::UNIFORM, 0, CV_MAT_DEPTH(type) == CV_8U ? 256 : 65536);
+    for (int filter = 0; filter <= 4; ++filter) {
+      SCOPED_TRACE(::testing::Message() << "type " << type << " filter " << filter);
+      const std::string bytes = PngWithFilter(image, filter);
+      const std::vector<uchar> as_vector(bytes.begin(), bytes.end());
+      const cv::Mat opencv = cv::imdecode(as_vector, cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(cv::norm(opencv, image, cv::NORM_INF), 0.0) << "the test's own encoder";
+      ASSERT_TRUE(png::DecodesDirectly(bytes, cv::IMREAD_UNCHANGED));
+      const std::optional<cv::Mat> own = png::Decode(bytes, cv::IMREAD_UNCHANGED);
+      ASSERT_TRUE(own.has_value());
+      EXPECT_EQ(cv::norm(*own, opencv, cv::NORM_INF), 0.0);
+      // One bit changed in the image data: its CRC no longer matches, the direct path declines,
+      // and libpng refuses the file as OpenCV's decoder does. Cut short: the same.
+      std::string damaged = bytes;
+      damaged[damaged.size() / 2] = static_cast<char>(damaged[damaged.size() / 2] ^ 0x10);
+      EXPECT_FALSE(png::DecodesDirectly(damaged, cv::IMREAD_UNCHANGED));
+      const std::optional<cv::Mat> refused = png::Decode(damaged, cv::IMREAD_UNCHANGED);
+      ASSERT_TRUE(refused.has_value());
+      EXPECT_TRUE(refused->empty());
+      EXPECT_FALSE(png::DecodesDirectly(bytes.substr(0, bytes.size() - 20), cv::IMREAD_UNCHANGED));
     }
   }
 }
