@@ -10,7 +10,9 @@ if(DECANT_FUZZ)
   target_compile_options(decant_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
                                                   -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(decant_options INTERFACE -fsanitize=address,undefined)
-  target_compile_definitions(decant_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # And the usual macro for code that skips its checksums under a fuzzer (src/png_codec.cpp).
+  target_compile_definitions(decant_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1
+                                                      FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
 elseif(DECANT_SANITIZE)
   target_compile_options(decant_options INTERFACE -fsanitize=address,undefined
                                                   -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

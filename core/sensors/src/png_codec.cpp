@@ -108,6 +108,14 @@ int PlainType(int bits, int colour, int flags) {
 // store for every byte). Anything else, and anything the least bit wrong (a CRC, a length, an
 // unknown critical chunk, a stream that does not fill the image exactly), is left to libpng, which
 // then decides as it always has.
+// A fuzzing build checks no checksum here, so that the fuzzer reaches the un-filtering (libpng
+// does the same under this macro).
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+constexpr bool kFuzzing = true;
+#else
+constexpr bool kFuzzing = false;
+#endif
+
 std::uint32_t Be32(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
          std::uint32_t{p[3]};
@@ -220,7 +228,8 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
     if (length > n - at - 12) return std::nullopt;
     const unsigned char* type = b + at + 4;
     const unsigned char* data = type + 4;
-    if (libdeflate_crc32(0, type, length + 4) != Be32(data + length)) return std::nullopt;
+    if (!kFuzzing && libdeflate_crc32(0, type, length + 4) != Be32(data + length))
+      return std::nullopt;
     const std::string_view name(reinterpret_cast<const char*>(type), 4);
     if (at == 8) {
       // IHDR first: size, bits, colour, then compression, filter and interlace all zero.
@@ -253,10 +262,19 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
   const std::size_t row_bytes = (std::size_t{width} * channels * bits + 7) / 8;
   const std::size_t bpp = std::max<std::size_t>(1, static_cast<std::size_t>(channels * bits / 8));
   std::vector<unsigned char> raw(std::size_t{height} * (row_bytes + 1));
+  // The zlib stream: its header (deflate, no preset dictionary), the deflate data filling the
+  // image exactly, and the Adler-32 of what it gives.
+  if (idat.size() < 6 || (idat[0] & 0x0F) != 8 || (idat[0] >> 4) > 7 ||
+      ((idat[0] << 8) | idat[1]) % 31 != 0 || (idat[1] & 0x20) != 0)
+    return std::nullopt;
   thread_local Inflater inflater;
+  std::size_t used = 0;
   if (inflater.d == nullptr ||
-      libdeflate_zlib_decompress(inflater.d, idat.data(), idat.size(), raw.data(), raw.size(),
-                                 nullptr) != LIBDEFLATE_SUCCESS)
+      libdeflate_deflate_decompress_ex(inflater.d, idat.data() + 2, idat.size() - 2, raw.data(),
+                                       raw.size(), &used, nullptr) != LIBDEFLATE_SUCCESS ||
+      used + 4 > idat.size() - 2)
+    return std::nullopt;
+  if (!kFuzzing && libdeflate_adler32(1, raw.data(), raw.size()) != Be32(idat.data() + 2 + used))
     return std::nullopt;
   cv::Mat image(static_cast<int>(height), static_cast<int>(width), type);
   const std::vector<unsigned char> zeros(row_bytes, 0);
