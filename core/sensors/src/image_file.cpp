@@ -181,8 +181,13 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
     std::ifstream in(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-    if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0)
-      decoded = png::Decode(bytes, flags);
+    if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0) {
+      try {
+        decoded = png::Decode(bytes, flags);
+      } catch (const std::exception& e) {  // out of memory for the image, as OpenCV's would be
+        throw InputError(where + ": cannot decode: " + e.what());
+      }
+    }
   }
   if (decoded) {
     image = std::move(*decoded);

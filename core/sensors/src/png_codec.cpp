@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <csetjmp>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <new>
 
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_ and IMWRITE_ constants only: nothing is linked
 
@@ -26,7 +29,11 @@ void OnWarning(png_structp, png_const_charp) {}
 
 void Append(png_structp p, png_bytep data, png_size_t length) {
   auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(p));
-  out->insert(out->end(), data, data + length);
+  try {
+    out->insert(out->end(), data, data + length);
+  } catch (const std::bad_alloc&) {
+    png_error(p, "out of memory");  // no exception through libpng's C frames
+  }
 }
 void Flush(png_structp) {}
 
@@ -55,7 +62,11 @@ bool RunEncode(EncodeJob& job) {
   png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, OnError, OnWarning);
   if (p == nullptr) return false;
   png_infop info = png_create_info_struct(p);
-  if (info == nullptr || setjmp(png_jmpbuf(p))) {
+  if (info == nullptr) {
+    png_destroy_write_struct(&p, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(p))) {
     png_destroy_write_struct(&p, &info);
     return false;
   }
@@ -221,7 +232,7 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
   if (n < 8 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
   std::uint32_t width = 0, height = 0;
   int bits = 0, colour = -1;
-  bool ended = false;
+  bool ended = false, idat_over = false;
   std::vector<unsigned char> idat;
   for (std::size_t at = 8; at + 12 <= n;) {
     const std::uint32_t length = Be32(b + at);
@@ -231,6 +242,9 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
     if (!kFuzzing && libdeflate_crc32(0, type, length + 4) != Be32(data + length))
       return std::nullopt;
     const std::string_view name(reinterpret_cast<const char*>(type), 4);
+    if (!std::all_of(type, type + 4, [](unsigned char c) { return std::isalpha(c) != 0; }))
+      return std::nullopt;  // libpng: "invalid chunk type"
+    if (!idat.empty() && name != "IDAT") idat_over = true;
     if (at == 8) {
       // IHDR first: size, bits, colour, then compression, filter and interlace all zero.
       if (name != "IHDR" || length != 13 || data[10] != 0 || data[11] != 0 || data[12] != 0)
@@ -240,6 +254,7 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
       bits = data[8];
       colour = data[9];
     } else if (name == "IDAT") {
+      if (idat_over) return std::nullopt;  // the image data in pieces: libpng's to refuse
       idat.insert(idat.end(), data, data + length);
     } else if (name == "IEND") {
       ended = true;
@@ -258,29 +273,39 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
   if (channels == 0 || !(bits == 8 || bits == 16 || (bits == 1 && channels == 1)))
     return std::nullopt;
   const int type = PlainType(bits, colour, flags);
-  if (type < 0 || width > (1u << 16) || height > (1u << 16)) return std::nullopt;
+  static_assert(sizeof(std::size_t) >= 8, "the sizes below need 64 bits");
+  if (type < 0 || std::uint64_t{width} * height > (std::uint64_t{1} << 30)) return std::nullopt;
   const std::size_t row_bytes = (std::size_t{width} * channels * bits + 7) / 8;
   const std::size_t bpp = std::max<std::size_t>(1, static_cast<std::size_t>(channels * bits / 8));
-  std::vector<unsigned char> raw(std::size_t{height} * (row_bytes + 1));
+  const std::size_t raw_size = std::size_t{height} * (row_bytes + 1);
   // The zlib stream: its header (deflate, no preset dictionary), the deflate data filling the
-  // image exactly, and the Adler-32 of what it gives.
-  if (idat.size() < 6 || (idat[0] & 0x0F) != 8 || (idat[0] >> 4) > 7 ||
-      ((idat[0] << 8) | idat[1]) % 31 != 0 || (idat[1] & 0x20) != 0)
+  // image exactly, then the Adler-32 of what it gives and nothing after it. Deflate expands at
+  // most 1032 times, so a header claiming more than the data can hold allocates nothing. A window
+  // declared smaller than 32 KB is taken only where it covers the whole image (zlib refuses a
+  // match reaching past it; libdeflate does not look).
+  const int window_log = (idat.size() >= 2 ? idat[0] >> 4 : 0) + 8;
+  if (idat.size() < 6 || (idat[0] & 0x0F) != 8 || window_log > 15 ||
+      ((idat[0] << 8) | idat[1]) % 31 != 0 || (idat[1] & 0x20) != 0 ||
+      raw_size > 1032 * idat.size() + 64 ||
+      (window_log < 15 && raw_size > (std::size_t{1} << window_log)))
     return std::nullopt;
+  std::unique_ptr<unsigned char[]> raw_buffer(new (std::nothrow) unsigned char[raw_size]);
+  if (!raw_buffer) return std::nullopt;
+  unsigned char* const raw = raw_buffer.get();
   thread_local Inflater inflater;
   std::size_t used = 0;
   if (inflater.d == nullptr ||
-      libdeflate_deflate_decompress_ex(inflater.d, idat.data() + 2, idat.size() - 2, raw.data(),
-                                       raw.size(), &used, nullptr) != LIBDEFLATE_SUCCESS ||
-      used + 4 > idat.size() - 2)
+      libdeflate_deflate_decompress_ex(inflater.d, idat.data() + 2, idat.size() - 2, raw, raw_size,
+                                       &used, nullptr) != LIBDEFLATE_SUCCESS ||
+      used + 4 != idat.size() - 2)
     return std::nullopt;
-  if (!kFuzzing && libdeflate_adler32(1, raw.data(), raw.size()) != Be32(idat.data() + 2 + used))
+  if (!kFuzzing && libdeflate_adler32(1, raw, raw_size) != Be32(idat.data() + 2 + used))
     return std::nullopt;
   cv::Mat image(static_cast<int>(height), static_cast<int>(width), type);
   const std::vector<unsigned char> zeros(row_bytes, 0);
   const unsigned char* prev = zeros.data();
   for (std::uint32_t y = 0; y < height; ++y) {
-    unsigned char* row = raw.data() + std::size_t{y} * (row_bytes + 1);
+    unsigned char* row = raw + std::size_t{y} * (row_bytes + 1);
     if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
     Store(row + 1, image.ptr(static_cast<int>(y)), static_cast<int>(width), channels, bits);
     prev = row + 1;
@@ -300,7 +325,11 @@ bool RunDecode(DecodeJob& job) {
   png_structp p = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, OnError, OnWarning);
   if (p == nullptr) return false;
   png_infop info = png_create_info_struct(p);
-  if (info == nullptr || setjmp(png_jmpbuf(p))) {
+  if (info == nullptr) {
+    png_destroy_read_struct(&p, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(p))) {
     png_destroy_read_struct(&p, &info, nullptr);
     return false;
   }
@@ -321,6 +350,10 @@ bool RunDecode(DecodeJob& job) {
   if (colour != PNG_COLOR_TYPE_GRAY) png_set_bgr(p);
   if (bits == 16 && std::endian::native == std::endian::little) png_set_swap(p);
   png_read_update_info(p, info);
+  if (std::uint64_t{width} * height > (std::uint64_t{1} << 30)) {  // OpenCV's limit too
+    png_destroy_read_struct(&p, &info, nullptr);
+    return false;
+  }
   job.image.create(static_cast<int>(height), static_cast<int>(width), type);
   job.rows.resize(height);
   for (png_uint_32 y = 0; y < height; ++y)
@@ -335,7 +368,8 @@ bool RunDecode(DecodeJob& job) {
 
 std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
                                                  const std::vector<int>& params) {
-  if (image.empty() || (image.depth() != CV_8U && image.depth() != CV_16U)) return std::nullopt;
+  if (image.empty() || image.dims != 2 || (image.depth() != CV_8U && image.depth() != CV_16U))
+    return std::nullopt;
   if (image.channels() != 1 && image.channels() != 3 && image.channels() != 4) return std::nullopt;
   EncodeJob job;
   job.image = &image;
