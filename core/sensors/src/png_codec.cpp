@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <csetjmp>
@@ -132,15 +133,15 @@ std::uint32_t Be32(const unsigned char* p) {
          std::uint32_t{p[3]};
 }
 
+// Lane by lane: each byte of a pixel is its own running sum, held in a register (over a row of at
+// most a few kilobytes, which stays in the cache for the next lane).
 template <int kBpp>
 void UnfilterSub(unsigned char* row, std::size_t n) {
-  unsigned char left[kBpp];
-  for (int k = 0; k < kBpp; ++k)
-    left[k] = row[k];
-  for (std::size_t i = kBpp; i + kBpp <= n; i += kBpp) {
-    for (int k = 0; k < kBpp; ++k) {
-      left[k] = static_cast<unsigned char>(left[k] + row[i + k]);
-      row[i + k] = left[k];
+  for (int k = 0; k < kBpp; ++k) {
+    unsigned char sum = row[k];
+    for (std::size_t i = static_cast<std::size_t>(k) + kBpp; i < n; i += kBpp) {
+      sum = static_cast<unsigned char>(sum + row[i]);
+      row[i] = sum;
     }
   }
 }
@@ -196,28 +197,65 @@ bool Unfilter(int filter, unsigned char* row, const unsigned char* prev, std::si
   }
 }
 
-// One un-filtered row of `channels` samples of `bits` into an OpenCV row: 16-bit samples to the
-// machine's order, colour to BGR(A), 1-bit grey to 0 and 255.
-void Store(const unsigned char* in, unsigned char* out, int width, int channels, int bits) {
-  if (bits == 1) {
-    for (int x = 0; x < width; ++x)
-      out[x] = (in[x >> 3] >> (7 - (x & 7))) & 1 ? 255 : 0;
-    return;
-  }
-  const int bytes = bits / 8;
-  for (int x = 0; x < width; ++x) {
-    const unsigned char* px = in + static_cast<std::size_t>(x) * channels * bytes;
-    unsigned char* to = out + static_cast<std::size_t>(x) * channels * bytes;
-    for (int c = 0; c < channels; ++c) {
-      const int from = channels >= 3 && c < 3 ? 2 - c : c;  // RGB(A) -> BGR(A)
-      if (bytes == 1) {
-        to[c] = px[from];
-      } else {
-        const std::uint16_t v = static_cast<std::uint16_t>((px[2 * from] << 8) | px[2 * from + 1]);
-        std::memcpy(to + 2 * c, &v, 2);
-      }
+template <int kChannels>
+void StoreBytes(const unsigned char* in, unsigned char* out, int width) {
+  for (int x = 0; x < width; ++x, in += kChannels, out += kChannels) {
+    if constexpr (kChannels == 1) {
+      out[0] = in[0];
+    } else {
+      out[0] = in[2];
+      out[1] = in[1];
+      out[2] = in[0];
+      if constexpr (kChannels == 4) out[3] = in[3];
     }
   }
+}
+
+template <int kChannels>
+void StoreWords(const unsigned char* in, unsigned char* out, int width) {
+  auto word = [](const unsigned char* p) {
+    return static_cast<std::uint16_t>((p[0] << 8) | p[1]);  // PNG's order is big-endian
+  };
+  auto* to = reinterpret_cast<std::uint16_t*>(out);  // a cv::Mat row of 16-bit samples
+  for (int x = 0; x < width; ++x, in += 2 * kChannels, to += kChannels) {
+    if constexpr (kChannels == 1) {
+      to[0] = word(in);
+    } else {
+      to[0] = word(in + 4);
+      to[1] = word(in + 2);
+      to[2] = word(in);
+      if constexpr (kChannels == 4) to[3] = word(in + 6);
+    }
+  }
+}
+
+// One un-filtered row of `channels` samples of `bits` into an OpenCV row: 16-bit samples to the
+// machine's order, colour to BGR(A), 1-bit grey to 0 and 255 (eight pixels a byte, from a table).
+void Store(const unsigned char* in, unsigned char* out, int width, int channels, int bits) {
+  if (bits == 1) {
+    static const auto kExpand = [] {
+      std::array<std::array<unsigned char, 8>, 256> table{};
+      for (int v = 0; v < 256; ++v)
+        for (int k = 0; k < 8; ++k)
+          table[v][k] = (v >> (7 - k)) & 1 ? 255 : 0;
+      return table;
+    }();
+    int x = 0;
+    for (; x + 8 <= width; x += 8)
+      std::memcpy(out + x, kExpand[in[x >> 3]].data(), 8);
+    for (; x < width; ++x)
+      out[x] = kExpand[in[x >> 3]][x & 7];
+    return;
+  }
+  if (bits == 8) {
+    if (channels == 1) std::memcpy(out, in, static_cast<std::size_t>(width));
+    if (channels == 3) StoreBytes<3>(in, out, width);
+    if (channels == 4) StoreBytes<4>(in, out, width);
+    return;
+  }
+  if (channels == 1) StoreWords<1>(in, out, width);
+  if (channels == 3) StoreWords<3>(in, out, width);
+  if (channels == 4) StoreWords<4>(in, out, width);
 }
 
 struct Inflater {
