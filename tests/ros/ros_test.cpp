@@ -10,6 +10,8 @@
 #include <chrono>
 #include <fstream>
 #include <future>
+#include <regex>
+#include <string>
 #include <thread>
 
 #include "decant/dataset/sequence.h"
@@ -167,7 +169,16 @@ TEST(RosFaults, AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTime
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["safety_stop"].get<bool>());
-  EXPECT_THAT(j["stop_reason"].get<std::string>(), ::testing::HasSubstr("clock jumped back 4."));
+  // The node's clock jumps back 5 s. Seen from the engine loop's own times that is 5 s less one
+  // loop's step (4.97 s); seen from two joint states' stamps, when one stamped after the jump
+  // arrives first (Engine.AJointStateThatJumpsBackBeforeTheClockIsTheClockJumpingBack), 5 s less
+  // the few milliseconds between them. Either may come first.
+  const std::string reason = j["stop_reason"].get<std::string>();
+  std::smatch jump;
+  ASSERT_TRUE(std::regex_search(reason, jump, std::regex("clock jumped back ([0-9.]+) s")))
+      << reason;
+  EXPECT_GT(std::stod(jump[1].str()), 4.8) << reason;
+  EXPECT_LE(std::stod(jump[1].str()), 5.0) << reason;
   EXPECT_LT(std::abs(rig.FinalTiltDeg()), 2.0);
   // Frames before and after the jump, in one increasing time line.
   const auto report = dataset::CheckSequence(rig.tmp / "pour");
