@@ -1,5 +1,5 @@
 # Decant's plugins (libtorch's, core/learning; OpenCV's imgcodecs, core/sensors), loaded with
-# dlopen only by a program that needs them, sit at the same place relative to the programs as
+# dlopen only by a program that needs them (decant/base/plugin.h), sit at the same place relative to the programs as
 # built (build/bin, build/lib/<triplet>/decant) and as installed (/usr/bin and
 # /usr/lib/<triplet>/decant: a private directory, which Debian's ldconfig does not look in, so the
 # package has no ldconfig calls).

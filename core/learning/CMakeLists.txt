@@ -26,7 +26,7 @@ set_target_properties(decant_learning_api PROPERTIES POSITION_INDEPENDENT_CODE O
 # libtorch itself lives in a plugin, loaded with dlopen the first time a network is made, loaded
 # or trained (src/backend_loader.cpp): a program that runs none (most decant-cli commands, most
 # tests) no longer pays libtorch's 0.6 s of start-up and its ~280 libraries. It sits where
-# core/CMakeLists.txt puts Decant's plugins (DECANT_PLUGIN_DIR_FROM_BIN).
+# core/CMakeLists.txt puts Decant's plugins, and decant::base finds it (decant/base/plugin.h).
 # The border's build: the version and a hash of the headers both sides are compiled against. A
 # plugin of another build is refused rather than called with classes laid out otherwise.
 set(backend_headers src/backend.h include/decant/learning/detector_net.h
@@ -42,12 +42,10 @@ string(SHA256 backend_hash "${backend_hashes}")
 string(SUBSTRING ${backend_hash} 0 16 backend_hash)
 set(DECANT_BACKEND_ID "${PROJECT_VERSION}-${backend_hash}")
 decant_module(learning src/backend_loader.cpp $<TARGET_OBJECTS:decant_learning_api>)
-target_compile_definitions(decant_learning
-  PRIVATE DECANT_PLUGIN_DIR_FROM_BIN="${DECANT_PLUGIN_DIR_FROM_BIN}"
-          DECANT_BACKEND_ID="${DECANT_BACKEND_ID}")
+target_compile_definitions(decant_learning PRIVATE DECANT_BACKEND_ID="${DECANT_BACKEND_ID}")
 target_link_libraries(decant_learning
   PUBLIC decant::perception decant::sensors nlohmann_json::nlohmann_json opencv_core
-  PRIVATE decant_learning_config decant::base opencv_imgproc ${CMAKE_DL_LIBS})
+  PRIVATE decant_learning_config decant::base opencv_imgproc)
 
 add_library(decant_learning_torch MODULE src/checkpoint.cpp src/detector_net.cpp
   src/detector_training.cpp src/volume_net.cpp src/volume_training.cpp src/torch_backend.cpp

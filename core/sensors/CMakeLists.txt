@@ -14,12 +14,10 @@ string(SUBSTRING ${imgcodecs_hash} 0 16 imgcodecs_hash)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.h)
 set(DECANT_IMGCODECS_ID "${PROJECT_VERSION}-${imgcodecs_hash}")
-target_compile_definitions(decant_sensors
-  PRIVATE DECANT_PLUGIN_DIR_FROM_BIN="${DECANT_PLUGIN_DIR_FROM_BIN}"
-          DECANT_IMGCODECS_ID="${DECANT_IMGCODECS_ID}")
+target_compile_definitions(decant_sensors PRIVATE DECANT_IMGCODECS_ID="${DECANT_IMGCODECS_ID}")
 target_link_libraries(decant_sensors
   PUBLIC decant::base Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
-  PRIVATE opencv_imgproc PNG::PNG ZLIB::ZLIB PkgConfig::LIBDEFLATE ${CMAKE_DL_LIBS})
+  PRIVATE opencv_imgproc PNG::PNG ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 target_include_directories(decant_sensors PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(decant_imgcodecs MODULE src/imgcodecs_plugin.cpp)

@@ -354,14 +354,9 @@ TEST(NetworkPlugin, OnlyACommandThatRunsANetworkLoadsLibtorch) {
   TempDir dir;
   const fs::path seq = dir / "seq";
   RecordPour(seq, "tan_mug", 350, 0.5, 3);
-  struct Env {
-    Env(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-    ~Env() { unsetenv(name_); }
-    const char* name_;
-  };
   const std::string estimate = "estimate " + seq.string() + " --method model-free --json";
   {
-    const Env debug("LD_DEBUG", "files");
+    const testing::ScopedEnv debug("LD_DEBUG", "files");
     const CliResult geometry =
         RunCli("geometry fill --container tan_mug --volume-ml 200 --json 2>&1 | cat");
     EXPECT_THAT(geometry.out, ::testing::HasSubstr("\"height_m\""));
@@ -384,11 +379,11 @@ TEST(NetworkPlugin, OnlyACommandThatRunsANetworkLoadsLibtorch) {
       {OTHER_LIBRARY_PATH, "has no decant_learning_torch_backend"}};
   for (const auto& [plugin, message] : refusals) {
     SCOPED_TRACE(plugin);
-    const Env env("DECANT_LEARNING_PLUGIN", plugin.c_str());
+    const testing::ScopedEnv env("DECANT_LEARNING_PLUGIN", plugin.c_str());
     EXPECT_THAT(RunCli(estimate + " 2>&1 | cat").out, ::testing::HasSubstr(message));
     EXPECT_EQ(RunCli(estimate).status, 3);
   }
-  const Env missing("DECANT_LEARNING_PLUGIN", (dir / "no-such-plugin.so").c_str());
+  const testing::ScopedEnv missing("DECANT_LEARNING_PLUGIN", (dir / "no-such-plugin.so").c_str());
   // The thermal estimator needs no network, and no plugin.
   EXPECT_EQ(RunCli("estimate " + seq.string() + " --method model-based-thermal --json").status, 0);
 }

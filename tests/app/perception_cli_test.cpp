@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <cstdlib>
 #include <fstream>
 
 #include "support/cli_runner.h"
@@ -94,13 +93,8 @@ TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
   const std::string views = "calibrate detect --images " +
                             (testing::TestDataDir() / "thermal_checkerboard").string() +
                             " --board 6x5 --json";
-  struct Env {
-    Env(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-    ~Env() { unsetenv(name_); }
-    const char* name_;
-  };
   {
-    const Env debug("LD_DEBUG", "files");
+    const testing::ScopedEnv debug("LD_DEBUG", "files");
     for (const std::string& command :
          {"sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 3 "
           "--out " +
@@ -118,7 +112,7 @@ TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
     EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libdecant_imgcodecs.so"));
     EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libopencv_imgcodecs"));
   }
-  const Env missing("DECANT_IMGCODECS_PLUGIN", (dir / "no-such-plugin.so").c_str());
+  const testing::ScopedEnv missing("DECANT_IMGCODECS_PLUGIN", (dir / "no-such-plugin.so").c_str());
   EXPECT_THAT(RunCli(views + " 2>&1 | cat").out,
               ::testing::HasSubstr("no-such-plugin.so' is not there"));
   EXPECT_EQ(RunCli(views).status, 3);

@@ -1,7 +1,5 @@
 #include "decant/sensors/image_file.h"
 
-#include <dlfcn.h>
-
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -16,6 +14,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
+#include "decant/base/plugin.h"
 #include "imgcodecs_plugin.h"
 #include "png_codec.h"
 
@@ -57,35 +56,21 @@ constexpr const char* kPluginFile = "libdecant_imgcodecs.so";
                    " (reinstall Decant, or point DECANT_IMGCODECS_PLUGIN at the file)");
 }
 
-// DECANT_IMGCODECS_PLUGIN when set; otherwise beside the program, where the build and the package
-// put Decant's plugins (DECANT_PLUGIN_DIR_FROM_BIN, as the networks' plugin).
-fs::path PluginPath() {
-  if (const char* env = std::getenv("DECANT_IMGCODECS_PLUGIN"); env && *env)
-    return fs::absolute(env);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) Refuse(kPluginFile, "cannot be found: this program's own path is unknown");
-  return (exe.parent_path() / DECANT_PLUGIN_DIR_FROM_BIN / kPluginFile).lexically_normal();
-}
-
 std::mutex plugin_mutex;
 const ImgcodecsPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, then never changed
 
-// OpenCV's imgcodecs, loaded on first use and never closed.
+// OpenCV's imgcodecs, loaded on first use (a failed load is tried again by the next call).
 const ImgcodecsPlugin& Imgcodecs() {
   std::lock_guard lock(plugin_mutex);
   if (plugin != nullptr) return *plugin;
-  const fs::path path = PluginPath();
-  if (!fs::exists(path)) Refuse(path, "is not there");
-  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) Refuse(path, std::string("could not be loaded: ") + dlerror());
-  auto entry = reinterpret_cast<ImgcodecsEntry>(dlsym(handle, kImgcodecsSymbol));
-  if (entry == nullptr) Refuse(path, std::string("has no ") + kImgcodecsSymbol);
+  const PluginEntry found =
+      LoadPluginEntry(kPluginFile, "DECANT_IMGCODECS_PLUGIN", kImgcodecsSymbol);
+  if (found.entry == nullptr) Refuse(found.path, found.problem);
   const char* build = "";
-  const ImgcodecsPlugin* loaded = entry(&build);
+  const ImgcodecsPlugin* loaded = reinterpret_cast<ImgcodecsEntry>(found.entry)(&build);
   if (loaded == nullptr || std::strcmp(build, DECANT_IMGCODECS_ID) != 0)
-    Refuse(path, std::string("is of another build (") + build + "; this program's " +
-                     DECANT_IMGCODECS_ID + ")");
+    Refuse(found.path, std::string("is of another build (") + build + "; this program's " +
+                           DECANT_IMGCODECS_ID + ")");
   plugin = loaded;
   return *plugin;
 }
@@ -103,16 +88,26 @@ bool ImgcodecsLoaded() {
   return plugin != nullptr;
 }
 
-bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
-                 const std::vector<int>& params) {
+namespace {
+
+// A PNG by Decant's own codec where it can; otherwise, and for the other formats, by OpenCV's.
+bool Encode(const std::string& ext, const cv::Mat& image, const std::vector<int>& params,
+            std::vector<unsigned char>& out, std::string& error) {
   if (Lower(ext) == ".png") {
     if (auto bytes = png::Encode(image, params)) {
       out = std::move(*bytes);
       return true;
     }
   }
-  std::string error;
   return Imgcodecs().encode(ext, image, params, out, error);
+}
+
+}  // namespace
+
+bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
+                 const std::vector<int>& params) {
+  std::string error;
+  return Encode(ext, image, params, out, error);
 }
 
 std::optional<cv::Size> PeekImageSize(const fs::path& path) {
@@ -143,7 +138,8 @@ namespace {
 // claims goes on to GDAL and GDCM, which Debian builds with assertions on. GDCM aborted the
 // process on a truncated DICOM file, and again on one whose PNG signature was cut after 6 bytes
 // (fuzz_label_png: a check of 4 bytes passed it; OpenCV's PNG decoder, which checks 8, did not).
-bool KnownImageFormat(const fs::path& path) {
+enum class ImageKind { kUnknown, kPng, kOther };
+ImageKind KnownImageFormat(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::array<unsigned char, 8> h{};
   in.read(reinterpret_cast<char*>(h.data()), h.size());
@@ -156,7 +152,8 @@ bool KnownImageFormat(const fs::path& path) {
   const bool bmp = starts({'B', 'M'});
   const bool tiff = starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42});
   const bool pnm = n >= 3 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6' && std::isspace(h[2]);
-  return png || jpeg || bmp || tiff || pnm;
+  return png ? ImageKind::kPng
+             : (jpeg || bmp || tiff || pnm ? ImageKind::kOther : ImageKind::kUnknown);
 }
 
 }  // namespace
@@ -167,7 +164,8 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
   if (!fs::is_regular_file(path, ec)) {
     throw InputError(where + (fs::exists(path, ec) ? ": not a file" : ": no such file"));
   }
-  if (!KnownImageFormat(path))
+  const ImageKind kind = KnownImageFormat(path);
+  if (kind == ImageKind::kUnknown)
     throw InputError(where + ": not a PNG, JPEG, BMP, TIFF or PNM image");
   const auto size = PeekImageSize(path);
   if (size && (size->width > max_side || size->height > max_side)) {
@@ -177,16 +175,13 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
   }
   cv::Mat image;
   std::optional<cv::Mat> decoded;
-  {
+  if (kind == ImageKind::kPng) {  // the other formats are read by OpenCV, from the file
     std::ifstream in(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-    if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0) {
-      try {
-        decoded = png::Decode(bytes, flags);
-      } catch (const std::exception& e) {  // out of memory for the image, as OpenCV's would be
-        throw InputError(where + ": cannot decode: " + e.what());
-      }
+    try {
+      decoded = png::Decode(bytes, flags);
+    } catch (const std::exception& e) {  // out of memory for the image, as OpenCV's would be
+      throw InputError(where + ": cannot decode: " + e.what());
     }
   }
   if (decoded) {
@@ -212,13 +207,9 @@ void WriteImage(const fs::path& path, const cv::Mat& image, const std::vector<in
                      "' file; expected .png (or .jpg, .bmp, .tiff)");
   }
   std::vector<uchar> bytes;
-  if (auto own = is_png ? png::Encode(image, params) : std::nullopt) {
-    bytes = std::move(*own);
-  } else {
-    std::string error;
-    if (!Imgcodecs().encode(ext, image, params, bytes, error))
-      throw InputError("image '" + path.string() + "': cannot encode: " + error);
-  }
+  std::string error;
+  if (!Encode(ext, image, params, bytes, error))
+    throw InputError("image '" + path.string() + "': cannot encode: " + error);
   WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 

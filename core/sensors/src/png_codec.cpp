@@ -151,29 +151,16 @@ bool Unfilter(int filter, unsigned char* row, const unsigned char* prev, std::si
   switch (filter) {
     case 0:
       return true;
-    case 1:
-      switch (bpp) {
-        case 1:
-          UnfilterSub<1>(row, n);
-          return true;
-        case 2:
-          UnfilterSub<2>(row, n);
-          return true;
-        case 3:
-          UnfilterSub<3>(row, n);
-          return true;
-        case 4:
-          UnfilterSub<4>(row, n);
-          return true;
-        case 6:
-          UnfilterSub<6>(row, n);
-          return true;
-        case 8:
-          UnfilterSub<8>(row, n);
-          return true;
-        default:
-          return false;
-      }
+    case 1: {
+      // By the bytes a pixel has: 1, 2, 3, 4, 6 or 8.
+      using Sub = void (*)(unsigned char*, std::size_t);
+      static constexpr Sub kSub[9] = {nullptr,        UnfilterSub<1>, UnfilterSub<2>,
+                                      UnfilterSub<3>, UnfilterSub<4>, nullptr,
+                                      UnfilterSub<6>, nullptr,        UnfilterSub<8>};
+      if (bpp > 8 || kSub[bpp] == nullptr) return false;
+      kSub[bpp](row, n);
+      return true;
+    }
     case 2:
       for (std::size_t i = 0; i < n; ++i)
         row[i] = static_cast<unsigned char>(row[i] + prev[i]);
