@@ -417,4 +417,19 @@ if [ "$FT2_STEPS" -gt 0 ] && [[ " $ARCHS " == *" lstm "* ]]; then
     done
   fi
 fi
+
+# The simulated cup's outflow prior (resources/sim/outflow.json: how fast the target fills at each
+# wrist angle, the model-free filter's prior in the simulator), fitted to the thermal ground truth
+# of 24 new pours' 18 training sequences (2.2 min to record, about 2 min for the ground truth, a
+# second to fit). OUTFLOW=0 skips it.
+if [ "${OUTFLOW:-1}" != 0 ]; then
+  OUTFLOW_DATA=${OUTFLOW_DATA:-build/train/outflow-data}
+  if [ ! -f "$OUTFLOW_DATA/dataset.json" ]; then
+    "$CLI" sim dataset --sequences 24 --seed 909 --seconds 15 --out "$OUTFLOW_DATA" --overwrite
+  fi
+  for seq in "$OUTFLOW_DATA"/seq_*; do
+    if [ ! -f "$seq/groundtruth.csv" ]; then "$CLI" groundtruth "$seq" --json > /dev/null; fi
+  done
+  "$CLI" train-outflow "$OUTFLOW_DATA" --out resources/sim/outflow.json
+fi
 "$CLI" models

@@ -136,6 +136,7 @@ decant_test(estimation_test unit
   core/estimation/hmm_test.cpp
   core/estimation/model_based_test.cpp
   core/estimation/model_free_test.cpp
+  core/estimation/outflow_test.cpp
   core/estimation/step_interpolator_test.cpp
   LIBS decant::estimation decant::perception decant::sim)
 

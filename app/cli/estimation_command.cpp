@@ -12,9 +12,12 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
 #include "decant/base/resources.h"
 #include "decant/dataset/derived_files.h"
+#include "decant/engine/engine.h"
 #include "decant/estimation/estimator.h"
+#include "decant/estimation/outflow.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/volume.h"
 #include "decant/learning/network_detector.h"
@@ -149,10 +152,12 @@ void AddEstimate(CLI::App& app) {
       app.add_subcommand("estimate", "Run an online volume estimator over a recorded sequence");
   struct Args {
     std::string seq, method = estimation::ToString(estimation::EstimatorKind::kModelBasedThermal),
-                     transition, model, detector_model;
+                     transition, model, detector_model, outflow;
+    double outflow_weight = estimation::kDefaultOutflowWeight;
+    std::optional<double> likelihood_scale;
     int explain = -1;
     std::string explain_image;
-    int bins = 20;
+    std::optional<int> bins;
     double max_ml = 400.0;
     ObservationChoice observation;
   };
@@ -171,7 +176,20 @@ void AddEstimate(CLI::App& app) {
                   "trained on), or model-based-detector's detector (as --model; default "
                   "detector-lstm-ft)");
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
-  cmd->add_option("--bins", a->bins, "Histogram bins over [0, --max-ml]")->capture_default_str();
+  cmd->add_option("--outflow", a->outflow,
+                  "The source's outflow prior (decant-cli train-outflow), with the recording's "
+                  "initial volume; colour estimators only (default: none)");
+  cmd->add_option("--outflow-weight", a->outflow_weight,
+                  "How much of the filter's mass follows the outflow prior each frame")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--likelihood-scale", a->likelihood_scale,
+                  "The observation's log-likelihood scaled by this (default: " +
+                      Shortest(estimation::kOutflowLikelihoodScale) +
+                      " with --outflow, 1 without, the paper's filter)")
+      ->check(CLI::Range(0.001, 1.0));
+  cmd->add_option("--bins", a->bins,
+                  "Histogram bins over [0, --max-ml] (default: 20; 100 with --outflow, as a pour)");
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
   auto* explain = cmd->add_option("--explain-frame", a->explain,
                                   "Also report that frame's log-likelihood per bin");
@@ -182,9 +200,14 @@ void AddEstimate(CLI::App& app) {
   Bind(cmd, [a]() {
     const estimation::ObservationTable table = a->observation.Resolve();
     eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
-    o.bins = estimation::VolumeBins{0.0, a->max_ml, a->bins};
     o.table = table;
     if (!a->transition.empty()) o.transition = a->transition;
+    if (a->outflow != "none") o.outflow = a->outflow;
+    o.bins =
+        estimation::VolumeBins{0.0, a->max_ml, a->bins.value_or(engine::DefaultBins(o.outflow))};
+    o.outflow_weight = a->outflow_weight;
+    o.likelihood_scale =
+        a->likelihood_scale.value_or(o.outflow.empty() ? 1.0 : estimation::kOutflowLikelihoodScale);
     o.Validate();  // before the sequence is read and located
     eval::SequenceContext context = Open(a->seq);
     nlohmann::json explained;
@@ -627,10 +650,69 @@ void AddTrainTransition(CLI::App& app) {
   });
 }
 
+void AddTrainOutflow(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "train-outflow",
+      "Fit the source cup's outflow (how fast the target fills at each wrist angle) to recorded "
+      "pours: the filter's prior for --outflow");
+  struct Args {
+    std::vector<std::string> datasets;
+    std::string out, source = "groundtruth";
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DATASET", a->datasets,
+                  "Folders of sequences (each one's training split when it names one)")
+      ->required();
+  cmd->add_option("--out", a->out, "Outflow model JSON to write")->required();
+  cmd->add_option("--from", a->source,
+                  "groundtruth (groundtruth.csv, the thermal camera's) or truth (the simulator's)")
+      ->check(CLI::IsMember({"groundtruth", "truth"}))
+      ->capture_default_str();
+  Bind(cmd, [a]() {
+    std::vector<estimation::OutflowSeries> pours;
+    for (const std::string& dataset : a->datasets) {
+      for (const auto& dir : DatasetSequences(dataset)) {
+        const dataset::SequenceReader reader(dir);
+        estimation::OutflowSeries p;
+        p.name = dir.string();
+        p.initial_ml = reader.meta().initial_volume_ml;
+        p.frame_rate_hz = reader.meta().frame_rate_hz;
+        if (!(p.initial_ml > 0.0))
+          throw InputError("'" + dir.string() + "': its meta.json gives no initial_volume_ml");
+        for (const auto& r : reader.records())
+          p.wrist_rad.push_back(r.wrist_angle_rad);
+        p.target_ml = ReferenceSeries(dir, a->source);
+        pours.push_back(std::move(p));
+      }
+    }
+    std::string datasets;
+    for (const std::string& d : a->datasets) {
+      if (!datasets.empty()) datasets += ", ";
+      datasets += d;
+    }
+    const estimation::OutflowModel m =
+        estimation::FitOutflow(pours, "fitted to " + std::to_string(pours.size()) + " pour(s) of " +
+                                          datasets + " (" + a->source + ")");
+    m.Save(a->out);
+    Output out;
+    out.json = m.ToJson();
+    out.json["out"] = a->out;
+    std::ostringstream text;
+    text << "wrote " << a->out << ": pours at a wrist angle of " << m.lip_rad << " rad "
+         << (m.lip_rad_per_100ml < 0 ? "minus " : "plus ") << std::abs(m.lip_rad_per_100ml)
+         << " per 100 ml in the source, " << m.gain_ml_s << " ml/s x (past it)^" << m.exponent
+         << ", landing " << m.lag_s << " s later; " << m.rmse_ml << " ml RMSE per frame over "
+         << m.sequences << " pour(s)\n";
+    out.text = text.str();
+    return out;
+  });
+}
+
 }  // namespace
 
 void AddEstimationCommands(CLI::App& app) {
   AddTrainTransition(app);
+  AddTrainOutflow(app);
   AddTrainObservation(app);
   AddGroundTruth(app);
   AddEstimate(app);

@@ -28,6 +28,7 @@
 #include "decant/dataset/playback.h"
 #include "decant/dataset/sequence.h"
 #include "decant/engine/engine.h"
+#include "decant/estimation/outflow.h"
 #include "decant/eval/pipeline.h"
 #include "decant/eval/plot.h"
 #include "decant/eval/pour_budget.h"
@@ -58,13 +59,19 @@ struct EstimatorChoice {
   std::string controller = "paper";
   std::optional<double> lead_s;  // predictive: ControllerOptions::lead_s; unset: its default
   int stream_filter_px = 0;
-  int bins = 20;
+  std::optional<int> bins;  // unset: engine::DefaultBins (100 with an outflow prior, else 20)
   bool interpolate_steps = false;  // the controller reads the estimate between the bin steps
   // EngineOptions::no_progress_s: the stall rule's window; 0 off; unset: the estimator's default.
   std::optional<double> no_progress_s;
   ObservationChoice observation;
-  std::string stop_model;   // a StopModel JSON; empty: stop at the target
-  std::string transition;   // a TransitionModel JSON; empty: the pour prior
+  std::string stop_model;  // a StopModel JSON; empty: stop at the target
+  std::string transition;  // a TransitionModel JSON; empty: the pour prior
+  // An OutflowModel JSON, "none", or empty: the simulated rig's shipped prior under model-free in
+  // the simulator, else none (DefaultOutflow).
+  std::string outflow;
+  double outflow_weight = estimation::kDefaultOutflowWeight;
+  // Unset: estimation::kOutflowLikelihoodScale with an outflow prior, 1 (the paper's) without.
+  std::optional<double> likelihood_scale;
   bool no_thermal = false;  // sim: a rig with no thermal camera
 };
 
@@ -104,9 +111,10 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "default " +
                       Fixed(control::ControllerOptions{}.lead_s, 1) + ")")
       ->check(CLI::Range(0.0, control::ControllerOptions::kMaxLeadS));
-  cmd->add_option("--bins", e->bins, "Volume bins over 0-400 ml (the paper: 20, of 20 ml)")
-      ->check(CLI::Range(4, 400))
-      ->capture_default_str();
+  cmd->add_option("--bins", e->bins,
+                  "Volume bins over 0-400 ml (default: the paper's 20, of 20 ml; 100 of 4 ml with "
+                  "an outflow prior)")
+      ->check(CLI::Range(4, 400));
   cmd->add_option("--stream-filter-px", e->stream_filter_px,
                   "Drop detections narrower than this (the falling stream) before observing; 0 off")
       ->check(CLI::Range(0, 101))
@@ -125,6 +133,21 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
   cmd->add_option("--transition", e->transition,
                   "The filter's transition P(v_t | v_t-1), a JSON (decant-cli train-transition); "
                   "default: the pour prior (stay, or rise up to 40 ml/s)");
+  cmd->add_option("--outflow", e->outflow,
+                  "The source's outflow prior, a JSON (decant-cli train-outflow), or none: the "
+                  "filter also carries the volume up by what the wrist's angle pours (default: "
+                  "the simulated cup's, resources/sim/outflow.json, under model-free in the "
+                  "simulator; none on a real rig)");
+  cmd->add_option("--outflow-weight", e->outflow_weight,
+                  "How much of the filter's mass follows the outflow prior each frame")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--likelihood-scale", e->likelihood_scale,
+                  "The observation's log-likelihood scaled by this: successive frames' readings "
+                  "are not independent (default: " +
+                      Shortest(estimation::kOutflowLikelihoodScale) +
+                      " with an outflow prior, 1 without, the paper's filter)")
+      ->check(CLI::Range(0.001, 1.0));
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
                   "of the target to stop");
@@ -149,8 +172,8 @@ std::optional<control::StopModel> LoadStopModel(const EstimatorChoice& e,
                                                 const engine::EngineOptions& o) {
   if (e.stop_model.empty()) return std::nullopt;
   control::StopModel model = control::StopModel::Load(e.stop_model);
-  model.CheckFits(e.controller, e.bins, e.interpolate_steps, e.estimator, EstimatorNetworks(o),
-                  engine::NoProgressS(o), engine::LeadS(o));
+  model.CheckFits(e.controller, o.bins.count, e.interpolate_steps, e.estimator,
+                  EstimatorNetworks(o), engine::NoProgressS(o), engine::LeadS(o));
   return model;
 }
 
@@ -164,7 +187,15 @@ double ApplyStopModel(const std::optional<control::StopModel>& model,
   return o.control.stop_offset_ml;
 }
 
-engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
+// The outflow prior a pour runs with: --outflow's file, none for "none", else the engine's default
+// for the estimator and the rig (engine::DefaultOutflow).
+fs::path OutflowFor(const EstimatorChoice& e, engine::EstimatorKind estimator, bool simulated) {
+  if (e.outflow == "none") return {};
+  if (!e.outflow.empty()) return e.outflow;
+  return engine::DefaultOutflow(estimator, simulated);
+}
+
+engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e, bool simulated) {
   engine::EngineOptions o;
   const engine::EstimatorKind estimator = engine::EstimatorKindFromString(e.estimator);
   o.estimator = estimator;
@@ -213,11 +244,14 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e) {
     o.control.lead_s = *e.lead_s;
   }
   o.stream_filter_px = e.stream_filter_px;
-  o.bins = estimation::VolumeBins{0.0, 400.0, e.bins};
   o.interpolate_steps = e.interpolate_steps;
   o.no_progress_s = e.no_progress_s;
   o.table = e.observation.Resolve();
   o.transition = e.transition;
+  o.outflow = OutflowFor(e, estimator, simulated);
+  o.outflow_weight = e.outflow_weight;
+  o.likelihood_scale = e.likelihood_scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
+  o.bins = estimation::VolumeBins{0.0, 400.0, e.bins.value_or(engine::DefaultBins(o.outflow))};
   return o;
 }
 
@@ -321,7 +355,7 @@ void AddPour(CLI::App& app) {
     o.initial_ml = a->initial_ml;
     o.target_ml = a->target_ml;
     o.seed = a->seed;
-    o.engine = EngineOptionsFor(a->e);
+    o.engine = EngineOptionsFor(a->e, true);
     o.engine.robot_lost_s = a->robot_lost_s;
     const double stop_offset = ApplyStopModel(LoadStopModel(a->e, o.engine),
                                               o.target->definition().id, a->target_ml, o.engine);
@@ -542,7 +576,7 @@ void AddBenchPours(CLI::App* bench) {
     std::map<std::string, nlohmann::json> budget_sums;
     nlohmann::json all_budget_sums;
     double total = 0.0;
-    const engine::EngineOptions engine_options = EngineOptionsFor(a->e);
+    const engine::EngineOptions engine_options = EngineOptionsFor(a->e, true);
     const std::optional<control::StopModel> stop_model = LoadStopModel(a->e, engine_options);
     ProgressBar bar("pours");
     for (std::size_t i = 0; i < protocol.size(); ++i) {
@@ -588,11 +622,12 @@ void AddBenchPours(CLI::App* bench) {
     if (const std::optional<double> lead = engine::LeadS(engine_options))
       out.json["lead_s"] = *lead;
     out.json["estimator"] = a->e.estimator;
-    out.json["bins"] = a->e.bins;
+    out.json["bins"] = engine_options.bins.count;
     out.json["interpolate_steps"] = a->e.interpolate_steps;
     out.json["no_progress_s"] = engine::NoProgressS(engine_options);
     out.json["observation"] = engine_options.table.ToJson();
     out.json["transition"] = engine_options.transition.string();  // empty: the pour prior
+    out.json["outflow"] = engine_options.outflow.string();        // empty: none
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
     out.json["detector_model"] = engine_options.detector_model.string();
@@ -832,7 +867,7 @@ void AddBenchLatency(CLI::App* bench) {
     po.preload = true;
     po.loop = true;
     dataset::Playback playback(seq, po);
-    engine::EngineOptions eo = EngineOptionsFor(a->e);
+    engine::EngineOptions eo = EngineOptionsFor(a->e, true);
     eo.control.max_duration_s = 600.0;  // the pour must last the whole measurement
     eo.no_progress_s = 0.0;             // a looped recording's estimate goes round, not up
     eo.safety.max_spread_ml = 1e9;
@@ -905,7 +940,7 @@ Output RunRosPour(const PourArgs& a) {
   ros.node_name = "decant_pour";
   if (a.e.no_thermal) ros.thermal_topic.clear();
   std::unique_ptr<ui::Rig> rig = app::MakeRosRig(ros);
-  engine::EngineOptions eo = EngineOptionsFor(a.e);
+  engine::EngineOptions eo = EngineOptionsFor(a.e, false);  // a real rig
   eo.robot_lost_s = a.robot_lost_s;
   ApplyStopModel(LoadStopModel(a.e, eo), target.definition().id, a.target_ml, eo);
   if (const auto settle_s = rig->settle_s()) eo.settle_s = *settle_s;

@@ -108,6 +108,22 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
                    (dir / "T.json").string() + " --bins 40")
                 .status,
             3);
+  // The source's outflow, fitted to the same pours' ground truth (never the simulator's truth):
+  // how fast the target fills at each wrist angle, for the colour estimators' filter.
+  const auto of = RunCli("train-outflow " + ds.string() + " --out " +
+                         (dir / "outflow.json").string() + " --json");
+  ASSERT_EQ(of.status, 0) << of.out;
+  const auto outflow = nlohmann::json::parse(of.out);
+  EXPECT_EQ(outflow["fit"]["sequences"], 3);
+  EXPECT_EQ(outflow["fit"]["frames"], 3 * 750);
+  EXPECT_LT(outflow["fit"]["rmse_ml"].get<double>(), 10.0);
+  EXPECT_THAT(outflow["provenance"].get<std::string>(), ::testing::HasSubstr("(groundtruth)"));
+  EXPECT_TRUE(fs::exists(dir / "outflow.json"));
+  // The paper's thermal estimate takes none, refused before the sequence is read.
+  EXPECT_THAT(RunCli("estimate " + (ds / "a").string() + " --outflow " +
+                     (dir / "outflow.json").string() + " 2>&1 | cat")
+                  .out,
+              ::testing::HasSubstr("goes with the colour estimators"));
   // The options are refused before the sequence is read: the same for a sequence that is not
   // there, and for a network that is not there.
   const std::string missing = (dir / "no-such-sequence").string();

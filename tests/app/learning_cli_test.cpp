@@ -310,8 +310,11 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
     std::ifstream in(pour / "meta.json");
     const json producer = json::parse(in)["producer"];
     EXPECT_THAT(producer["located"].get<std::string>(), ::testing::HasSubstr("without a mesh"));
-    // A colour estimator pours with the stall rule on by default (engine::DefaultNoProgressS).
+    // A colour estimator pours with the stall rule on by default (engine::DefaultNoProgressS),
+    // and a model-free one in the simulator with its cup's outflow prior, over 100 bins.
     EXPECT_EQ(producer["no_progress_s"].get<double>(), 2.0);
+    EXPECT_EQ(fs::path(producer["outflow"].get<std::string>()).filename(), "outflow.json");
+    EXPECT_EQ(producer["bins"].get<int>(), 100);
   }
   // The same pour on a colour-only rig (--no-thermal): no thermal camera is rendered or recorded,
   // and the estimates are the same frame for frame, since the detector and the network see the

@@ -182,6 +182,9 @@ bool PourWorker::Start(const PourSettings& r, QString* error) {
                             ? engine::EstimatorKind::kModelBasedDetector
                             : engine::EstimatorKind::kModelBasedThermal;
     options.volume_model = r.volume_model.toStdString();
+    options.outflow = engine::DefaultOutflow(options.estimator, r.backend == QStringLiteral("sim"));
+    options.likelihood_scale = engine::DefaultLikelihoodScale(options.outflow);
+    options.bins.count = engine::DefaultBins(options.outflow);
     if (const auto settle_s = rig_->rig->settle_s()) options.settle_s = *settle_s;
     engine_ = std::make_unique<engine::Engine>(rig_->Frames(), rig_->Robot(), options);
     auto request = std::make_shared<engine::PourRequest>();

@@ -18,11 +18,13 @@
 #include "decant/base/error.h"
 #include "decant/base/json_file.h"
 #include "decant/base/number_format.h"
+#include "decant/base/resources.h"
 #include "decant/base/version.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/playback.h"
 #include "decant/dataset/pour_recorder.h"
 #include "decant/dataset/sequence.h"
+#include "decant/estimation/outflow.h"
 
 namespace decant::engine {
 namespace fs = std::filesystem;
@@ -43,6 +45,19 @@ std::string Num(double v, int digits = 4) {
 
 double DefaultNoProgressS(EstimatorKind estimator) {
   return estimator == EstimatorKind::kModelBasedThermal ? 0.0 : 2.0;
+}
+
+fs::path DefaultOutflow(EstimatorKind estimator, bool simulated) {
+  if (estimator != EstimatorKind::kModelFree || !simulated) return {};
+  return FindResourceDir() / "sim" / "outflow.json";
+}
+
+double DefaultLikelihoodScale(const fs::path& outflow) {
+  return outflow.empty() ? 1.0 : estimation::kOutflowLikelihoodScale;
+}
+
+int DefaultBins(const fs::path& outflow) {
+  return outflow.empty() ? estimation::VolumeBins{}.count : 100;
 }
 
 double NoProgressS(const EngineOptions& options) {
@@ -96,7 +111,7 @@ void EngineOptions::Validate() const {
 
 namespace {
 stages::StageSetup StageSetupOf(const PourSetup& s) {
-  return {s.rig, s.rig->calibration, s.container, s.located, s.options};
+  return {s.rig, s.rig->calibration, s.container, s.located, s.options, s.source_ml};
 }
 }  // namespace
 
@@ -339,7 +354,8 @@ void Engine::Impl::Locate(const sensors::Frame& frame, StageTimes* times) {
     FinishPour("container not found: " + pour->located.message);
     return;
   }
-  PourSetup setup{&rig, pour->request->container.get(), &pour->located, &options};
+  PourSetup setup{&rig, pour->request->container.get(), &pour->located, &options, std::nullopt};
+  if (pour->request->initial_ml > 0.0) setup.source_ml = pour->request->initial_ml;
   pour->detector = parts.detector(setup);
   pour->estimator = parts.estimator(setup);
   control::ControllerOptions control = options.control;
@@ -506,6 +522,7 @@ void Engine::Impl::OpenRecording() {
                 {"interpolate_steps", options.interpolate_steps},
                 {"no_progress_s", NoProgressS(options)},
                 {"transition", options.transition.string()},  // empty: the pour prior
+                {"outflow", options.outflow.string()},        // empty: none
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::PourRecorderOptions ro;

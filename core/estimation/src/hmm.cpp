@@ -192,14 +192,47 @@ void HistogramFilter::Reset(std::optional<std::vector<double>> prior) {
 }
 
 Estimate HistogramFilter::Update(const std::vector<double>& ll) {
-  const int n = transition_.bins().count;
-  // Predict: the transition applied to the last posterior.
+  return Correct(Predict(nullptr, 0.0), ll);
+}
+
+Estimate HistogramFilter::Update(const std::vector<double>& ll, const std::vector<double>& rise_ml,
+                                 double weight) {
+  if (static_cast<int>(rise_ml.size()) != transition_.bins().count)
+    throw InputError("filter drift: expected one rise per bin");
+  if (!(weight >= 0.0 && weight <= 1.0))
+    throw InputError("filter drift: weight = " + std::to_string(weight) + ": expected 0..1");
+  return Correct(Predict(&rise_ml, weight), ll);
+}
+
+std::vector<double> HistogramFilter::Predict(const std::vector<double>* rise_ml,
+                                             double weight) const {
+  const VolumeBins& bins = transition_.bins();
+  const int n = bins.count;
+  const double keep = rise_ml ? 1.0 - weight : 1.0;
+  // The transition applied to the last posterior.
   std::vector<double> prior(n, 0.0);
   for (int i = 0; i < n; ++i) {
     if (posterior_[i] == 0.0) continue;
-    for (int j = 0; j < n; ++j)
-      prior[j] += transition_(i, j) * posterior_[i];
+    const double mass = posterior_[i];
+    if (keep > 0.0) {
+      for (int j = 0; j < n; ++j)
+        prior[j] += keep * transition_(i, j) * mass;
+    }
+    if (!rise_ml || weight == 0.0) continue;
+    // The drift: this bin's mass carried up by its rise, split between the two bins either side
+    // of where it lands (a rise of a third of a bin moves a third of the mass one bin up).
+    const double r = (*rise_ml)[i];
+    const double to = i + (std::isfinite(r) ? std::max(r, 0.0) : 0.0) / bins.width_ml();
+    const int low = std::min(static_cast<int>(std::floor(to)), n - 1);
+    const double up = low == n - 1 ? 0.0 : to - low;
+    prior[low] += weight * mass * (1.0 - up);
+    if (up > 0.0) prior[low + 1] += weight * mass * up;
   }
+  return prior;
+}
+
+Estimate HistogramFilter::Correct(std::vector<double> prior, const std::vector<double>& ll) {
+  const int n = transition_.bins().count;
   if (!Usable(ll, n)) {
     posterior_ = prior;
     return Summarise(true);

@@ -514,6 +514,9 @@ stages::StageOptions StageOptionsOf(const EstimatorOptions& o) {
   s.bins = o.bins;
   s.table = o.table;
   s.transition = o.transition.value_or(fs::path());
+  s.outflow = o.outflow;
+  s.outflow_weight = o.outflow_weight;
+  s.likelihood_scale = o.likelihood_scale;
   if (o.kind == estimation::EstimatorKind::kModelBasedThermal) return s;
   if (o.detector_model.empty())
     throw InputError(std::string("estimator '") + estimation::ToString(o.kind) +
@@ -553,8 +556,9 @@ EstimateSeries RunEstimator(SequenceContext& c, const EstimatorOptions& o) {
     // A pour's own stages (stages.h), over the recorded frames.
     stage_options = StageOptionsOf(o);
     stage_options.Validate();
-    const stages::StageSetup setup{&reader.meta(), "", &c.container(), &c.located(),
-                                   &stage_options};
+    stages::StageSetup setup{&reader.meta(), "",          &c.container(), &c.located(),
+                             &stage_options, std::nullopt};
+    if (reader.meta().initial_volume_ml > 0.0) setup.source_ml = reader.meta().initial_volume_ml;
     detector = stages::MakeDetector(setup);
     estimator = stages::MakeEstimator(setup);
     const unsigned streams = detector->channels() | estimator->channels();

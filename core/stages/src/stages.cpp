@@ -9,6 +9,7 @@
 #include "decant/base/error.h"
 #include "decant/base/number_format.h"
 #include "decant/estimation/model_free.h"
+#include "decant/estimation/outflow.h"
 #include "decant/learning/network_detector.h"
 #include "decant/learning/volume_net.h"
 
@@ -68,22 +69,58 @@ std::optional<estimation::LabelCamera> LabelledBy(const StageSetup& s) {
                               .thermal_to_rgb};
 }
 
+// The estimators' filter, with the source's outflow prior (outflow.h) when the options name one.
+class Filter {
+ public:
+  explicit Filter(const StageSetup& s)
+      : filter_(LoadTransition(s.options->transition, s.options->bins, s.cameras->frame_rate_hz)),
+        scale_(s.options->likelihood_scale) {
+    if (s.options->outflow.empty()) return;
+    if (!s.source_ml)
+      throw InputError("outflow prior '" + s.options->outflow.string() +
+                       "': needs the volume in the source at the start (the operator's "
+                       "--initial-ml, or the recording's initial_volume_ml)");
+    outflow_.emplace(estimation::OutflowModel::Load(s.options->outflow), *s.source_ml,
+                     s.cameras->frame_rate_hz, s.options->outflow_weight);
+  }
+  estimation::Estimate Update(std::vector<double> log_likelihood, const sensors::Frame& frame) {
+    if (scale_ != 1.0) {
+      for (double& l : log_likelihood)
+        l *= scale_;
+    }
+    if (!outflow_) return filter_.Update(log_likelihood);
+    return filter_.Update(log_likelihood,
+                          outflow_->Step(frame.wrist_angle_rad, filter_.transition().bins()),
+                          outflow_->weight());
+  }
+  // A frame with no observation: the prediction alone.
+  estimation::Estimate Skip(const sensors::Frame& frame) {
+    return Update(std::vector<double>(filter_.transition().bins().count, NAN), frame);
+  }
+  const std::vector<double>& posterior() const { return filter_.posterior(); }
+
+ private:
+  estimation::HistogramFilter filter_;
+  double scale_;
+  std::optional<estimation::OutflowPrior> outflow_;
+};
+
 class ModelBasedEstimator final : public estimation::VolumeEstimator {
  public:
   explicit ModelBasedEstimator(const StageSetup& s) : ModelBasedEstimator(s, LabelledBy(s)) {}
   ModelBasedEstimator(const StageSetup& s, const std::optional<estimation::LabelCamera>& by)
       : observer_(*s.container, s.located->X_WR, s.cameras->rgb, s.options->bins, s.options->table,
                   by ? &*by : nullptr),
-        filter_(LoadTransition(s.options->transition, s.options->bins, s.cameras->frame_rate_hz)) {}
-  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame&) override {
-    if (labels.empty()) return filter_.Update(std::vector<double>(observer_.bins().count, NAN));
-    return filter_.Update(observer_.LogLikelihood(labels));
+        filter_(s) {}
+  estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
+    if (labels.empty()) return filter_.Skip(frame);
+    return filter_.Update(observer_.LogLikelihood(labels), frame);
   }
   const std::vector<double>& posterior() const override { return filter_.posterior(); }
 
  private:
   estimation::ModelBasedObserver observer_;
-  estimation::HistogramFilter filter_;
+  Filter filter_;
 };
 
 // The model-free estimator: the detections (and colour or depth) cropped around the located
@@ -94,10 +131,9 @@ class ModelFreeEstimator final : public estimation::VolumeEstimator {
       : net_(learning::VolumeNet::Load(s.options->volume_model)),
         observer_(learning::ObservationCounts(net_), net_.config().max_ml, s.options->bins),
         roi_(perception::DetectionRoi(s.located->regions, s.options->roi)),
-        filter_(LoadTransition(s.options->transition, s.options->bins, s.cameras->frame_rate_hz)) {}
+        filter_(s) {}
   estimation::Estimate Update(const cv::Mat& labels, const sensors::Frame& frame) override {
-    const std::size_t bins = static_cast<std::size_t>(observer_.bins().count);
-    if (labels.empty()) return filter_.Update(std::vector<double>(bins, NAN));
+    if (labels.empty()) return filter_.Skip(frame);
     const learning::VolumeNetConfig& c = net_.config();
     cv::Mat input;
     try {
@@ -105,9 +141,9 @@ class ModelFreeEstimator final : public estimation::VolumeEstimator {
                                         frame.depth_mm);
     } catch (const InputError&) {
       // A frame without the colour or depth the network needs: no observation this frame.
-      return filter_.Update(std::vector<double>(bins, NAN));
+      return filter_.Skip(frame);
     }
-    return filter_.Update(observer_.LogLikelihood(net_.Step(input)));
+    return filter_.Update(observer_.LogLikelihood(net_.Step(input)), frame);
   }
   const std::vector<double>& posterior() const override { return filter_.posterior(); }
   unsigned channels() const override {
@@ -118,7 +154,7 @@ class ModelFreeEstimator final : public estimation::VolumeEstimator {
   learning::VolumeNet net_;
   estimation::ModelFreeObserver observer_;
   cv::Rect roi_;
-  estimation::HistogramFilter filter_;
+  Filter filter_;
 };
 
 }  // namespace
@@ -164,6 +200,19 @@ void StageOptions::Validate() const {
       throw InputError("transition '" + transition.string() + "': no such file");
     (void)LoadTransition(transition, bins, 30.0);  // unreadable, malformed or of other bins
   }
+  if (!outflow.empty()) {
+    if (!reads_network)
+      throw InputError("outflow '" + outflow.string() +
+                       "': goes with the colour estimators (model-based-detector, model-free); "
+                       "the thermal estimate is the paper's, from the labels alone");
+    if (!fs::exists(outflow)) throw InputError("outflow '" + outflow.string() + "': no such file");
+    (void)estimation::OutflowModel::Load(outflow);  // unreadable, malformed or out of range
+    if (!(outflow_weight > 0.0 && outflow_weight <= 1.0))
+      throw InputError("outflow_weight = " + std::to_string(outflow_weight) + ": expected (0, 1]");
+  }
+  if (!(likelihood_scale > 0.0 && likelihood_scale <= 1.0))
+    throw InputError("likelihood_scale = " + std::to_string(likelihood_scale) +
+                     ": expected (0, 1]");
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");

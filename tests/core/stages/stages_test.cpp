@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "decant/base/error.h"
+#include "decant/estimation/outflow.h"
 #include "decant/learning/network_detector.h"
 #include "decant/learning/volume_net.h"
 #include "decant/sensors/regions.h"
@@ -76,6 +77,17 @@ TEST(StageOptions, EachChoicesNeedsAreCheckedBeforeAnythingRuns) {
   testing::WriteText(o.transition,
                      estimation::TransitionModel::Default(o.bins, 30.0).ToJson().dump());
   EXPECT_NO_THROW(o.Validate());
+  // The outflow prior goes with the colour estimators, from a file that is there.
+  o = thermal;
+  o.outflow = testing::ResourceDir() / "sim" / "outflow.json";
+  EXPECT_THROW_WITH(o.Validate(), InputError, "goes with the colour estimators");
+  o = Networks(EstimatorKind::kModelFree);
+  o.outflow = tmp / "no-outflow.json";
+  EXPECT_THROW_WITH(o.Validate(), InputError, "no-outflow.json", "no such file");
+  o.outflow = testing::ResourceDir() / "sim" / "outflow.json";
+  EXPECT_NO_THROW(o.Validate());
+  o.likelihood_scale = 0.0;
+  EXPECT_THROW_WITH(o.Validate(), InputError, "likelihood_scale = 0");
 }
 
 TEST(DetectorKindOfModel, IsTheModelsArchitecture) {
@@ -133,7 +145,7 @@ TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSk
   located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
   sensors::RigCameras cameras;
   const StageOptions options = Networks(EstimatorKind::kModelFree);
-  const StageSetup setup{&cameras, "", nullptr, &located, &options};
+  const StageSetup setup{&cameras, "", nullptr, &located, &options, std::nullopt};
 
   const auto detector = MakeDetector(setup);
   EXPECT_EQ(detector->channels(), 1u);  // RGB only
@@ -150,6 +162,49 @@ TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSk
   EXPECT_FALSE(e.skipped);
   EXPECT_TRUE(std::isfinite(e.median_ml));
   EXPECT_EQ(estimator->posterior().size(), static_cast<std::size_t>(options.bins.count));
+}
+
+// The outflow prior: the estimate rises as the wrist tilts past the cup's lip, though the network
+// (all but silenced here) sees nothing; without the volume in the source it is refused.
+TEST(MakeStages, AnOutflowPriorCarriesTheEstimateUpAsTheWristPoursAndNeedsTheSourcesVolume) {
+  perception::LocateResult located;
+  located.status = perception::LocateStatus::kOk;
+  located.regions = cv::Mat::zeros(480, 640, CV_8UC1);
+  located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
+  sensors::RigCameras cameras;
+  StageOptions with = Networks(EstimatorKind::kModelFree);
+  with.outflow = testing::ResourceDir() / "sim" / "outflow.json";
+  with.bins.count = 100;
+  with.likelihood_scale = 0.001;
+  StageOptions without = with;
+  without.outflow.clear();
+  EXPECT_THROW_WITH(MakeEstimator({&cameras, "", nullptr, &located, &with, std::nullopt}),
+                    InputError, "needs the volume in the source");
+  const StageSetup a{&cameras, "", nullptr, &located, &with, 350.0};
+  const StageSetup b{&cameras, "", nullptr, &located, &without, 350.0};
+  const auto detector = MakeDetector(a);
+  const auto poured = MakeEstimator(a);
+  const auto plain = MakeEstimator(b);
+  sensors::Frame frame;
+  frame.rgb = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  const cv::Mat detections = detector->Detect(frame);
+  // Up to 75 degrees in 1.3 s, then on at 3 degrees a second: past the lip after about 2 s.
+  std::vector<double> wrist;
+  for (int t = 0; t < 150; ++t)
+    wrist.push_back(std::min(1.309, t / 30.0) + std::max(0.0, t / 30.0 - 1.309) * 0.052);
+  const std::vector<double> model =
+      estimation::OutflowModel::Load(with.outflow).Predict(350.0, 30.0, wrist);
+  estimation::Estimate e, p;
+  for (int t = 0; t < 150; ++t) {
+    frame.wrist_angle_rad = wrist[t];
+    e = poured->Update(detections, frame);
+    p = plain->Update(detections, frame);
+    if (t % 30 == 29) {
+      EXPECT_NEAR(e.mean_ml, model[t], 12.0) << "frame " << t;
+    }
+  }
+  EXPECT_GT(model.back(), 100.0);
+  EXPECT_GT(std::abs(p.mean_ml - model.back()), 30.0) << "the filter without it";
 }
 
 }  // namespace

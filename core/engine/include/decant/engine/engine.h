@@ -64,6 +64,18 @@ using estimation::ToString;
 // whose estimate follows the liquid to the top (the paper's loop, as it was measured).
 double DefaultNoProgressS(EstimatorKind estimator);
 
+// The source's outflow prior a pour gets unless told otherwise (stages::StageOptions::outflow):
+// the simulated rig's cup's, resources/sim/outflow.json, for a model-free pour in the simulator;
+// none otherwise (the shipped prior describes the simulator's cup, not a real one, and the
+// model-based estimators are the paper's filter). Empty: none.
+std::filesystem::path DefaultOutflow(EstimatorKind estimator, bool simulated);
+// The observation's scale that goes with an outflow prior (or 1, the paper's, without one).
+double DefaultLikelihoodScale(const std::filesystem::path& outflow);
+// The filter's bins over 0-400 ml that go with it: with an outflow prior 100 of 4 ml (the volume
+// network's own classes; a prior that moves the volume a few ml a frame would smear across 20 ml
+// bins, each frame's fraction of a bin moving a fraction of the mass), else the paper's 20.
+int DefaultBins(const std::filesystem::path& outflow);
+
 struct EngineOptions;
 // The stall rule's window a pour with these options runs with: EngineOptions::no_progress_s, or
 // the estimator's default.
@@ -189,6 +201,7 @@ struct PourSetup {
   const geometry::Container* container = nullptr;
   const perception::LocateResult* located = nullptr;
   const EngineOptions* options = nullptr;
+  std::optional<double> source_ml;  // what the operator says the source held; unset: not said
 };
 struct EngineParts {
   std::function<std::unique_ptr<Detector>(const PourSetup&)> detector;

@@ -73,11 +73,19 @@ class HistogramFilter {
   // the frame has no observation. NaN, +inf, or all -inf entries skip the update (flagged), so a
   // bad frame never corrupts the posterior.
   Estimate Update(const std::vector<double>& log_likelihood);
+  // The same frame with a drift: `weight` of each bin b's mass is carried up by rise_ml[b] (split
+  // between the two bins either side of where it lands; estimation::OutflowPrior's prediction),
+  // the rest moves by the transition. Throws InputError for a rise per bin missing or a weight
+  // outside [0, 1].
+  Estimate Update(const std::vector<double>& log_likelihood, const std::vector<double>& rise_ml,
+                  double weight);
   const std::vector<double>& posterior() const { return posterior_; }
   const TransitionModel& transition() const { return transition_; }
 
  private:
   Estimate Summarise(bool skipped) const;
+  std::vector<double> Predict(const std::vector<double>* rise_ml, double weight) const;
+  Estimate Correct(std::vector<double> prior, const std::vector<double>& log_likelihood);
   TransitionModel transition_;
   std::vector<double> posterior_;
 };

@@ -140,6 +140,11 @@ struct EstimatorOptions {
   estimation::VolumeBins bins;           // the paper's 0-400 ml in 20
   estimation::ObservationTable table;
   std::optional<std::filesystem::path> transition;  // learned; default when absent
+  // The source's outflow prior (stages::StageOptions::outflow); empty: none. A replay takes the
+  // volume in the source from the recording's initial_volume_ml.
+  std::filesystem::path outflow;
+  double outflow_weight = 0.9;
+  double likelihood_scale = 1.0;  // stages::StageOptions::likelihood_scale
 
   // Throws InputError naming the field for options no estimator can run with: the checks a pour
   // makes before it starts (stages::StageOptions::Validate: a network estimator without its

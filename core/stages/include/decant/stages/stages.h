@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "decant/estimation/estimator.h"
@@ -36,6 +37,15 @@ struct StageOptions {
   estimation::VolumeBins bins;         // the paper's 0-400 ml in 20 bins
   estimation::ObservationTable table;
   std::filesystem::path transition;  // a learned transition model; empty: the default
+  // The source's outflow prior (estimation::OutflowModel, `decant-cli train-outflow`): the filter
+  // also carries the volume up by what the wrist's angle pours. Empty: none (the paper's filter).
+  // It needs StageSetup::source_ml.
+  std::filesystem::path outflow;
+  double outflow_weight = 0.9;  // estimation::OutflowPrior's weight; (0, 1]
+  // The observation's log-likelihood is scaled by this before the filter takes it: a network's
+  // readings of successive frames are far from independent (overlapping windows, one scene), and
+  // at 1 the filter counts thirty a second as thirty independent pieces of evidence. (0, 1].
+  double likelihood_scale = 1.0;
   perception::ThermalLabelOptions labels;
   // Thermal labels narrower than this (pixels, horizontally) are dropped before the observation:
   // the falling stream crosses the container's opening in front of the surface, and taken for
@@ -55,6 +65,9 @@ struct StageSetup {
   const geometry::Container* container = nullptr;
   const perception::LocateResult* located = nullptr;  // must be ok()
   const StageOptions* options = nullptr;
+  // What the source held at the start (the operator's word, or the recording's): the outflow
+  // prior needs it; unset, a pour with one is refused.
+  std::optional<double> source_ml;
 };
 
 // The filter's transition: the learned one in `file`, else (empty) the pour prior at the
