@@ -628,6 +628,8 @@ void AddBenchPours(CLI::App* bench) {
     out.json["observation"] = engine_options.table.ToJson();
     out.json["transition"] = engine_options.transition.string();  // empty: the pour prior
     out.json["outflow"] = engine_options.outflow.string();        // empty: none
+    out.json["outflow_weight"] = engine_options.outflow_weight;
+    out.json["likelihood_scale"] = engine_options.likelihood_scale;
     out.json["stop_model"] = a->e.stop_model;
     out.json["detector"] = engine::ToString(engine_options.detector);
     out.json["detector_model"] = engine_options.detector_model.string();

@@ -523,6 +523,8 @@ void Engine::Impl::OpenRecording() {
                 {"no_progress_s", NoProgressS(options)},
                 {"transition", options.transition.string()},  // empty: the pour prior
                 {"outflow", options.outflow.string()},        // empty: none
+                {"outflow_weight", options.outflow_weight},
+                {"likelihood_scale", options.likelihood_scale},
                 {"located_X_WR", sensors::ToRowMajor(p.located.X_WR)},
                 {"located", p.located.message}};
   dataset::PourRecorderOptions ro;
