@@ -878,6 +878,7 @@ void AddBenchLatency(CLI::App* bench) {
     request->container = std::make_shared<const geometry::Container>(
         eval::SequenceContainer(playback.reader(), FindResourceDir()));
     request->target_ml = std::min(request->container->cavity().capacity_ml(), eo.bins.max_ml);
+    request->initial_ml = playback.reader().meta().initial_volume_ml;  // the outflow prior's
     engine.Post({engine::Command::Type::kStartPour, request, 0.0});
     const auto t0 = std::chrono::steady_clock::now();
     engine.Start();
