@@ -157,13 +157,15 @@ TEST(BenchCli, PoursReportTheirBudgetAndTrainAStopModel) {
   EXPECT_NEAR(m["per_container"]["tan_mug"]["offset_ml"].get<double>(),
               pour["error_ml"].get<double>(), 1e-9);
   EXPECT_EQ(m["bins"], 20);
-  // Fitted on the thermal labels' pours (which use no network): refused for a model-free pour.
+  // Fitted on the thermal labels' pours (which use no network): refused for a model-free pour
+  // (with the model's 20 bins, so that the estimator is what differs: the default model-free pour
+  // in the simulator has 100, which is refused first).
   EXPECT_EQ(j["networks"], "");
   EXPECT_EQ(m["estimator"], "model-based-thermal");
   EXPECT_EQ(m["networks"], "");
   const auto model_free = RunCli(
       "pour --container tan_mug --target-ml 100 --initial-ml 300 --estimator model-free "
-      "--stop-model " +
+      "--bins 20 --stop-model " +
       stop + " --out " + (tmp / "p").string() + " 2>&1 | cat");
   EXPECT_THAT(model_free.out, ::testing::HasSubstr("fitted on pours of the model-based-thermal "
                                                    "estimator; this pour uses the model-free "

@@ -162,7 +162,9 @@ PourPanel::PourPanel(Backends backends, QWidget* parent)
   estimator_->setToolTip(
       tr("How the volume is read from the detections: the model-based HMM needs the target "
          "container's 3D model; a model-free network needs neither that nor a thermal camera, "
-         "only a colour detector."));
+         "only a colour detector. In the simulator a model-free pour also carries the estimate "
+         "up by what the wrist's angle pours from the simulated cup (its outflow prior, from the "
+         "volume in the source)."));
   between_steps_->setToolTip(
       tr("The controller reads the volume as the bin edge the estimate last crossed plus the "
          "flow since, rather than the bin-stepped estimate: with 20 bins of 20 ml, a target "
