@@ -34,6 +34,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The recording's producer (what made it: for an engine's pour, its estimator's settings), or an
+// empty object where there is no readable meta.json (Open then says what is wrong with it).
+nlohmann::json RecordedProducer(const std::string& seq) {
+  std::ifstream in(fs::path(seq) / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, false);
+  if (meta.is_discarded() || !meta.is_object() || !meta.contains("producer") ||
+      !meta["producer"].is_object())
+    return nlohmann::json::object();
+  return meta["producer"];
+}
+
 eval::SequenceContext Open(const std::string& seq) {
   const dataset::SequenceReader probe(seq);
   return eval::SequenceContext(seq, eval::SequenceContainer(probe, FindResourceDir()));
@@ -153,8 +164,7 @@ void AddEstimate(CLI::App& app) {
   struct Args {
     std::string seq, method = estimation::ToString(estimation::EstimatorKind::kModelBasedThermal),
                      transition, model, detector_model, outflow;
-    double outflow_weight = estimation::kDefaultOutflowWeight;
-    std::optional<double> likelihood_scale;
+    std::optional<double> outflow_weight, likelihood_scale;
     int explain = -1;
     std::string explain_image;
     std::optional<int> bins;
@@ -178,11 +188,13 @@ void AddEstimate(CLI::App& app) {
   cmd->add_option("--transition", a->transition, "A learned transition model (JSON)");
   cmd->add_option("--outflow", a->outflow,
                   "The source's outflow prior (decant-cli train-outflow), with the recording's "
-                  "initial volume; colour estimators only (default: none)");
+                  "initial volume, or none; colour estimators only (default: model-free replays "
+                  "a recorded model-free pour with the prior it ran with, with its weight, scale "
+                  "and bins; otherwise none)");
   cmd->add_option("--outflow-weight", a->outflow_weight,
-                  "How much of the filter's mass follows the outflow prior each frame")
-      ->check(CLI::Range(0.01, 1.0))
-      ->capture_default_str();
+                  "How much of the filter's mass follows the outflow prior each frame (default " +
+                      Shortest(estimation::kDefaultOutflowWeight) + ")")
+      ->check(CLI::Range(0.01, 1.0));
   cmd->add_option("--likelihood-scale", a->likelihood_scale,
                   "The observation's log-likelihood scaled by this (default: " +
                       Shortest(estimation::kOutflowLikelihoodScale) +
@@ -202,14 +214,30 @@ void AddEstimate(CLI::App& app) {
     eval::EstimatorOptions o = NetworkEstimator(a->method, a->model, a->detector_model);
     o.table = table;
     if (!a->transition.empty()) o.transition = a->transition;
-    if (a->outflow != "none") o.outflow = a->outflow;
-    o.bins =
-        estimation::VolumeBins{0.0, a->max_ml, a->bins.value_or(engine::DefaultBins(o.outflow))};
-    o.outflow_weight = a->outflow_weight;
-    o.likelihood_scale =
-        a->likelihood_scale.value_or(o.outflow.empty() ? 1.0 : estimation::kOutflowLikelihoodScale);
+    // A model-free replay of a model-free pour runs, unless told otherwise, with the prior and
+    // filter the pour ran with (its producer's), so that it reads the recording as the pour did.
+    std::optional<int> bins = a->bins;
+    std::optional<double> weight = a->outflow_weight, scale = a->likelihood_scale;
+    if (a->outflow.empty() && o.kind == estimation::EstimatorKind::kModelFree) {
+      const nlohmann::json producer = RecordedProducer(a->seq);
+      const std::string recorded = producer.value("outflow", "");
+      if (producer.value("estimator", "") == "model-free" && !recorded.empty()) {
+        o.outflow = recorded;
+        if (!weight) weight = producer.value("outflow_weight", estimation::kDefaultOutflowWeight);
+        if (!scale) scale = producer.value("likelihood_scale", 1.0);
+        if (!bins) bins = producer.value("bins", engine::DefaultBins(o.outflow));
+      }
+    } else if (a->outflow != "none") {
+      o.outflow = a->outflow;
+    }
+    o.bins = estimation::VolumeBins{0.0, a->max_ml, bins.value_or(engine::DefaultBins(o.outflow))};
+    o.outflow_weight = weight.value_or(estimation::kDefaultOutflowWeight);
+    o.likelihood_scale = scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
     o.Validate();  // before the sequence is read and located
     eval::SequenceContext context = Open(a->seq);
+    if (!o.outflow.empty() && !(context.reader().meta().initial_volume_ml > 0.0))
+      throw InputError("estimate: the outflow prior needs the volume in the source at the start; " +
+                       a->seq + "'s meta.json gives no initial_volume_ml");
     nlohmann::json explained;
     if (a->explain >= 0) {
       if (!context.located().ok()) throw InputError("estimate: " + context.located().message);
@@ -253,6 +281,9 @@ void AddEstimate(CLI::App& app) {
                 {"skipped_frames", s.skipped_frames},
                 {"estimates", dataset::EstimatesPath(a->seq, eval::EstimateName(o)).string()}};
     if (!o.volume_model.empty()) out.json["model"] = o.volume_model.filename().string();
+    out.json["outflow"] = o.outflow.string();  // empty: none
+    out.json["bins"] = o.bins.count;
+    out.json["likelihood_scale"] = o.likelihood_scale;
     if (!o.detector_model.empty()) out.json["detector_model"] = o.detector_model.string();
     if (!explained.is_null()) out.json["explain"] = explained;
     std::ostringstream text;

@@ -913,6 +913,9 @@ void AddBenchLatency(CLI::App* bench) {
                 {"p50_ms", p50},
                 {"p99_ms", Percentile(total, 0.99)},
                 {"wall_fps", static_cast<double>(timings.size()) / wall},
+                {"outflow", eo.outflow.string()},  // empty: none
+                {"bins", eo.bins.count},
+                {"likelihood_scale", eo.likelihood_scale},
                 {"stages",
                  {{"locate_once_ms", locate_ms},
                   {"detect", stage(detect)},

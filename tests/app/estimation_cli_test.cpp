@@ -120,7 +120,7 @@ TEST(EstimationCli, GroundTruthEstimateAndEvaluate) {
   EXPECT_THAT(outflow["provenance"].get<std::string>(), ::testing::HasSubstr("(groundtruth)"));
   EXPECT_TRUE(fs::exists(dir / "outflow.json"));
   // The paper's thermal estimate takes none, refused before the sequence is read.
-  EXPECT_THAT(RunCli("estimate " + (ds / "a").string() + " --outflow " +
+  EXPECT_THAT(RunCli("estimate " + (dir / "no-such-sequence").string() + " --outflow " +
                      (dir / "outflow.json").string() + " 2>&1 | cat")
                   .out,
               ::testing::HasSubstr("goes with the colour estimators"));

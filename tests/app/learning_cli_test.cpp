@@ -316,6 +316,14 @@ TEST_F(LearningCli, TrainsAVolumeNetworkThenEstimatesEvaluatesAndPoursModelFree)
     EXPECT_EQ(fs::path(producer["outflow"].get<std::string>()).filename(), "outflow.json");
     EXPECT_EQ(producer["bins"].get<int>(), 100);
   }
+  // Replayed, it runs with the prior, the scale and the bins the pour ran with.
+  const CliResult replay =
+      RunCli("estimate " + pour.string() + " --method model-free --model " + model.string() +
+             " --detector-model " + detector.string() + " --json");
+  ASSERT_EQ(replay.status, 0) << replay.out;
+  EXPECT_EQ(fs::path(Json(replay)["outflow"].get<std::string>()).filename(), "outflow.json");
+  EXPECT_EQ(Json(replay)["bins"], 100);
+  EXPECT_EQ(Json(replay)["likelihood_scale"], 0.2);
   // The same pour on a colour-only rig (--no-thermal): no thermal camera is rendered or recorded,
   // and the estimates are the same frame for frame, since the detector and the network see the
   // same colour and depth.

@@ -717,6 +717,11 @@ void Engine::Post(Command command) {
                        " ml; expected 0 < target <= " + Num(capacity, 1) +
                        " ml (the container's capacity)");
     }
+    if (!impl_->options.outflow.empty() &&
+        !(std::isfinite(command.pour->initial_ml) && command.pour->initial_ml > 0.0)) {
+      throw InputError("start pour: the outflow prior '" + impl_->options.outflow.string() +
+                       "' needs the volume in the source at the start (initial_ml)");
+    }
     if (command.pour->target_ml > impl_->options.bins.max_ml) {
       throw InputError("start pour: target " + Num(command.pour->target_ml, 1) +
                        " ml is above the estimator's range (" + Num(impl_->options.bins.max_ml, 0) +

@@ -221,9 +221,11 @@ std::vector<double> HistogramFilter::Predict(const std::vector<double>* rise_ml,
     if (!rise_ml || weight == 0.0) continue;
     // The drift: this bin's mass carried up by its rise, split between the two bins either side
     // of where it lands (a rise of a third of a bin moves a third of the mass one bin up).
+    // A NaN or negative rise stays; one past the top (or +inf) lands in the top bin.
     const double r = (*rise_ml)[i];
-    const double to = i + (std::isfinite(r) ? std::max(r, 0.0) : 0.0) / bins.width_ml();
-    const int low = std::min(static_cast<int>(std::floor(to)), n - 1);
+    const double rise_bins = r > 0.0 ? r / bins.width_ml() : 0.0;
+    const double to = std::min(i + rise_bins, static_cast<double>(n - 1));
+    const int low = static_cast<int>(std::floor(to));
     const double up = low == n - 1 ? 0.0 : to - low;
     prior[low] += weight * mass * (1.0 - up);
     if (up > 0.0) prior[low + 1] += weight * mass * up;

@@ -190,7 +190,12 @@ OutflowModel FitOutflow(const std::vector<OutflowSeries>& pours, const std::stri
   m.rmse_ml = best_rms;
   m.sequences = static_cast<int>(pours.size());
   m.frames = frames;
-  m.Validate();
+  try {
+    m.Validate();
+  } catch (const InputError& e) {
+    throw InputError(std::string("outflow fit: did not converge to a usable model (") + e.what() +
+                     "); are these pours of one cup, with their wrist angles?");
+  }
   return m;
 }
 
@@ -210,21 +215,18 @@ OutflowPrior::OutflowPrior(OutflowModel model, double initial_ml, double frame_r
 }
 
 std::vector<double> OutflowPrior::Step(double wrist_rad, const VolumeBins& bins) {
-  // A frame without a wrist reading holds the last one.
-  if (std::isfinite(wrist_rad) || wrist_.empty())
-    wrist_.push_back(std::isfinite(wrist_rad) ? wrist_rad : 0.0);
-  else
-    wrist_.push_back(wrist_.back());
+  // As Predict has it: what lands now left the lip lag_s ago (between the two frames either side),
+  // nothing before the first frame, and nothing from a frame without a wrist reading (NaN).
+  wrist_.push_back(wrist_rad);
   const double lag_frames = model_.lag_s / dt_s_;
   while (static_cast<double>(wrist_.size()) > std::ceil(lag_frames) + 1.0)
     wrist_.pop_front();
-  // The angle lag_s ago, between the two frames either side; the oldest until there is history.
-  const double back = std::min(lag_frames, static_cast<double>(wrist_.size() - 1));
-  const double at = static_cast<double>(wrist_.size() - 1) - back;
+  std::vector<double> rise(static_cast<std::size_t>(bins.count), 0.0);
+  const double at = static_cast<double>(wrist_.size() - 1) - lag_frames;
+  if (at < 0.0) return rise;
   const auto i = static_cast<std::size_t>(at);
   const double f = at - static_cast<double>(i);
   const double w = i + 1 < wrist_.size() ? wrist_[i] * (1.0 - f) + wrist_[i + 1] * f : wrist_[i];
-  std::vector<double> rise(static_cast<std::size_t>(bins.count));
   for (int b = 0; b < bins.count; ++b) {
     const double source = initial_ml_ - bins.centre_ml(b);
     rise[b] = std::min(model_.FlowMlS(w, source) * dt_s_, std::max(source, 0.0));

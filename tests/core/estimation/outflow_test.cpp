@@ -1,6 +1,7 @@
 #include "decant/estimation/outflow.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -144,6 +145,49 @@ TEST(Outflow, TheFilterFollowsThePriorAndAnObservationOverridesIt) {
               zero.Update(nothing, std::vector<double>(bins.count, 5.0), 0.0).mean_ml);
   }
   EXPECT_THROW_WITH(zero.Update(nothing, {1.0}, 0.5), InputError, "one rise per bin");
+}
+
+// The drift moves mass without making or losing any: a fraction of a bin moves that fraction of
+// the mass, a rise past the top (or an infinite one) lands in the top bin, and a NaN stays put.
+TEST(Outflow, TheDriftKeepsTheMassAndTheTopBinTakesWhatRisesPastIt) {
+  const VolumeBins bins{0.0, 400.0, 20};
+  HistogramFilter f(TransitionModel::Default(bins));
+  const std::vector<double> nothing(bins.count, 0.0);
+  std::vector<double> rise(bins.count, 5.0);  // a quarter of a 20 ml bin
+  f.Update(nothing, rise, 1.0);
+  EXPECT_NEAR(f.posterior()[0], 0.75, 1e-12);
+  EXPECT_NEAR(f.posterior()[1], 0.25, 1e-12);
+  for (double huge : {1e300, std::numeric_limits<double>::infinity()}) {
+    HistogramFilter g(TransitionModel::Default(bins));
+    g.Update(nothing, std::vector<double>(bins.count, huge), 0.5);
+    double sum = 0.0;
+    for (double p : g.posterior())
+      sum += p;
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_NEAR(g.posterior()[bins.count - 1], 0.5, 1e-12) << huge;
+  }
+  HistogramFilter h(TransitionModel::Default(bins));
+  h.Update(nothing, std::vector<double>(bins.count, NAN), 1.0);
+  EXPECT_EQ(h.posterior()[0], 1.0);
+}
+
+// What lands now left the lip lag_s ago: with a lag of 0.5 s, a cup tipped far over at once
+// fills nothing for 15 frames, then what Predict says; a frame without a wrist reading pours none.
+TEST(Outflow, ThePriorLagsAsThePredictionDoes) {
+  OutflowModel m = Known();
+  m.lag_s = 0.5;
+  const VolumeBins bins{0.0, 400.0, 400};
+  OutflowPrior prior(m, 300.0, 30.0, 1.0);
+  for (int t = 0; t < 15; ++t)
+    EXPECT_EQ(prior.Step(1.5, bins)[0], 0.0) << "frame " << t;
+  const std::vector<double> want = m.Predict(300.0, 30.0, std::vector<double>(16, 1.5));
+  ASSERT_GT(want[15] - want[14], 1.0);  // ml in the first frame that lands
+  EXPECT_NEAR(prior.Step(1.5, bins)[0], want[15] - want[14], 0.05);  // its bin holds 0.5 ml
+  OutflowPrior blind(Known(), 300.0, 30.0, 1.0);
+  for (int t = 0; t < 12; ++t)
+    blind.Step(NAN, bins);
+  for (double r : blind.Step(NAN, bins))
+    EXPECT_EQ(r, 0.0);
 }
 
 }  // namespace

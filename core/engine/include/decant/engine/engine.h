@@ -117,7 +117,9 @@ struct EngineOptions : stages::StageOptions {
 struct PourRequest {
   std::shared_ptr<const geometry::Container> container;  // the target; required
   double target_ml = 0.0;
-  double initial_ml = 0.0;  // what the operator says is in the source (metadata only)
+  // What the operator says is in the source: recorded, and read by the outflow prior (0: not said,
+  // which a pour with a prior refuses).
+  double initial_ml = 0.0;
   std::string source_container_id;
   std::filesystem::path sequence;  // where to record; empty: no recording
   bool overwrite = false;

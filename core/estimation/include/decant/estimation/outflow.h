@@ -75,8 +75,10 @@ class OutflowPrior {
  public:
   // `weight` of the mass follows the model each frame, the rest the filter's own transition
   // (so a wrong initial volume, or another cup, is left to the observation to correct); (0, 1].
+  // At 1 the model alone moves the mass, which then never goes down: an ablation, not a setting.
   OutflowPrior(OutflowModel model, double initial_ml, double frame_rate_hz, double weight);
-  // The rise (ml) each bin's volume would see this frame, for HistogramFilter::Update.
+  // The rise (ml) each bin's volume would see this frame, for HistogramFilter::Update: frames are
+  // taken as 1 / frame_rate_hz apart, as Predict takes a recording's.
   std::vector<double> Step(double wrist_rad, const VolumeBins& bins);
   double weight() const { return weight_; }
   const OutflowModel& model() const { return model_; }

@@ -16,6 +16,7 @@
 #include "decant/estimation/estimator.h"
 #include "decant/estimation/hmm.h"
 #include "decant/estimation/model_based.h"
+#include "decant/estimation/outflow.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/liquid_detector.h"
@@ -143,7 +144,7 @@ struct EstimatorOptions {
   // The source's outflow prior (stages::StageOptions::outflow); empty: none. A replay takes the
   // volume in the source from the recording's initial_volume_ml.
   std::filesystem::path outflow;
-  double outflow_weight = 0.9;
+  double outflow_weight = estimation::kDefaultOutflowWeight;
   double likelihood_scale = 1.0;  // stages::StageOptions::likelihood_scale
 
   // Throws InputError naming the field for options no estimator can run with: the checks a pour

@@ -18,6 +18,7 @@
 #include "decant/estimation/estimator.h"
 #include "decant/estimation/hmm.h"
 #include "decant/estimation/model_based.h"
+#include "decant/estimation/outflow.h"
 #include "decant/geometry/container.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/liquid_detector.h"
@@ -41,7 +42,7 @@ struct StageOptions {
   // also carries the volume up by what the wrist's angle pours. Empty: none (the paper's filter).
   // It needs StageSetup::source_ml.
   std::filesystem::path outflow;
-  double outflow_weight = 0.9;  // estimation::OutflowPrior's weight; (0, 1]
+  double outflow_weight = estimation::kDefaultOutflowWeight;  // OutflowPrior's weight; (0, 1]
   // The observation's log-likelihood is scaled by this before the filter takes it: a network's
   // readings of successive frames are far from independent (overlapping windows, one scene), and
   // at 1 the filter counts thirty a second as thirty independent pieces of evidence. (0, 1].
