@@ -5,7 +5,9 @@
 #include <string_view>
 
 #include "decant/base/error.h"
+#include "decant/base/number_format.h"
 #include "decant/base/resources.h"
+#include "decant/estimation/outflow.h"
 
 namespace decant::cli {
 namespace {
@@ -52,6 +54,19 @@ estimation::ObservationTable ObservationChoice::Resolve() const {
   if (!file.empty()) return estimation::ObservationTable::Load(file);
   table.Validate();
   return table;
+}
+
+void AddOutflowFilterOptions(CLI::App* cmd, OutflowFilterChoice* choice) {
+  cmd->add_option("--outflow-weight", choice->weight,
+                  "How much of the filter's mass follows the outflow prior each frame (default " +
+                      Shortest(estimation::kDefaultOutflowWeight) + ")")
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--likelihood-scale", choice->likelihood_scale,
+                  "The observation's log-likelihood scaled by this: successive frames' readings "
+                  "are not independent (default: " +
+                      Shortest(estimation::kOutflowLikelihoodScale) +
+                      " with an outflow prior, 1 without, the paper's filter)")
+      ->check(CLI::Range(0.001, 1.0));
 }
 
 void AddObservationOptions(CLI::App* cmd, ObservationChoice* choice) {

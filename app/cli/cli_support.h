@@ -52,6 +52,14 @@ struct ObservationChoice {
 };
 void AddObservationOptions(CLI::App* command, ObservationChoice* choice);
 
+// The filter's settings beside an outflow prior (--outflow-weight, --likelihood-scale); unset,
+// the command's default (estimation::kDefaultOutflowWeight, engine::DefaultLikelihoodScale, or
+// what a replayed pour ran with).
+struct OutflowFilterChoice {
+  std::optional<double> weight, likelihood_scale;
+};
+void AddOutflowFilterOptions(CLI::App* command, OutflowFilterChoice* choice);
+
 // Registers the flag `--json` on `command` and sets its callback to run `action` and print.
 void Bind(CLI::App* command, Action action);
 

@@ -164,7 +164,7 @@ void AddEstimate(CLI::App& app) {
   struct Args {
     std::string seq, method = estimation::ToString(estimation::EstimatorKind::kModelBasedThermal),
                      transition, model, detector_model, outflow;
-    std::optional<double> outflow_weight, likelihood_scale;
+    OutflowFilterChoice filter;
     int explain = -1;
     std::string explain_image;
     std::optional<int> bins;
@@ -191,15 +191,7 @@ void AddEstimate(CLI::App& app) {
                   "initial volume, or none; colour estimators only (default: model-free replays "
                   "a recorded model-free pour with the prior it ran with, with its weight, scale "
                   "and bins; otherwise none)");
-  cmd->add_option("--outflow-weight", a->outflow_weight,
-                  "How much of the filter's mass follows the outflow prior each frame (default " +
-                      Shortest(estimation::kDefaultOutflowWeight) + ")")
-      ->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--likelihood-scale", a->likelihood_scale,
-                  "The observation's log-likelihood scaled by this (default: " +
-                      Shortest(estimation::kOutflowLikelihoodScale) +
-                      " with --outflow, 1 without, the paper's filter)")
-      ->check(CLI::Range(0.001, 1.0));
+  AddOutflowFilterOptions(cmd, &a->filter);
   cmd->add_option("--bins", a->bins,
                   "Histogram bins over [0, --max-ml] (default: 20; 100 with --outflow, as a pour)");
   cmd->add_option("--max-ml", a->max_ml, "Top of the histogram, ml")->capture_default_str();
@@ -217,7 +209,7 @@ void AddEstimate(CLI::App& app) {
     // A model-free replay of a model-free pour runs, unless told otherwise, with the prior and
     // filter the pour ran with (its producer's), so that it reads the recording as the pour did.
     std::optional<int> bins = a->bins;
-    std::optional<double> weight = a->outflow_weight, scale = a->likelihood_scale;
+    std::optional<double> weight = a->filter.weight, scale = a->filter.likelihood_scale;
     if (a->outflow.empty() && o.kind == estimation::EstimatorKind::kModelFree) {
       const nlohmann::json producer = RecordedProducer(a->seq);
       const std::string recorded = producer.value("outflow", "");

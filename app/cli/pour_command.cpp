@@ -69,10 +69,8 @@ struct EstimatorChoice {
   // An OutflowModel JSON, "none", or empty: the simulated rig's shipped prior under model-free in
   // the simulator, else none (DefaultOutflow).
   std::string outflow;
-  double outflow_weight = estimation::kDefaultOutflowWeight;
-  // Unset: estimation::kOutflowLikelihoodScale with an outflow prior, 1 (the paper's) without.
-  std::optional<double> likelihood_scale;
-  bool no_thermal = false;  // sim: a rig with no thermal camera
+  OutflowFilterChoice filter;  // unset: kDefaultOutflowWeight, engine::DefaultLikelihoodScale
+  bool no_thermal = false;     // sim: a rig with no thermal camera
 };
 
 // --no-thermal, into a simulator's configuration.
@@ -138,16 +136,7 @@ void AddEstimatorOptions(CLI::App* cmd, EstimatorChoice* e) {
                   "filter also carries the volume up by what the wrist's angle pours (default: "
                   "the simulated cup's, resources/sim/outflow.json, under model-free in the "
                   "simulator; none on a real rig)");
-  cmd->add_option("--outflow-weight", e->outflow_weight,
-                  "How much of the filter's mass follows the outflow prior each frame")
-      ->check(CLI::Range(0.01, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--likelihood-scale", e->likelihood_scale,
-                  "The observation's log-likelihood scaled by this: successive frames' readings "
-                  "are not independent (default: " +
-                      Shortest(estimation::kOutflowLikelihoodScale) +
-                      " with an outflow prior, 1 without, the paper's filter)")
-      ->check(CLI::Range(0.001, 1.0));
+  AddOutflowFilterOptions(cmd, &e->filter);
   cmd->add_option("--stop-model", e->stop_model,
                   "A stop rule learned from training pours (decant-cli train-stop): how far short "
                   "of the target to stop");
@@ -249,8 +238,9 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e, bool simulated)
   o.table = e.observation.Resolve();
   o.transition = e.transition;
   o.outflow = OutflowFor(e, estimator, simulated);
-  o.outflow_weight = e.outflow_weight;
-  o.likelihood_scale = e.likelihood_scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
+  o.outflow_weight = e.filter.weight.value_or(estimation::kDefaultOutflowWeight);
+  o.likelihood_scale =
+      e.filter.likelihood_scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins.value_or(engine::DefaultBins(o.outflow))};
   return o;
 }

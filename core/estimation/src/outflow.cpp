@@ -23,6 +23,15 @@ void Require(bool ok, const std::string& field, double value, const std::string&
 
 constexpr int kEvery = 3;  // frames between the residuals of a fit
 
+// A series at a fractional index `at` (>= 0), between the two frames either side; the last one
+// past the end. What lands lag_s after it left the lip: Predict's volumes and the prior's angles.
+template <typename Series>
+double Between(const Series& v, double at) {
+  const auto i = static_cast<std::size_t>(at);
+  const double f = at - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
 // The model from the fit's unknowns: the gain through exp so that it stays positive, the others
 // clamped to their valid ranges.
 OutflowModel FromUnknowns(const Eigen::VectorXd& x) {
@@ -95,9 +104,7 @@ std::vector<double> OutflowModel::Predict(double initial_ml, double frame_rate_h
   for (std::size_t t = 0; t < poured.size(); ++t) {
     const double at = static_cast<double>(t) - lag_frames;
     if (at < 0.0) continue;
-    const auto i = static_cast<std::size_t>(at);
-    const double f = at - static_cast<double>(i);
-    target[t] = i + 1 < poured.size() ? poured[i] * (1.0 - f) + poured[i + 1] * f : poured[i];
+    target[t] = Between(poured, at);
   }
   return target;
 }
@@ -224,9 +231,7 @@ std::vector<double> OutflowPrior::Step(double wrist_rad, const VolumeBins& bins)
   std::vector<double> rise(static_cast<std::size_t>(bins.count), 0.0);
   const double at = static_cast<double>(wrist_.size() - 1) - lag_frames;
   if (at < 0.0) return rise;
-  const auto i = static_cast<std::size_t>(at);
-  const double f = at - static_cast<double>(i);
-  const double w = i + 1 < wrist_.size() ? wrist_[i] * (1.0 - f) + wrist_[i + 1] * f : wrist_[i];
+  const double w = Between(wrist_, at);
   for (int b = 0; b < bins.count; ++b) {
     const double source = initial_ml_ - bins.centre_ml(b);
     rise[b] = std::min(model_.FlowMlS(w, source) * dt_s_, std::max(source, 0.0));

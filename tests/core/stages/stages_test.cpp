@@ -34,6 +34,15 @@ StageOptions Networks(EstimatorKind estimator) {
   return o;
 }
 
+// A container located in the middle of a 640 x 480 RGB image.
+perception::LocateResult LocatedInTheMiddle() {
+  perception::LocateResult located;
+  located.status = perception::LocateStatus::kOk;
+  located.regions = cv::Mat::zeros(480, 640, CV_8UC1);
+  located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
+  return located;
+}
+
 TEST(StageOptions, EachChoicesNeedsAreCheckedBeforeAnythingRuns) {
   StageOptions thermal;
   EXPECT_NO_THROW(thermal.Validate());
@@ -138,11 +147,7 @@ TEST(ShippedModels, AllNineVolumeVariantsAreShippedAndEveryModelFitsItsBudget) {
 }
 
 TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSkipped) {
-  // A container located in the middle of a 640 x 480 RGB image.
-  perception::LocateResult located;
-  located.status = perception::LocateStatus::kOk;
-  located.regions = cv::Mat::zeros(480, 640, CV_8UC1);
-  located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
+  const perception::LocateResult located = LocatedInTheMiddle();
   sensors::RigCameras cameras;
   const StageOptions options = Networks(EstimatorKind::kModelFree);
   const StageSetup setup{&cameras, "", nullptr, &located, &options, std::nullopt};
@@ -167,10 +172,7 @@ TEST(MakeStages, TheNetworksReadTheChannelsTheySayAndAFrameWithoutDetectionsIsSk
 // The outflow prior: the estimate rises as the wrist tilts past the cup's lip, though the network
 // (all but silenced here) sees nothing; without the volume in the source it is refused.
 TEST(MakeStages, AnOutflowPriorCarriesTheEstimateUpAsTheWristPoursAndNeedsTheSourcesVolume) {
-  perception::LocateResult located;
-  located.status = perception::LocateStatus::kOk;
-  located.regions = cv::Mat::zeros(480, 640, CV_8UC1);
-  located.regions(cv::Rect(270, 260, 100, 120)).setTo(sensors::kRegionInner);
+  const perception::LocateResult located = LocatedInTheMiddle();
   sensors::RigCameras cameras;
   StageOptions with = Networks(EstimatorKind::kModelFree);
   with.outflow = testing::ResourceDir() / "sim" / "outflow.json";
