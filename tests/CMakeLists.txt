@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 include(GoogleTest)
 
 add_library(decant_test_support STATIC support/test_support.cpp support/synthetic_meshes.cpp
-  support/ros_master.cpp support/csv_table.cpp)
+  support/csv_table.cpp)
 target_include_directories(decant_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_test_support PUBLIC decant::geometry GTest::gtest GTest::gmock
                                             PRIVATE decant::options)
@@ -18,7 +18,7 @@ target_link_libraries(decant_test_tiny PUBLIC decant_test_support decant::sensor
   PRIVATE decant::dataset opencv_imgcodecs opencv_imgproc)
 add_library(decant_test_fixtures STATIC support/fixtures.cpp)
 target_link_libraries(decant_test_fixtures PUBLIC decant_test_tiny
-  PRIVATE decant::sim decant::dataset)
+  PRIVATE decant::sim decant::dataset decant::eval)
 
 # Test doubles of the robot and the cameras, and the conformance suites every backend passes.
 add_library(decant_test_backends STATIC support/backend_doubles.cpp support/backend_conformance.cpp)
@@ -180,9 +180,12 @@ target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decan
 add_dependencies(cli_test decant-cli)
 
 if(DECANT_WITH_ROS)
+  # A ROS master of a test's own, asked over its XML-RPC API (xmlrpcpp, through roscpp).
+  add_library(decant_test_ros STATIC support/ros_master.cpp)
+  target_link_libraries(decant_test_ros PUBLIC decant_test_support PRIVATE decant::ros)
   decant_test(ros_test integration ros/ros_test.cpp
     EACH_CASE BaxterMessages RosConformance RosBackend RosFaults RosBag  # roscpp once a process
-    LIBS decant::ros decant::dataset decant_test_backends decant_test_tiny
+    LIBS decant::ros decant::dataset decant_test_backends decant_test_tiny decant_test_ros
          nlohmann_json::nlohmann_json)
   target_compile_definitions(ros_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
                                               DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")

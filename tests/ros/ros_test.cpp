@@ -1,6 +1,6 @@
-// The ROS path for real: a roscore on a free local port, decant-sim-node serving the simulator on
-// Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them; and
-// the faults a lab meets on that path: a camera topic that stalls, a robot that faults, a clock
+// The ROS path for real: a ROS master on a free local port, decant-sim-node serving the simulator
+// on Baxter's and the cameras' topics, and `decant-cli pour --backend ros` pouring through them;
+// and the faults a lab meets on that path: a camera topic that stalls, a robot that faults, a clock
 // that jumps back, a master that dies mid-pour.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -37,7 +37,7 @@ TEST(BaxterMessages, CarryTheMd5TheRobotExpects) {
 TEST(RosConformance, BaxterAndTheCameraTopicsKeepTheContractsWithNothingBehindThem) {
   testing::TempDir tmp;
   testing::LocalRosMaster master(tmp.path());
-  ASSERT_TRUE(master.up()) << "roscore did not come up on " << master.uri();
+  ASSERT_TRUE(master.up()) << "the ROS master did not come up on " << master.uri();
   InitRos("decant_conformance_test", 10.0);
   const RosClock clock;
   {
@@ -75,8 +75,7 @@ struct SimNodePour {
                  " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 1 " +
                  node_flags + " > " + (tmp / "node.log").string() + " 2>&1");
     // The pour starts once the node has set /use_sim_time, so that it runs on the node's clock.
-    for (int i = 0; i < 150 && std::system("rosparam get /decant/rig > /dev/null 2>&1") != 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    master->WaitForParam("/decant/rig", 15.0);
   }
   std::string PourCommand(const std::string& flags = "") const {
     return "pour --backend ros --container small_bowl --target-ml 150 --initial-ml 350 --out " +
@@ -91,7 +90,7 @@ struct SimNodePour {
 
 TEST(RosBackend, PoursThroughBaxtersTopicsAgainstTheSimulatedNode) {
   SimNodePour rig("");
-  ASSERT_TRUE(rig.master->up()) << "roscore did not come up on " << rig.master->uri();
+  ASSERT_TRUE(rig.master->up()) << "the ROS master did not come up on " << rig.master->uri();
   const auto r = testing::RunCli(rig.PourCommand());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -200,7 +199,7 @@ TEST(RosFaults, AMasterThatDiesMidPourAndComesBackDoesNotDisturbIt) {
   ASSERT_TRUE(std::filesystem::exists(rig.tmp / "pour" / "control.csv"));
   std::this_thread::sleep_for(std::chrono::seconds(2));
   rig.master->Kill();
-  EXPECT_NE(std::system("rosparam list > /dev/null 2>&1"), 0) << "the master is still up";
+  EXPECT_FALSE(rig.master->Answers()) << "the master is still up";
   std::this_thread::sleep_for(std::chrono::seconds(3));
   ASSERT_TRUE(rig.master->Start());
   const auto r = pour.get();

@@ -9,7 +9,12 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <optional>
 #include <thread>
+#include <vector>
+
+#include <xmlrpcpp/XmlRpcClient.h>
+#include <xmlrpcpp/XmlRpcValue.h>
 
 namespace decant::testing {
 
@@ -58,18 +63,60 @@ LocalRosMaster::LocalRosMaster(const std::filesystem::path& dir) : dir_(dir) {
 }
 
 void LocalRosMaster::Kill() {
-  roscore_.reset();
+  master_.reset();
   up_ = false;
 }
 
+namespace {
+
+// The master's answer to `method` with `args` after the caller id, or nullopt where no master
+// answers or it reports a failure (ROS's master API: [code, status message, value], code 1 for
+// success).
+std::optional<XmlRpc::XmlRpcValue> AskMaster(int port, const char* method,
+                                             const std::vector<std::string>& args) {
+  XmlRpc::XmlRpcClient client("127.0.0.1", port, "/");
+  XmlRpc::XmlRpcValue params, result;
+  params[0] = std::string("/decant_test");
+  for (std::size_t i = 0; i < args.size(); ++i)
+    params[static_cast<int>(i) + 1] = args[i];
+  const bool answered = client.execute(method, params, result);
+  client.close();
+  if (!answered || result.getType() != XmlRpc::XmlRpcValue::TypeArray || result.size() != 3 ||
+      result[0].getType() != XmlRpc::XmlRpcValue::TypeInt || static_cast<int>(result[0]) != 1)
+    return std::nullopt;
+  return result[2];
+}
+
+}  // namespace
+
 bool LocalRosMaster::Start() {
-  roscore_.emplace("exec roscore -p " + std::to_string(port_) + " >> " +
-                   (dir_ / "roscore.log").string() + " 2>&1");
-  for (int i = 0; i < 100 && !up_; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    up_ = std::system("rosparam list > /dev/null 2>&1") == 0;
+  // The master alone, as roscore runs it (roscore is roslaunch starting it and a rosout node; a
+  // Python program each, which no test needs).
+  master_.emplace("exec rosmaster --core -p " + std::to_string(port_) + " >> " +
+                  (dir_ / "rosmaster.log").string() + " 2>&1");
+  for (int i = 0; i < 200 && !up_; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    up_ = Answers();
   }
   return up_;
+}
+
+bool LocalRosMaster::Answers() const {
+  return AskMaster(port_, "getPid", {}).has_value();
+}
+
+bool LocalRosMaster::HasParam(const std::string& key) const {
+  const auto has = AskMaster(port_, "hasParam", {key});
+  return has && has->getType() == XmlRpc::XmlRpcValue::TypeBoolean && static_cast<bool>(*has);
+}
+
+bool LocalRosMaster::WaitForParam(const std::string& key, double timeout_s) const {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!HasParam(key)) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
 }
 
 }  // namespace decant::testing

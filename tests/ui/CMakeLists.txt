@@ -26,6 +26,7 @@ decant_gui_test(calibration_panel_test calibration_panel_test.cpp)
 if(DECANT_WITH_ROS)
   # Pouring on Baxter over ROS1 from the Pour tab, against decant-sim-node.
   decant_gui_test(pour_panel_ros_test pour_panel_ros_test.cpp)
+  target_link_libraries(pour_panel_ros_test PRIVATE decant_test_ros)
   target_compile_definitions(pour_panel_ros_test PRIVATE
     DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
   add_dependencies(pour_panel_ros_test decant-sim-node)
@@ -59,3 +60,17 @@ set_tests_properties(decant_pour_screenshot PROPERTIES LABELS gui ENVIRONMENT "Q
 set_tests_properties(pour_panel_test PROPERTIES COST 45)
 set_tests_properties(labels_tools_test labels_jobs_test calibration_panel_test PROPERTIES COST 25)
 set_tests_properties(decant_pour_screenshot dataset_panel_test PROPERTIES COST 15)
+
+# The pour the scene view's and the labels panel's tests open, recorded (and labelled) once for
+# them by a setup test of its own, and copied by each (support/fixtures.h, SharedPour): two
+# recordings and a labelling fewer in every run. ctest runs the setup before any of them, also
+# when only one of them is asked for.
+add_executable(decant_shared_pours ../support/make_shared_pours.cpp)
+target_link_libraries(decant_shared_pours PRIVATE decant_test_fixtures)
+set(shared_pours ${PROJECT_BINARY_DIR}/test-output/shared-pours)
+add_test(NAME shared_pours COMMAND decant_shared_pours ${shared_pours})
+set_tests_properties(shared_pours PROPERTIES LABELS gui FIXTURES_SETUP shared_pours COST 90)
+set_tests_properties(scene_panel_test labels_jobs_test labels_tools_test PROPERTIES
+  FIXTURES_REQUIRED shared_pours)
+set_property(TEST scene_panel_test labels_jobs_test labels_tools_test APPEND PROPERTY
+  ENVIRONMENT "DECANT_SHARED_POURS=${shared_pours}")

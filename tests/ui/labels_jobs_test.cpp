@@ -63,9 +63,7 @@ class LabelsJobsTest : public QObject {
  private Q_SLOTS:
   void initTestCase() {
     seq_ = tmp_ / "pour";
-    QVERIFY(decant::testing::RecordPour(seq_, "tan_mug", 400.0, 9.0, 3) > 50.0);
-    eval::SequenceContext context(seq_, decant::testing::BuiltinContainer("tan_mug"));
-    context.WriteThermalLabels();
+    QVERIFY(decant::testing::SharedPour(seq_, /*labelled=*/true) > 50.0);
   }
 
   void rethresholdRunsInTheBackgroundAndGivesTheSameLabels() {

@@ -60,9 +60,8 @@ class LabelsToolsTest : public QObject {
  private Q_SLOTS:
   void initTestCase() {
     seq_ = tmp_ / "pour";
-    QVERIFY(decant::testing::RecordPour(seq_, "tan_mug", 400.0, 9.0, 3) > 50.0);
-    eval::SequenceContext context(seq_, decant::testing::BuiltinContainer("tan_mug"));
-    context.WriteThermalLabels();
+    QVERIFY(decant::testing::SharedPour(seq_, /*labelled=*/true) > 50.0);
+    const eval::SequenceContext context(seq_, decant::testing::BuiltinContainer("tan_mug"));
     dataset::LabelLayer layer(seq_);
     for (int f = 0; f < context.reader().frame_count(); ++f) {
       if (cv::countNonZero(layer.Original(f)) > 500) liquid_frame_ = f;

@@ -1,4 +1,4 @@
-// The Pour tab over ROS1, for real: a roscore of the test's own, decant-sim-node serving the
+// The Pour tab over ROS1, for real: a ROS master of the test's own, decant-sim-node serving the
 // simulator on Baxter's and the cameras' topics, and the panel switched to "Baxter over ROS1".
 // Pour waits until the robot (enabled through /robot/set_super_enable), the container (located in
 // a depth frame from the topics) and the calibration are there, then pours to the target.

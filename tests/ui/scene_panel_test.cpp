@@ -27,7 +27,7 @@ class ScenePanelTest : public QObject {
  private Q_SLOTS:
   void showsPointsTableContainerAndLiquid() {
     const fs::path seq = tmp_ / "pour";
-    QVERIFY(decant::testing::RecordPour(seq, "tan_mug", 400.0, 9.0, 3) > 50.0);
+    QVERIFY(decant::testing::SharedPour(seq, /*labelled=*/false) > 50.0);
 
     ui::ScenePanel panel;
     panel.resize(800, 600);

@@ -97,11 +97,14 @@ ModelBasedObserver::ModelBasedObserver(const geometry::Container& container,
   table.Validate();
   const geometry::Cavity& cavity = container.cavity();
   // Each bin's surface height in W: the fill-height table, by bisection once per pose.
+  std::vector<double> volumes_ml(bins.count);
+  for (int b = 0; b < bins.count; ++b)
+    volumes_ml[b] = std::clamp(bins.centre_ml(b), 0.0, cavity.capacity_ml());
+  const std::vector<double> heights = cavity.FillHeightTable(volumes_ml);
   std::vector<double> surface_z(bins.count);
   for (int b = 0; b < bins.count; ++b) {
-    const double v = std::clamp(bins.centre_ml(b), 0.0, cavity.capacity_ml());
     surface_z[b] =
-        X_WR.translation().z() + (v <= 0.0 ? cavity.floor_height_m() : cavity.HeightForVolumeM(v));
+        X_WR.translation().z() + (volumes_ml[b] <= 0.0 ? cavity.floor_height_m() : heights[b]);
   }
   auto looks_down_inside = [](const raycast::Ray& r, const raycast::Hit& solid,
                               const raycast::Hit& cavity_hit) {

@@ -226,6 +226,11 @@ Cavity::Cavity(TriangleMesh surface, std::vector<Eigen::Vector3d> rim_points)
   for (const auto& p : rim_points_)
     rim_height_m_ = std::min(rim_height_m_, p.z());
   floor_height_m_ = surface_.Bounds().min().z();
+  lowest_z_.reserve(surface_.triangles.size());
+  for (const auto& t : surface_.triangles) {
+    lowest_z_.push_back(std::min(
+        {surface_.vertices[t[0]].z(), surface_.vertices[t[1]].z(), surface_.vertices[t[2]].z()}));
+  }
   capacity_ml_ = VolumeBelow(surface_, Plane::Horizontal(rim_height_m_)) * kCubicMetresToMl;
   if (!(capacity_ml_ > 0.0)) {
     throw InputError("cavity encloses no volume below its rim (capacity " +
@@ -343,28 +348,63 @@ double Cavity::VolumeBelowMl(const Plane& plane_R) const {
 double Cavity::VolumeAtHeightMl(double height_m) const {
   if (height_m <= floor_height_m_) return 0.0;
   if (height_m >= rim_height_m_) return capacity_ml_;
-  return std::clamp(VolumeBelowMl(Plane::Horizontal(height_m)), 0.0, capacity_ml_);
+  // VolumeBelowMl(Plane::Horizontal(height_m)), passing over the triangles wholly above the
+  // plane by their lowest corner alone: for those ClippedVolume6 gives 0 (a corner's signed
+  // distance, z - h, is positive exactly when z > h), so the sum is the same, bit for bit.
+  const Plane plane = Plane::Horizontal(height_m);
+  const Eigen::Vector3d o = ApexOnPlane(surface_centre_, plane);
+  double six_v = 0.0;
+  for (std::size_t f = 0; f < lowest_z_.size(); ++f) {
+    if (lowest_z_[f] > height_m) continue;
+    six_v += ClippedVolume6(Corners(surface_, surface_.triangles[f]), plane, o);
+  }
+  return std::clamp(std::max(0.0, six_v / 6.0 * kCubicMetresToMl), 0.0, capacity_ml_);
 }
 
-double Cavity::HeightForVolumeM(double volume_ml) const {
-  if (!(volume_ml >= 0.0 && volume_ml <= capacity_ml_)) {
-    throw InputError("volume " + std::to_string(volume_ml) + " ml is outside [0, " +
-                     std::to_string(capacity_ml_) + "] ml, the container's capacity");
-  }
-  double lo = floor_height_m_;
-  double hi = rim_height_m_;
+namespace {
+
+// The height at which `volume_at` (the volume below a height, rising with it) reaches
+// `volume_ml`, by bisection to 1e-9 m over [lo, hi].
+template <typename VolumeAt>
+double Bisect(double volume_ml, double lo, double hi, VolumeAt&& volume_at) {
   while (hi - lo > 1e-9) {
     const double mid = 0.5 * (lo + hi);
-    (VolumeAtHeightMl(mid) < volume_ml ? lo : hi) = mid;
+    (volume_at(mid) < volume_ml ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
 }
 
+}  // namespace
+
+void Cavity::CheckVolume(double volume_ml) const {
+  if (!(volume_ml >= 0.0 && volume_ml <= capacity_ml_)) {
+    throw InputError("volume " + std::to_string(volume_ml) + " ml is outside [0, " +
+                     std::to_string(capacity_ml_) + "] ml, the container's capacity");
+  }
+}
+
+double Cavity::HeightForVolumeM(double volume_ml) const {
+  CheckVolume(volume_ml);
+  return Bisect(volume_ml, floor_height_m_, rim_height_m_,
+                [this](double h) { return VolumeAtHeightMl(h); });
+}
+
 std::vector<double> Cavity::FillHeightTable(std::span<const double> volumes_ml) const {
+  for (double v : volumes_ml)
+    CheckVolume(v);
+  // Every bisection starts from the same interval, so the heights it tries first are the same
+  // for every volume (the first nine or so, for volumes a millilitre apart): each is cut once.
+  // The same heights as HeightForVolumeM's, one volume at a time.
+  std::unordered_map<double, double> cut;
+  const auto volume_at = [&](double h) {
+    const auto [it, first] = cut.try_emplace(h, 0.0);
+    if (first) it->second = VolumeAtHeightMl(h);
+    return it->second;
+  };
   std::vector<double> heights;
   heights.reserve(volumes_ml.size());
   for (double v : volumes_ml)
-    heights.push_back(HeightForVolumeM(v));
+    heights.push_back(Bisect(v, floor_height_m_, rim_height_m_, volume_at));
   return heights;
 }
 

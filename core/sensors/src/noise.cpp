@@ -143,12 +143,19 @@ void SensorNoiseModel::Apply(int frame_index, cv::Mat* rgb, cv::Mat* depth_mm,
     Runs(normal_, Start(noise_.seed, kDepthSalt, frame_index), depth_mm->total(),
          [p, scale](std::size_t at, std::size_t n, const float* __restrict normal) {
            std::uint16_t* __restrict q = p + at;
+           // Every pixel is computed and a missing reading (0) kept by a select, not a branch,
+           // and the clamp selects values (std::clamp selects references): with this file built
+           // -fno-trapping-math (CMakeLists.txt) GCC vectorises the loop, 1.7 -> 0.34 ms a
+           // frame, the same floats pixel for pixel (SensorNoise.DepthNoiseIsTheModelsFormula).
            for (std::size_t i = 0; i < n; ++i) {
-             if (q[i] == 0) continue;
-             const float z = q[i] * 0.001f;
+             const std::uint16_t reading = q[i];
+             const float z = static_cast<float>(reading) * 0.001f;
              const float sd = scale * (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f));
-             const float mm = std::clamp(1000.0f * (z + sd * normal[i]), 1.0f, 65535.0f);
-             q[i] = static_cast<std::uint16_t>(mm + 0.5f);
+             float mm = 1000.0f * (z + sd * normal[i]);
+             mm = mm < 1.0f ? 1.0f : mm;
+             mm = 65535.0f < mm ? 65535.0f : mm;
+             const auto noisy = static_cast<std::uint16_t>(static_cast<std::int32_t>(mm + 0.5f));
+             q[i] = reading == 0 ? std::uint16_t{0} : noisy;
            }
          });
   }

@@ -55,10 +55,11 @@ PourPhysics::PourPhysics(const geometry::Cavity& source, const geometry::Cavity&
   // The target's fill table, 1 ml apart (interpolated): the surface height every frame without
   // a bisection every frame.
   const int n = static_cast<int>(std::ceil(target.capacity_ml() / fill_step_ml_));
-  fill_heights_.reserve(n + 1);
+  std::vector<double> volumes_ml;
+  volumes_ml.reserve(n + 1);
   for (int i = 0; i <= n; ++i)
-    fill_heights_.push_back(
-        target.HeightForVolumeM(std::min(i * fill_step_ml_, target.capacity_ml())));
+    volumes_ml.push_back(std::min(i * fill_step_ml_, target.capacity_ml()));
+  fill_heights_ = target.FillHeightTable(volumes_ml);
 }
 
 double PourPhysics::TargetHeightForVolume(double volume_ml) const {

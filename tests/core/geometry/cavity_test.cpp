@@ -1,10 +1,13 @@
 #include "decant/geometry/cavity.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "decant/base/error.h"
+#include "decant/geometry/container.h"
 #include "decant/geometry/frames.h"
 #include "support/synthetic_meshes.h"
 #include "support/test_support.h"
@@ -142,6 +145,34 @@ TEST(Cavity, HeightForVolumeInvertsVolumeAtHeight) {
       EXPECT_NEAR(cavity->HeightForVolumeM(v), h, 1e-4) << "within 0.1 mm at f = " << f;
       EXPECT_NEAR(cavity->HeightForVolumeM(v), h, 1e-7) << "and in fact far better";
     }
+  }
+}
+
+// The upright cut passes over the triangles above it without clipping them, and the fill table
+// cuts each height its bisections share once: both are the general cut's numbers, bit for bit, on
+// a built-in mug, a bowl and a mesh with a foot and a handle.
+TEST(Cavity, UprightCutsAndTheFillTableAreTheGeneralCutsBitForBit) {
+  const Cavity bowl = CavityOf(testing::SphericalBowl(96, 24, 0.07, 0.05));
+  const Container mug = testing::BuiltinContainer("tan_mug");
+  const Container scan = testing::BuiltinContainer("redgray_mug");
+  for (const Cavity* cavity : {&bowl, &mug.cavity(), &scan.cavity()}) {
+    const double lo = cavity->floor_height_m(), hi = cavity->rim_height_m();
+    for (int k = 1; k < 400; ++k) {
+      const double h = lo + (hi - lo) * k / 400.0;
+      EXPECT_EQ(cavity->VolumeAtHeightMl(h),
+                std::clamp(cavity->VolumeBelowMl(Plane::Horizontal(h)), 0.0, cavity->capacity_ml()))
+          << "at " << h << " m";
+    }
+    std::vector<double> volumes;
+    for (double v = 0.0; v < cavity->capacity_ml(); v += 1.0)
+      volumes.push_back(v);
+    volumes.push_back(cavity->capacity_ml());
+    const std::vector<double> table = cavity->FillHeightTable(volumes);
+    ASSERT_EQ(table.size(), volumes.size());
+    for (std::size_t i = 0; i < volumes.size(); ++i)
+      EXPECT_EQ(table[i], cavity->HeightForVolumeM(volumes[i])) << volumes[i] << " ml";
+    const std::vector<double> over{10.0, cavity->capacity_ml() + 1.0};
+    EXPECT_THROW_WITH(cavity->FillHeightTable(over), InputError, "capacity");
   }
 }
 

@@ -3,6 +3,9 @@
 // seed and frame are in dataset/sequence_test's SensorNoise tests.)
 #include "decant/sensors/noise.h"
 
+#include <cstdint>
+#include <tuple>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -78,6 +81,43 @@ TEST(SensorNoiseModel, IsSharedByThoseWhoAskForTheSameNoise) {
   EXPECT_NE(a.get(), c.get());
   EXPECT_EQ(a->noise(), Some());
   EXPECT_EQ(c->noise(), other);
+}
+
+// 64-bit FNV-1a of an image's bytes.
+std::uint64_t Fnv1a(const cv::Mat& image) {
+  std::uint64_t h = 14695981039346656037ull;
+  const auto* p = image.ptr<unsigned char>();
+  for (std::size_t i = 0; i < image.total() * image.elemSize(); ++i)
+    h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+// A noise-free recording is read back with its noise regenerated from the seed in meta.json, so
+// the noise of a model version is a contract with every recording made: it must come out the
+// same, bit for bit, whatever is done to make it faster. These are model 1's images of frame 7,
+// as its first implementation made them: every depth reading (0 to 65535 once each: the clamps
+// at both ends, a missing reading kept missing), every RGB level, every thermal count.
+TEST(SensorNoiseModel, RegeneratesModelOnesNoiseBitForBit) {
+  ASSERT_EQ(SensorNoise::kModelVersion, 1);
+  cv::Mat depth(256, 256, CV_16UC1), thermal(256, 256, CV_16UC1), rgb(256, 256, CV_8UC3);
+  for (int i = 0; i < 65536; ++i) {
+    depth.at<std::uint16_t>(i / 256, i % 256) = static_cast<std::uint16_t>(i);
+    thermal.at<std::uint16_t>(i / 256, i % 256) = static_cast<std::uint16_t>(65535 - i);
+    rgb.at<cv::Vec3b>(i / 256, i % 256) = cv::Vec3b(i % 256, (i / 256) % 256, (i * 7) % 256);
+  }
+  SensorNoise wide = Some();
+  wide.depth_scale = 7.5;  // the clamp at 1 mm is reached from near readings
+  for (const auto& [noise, depth_hash, rgb_hash, thermal_hash] :
+       {std::tuple{Some(), 15914247030829119800ull, 3504390668772866778ull, 3204275092097660854ull},
+        std::tuple{wide, 1057994633654875979ull, 3504390668772866778ull, 3204275092097660854ull}}) {
+    cv::Mat d = depth.clone(), t = thermal.clone(), c = rgb.clone();
+    SensorNoiseModel(noise).Apply(7, &c, &d, &t);
+    EXPECT_EQ(d.at<std::uint16_t>(0, 0), 0) << "a missing reading stays missing";
+    EXPECT_GT(cv::norm(d, depth, cv::NORM_INF), 0.0);
+    EXPECT_EQ(Fnv1a(d), depth_hash);
+    EXPECT_EQ(Fnv1a(c), rgb_hash);
+    EXPECT_EQ(Fnv1a(t), thermal_hash);
+  }
 }
 
 }  // namespace

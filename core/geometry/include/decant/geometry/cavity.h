@@ -96,7 +96,8 @@ class Cavity {
   // Upright: the height (frame R) at which the surface rests when `volume_ml` is in the
   // cavity, by bisection to 1e-8 m. Throws InputError outside [0, capacity].
   double HeightForVolumeM(double volume_ml) const;
-  // Heights for many volumes at once (the paper's fill-height table for the HMM's bins).
+  // Heights for many volumes at once (the paper's fill-height table for the HMM's bins): each
+  // HeightForVolumeM's, bit for bit, with the heights the bisections share cut once.
   std::vector<double> FillHeightTable(std::span<const double> volumes_ml) const;
 
   // The spill plane when the container is tilted so that world up is `up_R` (a unit vector in
@@ -109,8 +110,11 @@ class Cavity {
   double LipTiltRad(double volume_ml) const;
 
  private:
+  void CheckVolume(double volume_ml) const;  // throws outside [0, capacity]
+
   TriangleMesh surface_;
   Eigen::Vector3d surface_centre_;  // its bounds' centre, VolumeBelow's apex (once, not per call)
+  std::vector<double> lowest_z_;    // each surface triangle's lowest corner, for upright cuts
   std::vector<Eigen::Vector3d> rim_points_;
   double rim_height_m_ = 0.0;
   double floor_height_m_ = 0.0;
