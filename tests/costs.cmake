@@ -27,3 +27,15 @@ set_tests_properties(PerceptionCli.LocateAndLabelASimulatedPour
                      DetectorTraining.TheLossFallsAndTheNetworkFindsTheLiquid
                      perception_test.Locate calibration_test.Board
                      PROPERTIES COST 20)
+# A pour over ROS runs at the simulated rig's real time and waits on its clock for about half of
+# its wall time: two at once left a core idle (perf), and a third test beside one fills it. One at
+# a time, then, and the suite runs three tests at once on two cores (CMakePresets.json). The GUI's
+# ROS pour takes the same lock (ui/CMakeLists.txt).
+set_tests_properties(RosConformance.BaxterAndTheCameraTopicsKeepTheContractsWithNothingBehindThem
+                     RosBackend.PoursThroughBaxtersTopicsAgainstTheSimulatedNode
+                     RosBackend.AColourOnlyRigPoursModelFreeOverTheColourTopicsAlone
+                     RosFaults.AThermalCameraThatStallsStopsThePourUprightAndNamesTheTopic
+                     RosFaults.ARobotThatFaultsMidPourEndsThePourAndSaysHowTheCupWasLeft
+                     RosFaults.AClockThatJumpsBackStopsThePourUprightAndKeepsTheRecordingInTimeOrder
+                     RosFaults.AMasterThatDiesMidPourAndComesBackDoesNotDisturbIt
+                     PROPERTIES RESOURCE_LOCK ros_rig)

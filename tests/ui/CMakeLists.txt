@@ -30,7 +30,7 @@ if(DECANT_WITH_ROS)
   target_compile_definitions(pour_panel_ros_test PRIVATE
     DECANT_SIM_NODE_PATH="$<TARGET_FILE:decant-sim-node>")
   add_dependencies(pour_panel_ros_test decant-sim-node)
-  set_tests_properties(pour_panel_ros_test PROPERTIES TIMEOUT 400 COST 50)
+  set_tests_properties(pour_panel_ros_test PROPERTIES TIMEOUT 400 COST 50 RESOURCE_LOCK ros_rig)
 endif()
 # The 3D view needs OpenGL: it runs on the display xvfb-run gives the suite, not offscreen.
 add_executable(scene_panel_test scene_panel_test.cpp)
@@ -67,6 +67,7 @@ set_tests_properties(decant_pour_screenshot dataset_panel_test PROPERTIES COST 1
 # when only one of them is asked for.
 add_executable(decant_shared_pours ../support/make_shared_pours.cpp)
 target_link_libraries(decant_shared_pours PRIVATE decant_test_fixtures)
+set_target_properties(decant_shared_pours PROPERTIES AUTOMOC OFF)  # no Qt in it
 set(shared_pours ${PROJECT_BINARY_DIR}/test-output/shared-pours)
 add_test(NAME shared_pours COMMAND decant_shared_pours ${shared_pours})
 set_tests_properties(shared_pours PROPERTIES LABELS gui FIXTURES_SETUP shared_pours COST 90)
