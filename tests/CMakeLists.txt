@@ -18,7 +18,11 @@ target_link_libraries(decant_test_tiny PUBLIC decant_test_support decant::sensor
   PRIVATE decant::dataset opencv_imgcodecs opencv_imgproc)
 add_library(decant_test_fixtures STATIC support/fixtures.cpp)
 target_link_libraries(decant_test_fixtures PUBLIC decant_test_tiny
-  PRIVATE decant::sim decant::dataset decant::eval)
+  PRIVATE decant::sim decant::dataset)
+# support/shared_pours.h: the pour the GUI's tests share (tests/ui/CMakeLists.txt).
+add_library(decant_test_shared_pours STATIC support/shared_pours.cpp)
+target_link_libraries(decant_test_shared_pours PUBLIC decant_test_fixtures
+  PRIVATE decant::eval nlohmann_json::nlohmann_json)
 
 # Test doubles of the robot and the cameras, and the conformance suites every backend passes.
 add_library(decant_test_backends STATIC support/backend_doubles.cpp support/backend_conformance.cpp)

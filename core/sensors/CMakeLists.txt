@@ -9,8 +9,10 @@ pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 decant_module(sensors src/camera.cpp src/thermal_image.cpp src/frame_source.cpp src/noise.cpp
   src/image_file.cpp src/png_codec.cpp)
 # The depth noise's loop vectorises only where GCC may assume no floating-point trap (its
-# selects); the values are the same, IEEE operation for operation (src/noise.cpp).
-set_source_files_properties(src/noise.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# selects); the values are the same, IEEE operation for operation (src/noise.cpp). No fused
+# multiply-adds either, on a machine that has them: the noise of a model version never changes.
+set_source_files_properties(src/noise.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-ffp-contract=off")
 # The border's build: the version and a hash of the border's header.
 file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.h imgcodecs_hash)
 string(SUBSTRING ${imgcodecs_hash} 0 16 imgcodecs_hash)

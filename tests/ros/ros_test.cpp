@@ -75,7 +75,8 @@ struct SimNodePour {
                  " --container small_bowl --initial-ml 350 --seed 11 --real-time-factor 1 " +
                  node_flags + " > " + (tmp / "node.log").string() + " 2>&1");
     // The pour starts once the node has set /use_sim_time, so that it runs on the node's clock.
-    master->WaitForParam("/decant/rig", 15.0);
+    if (!master->WaitForParam("/decant/rig", 15.0))
+      ADD_FAILURE() << "decant-sim-node never set /decant/rig (" << (tmp / "node.log") << ")";
   }
   std::string PourCommand(const std::string& flags = "") const {
     return "pour --backend ros --container small_bowl --target-ml 150 --initial-ml 350 --out " +

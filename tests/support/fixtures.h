@@ -16,15 +16,6 @@ namespace decant::testing {
 double RecordPour(const std::filesystem::path& dir, const std::string& target, double initial_ml,
                   double seconds, std::uint64_t seed);
 
-// The pour the GUI's tests open (the scene view, the labels panel's jobs and tools): 9 s of the
-// scripted pour of 400 ml into the tan mug, seed 3, with the thermal labeller's labels where
-// `labelled`. ctest makes it once for them (the shared_pours fixture, tests/ui/CMakeLists.txt,
-// which names its folder in DECANT_SHARED_POURS) and each test gets a copy of its own in `dir`;
-// a test run without ctest records it there itself. Returns the ml that reached the target.
-double SharedPour(const std::filesystem::path& dir, bool labelled);
-// Makes the shared pours in `folder` (emptied first): the fixture's setup.
-void MakeSharedPours(const std::filesystem::path& folder);
-
 struct TinySequence {
   std::string container = "tan_mug";
   std::string source = "sim";

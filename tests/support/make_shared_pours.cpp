@@ -1,9 +1,9 @@
 // The shared_pours fixture's setup: the pours several tests open, made once into the folder
-// given (support/fixtures.h, SharedPour).
+// given (support/shared_pours.h).
 #include <exception>
 #include <iostream>
 
-#include "support/fixtures.h"
+#include "support/shared_pours.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

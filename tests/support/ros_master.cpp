@@ -71,7 +71,8 @@ namespace {
 
 // The master's answer to `method` with `args` after the caller id, or nullopt where no master
 // answers or it reports a failure (ROS's master API: [code, status message, value], code 1 for
-// success).
+// success). xmlrpcpp's call has no timeout: a process that took the port and never answered
+// would hold the test until ctest's timeout, as rosparam would have.
 std::optional<XmlRpc::XmlRpcValue> AskMaster(int port, const char* method,
                                              const std::vector<std::string>& args) {
   XmlRpc::XmlRpcClient client("127.0.0.1", port, "/");

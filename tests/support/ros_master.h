@@ -1,4 +1,4 @@
-// A roscore of the test's own on a free local port, and child processes (a simulator node) that
+// A ROS master of the test's own on a free local port, and child processes (a simulator node) that
 // go with their children when the test ends: for the tests that run the ROS path for real.
 #pragma once
 

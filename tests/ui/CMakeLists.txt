@@ -62,16 +62,19 @@ set_tests_properties(labels_tools_test labels_jobs_test calibration_panel_test P
 set_tests_properties(decant_pour_screenshot dataset_panel_test PROPERTIES COST 15)
 
 # The pour the scene view's and the labels panel's tests open, recorded (and labelled) once for
-# them by a setup test of its own, and copied by each (support/fixtures.h, SharedPour): two
+# them by a setup test of its own, and copied by each (support/shared_pours.h): two
 # recordings and a labelling fewer in every run. ctest runs the setup before any of them, also
 # when only one of them is asked for.
 add_executable(decant_shared_pours ../support/make_shared_pours.cpp)
-target_link_libraries(decant_shared_pours PRIVATE decant_test_fixtures)
+target_link_libraries(decant_shared_pours PRIVATE decant_test_shared_pours)
 set_target_properties(decant_shared_pours PROPERTIES AUTOMOC OFF)  # no Qt in it
 set(shared_pours ${PROJECT_BINARY_DIR}/test-output/shared-pours)
 add_test(NAME shared_pours COMMAND decant_shared_pours ${shared_pours})
 set_tests_properties(shared_pours PROPERTIES LABELS gui FIXTURES_SETUP shared_pours COST 90)
 set_tests_properties(scene_panel_test labels_jobs_test labels_tools_test PROPERTIES
   FIXTURES_REQUIRED shared_pours)
+target_link_libraries(scene_panel_test PRIVATE decant_test_shared_pours)
+target_link_libraries(labels_jobs_test PRIVATE decant_test_shared_pours)
+target_link_libraries(labels_tools_test PRIVATE decant_test_shared_pours)
 set_property(TEST scene_panel_test labels_jobs_test labels_tools_test APPEND PROPERTY
   ENVIRONMENT "DECANT_SHARED_POURS=${shared_pours}")

@@ -23,6 +23,7 @@
 #include "decant/dataset/sequence.h"
 #include "decant/eval/pipeline.h"
 #include "support/fixtures.h"
+#include "support/shared_pours.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/widgets/label_canvas.h"

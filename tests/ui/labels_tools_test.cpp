@@ -22,6 +22,7 @@
 #include "decant/learning/network_detector.h"
 #include "support/csv_table.h"
 #include "support/fixtures.h"
+#include "support/shared_pours.h"
 #include "support/test_support.h"
 #include "ui/panels/labels_panel.h"
 #include "ui/widgets/image_view.h"

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "support/fixtures.h"
+#include "support/shared_pours.h"
 #include "support/test_support.h"
 #include "ui/panels/scene_panel.h"
 #include "ui/widgets/scene_view.h"

@@ -146,7 +146,8 @@ void SensorNoiseModel::Apply(int frame_index, cv::Mat* rgb, cv::Mat* depth_mm,
            // Every pixel is computed and a missing reading (0) kept by a select, not a branch,
            // and the clamp selects values (std::clamp selects references): with this file built
            // -fno-trapping-math (CMakeLists.txt) GCC vectorises the loop, 1.7 -> 0.34 ms a
-           // frame, the same floats pixel for pixel (SensorNoise.DepthNoiseIsTheModelsFormula).
+           // frame, the same floats pixel for pixel
+           // (SensorNoiseModel.RegeneratesModelOnesNoiseBitForBit).
            for (std::size_t i = 0; i < n; ++i) {
              const std::uint16_t reading = q[i];
              const float z = static_cast<float>(reading) * 0.001f;

@@ -157,8 +157,19 @@ TEST(Cavity, UprightCutsAndTheFillTableAreTheGeneralCutsBitForBit) {
   const Container scan = testing::BuiltinContainer("redgray_mug");
   for (const Cavity* cavity : {&bowl, &mug.cavity(), &scan.cavity()}) {
     const double lo = cavity->floor_height_m(), hi = cavity->rim_height_m();
-    for (int k = 1; k < 400; ++k) {
-      const double h = lo + (hi - lo) * k / 400.0;
+    // Between the vertices, and at each vertex height and the doubles either side of it, where
+    // a triangle's lowest corner meets the plane.
+    std::vector<double> heights;
+    for (int k = 1; k < 400; ++k)
+      heights.push_back(lo + (hi - lo) * k / 400.0);
+    for (const auto& v : cavity->surface().vertices) {
+      for (double h : {std::nextafter(v.z(), -1.0), v.z(), std::nextafter(v.z(), 1.0)})
+        if (h > lo && h < hi) heights.push_back(h);
+    }
+    std::sort(heights.begin(), heights.end());
+    heights.erase(std::unique(heights.begin(), heights.end()), heights.end());
+    ASSERT_GT(heights.size(), 402u);
+    for (double h : heights) {
       EXPECT_EQ(cavity->VolumeAtHeightMl(h),
                 std::clamp(cavity->VolumeBelowMl(Plane::Horizontal(h)), 0.0, cavity->capacity_ml()))
           << "at " << h << " m";

@@ -55,6 +55,11 @@ class Cavity {
   // the points of its rim, the opening's edge, over which liquid spills. Throws InputError if
   // the surface is not closed or encloses no volume.
   Cavity(TriangleMesh surface, std::vector<Eigen::Vector3d> rim_points);
+  // A value: copies and moves carry the surface and what is derived from it together.
+  Cavity(const Cavity&) = default;
+  Cavity(Cavity&&) = default;
+  Cavity& operator=(const Cavity&) = default;
+  Cavity& operator=(Cavity&&) = default;
 
   // The cavity of a closed solid container mesh standing upright (+Z up), such as a scan.
   //
@@ -94,7 +99,7 @@ class Cavity {
   // Upright: volume below height h (frame R), ml. Clamped to [0, capacity] outside the cavity.
   double VolumeAtHeightMl(double height_m) const;
   // Upright: the height (frame R) at which the surface rests when `volume_ml` is in the
-  // cavity, by bisection to 1e-8 m. Throws InputError outside [0, capacity].
+  // cavity, by bisection to 1e-9 m. Throws InputError outside [0, capacity].
   double HeightForVolumeM(double volume_ml) const;
   // Heights for many volumes at once (the paper's fill-height table for the HMM's bins): each
   // HeightForVolumeM's, bit for bit, with the heights the bisections share cut once.
