@@ -7,6 +7,7 @@
 #include "decant/base/error.h"
 #include "decant/base/number_format.h"
 #include "decant/base/resources.h"
+#include "decant/engine/engine.h"
 #include "decant/estimation/outflow.h"
 
 namespace decant::cli {
@@ -54,6 +55,14 @@ estimation::ObservationTable ObservationChoice::Resolve() const {
   if (!file.empty()) return estimation::ObservationTable::Load(file);
   table.Validate();
   return table;
+}
+
+double OutflowFilterChoice::Weight() const {
+  return weight.value_or(estimation::kDefaultOutflowWeight);
+}
+
+double OutflowFilterChoice::LikelihoodScale(const std::filesystem::path& outflow) const {
+  return likelihood_scale.value_or(engine::DefaultLikelihoodScale(outflow));
 }
 
 void AddOutflowFilterOptions(CLI::App* cmd, OutflowFilterChoice* choice) {

@@ -3,6 +3,7 @@
 // stderr; with --json also {"error": {"status", "kind", "message"}} on stdout), 1 internal error.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -57,6 +58,9 @@ void AddObservationOptions(CLI::App* command, ObservationChoice* choice);
 // what a replayed pour ran with).
 struct OutflowFilterChoice {
   std::optional<double> weight, likelihood_scale;
+  // What a filter with the prior `outflow` (empty: none) runs with: as given, else the default.
+  double Weight() const;
+  double LikelihoodScale(const std::filesystem::path& outflow) const;
 };
 void AddOutflowFilterOptions(CLI::App* command, OutflowFilterChoice* choice);
 

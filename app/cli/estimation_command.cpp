@@ -209,22 +209,24 @@ void AddEstimate(CLI::App& app) {
     // A model-free replay of a model-free pour runs, unless told otherwise, with the prior and
     // filter the pour ran with (its producer's), so that it reads the recording as the pour did.
     std::optional<int> bins = a->bins;
-    std::optional<double> weight = a->filter.weight, scale = a->filter.likelihood_scale;
+    OutflowFilterChoice filter = a->filter;
     if (a->outflow.empty() && o.kind == estimation::EstimatorKind::kModelFree) {
       const nlohmann::json producer = RecordedProducer(a->seq);
       const std::string recorded = producer.value("outflow", "");
       if (producer.value("estimator", "") == "model-free" && !recorded.empty()) {
         o.outflow = recorded;
-        if (!weight) weight = producer.value("outflow_weight", estimation::kDefaultOutflowWeight);
-        if (!scale) scale = producer.value("likelihood_scale", 1.0);
+        if (!filter.weight)
+          filter.weight = producer.value("outflow_weight", estimation::kDefaultOutflowWeight);
+        if (!filter.likelihood_scale)
+          filter.likelihood_scale = producer.value("likelihood_scale", 1.0);
         if (!bins) bins = producer.value("bins", engine::DefaultBins(o.outflow));
       }
     } else if (a->outflow != "none") {
       o.outflow = a->outflow;
     }
     o.bins = estimation::VolumeBins{0.0, a->max_ml, bins.value_or(engine::DefaultBins(o.outflow))};
-    o.outflow_weight = weight.value_or(estimation::kDefaultOutflowWeight);
-    o.likelihood_scale = scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
+    o.outflow_weight = filter.Weight();
+    o.likelihood_scale = filter.LikelihoodScale(o.outflow);
     o.Validate();  // before the sequence is read and located
     eval::SequenceContext context = Open(a->seq);
     if (!o.outflow.empty() && !(context.reader().meta().initial_volume_ml > 0.0))

@@ -238,9 +238,8 @@ engine::EngineOptions EngineOptionsFor(const EstimatorChoice& e, bool simulated)
   o.table = e.observation.Resolve();
   o.transition = e.transition;
   o.outflow = OutflowFor(e, estimator, simulated);
-  o.outflow_weight = e.filter.weight.value_or(estimation::kDefaultOutflowWeight);
-  o.likelihood_scale =
-      e.filter.likelihood_scale.value_or(engine::DefaultLikelihoodScale(o.outflow));
+  o.outflow_weight = e.filter.Weight();
+  o.likelihood_scale = e.filter.LikelihoodScale(o.outflow);
   o.bins = estimation::VolumeBins{0.0, 400.0, e.bins.value_or(engine::DefaultBins(o.outflow))};
   return o;
 }

@@ -88,6 +88,17 @@ std::optional<XmlRpc::XmlRpcValue> AskMaster(int port, const char* method,
   return result[2];
 }
 
+// Asks `ready` every `every` until it says yes (true) or `timeout_s` has passed (false).
+template <typename Ready>
+bool PollUntil(Ready&& ready, double timeout_s, std::chrono::milliseconds every) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!ready()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(every);
+  }
+  return true;
+}
+
 }  // namespace
 
 bool LocalRosMaster::Start() {
@@ -95,10 +106,7 @@ bool LocalRosMaster::Start() {
   // Python program each, which no test needs).
   master_.emplace("exec rosmaster --core -p " + std::to_string(port_) + " >> " +
                   (dir_ / "rosmaster.log").string() + " 2>&1");
-  for (int i = 0; i < 200 && !up_; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    up_ = Answers();
-  }
+  up_ = PollUntil([this] { return Answers(); }, 20.0, std::chrono::milliseconds(100));
   return up_;
 }
 
@@ -112,12 +120,7 @@ bool LocalRosMaster::HasParam(const std::string& key) const {
 }
 
 bool LocalRosMaster::WaitForParam(const std::string& key, double timeout_s) const {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!HasParam(key)) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
+  return PollUntil([&] { return HasParam(key); }, timeout_s, std::chrono::milliseconds(50));
 }
 
 }  // namespace decant::testing

@@ -184,13 +184,22 @@ Eigen::Vector3d UpWhenTilted(double tilt_rad) {
 }
 
 namespace {
-double VolumeBelow(const TriangleMesh& surface, const Plane& plane, const Eigen::Vector3d& centre) {
+// Triangle f's share is passed over where `above(f)` says it lies wholly above the plane (the
+// share ClippedVolume6 would give it is 0, so the sum is the same, bit for bit).
+template <typename Above>
+double VolumeBelow(const TriangleMesh& surface, const Plane& plane, const Eigen::Vector3d& centre,
+                   Above&& above) {
   if (surface.empty()) return 0.0;
   const Eigen::Vector3d o = ApexOnPlane(centre, plane);
   double six_v = 0.0;
-  for (const auto& t : surface.triangles)
-    six_v += ClippedVolume6(Corners(surface, t), plane, o);
+  for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
+    if (above(f)) continue;
+    six_v += ClippedVolume6(Corners(surface, surface.triangles[f]), plane, o);
+  }
   return six_v / 6.0;
+}
+double VolumeBelow(const TriangleMesh& surface, const Plane& plane, const Eigen::Vector3d& centre) {
+  return VolumeBelow(surface, plane, centre, [](std::size_t) { return false; });
 }
 }  // namespace
 
@@ -349,16 +358,11 @@ double Cavity::VolumeAtHeightMl(double height_m) const {
   if (height_m <= floor_height_m_) return 0.0;
   if (height_m >= rim_height_m_) return capacity_ml_;
   // VolumeBelowMl(Plane::Horizontal(height_m)), passing over the triangles wholly above the
-  // plane by their lowest corner alone: for those ClippedVolume6 gives 0 (a corner's signed
-  // distance, z - h, is positive exactly when z > h), so the sum is the same, bit for bit.
-  const Plane plane = Plane::Horizontal(height_m);
-  const Eigen::Vector3d o = ApexOnPlane(surface_centre_, plane);
-  double six_v = 0.0;
-  for (std::size_t f = 0; f < lowest_z_.size(); ++f) {
-    if (lowest_z_[f] > height_m) continue;
-    six_v += ClippedVolume6(Corners(surface_, surface_.triangles[f]), plane, o);
-  }
-  return std::clamp(std::max(0.0, six_v / 6.0 * kCubicMetresToMl), 0.0, capacity_ml_);
+  // plane by their lowest corner alone (a corner's signed distance, z - h, is positive exactly
+  // when z > h).
+  const double below = VolumeBelow(surface_, Plane::Horizontal(height_m), surface_centre_,
+                                   [&](std::size_t f) { return lowest_z_[f] > height_m; });
+  return std::clamp(std::max(0.0, below * kCubicMetresToMl), 0.0, capacity_ml_);
 }
 
 namespace {
