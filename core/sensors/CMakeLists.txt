@@ -7,7 +7,7 @@ pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # brings GDAL, GDCM and ~110 more libraries (0.14 s of every process's start-up), lives in a
 # plugin loaded only for the other formats (src/imgcodecs_plugin.h). Nothing here links it.
 decant_module(sensors src/camera.cpp src/thermal_image.cpp src/frame_source.cpp src/noise.cpp
-  src/image_file.cpp src/png_codec.cpp)
+  src/image_file.cpp src/png_codec.cpp src/png_rle.cpp)
 # The depth noise's loop vectorises only where GCC may assume no floating-point trap (its
 # selects); the values are the same, IEEE operation for operation (src/noise.cpp). No fused
 # multiply-adds either, on a machine that has them: the noise of a model version never changes.

@@ -464,18 +464,26 @@ SequenceWriter::EncodedFrame SequenceWriter::Encode(const sensors::Frame& frame)
   std::vector<char> encoded(jobs.size(), 0);
   cv::parallel_for_(cv::Range(0, static_cast<int>(jobs.size())), [&](const cv::Range& range) {
     for (int j = range.start; j < range.end; ++j) {
-      // With no level given, OpenCV filters each row by its left neighbour (SUB) and deflates at
-      // level 1 with run-length matching; a level given makes libpng try all five filters per
-      // row, twice as slow for images no smaller (measured: README, levers table).
+      // A truth mask of 0 and 255 alone (every simulated one) is stored at one bit a pixel: it
+      // reads back as the same 8-bit mask, and encodes in half the time.
+      const bool bilevel = jobs[j].channel == "truth" && IsZeroOr255(*jobs[j].image);
+      if (options_.png_compression < 0 && !bilevel) {
+        // With no level given, each row is filtered by its left neighbour (SUB) and deflated with
+        // run-length matches, by Decant's own coder (sensors::EncodeFramePng: OpenCV's fast
+        // settings, coded faster); a level given makes libpng try all five filters per row,
+        // twice as slow for images no smaller (measured: README, levers table).
+        encoded[j] = sensors::EncodeFramePng(*jobs[j].image, jobs[j].png) ? 1 : 0;
+        continue;
+      }
       std::vector<int> params;
       if (options_.png_compression >= 0) {
         params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression, cv::IMWRITE_PNG_STRATEGY,
                   cv::IMWRITE_PNG_STRATEGY_RLE};
       }
-      // A truth mask of 0 and 255 alone (every simulated one) is stored at one bit a pixel: it
-      // reads back as the same 8-bit mask, and encodes in half the time.
-      if (jobs[j].channel == "truth" && IsZeroOr255(*jobs[j].image))
-        params.insert(params.end(), {cv::IMWRITE_PNG_BILEVEL, 1});
+      if (bilevel) {
+        params.push_back(cv::IMWRITE_PNG_BILEVEL);
+        params.push_back(1);
+      }
       encoded[j] = sensors::EncodeImage(".png", *jobs[j].image, jobs[j].png, params) ? 1 : 0;
     }
   });

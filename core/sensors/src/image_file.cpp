@@ -17,6 +17,7 @@
 #include "decant/base/plugin.h"
 #include "imgcodecs_plugin.h"
 #include "png_codec.h"
+#include "png_rle.h"
 
 namespace decant::sensors {
 namespace fs = std::filesystem;
@@ -108,6 +109,14 @@ bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsig
                  const std::vector<int>& params) {
   std::string error;
   return Encode(ext, image, params, out, error);
+}
+
+bool EncodeFramePng(const cv::Mat& image, std::vector<unsigned char>& out) {
+  if (auto png = png::EncodeRunLength(image)) {
+    out = std::move(*png);
+    return true;
+  }
+  return EncodeImage(".png", image, out);
 }
 
 std::optional<cv::Size> PeekImageSize(const fs::path& path) {

@@ -19,6 +19,7 @@
 
 #include "decant/base/error.h"
 #include "png_codec.h"
+#include "png_rle.h"
 #include "support/test_support.h"
 
 namespace decant::sensors {
@@ -273,6 +274,111 @@ TEST(PngCodec, TheDirectPathUnfiltersEveryFilterAndLeavesDamageToLibpng) {
       EXPECT_FALSE(png::DecodesDirectly(bytes.substr(0, bytes.size() - 20), cv::IMREAD_UNCHANGED));
     }
   }
+}
+
+// Decant's run-length coder for frames (src/png_rle.h) finds the matches zlib finds with OpenCV's
+// fast settings and codes them itself: any decoder gives every pixel back, the same image gives
+// the same bytes, and the files are no larger than zlib's to within headers.
+std::vector<cv::Mat> FrameKinds() {
+  cv::RNG rng(23);
+  std::vector<cv::Mat> images;
+  for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1}) {
+    const bool wide = CV_MAT_DEPTH(type) == CV_16U;
+    const double top = wide ? 65535.0 : 255.0;
+    // A noise-free view: flat regions and a disc, long runs on every row and across rows.
+    cv::Mat scene(240, 320, type, cv::Scalar::all(top * 0.3));
+    cv::circle(scene, {160, 120}, 70, cv::Scalar(top * 0.7, top * 0.5, top * 0.2, top), -1);
+    cv::rectangle(scene, {10, 200}, {300, 230}, cv::Scalar::all(top * 0.9), -1);
+    images.push_back(scene);
+    // The same seen by a camera: Gaussian noise on it, as a real rig's frames come.
+    cv::Mat noise(scene.size(), CV_MAKETYPE(CV_32F, scene.channels()));
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, wide ? 40.0 : 3.0);
+    cv::Mat noisy;
+    scene.convertTo(noisy, noise.type());
+    noisy += noise;
+    noisy.convertTo(noisy, type);
+    images.push_back(noisy);
+    // Uniform noise, which no coder shrinks; odd sizes; a pixel; a row; a column; one value.
+    cv::Mat uniform(37, 53, type);
+    rng.fill(uniform, cv::RNG::UNIFORM, 0, wide ? 65536 : 256);
+    images.push_back(uniform);
+    images.push_back(uniform(cv::Rect(0, 0, 1, 1)).clone());
+    images.push_back(uniform.row(3).clone());
+    images.push_back(uniform.col(5).clone());
+    images.push_back(cv::Mat(300, 700, type, cv::Scalar::all(7)));  // runs of 258 and what is left
+  }
+  return images;
+}
+
+TEST(PngRunLength, GivesBackEveryPixelInZlibsSizeAndTheSameBytesEachTime) {
+  int compared = 0;
+  for (const cv::Mat& image : FrameKinds()) {
+    SCOPED_TRACE(::testing::Message() << "type " << image.type() << " " << image.size());
+    const std::optional<std::vector<uchar>> png = png::EncodeRunLength(image);
+    ASSERT_TRUE(png.has_value());
+    const cv::Mat opencv = cv::imdecode(*png, cv::IMREAD_UNCHANGED);  // libpng and zlib
+    ASSERT_EQ(opencv.type(), image.type());
+    ASSERT_EQ(opencv.size(), image.size());
+    EXPECT_EQ(cv::norm(opencv, image, cv::NORM_INF), 0.0);
+    const std::string_view bytes(reinterpret_cast<const char*>(png->data()), png->size());
+    EXPECT_TRUE(png::DecodesDirectly(bytes, cv::IMREAD_UNCHANGED));  // libdeflate, Decant's
+    const std::optional<cv::Mat> own = png::Decode(bytes, cv::IMREAD_UNCHANGED);
+    ASSERT_TRUE(own.has_value());
+    EXPECT_EQ(cv::norm(*own, image, cv::NORM_INF), 0.0);
+    EXPECT_EQ(png::EncodeRunLength(image), png);
+    std::vector<uchar> zlib;
+    ASSERT_TRUE(cv::imencode(".png", image, zlib));
+    EXPECT_LE(png->size(), zlib.size() * 101 / 100 + 64) << "zlib: " << zlib.size();
+    std::vector<uchar> frame;
+    ASSERT_TRUE(EncodeFramePng(image, frame));
+    EXPECT_EQ(frame, *png);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4 * 7);
+  // Another type is not the coder's: EncodeFramePng gives OpenCV's bytes for it.
+  cv::Mat rgb16(20, 30, CV_16UC3, cv::Scalar(1000, 2000, 3000));
+  EXPECT_FALSE(png::EncodeRunLength(rgb16).has_value());
+  std::vector<uchar> frame, opencv;
+  ASSERT_TRUE(EncodeFramePng(rgb16, frame));
+  ASSERT_TRUE(cv::imencode(".png", rgb16, opencv));
+  EXPECT_EQ(frame, opencv);
+  EXPECT_FALSE(png::EncodeRunLength(cv::Mat()).has_value());
+}
+
+// Bytes whose counts double from one value to the next make Huffman's tree as deep as there are
+// values, 20 here; deflate allows codes of 15 bits at most, so the coder must shorten the longest
+// (a code of 16 bits or more cannot even be written down: zlib would refuse the file).
+TEST(PngRunLength, KeepsItsCodesWithinDeflatesFifteenBits) {
+  constexpr int kValues = 20;
+  // The filtered bytes: value 10 + k appears 2^k times, and the commonest between every two others,
+  // so that no byte repeats the one before it and nothing is a run.
+  std::vector<unsigned char> others;
+  for (int k = 0; k < kValues - 1; ++k)
+    others.insert(others.end(), std::size_t{1} << k, 10 + k);
+  std::vector<unsigned char> filtered;
+  for (const unsigned char v : others) {
+    filtered.push_back(10 + kValues - 1);
+    filtered.push_back(v);
+  }
+  // An 8-bit grey image whose SUB-filtered rows are those bytes: each row a running sum.
+  constexpr int kWidth = 1024;
+  const int rows = static_cast<int>(filtered.size() / kWidth);
+  cv::Mat image(rows, kWidth, CV_8UC1);
+  for (int y = 0; y < rows; ++y) {
+    unsigned char sum = 0;
+    for (int x = 0; x < kWidth; ++x) {
+      sum = static_cast<unsigned char>(sum + filtered[std::size_t(y) * kWidth + x]);
+      image.at<unsigned char>(y, x) = sum;
+    }
+  }
+  const std::optional<std::vector<uchar>> png = png::EncodeRunLength(image);
+  ASSERT_TRUE(png.has_value());
+  const cv::Mat back = cv::imdecode(*png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(back.size(), image.size());
+  EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0);
+  std::vector<uchar> zlib;
+  ASSERT_TRUE(cv::imencode(".png", image, zlib));
+  EXPECT_LE(png->size(), zlib.size() * 101 / 100);
 }
 
 TEST(PngCodec, LeavesOtherFormatsToOpenCvsPluginWithTheSamePixels) {

@@ -155,8 +155,10 @@ struct FrameRecord {
 };
 
 struct WriterOptions {
-  // zlib level for PNGs, 0..9, or -1 (the default): zlib level 1 on rows filtered by their left
-  // neighbour, the fastest measured (see the README's levers table). Lossless at every level.
+  // zlib level for PNGs, 0..9, or -1 (the default): rows filtered by their left neighbour and
+  // deflated with run-length matches by Decant's own coder (sensors::EncodeFramePng), what zlib
+  // level 1 finds with Z_RLE, the fastest measured (see the README's levers table). Lossless at
+  // every level.
   int png_compression = -1;
   // Replace an existing sequence directory. Default false: refuse.
   bool overwrite = false;

@@ -34,6 +34,13 @@ cv::Mat ReadImage(const std::filesystem::path& path, int flags, const std::strin
 bool EncodeImage(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
                  const std::vector<int>& params = {});
 
+// A camera frame as a PNG by Decant's own run-length coder (src/png_rle.h), for 8-bit grey, BGR
+// and BGRA and 16-bit grey: the matches OpenCV's fast settings find (EncodeImage with no
+// parameters), in a third to a half of the time and within a percent or two of the size. Any
+// decoder gives back `image`, but the bytes are not OpenCV's. Other types as EncodeImage(".png",
+// image, out) encodes them. False where the image cannot be encoded.
+bool EncodeFramePng(const cv::Mat& image, std::vector<unsigned char>& out);
+
 // Whether this process has loaded OpenCV's imgcodecs plugin (for the tests that keep it unloaded).
 bool ImgcodecsLoaded();
 
