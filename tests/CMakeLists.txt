@@ -134,7 +134,8 @@ decant_test(perception_test unit core/perception/perception_test.cpp
 find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree)
 target_include_directories(perception_test PRIVATE ${PROJECT_SOURCE_DIR}/core/perception/src)
 target_include_directories(perception_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(perception_test PRIVATE pcl_common pcl_search pcl_kdtree)
+# FLANN's index compresses what it saves with LZ4.
+target_link_libraries(perception_test PRIVATE pcl_common pcl_search pcl_kdtree lz4)
 
 decant_test(estimation_test unit
   core/estimation/hmm_test.cpp
@@ -177,7 +178,7 @@ decant_test(engine_test integration core/engine/engine_test.cpp EACH_CASE Engine
 # labelled pours are made once for its three cases) a process each.
 decant_test(cli_test integration app/cli_test.cpp app/sim_cli_test.cpp app/perception_cli_test.cpp app/estimation_cli_test.cpp app/pour_cli_test.cpp app/learning_cli_test.cpp
   EACH_CASE SimCli PerceptionCli EstimationCli PourCli BenchCli LIBS nlohmann_json::nlohmann_json decant::dataset decant_test_fixtures)
-# A shared library that is not Decant's plugin, for NetworkPlugin's refusals.
+# A shared library that is not Decant's plugin, for NetworkPlugin's and LocatorPlugin's refusals.
 find_package(ZLIB REQUIRED)
 target_compile_definitions(cli_test PRIVATE DECANT_CLI_PATH="$<TARGET_FILE:decant-cli>"
                                             OTHER_LIBRARY_PATH="$<TARGET_FILE:ZLIB::ZLIB>")

@@ -119,5 +119,46 @@ TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
   EXPECT_EQ(RunCli("label " + seq + " --json").status, 0) << "a PNG needs no plugin";
 }
 
+// The locator's PCL code lives in a plugin that only a command that locates a container loads:
+// recording a pour, and estimating one whose container the labeller located (read back from its
+// cache), load neither it nor PCL (the dynamic loader's account, LD_DEBUG=files); locating loads
+// both. A plugin that is not there is an error naming the file, and only for what locates.
+TEST(LocatorPlugin, OnlyACommandThatLocatesLoadsPcl) {
+  testing::TempDir dir;
+  const std::string seq = (dir / "seq").string();
+  const std::string record =
+      "sim record --container tan_mug --initial-ml 350 --target-ml 150 --seconds 1 --seed 3 "
+      "--out " +
+      seq + " --json";
+  ASSERT_EQ(RunCli(record).status, 0);
+  ASSERT_EQ(RunCli("label " + seq + " --json").status, 0);  // locates, and caches where
+  {
+    const testing::ScopedEnv debug("LD_DEBUG", "files");
+    for (const std::string& command :
+         {"estimate " + seq + " --method model-based-thermal --json", "dataset check " + seq}) {
+      SCOPED_TRACE(command);
+      const auto r = RunCli(command + " 2>&1 | cat");
+      EXPECT_THAT(r.out, ::testing::HasSubstr("libopencv_core"));  // the account is there
+      EXPECT_THAT(r.out, ::testing::Not(::testing::HasSubstr("libpcl_")));
+      EXPECT_THAT(r.out, ::testing::Not(::testing::HasSubstr("libdecant_locator_pcl")));
+    }
+    const auto located = RunCli("locate " + seq + " --json 2>&1 | cat");
+    EXPECT_THAT(located.out, ::testing::HasSubstr("\"fit_rmse_m\""));
+    EXPECT_THAT(located.out, ::testing::HasSubstr("libdecant_locator_pcl.so"));
+    EXPECT_THAT(located.out, ::testing::HasSubstr("libpcl_segmentation"));
+  }
+  const testing::ScopedEnv missing("DECANT_LOCATOR_PLUGIN", (dir / "no-such-plugin.so").c_str());
+  EXPECT_THAT(RunCli("locate " + seq + " --json 2>&1 | cat").out,
+              ::testing::HasSubstr("no-such-plugin.so' is not there"));
+  EXPECT_EQ(RunCli("locate " + seq + " --json").status, 3);
+  EXPECT_EQ(RunCli("estimate " + seq + " --method model-based-thermal --json").status, 0)
+      << "a located container read back needs no plugin";
+  // A plugin that is another library is refused by name too.
+  const testing::ScopedEnv other("DECANT_LOCATOR_PLUGIN", OTHER_LIBRARY_PATH);
+  EXPECT_THAT(RunCli("locate " + seq + " --json 2>&1 | cat").out,
+              ::testing::HasSubstr("has no decant_locator_plugin"));
+  EXPECT_EQ(RunCli("locate " + seq + " --json").status, 3);
+}
+
 }  // namespace
 }  // namespace decant

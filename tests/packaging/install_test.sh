@@ -61,8 +61,11 @@ frames=$(($(wc -l <rec/frames.csv) - 1))
 # A network, through the libtorch plugin the package puts beside its programs.
 [ -n "$(find "$root/usr/lib" -path '*/decant/libdecant_learning_torch.so')" ] ||
   fail "the package lacks the networks' plugin (libdecant_learning_torch.so)"
+# The estimate locates the container too, through the locator's plugin (PCL) beside the programs.
+[ -n "$(find "$root/usr/lib" -path '*/decant/libdecant_locator_pcl.so')" ] ||
+  fail "the package lacks the container locator's plugin (libdecant_locator_pcl.so)"
 "$root/usr/bin/decant-cli" estimate rec --method model-free --json >estimate.json ||
-  fail "a model-free estimate failed: the installed programs did not find the networks' plugin"
+  fail "a model-free estimate failed: the installed programs did not find the networks' or the locator's plugin"
 /usr/bin/python3 -c 'import json; j = json.load(open("estimate.json")); assert j["frames"] >= 20 and j["model"] == "mf-det-ft4", j'
 # A JPEG, through the image codecs' plugin (OpenCV's imgcodecs) beside the programs.
 [ -n "$(find "$root/usr/lib" -path '*/decant/libdecant_imgcodecs.so')" ] ||
