@@ -25,8 +25,11 @@ target_include_directories(decant_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # pays PCL's start-up, 80 ms of binding symbols in every process. It sits where
 # core/CMakeLists.txt puts Decant's plugins. The border's build: the version and a hash of the
 # headers whose types cross it; a plugin of another build is refused.
+# (A container crosses it by pointer, with its mesh and cavity held by value.)
 set(locator_headers src/locator_plugin.h include/decant/perception/container_locator.h
-    ../geometry/include/decant/geometry/container.h ../sensors/include/decant/sensors/camera.h)
+    ../geometry/include/decant/geometry/container.h ../geometry/include/decant/geometry/mesh.h
+    ../geometry/include/decant/geometry/cavity.h ../geometry/include/decant/geometry/mesh_io.h
+    ../sensors/include/decant/sensors/camera.h)
 set(locator_hashes "")
 foreach(h IN LISTS locator_headers)
   file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/${h} hash)
@@ -48,7 +51,8 @@ target_link_libraries(decant_locator_pcl
           # FLANN's index, instantiated here (src/serial_kdtree.h), compresses what it saves with LZ4.
           lz4)
 # Only decant_locator_plugin is exported (src/locator_plugin.map), and the plugin's copies of
-# Decant's modules bind to themselves, never to the program's.
+# Decant's modules bind to themselves, never to the program's (a program that renders and locates
+# has two of Embree's devices, one each side).
 set_target_properties(decant_locator_pcl PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${DECANT_PLUGIN_BUILD_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON

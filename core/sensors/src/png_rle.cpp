@@ -362,6 +362,9 @@ std::uint64_t Load64(const unsigned char* p) {
 // the byte is a literal. Looked for six bytes at a time: a run starts at byte k of a word when
 // bytes k, k+1 and k+2 each equal the byte before them.
 std::vector<Run> FindRuns(const unsigned char* data, std::size_t n) {
+  // Byte k of a loaded word is its bits 8k..8k+7 (the shifts and the count of trailing zeros
+  // below).
+  static_assert(std::endian::native == std::endian::little, "FindRuns reads words little-endian");
   constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7FULL, kHigh = 0x8080808080808080ULL;
   std::vector<Run> runs;
   std::size_t i = 1;
@@ -473,6 +476,9 @@ std::optional<std::vector<unsigned char>> EncodeRunLength(const cv::Mat& image) 
   PutBe32(end, libdeflate_adler32(1, raw.get(), raw_size));
   end += 4;
   const std::size_t idat_length = static_cast<std::size_t>(end - (p + kIdatData));
+  // A PNG chunk holds at most 2^31 - 1 bytes: an image whose data would not fit in one (a gigabyte
+  // of noise) is the caller's to encode another way.
+  if (idat_length > 0x7FFFFFFFu) return std::nullopt;
   PutBe32(p + 33, static_cast<std::uint32_t>(idat_length));
   PutBe32(end, libdeflate_crc32(0, p + 37, idat_length + 4));
   end += 4;

@@ -3,12 +3,14 @@
 // extensions are in hostile_input_test.)
 #include "decant/sensors/image_file.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <queue>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -345,40 +347,68 @@ TEST(PngRunLength, GivesBackEveryPixelInZlibsSizeAndTheSameBytesEachTime) {
   EXPECT_FALSE(png::EncodeRunLength(cv::Mat()).has_value());
 }
 
-// Bytes whose counts double from one value to the next make Huffman's tree as deep as there are
-// values, 20 here; deflate allows codes of 15 bits at most, so the coder must shorten the longest
-// (a code of 16 bits or more cannot even be written down: zlib would refuse the file).
-TEST(PngRunLength, KeepsItsCodesWithinDeflatesFifteenBits) {
-  constexpr int kValues = 20;
-  // The filtered bytes: value 10 + k appears 2^k times, and the commonest between every two others,
-  // so that no byte repeats the one before it and nothing is a run.
-  std::vector<unsigned char> others;
-  for (int k = 0; k < kValues - 1; ++k)
-    others.insert(others.end(), std::size_t{1} << k, 10 + k);
-  std::vector<unsigned char> filtered;
-  for (const unsigned char v : others) {
-    filtered.push_back(10 + kValues - 1);
-    filtered.push_back(v);
+// The depth of Huffman's tree for these counts, unlimited: the longest code it would give.
+int HuffmanDepth(const std::vector<std::uint64_t>& counts) {
+  using Node = std::pair<std::uint64_t, int>;  // weight, depth below it
+  std::priority_queue<Node, std::vector<Node>, std::greater<>> queue;
+  for (const std::uint64_t c : counts)
+    queue.push({c, 0});
+  while (queue.size() > 1) {
+    const Node a = queue.top();
+    queue.pop();
+    const Node b = queue.top();
+    queue.pop();
+    queue.push({a.first + b.first, std::max(a.second, b.second) + 1});
   }
-  // An 8-bit grey image whose SUB-filtered rows are those bytes: each row a running sum.
-  constexpr int kWidth = 1024;
-  const int rows = static_cast<int>(filtered.size() / kWidth);
-  cv::Mat image(rows, kWidth, CV_8UC1);
-  for (int y = 0; y < rows; ++y) {
-    unsigned char sum = 0;
-    for (int x = 0; x < kWidth; ++x) {
-      sum = static_cast<unsigned char>(sum + filtered[std::size_t(y) * kWidth + x]);
-      image.at<unsigned char>(y, x) = sum;
-    }
+  return queue.top().second;
+}
+
+// Byte counts in the Fibonacci sequence make Huffman's tree as deep as there are values, less
+// one; deflate allows codes of 15 bits at most, so the coder must shorten the longest (a code of
+// 16 bits or more cannot even be written down: zlib would refuse the file). All in one block,
+// whose codes are built from these counts alone.
+TEST(PngRunLength, KeepsItsCodesWithinDeflatesFifteenBits) {
+  // One row: its filter byte, then value 10 + k (k = 0..17) appearing 2, 3, 5, 8, ... times,
+  // each byte unlike the one before it, so that nothing is a run. With the block's end (once) and
+  // the filter byte (once), the counts are 1, 1, 2, 3, 5, ...: a tree 19 deep.
+  std::vector<std::uint64_t> fibonacci = {2, 3};
+  while (fibonacci.size() < 18)
+    fibonacci.push_back(fibonacci.end()[-1] + fibonacci.end()[-2]);
+  std::vector<std::uint64_t> counts = {1, 1};
+  counts.insert(counts.end(), fibonacci.begin(), fibonacci.end());
+  ASSERT_EQ(HuffmanDepth(counts), 19);
+  std::vector<std::uint64_t> left = fibonacci;
+  std::vector<unsigned char> filtered;
+  int previous = -1;
+  for (;;) {
+    int pick = -1;  // the commonest left that is not the byte before
+    for (int k = 0; k < static_cast<int>(left.size()); ++k)
+      if (left[k] > 0 && k != previous && (pick < 0 || left[k] > left[pick])) pick = k;
+    if (pick < 0) break;
+    filtered.push_back(static_cast<unsigned char>(10 + pick));
+    --left[pick];
+    previous = pick;
+  }
+  ASSERT_TRUE(std::all_of(left.begin(), left.end(), [](std::uint64_t c) { return c == 0; }));
+  ASSERT_LT(filtered.size(), 32768u) << "one block";
+  // An 8-bit grey image whose SUB-filtered row is those bytes: a running sum.
+  cv::Mat image(1, static_cast<int>(filtered.size()), CV_8UC1);
+  unsigned char sum = 0;
+  for (std::size_t x = 0; x < filtered.size(); ++x) {
+    sum = static_cast<unsigned char>(sum + filtered[x]);
+    image.at<unsigned char>(0, static_cast<int>(x)) = sum;
   }
   const std::optional<std::vector<uchar>> png = png::EncodeRunLength(image);
   ASSERT_TRUE(png.has_value());
-  const cv::Mat back = cv::imdecode(*png, cv::IMREAD_UNCHANGED);
+  const cv::Mat back = cv::imdecode(*png, cv::IMREAD_UNCHANGED);  // libpng and zlib
   ASSERT_EQ(back.size(), image.size());
   EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0);
-  std::vector<uchar> zlib;
-  ASSERT_TRUE(cv::imencode(".png", image, zlib));
-  EXPECT_LE(png->size(), zlib.size() * 101 / 100);
+  const std::string_view bytes(reinterpret_cast<const char*>(png->data()), png->size());
+  const std::optional<cv::Mat> own = png::Decode(bytes, cv::IMREAD_UNCHANGED);  // libdeflate
+  ASSERT_TRUE(own.has_value() && png::DecodesDirectly(bytes, cv::IMREAD_UNCHANGED));
+  EXPECT_EQ(cv::norm(*own, image, cv::NORM_INF), 0.0);
+  // (No size against zlib's here: zlib's blocks of 16384 split this row where the common values
+  // run out, and a block of the rare ones alone codes them shorter.)
 }
 
 TEST(PngCodec, LeavesOtherFormatsToOpenCvsPluginWithTheSamePixels) {
