@@ -85,14 +85,17 @@ TEST(PerceptionCli, LocateAndLabelASimulatedPour) {
 // OpenCV's imgcodecs (with GDAL, GDCM and ~110 more libraries) lives in a plugin that only an
 // image other than a plain PNG loads: recording, labelling and estimating a pour load neither it
 // nor the plugin (the dynamic loader's own account, LD_DEBUG=files, says which libraries a
-// process opened); a calibration on JPEG views loads both. A plugin that is not there is an
+// process opened); a calibration on a JPEG view (one real thermal frame: the detector's work on
+// all thirteen is DetectReportsRealThermalFrames') loads both. A plugin that is not there is an
 // error naming the file, and only for what needs it.
 TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
   testing::TempDir dir;
   const std::string seq = (dir / "seq").string();
-  const std::string views = "calibrate detect --images " +
-                            (testing::TestDataDir() / "thermal_checkerboard").string() +
-                            " --board 6x5 --json";
+  fs::create_directories(dir / "views");
+  fs::copy_file(testing::TestDataDir() / "thermal_checkerboard" / "Img05.jpg",
+                dir / "views" / "Img05.jpg");
+  const std::string views =
+      "calibrate detect --images " + (dir / "views").string() + " --board 6x5 --json";
   {
     const testing::ScopedEnv debug("LD_DEBUG", "files");
     for (const std::string& command :
@@ -108,7 +111,7 @@ TEST(ImagePlugin, OnlyAnImageOtherThanAPlainPngLoadsOpenCvsImgcodecs) {
       EXPECT_THAT(r.out, ::testing::Not(::testing::HasSubstr("libdecant_imgcodecs")));
     }
     const auto jpeg = RunCli(views + " 2>&1 | cat");
-    EXPECT_THAT(jpeg.out, ::testing::HasSubstr("\"found\""));
+    EXPECT_THAT(jpeg.out, ::testing::HasSubstr("\"found\":1"));
     EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libdecant_imgcodecs.so"));
     EXPECT_THAT(jpeg.out, ::testing::HasSubstr("libopencv_imgcodecs"));
   }
