@@ -29,18 +29,9 @@ set_target_properties(decant_learning_api PROPERTIES POSITION_INDEPENDENT_CODE O
 # core/CMakeLists.txt puts Decant's plugins, and decant::base finds it (decant/base/plugin.h).
 # The border's build: the version and a hash of the headers both sides are compiled against. A
 # plugin of another build is refused rather than called with classes laid out otherwise.
-set(backend_headers src/backend.h include/decant/learning/detector_net.h
-    include/decant/learning/detector_training.h include/decant/learning/volume_net.h
-    include/decant/learning/volume_training.h)
-set(backend_hashes "")
-foreach(h IN LISTS backend_headers)
-  file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/${h} hash)
-  string(APPEND backend_hashes ${hash})
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${h})
-endforeach()
-string(SHA256 backend_hash "${backend_hashes}")
-string(SUBSTRING ${backend_hash} 0 16 backend_hash)
-set(DECANT_BACKEND_ID "${PROJECT_VERSION}-${backend_hash}")
+decant_build_id(DECANT_BACKEND_ID src/backend.h include/decant/learning/detector_net.h
+  include/decant/learning/detector_training.h include/decant/learning/volume_net.h
+  include/decant/learning/volume_training.h)
 decant_module(learning src/backend_loader.cpp $<TARGET_OBJECTS:decant_learning_api>)
 target_compile_definitions(decant_learning PRIVATE DECANT_BACKEND_ID="${DECANT_BACKEND_ID}")
 target_link_libraries(decant_learning
@@ -57,17 +48,8 @@ target_include_directories(decant_learning_torch PRIVATE ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(decant_learning_torch
   PRIVATE decant_learning_config decant::perception decant::sensors decant::base decant::dataset
           decant::options nlohmann_json::nlohmann_json opencv_core opencv_imgproc torch_cpu)
-# Only decant_learning_torch_backend is exported (src/plugin.map), and the plugin's copies of
-# Decant's modules bind to themselves, never to the program's.
-set_target_properties(decant_learning_torch PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${DECANT_PLUGIN_BUILD_DIR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.map)
-target_link_options(decant_learning_torch
-  PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/plugin.map -Wl,-Bsymbolic)
-# Built with anything that links the module, so that the plugin is always beside the program.
-add_dependencies(decant_learning decant_learning_torch)
-install(TARGETS decant_learning_torch LIBRARY DESTINATION ${DECANT_PLUGIN_INSTALL_DIR})
+# Only decant_learning_torch_backend is exported (src/plugin.map).
+decant_plugin(decant_learning_torch decant_learning src/plugin.map)
 # Torch's headers warn under -Wpedantic; they are not Decant's code.
 target_include_directories(decant_learning_torch SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 # Debian's libtorch headers do not compile with clang-16 in C++20 (c10::IValue is incomplete where

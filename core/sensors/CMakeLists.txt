@@ -14,11 +14,7 @@ decant_module(sensors src/camera.cpp src/thermal_image.cpp src/frame_source.cpp 
 set_source_files_properties(src/noise.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-ffp-contract=off")
 # The border's build: the version and a hash of the border's header.
-file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.h imgcodecs_hash)
-string(SUBSTRING ${imgcodecs_hash} 0 16 imgcodecs_hash)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.h)
-set(DECANT_IMGCODECS_ID "${PROJECT_VERSION}-${imgcodecs_hash}")
+decant_build_id(DECANT_IMGCODECS_ID src/imgcodecs_plugin.h)
 target_compile_definitions(decant_sensors PRIVATE DECANT_IMGCODECS_ID="${DECANT_IMGCODECS_ID}")
 target_link_libraries(decant_sensors
   PUBLIC decant::base Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
@@ -28,12 +24,4 @@ target_include_directories(decant_sensors PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_library(decant_imgcodecs MODULE src/imgcodecs_plugin.cpp)
 target_compile_definitions(decant_imgcodecs PRIVATE DECANT_IMGCODECS_ID="${DECANT_IMGCODECS_ID}")
 target_link_libraries(decant_imgcodecs PRIVATE decant::options opencv_core opencv_imgcodecs)
-set_target_properties(decant_imgcodecs PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${DECANT_PLUGIN_BUILD_DIR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.map)
-target_link_options(decant_imgcodecs
-  PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/imgcodecs_plugin.map)
-# Built with anything that links the module, so that the plugin is always beside the program.
-add_dependencies(decant_sensors decant_imgcodecs)
-install(TARGETS decant_imgcodecs LIBRARY DESTINATION ${DECANT_PLUGIN_INSTALL_DIR})
+decant_plugin(decant_imgcodecs decant_sensors src/imgcodecs_plugin.map)

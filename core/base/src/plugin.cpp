@@ -1,5 +1,7 @@
 #include "decant/base/plugin.h"
 
+#include "decant/base/error.h"
+
 #include <dlfcn.h>
 
 #include <cstdlib>
@@ -35,6 +37,11 @@ PluginEntry LoadPluginEntry(const std::string& file, const char* env_var, const 
   out.entry = dlsym(handle, symbol);
   if (out.entry == nullptr) out.problem = std::string("has no ") + symbol;
   return out;
+}
+
+void RefusePlugin(const PluginSpec& spec, const fs::path& path, const std::string& why) {
+  throw InputError(std::string(spec.what) + " '" + path.string() + "' " + why +
+                   " (reinstall Decant, or point " + spec.env_var + " at the file)");
 }
 
 }  // namespace decant

@@ -86,10 +86,10 @@ const Backend& TheBackend();
 // The backend if it is loaded already, without loading it; nullptr otherwise.
 const Backend* LoadedBackend();
 
-// The plugin's one exported symbol. It gives the build of this border it was made with (the
+// The plugin's one exported symbol, a `const Backend* (*)(const char** build)`
+// (decant/base/plugin.h, LoadBuiltPlugin). It gives the build of this border it was made with (the
 // version and a hash of these headers, DECANT_BACKEND_ID, set by the build): a plugin of another
 // build, whose classes may be laid out otherwise, is refused.
 inline constexpr const char* kBackendSymbol = "decant_learning_torch_backend";
-using BackendEntry = const Backend* (*)(const char** build_id);
 
 }  // namespace decant::learning

@@ -1,8 +1,6 @@
 // The container locator through its plugin (locator_plugin.h), loaded the first time a program
 // locates: a program that never does (most of decant-cli's commands, most tests) does not load
 // PCL's libraries.
-#include <cstring>
-#include <filesystem>
 #include <mutex>
 #include <string>
 
@@ -14,14 +12,8 @@
 namespace decant::perception {
 namespace {
 
-namespace fs = std::filesystem;
-
-constexpr const char* kPluginFile = "libdecant_locator_pcl.so";
-
-[[noreturn]] void Refuse(const fs::path& plugin, const std::string& why) {
-  throw InputError("the container locator's plugin '" + plugin.string() + "' " + why +
-                   " (reinstall Decant, or point DECANT_LOCATOR_PLUGIN at the file)");
-}
+constexpr PluginSpec kPlugin{"the container locator's plugin", "libdecant_locator_pcl.so",
+                             "DECANT_LOCATOR_PLUGIN", kLocatorSymbol, DECANT_LOCATOR_ID};
 
 std::mutex plugin_mutex;
 const LocatorPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, then never changed
@@ -29,15 +21,7 @@ const LocatorPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, th
 // The plugin, loaded on first use (a failed load is tried again by the next call).
 const LocatorPlugin& Locator() {
   std::lock_guard lock(plugin_mutex);
-  if (plugin != nullptr) return *plugin;
-  const PluginEntry found = LoadPluginEntry(kPluginFile, "DECANT_LOCATOR_PLUGIN", kLocatorSymbol);
-  if (found.entry == nullptr) Refuse(found.path, found.problem);
-  const char* build = "";
-  const LocatorPlugin* loaded = reinterpret_cast<LocatorEntry>(found.entry)(&build);
-  if (loaded == nullptr || std::strcmp(build, DECANT_LOCATOR_ID) != 0)
-    Refuse(found.path, std::string("is of another build (") + build + "; this program's " +
-                           DECANT_LOCATOR_ID + ")");
-  plugin = loaded;
+  if (plugin == nullptr) plugin = &LoadBuiltPlugin<LocatorPlugin>(kPlugin);
   return *plugin;
 }
 

@@ -23,9 +23,9 @@ struct LocatorPlugin {
                  const LocatorOptions& options, LocateResult& result, std::string& error);
 };
 
-// The plugin's one exported symbol: its functions, and in `build` the build it was compiled in
-// (DECANT_LOCATOR_ID), which the program checks against its own.
-using LocatorEntry = const LocatorPlugin* (*)(const char** build);
+// The plugin's one exported symbol, a `const LocatorPlugin* (*)(const char** build)`: its
+// functions, and in `build` the build it was compiled in (DECANT_LOCATOR_ID), which the program
+// checks against its own (decant/base/plugin.h, LoadBuiltPlugin).
 inline constexpr const char* kLocatorSymbol = "decant_locator_plugin";
 
 }  // namespace decant::perception

@@ -50,12 +50,8 @@ std::optional<cv::Size> JpegSize(std::ifstream& in) {
   return std::nullopt;
 }
 
-constexpr const char* kPluginFile = "libdecant_imgcodecs.so";
-
-[[noreturn]] void Refuse(const fs::path& plugin, const std::string& why) {
-  throw InputError("the image codecs' plugin '" + plugin.string() + "' " + why +
-                   " (reinstall Decant, or point DECANT_IMGCODECS_PLUGIN at the file)");
-}
+constexpr PluginSpec kPlugin{"the image codecs' plugin", "libdecant_imgcodecs.so",
+                             "DECANT_IMGCODECS_PLUGIN", kImgcodecsSymbol, DECANT_IMGCODECS_ID};
 
 std::mutex plugin_mutex;
 const ImgcodecsPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, then never changed
@@ -63,16 +59,7 @@ const ImgcodecsPlugin* plugin = nullptr;  // guarded by plugin_mutex until set, 
 // OpenCV's imgcodecs, loaded on first use (a failed load is tried again by the next call).
 const ImgcodecsPlugin& Imgcodecs() {
   std::lock_guard lock(plugin_mutex);
-  if (plugin != nullptr) return *plugin;
-  const PluginEntry found =
-      LoadPluginEntry(kPluginFile, "DECANT_IMGCODECS_PLUGIN", kImgcodecsSymbol);
-  if (found.entry == nullptr) Refuse(found.path, found.problem);
-  const char* build = "";
-  const ImgcodecsPlugin* loaded = reinterpret_cast<ImgcodecsEntry>(found.entry)(&build);
-  if (loaded == nullptr || std::strcmp(build, DECANT_IMGCODECS_ID) != 0)
-    Refuse(found.path, std::string("is of another build (") + build + "; this program's " +
-                           DECANT_IMGCODECS_ID + ")");
-  plugin = loaded;
+  if (plugin == nullptr) plugin = &LoadBuiltPlugin<ImgcodecsPlugin>(kPlugin);
   return *plugin;
 }
 
@@ -125,8 +112,7 @@ std::optional<cv::Size> PeekImageSize(const fs::path& path) {
   std::array<unsigned char, 24> head{};
   in.read(reinterpret_cast<char*>(head.data()), head.size());
   const std::streamsize got = in.gcount();
-  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  if (got >= 24 && std::equal(kPng, kPng + 8, head.begin())) {
+  if (got >= 24 && std::equal(png::kSignature, png::kSignature + 8, head.begin())) {
     // IHDR is the first chunk: length, "IHDR", width, height (big-endian).
     const std::uint32_t w = BigEndian(head.data() + 16, 4), h = BigEndian(head.data() + 20, 4);
     const std::uint32_t cap = 1u << 30;

@@ -22,9 +22,9 @@ struct ImgcodecsPlugin {
   bool (*have_writer)(const std::string& path);
 };
 
-// The plugin's one exported symbol: its functions, and in `build` the build it was compiled in
-// (DECANT_IMGCODECS_ID), which the program checks against its own.
-using ImgcodecsEntry = const ImgcodecsPlugin* (*)(const char** build);
+// The plugin's one exported symbol, a `const ImgcodecsPlugin* (*)(const char** build)`: its
+// functions, and in `build` the build it was compiled in (DECANT_IMGCODECS_ID), which the program
+// checks against its own (decant/base/plugin.h, LoadBuiltPlugin).
 inline constexpr const char* kImgcodecsSymbol = "decant_imgcodecs_plugin";
 
 }  // namespace decant::sensors

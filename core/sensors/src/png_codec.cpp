@@ -253,7 +253,6 @@ struct Inflater {
 std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t n = bytes.size();
-  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (n < 8 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
   std::uint32_t width = 0, height = 0;
   int bits = 0, colour = -1;

@@ -13,6 +13,9 @@
 
 namespace decant::sensors::png {
 
+// The eight bytes every PNG file begins with.
+inline constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+
 // `image` as cv::imencode(".png", image, out, params) would encode it, for 8- or 16-bit images
 // of 1, 3 or 4 channels and the parameters IMWRITE_PNG_COMPRESSION, IMWRITE_PNG_STRATEGY and
 // IMWRITE_PNG_BILEVEL. nullopt for anything else (another depth or channel count, another

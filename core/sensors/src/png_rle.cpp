@@ -9,6 +9,8 @@
 
 #include <libdeflate.h>
 
+#include "png_codec.h"  // kSignature
+
 namespace decant::sensors::png {
 namespace {
 
@@ -438,7 +440,6 @@ std::optional<std::vector<unsigned char>> EncodeRunLength(const cv::Mat& image) 
       kIdatData + 2 + raw_size * 15 / 8 + (raw_size / kBlockTokens + 1) * 320 + 4 + 4 + 12 + 16;
   std::unique_ptr<unsigned char[]> buffer(new unsigned char[bound]);
   unsigned char* p = buffer.get();
-  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   std::memcpy(p, kSignature, 8);
   PutBe32(p + 8, 13);
   std::memcpy(p + 12, "IHDR", 4);
