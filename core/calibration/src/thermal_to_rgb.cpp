@@ -430,16 +430,41 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   return cal;
 }
 
-Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {}
+Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {
+  const cv::Size size = calibration_.rgb_size;
+  if (size.width <= 0 || size.height <= 0) return;
+  const cv::Matx33d rgb_to_thermal = calibration_.thermal_to_rgb.inv();
+  cv::Mat map_x(size, CV_32FC1), map_y(size, CV_32FC1);
+  // Far outside any thermal image: reads only the border (0).
+  constexpr float kNowhere = -1000.0f;
+  for (int v = 0; v < size.height; ++v) {
+    float* x = map_x.ptr<float>(v);
+    float* y = map_y.ptr<float>(v);
+    for (int u = 0; u < size.width; ++u) {
+      const cv::Vec3d q = rgb_to_thermal * cv::Vec3d(u, v, 1.0);
+      const bool seen = q[2] > 0.0 && std::isfinite(q[0] / q[2]) && std::isfinite(q[1] / q[2]) &&
+                        std::abs(q[0] / q[2]) < 30000.0 && std::abs(q[1] / q[2]) < 30000.0;
+      x[u] = seen ? static_cast<float>(q[0] / q[2]) : kNowhere;
+      y[u] = seen ? static_cast<float>(q[1] / q[2]) : kNowhere;
+    }
+  }
+  cv::convertMaps(map_x, map_y, map_xy_, map_a_, CV_16SC2);
+}
 
 cv::Mat Registration::WarpToRgb(const cv::Mat& thermal_image, int interpolation,
                                 const cv::Rect& rgb_box) const {
   const cv::Rect all({0, 0}, calibration_.rgb_size);
   const cv::Rect box = rgb_box.empty() ? all : rgb_box & all;
+  cv::Mat out;
+  if (box.empty()) return cv::Mat(0, 0, thermal_image.type());
+  if (interpolation == cv::INTER_LINEAR && !map_xy_.empty()) {
+    cv::remap(thermal_image, out, map_xy_(box), map_a_(box), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(0));
+    return out;
+  }
   // The box's own pixels: RGB pixels shifted by its corner.
   const cv::Matx33d H =
       cv::Matx33d(1, 0, -box.x, 0, 1, -box.y, 0, 0, 1) * calibration_.thermal_to_rgb;
-  cv::Mat out;
   if (calibration_.model == MappingModel::kAffine) {
     const cv::Matx23d A(H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2));
     cv::warpAffine(thermal_image, out, A, box.size(), interpolation, cv::BORDER_CONSTANT,
@@ -449,6 +474,32 @@ cv::Mat Registration::WarpToRgb(const cv::Mat& thermal_image, int interpolation,
                         cv::Scalar(0));
   }
   return out;
+}
+
+cv::Rect Registration::RgbBoxReading(const cv::Rect& thermal_box) const {
+  const cv::Rect all({0, 0}, calibration_.rgb_size);
+  if (thermal_box.empty()) return {};
+  // An RGB pixel reads the thermal pixels at and right of and below where it lands, to 1/32 of a
+  // pixel: it reads the box only if it lands within a pixel and a half of it. That rectangle maps
+  // onto the convex hull of its corners' images where the mapping keeps them all in front.
+  const double x0 = thermal_box.x - 1.5, x1 = thermal_box.x + thermal_box.width + 0.5;
+  const double y0 = thermal_box.y - 1.5, y1 = thermal_box.y + thermal_box.height + 0.5;
+  double u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
+  for (const cv::Vec3d& corner :
+       {cv::Vec3d(x0, y0, 1), cv::Vec3d(x1, y0, 1), cv::Vec3d(x0, y1, 1), cv::Vec3d(x1, y1, 1)}) {
+    const cv::Vec3d q = calibration_.thermal_to_rgb * corner;
+    if (!(q[2] > 0.0) || !std::isfinite(q[0] / q[2]) || !std::isfinite(q[1] / q[2])) return all;
+    u_min = std::min(u_min, q[0] / q[2]);
+    u_max = std::max(u_max, q[0] / q[2]);
+    v_min = std::min(v_min, q[1] / q[2]);
+    v_max = std::max(v_max, q[1] / q[2]);
+  }
+  const auto clamp = [](double x) { return std::clamp(x, -1e6, 1e6); };
+  const int u0 = static_cast<int>(std::floor(clamp(u_min))) - 1;
+  const int v0 = static_cast<int>(std::floor(clamp(v_min))) - 1;
+  const int u1 = static_cast<int>(std::ceil(clamp(u_max))) + 1;
+  const int v1 = static_cast<int>(std::ceil(clamp(v_max))) + 1;
+  return cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1) & all;
 }
 
 }  // namespace decant::calibration

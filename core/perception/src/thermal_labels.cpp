@@ -79,11 +79,17 @@ cv::Mat SplitSurfaceAndStream(const cv::Mat& surface_mask, const cv::Mat& stream
   const cv::Mat wide = cv::getStructuringElement(
       cv::MORPH_ELLIPSE, cv::Size(2 * stream_width_px + 1, 2 * stream_width_px + 1));
   const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-  // What survives an opening wider than the stream, and the 2 px around it.
+  // What survives an opening wider than the stream, and the 2 px around it: nothing further than
+  // that from the mask's pixels, so only their box and that margin are filtered (the opening's
+  // erosion reading the mask beyond it, as it would over the whole).
   auto blobs_and_edges = [&](const cv::Mat& mask) {
-    cv::Mat blobs;
-    cv::morphologyEx(mask, blobs, cv::MORPH_OPEN, wide);
-    cv::dilate(blobs, blobs, step, {-1, -1}, 2);
+    cv::Mat blobs = cv::Mat::zeros(mask.size(), CV_8UC1);
+    const cv::Rect reach = Grown(cv::boundingRect(mask), stream_width_px + 2, mask.size());
+    if (reach.empty()) return blobs;
+    cv::Mat part;
+    cv::morphologyEx(mask(reach), part, cv::MORPH_OPEN, wide);
+    cv::dilate(part, part, step, {-1, -1}, 2);
+    part.copyTo(blobs(reach));
     return blobs;
   };
   const cv::Mat surface = surface_mask & inner & blobs_and_edges(surface_mask & inner);
@@ -100,34 +106,39 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
     throw InputError("thermal image: expected 16-bit single-channel counts");
   }
   const bool outside_too = stream != nullptr && stream->outside != nullptr && !regions.empty();
-  // Off the container the outside registration's warp, over it the surface's, warped over the
-  // container's box alone (most of a labelled frame's time was these warps, each of the whole
-  // frame).
-  cv::Mat warped =
-      (outside_too ? *stream->outside : registration).WarpToRgb(thermal_raw, cv::INTER_LINEAR);
-  if (!regions.empty() && (regions.size() != warped.size() || regions.type() != CV_8UC1)) {
+  // Off the container the outside registration's warp, over it the surface's.
+  const calibration::Registration& off = outside_too ? *stream->outside : registration;
+  const cv::Size size = off.calibration().rgb_size;
+  if (!regions.empty() && (regions.size() != size || regions.type() != CV_8UC1)) {
     throw InputError("container regions: expected an 8-bit map the size of the RGB image");
   }
-  const cv::Rect region_box = RegionBox(regions, warped.size());
-  if (outside_too) {
-    registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR, region_box)
-        .copyTo(warped(region_box), regions(region_box) != 0);
-  }
-  const cv::Mat celsius = Celsius(warped, scale);
-  const cv::Mat valid = warped > 0;
-  cv::Mat use = valid.clone();
-  if (!regions.empty()) use &= regions > 0;
+  // The registered image over a box of the RGB image. Only the boxes that can hold a label are
+  // warped (the container's, and the hot pixels'): a whole frame's warp was most of a frame's time.
+  const auto warp = [&](const cv::Rect& box) {
+    cv::Mat warped = off.WarpToRgb(thermal_raw, cv::INTER_LINEAR, box);
+    if (outside_too) {
+      registration.WarpToRgb(thermal_raw, cv::INTER_LINEAR, box).copyTo(warped, regions(box) != 0);
+    }
+    return warped;
+  };
+  const cv::Rect region_box = RegionBox(regions, size);
+  // The region's temperatures: the box the median below reads, and the pixels to use within it.
+  const cv::Rect box = Grown(region_box, 1, size);
+  const cv::Mat box_warped = warp(box);
+  const cv::Mat box_celsius = Celsius(box_warped, scale);
+  cv::Mat use = box_warped > 0;
+  if (!regions.empty()) use &= regions(box) > 0;
   std::vector<float> values;
   values.reserve(static_cast<std::size_t>(cv::countNonZero(use)));
-  for (int v = 0; v < celsius.rows; ++v) {
-    const float* row = celsius.ptr<float>(v);
+  for (int v = 0; v < box_celsius.rows; ++v) {
+    const float* row = box_celsius.ptr<float>(v);
     const uchar* u = use.ptr<uchar>(v);
-    for (int x = 0; x < celsius.cols; ++x) {
+    for (int x = 0; x < box_celsius.cols; ++x) {
       if (u[x]) values.push_back(row[x]);
     }
   }
   ThermalLabels out;
-  out.mask = cv::Mat::zeros(warped.size(), CV_8UC1);
+  out.mask = cv::Mat::zeros(size, CV_8UC1);
   if (values.size() < 10) return out;
   double sum = 0.0;
   for (float v : values)
@@ -139,30 +150,53 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   out.hot_c = values[k];
   // Liquid can be less of the region than the percentile leaves out (the first of the stream):
   // then the hot end is its hottest spot, noise and lone pixels aside.
-  const cv::Rect box = Grown(region_box, 1, celsius.size());
   cv::Mat smoothed;
-  cv::medianBlur(celsius(box), smoothed, 3);
+  cv::medianBlur(box_celsius, smoothed, 3);
   double hottest = 0.0;
-  cv::minMaxLoc(smoothed, nullptr, &hottest, nullptr, nullptr, use(box));
+  cv::minMaxLoc(smoothed, nullptr, &hottest, nullptr, nullptr, use);
   out.hot_c = std::max(out.hot_c, hottest);
   out.liquid_present = out.hot_c - out.mean_c >= o.min_contrast_c;
   out.threshold_c = out.mean_c + o.fraction * (out.hot_c - out.mean_c) + o.offset_c;
   if (!out.liquid_present) return out;
-  out.mask = HotMask(celsius, valid, out, o);
+  // A label needs a registered pixel warmer than the lower of HotMask's two thresholds, so one of
+  // the thermal pixels it is interpolated from (less a margin for rounding): only the RGB pixels
+  // that read those can be labelled, and their neighbourhoods are all HotMask looks at.
+  const double lowest =
+      std::min(out.mean_c + 0.5 * o.fraction * (out.hot_c - out.mean_c) + o.offset_c,
+               out.threshold_c) -
+      1e-3;
+  const cv::Rect warm = cv::boundingRect(Celsius(thermal_raw, scale) > lowest);
+  // HotMask of `warped` (over the box `within`, where any filter stops) written into `mask` (over
+  // `mask_box`), at the candidates alone: each reads no further than its window around them.
+  const auto hot_mask = [&](const auto& warp_box, const cv::Rect& candidates,
+                            const cv::Rect& within, cv::Mat mask, const cv::Rect& mask_box) {
+    if (candidates.empty()) return;
+    const cv::Rect reach = Grown(candidates, o.edge_window_px, size) & within;
+    const cv::Mat warped = warp_box(reach);
+    HotMask(Celsius(warped, scale), warped > 0, out, o)(candidates - reach.tl())
+        .copyTo(mask(candidates - mask_box.tl()));
+  };
+  const cv::Rect all({0, 0}, size);
+  cv::Rect candidates = off.RgbBoxReading(warm);
+  if (outside_too) candidates |= registration.RgbBoxReading(warm) & region_box;
+  hot_mask(warp, candidates, all, out.mask, all);
   if (stream != nullptr && stream->inside != nullptr && !regions.empty()) {
     // Over the container and as far around it as the filters below reach.
-    const cv::Rect near =
-        Grown(region_box, 2 * o.stream_width_px + o.edge_window_px + 4, celsius.size());
+    const cv::Rect near = Grown(region_box, 2 * o.stream_width_px + o.edge_window_px + 4, size);
     const cv::Mat inner = regions(near) == sensors::kRegionInner;
-    const cv::Mat warped_stream = stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR, near);
-    const cv::Mat stream_mask = HotMask(Celsius(warped_stream, scale), warped_stream > 0, out, o);
+    cv::Mat stream_mask = cv::Mat::zeros(near.size(), CV_8UC1);
+    hot_mask(
+        [&](const cv::Rect& box) {
+          return stream->inside->WarpToRgb(thermal_raw, cv::INTER_LINEAR, box);
+        },
+        stream->inside->RgbBoxReading(warm) & near, near, stream_mask, near);
     cv::Mat mask_near = out.mask(near);
     const cv::Mat labelled_inside =
         SplitSurfaceAndStream(mask_near, stream_mask, inner, o.stream_width_px);
     mask_near.setTo(0, inner);
     mask_near |= labelled_inside;
   }
-  if (!regions.empty()) out.mask.setTo(0, regions == sensors::kRegionOuter);
+  if (!regions.empty()) out.mask(region_box).setTo(0, regions(region_box) == sensors::kRegionOuter);
   return out;
 }
 

@@ -267,8 +267,8 @@ TEST(Registration, WarpsThermalPixelsToWhereTheMappingSays) {
   EXPECT_EQ(warped.size(), cv::Size(640, 480));
   const cv::Point2d round_trip = cal.RgbToThermal(cal.ThermalToRgb({123.0, 45.0}));
   EXPECT_NEAR(round_trip.x, 123.0, 1e-9);
-  // A box of the RGB image is that part of the whole warp, for either model; one partly outside
-  // the image is clipped to it.
+  // A box of the RGB image is exactly that part of the whole warp, for either model; one partly
+  // outside the image is clipped to it.
   for (const MappingModel model : {MappingModel::kAffine, MappingModel::kHomography}) {
     cal.model = model;
     cal.thermal_to_rgb(2, 0) = model == MappingModel::kHomography ? 1e-5 : 0.0;
@@ -277,11 +277,42 @@ TEST(Registration, WarpsThermalPixelsToWhereTheMappingSays) {
     const cv::Rect box(250, 230, 60, 40);
     const cv::Mat part = registration.WarpToRgb(thermal, cv::INTER_LINEAR, box);
     ASSERT_EQ(part.size(), box.size());
-    EXPECT_LE(cv::norm(part, whole(box), cv::NORM_INF), 1.0);
+    EXPECT_EQ(cv::norm(part, whole(box), cv::NORM_INF), 0.0);
     EXPECT_GT(cv::countNonZero(part > 30000), 10);
     EXPECT_EQ(registration.WarpToRgb(thermal, cv::INTER_LINEAR, {600, 470, 100, 100}).size(),
               cv::Size(40, 10));
   }
+}
+
+// The RGB box that reads a box of thermal pixels holds every RGB pixel the warp gives a value
+// from them, and little more; a mapping that folds the box behind the camera gives the whole image.
+TEST(Registration, TheBoxReadingAThermalBoxHoldsEveryPixelWarpedFromIt) {
+  ThermalCalibration cal;
+  cal.model = MappingModel::kHomography;
+  cal.rgb_size = {640, 480};
+  cal.thermal_size = {320, 240};
+  for (const cv::Matx33d& H : {cv::Matx33d(1.9, 0.1, 20.0, -0.05, 2.1, 10.0, 0, 0, 1),
+                               cv::Matx33d(2.0, 0.0, 5.0, 0.0, 2.0, -7.0, 2e-4, -1e-4, 1.0)}) {
+    cal.thermal_to_rgb = H;
+    const Registration registration(cal);
+    for (const cv::Rect& box : {cv::Rect(100, 80, 1, 1), cv::Rect(2, 6, 7, 3),
+                                cv::Rect(150, 100, 60, 40), cv::Rect(310, 230, 10, 10)}) {
+      SCOPED_TRACE(box);
+      cv::Mat thermal(240, 320, CV_16UC1, cv::Scalar(0));
+      thermal(box).setTo(60000);
+      const cv::Mat read = registration.WarpToRgb(thermal) > 0;
+      const cv::Rect reading = registration.RgbBoxReading(box);
+      ASSERT_GT(cv::countNonZero(read), 0);
+      EXPECT_EQ(cv::countNonZero(read), cv::countNonZero(read(reading)));
+      // Within a few pixels of what was read: a thermal pixel is about two RGB pixels here.
+      const cv::Rect tight = cv::boundingRect(read);
+      EXPECT_LE(reading.width, tight.width + 8);
+      EXPECT_LE(reading.height, tight.height + 8);
+    }
+    EXPECT_TRUE(registration.RgbBoxReading({}).empty());
+  }
+  cal.thermal_to_rgb = cv::Matx33d(1, 0, 0, 0, 1, 0, -0.01, 0, 1);  // the horizon at x = 100
+  EXPECT_EQ(Registration(cal).RgbBoxReading({90, 10, 20, 20}), cv::Rect(0, 0, 640, 480));
 }
 
 }  // namespace

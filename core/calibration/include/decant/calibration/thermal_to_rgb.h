@@ -96,17 +96,25 @@ ThermalCalibration Resolve(const ThermalCalibration& previous,
                            const ThermalCalibrationOptions& options);
 
 // Warps thermal images (or anything in thermal pixels: masks, temperature maps) into RGB pixels.
+// Where each RGB pixel reads the thermal image is worked out once, at construction (OpenCV's
+// fixed-point maps, 6 bytes an RGB pixel), so that a linear warp is only the interpolation and a
+// box of the RGB image is exactly that part of the whole warp.
 class Registration {
  public:
   explicit Registration(const ThermalCalibration& calibration);
   // Pixels with no thermal source are 0. Masks: use cv::INTER_NEAREST. `rgb_box` (optional):
-  // only that box of the RGB image, as an image of its size.
+  // only that box of the RGB image (clipped to it), as an image of its size.
   cv::Mat WarpToRgb(const cv::Mat& thermal_image, int interpolation = 1 /* cv::INTER_LINEAR */,
                     const cv::Rect& rgb_box = {}) const;
+  // A box of the RGB image outside which no pixel of a linear warp reads any pixel of
+  // `thermal_box` (the whole image where the mapping folds over there).
+  cv::Rect RgbBoxReading(const cv::Rect& thermal_box) const;
   const ThermalCalibration& calibration() const { return calibration_; }
 
  private:
   ThermalCalibration calibration_;
+  cv::Mat map_xy_;  // CV_16SC2: the thermal pixel at or up and left of each RGB pixel's source
+  cv::Mat map_a_;   // CV_16UC1: its 1/32-pixel fractions, as cv::convertMaps writes them
 };
 
 }  // namespace decant::calibration
