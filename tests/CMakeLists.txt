@@ -29,17 +29,21 @@ add_library(decant_test_backends STATIC support/backend_doubles.cpp support/back
 target_link_libraries(decant_test_backends PUBLIC decant_test_support decant::robot decant::sensors
                                              PRIVATE decant::options opencv_core)
 
-# decant_test(NAME LABEL SOURCES... [EACH_CASE suites...] [LIBS ...]) is a GoogleTest executable.
+# decant_test(NAME LABEL SOURCES... [EACH_CASE suites...] [TOGETHER] [LIBS ...]) is a GoogleTest
+# executable.
 # Once it is built, ctest gets one test with the label per GoogleTest suite, `NAME.Suite`, that
 # runs all the suite's cases in one process (support/gtest_suites.cmake): a process that links
 # OpenCV takes 0.2 to 0.3 s to start (0.8 s when programs still linked libtorch), which a test
 # per case paid each time. The suites named in EACH_CASE get a test per case, `Suite.Case`, for
 # long cases that ctest should spread over its jobs, or cases that need a process each (roscpp
-# starts once per process).
+# starts once per process). With TOGETHER the other suites are one test, `NAME`, in one process:
+# for executables whose suites would each pay the same start-up again (libtorch's plugin, loaded
+# by the first network a process makes: 0.5 s of CPU; a suite of learning_test or stages_test
+# took 0.6 to 0.9 s, mostly that).
 # --as-needed: an executable loads only the libraries whose symbols it reaches (libtorch no
 # executable links: the networks' plugin loads it when a network runs, core/learning).
 function(decant_test name label)
-  cmake_parse_arguments(ARG "" "" "LIBS;EACH_CASE" ${ARGN})
+  cmake_parse_arguments(ARG "TOGETHER" "" "LIBS;EACH_CASE" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE decant_test_support decant::options GTest::gtest_main ${ARG_LIBS})
   target_link_options(${name} PRIVATE LINKER:--as-needed)
@@ -49,7 +53,7 @@ function(decant_test name label)
   add_custom_command(TARGET ${name} POST_BUILD BYPRODUCTS ${tests}
     COMMAND ${CMAKE_COMMAND} -D EXE=$<TARGET_FILE:${name}> -D NAME=${name} -D OUT=${tests}
             -D LABEL=${label} -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR}
-            -D EACH_CASE=${each_case} -P ${lister}
+            -D EACH_CASE=${each_case} -D TOGETHER=${ARG_TOGETHER} -P ${lister}
     VERBATIM)
   set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${lister})  # a new lister lists again
   set(include ${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake)
@@ -83,7 +87,7 @@ decant_test(sensors_test unit
   core/sensors/noise_test.cpp
   core/sensors/regions_test.cpp
   core/sensors/thermal_image_test.cpp
-  LIBS decant::sensors decant_test_backends opencv_imgcodecs nlohmann_json::nlohmann_json)
+  TOGETHER LIBS decant::sensors decant_test_backends opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_include_directories(sensors_test PRIVATE ${PROJECT_SOURCE_DIR}/core/sensors/src)  # png_codec.h
 
 decant_test(raycast_test unit
@@ -147,11 +151,12 @@ decant_test(estimation_test unit
 
 decant_test(learning_test unit core/learning/detector_net_test.cpp
   core/learning/volume_net_test.cpp
-  EACH_CASE DetectorTraining VolumeTraining
+  EACH_CASE DetectorTraining VolumeTraining TOGETHER
   LIBS decant::learning decant::eval decant::perception decant_test_fixtures opencv_imgproc nlohmann_json::nlohmann_json)
 
 # The stage registry: each choice's needs, and the stages it builds, on the shipped models.
-decant_test(stages_test unit core/stages/stages_test.cpp LIBS decant::stages decant::learning)
+decant_test(stages_test unit core/stages/stages_test.cpp TOGETHER
+  LIBS decant::stages decant::learning)
 
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames, and the
 # located container's cache on a short simulated pour; the pour budget from recorded files in a

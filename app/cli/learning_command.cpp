@@ -55,13 +55,22 @@ std::optional<Net> InitFrom(const std::string& init_from, const Config& want, Sa
                             Describe describe, nlohmann::json* training) {
   if (init_from.empty()) return std::nullopt;
   const fs::path dir = learning::ResolveModel(init_from, ModelsDir());
+  // Its model.json first: a network of another shape is refused without loading libtorch.
+  if (const Config theirs = Net::ReadConfig(dir); !same(theirs, want))
+    throw InputError("--init-from '" + dir.string() + "': a " + describe(theirs) + ", not the " +
+                     describe(want) + " asked for");
   Net net = Net::Load(dir);
-  if (!same(net.config(), want))
-    throw InputError("--init-from '" + dir.string() + "': a " + describe(net.config()) +
-                     ", not the " + describe(want) + " asked for");
   (*training)["init_from"] = fs::absolute(dir).string();
   (*training)["init_from_weights"] = net.WeightsHash();
   return net;
+}
+
+// --resume without a checkpoint in `out`: refused before any data are read or libtorch is
+// loaded, as the trainer itself would refuse it.
+void RequireCheckpoint(bool resume, const std::string& out) {
+  const fs::path json = fs::path(out) / "checkpoint.json";
+  if (resume && !fs::is_regular_file(json))
+    throw InputError("--resume: '" + json.string() + "' does not exist (nothing to resume)");
 }
 
 // The sequences under `root` that can be read, by name; the split is by sequence.
@@ -191,6 +200,7 @@ void AddTrainDetector(CLI::App* train) {
   Bind(cmd, [a]() {
     a->o.net.arch = learning::DetectorArchFromString(a->arch);
     a->o.Validate();
+    RequireCheckpoint(a->resume, a->out);
     nlohmann::json training = a->o.ToJson();
     std::optional<learning::DetectorNet> start = InitFrom<learning::DetectorNet>(
         a->init_from, a->o.net,
@@ -370,6 +380,7 @@ void AddTrainVolume(CLI::App* train) {
     a->o.net.arch = learning::VolumeArchFromString(a->arch);
     a->o.net.inputs = learning::VolumeInputsFromString(a->inputs);
     a->o.Validate();
+    RequireCheckpoint(a->resume, a->out);
     if (!a->tower_from.empty() && !a->init_from.empty())
       throw InputError("--tower-from and --init-from: give one (--init-from starts every layer)");
     nlohmann::json training = a->o.ToJson();

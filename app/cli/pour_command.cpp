@@ -830,8 +830,8 @@ void AddBenchLatency(CLI::App* bench) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--sequence", a->sequence,
-                  "A recorded pour (default: records a 10 s simulated pour in a temporary "
-                  "directory first)");
+                  "A recorded pour (default: records a simulated pour of 10 s, or of the "
+                  "frames timed where fewer, in a temporary directory first)");
   cmd->add_option("--frames", a->frames, "Frames to time (the recording loops)")
       ->capture_default_str();
   AddEstimatorOptions(cmd, &a->e);
@@ -846,11 +846,12 @@ void AddBenchLatency(CLI::App* bench) {
       r.source = BuiltinContainer(geometry::kSourceCupId);
       r.initial_ml = 350;
       r.target_ml = 200;
-      r.seconds = 10;
       r.seed = 1;
       r.out = *temporary;
       r.overwrite = true;
       r.config = WithRig(r.config, a->e);
+      // The frames the engine will time and no more: the first ones of a 10 s pour.
+      r.seconds = std::min(10.0, (a->frames + 2) / r.config.rig.frame_rate_hz);
       sim::RecordSequence(r);
       seq = *temporary;
     }
@@ -897,6 +898,10 @@ void AddBenchLatency(CLI::App* bench) {
     };
     Output out;
     const double p50 = Percentile(total, 0.5);
+    const std::string sequence =
+        a->sequence.empty() ? "the first " + std::to_string(playback.reader().frame_count()) +
+                                  " frames of a simulated pour"
+                            : a->sequence;
     out.json = {{"frames", total.size()},
                 {"fps", 1000.0 / std::max(1e-9, Percentile(total, 0.5))},
                 {"p50_ms", p50},
@@ -911,7 +916,7 @@ void AddBenchLatency(CLI::App* bench) {
                   {"observe_and_filter", stage(observe)},
                   {"safety_and_control", stage(control)},
                   {"command", stage(command)}}},
-                {"sequence", a->sequence.empty() ? "a 10 s simulated pour" : a->sequence},
+                {"sequence", sequence},
                 {"estimator", a->e.estimator},
                 {"detector", engine::ToString(eo.detector)},
                 {"detector_model", eo.detector_model.string()}};

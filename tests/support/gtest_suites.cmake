@@ -4,9 +4,11 @@
 # libtorch's initialisers: 0.3 to 0.8 s) is paid once a suite and a suite's SetUpTestSuite runs
 # once. GoogleTest's output names every case that fails, and ctest shows it on failure.
 #
-# Inputs: EXE (the executable), NAME (its name), OUT, LABEL, WORKING_DIRECTORY, and EACH_CASE
-# (a comma-separated list of suites whose cases are tests of their own, `<Suite>.<Case>`, as
-# gtest_discover_tests names them: long cases that ctest should spread over its jobs).
+# Inputs: EXE (the executable), NAME (its name), OUT, LABEL, WORKING_DIRECTORY, EACH_CASE (a
+# comma-separated list of suites whose cases are tests of their own, `<Suite>.<Case>`, as
+# gtest_discover_tests names them: long cases that ctest should spread over its jobs), and
+# TOGETHER (ON: every other suite in one process, the test `<exe>`, where the suites' start-up is
+# mostly one that each would pay again, as loading libtorch's plugin: 0.5 s of CPU).
 cmake_policy(VERSION 3.22)
 string(REPLACE "," ";" EACH_CASE "${EACH_CASE}")
 execute_process(COMMAND "${EXE}" --gtest_list_tests OUTPUT_VARIABLE listing RESULT_VARIABLE rc
@@ -21,10 +23,15 @@ string(REPLACE "\n" ";" lines "${listing}")
 
 set(script "")
 set(suite "")
+set(together "")
 foreach(line IN LISTS lines)
   if(line MATCHES "^([A-Za-z_][A-Za-z0-9_/]*)\\.$")
     set(suite "${CMAKE_MATCH_1}")
     if(suite IN_LIST EACH_CASE)
+      continue()
+    endif()
+    if(TOGETHER)
+      list(APPEND together "${suite}.*")
       continue()
     endif()
     set(test "${NAME}.${suite}")
@@ -40,6 +47,13 @@ foreach(line IN LISTS lines)
       " WORKING_DIRECTORY \"${WORKING_DIRECTORY}\")\n")
   endif()
 endforeach()
+if(together)
+  list(JOIN together ":" filter)
+  string(APPEND script
+    "add_test([==[${NAME}]==] \"${EXE}\" [==[--gtest_filter=${filter}]==])\n"
+    "set_tests_properties([==[${NAME}]==] PROPERTIES LABELS ${LABEL}"
+    " WORKING_DIRECTORY \"${WORKING_DIRECTORY}\")\n")
+endif()
 if(script STREQUAL "")
   message(FATAL_ERROR "${EXE} lists no GoogleTest case:\n${listing}")
 endif()

@@ -1,4 +1,6 @@
 // The networks' public functions, without libtorch: each forwards to the plugin (backend.h).
+#include <utility>
+
 #include "backend.h"
 #include "decant/base/error.h"
 #include "model_file.h"
@@ -23,21 +25,32 @@ DetectorNet::~DetectorNet() = default;
 DetectorNet::DetectorNet(DetectorNet&&) noexcept = default;
 DetectorNet& DetectorNet::operator=(DetectorNet&&) noexcept = default;
 
-// model.json is read here, before the plugin is loaded: a directory that is not a model is
-// refused without loading libtorch.
-DetectorNet DetectorNet::Load(const fs::path& dir) {
+namespace {
+// model.json is read here, before the plugin is loaded: a directory that is not a model, or not of
+// the architecture asked for, is refused without loading libtorch (0.5 s of CPU).
+std::pair<nlohmann::json, DetectorConfig> ReadDetector(const fs::path& dir) {
   nlohmann::json model = ReadModelJson(dir, "detector");
-  const DetectorConfig config =
+  DetectorConfig config =
       DetectorConfig::FromJson(model, "'" + (dir / "model.json").string() + "'");
+  return {std::move(model), std::move(config)};
+}
+}  // namespace
+
+DetectorConfig DetectorNet::ReadConfig(const fs::path& dir) {
+  return ReadDetector(dir).second;
+}
+
+DetectorNet DetectorNet::Load(const fs::path& dir) {
+  auto [model, config] = ReadDetector(dir);
   return DetectorNet(TheBackend().LoadDetector(dir, config, std::move(model)));
 }
 
 DetectorNet DetectorNet::Load(const fs::path& dir, DetectorArch expected) {
-  DetectorNet net = Load(dir);
-  if (net.config().arch != expected)
-    throw InputError("model '" + dir.string() + "': a '" + ToString(net.config().arch) +
+  auto [model, config] = ReadDetector(dir);
+  if (config.arch != expected)
+    throw InputError("model '" + dir.string() + "': a '" + ToString(config.arch) +
                      "' detector; expected '" + ToString(expected) + "'");
-  return net;
+  return DetectorNet(TheBackend().LoadDetector(dir, config, std::move(model)));
 }
 
 void DetectorNet::Save(const fs::path& dir, const nlohmann::json& info) const {
@@ -74,6 +87,11 @@ VolumeNet::VolumeNet(const VolumeNetConfig& config, std::uint64_t seed) {
 VolumeNet::~VolumeNet() = default;
 VolumeNet::VolumeNet(VolumeNet&&) noexcept = default;
 VolumeNet& VolumeNet::operator=(VolumeNet&&) noexcept = default;
+
+VolumeNetConfig VolumeNet::ReadConfig(const fs::path& dir) {
+  return VolumeNetConfig::FromJson(ReadModelJson(dir, "volume"),
+                                   "'" + (dir / "model.json").string() + "'");
+}
 
 VolumeNet VolumeNet::Load(const fs::path& dir) {
   nlohmann::json model = ReadModelJson(dir, "volume");

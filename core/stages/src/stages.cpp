@@ -166,8 +166,6 @@ void StageOptions::Validate() const {
                        "': needs a model directory (detector_model)");
     if (!fs::exists(detector_model / "model.json"))
       throw InputError("detector_model '" + detector_model.string() + "': no model.json there");
-    // Another architecture than the one chosen, another format, weights that do not fit.
-    (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
   }
   roi.Validate();
   const bool reads_network = estimator != EstimatorKind::kModelBasedThermal;
@@ -185,12 +183,11 @@ void StageOptions::Validate() const {
     if (volume_model.empty())
       throw InputError(std::string("estimator '") + ToString(estimator) +
                        "': needs a volume network (volume_model)");
-    // A missing or unreadable model, weights that do not fit.
-    const learning::VolumeNet net = learning::VolumeNet::Load(volume_model);
-    if (net.config().max_ml < bins.max_ml - 1e-9)
+    // A missing or unreadable model, or one of another kind or range.
+    const double max_ml = learning::VolumeNet::ReadConfig(volume_model).max_ml;
+    if (max_ml < bins.max_ml - 1e-9)
       throw InputError("volume_model '" + volume_model.string() + "': covers 0-" +
-                       Fixed(net.config().max_ml, 4) + " ml, less than the bins' " +
-                       Fixed(bins.max_ml, 4));
+                       Fixed(max_ml, 4) + " ml, less than the bins' " + Fixed(bins.max_ml, 4));
   }
   bins.Validate();
   table.Validate();
@@ -216,6 +213,10 @@ void StageOptions::Validate() const {
   if (stream_filter_px < 0 || stream_filter_px > 101)
     throw InputError("stream_filter_px = " + std::to_string(stream_filter_px) +
                      ": expected 0..101");
+  // Last, once every model.json has been read and every option checked (a refusal needs no
+  // libtorch): the networks themselves, for weights that do not fit their architecture.
+  if (IsNetwork(detector)) (void)learning::DetectorNet::Load(detector_model, ArchOf(detector));
+  if (estimator == EstimatorKind::kModelFree) (void)learning::VolumeNet::Load(volume_model);
 }
 
 namespace {

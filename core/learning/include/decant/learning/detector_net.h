@@ -66,6 +66,8 @@ class DetectorNet {
   // its weights do not fit the architecture.
   static DetectorNet Load(const std::filesystem::path& model_dir);
   static DetectorNet Load(const std::filesystem::path& model_dir, DetectorArch expected);
+  // Its model.json alone, refused as Load refuses it, without the weights (or libtorch).
+  static DetectorConfig ReadConfig(const std::filesystem::path& model_dir);
   // Writes weights.pt and model.json (the config, `info`'s keys beside it) atomically.
   void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) const;
 

@@ -91,6 +91,8 @@ class VolumeNet {
   // A model directory (model.json with "kind": "volume", weights.pt). Throws InputError naming
   // the file when it is missing, of another kind or format version, or the weights do not fit.
   static VolumeNet Load(const std::filesystem::path& model_dir);
+  // Its model.json alone, refused as Load refuses it, without the weights (or libtorch).
+  static VolumeNetConfig ReadConfig(const std::filesystem::path& model_dir);
   // Writes weights.pt and model.json (the config, `info`'s keys beside it) atomically.
   void Save(const std::filesystem::path& model_dir, const nlohmann::json& info) const;
 
