@@ -124,50 +124,73 @@ void Runs(const std::vector<T>& table, std::uint64_t start, std::size_t count, F
 
 }  // namespace
 
+namespace {
+
+// The per-element loops, each built twice: for AVX2 and for any x86-64 (the same IEEE operations
+// in either, with no fused multiply-add: -ffp-contract=off), chosen once by the loader where the
+// machine has AVX2 (0.65 -> 0.37 ms a frame, decant-bench-sim --benchmark_filter=Apply).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define DECANT_NOISE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DECANT_NOISE_CLONES
+#endif
+
+DECANT_NOISE_CLONES void AddRgb(std::uint8_t* __restrict q, const std::int16_t* __restrict add,
+                                std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    q[i] = static_cast<std::uint8_t>(std::clamp(q[i] + add[i], 0, 255));
+}
+
+// Every pixel is computed and a missing reading (0) kept by a select, not a branch, and the clamp
+// selects values (std::clamp selects references): with this file built -fno-trapping-math
+// (CMakeLists.txt) GCC vectorises the loop, 1.7 -> 0.34 ms a frame, the same floats pixel for
+// pixel (SensorNoiseModel.RegeneratesModelOnesNoiseBitForBit).
+DECANT_NOISE_CLONES void AddDepth(std::uint16_t* __restrict q, const float* __restrict normal,
+                                  float scale, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t reading = q[i];
+    const float z = static_cast<float>(reading) * 0.001f;
+    const float sd = scale * (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f));
+    float mm = 1000.0f * (z + sd * normal[i]);
+    mm = mm < 1.0f ? 1.0f : mm;
+    mm = 65535.0f < mm ? 65535.0f : mm;
+    const auto noisy = static_cast<std::uint16_t>(static_cast<std::int32_t>(mm + 0.5f));
+    q[i] = reading == 0 ? std::uint16_t{0} : noisy;
+  }
+}
+
+DECANT_NOISE_CLONES void AddThermal(std::uint16_t* __restrict q, const std::int32_t* __restrict add,
+                                    std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    q[i] = static_cast<std::uint16_t>(std::clamp(q[i] + add[i], 0, 65535));
+}
+
+}  // namespace
+
 void SensorNoiseModel::Apply(int frame_index, cv::Mat* rgb, cv::Mat* depth_mm,
                              cv::Mat* thermal) const {
   if (rgb != nullptr && !rgb->empty() && noise_.rgb_sigma_levels > 0.0) {
     DECANT_DEMAND(rgb->type() == CV_8UC3 && rgb->isContinuous());
     std::uint8_t* p = rgb->ptr<std::uint8_t>();
     Runs(rgb_, Start(noise_.seed, kRgbSalt, frame_index), rgb->total() * 3,
-         [p](std::size_t at, std::size_t n, const std::int16_t* __restrict add) {
-           std::uint8_t* __restrict q = p + at;
-           for (std::size_t i = 0; i < n; ++i)
-             q[i] = static_cast<std::uint8_t>(std::clamp(q[i] + add[i], 0, 255));
-         });
+         [p](std::size_t at, std::size_t n, const std::int16_t* add) { AddRgb(p + at, add, n); });
   }
   if (depth_mm != nullptr && !depth_mm->empty() && noise_.depth_scale > 0.0) {
     DECANT_DEMAND(depth_mm->type() == CV_16UC1 && depth_mm->isContinuous());
     std::uint16_t* p = depth_mm->ptr<std::uint16_t>();
     const float scale = static_cast<float>(noise_.depth_scale);
     Runs(normal_, Start(noise_.seed, kDepthSalt, frame_index), depth_mm->total(),
-         [p, scale](std::size_t at, std::size_t n, const float* __restrict normal) {
-           std::uint16_t* __restrict q = p + at;
-           // Every pixel is computed and a missing reading (0) kept by a select, not a branch,
-           // and the clamp selects values (std::clamp selects references): with this file built
-           // -fno-trapping-math (CMakeLists.txt) GCC vectorises the loop, 1.7 -> 0.34 ms a
-           // frame, the same floats pixel for pixel
-           // (SensorNoiseModel.RegeneratesModelOnesNoiseBitForBit).
-           for (std::size_t i = 0; i < n; ++i) {
-             const std::uint16_t reading = q[i];
-             const float z = static_cast<float>(reading) * 0.001f;
-             const float sd = scale * (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f));
-             float mm = 1000.0f * (z + sd * normal[i]);
-             mm = mm < 1.0f ? 1.0f : mm;
-             mm = 65535.0f < mm ? 65535.0f : mm;
-             const auto noisy = static_cast<std::uint16_t>(static_cast<std::int32_t>(mm + 0.5f));
-             q[i] = reading == 0 ? std::uint16_t{0} : noisy;
-           }
+         [p, scale](std::size_t at, std::size_t n, const float* normal) {
+           AddDepth(p + at, normal, scale, n);
          });
   }
   if (thermal != nullptr && !thermal->empty() && noise_.thermal_sigma_counts > 0.0) {
     DECANT_DEMAND(thermal->type() == CV_16UC1 && thermal->isContinuous());
     std::uint16_t* p = thermal->ptr<std::uint16_t>();
     Runs(thermal_, Start(noise_.seed, kThermalSalt, frame_index), thermal->total(),
-         [p](std::size_t at, std::size_t n, const std::int32_t* __restrict add) {
-           std::uint16_t* __restrict q = p + at;
-           for (std::size_t i = 0; i < n; ++i)
-             q[i] = static_cast<std::uint16_t>(std::clamp(q[i] + add[i], 0, 65535));
+         [p](std::size_t at, std::size_t n, const std::int32_t* add) {
+           AddThermal(p + at, add, n);
          });
   }
 }
