@@ -633,6 +633,42 @@ fs::path SequenceReader::ImagePath(const std::string& channel, int index) const 
   return dir_ / channel / FrameFileName(index);
 }
 
+namespace {
+// Frame `index`'s image of `channel` at `path`, as its camera must have made it (its size and
+// pixel type), the header's size checked before decoding (a bomb is refused before it is
+// allocated). With `pixels` false it is only checked so (sensors::CheckImage: every error the
+// same, no pixels) and an empty Mat is returned.
+cv::Mat LoadFrameImage(const SequenceMeta& meta, const fs::path& path, const std::string& channel,
+                       int index, bool pixels) {
+  if (!fs::exists(path)) throw InputError("'" + path.string() + "': missing");
+  const int flags = channel == "rgb"
+                        ? cv::IMREAD_COLOR
+                        : (channel == "truth" ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
+  const auto& k = CameraFor(meta, channel).intrinsics;
+  const std::string what = channel + " frame " + std::to_string(index);
+  const int max_side = std::max(k.width, k.height);
+  cv::Mat image;
+  sensors::ImageShape shape;
+  if (pixels) {
+    image = sensors::ReadImage(path, flags, what, max_side);
+    shape = {image.size(), image.type()};
+  } else {
+    shape = sensors::CheckImage(path, flags, what, max_side);
+  }
+  if (shape.size.width != k.width || shape.size.height != k.height) {
+    throw InputError("'" + path.string() + "': " + std::to_string(shape.size.width) + "x" +
+                     std::to_string(shape.size.height) + "; expected " + std::to_string(k.width) +
+                     "x" + std::to_string(k.height));
+  }
+  if (shape.type != ExpectedType(channel)) {
+    throw InputError("'" + path.string() + "': wrong pixel type (" +
+                     (CV_MAT_DEPTH(shape.type) == CV_8U ? "8" : "16") + "-bit, " +
+                     std::to_string(CV_MAT_CN(shape.type)) + " channels) for " + channel);
+  }
+  return image;
+}
+}  // namespace
+
 sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   const FrameRecord& r = record(index);
   sensors::Frame frame;
@@ -643,26 +679,7 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   frame.scale_ml = r.scale_ml;
   frame.truth = r.truth;
   auto load = [&](const std::string& channel) {
-    const fs::path path = ImagePath(channel, index);
-    if (!fs::exists(path)) throw InputError("'" + path.string() + "': missing");
-    const int flags = channel == "rgb"
-                          ? cv::IMREAD_COLOR
-                          : (channel == "truth" ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
-    const auto& k = CameraFor(meta_, channel).intrinsics;
-    // The header's size is checked before decoding: a bomb is refused before it is allocated.
-    cv::Mat image = sensors::ReadImage(path, flags, channel + " frame " + std::to_string(index),
-                                       std::max(k.width, k.height));
-    if (image.cols != k.width || image.rows != k.height) {
-      throw InputError("'" + path.string() + "': " + std::to_string(image.cols) + "x" +
-                       std::to_string(image.rows) + "; expected " + std::to_string(k.width) + "x" +
-                       std::to_string(k.height));
-    }
-    if (image.type() != ExpectedType(channel)) {
-      throw InputError("'" + path.string() + "': wrong pixel type (" +
-                       (image.depth() == CV_8U ? "8" : "16") + "-bit, " +
-                       std::to_string(image.channels()) + " channels) for " + channel);
-    }
-    return image;
+    return LoadFrameImage(meta_, ImagePath(channel, index), channel, index, /*pixels=*/true);
   };
   if (channels & kRgb) frame.rgb = load("rgb");
   if (channels & kDepth) frame.depth_mm = load("depth");
@@ -678,6 +695,18 @@ sensors::Frame SequenceReader::ReadFrame(int index, unsigned channels) const {
   return frame;
 }
 
+void SequenceReader::CheckFrame(int index) const {
+  const FrameRecord& r = record(index);
+  auto check = [&](const std::string& channel) {
+    (void)LoadFrameImage(meta_, ImagePath(channel, index), channel, index, /*pixels=*/false);
+  };
+  check("rgb");
+  check("depth");
+  if (meta_.has_thermal) check("thermal");
+  (void)meta_.NoiseFrameOf(r.index);  // the noise it would be read with
+  if (fs::exists(ImagePath("truth", index))) check("truth");
+}
+
 CheckReport CheckSequence(const fs::path& dir) {
   CheckReport report;
   try {
@@ -686,7 +715,7 @@ CheckReport CheckSequence(const fs::path& dir) {
     if (report.frames == 0) report.problems.push_back("'" + dir.string() + "': no frames");
     for (int i = 0; i < reader.frame_count(); ++i) {
       try {
-        reader.ReadFrame(i);
+        reader.CheckFrame(i);
       } catch (const InputError& e) {
         report.problems.emplace_back(e.what());
       }

@@ -194,6 +194,20 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
   return image;
 }
 
+ImageShape CheckImage(const fs::path& path, int flags, const std::string& what, int max_side) {
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec) && KnownImageFormat(path) == ImageKind::kPng) {
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::optional<png::Shape> shape = png::Check(bytes, flags);
+    if (shape && shape->size.width <= max_side && shape->size.height <= max_side)
+      return {shape->size, shape->type};
+  }
+  // Anything else, and every refusal with ReadImage's own words.
+  const cv::Mat image = ReadImage(path, flags, what, max_side);
+  return {image.size(), image.type()};
+}
+
 void WriteImage(const fs::path& path, const cv::Mat& image, const std::vector<int>& params) {
   const std::string ext = path.extension().string();
   const bool is_png = Lower(ext) == ".png";

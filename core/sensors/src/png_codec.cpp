@@ -250,7 +250,15 @@ struct Inflater {
   ~Inflater() { libdeflate_free_decompressor(d); }
 };
 
-std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
+// A PNG of the direct path, inflated: its rows, each after its filter byte, not yet un-filtered.
+struct Inflated {
+  std::uint32_t width = 0, height = 0;
+  int bits = 0, channels = 0, type = -1;
+  std::size_t row_bytes = 0, bpp = 0;
+  std::unique_ptr<unsigned char[]> raw;
+};
+
+std::optional<Inflated> InflateDirect(std::string_view bytes, int flags) {
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t n = bytes.size();
   if (n < 8 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
@@ -325,13 +333,29 @@ std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
     return std::nullopt;
   if (!kFuzzing && libdeflate_adler32(1, raw, raw_size) != Be32(idat.data() + 2 + used))
     return std::nullopt;
-  cv::Mat image(static_cast<int>(height), static_cast<int>(width), type);
-  const std::vector<unsigned char> zeros(row_bytes, 0);
+  Inflated out;
+  out.width = width;
+  out.height = height;
+  out.bits = bits;
+  out.channels = channels;
+  out.type = type;
+  out.row_bytes = row_bytes;
+  out.bpp = bpp;
+  out.raw = std::move(raw_buffer);
+  return out;
+}
+
+std::optional<cv::Mat> DecodeDirect(std::string_view bytes, int flags) {
+  std::optional<Inflated> in = InflateDirect(bytes, flags);
+  if (!in) return std::nullopt;
+  cv::Mat image(static_cast<int>(in->height), static_cast<int>(in->width), in->type);
+  const std::vector<unsigned char> zeros(in->row_bytes, 0);
   const unsigned char* prev = zeros.data();
-  for (std::uint32_t y = 0; y < height; ++y) {
-    unsigned char* row = raw + std::size_t{y} * (row_bytes + 1);
-    if (!Unfilter(row[0], row + 1, prev, row_bytes, bpp)) return std::nullopt;
-    Store(row + 1, image.ptr(static_cast<int>(y)), static_cast<int>(width), channels, bits);
+  for (std::uint32_t y = 0; y < in->height; ++y) {
+    unsigned char* row = in->raw.get() + std::size_t{y} * (in->row_bytes + 1);
+    if (!Unfilter(row[0], row + 1, prev, in->row_bytes, in->bpp)) return std::nullopt;
+    Store(row + 1, image.ptr(static_cast<int>(y)), static_cast<int>(in->width), in->channels,
+          in->bits);
     prev = row + 1;
   }
   return image;
@@ -429,6 +453,18 @@ std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
 
 bool DecodesDirectly(std::string_view bytes, int flags) {
   return DecodeDirect(bytes, flags).has_value();
+}
+
+std::optional<Shape> Check(std::string_view bytes, int flags) {
+  const std::optional<Inflated> in = InflateDirect(bytes, flags);
+  if (!in) return std::nullopt;
+  // Un-filtering fails only on a filter it does not know (none, sub, up, average, Paeth: every
+  // bytes-per-pixel of a plain PNG has its sub filter).
+  constexpr int kLastFilter = 4;
+  for (std::uint32_t y = 0; y < in->height; ++y) {
+    if (in->raw[std::size_t{y} * (in->row_bytes + 1)] > kLastFilter) return std::nullopt;
+  }
+  return Shape{cv::Size(static_cast<int>(in->width), static_cast<int>(in->height)), in->type};
 }
 
 std::optional<cv::Mat> Decode(std::string_view bytes, int flags) {

@@ -30,6 +30,16 @@ std::optional<std::vector<unsigned char>> Encode(const cv::Mat& image,
 // finds corrupt gives an empty Mat (as imdecode does).
 std::optional<cv::Mat> Decode(std::string_view bytes, int flags);
 
+// What Decode's direct path would give for `bytes`, less the pixels: the image's size and type,
+// the file checked as Decode checks it (chunks, CRCs, the zlib stream and its Adler-32, the rows'
+// filters) without un-filtering or storing a pixel (about half of a frame's decoding). nullopt
+// where the direct path would not decode it.
+struct Shape {
+  cv::Size size;
+  int type = -1;
+};
+std::optional<Shape> Check(std::string_view bytes, int flags);
+
 // Whether Decode reads `bytes` by its direct path (libdeflate and its own un-filtering, without
 // libpng): every PNG Decant writes, and plain ones from elsewhere. For the tests.
 bool DecodesDirectly(std::string_view bytes, int flags);

@@ -197,7 +197,8 @@ TEST(PngCodec, DecodesThePixelsOpenCvDecodes) {
 // A PNG of `image` (8-bit grey, RGB or RGBA, or 16-bit grey) whose every row is filtered with
 // `filter` (0-4: none, sub, up, average, Paeth), made here byte by byte: no encoder chooses one
 // filter for a whole image on request.
-std::string PngWithFilter(const cv::Mat& image, int filter) {
+// `written`, where given, is the filter byte written instead (anything, a wrong one included).
+std::string PngWithFilter(const cv::Mat& image, int filter, int written = -1) {
   const int channels = image.channels(), bytes = static_cast<int>(image.elemSize1());
   const std::size_t row = static_cast<std::size_t>(image.cols) * channels * bytes;
   const std::size_t bpp = static_cast<std::size_t>(channels * bytes);
@@ -211,7 +212,7 @@ std::string PngWithFilter(const cv::Mat& image, int filter) {
           cur[(x * channels + c) * bytes + k] = p[(x * channels + from) * bytes + (bytes - 1 - k)];
       }
     }
-    raw.push_back(static_cast<unsigned char>(filter));
+    raw.push_back(static_cast<unsigned char>(written < 0 ? filter : written));
     for (std::size_t i = 0; i < row; ++i) {
       const int a = i >= bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= bpp ? prev[i - bpp] : 0;
       const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
@@ -274,6 +275,72 @@ TEST(PngCodec, TheDirectPathUnfiltersEveryFilterAndLeavesDamageToLibpng) {
       ASSERT_TRUE(refused.has_value());
       EXPECT_TRUE(refused->empty());
       EXPECT_FALSE(png::DecodesDirectly(bytes.substr(0, bytes.size() - 20), cv::IMREAD_UNCHANGED));
+    }
+  }
+}
+
+// CheckImage says what ReadImage says of every file, read or refused, without the pixels: the same
+// size and type, or the same error. Decant's own PNGs are checked on the direct path (png::Check:
+// the same size and type as png::Decode's), the rest read.
+TEST(CheckImage, SaysWhatReadImageSaysWithoutThePixels) {
+  TempDir tmp;
+  std::vector<fs::path> files;
+  const auto add = [&](const std::string& name, const std::string& bytes) {
+    testing::WriteText(tmp / name, bytes);
+    files.push_back(tmp / name);
+  };
+  cv::RNG rng(11);
+  for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1}) {
+    cv::Mat image(45, 70, type);
+    rng.fill(image, cv::RNG::UNIFORM, 0, CV_MAT_DEPTH(type) == CV_8U ? 256 : 65536);
+    const std::string name = "t" + std::to_string(type);
+    for (int filter = 0; filter <= 4; ++filter) {
+      const std::string bytes = PngWithFilter(image, filter);
+      const std::optional<png::Shape> shape = png::Check(bytes, cv::IMREAD_UNCHANGED);
+      ASSERT_TRUE(shape.has_value()) << name << " filter " << filter;
+      EXPECT_EQ(shape->size, image.size());
+      EXPECT_EQ(shape->type, png::Decode(bytes, cv::IMREAD_UNCHANGED)->type());
+      add(name + "-filter" + std::to_string(filter) + ".png", bytes);
+    }
+    std::vector<unsigned char> frame;
+    ASSERT_TRUE(EncodeFramePng(image, frame));
+    add(name + "-frame.png", std::string(frame.begin(), frame.end()));
+    // A filter no PNG has: the direct path declines it, and libpng refuses it.
+    EXPECT_FALSE(png::Check(PngWithFilter(image, 0, 5), cv::IMREAD_UNCHANGED).has_value());
+    add(name + "-filter5.png", PngWithFilter(image, 0, 5));
+    const std::string whole = PngWithFilter(image, 1);
+    add(name + "-cut.png", whole.substr(0, whole.size() / 2));
+    std::string damaged = whole;
+    damaged[damaged.size() / 2] = static_cast<char>(damaged[damaged.size() / 2] ^ 0x10);
+    add(name + "-damaged.png", damaged);
+  }
+  std::vector<unsigned char> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", cv::Mat(40, 30, CV_8UC3, cv::Scalar(10, 200, 30)), jpeg));
+  add("view.jpg", std::string(jpeg.begin(), jpeg.end()));
+  add("text.png", "hello, world: not a picture");
+  files.push_back(tmp / "missing.png");
+  for (const fs::path& file : files) {
+    for (int flags : {cv::IMREAD_UNCHANGED, cv::IMREAD_COLOR, cv::IMREAD_GRAYSCALE}) {
+      for (int max_side : {kMaxImageSide, 50}) {
+        SCOPED_TRACE(::testing::Message()
+                     << file.filename() << " flags " << flags << " max side " << max_side);
+        std::string read_error, check_error;
+        ImageShape read, checked;
+        try {
+          const cv::Mat image = ReadImage(file, flags, "frame", max_side);
+          read = {image.size(), image.type()};
+        } catch (const InputError& e) {
+          read_error = e.what();
+        }
+        try {
+          checked = CheckImage(file, flags, "frame", max_side);
+        } catch (const InputError& e) {
+          check_error = e.what();
+        }
+        EXPECT_EQ(check_error, read_error);
+        EXPECT_EQ(checked.size, read.size);
+        EXPECT_EQ(checked.type, read.type);
+      }
     }
   }
 }

@@ -232,6 +232,9 @@ class SequenceReader {
   // Loads frame `index`'s images (the channels asked for); throws InputError for a missing or
   // corrupt PNG or one of the wrong size or type.
   sensors::Frame ReadFrame(int index, unsigned channels = kAllChannels) const;
+  // Throws what ReadFrame(index) would throw, without its pixels: every image of the frame checked
+  // (sensors::CheckImage), none un-filtered or given its noise. About a third of the work.
+  void CheckFrame(int index) const;
   std::filesystem::path ImagePath(const std::string& channel, int index) const;
 
  private:
@@ -246,8 +249,8 @@ struct CheckReport {
   bool ok() const { return problems.empty(); }
 };
 
-// Reads every frame of the sequence in `dir` and reports every problem found (never throws for
-// bad content).
+// Checks every frame of the sequence in `dir` as reading it would (SequenceReader::CheckFrame)
+// and reports every problem found (never throws for bad content).
 CheckReport CheckSequence(const std::filesystem::path& dir);
 
 // "000123.png"

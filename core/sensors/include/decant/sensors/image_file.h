@@ -28,6 +28,17 @@ std::optional<cv::Size> PeekImageSize(const std::filesystem::path& path);
 cv::Mat ReadImage(const std::filesystem::path& path, int flags, const std::string& what,
                   int max_side = kMaxImageSide);
 
+// What ReadImage(path, flags, what, max_side) returns, less its pixels: the image's size and
+// type, or the same InputError. A PNG that Decant's codec reads directly (every one it writes)
+// is checked through (chunks, CRCs, the zlib stream, the rows' filters) without un-filtering or
+// storing a pixel; any other image is read.
+struct ImageShape {
+  cv::Size size;
+  int type = -1;
+};
+ImageShape CheckImage(const std::filesystem::path& path, int flags, const std::string& what,
+                      int max_side = kMaxImageSide);
+
 // cv::imencode(ext, image, out, params), the same bytes: PNGs by Decant's own libpng codec, other
 // formats (and the rarer PNGs) by OpenCV's imgcodecs, which is loaded (a plugin) only then.
 // False where the image cannot be encoded so; throws InputError where the plugin is missing.
