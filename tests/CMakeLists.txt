@@ -63,9 +63,9 @@ function(decant_test name label)
 endfunction()
 
 # The helpers themselves.
-decant_test(support_test unit support/support_test.cpp)
+decant_test(support_test unit TOGETHER support/support_test.cpp)
 
-decant_test(base_test unit
+decant_test(base_test unit TOGETHER
   core/base/allocator_test.cpp
   core/base/clock_test.cpp
   core/base/error_test.cpp
@@ -90,18 +90,18 @@ decant_test(sensors_test unit
   TOGETHER LIBS decant::sensors decant_test_backends opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_include_directories(sensors_test PRIVATE ${PROJECT_SOURCE_DIR}/core/sensors/src)  # png_codec.h
 
-decant_test(raycast_test unit
+decant_test(raycast_test unit TOGETHER
   core/raycast/scene_test.cpp
   core/raycast/container_view_test.cpp
   LIBS decant::raycast)
 
 # The robot interface's own checks, and the test doubles through both conformance suites.
-decant_test(robot_test unit
+decant_test(robot_test unit TOGETHER
   core/robot/robot_interface_test.cpp
   core/robot/backend_doubles_test.cpp
   LIBS decant::robot decant_test_backends)
 
-decant_test(geometry_test unit
+decant_test(geometry_test unit TOGETHER
   core/geometry/mesh_test.cpp
   core/geometry/mesh_io_test.cpp
   core/geometry/cavity_test.cpp
@@ -112,7 +112,7 @@ decant_test(hostile_input_test unit core/base/hostile_input_test.cpp
   LIBS decant::dataset decant::geometry decant::sim decant::sensors opencv_imgcodecs
        nlohmann_json::nlohmann_json)
 
-decant_test(dataset_test unit core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
+decant_test(dataset_test unit TOGETHER core/dataset/sequence_test.cpp core/dataset/label_layer_test.cpp
   core/dataset/playback_test.cpp
   core/dataset/derived_files_test.cpp core/dataset/pour_recorder_test.cpp
   LIBS decant::dataset decant::sim decant_test_fixtures decant_test_backends opencv_imgcodecs
@@ -141,7 +141,7 @@ target_include_directories(perception_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # FLANN's index compresses what it saves with LZ4.
 target_link_libraries(perception_test PRIVATE pcl_common pcl_search pcl_kdtree lz4)
 
-decant_test(estimation_test unit
+decant_test(estimation_test unit TOGETHER
   core/estimation/hmm_test.cpp
   core/estimation/model_based_test.cpp
   core/estimation/model_free_test.cpp
@@ -161,7 +161,7 @@ decant_test(stages_test unit core/stages/stages_test.cpp TOGETHER
 # Evaluation's metrics against values worked by hand on inputs of a few pixels and frames, and the
 # located container's cache on a short simulated pour; the pour budget from recorded files in a
 # test of its own, without the networks (as the fuzz targets).
-decant_test(eval_test unit
+decant_test(eval_test unit TOGETHER
   core/eval/detection_test.cpp
   core/eval/pipeline_test.cpp
   core/eval/plot_test.cpp
@@ -171,7 +171,7 @@ decant_test(eval_files_test unit
   core/eval/pour_budget_test.cpp
   LIBS decant_eval_files decant::dataset decant_test_tiny)
 
-decant_test(control_test unit
+decant_test(control_test unit TOGETHER
   core/control/pour_controller_test.cpp
   core/control/safety_test.cpp
   LIBS decant::control)

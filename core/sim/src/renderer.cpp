@@ -7,6 +7,7 @@
 #include <optional>
 #include <random>
 #include <span>
+#include <type_traits>
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
@@ -139,6 +140,37 @@ struct Scratch {
   std::optional<Eigen::Matrix4d> source_pose;
   Moving source;
 };
+
+// One row of a bilinear shift's inner columns: o[j] from a[j], a[j + C], b[j] and b[j + C] with the
+// four weights. Built for AVX2 beside any x86-64 (target_clones), the same IEEE operations in
+// either (no fused multiply-add: AVX2 alone has none); the renderer's noise-free images are the
+// same bit for bit.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define DECANT_SHIFT_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DECANT_SHIFT_CLONES
+#endif
+
+template <typename T, int C>
+inline void MixRow(const T* __restrict a, const T* __restrict b, T* __restrict o, int from, int to,
+                   float w00, float w01, float w10, float w11) {
+  for (int j = from; j < to; ++j) {
+    const float v = w00 * a[j] + w01 * a[j + C] + w10 * b[j] + w11 * b[j + C];
+    o[j] = static_cast<T>(v + 0.5f);
+  }
+}
+
+DECANT_SHIFT_CLONES void MixRowBgr(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* o,
+                                   int from, int to, float w00, float w01, float w10, float w11) {
+  MixRow<std::uint8_t, 3>(a, b, o, from, to, w00, w01, w10, w11);
+}
+
+DECANT_SHIFT_CLONES void MixRowCounts(const std::uint16_t* a, const std::uint16_t* b,
+                                      std::uint16_t* o, int from, int to, float w00, float w01,
+                                      float w10, float w11) {
+  MixRow<std::uint16_t, 1>(a, b, o, from, to, w00, w01, w10, w11);
+}
 
 }  // namespace
 
@@ -457,9 +489,12 @@ struct Renderer::Impl {
         mix(x, std::clamp(x + ix, 0, w - 1), std::clamp(x + ix + 1, 0, w - 1));
       const T* a = r0 + ix * C;
       const T* b = r1 + ix * C;
-      for (int j = x0 * C; j < x1 * C; ++j) {
-        const float v = w00 * a[j] + w01 * a[j + C] + w10 * b[j] + w11 * b[j + C];
-        o[j] = static_cast<T>(v + 0.5f);
+      if constexpr (std::is_same_v<T, std::uint8_t> && C == 3) {
+        MixRowBgr(a, b, o, x0 * C, x1 * C, w00, w01, w10, w11);
+      } else if constexpr (std::is_same_v<T, std::uint16_t> && C == 1) {
+        MixRowCounts(a, b, o, x0 * C, x1 * C, w00, w01, w10, w11);
+      } else {
+        MixRow<T, C>(a, b, o, x0 * C, x1 * C, w00, w01, w10, w11);
       }
       for (int x = x1; x < w; ++x)
         mix(x, std::clamp(x + ix, 0, w - 1), std::clamp(x + ix + 1, 0, w - 1));
