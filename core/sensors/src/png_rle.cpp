@@ -1,5 +1,9 @@
 #include "png_rle.h"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -371,7 +375,22 @@ std::vector<Run> FindRuns(const unsigned char* data, std::size_t n) {
   std::vector<Run> runs;
   std::size_t i = 1;
   while (i + kMinMatch <= n) {
-    if (i + 8 <= n) {
+#ifdef __SSE2__
+    // Fourteen bytes at a time where sixteen are there: bit k of `equal` says byte k equals the
+    // byte before it (the same test, on a wider word).
+    if (i + 16 <= n) {
+      const __m128i here = _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + i));
+      const __m128i before = _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + i - 1));
+      const auto equal = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(here, before)));
+      const unsigned starts = equal & (equal >> 1) & (equal >> 2) & 0x3FFFu;
+      if (starts == 0) {
+        i += 14;
+        continue;
+      }
+      i += static_cast<std::size_t>(__builtin_ctz(starts));
+    } else
+#endif
+        if (i + 8 <= n) {
       const std::uint64_t differ = Load64(data + i) ^ Load64(data + i - 1);
       const std::uint64_t equal = ~(((differ & kLow7) + kLow7) | differ) & kHigh;
       const std::uint64_t starts = equal & (equal >> 8) & (equal >> 16);
@@ -391,6 +410,19 @@ std::vector<Run> FindRuns(const unsigned char* data, std::size_t n) {
     // Eight bytes at a time while they last, the first that differs found from the word's
     // difference (its lowest nonzero byte on a little-endian machine, its highest on another).
     while (length < limit) {
+#ifdef __SSE2__
+      if (i + length + 16 <= n) {
+        const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + i + length));
+        const auto same = static_cast<unsigned>(
+            _mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_set1_epi8(static_cast<char>(v)))));
+        if (same != 0xFFFFu) {
+          length = std::min(limit, length + static_cast<std::size_t>(__builtin_ctz(~same)));
+          break;
+        }
+        length = std::min(limit, length + 16);
+        continue;
+      }
+#endif
       if (i + length + 8 > n) {
         while (length < limit && data[i + length] == v)
           ++length;
