@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "decant/base/cpu_clones.h"
 #include "decant/base/error.h"
 #include "decant/base/json_fields.h"
 
@@ -126,18 +127,10 @@ void Runs(const std::vector<T>& table, std::uint64_t start, std::size_t count, F
 
 namespace {
 
-// The per-element loops, each built twice: for AVX2 and for any x86-64 (the same IEEE operations
-// in either, with no fused multiply-add: -ffp-contract=off), chosen once by the loader where the
-// machine has AVX2 (0.65 -> 0.37 ms a frame, decant-bench-sim --benchmark_filter=Apply).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define DECANT_NOISE_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define DECANT_NOISE_CLONES
-#endif
-
-DECANT_NOISE_CLONES void AddRgb(std::uint8_t* __restrict q, const std::int16_t* __restrict add,
-                                std::size_t n) {
+// The per-element loops, each built for AVX2 beside any x86-64 (decant/base/cpu_clones.h: the
+// same noise bit for bit; 0.65 -> 0.34 ms a frame, decant-bench-sim --benchmark_filter=Apply).
+DECANT_AVX2_CLONES void AddRgb(std::uint8_t* __restrict q, const std::int16_t* __restrict add,
+                               std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     q[i] = static_cast<std::uint8_t>(std::clamp(q[i] + add[i], 0, 255));
 }
@@ -146,8 +139,8 @@ DECANT_NOISE_CLONES void AddRgb(std::uint8_t* __restrict q, const std::int16_t* 
 // selects values (std::clamp selects references): with this file built -fno-trapping-math
 // (CMakeLists.txt) GCC vectorises the loop, 1.7 -> 0.34 ms a frame, the same floats pixel for
 // pixel (SensorNoiseModel.RegeneratesModelOnesNoiseBitForBit).
-DECANT_NOISE_CLONES void AddDepth(std::uint16_t* __restrict q, const float* __restrict normal,
-                                  float scale, std::size_t n) {
+DECANT_AVX2_CLONES void AddDepth(std::uint16_t* __restrict q, const float* __restrict normal,
+                                 float scale, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint16_t reading = q[i];
     const float z = static_cast<float>(reading) * 0.001f;
@@ -160,8 +153,8 @@ DECANT_NOISE_CLONES void AddDepth(std::uint16_t* __restrict q, const float* __re
   }
 }
 
-DECANT_NOISE_CLONES void AddThermal(std::uint16_t* __restrict q, const std::int32_t* __restrict add,
-                                    std::size_t n) {
+DECANT_AVX2_CLONES void AddThermal(std::uint16_t* __restrict q, const std::int32_t* __restrict add,
+                                   std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     q[i] = static_cast<std::uint16_t>(std::clamp(q[i] + add[i], 0, 65535));
 }

@@ -13,6 +13,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "decant/base/cpu_clones.h"
 #include "decant/base/error.h"
 #include "decant/raycast/container_view.h"
 #include "decant/raycast/scene.h"
@@ -142,16 +143,8 @@ struct Scratch {
 };
 
 // One row of a bilinear shift's inner columns: o[j] from a[j], a[j + C], b[j] and b[j + C] with the
-// four weights. Built for AVX2 beside any x86-64 (target_clones), the same IEEE operations in
-// either (no fused multiply-add: AVX2 alone has none); the renderer's noise-free images are the
-// same bit for bit.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define DECANT_SHIFT_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define DECANT_SHIFT_CLONES
-#endif
-
+// four weights. Built for AVX2 beside any x86-64 (decant/base/cpu_clones.h: the same images bit
+// for bit; a frame 1.73 -> 1.53 ms, decant-bench-sim --benchmark_filter=Render).
 template <typename T, int C>
 inline void MixRow(const T* __restrict a, const T* __restrict b, T* __restrict o, int from, int to,
                    float w00, float w01, float w10, float w11) {
@@ -161,14 +154,14 @@ inline void MixRow(const T* __restrict a, const T* __restrict b, T* __restrict o
   }
 }
 
-DECANT_SHIFT_CLONES void MixRowBgr(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* o,
-                                   int from, int to, float w00, float w01, float w10, float w11) {
+DECANT_AVX2_CLONES void MixRowBgr(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* o,
+                                  int from, int to, float w00, float w01, float w10, float w11) {
   MixRow<std::uint8_t, 3>(a, b, o, from, to, w00, w01, w10, w11);
 }
 
-DECANT_SHIFT_CLONES void MixRowCounts(const std::uint16_t* a, const std::uint16_t* b,
-                                      std::uint16_t* o, int from, int to, float w00, float w01,
-                                      float w10, float w11) {
+DECANT_AVX2_CLONES void MixRowCounts(const std::uint16_t* a, const std::uint16_t* b,
+                                     std::uint16_t* o, int from, int to, float w00, float w01,
+                                     float w10, float w11) {
   MixRow<std::uint16_t, 1>(a, b, o, from, to, w00, w01, w10, w11);
 }
 
