@@ -1,6 +1,7 @@
 #include "decant/base/json_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,6 +20,31 @@ std::string WriteErrorText(int error) {
   if (error == ENOSPC || error == EDQUOT || error == EFBIG)
     return std::string("disk full (") + std::strerror(error) + ")";
   return std::strerror(error);
+}
+
+std::optional<std::string> ReadWholeFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  const bool sized = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0;
+  // One byte more than its size, so that the read that finds the end needs no more room; to the
+  // end however the size changes meanwhile (a file still being written, or one in /proc).
+  std::string bytes(sized ? static_cast<std::size_t>(st.st_size) + 1 : 65536, '\0');
+  std::size_t done = 0;
+  for (;;) {
+    if (done == bytes.size()) bytes.resize(2 * bytes.size());
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      ::close(fd);
+      return std::nullopt;
+    }
+    if (n == 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  bytes.resize(done);
+  return bytes;
 }
 
 void WriteFileAtomically(const fs::path& path, const std::string& bytes) {

@@ -553,9 +553,9 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
     throw InputError("sequence '" + dir_.string() + "': missing frames.csv");
   if (!fs::is_regular_file(csv_path))
     throw InputError("sequence '" + dir_.string() + "': frames.csv is not a file");
-  std::ifstream csv(csv_path, std::ios::binary);
-  if (!csv) throw InputError("sequence '" + dir_.string() + "': cannot open frames.csv");
-  std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  const std::optional<std::string> read = ReadWholeFile(csv_path);
+  if (!read) throw InputError("sequence '" + dir_.string() + "': cannot open frames.csv");
+  const std::string& text = *read;
   std::size_t pos = text.find('\n');
   if (pos == std::string::npos || text.substr(0, pos) != kCsvHeader) {
     throw InputError("'" + csv_path.string() + "': first line is not the frames.csv header '" +

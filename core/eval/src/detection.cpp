@@ -14,6 +14,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/base/json_file.h"
 #include "decant/base/number_format.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
@@ -35,9 +36,7 @@ cv::Rect SequenceRoi(const SequenceContext& context, const perception::RoiOption
 namespace {
 
 std::string FileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return ReadWholeFile(path).value_or(std::string());
 }
 
 // What the cached crops depend on: the sequence's records and its labels' provenance.

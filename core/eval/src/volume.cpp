@@ -12,6 +12,7 @@
 
 #include "decant/base/error.h"
 #include "decant/base/hash.h"
+#include "decant/base/json_file.h"
 #include "decant/dataset/derived_files.h"
 #include "decant/dataset/sequence.h"
 #include "decant/estimation/estimator.h"
@@ -25,9 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string FileBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return ReadWholeFile(path).value_or(std::string());
 }
 
 std::string Signature(const fs::path& seq, const std::string& detections) {

@@ -271,8 +271,7 @@ std::string ReadWeightsArchive(const std::filesystem::path& path) {
   if (ec) throw InputError(where + ": cannot read: " + ec.message());
   if (file_size > kMaxWeightsBytes)
     throw InputError(where + ": " + std::to_string(file_size) + " bytes; at most 2 GiB");
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::string bytes = ReadWholeFile(path).value_or(std::string());
   if (bytes.size() != file_size) throw InputError(where + ": cannot read it whole");
   const ZipBytes z(bytes, where);
   // The end-of-central-directory record: the last 22 bytes, with no comment (torch::save).

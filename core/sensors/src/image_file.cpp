@@ -171,8 +171,7 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
   cv::Mat image;
   std::optional<cv::Mat> decoded;
   if (kind == ImageKind::kPng) {  // the other formats are read by OpenCV, from the file
-    std::ifstream in(path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = ReadWholeFile(path).value_or(std::string());
     try {
       decoded = png::Decode(bytes, flags);
     } catch (const std::exception& e) {  // out of memory for the image, as OpenCV's would be
@@ -197,8 +196,7 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
 ImageShape CheckImage(const fs::path& path, int flags, const std::string& what, int max_side) {
   std::error_code ec;
   if (fs::is_regular_file(path, ec) && KnownImageFormat(path) == ImageKind::kPng) {
-    std::ifstream in(path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = ReadWholeFile(path).value_or(std::string());
     const std::optional<png::Shape> shape = png::Check(bytes, flags);
     if (shape && shape->size.width <= max_side && shape->size.height <= max_side)
       return {shape->size, shape->type};

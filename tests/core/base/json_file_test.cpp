@@ -59,6 +59,29 @@ TEST(WriteFileAtomically, AFailedWriteNamesTheFileAndKeepsWhatItHeld) {
   EXPECT_TRUE(fs::is_directory(tmp / "dir.json" / "inside"));
 }
 
+// A whole file, byte for byte at any size (nothing, one byte, a read's worth, a megabyte and a
+// few, NULs and all), and one whose size says nothing (a /proc file); nothing where there is no
+// file to read.
+TEST(ReadWholeFile, ReadsEveryByteOrSaysItCannot) {
+  TempDir tmp;
+  for (const std::size_t size :
+       {std::size_t{0}, std::size_t{1}, std::size_t{65536}, std::size_t{(1 << 20) + 3}}) {
+    std::string bytes(size, '\0');
+    for (std::size_t i = 0; i < size; ++i)
+      bytes[i] = static_cast<char>((i * 131 + i / 7) & 0xFF);
+    const fs::path file = tmp / ("f" + std::to_string(size));
+    WriteFileAtomically(file, bytes);
+    const std::optional<std::string> read = ReadWholeFile(file);
+    ASSERT_TRUE(read.has_value()) << size;
+    EXPECT_EQ(*read, bytes) << size;
+  }
+  const std::optional<std::string> status = ReadWholeFile("/proc/self/status");
+  ASSERT_TRUE(status.has_value());
+  EXPECT_NE(status->find("Name:"), std::string::npos);
+  EXPECT_FALSE(ReadWholeFile(tmp / "missing").has_value());
+  EXPECT_FALSE(ReadWholeFile(tmp.path()).has_value()) << "a directory";
+}
+
 TEST(WriteErrorText, SaysDiskFullPlainlyAndOtherwiseWhatErrnoSays) {
   for (int e : {ENOSPC, EDQUOT, EFBIG}) {
     EXPECT_EQ(WriteErrorText(e), std::string("disk full (") + std::strerror(e) + ")") << e;

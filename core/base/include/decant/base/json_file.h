@@ -14,6 +14,12 @@ namespace decant {
 // removed, and `path` keeps what it held.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& bytes);
 
+// The whole of the file at `path`, read with POSIX calls in as few reads as its size allows (a
+// copy through std::istreambuf_iterator takes a character at a time: about 1 ms a megabyte, and
+// a frame's PNGs and a network's weights are megabytes). nullopt when it cannot be opened or
+// read.
+std::optional<std::string> ReadWholeFile(const std::filesystem::path& path);
+
 // What errno `error` means for a write, "disk full (...)" for ENOSPC, EDQUOT and EFBIG.
 std::string WriteErrorText(int error);
 
