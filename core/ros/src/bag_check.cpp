@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "decant/base/error.h"
+#include "decant/base/json_file.h"
 
 // The rosbag 2.0 format (wiki.ros.org/Bags/Format/2.0): after the 13-byte magic line, records of
 // [header length][header: fields of [length]name=value][data length][data], little-endian. The
@@ -167,9 +168,9 @@ std::set<std::uint32_t> CheckChunk(const Record& chunk, const std::string& where
 
 void CheckBagStructure(const fs::path& path) {
   const std::string where = "bag '" + path.string() + "'";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(where + ": cannot read");
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::optional<std::string> read = ReadWholeFile(path);
+  if (!read) throw InputError(where + ": cannot read");
+  const std::string& bytes = *read;
   if (std::string_view(bytes).substr(0, kMagic.size()) != kMagic)
     throw InputError(where + ": not a rosbag 2.0 file (its first line is not '#ROSBAG V2.0')");
   const std::uint64_t base = kMagic.size();
