@@ -109,6 +109,7 @@ ThermalLabels LabelLiquid(const cv::Mat& thermal_raw, const sensors::ThermalScal
   // Off the container the outside registration's warp, over it the surface's.
   const calibration::Registration& off = outside_too ? *stream->outside : registration;
   const cv::Size size = off.calibration().rgb_size;
+  if (size.empty()) throw InputError("registration: its calibration has no RGB image size");
   if (!regions.empty() && (regions.size() != size || regions.type() != CV_8UC1)) {
     throw InputError("container regions: expected an 8-bit map the size of the RGB image");
   }

@@ -328,6 +328,9 @@ TEST(ThermalLabels, NoHotSpotNoLiquidAndBadInput) {
   ThermalLabelOptions bad;
   bad.fraction = 2.0;
   EXPECT_THROW_WITH(LabelLiquid(hot, scale, identity, cv::Mat(), bad), InputError, "fraction");
+  // A registration that does not say the RGB image's size cannot say where labels go.
+  EXPECT_THROW_WITH(LabelLiquid(hot, scale, Identity({0, 0}), cv::Mat()), InputError,
+                    "no RGB image size");
 }
 
 }  // namespace
