@@ -851,7 +851,8 @@ void AddBenchLatency(CLI::App* bench) {
       r.overwrite = true;
       r.config = WithRig(r.config, a->e);
       // The frames the engine will time and no more: the first ones of a 10 s pour.
-      r.seconds = std::min(10.0, (a->frames + 2) / r.config.rig.frame_rate_hz);
+      r.pour_seconds = 10.0;
+      r.seconds = std::min(r.pour_seconds, (a->frames + 2) / r.config.rig.frame_rate_hz);
       sim::RecordSequence(r);
       seq = *temporary;
     }

@@ -430,10 +430,34 @@ ThermalCalibration ThermalCalibration::Load(const fs::path& path) {
   return cal;
 }
 
+namespace {
+
+// The mapping as the warps read it: an affine model's first two rows alone (warpAffine ignores the
+// third), a homography up to its scale, signed so that the middle of the RGB image is in front
+// (warpPerspective divides by any sign).
+cv::Matx33d ThermalToRgbAsWarped(const ThermalCalibration& c) {
+  cv::Matx33d H = c.thermal_to_rgb;
+  if (c.model == MappingModel::kAffine) {
+    H(2, 0) = 0.0;
+    H(2, 1) = 0.0;
+    H(2, 2) = 1.0;
+    return H;
+  }
+  const cv::Vec3d middle =
+      H.inv() * cv::Vec3d(c.rgb_size.width / 2.0, c.rgb_size.height / 2.0, 1.0);
+  return middle[2] < 0.0 ? cv::Matx33d(-1.0 * H) : H;
+}
+
+cv::Matx33d RgbToThermal(const ThermalCalibration& c) {
+  return ThermalToRgbAsWarped(c).inv();
+}
+
+}  // namespace
+
 Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {
   const cv::Size size = calibration_.rgb_size;
   if (size.width <= 0 || size.height <= 0) return;
-  const cv::Matx33d rgb_to_thermal = calibration_.thermal_to_rgb.inv();
+  const cv::Matx33d rgb_to_thermal = RgbToThermal(calibration_);
   cv::Mat map_x(size, CV_32FC1), map_y(size, CV_32FC1);
   // Far outside any thermal image: reads only the border (0).
   constexpr float kNowhere = -1000.0f;
@@ -487,7 +511,7 @@ cv::Rect Registration::RgbBoxReading(const cv::Rect& thermal_box) const {
   double u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
   for (const cv::Vec3d& corner :
        {cv::Vec3d(x0, y0, 1), cv::Vec3d(x1, y0, 1), cv::Vec3d(x0, y1, 1), cv::Vec3d(x1, y1, 1)}) {
-    const cv::Vec3d q = calibration_.thermal_to_rgb * corner;
+    const cv::Vec3d q = ThermalToRgbAsWarped(calibration_) * corner;
     if (!(q[2] > 0.0) || !std::isfinite(q[0] / q[2]) || !std::isfinite(q[1] / q[2])) return all;
     u_min = std::min(u_min, q[0] / q[2]);
     u_max = std::max(u_max, q[0] / q[2]);

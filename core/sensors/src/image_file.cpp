@@ -195,11 +195,16 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& what, int 
 
 ImageShape CheckImage(const fs::path& path, int flags, const std::string& what, int max_side) {
   std::error_code ec;
-  if (fs::is_regular_file(path, ec) && KnownImageFormat(path) == ImageKind::kPng) {
+  // The header's size first, as ReadImage checks it: a bomb is refused (by ReadImage, below)
+  // before anything is inflated.
+  const auto within = [&](cv::Size size) {
+    return size.width <= max_side && size.height <= max_side;
+  };
+  if (fs::is_regular_file(path, ec) && KnownImageFormat(path) == ImageKind::kPng &&
+      within(PeekImageSize(path).value_or(cv::Size()))) {
     const std::string bytes = ReadWholeFile(path).value_or(std::string());
     const std::optional<png::Shape> shape = png::Check(bytes, flags);
-    if (shape && shape->size.width <= max_side && shape->size.height <= max_side)
-      return {shape->size, shape->type};
+    if (shape && within(shape->size)) return {shape->size, shape->type};
   }
   // Anything else, and every refusal with ReadImage's own words.
   const cv::Mat image = ReadImage(path, flags, what, max_side);

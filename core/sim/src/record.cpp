@@ -23,6 +23,10 @@ namespace decant::sim {
 void RecordOptions::Validate() const {
   config.Validate();
   if (!target || !source) throw InputError("record: a target and a source container are required");
+  if (pour_seconds != 0.0 && !(pour_seconds >= seconds && pour_seconds <= 600.0)) {
+    throw InputError("pour_seconds " + std::to_string(pour_seconds) +
+                     ": expected 0 (the recording's seconds) or seconds..600");
+  }
   if (!(seconds > 0.0 && seconds <= 600.0)) {
     throw InputError("--seconds " + std::to_string(seconds) + ": expected 0 < seconds <= 600");
   }
@@ -42,8 +46,9 @@ RecordResult RecordSequence(const RecordOptions& options) {
   options.Validate();
   const auto start = std::chrono::steady_clock::now();
   World world(options.config, *options.target, *options.source, options.initial_ml, options.seed);
-  const auto policy = MakePolicy(options.policy, options.source->cavity(), options.initial_ml,
-                                 options.target_ml, options.seconds, options.seed);
+  const auto policy =
+      MakePolicy(options.policy, options.source->cavity(), options.initial_ml, options.target_ml,
+                 options.pour_seconds > 0.0 ? options.pour_seconds : options.seconds, options.seed);
   dataset::WriterOptions writer_options;
   writer_options.overwrite = options.overwrite;
   writer_options.png_compression = options.png_compression;

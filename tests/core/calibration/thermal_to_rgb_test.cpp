@@ -315,5 +315,30 @@ TEST(Registration, TheBoxReadingAThermalBoxHoldsEveryPixelWarpedFromIt) {
   EXPECT_EQ(Registration(cal).RgbBoxReading({90, 10, 20, 20}), cv::Rect(0, 0, 640, 480));
 }
 
+// The warp reads a file's mapping as OpenCV's warps did: an affine model by its first two rows
+// (whatever its third says), a homography up to its scale, of either sign.
+TEST(Registration, ReadsAnAffineByItsRowsAndAHomographyUpToItsScale) {
+  ThermalCalibration cal;
+  cal.rgb_size = {320, 240};
+  cal.thermal_size = {320, 240};
+  cv::Mat thermal(240, 320, CV_16UC1);
+  cv::randu(thermal, 1000, 60000);
+  cal.model = MappingModel::kAffine;
+  cal.thermal_to_rgb = cv::Matx33d(1.1, 0.05, -8.0, -0.02, 0.95, 6.0, 0, 0, 1);
+  const cv::Mat affine = Registration(cal).WarpToRgb(thermal);
+  cal.thermal_to_rgb(2, 0) = 1e-3;  // a third row the affine model does not read
+  cal.thermal_to_rgb(2, 2) = 2.0;
+  EXPECT_EQ(cv::norm(Registration(cal).WarpToRgb(thermal), affine, cv::NORM_INF), 0.0);
+  cal.model = MappingModel::kHomography;
+  cal.thermal_to_rgb = cv::Matx33d(1.1, 0.05, -8.0, -0.02, 0.95, 6.0, 1e-4, -2e-4, 1.0);
+  const Registration plain(cal);
+  const cv::Mat homography = plain.WarpToRgb(thermal);
+  EXPECT_GT(cv::countNonZero(homography), 320 * 240 / 2);
+  cal.thermal_to_rgb = -2.0 * cal.thermal_to_rgb;
+  const Registration negative(cal);
+  EXPECT_LE(cv::norm(negative.WarpToRgb(thermal), homography, cv::NORM_INF), 1.0);
+  EXPECT_EQ(negative.RgbBoxReading({100, 80, 20, 20}), plain.RgbBoxReading({100, 80, 20, 20}));
+}
+
 }  // namespace
 }  // namespace decant::calibration

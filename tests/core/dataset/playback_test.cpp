@@ -36,6 +36,45 @@ fs::path RecordSmallPour(const fs::path& dir) {
   return dir;
 }
 
+// A recording of the first seconds of a pour planned for longer (RecordOptions::pour_seconds, as
+// `bench latency` makes one) holds the same frames as the whole pour's first: the same wrist, the
+// same images; without the plan, a pour as short as the recording tilts another way.
+TEST(RecordSequence, TheFirstFramesOfALongerPourAreTheWholePoursFirst) {
+  TempDir tmp;
+  const auto record = [&](const std::string& name, double seconds, double pour_seconds) {
+    sim::RecordOptions r;
+    r.config.rig.rgb = {64, 48, 57.03422, 57.03422, 31.5, 23.5};
+    r.config.rig.thermal = {64, 52, 60.0, 60.0, 31.5, 25.5};
+    r.target = testing::BuiltinContainer("tan_mug");
+    r.source = testing::BuiltinContainer("source_cup");
+    r.seconds = seconds;
+    r.pour_seconds = pour_seconds;
+    r.seed = 1;
+    r.out = tmp / name;
+    sim::RecordSequence(r);
+    return SequenceReader(tmp / name);
+  };
+  const SequenceReader whole = record("whole", 3.0, 0.0), first = record("first", 1.0, 3.0),
+                       short_pour = record("short", 1.0, 0.0);
+  ASSERT_EQ(first.frame_count(), 30);
+  bool short_differs = false;
+  for (int i = 0; i < first.frame_count(); ++i) {
+    EXPECT_EQ(first.record(i).wrist_angle_rad, whole.record(i).wrist_angle_rad) << i;
+    short_differs |= short_pour.record(i).wrist_angle_rad != whole.record(i).wrist_angle_rad;
+  }
+  EXPECT_TRUE(short_differs) << "the plan decides the tilt";
+  const sensors::Frame a = first.ReadFrame(29), b = whole.ReadFrame(29);
+  EXPECT_EQ(cv::norm(a.rgb, b.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.thermal, b.thermal, cv::NORM_INF), 0.0);
+  sim::RecordOptions bad;
+  bad.target = testing::BuiltinContainer("tan_mug");
+  bad.source = testing::BuiltinContainer("source_cup");
+  bad.out = tmp / "bad";
+  bad.seconds = 2.0;
+  bad.pour_seconds = 1.0;
+  EXPECT_THROW(bad.Validate(), InputError);
+}
+
 TEST(Playback, ASimulatedRecordingKeepsBothContractsAndPlaysInOrderOnItsOwnClock) {
   TempDir tmp;
   const fs::path seq = RecordSmallPour(tmp / "seq");

@@ -20,6 +20,9 @@ struct RecordOptions {
   double initial_ml = 350.0;
   double target_ml = 150.0;
   double seconds = 25.0;
+  // The pour the policy plans (0: `seconds`); the recording stops at `seconds`, so that the first
+  // frames of a longer pour can be recorded alone, the same frames as the whole pour's.
+  double pour_seconds = 0.0;
   std::uint64_t seed = 0;
   std::string policy = "scripted";
   std::filesystem::path out;
