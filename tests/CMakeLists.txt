@@ -222,7 +222,7 @@ target_link_libraries(decant-bench-sim PRIVATE decant::sim decant::options bench
 add_executable(decant-bench-estimation bench/estimation_bench.cpp)
 target_link_libraries(decant-bench-estimation PRIVATE decant::estimation decant::sim decant::options benchmark::benchmark)
 add_executable(decant-bench-perception bench/perception_bench.cpp)
-target_link_libraries(decant-bench-perception PRIVATE decant::perception decant::sim decant::options benchmark::benchmark opencv_core)
+target_link_libraries(decant-bench-perception PRIVATE decant::perception decant::sim decant_test_support decant::options benchmark::benchmark opencv_core)
 add_executable(decant-bench-learning bench/learning_bench.cpp)
 target_link_libraries(decant-bench-learning PRIVATE decant::learning decant::eval decant_test_fixtures decant::options benchmark::benchmark opencv_core)
 

@@ -5,26 +5,20 @@
 
 #include <opencv2/core.hpp>
 
-#include "decant/base/resources.h"
 #include "decant/perception/container_locator.h"
 #include "decant/perception/thermal_labels.h"
 #include "decant/sim/world.h"
+#include "support/test_support.h"
 
 namespace {
 
 using namespace decant;
 
-geometry::Container Builtin(const std::string& id) {
-  for (auto& d : geometry::ReadContainerCatalog(FindResourceDir() / "containers")) {
-    if (d.id == id) return geometry::Container(std::move(d));
-  }
-  throw std::runtime_error(id);
-}
-
 // The tan mug mid-pour (the stream running, liquid in the mug), its container located from the
 // first frame's depth.
 void BM_LabelThermalFrame(benchmark::State& state) {
-  sim::World w(sim::SimConfig{}, Builtin("tan_mug"), Builtin("source_cup"), 380.0, 1);
+  sim::World w(sim::SimConfig{}, decant::testing::BuiltinContainer("tan_mug"),
+               decant::testing::BuiltinContainer("source_cup"), 380.0, 1);
   const perception::LocateResult located = perception::LocateContainer(
       w.Capture().depth_mm, w.rig().depth_camera(), w.target(), w.rig().rgb_camera());
   if (!located.ok()) {

@@ -448,16 +448,13 @@ cv::Matx33d ThermalToRgbAsWarped(const ThermalCalibration& c) {
   return middle[2] < 0.0 ? cv::Matx33d(-1.0 * H) : H;
 }
 
-cv::Matx33d RgbToThermal(const ThermalCalibration& c) {
-  return ThermalToRgbAsWarped(c).inv();
-}
-
 }  // namespace
 
-Registration::Registration(const ThermalCalibration& calibration) : calibration_(calibration) {
+Registration::Registration(const ThermalCalibration& calibration)
+    : calibration_(calibration), thermal_to_rgb_(ThermalToRgbAsWarped(calibration)) {
   const cv::Size size = calibration_.rgb_size;
   if (size.width <= 0 || size.height <= 0) return;
-  const cv::Matx33d rgb_to_thermal = RgbToThermal(calibration_);
+  const cv::Matx33d rgb_to_thermal = thermal_to_rgb_.inv();
   cv::Mat map_x(size, CV_32FC1), map_y(size, CV_32FC1);
   // Far outside any thermal image: reads only the border (0).
   constexpr float kNowhere = -1000.0f;
@@ -511,7 +508,7 @@ cv::Rect Registration::RgbBoxReading(const cv::Rect& thermal_box) const {
   double u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
   for (const cv::Vec3d& corner :
        {cv::Vec3d(x0, y0, 1), cv::Vec3d(x1, y0, 1), cv::Vec3d(x0, y1, 1), cv::Vec3d(x1, y1, 1)}) {
-    const cv::Vec3d q = ThermalToRgbAsWarped(calibration_) * corner;
+    const cv::Vec3d q = thermal_to_rgb_ * corner;
     if (!(q[2] > 0.0) || !std::isfinite(q[0] / q[2]) || !std::isfinite(q[1] / q[2])) return all;
     u_min = std::min(u_min, q[0] / q[2]);
     u_max = std::max(u_max, q[0] / q[2]);

@@ -113,6 +113,7 @@ class Registration {
 
  private:
   ThermalCalibration calibration_;
+  cv::Matx33d thermal_to_rgb_;  // as the warps read it (an affine's two rows; a homography signed)
   cv::Mat map_xy_;  // CV_16SC2: the thermal pixel at or up and left of each RGB pixel's source
   cv::Mat map_a_;   // CV_16UC1: its 1/32-pixel fractions, as cv::convertMaps writes them
 };
